@@ -1,0 +1,1 @@
+"""The ``geardyn`` command line: a thin layer over the library."""

@@ -1,0 +1,71 @@
+"""Entry point of the ``geardyn`` command.
+
+Each sub-command lives in its own module of this package and exposes ``register(sub)``,
+which adds its parser and sets ``func``; adding a command means adding it to ``_COMMANDS``.
+Every :class:`~geardyn.errors.GeardynError` and every usage error becomes one line on
+stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import warnings
+from collections.abc import Sequence
+
+from geardyn import __version__
+from geardyn.errors import GeardynError
+
+# module names under geardyn.cli, in the order they appear in --help
+_COMMANDS = ("presets_cmd", "stiffness_cmd", "modes_cmd", "simulate_cmd")
+
+
+class UsageError(GeardynError, ValueError):
+    """Bad command-line usage."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit code 2, as for every other bad input
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="geardyn",
+        description="Spur-gear dynamics with tooth pitting.",
+    )
+    parser.add_argument("--version", action="version", version=f"geardyn {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in _COMMANDS:
+        try:
+            module = importlib.import_module(f"geardyn.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"geardyn.cli.{name}":
+                continue  # a command still being written is simply absent
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if getattr(args, "func", None) is None:
+            parser.print_help(sys.stderr)
+            return 2
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            return int(args.func(args) or 0)
+    except GeardynError as exc:
+        print(f"geardyn: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("geardyn: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

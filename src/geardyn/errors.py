@@ -1,0 +1,36 @@
+"""The geardyn error hierarchy.
+
+Every error a user can provoke with bad input derives from :class:`GeardynError` and from
+the matching builtin, so ``except ValueError`` keeps working for callers who do not know
+geardyn. The CLI turns any :class:`GeardynError` into one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+
+class GeardynError(Exception):
+    """Base class of all geardyn errors."""
+
+
+class GeometryError(GeardynError, ValueError):
+    """Invalid gear or gear-pair geometry (undercut, pointed tip, ε_α < 1, ...)."""
+
+
+class PitGeometryError(GeometryError):
+    """A fault (pit) that does not fit on the tooth it is placed on."""
+
+
+class ConfigError(GeardynError, ValueError):
+    """A preset or configuration file that cannot be read or has bad values."""
+
+
+class ParameterError(GeardynError, ValueError):
+    """A model or solver parameter out of its valid range."""
+
+
+class SolverError(GeardynError, RuntimeError):
+    """A solver that cannot or did not produce a trustworthy result."""
+
+
+class GeardynWarning(UserWarning):
+    """Base class of geardyn warnings (e.g. a correlation used outside its fitted range)."""
