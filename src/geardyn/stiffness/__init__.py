@@ -1,0 +1,23 @@
+"""Mesh stiffness by the potential energy method: compliance components, faults, TVMS tables."""
+
+from geardyn.stiffness.compliance import (
+    ToothCompliance,
+    foundation_compliance,
+    hertz_stiffness,
+    involute_compliance,
+    straight_root_compliance,
+    tooth_compliance,
+)
+from geardyn.stiffness.mesh import MeshStiffness, mesh_stiffness, natural_period_cycles
+
+__all__ = [
+    "MeshStiffness",
+    "ToothCompliance",
+    "foundation_compliance",
+    "hertz_stiffness",
+    "involute_compliance",
+    "mesh_stiffness",
+    "natural_period_cycles",
+    "straight_root_compliance",
+    "tooth_compliance",
+]

@@ -1,0 +1,272 @@
+"""Tooth compliance components by the potential energy method (pure, vectorised).
+
+Each function takes a gear and an array of load angles α₁ (the angle between the line of
+action and the normal to the tooth centreline at the contact, Tian's α₁ = ξ − α₂ for roll
+angle ξ) and returns compliances 1/k in m/N, one per load angle.
+
+The tooth is a cantilever clamped at the root circle (Tian 2004; Wu, Zuo & Parey 2008; Liang,
+Zuo & Pandey 2014). Between the root and the base circle, when the root circle lies below the
+base circle, it is continued by straight flanks of the base-circle thickness (closed-form
+terms, :func:`straight_root_compliance`); above, the involute part is integrated numerically
+(:func:`involute_compliance`) with the beam formulas
+
+    1/k_b = ∫ M(x)²/(E I_x) dx,   1/k_s = ∫ 1.2 cos²α₁/(G A_x) dx,   1/k_a = ∫ sin²α₁/(E A_x) dx,
+
+where M = (d − x) cos α₁ − h sin α₁ is the moment of a unit contact force. For an intact
+tooth these reduce exactly to Tian's integrands (physics.md §1.2); written this way, the same
+code takes the reduced A_x, I_x of a faulted section (:mod:`geardyn.stiffness.faults`).
+The seed's printed Eqs. 13–16 contain errors corrected here (docs/errata.md, seed errata 5–7).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from geardyn.errors import GeardynWarning, GeometryError
+from geardyn.geometry import SpurGear
+from geardyn.stiffness.faults.base import SectionLoss, ToothFault, section_properties
+from geardyn.stiffness.quadrature import mapped_nodes
+
+__all__ = [
+    "SAINSOT_COEFFICIENTS",
+    "SAINSOT_RANGE",
+    "ToothCompliance",
+    "foundation_compliance",
+    "hertz_stiffness",
+    "involute_compliance",
+    "straight_root_compliance",
+    "tooth_compliance",
+]
+
+SHEAR_FACTOR = 1.2  # shear correction factor of a rectangular section
+
+# Sainsot, Velex & Duverger 2004, J. Mech. Des. 126(4):748-752, doi:10.1115/1.1758252:
+# X* = A/θf² + B hf² + C hf/θf + D/θf + E hf + F, columns A..F (physics.md Table 2.1).
+SAINSOT_COEFFICIENTS = {
+    "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
+    "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
+    "P": (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
+    "Q": (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
+}
+# the fitted range: h_f = r_f / r_int in [1.4, 7], θ_f in [0.01, 0.12] rad
+SAINSOT_RANGE = {"h_f": (1.4, 7.0), "theta_f": (0.01, 0.12)}
+
+
+def hertz_stiffness(
+    width,
+    youngs_modulus: float,
+    poisson_ratio: float,
+    youngs_modulus_2: float | None = None,
+    poisson_ratio_2: float | None = None,
+):
+    """Hertzian contact stiffness of a tooth pair, N/m.
+
+    k_h = π E* L / 2 with 1/E* = (1 − ν₁²)/E₁ + (1 − ν₂²)/E₂; for one material this is
+    Yang & Lin's πEL / (4(1 − ν²)) (not the seed's (1 − μ), erratum 5).
+
+    Parameters
+    ----------
+    width
+        Contact-line length L (face width less any width lost to pits), m; array allowed.
+    youngs_modulus, poisson_ratio
+        E₁ (Pa) and ν₁ of the first gear.
+    youngs_modulus_2, poisson_ratio_2
+        E₂ and ν₂ of the second gear; default: the same material.
+    """
+    e2 = youngs_modulus if youngs_modulus_2 is None else youngs_modulus_2
+    n2 = poisson_ratio if poisson_ratio_2 is None else poisson_ratio_2
+    inv_e_star = (1.0 - poisson_ratio**2) / youngs_modulus + (1.0 - n2**2) / e2
+    return 0.5 * math.pi * np.asarray(width, dtype=float) / inv_e_star
+
+
+def straight_root_compliance(gear: SpurGear, load_angle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bending, shear and axial compliance of the straight part below the base circle, m/N.
+
+    Closed forms for a constant section of half thickness r_b sin α₂ from the root circle up
+    to the base circle (length d₁ = r_b cos α₂ − r_f cos α₃), physics.md §1.3:
+
+        Δ(1/k_b) = [(1 − (r_f/r_b) cos α₁ cos α₃)³ − (1 − cos α₁ cos α₂)³] / (2EL cos α₁ sin³α₂)
+        Δ(1/k_s) = 1.2(1 + ν) cos²α₁ d₁ / (E L r_b sin α₂)
+        Δ(1/k_a) = sin²α₁ d₁ / (2 E L r_b sin α₂)
+
+    The 1/r_b factor of the last two is missing in the seed (erratum 7). All three are zero
+    when the root circle lies above the base circle.
+    """
+    a1 = np.asarray(load_angle, dtype=float)
+    if not gear.root_straight:
+        z = np.zeros_like(a1)
+        return z, z, z
+    rb, rf = gear.base_radius, gear.root_radius
+    a2, a3 = gear.base_half_angle, gear.root_half_angle
+    e, b, nu = gear.youngs_modulus, gear.face_width, gear.poisson_ratio
+    c1 = np.cos(a1)
+    d1 = rb * math.cos(a2) - rf * math.cos(a3)
+    sa2 = math.sin(a2)
+    bending = ((1.0 - rf / rb * c1 * math.cos(a3)) ** 3 - (1.0 - c1 * math.cos(a2)) ** 3) / (
+        2.0 * e * b * c1 * sa2**3
+    )
+    shear = SHEAR_FACTOR * (1.0 + nu) * c1**2 * d1 / (e * b * rb * sa2)
+    axial = np.sin(a1) ** 2 * d1 / (2.0 * e * b * rb * sa2)
+    return bending, shear, axial
+
+
+def _fault_breakpoints(gear: SpurGear, faults: Sequence[ToothFault]) -> np.ndarray:
+    """Sorted Tian parameters α of all fault edges on this tooth."""
+    heights = [np.atleast_1d(np.asarray(f.breakpoints(gear), dtype=float)) for f in faults]
+    if not heights:
+        return np.empty(0)
+    x = np.unique(np.concatenate(heights))
+    x = x[(x > gear.form_height) & (x < gear.tip_height)]
+    return np.sort(gear.param_of_height(x))
+
+
+def _total_loss(gear: SpurGear, faults: Sequence[ToothFault], height, half_thickness) -> SectionLoss | None:
+    loss = None
+    for fault in faults:
+        part = fault.section_loss(gear, height, half_thickness)
+        loss = part if loss is None else loss + part
+    return loss
+
+
+def involute_compliance(
+    gear: SpurGear,
+    load_angle,
+    *,
+    faults: Sequence[ToothFault] = (),
+    order: int = 20,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bending, shear and axial compliance of the involute part, m/N.
+
+    Integrates the beam formulas over Tian's parameter α from the contact (α = −α₁) down to
+    the lower end of the involute (α₂ at the base circle, or α₅ where the involute meets a
+    root circle above the base circle), with dx = r_b(α₂ − α) cos α dα. The interval is split
+    at every fault edge and each piece gets an ``order``-point sine-mapped Gauss–Legendre rule.
+
+    Raises
+    ------
+    GeometryError
+        If a contact lies below the lower end of the involute.
+    """
+    a1 = np.asarray(load_angle, dtype=float)
+    shape = a1.shape
+    a1 = a1.reshape(-1)
+    lo = -a1
+    hi = gear.root_param
+    if np.any(lo > hi + 1e-12):
+        raise GeometryError(
+            f"contact below the involute: load angle {float(np.min(a1)):.6g} rad < {-hi:.6g} rad"
+        )
+    lo = np.minimum(lo, hi)
+    bps = _fault_breakpoints(gear, faults)
+    inner = np.clip(np.broadcast_to(bps, (a1.size, bps.size)), lo[:, None], hi)
+    edges = np.concatenate([lo[:, None], inner, np.full((a1.size, 1), hi)], axis=1)
+    alpha, w = mapped_nodes(edges, order)  # (n, n_sub, order)
+
+    rb, a2 = gear.base_radius, gear.base_half_angle
+    e, b, g = gear.youngs_modulus, gear.face_width, gear.shear_modulus
+    c1 = np.cos(a1)[:, None, None]
+    s1 = np.sin(a1)[:, None, None]
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    dx = rb * (a2 - alpha) * ca  # dx/dα
+    h = rb * ((a2 - alpha) * ca + sa)  # local half thickness
+    projection = rb * ((alpha - a2) * sa + ca)  # distance from the gear centre along the centreline
+    moment = rb - projection * c1  # (d − x) cos α₁ − h sin α₁ for a unit force
+    loss = None
+    if faults:
+        loss = _total_loss(gear, faults, projection - gear.root_projection, h)
+    area, inertia = section_properties(h, b, loss)
+    wdx = w * dx
+    bending = np.sum(wdx * moment**2 / (e * inertia), axis=(1, 2))
+    shear = np.sum(wdx * (SHEAR_FACTOR * c1**2) / (g * area), axis=(1, 2))
+    axial = np.sum(wdx * s1**2 / (e * area), axis=(1, 2))
+    return bending.reshape(shape), shear.reshape(shape), axial.reshape(shape)
+
+
+def _sainsot(name: str, h_f: float, theta_f: float) -> float:
+    a, b, c, d, e, f = SAINSOT_COEFFICIENTS[name]
+    return a / theta_f**2 + b * h_f**2 + c * h_f / theta_f + d / theta_f + e * h_f + f
+
+
+def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> np.ndarray:
+    """Fillet-foundation (gear body) compliance of Sainsot, Velex & Duverger (2004), m/N.
+
+    1/k_f = cos²α₁/(E L) [L*(u_f/S_f)² + M*(u_f/S_f) + P*(1 + Q* tan²α₁)], with
+    u_f = r_b / cos α₁ − r_f the distance along the centreline from the root circle to the
+    point where the line of action crosses it, S_f = 2 r_f θ_f the root thickness arc,
+    h_f = r_f / r_int and θ_f the root half angle (:attr:`SpurGear.root_half_angle`).
+
+    Raises
+    ------
+    GeometryError
+        If the gear has no ``bore_radius``.
+
+    Warns
+    -----
+    GeardynWarning
+        If h_f or θ_f lies outside the range the coefficients were fitted on.
+    """
+    if gear.bore_radius is None:
+        raise GeometryError(
+            f"the fillet-foundation term needs bore_radius (gear z={gear.n_teeth}); "
+            "give it or switch the foundation off"
+        )
+    a1 = np.asarray(load_angle, dtype=float)
+    rf = gear.root_radius
+    h_f = rf / gear.bore_radius
+    theta_f = gear.root_half_angle
+    if warn:
+        for key, val in (("h_f", h_f), ("theta_f", theta_f)):
+            lo_, hi_ = SAINSOT_RANGE[key]
+            if not lo_ <= val <= hi_:
+                warnings.warn(
+                    f"Sainsot foundation term used outside its fitted range: {key}={val:.4g} "
+                    f"not in [{lo_}, {hi_}] (gear z={gear.n_teeth})",
+                    GeardynWarning,
+                    stacklevel=2,
+                )
+    l_, m_, p_, q_ = (_sainsot(k, h_f, theta_f) for k in "LMPQ")
+    c1 = np.cos(a1)
+    u_f = gear.base_radius / c1 - rf
+    s_f = 2.0 * rf * theta_f
+    ratio = u_f / s_f
+    return c1**2 / (gear.youngs_modulus * gear.face_width) * (
+        l_ * ratio**2 + m_ * ratio + p_ * (1.0 + q_ * np.tan(a1) ** 2)
+    )
+
+
+@dataclass(frozen=True)
+class ToothCompliance:
+    """Compliance components of one tooth along its contact path, m/N (arrays)."""
+
+    bending: np.ndarray
+    shear: np.ndarray
+    axial: np.ndarray
+    foundation: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        return self.bending + self.shear + self.axial + self.foundation
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return {"bending": self.bending, "shear": self.shear, "axial": self.axial, "foundation": self.foundation}
+
+
+def tooth_compliance(
+    gear: SpurGear,
+    load_angle,
+    *,
+    faults: Sequence[ToothFault] = (),
+    foundation: bool = True,
+    order: int = 20,
+    warn: bool = True,
+) -> ToothCompliance:
+    """All compliance components of one tooth at the given load angles (m/N)."""
+    bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order)
+    bs, ss, as_ = straight_root_compliance(gear, load_angle)
+    found = foundation_compliance(gear, load_angle, warn=warn) if foundation else np.zeros_like(bi)
+    return ToothCompliance(bending=bi + bs, shear=si + ss, axial=ai + as_, foundation=found)

@@ -1,0 +1,322 @@
+"""Time-varying mesh stiffness (TVMS) over a mesh period or a full revolution.
+
+Kinematics. Tooth pair i engages when the pinion has turned i·2π/z₁ from the reference
+(φ = 0 is the engagement of pair 0) and stays in contact for a pinion rotation
+ε_α·2π/z₁. During contact its point moves along the line of action as
+s = s_start + r_b1·(φ − i·2π/z₁), so the pinion roll angle ξ₁ = s/r_b1 is linear in rotation
+and the gear roll angle is ξ₂ = (T₁T₂ − s)/r_b2. Pair i couples pinion tooth i mod z₁ with
+gear tooth i mod z₂. Contact is half open: a pair counts from its engagement up to, not
+including, its release; so the double-contact zone spans exactly (ε_α − 1) of a mesh period
+(triple contact appears when ε_α > 2).
+
+Each pair's stiffness is the series combination of the Hertz term and both teeth's bending,
+shear, axial and (optionally) fillet-foundation compliances; the pairs in contact act in
+parallel. Compliances are computed once per distinct tooth (one healthy pinion tooth, one
+healthy gear tooth, and each faulted tooth) on the local grid of its meshing window and then
+assembled, so a full-revolution table costs little more than one mesh period.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from geardyn.errors import GeometryError, ParameterError
+from geardyn.geometry import GearPair
+from geardyn.stiffness.compliance import ToothCompliance, hertz_stiffness, tooth_compliance
+from geardyn.stiffness.faults.base import ToothFault
+
+__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles"]
+
+COMPONENTS = ("hertz", "bending", "shear", "axial", "foundation")
+
+
+def natural_period_cycles(pair: GearPair, faults: Sequence[ToothFault]) -> int:
+    """Mesh cycles after which the faulted mesh repeats.
+
+    1 for a healthy pair, z₁ (one pinion revolution) with faults on the pinion only, z₂ with
+    faults on the gear only, lcm(z₁, z₂) (the hunting period) with faults on both.
+    """
+    sides = {f.gear for f in faults}
+    z1, z2 = pair.pinion.n_teeth, pair.gear.n_teeth
+    if not sides:
+        return 1
+    if sides == {"pinion"}:
+        return z1
+    if sides == {"gear"}:
+        return z2
+    return math.lcm(z1, z2)
+
+
+@dataclass(frozen=True)
+class MeshStiffness:
+    """A TVMS table over one period of pinion rotation.
+
+    Attributes
+    ----------
+    pair
+        The gear pair.
+    angle
+        Pinion rotation of each sample, rad, uniform from 0 (engagement of pair 0) with step
+        ``period / angle.size``.
+    k
+        Mesh stiffness, N/m.
+    period
+        Pinion rotation covered by the table, rad (``n_mesh_cycles`` · 2π/z₁).
+    samples_per_mesh
+        Samples per mesh period.
+    n_mesh_cycles
+        Mesh periods in the table.
+    pair_index, pinion_tooth, gear_tooth
+        ``(n, max_pairs)`` integer arrays: the tooth pairs in contact at each sample
+        (−1 where a column is unused in ``pinion_tooth`` and ``gear_tooth``; ``pair_index``
+        is negative for pairs engaged before φ = 0, so use the tooth arrays as the mask).
+    k_pair
+        ``(n, max_pairs)`` stiffness of each pair in contact, N/m (0 where unused).
+    local_angle
+        Pinion rotation since engagement on the local grid of one meshing window, rad.
+    healthy_compliance
+        Compliance components (m/N) of a healthy tooth pair on ``local_angle``: keys
+        ``hertz``, ``bending_pinion``, ..., ``foundation_gear``.
+    options
+        The model options used (recorded in every result).
+    faults
+        The faults applied.
+    wall_time_s
+        Time of the computation, s.
+    """
+
+    pair: GearPair
+    angle: np.ndarray
+    k: np.ndarray
+    period: float
+    samples_per_mesh: int
+    n_mesh_cycles: int
+    pair_index: np.ndarray
+    pinion_tooth: np.ndarray
+    gear_tooth: np.ndarray
+    k_pair: np.ndarray
+    local_angle: np.ndarray
+    healthy_compliance: dict[str, np.ndarray] = field(repr=False)
+    options: dict[str, Any] = field(default_factory=dict)
+    faults: tuple = ()
+    wall_time_s: float = 0.0
+
+    @property
+    def contact_count(self) -> np.ndarray:
+        """Number of tooth pairs in contact at each sample."""
+        return np.sum(self.pinion_tooth >= 0, axis=1)
+
+    @property
+    def mean(self) -> float:
+        """Mean stiffness over the table, N/m."""
+        return float(np.mean(self.k))
+
+    @property
+    def min(self) -> float:
+        return float(np.min(self.k))
+
+    @property
+    def max(self) -> float:
+        return float(np.max(self.k))
+
+    def at(self, angle) -> np.ndarray:
+        """Stiffness at arbitrary pinion rotation (periodic linear interpolation), N/m."""
+        phi = np.mod(np.asarray(angle, dtype=float), self.period)
+        grid = np.append(self.angle, self.period)
+        vals = np.append(self.k, self.k[0])
+        return np.interp(phi, grid, vals)
+
+    def to_dataset(self):
+        """The table as an :class:`xarray.Dataset` with units and options in the attributes."""
+        import xarray as xr
+
+        ds = xr.Dataset(
+            {
+                "k": ("angle", self.k, {"units": "N/m", "long_name": "mesh stiffness"}),
+                "contact_count": ("angle", self.contact_count, {"long_name": "tooth pairs in contact"}),
+                "k_pair": (("angle", "slot"), self.k_pair, {"units": "N/m"}),
+                "pinion_tooth": (("angle", "slot"), self.pinion_tooth),
+                "gear_tooth": (("angle", "slot"), self.gear_tooth),
+            },
+            coords={"angle": ("angle", self.angle, {"units": "rad", "long_name": "pinion rotation"})},
+            attrs={
+                "period_rad": self.period,
+                "samples_per_mesh": self.samples_per_mesh,
+                "n_mesh_cycles": self.n_mesh_cycles,
+                "pair": self.pair.describe(),
+                **{f"option_{k}": (int(v) if isinstance(v, bool) else v) for k, v in self.options.items()},
+            },
+        )
+        return ds
+
+
+def _local_grid(pair: GearPair, samples_per_mesh: int) -> np.ndarray:
+    step = pair.mesh_angle / samples_per_mesh
+    n_local = math.ceil(pair.contact_ratio * samples_per_mesh - 1e-9)
+    local = np.arange(n_local) * step
+    return local[local < pair.contact_angle * (1.0 - 1e-12)]
+
+
+def _tooth_faults(faults: Sequence[ToothFault], side: str) -> dict[int, list[ToothFault]]:
+    out: dict[int, list[ToothFault]] = {}
+    for f in faults:
+        if f.gear == side:
+            out.setdefault(int(f.tooth), []).append(f)
+    return out
+
+
+def _contact_width_loss(gear, faults, height) -> np.ndarray:
+    loss = np.zeros_like(height)
+    if faults:
+        h = gear.half_thickness_of_param(gear.param_of_height(height))
+        for f in faults:
+            loss = loss + f.section_loss(gear, height, h).width
+    return loss
+
+
+def mesh_stiffness(
+    pair: GearPair,
+    *,
+    faults: Sequence[ToothFault] = (),
+    samples_per_mesh: int = 200,
+    foundation: bool = True,
+    quad_order: int = 20,
+    n_mesh_cycles: int | None = None,
+) -> MeshStiffness:
+    """Tabulate the mesh stiffness of ``pair`` over one period of pinion rotation.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    faults
+        Tooth faults (e.g. :class:`~geardyn.stiffness.faults.Pit`), each naming its gear and
+        tooth.
+    samples_per_mesh
+        Samples per mesh period (integer ≥ 8).
+    foundation
+        Include the Sainsot fillet-foundation term (default). ``False`` gives the seed's
+        four-component model, which overestimates the stiffness.
+    quad_order
+        Gauss–Legendre points per integration sub-interval.
+    n_mesh_cycles
+        Mesh periods to tabulate; default: the natural period
+        (:func:`natural_period_cycles`): 1 when healthy, a revolution of the faulted gear
+        otherwise. Must be a multiple of the natural period.
+
+    Returns
+    -------
+    MeshStiffness
+    """
+    t0 = time.perf_counter()
+    if isinstance(samples_per_mesh, bool) or not isinstance(samples_per_mesh, (int, np.integer)):
+        raise ParameterError(f"samples_per_mesh={samples_per_mesh!r} is not an integer")
+    if samples_per_mesh < 8:
+        raise ParameterError(f"samples_per_mesh={samples_per_mesh} must be >= 8")
+    faults = tuple(faults)
+    z = {"pinion": pair.pinion.n_teeth, "gear": pair.gear.n_teeth}
+    gears = {"pinion": pair.pinion, "gear": pair.gear}
+    for f in faults:
+        if f.gear not in gears:
+            raise GeometryError(f"fault gear={f.gear!r} must be 'pinion' or 'gear'")
+        if not 0 <= int(f.tooth) < z[f.gear]:
+            raise GeometryError(f"fault tooth={f.tooth!r} must lie in [0, {z[f.gear]}) on the {f.gear}")
+        f.validate(gears[f.gear])
+    natural = natural_period_cycles(pair, faults)
+    cycles = natural if n_mesh_cycles is None else int(n_mesh_cycles)
+    if cycles < 1 or cycles % natural:
+        raise ParameterError(f"n_mesh_cycles={n_mesh_cycles!r} must be a positive multiple of {natural}")
+
+    local = _local_grid(pair, samples_per_mesh)
+    s = pair.contact_position(local)
+    roll1, roll2 = pair.pinion_roll(s), pair.gear_roll(s)
+    angle1 = roll1 - pair.pinion.base_half_angle  # load angles α₁
+    angle2 = roll2 - pair.gear.base_half_angle
+    height = {
+        "pinion": pair.pinion.height_of_param(pair.pinion.param_of_roll(roll1)),
+        "gear": pair.gear.height_of_param(pair.gear.param_of_roll(roll2)),
+    }
+    load_angle = {"pinion": angle1, "gear": angle2}
+
+    def compliance(side: str, tooth_faults) -> ToothCompliance:
+        return tooth_compliance(
+            gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order
+        )
+
+    healthy = {side: compliance(side, ()) for side in gears}
+    per_tooth = {side: {t: compliance(side, fs) for t, fs in _tooth_faults(faults, side).items()} for side in gears}
+    width = min(pair.pinion.face_width, pair.gear.face_width)
+    width_loss = {
+        side: {t: _contact_width_loss(gears[side], fs, height[side]) for t, fs in _tooth_faults(faults, side).items()}
+        for side in gears
+    }
+    material = (
+        pair.pinion.youngs_modulus,
+        pair.pinion.poisson_ratio,
+        pair.gear.youngs_modulus,
+        pair.gear.poisson_ratio,
+    )
+
+    # assemble: sample n, slot j -> pair i = n // spm - j, local index m = n - i * spm
+    spm = samples_per_mesh
+    n_total = cycles * spm
+    n_local = local.size
+    max_pairs = math.ceil(n_local / spm) + 1
+    n = np.arange(n_total)[:, None]
+    i = n // spm - np.arange(max_pairs)[None, :]
+    m = n - i * spm
+    active = (m >= 0) & (m < n_local)
+    tooth1 = np.mod(i, z["pinion"])
+    tooth2 = np.mod(i, z["gear"])
+    mm = np.where(active, m, 0)
+
+    def tooth_total(side: str, teeth: np.ndarray) -> np.ndarray:
+        out = healthy[side].total[mm]
+        for t, comp in per_tooth[side].items():
+            sel = teeth == t
+            out = np.where(sel, comp.total[mm], out)
+        return out
+
+    def lost_width(side: str, teeth: np.ndarray) -> np.ndarray:
+        out = np.zeros(mm.shape)
+        for t, loss in width_loss[side].items():
+            out = np.where(teeth == t, loss[mm], out)
+        return out
+
+    contact_width = width - lost_width("pinion", tooth1) - lost_width("gear", tooth2)
+    if np.any(contact_width[active] <= 0):
+        raise GeometryError("faults remove the whole contact line on some tooth pair")
+    c_hertz = 1.0 / hertz_stiffness(np.where(active, contact_width, width), *material)
+    c_pair = c_hertz + tooth_total("pinion", tooth1) + tooth_total("gear", tooth2)
+    k_pair = np.where(active, 1.0 / c_pair, 0.0)
+    k = k_pair.sum(axis=1)
+
+    healthy_components = {"hertz": np.full(n_local, 1.0 / hertz_stiffness(width, *material))}
+    for side in gears:
+        for name, arr in healthy[side].as_dict().items():
+            healthy_components[f"{name}_{side}"] = arr
+
+    angle = np.arange(n_total) * (pair.mesh_angle / spm)
+    options = {"foundation": bool(foundation), "quad_order": int(quad_order), "samples_per_mesh": int(spm)}
+    return MeshStiffness(
+        pair=pair,
+        angle=angle,
+        k=k,
+        period=cycles * pair.mesh_angle,
+        samples_per_mesh=int(spm),
+        n_mesh_cycles=cycles,
+        pair_index=np.where(active, i, np.iinfo(np.int64).min),
+        pinion_tooth=np.where(active, tooth1, -1),
+        gear_tooth=np.where(active, tooth2, -1),
+        k_pair=k_pair,
+        local_angle=local,
+        healthy_compliance=healthy_components,
+        options=options,
+        faults=faults,
+        wall_time_s=time.perf_counter() - t0,
+    )
