@@ -285,8 +285,8 @@ class SpurGear:
         a = a2 - self.roll_of_radius(r_guess)
         for _ in range(max_iter):
             f = self.height_of_param(a) - x
-            dfda = rb * (a2 - a) * np.cos(a)
-            dfda = np.where(np.abs(dfda) < 1e-30, 1e-30, dfda)
+            dfda = rb * (a - a2) * np.cos(a)  # dx/dα < 0: height falls towards the root
+            dfda = np.where(np.abs(dfda) < 1e-30, -1e-30, dfda)
             step = f / dfda
             a = np.clip(a - step, -1.5, a2)
             if np.all(np.abs(step) < tol):

@@ -1,0 +1,157 @@
+"""A plain reference implementation of the mesh stiffness, for tests and benchmarks.
+
+Same physics as :mod:`geardyn.stiffness.compliance` and :mod:`geardyn.stiffness.mesh`, written
+the simple way: adaptive :func:`scipy.integrate.quad` for every integral at every contact
+position, the straight root part integrated numerically in x instead of in closed form, and
+the tooth pairs in contact found by a scalar loop over samples. It is slow on purpose and
+shares no quadrature or assembly code with the fast path, so agreement between the two
+checks both.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+from scipy.integrate import quad
+
+from geardyn.geometry import GearPair, SpurGear
+from geardyn.stiffness.compliance import SHEAR_FACTOR, foundation_compliance, hertz_stiffness
+from geardyn.stiffness.faults.base import ToothFault, section_properties
+
+__all__ = ["reference_mesh_stiffness", "reference_tooth_compliance"]
+
+_QUAD = {"epsabs": 0.0, "epsrel": 1e-12, "limit": 200}
+
+
+def _section(gear: SpurGear, faults, height: float, half_thickness: float):
+    loss = None
+    for f in faults:
+        part = f.section_loss(gear, np.array([height]), np.array([half_thickness]))
+        loss = part if loss is None else loss + part
+    area, inertia = section_properties(np.array([half_thickness]), gear.face_width, loss)
+    return float(area[0]), float(inertia[0])
+
+
+def reference_tooth_compliance(
+    gear: SpurGear, load_angle: float, *, faults: Sequence[ToothFault] = (), foundation: bool = True
+) -> float:
+    """Total compliance (bending + shear + axial [+ foundation]) of one tooth, m/N."""
+    a1 = float(load_angle)
+    c1, s1 = math.cos(a1), math.sin(a1)
+    rb, a2 = gear.base_radius, gear.base_half_angle
+    e, g = gear.youngs_modulus, gear.shear_modulus
+    x0 = gear.root_projection
+    points = sorted(
+        float(gear.param_of_height(x))
+        for f in faults
+        for x in np.atleast_1d(f.breakpoints(gear))
+        if gear.form_height < x < gear.tip_height
+    )
+
+    def integrand(alpha: float) -> float:
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        dx = rb * (a2 - alpha) * ca
+        h = rb * ((a2 - alpha) * ca + sa)
+        proj = rb * ((alpha - a2) * sa + ca)
+        area, inertia = _section(gear, faults, proj - x0, h)
+        moment = rb - proj * c1
+        return dx * (moment**2 / (e * inertia) + SHEAR_FACTOR * c1**2 / (g * area) + s1**2 / (e * area))
+
+    lo, hi = -a1, gear.root_param
+    inside = [p for p in points if lo < p < hi]
+    total = 0.0
+    edges = [lo, *inside, hi]
+    for a, b in zip(edges[:-1], edges[1:]):
+        total += quad(integrand, a, b, **_QUAD)[0]
+    if gear.root_straight:
+        # constant section of the base-circle half thickness from the root circle up
+        h_b = rb * math.sin(a2)
+        area0 = 2.0 * h_b * gear.face_width
+        inertia0 = (2.0 / 3.0) * h_b**3 * gear.face_width
+        d1 = rb * math.cos(a2) - x0
+
+        def straight(x: float) -> float:
+            moment = rb - (x0 + x) * c1
+            return moment**2 / (e * inertia0) + SHEAR_FACTOR * c1**2 / (g * area0) + s1**2 / (e * area0)
+
+        total += quad(straight, 0.0, d1, **_QUAD)[0]
+    if foundation:
+        total += float(foundation_compliance(gear, a1, warn=False))
+    return total
+
+
+def reference_mesh_stiffness(
+    pair: GearPair,
+    *,
+    faults: Sequence[ToothFault] = (),
+    samples_per_mesh: int = 200,
+    foundation: bool = True,
+    n_mesh_cycles: int | None = None,
+) -> np.ndarray:
+    """Mesh stiffness (N/m) on the grid of :func:`geardyn.stiffness.mesh_stiffness`."""
+    from geardyn.stiffness.mesh import natural_period_cycles
+
+    cycles = natural_period_cycles(pair, faults) if n_mesh_cycles is None else int(n_mesh_cycles)
+    z1, z2 = pair.pinion.n_teeth, pair.gear.n_teeth
+    step = pair.mesh_angle / samples_per_mesh
+    width = min(pair.pinion.face_width, pair.gear.face_width)
+    cache: dict[tuple, float] = {}
+
+    def tooth(side: str, index: int, m: int) -> float:
+        faults_here = tuple(f for f in faults if f.gear == side and f.tooth == index)
+        key = (side, index if faults_here else -1, m)
+        if key not in cache:
+            s = pair.contact_start + pair.pinion.base_radius * m * step
+            if side == "pinion":
+                gear, roll = pair.pinion, s / pair.pinion.base_radius
+            else:
+                gear, roll = pair.gear, (pair.line_of_action_length - s) / pair.gear.base_radius
+            cache[key] = reference_tooth_compliance(
+                gear, roll - gear.base_half_angle, faults=faults_here, foundation=foundation
+            )
+        return cache[key]
+
+    def lost_width(side: str, index: int, m: int) -> float:
+        s = pair.contact_start + pair.pinion.base_radius * m * step
+        gear = pair.pinion if side == "pinion" else pair.gear
+        roll = s / gear.base_radius if side == "pinion" else (pair.line_of_action_length - s) / gear.base_radius
+        alpha = gear.base_half_angle - roll
+        x = float(gear.height_of_param(alpha))
+        h = float(gear.half_thickness_of_param(alpha))
+        return sum(
+            float(f.section_loss(gear, np.array([x]), np.array([h])).width[0])
+            for f in faults
+            if f.gear == side and f.tooth == index
+        )
+
+    out = np.zeros(cycles * samples_per_mesh)
+    for n in range(out.size):
+        phi = n * step
+        total = 0.0
+        first = math.floor(phi / pair.mesh_angle)
+        for i in range(first - 3, first + 1):
+            local = phi - i * pair.mesh_angle
+            m = n - i * samples_per_mesh
+            if m < 0 or local >= pair.contact_angle * (1.0 - 1e-12):
+                continue
+            t1, t2 = i % z1, i % z2
+            w = width - lost_width("pinion", t1, m) - lost_width("gear", t2, m)
+            c = (
+                1.0
+                / float(
+                    hertz_stiffness(
+                        w,
+                        pair.pinion.youngs_modulus,
+                        pair.pinion.poisson_ratio,
+                        pair.gear.youngs_modulus,
+                        pair.gear.poisson_ratio,
+                    )
+                )
+                + tooth("pinion", t1, m)
+                + tooth("gear", t2, m)
+            )
+            total += 1.0 / c
+        out[n] = total
+    return out
