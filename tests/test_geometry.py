@@ -67,7 +67,12 @@ def test_height_param_roundtrip():
     alpha = np.linspace(g.param_of_roll(g.tip_roll_angle), g.root_param, 50)
     x = g.height_of_param(alpha)
     assert np.all(np.diff(x) < 0)  # height falls as alpha rises towards the root
-    np.testing.assert_allclose(g.param_of_height(x), alpha, rtol=0, atol=1e-12)
+    back = g.param_of_height(x)
+    # forward error at round-off of the height (~1e-18 m on a 2 mm tooth)
+    np.testing.assert_allclose(g.height_of_param(back), x, rtol=0, atol=1e-17)
+    # the parameter itself is ill-conditioned only at the base circle, where dx/dα = 0 and a
+    # height error e gives an α error sqrt(2e / (r_b cos α₂)) ~ 1e-8; elsewhere round-off
+    np.testing.assert_allclose(back[:-1], alpha[:-1], rtol=0, atol=1e-12)
 
 
 def test_kinematics_start_and_end_on_tip_circles(classic_pair):

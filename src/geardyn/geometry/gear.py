@@ -272,26 +272,23 @@ class SpurGear:
         r = np.asarray(radius, dtype=float)
         return np.sqrt(np.maximum((r / self.base_radius) ** 2 - 1.0, 0.0))
 
-    def param_of_height(self, height, *, tol: float = 1e-14, max_iter: int = 60):
-        """Invert :meth:`height_of_param` on the involute part (Newton, vectorised).
+    def param_of_height(self, height):
+        """Invert :meth:`height_of_param` on the involute part (vectorised bisection).
 
-        Valid for heights between the lower end of the involute and the tip.
+        Height is monotone in α but flat at the base circle (dx/dα = r_b(α − α₂) cos α → 0),
+        where Newton's method stalls, so bisect: 64 halvings of the bracket reach round-off.
+        Heights outside [x(α₂), x(tip)] are clamped to the ends of the bracket.
         """
         x = np.asarray(height, dtype=float)
         a2 = self.base_half_angle
-        rb = self.base_radius
-        # start from the roll angle of the radius whose projection is the target height
-        r_guess = np.maximum(x + self.root_projection, self.form_radius)
-        a = a2 - self.roll_of_radius(r_guess)
-        for _ in range(max_iter):
-            f = self.height_of_param(a) - x
-            dfda = rb * (a - a2) * np.cos(a)  # dx/dα < 0: height falls towards the root
-            dfda = np.where(np.abs(dfda) < 1e-30, -1e-30, dfda)
-            step = f / dfda
-            a = np.clip(a - step, -1.5, a2)
-            if np.all(np.abs(step) < tol):
-                break
-        return a
+        lo = np.full(x.shape, max(a2 - 1.2 * self.tip_roll_angle - 0.05, -1.5))  # above the tip
+        hi = np.full(x.shape, a2)
+        for _ in range(64):
+            mid = 0.5 * (lo + hi)
+            above = self.height_of_param(mid) > x  # still above the target: move towards the root
+            lo = np.where(above, mid, lo)
+            hi = np.where(above, hi, mid)
+        return 0.5 * (lo + hi)
 
     @cached_property
     def tip_height(self) -> float:
