@@ -1,0 +1,238 @@
+"""``geardyn stiffness``: the time-varying mesh stiffness of a preset or configuration file.
+
+Healthy pair: one mesh period is tabulated (the healthy mesh repeats every mesh period).
+With pits (options from :mod:`geardyn.cli.common`, when that module is present) the damaged
+table covers a full revolution of the damaged gear and is what ``--out`` and ``--plot`` show,
+against the healthy one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+from contextlib import ExitStack
+from pathlib import Path
+from typing import Any
+
+from geardyn.errors import ConfigError, GeometryError
+
+# figure formats matplotlib writes without extra packages
+_PLOT_FORMATS = ("png", "pdf", "svg")
+# keys of the config's [stiffness] table that this command reads
+_STIFFNESS_KEYS = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
+_DEFAULTS = {"foundation": True, "samples_per_mesh": 200, "quad_order": 20}
+
+
+def _optional(module: str):
+    """Import ``module`` if it exists yet (pit support is written alongside this command)."""
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and module.startswith(exc.name):
+            return None
+        raise
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "stiffness",
+        help="time-varying mesh stiffness (potential energy method), compared with ISO 6336",
+        description="Tabulate the time-varying mesh stiffness of a gear pair and compare its mean "
+        "with ISO 6336-1 method B.",
+    )
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--preset", metavar="NAME", help="a shipped preset (see `geardyn presets`)")
+    src.add_argument("--config", metavar="FILE", help="a TOML file in the preset format")
+    p.add_argument(
+        "--foundation",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="include the fillet-foundation compliance (default: the config's [stiffness] "
+        "foundation, else on)",
+    )
+    p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default 200)")
+    p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default 20)")
+    p.add_argument("--out", metavar="FILE", help="write the stiffness table as CSV")
+    p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    common = _optional("geardyn.cli.common")
+    if common is not None:
+        common.add_fault_arguments(p)
+    p.set_defaults(func=run)
+
+
+def _load(args):
+    from geardyn.presets import load_config, load_preset
+
+    if args.preset is not None:
+        return load_preset(args.preset), args.preset
+    return load_config(args.config), str(args.config)
+
+
+def _options(args, config) -> dict[str, Any]:
+    """Model options: command-line flags over the config's [stiffness] table over defaults."""
+    table = config.table("stiffness")
+    unknown = sorted(set(table) - set(_STIFFNESS_KEYS))
+    if unknown:
+        raise ConfigError(
+            f"{config.source}: [stiffness] has unknown key(s) {', '.join(unknown)}; "
+            f"allowed: {', '.join(_STIFFNESS_KEYS)}"
+        )
+    options = dict(_DEFAULTS)
+    for key, kind in _STIFFNESS_KEYS.items():
+        if key in table:
+            value = table[key]
+            if type(value) is not kind:  # bool is an int subclass: compare exactly
+                raise ConfigError(f"{config.source}: [stiffness] {key}={value!r} must be a {kind.__name__}")
+            options[key] = value
+        flag = getattr(args, key)
+        if flag is not None:
+            options[key] = flag
+    return options
+
+
+def _check_outputs(args) -> None:
+    from geardyn.io import check_writable
+
+    paths = [check_writable(p) for p in (args.out, args.plot) if p is not None]
+    if len(paths) == 2 and paths[0].resolve() == paths[1].resolve():
+        raise ConfigError(f"--out and --plot name the same file {args.out!r}")
+    if args.plot is not None:
+        fmt = Path(args.plot).suffix.lower().lstrip(".")
+        if fmt not in _PLOT_FORMATS:
+            raise ConfigError(f"--plot {args.plot!r}: unknown figure format {fmt!r}; use one of {', '.join(_PLOT_FORMATS)}")
+
+
+def _write_csv(path: Path, table, healthy=None) -> None:
+    import numpy as np
+
+    columns = [table.angle, np.degrees(table.angle), table.k, table.contact_count]
+    names = ["angle_rad", "angle_deg", "k_N_per_m", "contact_count"]
+    fmt = ["%.12g", "%.10g", "%.10e", "%d"]
+    if healthy is not None:
+        columns.append(healthy.at(table.angle))
+        names.append("k_healthy_N_per_m")
+        fmt.append("%.10e")
+    np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(names), comments="", fmt=fmt)
+
+
+def _summary(config_name: str, pair, healthy, options: dict[str, Any]) -> dict[str, Any]:
+    from geardyn.stiffness.iso6336 import iso6336_stiffness
+
+    try:
+        iso = iso6336_stiffness(pair)
+        iso_mesh, iso_single, iso_note = iso.mesh, iso.single, None
+    except GeometryError as exc:  # outside ISO's regression range: no cross-check, not an error
+        iso_mesh = iso_single = None
+        iso_note = str(exc)
+    out = {
+        "source": config_name,
+        "pair": pair.describe(),
+        "contact_ratio": pair.contact_ratio,
+        "k_min_N_per_m": healthy.min,
+        "k_max_N_per_m": healthy.max,
+        "k_mean_N_per_m": healthy.mean,
+        "iso6336_c_gamma_N_per_m": iso_mesh,
+        "iso6336_c_prime_N_per_m": iso_single,
+        "mean_over_iso6336": None if iso_mesh is None else healthy.mean / iso_mesh,
+        "hertz_N_per_m": 1.0 / float(healthy.healthy_compliance["hertz"][0]),
+        "foundation": options["foundation"],
+        "samples_per_mesh": options["samples_per_mesh"],
+        "quad_order": options["quad_order"],
+        "n_mesh_cycles": healthy.n_mesh_cycles,
+        "period_rad": healthy.period,
+        "wall_time_s": healthy.wall_time_s,
+    }
+    if iso_note is not None:
+        out["iso6336_note"] = iso_note
+    return out
+
+
+def _print_human(summary: dict[str, Any], written: list[str]) -> None:
+    print(f"geardyn stiffness: {summary['source']}: {summary['pair']}")
+    print(
+        f"  model: potential energy method, foundation {'on' if summary['foundation'] else 'off'}, "
+        f"{summary['samples_per_mesh']} samples per mesh, quadrature order {summary['quad_order']}"
+    )
+    print(
+        f"  mesh stiffness (healthy): min {summary['k_min_N_per_m']:.4g}  mean {summary['k_mean_N_per_m']:.4g}"
+        f"  max {summary['k_max_N_per_m']:.4g} N/m"
+    )
+    iso = summary["iso6336_c_gamma_N_per_m"]
+    if iso is None:
+        print(f"  ISO 6336-1 method B: not applicable ({summary['iso6336_note']})")
+    else:
+        print(f"  ISO 6336-1 method B c_gamma_alpha {iso:.4g} N/m: PEM mean / ISO = {summary['mean_over_iso6336']:.3f}")
+    print(f"  Hertz contact stiffness {summary['hertz_N_per_m']:.4g} N/m")
+    for key, value in summary.items():
+        if key.startswith("damage") or key.startswith("damaged"):
+            shown = f"{value:.4g}" if isinstance(value, float) else value
+            print(f"  {key}: {shown}")
+    print(f"  computed in {summary['wall_time_s'] * 1e3:.1f} ms")
+    for path in written:
+        print(f"  wrote {path}")
+
+
+def run(args) -> int:
+    from geardyn.io import atomic_path
+    from geardyn.stiffness import mesh_stiffness
+
+    config, name = _load(args)
+    options = _options(args, config)
+    _check_outputs(args)
+    pair = config.pair
+
+    common = _optional("geardyn.cli.common")
+    faults = tuple(common.faults_from_args(args, pair)) if common is not None else ()
+
+    healthy = mesh_stiffness(pair, **options)
+    summary = _summary(name, pair, healthy, options)
+    damaged = None
+    if faults:
+        damaged = mesh_stiffness(pair, faults=faults, **options)
+        summary_module = _optional("geardyn.stiffness.faults.summary")
+        if summary_module is not None:
+            damage = summary_module.damage_summary(damaged, healthy)
+            clash = sorted(set(damage) & set(summary))
+            if clash:  # a silent overwrite would hide the healthy figures
+                raise RuntimeError(f"damage_summary keys clash with the stiffness summary: {clash}")
+            summary.update(damage)
+        summary["n_faults"] = len(faults)
+        summary["n_mesh_cycles"] = damaged.n_mesh_cycles
+        summary["period_rad"] = damaged.period
+        summary["wall_time_healthy_s"] = healthy.wall_time_s
+        summary["wall_time_s"] = damaged.wall_time_s
+
+    written: list[str] = []
+    with ExitStack() as stack:  # both files appear, or neither
+        if args.out is not None:
+            tmp = stack.enter_context(atomic_path(args.out))
+            if damaged is None:
+                _write_csv(tmp, healthy)
+            else:
+                _write_csv(tmp, damaged, healthy)
+            written.append(args.out)
+        if args.plot is not None:
+            from geardyn.report.plot_stiffness import figure_tvms
+
+            tmp = stack.enter_context(atomic_path(args.plot))
+            fig = figure_tvms(healthy, damaged=damaged, title=f"{name}: {pair.describe()}")
+            fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
+            written.append(args.plot)
+
+    if args.json:
+        print(json.dumps({k: _jsonable(v) for k, v in summary.items()}))
+    else:
+        _print_human(summary, written)
+    return 0
+
+
+def _jsonable(value):
+    """Plain Python scalars (numpy floats and NaN are not valid JSON as they come)."""
+    if hasattr(value, "item") and not isinstance(value, (list, dict)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
