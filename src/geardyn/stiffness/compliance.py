@@ -138,7 +138,7 @@ def involute_compliance(
     load_angle,
     *,
     faults: Sequence[ToothFault] = (),
-    order: int = 20,
+    order: int = 24,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Bending, shear and axial compliance of the involute part, m/N.
 
@@ -262,7 +262,7 @@ def tooth_compliance(
     *,
     faults: Sequence[ToothFault] = (),
     foundation: bool = True,
-    order: int = 20,
+    order: int = 24,
     warn: bool = True,
 ) -> ToothCompliance:
     """All compliance components of one tooth at the given load angles (m/N)."""

@@ -185,7 +185,7 @@ def mesh_stiffness(
     faults: Sequence[ToothFault] = (),
     samples_per_mesh: int = 200,
     foundation: bool = True,
-    quad_order: int = 20,
+    quad_order: int = 24,
     n_mesh_cycles: int | None = None,
 ) -> MeshStiffness:
     """Tabulate the mesh stiffness of ``pair`` over one period of pinion rotation.
