@@ -1,0 +1,17 @@
+"""6-DOF torsional–lateral dynamics of a one-stage spur gearbox.
+
+See :mod:`geardyn.dynamics.model` for the equations, :func:`simulate` for the solvers and
+docs/dynamics.md for the sampling rule and the validation.
+"""
+
+from geardyn.dynamics.modal import ModalResult, modal_analysis
+from geardyn.dynamics.model import DOF_NAMES, DynamicsParameters, GearDynamicsModel, from_mapping
+from geardyn.dynamics.results import SimulationResult, load_dataset, recompute
+from geardyn.dynamics.sampling import Sampling, choose_sampling
+from geardyn.dynamics.simulate import simulate
+
+__all__ = [
+    "DOF_NAMES", "DynamicsParameters", "GearDynamicsModel", "ModalResult", "Sampling",
+    "SimulationResult", "choose_sampling", "from_mapping", "load_dataset", "modal_analysis",
+    "recompute", "simulate",
+]

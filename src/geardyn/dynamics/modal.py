@@ -1,0 +1,143 @@
+"""Modal analysis of the 6-DOF model at the mean mesh stiffness.
+
+Undamped natural frequencies and mass-normalised mode shapes come from the generalised
+eigenproblem K̄ φ = ω² M φ (K̄ = K_s + k̄ ppᵀ); the zero-frequency rigid rotation of the drive
+line is removed by working in the 5-DOF M-orthogonal complement of v. Damping ratios come
+from the complex eigenvalues λ of the first-order state matrix of the damped reduced system:
+the two eigenvalues λa, λb that belong to a mode give ω = sqrt(λa λb) and
+ζ = −(λa + λb) / (2 sqrt(λa λb)), which is −Re λ/|λ| for a complex-conjugate pair and still
+meaningful for an overdamped mode (two real eigenvalues, ζ > 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from geardyn.dynamics.model import DOF_NAMES, GearDynamicsModel
+
+__all__ = ["ModalResult", "modal_analysis", "state_matrix"]
+
+
+def state_matrix(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """A = [[0, I], [−M⁻¹K, −M⁻¹C]] for ẋ = A x with x = [q, q̇] (1/s)."""
+    n = m.shape[0]
+    minv = np.linalg.inv(m)
+    return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes of the model at the mean mesh stiffness.
+
+    Attributes
+    ----------
+    natural_frequencies
+        Undamped natural frequencies of the 5 elastic modes, Hz, ascending.
+    mode_shapes
+        (6, 5) mass-normalised mode shapes (columns), in the DOF order of ``DOF_NAMES``
+        (m and rad per sqrt(kg) / sqrt(kg m²)).
+    damping_ratios
+        (5,) modal damping ratios ζ from the state-matrix eigenvalues (> 1: overdamped).
+    damped_natural_frequencies
+        (5,) sqrt(λa λb)/2π of the eigenvalue pair assigned to each mode, Hz.
+    eigenvalues
+        (10,) complex eigenvalues of the reduced state matrix, 1/s, sorted by |λ|.
+    mesh_frequency_per_rpm
+        z1/60, Hz per rpm of the pinion.
+    """
+
+    natural_frequencies: np.ndarray
+    mode_shapes: np.ndarray = field(repr=False)
+    damping_ratios: np.ndarray
+    damped_natural_frequencies: np.ndarray = field(repr=False)
+    eigenvalues: np.ndarray = field(repr=False)
+    n_teeth_pinion: int
+    mean_stiffness: float
+
+    @property
+    def max_abs_eigenvalue(self) -> float:
+        """max |λ| of the state matrix, 1/s (sets an explicit method's stable step)."""
+        return float(np.max(np.abs(self.eigenvalues)))
+
+    def critical_speeds(self, harmonics=(1, 2, 3, 4)) -> list[dict]:
+        """Pinion speeds at which n·f_mesh meets a natural frequency: rpm = 60 f_n/(n z1).
+
+        Returns one record per (mode, harmonic) with keys ``mode`` (1-based),
+        ``natural_frequency_Hz``, ``harmonic``, ``rpm``.
+        """
+        out = []
+        for i, fn in enumerate(self.natural_frequencies):
+            for n in harmonics:
+                out.append({"mode": i + 1, "natural_frequency_Hz": float(fn), "harmonic": int(n),
+                            "rpm": float(60.0 * fn / (n * self.n_teeth_pinion))})
+        return out
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary."""
+        return {
+            "natural_frequencies_Hz": [float(x) for x in self.natural_frequencies],
+            "damping_ratios": [float(x) for x in self.damping_ratios],
+            "mode_shapes": {name: [float(x) for x in row] for name, row in zip(DOF_NAMES, self.mode_shapes)},
+            "max_abs_eigenvalue_per_s": self.max_abs_eigenvalue,
+            "mean_stiffness_N_per_m": self.mean_stiffness,
+            "critical_speeds": self.critical_speeds(),
+        }
+
+
+def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) -> ModalResult:
+    """Natural frequencies, mode shapes and damping ratios at a constant mesh stiffness.
+
+    Parameters
+    ----------
+    model
+        The 6-DOF model.
+    stiffness
+        Mesh stiffness to linearise at, N/m; default the table mean k̄. The mesh damping is
+        the model's c for that stiffness.
+    """
+    k = model.mean_stiffness if stiffness is None else float(stiffness)
+    c = float(model.mesh_damping_at(k))
+    t = model.reduced_basis
+    m_r = t.T @ model.mass_matrix @ t
+    k_r = t.T @ model.stiffness_matrix(k) @ t
+    c_r = t.T @ model.damping_matrix(c) @ t
+    w2, phi_r = scipy.linalg.eigh(k_r, m_r)  # phi_rᵀ m_r phi_r = I
+    w2 = np.clip(w2, 0.0, None)
+    freqs = np.sqrt(w2) / (2 * math.pi)
+    shapes = t @ phi_r
+    # normalise the sign: largest component positive, for reproducible output
+    idx = np.argmax(np.abs(shapes), axis=0)
+    shapes = shapes * np.sign(shapes[idx, np.arange(shapes.shape[1])])
+
+    lam, vec = np.linalg.eig(state_matrix(m_r, c_r, k_r))
+    order = np.argsort(np.abs(lam))
+    lam, vec = lam[order], vec[:, order]
+    # modal participation of each state eigenvector (displacement part) in each undamped mode
+    disp = vec[:5]
+    part = np.abs(phi_r.T @ m_r @ disp)
+    part = part / np.maximum(np.linalg.norm(part, axis=0, keepdims=True), 1e-300)
+    zeta = np.empty(5)
+    wd = np.empty(5)
+    free = set(range(lam.size))
+    # assign eigenvalue pairs to modes, most clearly identified first
+    for i in np.argsort(-np.max(part, axis=1)):
+        cand = sorted(free, key=lambda j: -part[i, j])[:2]
+        free.difference_update(cand)
+        la, lb = lam[cand[0]], lam[cand[1]]
+        prod = (la * lb).real
+        wn = math.sqrt(max(prod, 0.0))
+        zeta[i] = -(la + lb).real / (2 * wn) if wn > 0 else math.inf
+        wd[i] = wn / (2 * math.pi)
+    return ModalResult(
+        natural_frequencies=freqs,
+        mode_shapes=shapes,
+        damping_ratios=zeta,
+        damped_natural_frequencies=wd,
+        eigenvalues=lam,
+        n_teeth_pinion=model.n_teeth_pinion,
+        mean_stiffness=k,
+    )

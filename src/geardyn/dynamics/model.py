@@ -1,0 +1,471 @@
+"""The 6-DOF torsional–lateral model of a one-stage spur gearbox.
+
+Degrees of freedom, in this order (``DOF_NAMES``)::
+
+    q = [y1, y2, θ1, θ2, θm, θL]
+
+y1, y2 are the pinion and gear lateral displacements along the line of action (m, positive in
+the direction in which the pinion pushes the gear), θ1, θ2, θm, θL the rotations of pinion,
+gear, motor and load (rad). Lagrange's equations of the seed's energies (its Eqs. 1–3) give
+
+    M q̈ + C(t) q̇ + K(t) q = f
+
+with M = diag(m1, m2, J1, J2, Jm, JL), the mesh vector p = [1, −1, r_b1, −r_b2, 0, 0]
+(dynamic transmission error δ = pᵀq = y1 − y2 + r_b1 θ1 − r_b2 θ2),
+
+    K(t) = K_s + k(t) p pᵀ,        C(t) = C_s + c(t) p pᵀ,
+
+K_s = diag(k1, k2) on the lateral block plus [[kp, −kp], [−kp, kp]] on (θm, θ1) and
+[[kg, −kg], [−kg, kg]] on (θ2, θL) (C_s alike), and f = [0, 0, 0, 0, T_m, −T_L] with
+T_L = T_m r_b2 / r_b1 (static balance). This corrects the seed's matrix rows 5–6 and Eq. 9
+(seed errata 10–11): the printed motor row has −k_p on the diagonal and the printed load
+equation the wrong sign. The kinetic energy's x1, x2 terms are dropped, which is exact for a
+spur pair with isotropic bearings because x is decoupled from the line of action (erratum 12).
+
+The free drive line can rotate rigidly: v = [0, 0, 1, r_b1/r_b2, 1, r_b1/r_b2] satisfies
+K v = C v = 0 and pᵀv = 0. Solvers therefore work in deviation coordinates
+q̃ = q − Ω t v (exact, since K v = C v = 0: the equations for q̃ are the same with the same f),
+and reduce to the 5-DOF M-orthogonal complement of v (:meth:`GearDynamicsModel.reduced_basis`).
+
+References
+----------
+Bartelmus, W. (2001). Mathematical modelling and computer simulations as an aid to gearbox
+diagnostics. Mech. Syst. Signal Process. 15(5), 855–871. doi:10.1006/mssp.2001.1411
+Mohammed, O. D., Rantatalo, M., Aidanpää, J.-O. (2015). Dynamic modelling of a one-stage spur
+gear system and vibration-based tooth crack detection analysis. Mech. Syst. Signal Process.
+54–55, 293–305. doi:10.1016/j.ymssp.2014.09.001
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from functools import cached_property
+from typing import Any, Mapping, Protocol
+
+import numpy as np
+
+from geardyn.errors import ConfigError, GeardynError, ParameterError
+from geardyn.units import to_si
+
+__all__ = [
+    "DOF_NAMES",
+    "DOF_UNITS",
+    "DynamicsParameters",
+    "GearDynamicsModel",
+    "StiffnessTable",
+    "from_mapping",
+]
+
+DOF_NAMES = ("y1", "y2", "theta1", "theta2", "theta_m", "theta_L")
+DOF_UNITS = ("m", "m", "rad", "rad", "rad", "rad")
+
+
+class StiffnessTable(Protocol):
+    """What the model needs from a mesh-stiffness table (``geardyn.stiffness.MeshStiffness``).
+
+    ``angle`` is a uniform grid of pinion rotation (rad) starting at 0 and spanning
+    [0, ``period``); ``k`` the mesh stiffness there (N/m); ``period`` = 2π/z1 ·
+    ``n_mesh_cycles``; ``samples_per_mesh`` the number of grid points per mesh cycle.
+    """
+
+    angle: np.ndarray
+    k: np.ndarray
+    period: float
+    samples_per_mesh: int
+    n_mesh_cycles: int
+
+
+def _positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
+        raise ParameterError(f"{name}={value!r} must be a finite number > 0")
+
+
+def _non_negative(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 0):
+        raise ParameterError(f"{name}={value!r} must be a finite number >= 0")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicsParameters:
+    """Lumped parameters of the 6-DOF model, SI units.
+
+    Parameters
+    ----------
+    pinion_mass, gear_mass
+        m1, m2, kg.
+    pinion_inertia, gear_inertia, motor_inertia, load_inertia
+        J1, J2, Jm, JL, kg m².
+    pinion_bearing_stiffness, gear_bearing_stiffness
+        k1, k2 along the line of action, N/m.
+    pinion_bearing_damping, gear_bearing_damping
+        c1, c2, N s/m.
+    input_coupling_stiffness, output_coupling_stiffness
+        kp (motor–pinion), kg (gear–load) torsional stiffness, N m/rad.
+    input_coupling_damping, output_coupling_damping
+        cp, cg, N m s/rad.
+    input_torque
+        T_m, N m; the load torque is T_m r_b2/r_b1 (static balance).
+    mesh_damping
+        c̄, the mesh damping in N s/m, given directly; exclusive with ``mesh_damping_ratio``.
+    mesh_damping_ratio
+        ζ: c̄ = 2 ζ sqrt(k̄ m_e) with the mean mesh stiffness k̄ and the torsional equivalent
+        mass m_e = J1 J2 / (J1 r_b2² + J2 r_b1²), kg.
+    mesh_damping_proportional
+        If true, c(t) = c̄ k(t)/k̄ (damping proportional to the mesh stiffness); otherwise
+        c(t) = c̄.
+
+    Raises
+    ------
+    ParameterError
+        A non-finite or non-positive mass, inertia or stiffness, a negative damping, a
+        non-finite torque, or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
+    """
+
+    pinion_mass: float
+    gear_mass: float
+    pinion_inertia: float
+    gear_inertia: float
+    motor_inertia: float
+    load_inertia: float
+    pinion_bearing_stiffness: float
+    gear_bearing_stiffness: float
+    pinion_bearing_damping: float
+    gear_bearing_damping: float
+    input_coupling_stiffness: float
+    output_coupling_stiffness: float
+    input_coupling_damping: float
+    output_coupling_damping: float
+    input_torque: float
+    mesh_damping: float | None = None
+    mesh_damping_ratio: float | None = None
+    mesh_damping_proportional: bool = False
+
+    def __post_init__(self) -> None:
+        for name in (
+            "pinion_mass", "gear_mass", "pinion_inertia", "gear_inertia", "motor_inertia",
+            "load_inertia", "pinion_bearing_stiffness", "gear_bearing_stiffness",
+            "input_coupling_stiffness", "output_coupling_stiffness",
+        ):
+            _positive(name, getattr(self, name))
+        for name in (
+            "pinion_bearing_damping", "gear_bearing_damping", "input_coupling_damping",
+            "output_coupling_damping",
+        ):
+            _non_negative(name, getattr(self, name))
+        t = self.input_torque
+        if not (isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)):
+            raise ParameterError(f"input_torque={t!r} must be a finite number")
+        if (self.mesh_damping is None) == (self.mesh_damping_ratio is None):
+            raise ParameterError(
+                "give exactly one of mesh_damping (N s/m) and mesh_damping_ratio; got "
+                f"mesh_damping={self.mesh_damping!r}, mesh_damping_ratio={self.mesh_damping_ratio!r}"
+            )
+        if self.mesh_damping is not None:
+            _non_negative("mesh_damping", self.mesh_damping)
+        else:
+            _non_negative("mesh_damping_ratio", self.mesh_damping_ratio)
+        if not isinstance(self.mesh_damping_proportional, bool):
+            raise ParameterError(f"mesh_damping_proportional={self.mesh_damping_proportional!r} must be true or false")
+
+
+# TOML key -> SI unit for pint; None: a plain (unit-less) value
+_UNITS: dict[str, str | None] = {
+    "pinion_mass": "kg",
+    "gear_mass": "kg",
+    "pinion_inertia": "kg*m**2",
+    "gear_inertia": "kg*m**2",
+    "motor_inertia": "kg*m**2",
+    "load_inertia": "kg*m**2",
+    "pinion_bearing_stiffness": "N/m",
+    "gear_bearing_stiffness": "N/m",
+    "pinion_bearing_damping": "N*s/m",
+    "gear_bearing_damping": "N*s/m",
+    "input_coupling_stiffness": "N*m/rad",
+    "output_coupling_stiffness": "N*m/rad",
+    "input_coupling_damping": "N*m*s/rad",
+    "output_coupling_damping": "N*m*s/rad",
+    "input_torque": "N*m",
+    "mesh_damping": "N*s/m",
+    "mesh_damping_ratio": "",
+    "mesh_damping_proportional": None,
+}
+# shorthands that set the pinion and gear (input and output) values together
+_SHORTHANDS = {
+    "bearing_stiffness": ("pinion_bearing_stiffness", "gear_bearing_stiffness"),
+    "bearing_damping": ("pinion_bearing_damping", "gear_bearing_damping"),
+    "coupling_stiffness": ("input_coupling_stiffness", "output_coupling_stiffness"),
+    "coupling_damping": ("input_coupling_damping", "output_coupling_damping"),
+}
+
+
+def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> DynamicsParameters:
+    """Parse a ``[dynamics]`` table (values with units, e.g. ``pinion_mass = "0.96 kg"``).
+
+    Plain numbers are taken to be in SI units. ``bearing_stiffness``, ``bearing_damping``,
+    ``coupling_stiffness`` and ``coupling_damping`` set the pinion/gear (input/output) pair
+    together.
+
+    Raises
+    ------
+    ConfigError
+        Unknown, duplicated or missing keys, or values pint cannot convert.
+    ParameterError
+        Values out of range (see :class:`DynamicsParameters`).
+    """
+    if not isinstance(table, Mapping) or not table:
+        raise ConfigError(f"[{where}] table is missing or empty; it needs the 6-DOF model's parameters")
+    allowed = set(_UNITS) | set(_SHORTHANDS)
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise ConfigError(f"[{where}] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
+    expanded: dict[str, Any] = {}
+    for key, value in table.items():
+        for target in _SHORTHANDS.get(key, (key,)):
+            if target in expanded:
+                raise ConfigError(f"[{where}] sets {target} twice (directly and through a shorthand)")
+            expanded[target] = value
+    kwargs: dict[str, Any] = {}
+    for key, value in expanded.items():
+        unit = _UNITS[key]
+        if unit is None:
+            if not isinstance(value, bool):
+                raise ConfigError(f"[{where}] {key}={value!r} must be true or false")
+            kwargs[key] = value
+        else:
+            kwargs[key] = to_si(value, unit, name=f"[{where}] {key}")
+    required = [f.name for f in fields(DynamicsParameters) if f.default is not None and f.name not in kwargs
+                and f.name != "mesh_damping_proportional"]
+    if required:
+        raise ConfigError(f"[{where}] is missing the required key(s) {', '.join(required)}")
+    try:
+        return DynamicsParameters(**kwargs)
+    except GeardynError as exc:
+        raise type(exc)(f"[{where}] {exc}") from None
+
+
+@dataclass(frozen=True)
+class GearDynamicsModel:
+    """The assembled 6-DOF model: parameters, base radii and the mesh-stiffness table.
+
+    Parameters
+    ----------
+    params
+        Lumped parameters.
+    pinion_base_radius, gear_base_radius
+        r_b1, r_b2, m.
+    n_teeth_pinion
+        z1; one mesh cycle is 2π/z1 of pinion rotation.
+    stiffness_angle, stiffness
+        The mesh-stiffness table: a uniform grid of pinion rotation (rad) starting at 0 and
+        spanning [0, ``stiffness_period``), and k there (N/m).
+    stiffness_period
+        Pinion rotation (rad) after which the table repeats.
+    samples_per_mesh, n_mesh_cycles
+        Table points per mesh cycle; mesh cycles per table period.
+    config_toml, description
+        Provenance stored with results (the configuration's TOML text; a free-form
+        description of faults etc.). They do not enter the computation.
+
+    Notes
+    -----
+    k(t) is the periodic linear interpolation of the table at the nominal pinion angle
+    φ = Ω t (:meth:`mesh_stiffness_at`). Every solver uses this one definition.
+    """
+
+    params: DynamicsParameters
+    pinion_base_radius: float
+    gear_base_radius: float
+    n_teeth_pinion: int
+    stiffness_angle: np.ndarray = field(repr=False)
+    stiffness: np.ndarray = field(repr=False)
+    stiffness_period: float
+    samples_per_mesh: int
+    n_mesh_cycles: int
+    config_toml: str | None = field(default=None, repr=False, compare=False)
+    description: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.params, DynamicsParameters):
+            raise ParameterError("params must be a DynamicsParameters instance")
+        _positive("pinion_base_radius", self.pinion_base_radius)
+        _positive("gear_base_radius", self.gear_base_radius)
+        for name in ("n_teeth_pinion", "samples_per_mesh", "n_mesh_cycles"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ParameterError(f"{name}={v!r} must be an integer >= 1")
+        k = np.ascontiguousarray(self.stiffness, dtype=float)
+        a = np.ascontiguousarray(self.stiffness_angle, dtype=float)
+        n = self.samples_per_mesh * self.n_mesh_cycles
+        if k.ndim != 1 or a.shape != k.shape or k.size != n:
+            raise ParameterError(
+                f"stiffness table has {k.size} values and {a.size} angles; expected "
+                f"samples_per_mesh*n_mesh_cycles = {n} of each"
+            )
+        if not np.all(np.isfinite(k)) or np.any(k <= 0):
+            raise ParameterError(f"mesh stiffness must be finite and > 0 (min {np.min(k)!r} N/m)")
+        period = 2 * math.pi / self.n_teeth_pinion * self.n_mesh_cycles
+        if not math.isclose(self.stiffness_period, period, rel_tol=1e-9):
+            raise ParameterError(
+                f"stiffness_period={self.stiffness_period!r} rad must equal 2*pi/z1*n_mesh_cycles = {period!r}"
+            )
+        step = period / n
+        if abs(a[0]) > 1e-9 * step or not np.allclose(np.diff(a), step, rtol=1e-6, atol=0):
+            raise ParameterError("stiffness table angles must be a uniform grid starting at 0 with step period/n")
+        k.setflags(write=False)
+        a.setflags(write=False)
+        object.__setattr__(self, "stiffness", k)
+        object.__setattr__(self, "stiffness_angle", a)
+
+    @classmethod
+    def from_table(cls, pair, params: DynamicsParameters, table: StiffnessTable, *,
+                   config_toml: str | None = None, description: str = "") -> GearDynamicsModel:
+        """Assemble the model from a gear pair, parameters and a mesh-stiffness table.
+
+        ``pair`` needs ``pinion.base_radius``, ``gear.base_radius``, ``pinion.n_teeth``;
+        ``table`` the fields of :class:`StiffnessTable`.
+        """
+        return cls(
+            params=params,
+            pinion_base_radius=float(pair.pinion.base_radius),
+            gear_base_radius=float(pair.gear.base_radius),
+            n_teeth_pinion=int(pair.pinion.n_teeth),
+            stiffness_angle=np.asarray(table.angle, dtype=float),
+            stiffness=np.asarray(table.k, dtype=float),
+            stiffness_period=float(table.period),
+            samples_per_mesh=int(table.samples_per_mesh),
+            n_mesh_cycles=int(table.n_mesh_cycles),
+            config_toml=config_toml,
+            description=description,
+        )
+
+    # --- derived scalars ---------------------------------------------------------------------
+    @cached_property
+    def mean_stiffness(self) -> float:
+        """k̄, the mean of the table over its period (uniform grid), N/m."""
+        return float(np.mean(self.stiffness))
+
+    @cached_property
+    def equivalent_mass(self) -> float:
+        """m_e = J1 J2 / (J1 r_b2² + J2 r_b1²), kg."""
+        p = self.params
+        return p.pinion_inertia * p.gear_inertia / (
+            p.pinion_inertia * self.gear_base_radius**2 + p.gear_inertia * self.pinion_base_radius**2
+        )
+
+    @cached_property
+    def mean_mesh_damping(self) -> float:
+        """c̄, N s/m (given, or 2 ζ sqrt(k̄ m_e))."""
+        p = self.params
+        if p.mesh_damping is not None:
+            return float(p.mesh_damping)
+        return 2.0 * p.mesh_damping_ratio * math.sqrt(self.mean_stiffness * self.equivalent_mass)
+
+    @cached_property
+    def load_torque(self) -> float:
+        """T_L = T_m r_b2 / r_b1, N m."""
+        return self.params.input_torque * self.gear_base_radius / self.pinion_base_radius
+
+    @cached_property
+    def mesh_period_angle(self) -> float:
+        """2π/z1, rad of pinion rotation per mesh cycle."""
+        return 2 * math.pi / self.n_teeth_pinion
+
+    # --- matrices ----------------------------------------------------------------------------
+    @cached_property
+    def mass_matrix(self) -> np.ndarray:
+        """M = diag(m1, m2, J1, J2, Jm, JL)."""
+        p = self.params
+        return np.diag([p.pinion_mass, p.gear_mass, p.pinion_inertia, p.gear_inertia,
+                        p.motor_inertia, p.load_inertia])
+
+    @cached_property
+    def mesh_vector(self) -> np.ndarray:
+        """p = [1, −1, r_b1, −r_b2, 0, 0]; δ = pᵀ q (m)."""
+        return np.array([1.0, -1.0, self.pinion_base_radius, -self.gear_base_radius, 0.0, 0.0])
+
+    def _structural(self, k1, k2, kp, kg) -> np.ndarray:
+        out = np.zeros((6, 6))
+        out[0, 0], out[1, 1] = k1, k2
+        # (θm, θ1) = indices (4, 2); (θ2, θL) = (3, 5)
+        for (i, j), c in (((4, 2), kp), ((3, 5), kg)):
+            out[i, i] += c
+            out[j, j] += c
+            out[i, j] -= c
+            out[j, i] -= c
+        return out
+
+    @cached_property
+    def structural_stiffness(self) -> np.ndarray:
+        """K_s (bearings and couplings), N/m and N m/rad."""
+        p = self.params
+        return self._structural(p.pinion_bearing_stiffness, p.gear_bearing_stiffness,
+                                p.input_coupling_stiffness, p.output_coupling_stiffness)
+
+    @cached_property
+    def structural_damping(self) -> np.ndarray:
+        """C_s (bearings and couplings), N s/m and N m s/rad."""
+        p = self.params
+        return self._structural(p.pinion_bearing_damping, p.gear_bearing_damping,
+                                p.input_coupling_damping, p.output_coupling_damping)
+
+    @cached_property
+    def mesh_outer(self) -> np.ndarray:
+        """p pᵀ."""
+        return np.outer(self.mesh_vector, self.mesh_vector)
+
+    @cached_property
+    def forcing(self) -> np.ndarray:
+        """f = [0, 0, 0, 0, T_m, −T_L], N m."""
+        return np.array([0.0, 0.0, 0.0, 0.0, self.params.input_torque, -self.load_torque])
+
+    @cached_property
+    def rigid_mode(self) -> np.ndarray:
+        """v = [0, 0, 1, r_b1/r_b2, 1, r_b1/r_b2] (rad per rad of pinion rotation)."""
+        g = self.pinion_base_radius / self.gear_base_radius
+        return np.array([0.0, 0.0, 1.0, g, 1.0, g])
+
+    def stiffness_matrix(self, k: float) -> np.ndarray:
+        """K = K_s + k p pᵀ for a mesh stiffness k (N/m)."""
+        return self.structural_stiffness + k * self.mesh_outer
+
+    def damping_matrix(self, c: float) -> np.ndarray:
+        """C = C_s + c p pᵀ for a mesh damping c (N s/m)."""
+        return self.structural_damping + c * self.mesh_outer
+
+    # --- the one definition of k(t) ----------------------------------------------------------
+    def mesh_stiffness_at(self, angle) -> np.ndarray:
+        """k at pinion angle(s) ``angle`` (rad): periodic linear interpolation of the table."""
+        n = self.stiffness.size
+        u = np.mod(np.asarray(angle, dtype=float) / self.stiffness_period, 1.0) * n
+        i = np.floor(u).astype(np.int64)
+        w = u - i
+        i = np.mod(i, n)  # u can round to exactly n
+        return (1.0 - w) * self.stiffness[i] + w * self.stiffness[(i + 1) % n]
+
+    def mesh_damping_at(self, k) -> np.ndarray:
+        """c for mesh stiffness value(s) ``k``: c̄, or c̄ k/k̄ when proportional, N s/m."""
+        k = np.asarray(k, dtype=float)
+        if self.params.mesh_damping_proportional:
+            return self.mean_mesh_damping * k / self.mean_stiffness
+        return np.full_like(k, self.mean_mesh_damping)
+
+    # --- rigid-mode reduction ----------------------------------------------------------------
+    @cached_property
+    def reduced_basis(self) -> np.ndarray:
+        """T (6×5): an orthonormal basis of the M-orthogonal complement of v (vᵀ M T = 0).
+
+        q̃ = a v + T z; since Kv = Cv = 0 and vᵀf = 0, a is decoupled (ä = 0) and z obeys
+        (TᵀMT) z̈ + (TᵀCT) ż + (TᵀKT) z = Tᵀ f exactly.
+        """
+        w = self.mass_matrix @ self.rigid_mode
+        # Householder-free construction: the last 5 right singular vectors of wᵀ span its null space
+        _, _, vt = np.linalg.svd(w[None, :])
+        return np.ascontiguousarray(vt[1:].T)
+
+    def static_deflection(self, k: float | None = None) -> np.ndarray:
+        """Static q̃ (M-orthogonal to v) under f for constant mesh stiffness k (default k̄)."""
+        k = self.mean_stiffness if k is None else k
+        t = self.reduced_basis
+        z = np.linalg.solve(t.T @ self.stiffness_matrix(k) @ t, t.T @ self.forcing)
+        return t @ z

@@ -1,0 +1,198 @@
+"""The result of a simulation, its xarray form, NetCDF files and recomputation from them.
+
+Rotations are reported as deviations from the nominal rigid rotation: θ̃1 = θ1 − Ω t,
+θ̃2 = θ2 − Ω t r_b1/r_b2, θ̃m = θm − Ω t, θ̃L = θL − Ω t r_b1/r_b2 (rad, and rad/s, rad/s²
+for their rates). Lateral displacements y1, y2 are absolute (m). The DTE δ = pᵀq is the same
+in both coordinate systems.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, GearDynamicsModel
+from geardyn.dynamics.sampling import Sampling
+from geardyn.errors import ConfigError
+
+__all__ = ["SimulationResult", "load_dataset", "model_from_dataset", "recompute"]
+
+_FORMAT = "geardyn.dynamics/1"
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A simulated record.
+
+    Attributes
+    ----------
+    time
+        (n,) s, starting at 0 = phase 0 of the stiffness table.
+    displacement, velocity, acceleration
+        (n, 6) in the DOF order ``DOF_NAMES``: y in m (m/s, m/s²), θ as deviations from the
+        nominal rotation in rad (rad/s, rad/s²).
+    dte
+        Dynamic transmission error δ = y1 − y2 + r_b1 θ1 − r_b2 θ2, m.
+    mesh_force
+        F = k δ + c δ̇, N.
+    mesh_stiffness
+        k(t), N/m.
+    model, sampling
+        The inputs.
+    solver
+        The solver that ran (``"steady"``, ``"march"``, ``"scipy-rk45"``, ``"scipy-radau"``).
+    options
+        All options of the run (JSON-able), enough to recompute it.
+    info
+        Solver diagnostics (step counts, Floquet radius, ...).
+    wall_time
+        Wall-clock time of the solve, s.
+    """
+
+    time: np.ndarray = field(repr=False)
+    displacement: np.ndarray = field(repr=False)
+    velocity: np.ndarray = field(repr=False)
+    acceleration: np.ndarray = field(repr=False)
+    dte: np.ndarray = field(repr=False)
+    mesh_force: np.ndarray = field(repr=False)
+    mesh_stiffness: np.ndarray = field(repr=False)
+    model: GearDynamicsModel = field(repr=False)
+    sampling: Sampling
+    solver: str
+    options: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+    wall_time: float = 0.0
+
+    @property
+    def speed(self) -> float:
+        """Pinion speed, rad/s."""
+        return self.sampling.speed
+
+    @property
+    def fs(self) -> float:
+        """Sampling frequency, Hz."""
+        return self.sampling.fs
+
+    def summary(self) -> dict:
+        """Scalar figures with units in their names (JSON-ready)."""
+        return {
+            "mesh_frequency_Hz": self.sampling.mesh_frequency,
+            "fs_Hz": self.sampling.fs,
+            "n_samples": int(self.time.size),
+            "rms_dte_m": float(np.sqrt(np.mean(self.dte**2))),
+            "mean_dte_m": float(np.mean(self.dte)),
+            "rms_acc_y1_m_per_s2": float(np.sqrt(np.mean((self.acceleration[:, 0] - self.acceleration[:, 0].mean()) ** 2))),
+            "max_mesh_force_N": float(np.max(self.mesh_force)),
+            "min_mesh_force_N": float(np.min(self.mesh_force)),
+            "solver": self.solver,
+            "wall_time_s": self.wall_time,
+        }
+
+    def to_dataset(self):
+        """An ``xarray.Dataset`` with dims ``time`` (and ``table_angle`` for the stiffness
+        table), ``attrs["units"]`` on every variable, and every input in the attributes."""
+        import xarray as xr
+
+        m = self.model
+        data: dict[str, Any] = {}
+        for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
+            dev = " (deviation from nominal rotation)" if unit == "rad" else ""
+            data[name] = ("time", self.displacement[:, i], {"units": unit, "long_name": f"{name}{dev}"})
+            data[f"{name}_dot"] = ("time", self.velocity[:, i], {"units": f"{unit}/s"})
+            data[f"{name}_ddot"] = ("time", self.acceleration[:, i], {"units": f"{unit}/s^2"})
+        data["dte"] = ("time", self.dte, {"units": "m", "long_name": "dynamic transmission error"})
+        data["mesh_force"] = ("time", self.mesh_force, {"units": "N", "long_name": "dynamic mesh force"})
+        data["mesh_stiffness"] = ("time", self.mesh_stiffness, {"units": "N/m", "long_name": "k(t)"})
+        data["stiffness_table"] = ("table_angle", np.asarray(m.stiffness), {"units": "N/m"})
+        coords = {
+            "time": ("time", self.time, {"units": "s"}),
+            "table_angle": ("table_angle", np.asarray(m.stiffness_angle), {"units": "rad",
+                                                                            "long_name": "pinion rotation"}),
+        }
+        attrs = {
+            "format": _FORMAT,
+            "solver": self.solver,
+            "speed_rad_per_s": self.sampling.speed,
+            "rpm": self.sampling.speed * 60 / (2 * np.pi),
+            "mesh_frequency_Hz": self.sampling.mesh_frequency,
+            "fs_Hz": self.sampling.fs,
+            "duration_s": self.sampling.duration,
+            "wall_time_s": self.wall_time,
+            "options_json": json.dumps(self.options, sort_keys=True),
+            "sampling_json": json.dumps(self.sampling.to_dict(), sort_keys=True),
+            "info_json": json.dumps(self.info, sort_keys=True, default=float),
+            "dynamics_parameters_json": json.dumps(dataclasses.asdict(m.params), sort_keys=True),
+            "pinion_base_radius_m": m.pinion_base_radius,
+            "gear_base_radius_m": m.gear_base_radius,
+            "n_teeth_pinion": m.n_teeth_pinion,
+            "stiffness_period_rad": m.stiffness_period,
+            "stiffness_samples_per_mesh": m.samples_per_mesh,
+            "stiffness_n_mesh_cycles": m.n_mesh_cycles,
+            "mean_mesh_damping_N_s_per_m": m.mean_mesh_damping,
+            "config_toml": m.config_toml or "",
+            "description": m.description,
+            "rotation_convention": "theta* are deviations from the nominal rigid rotation Omega*t*v",
+        }
+        try:
+            from geardyn import __version__
+
+            attrs["geardyn_version"] = __version__
+        except ImportError:  # pragma: no cover
+            pass
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def save(self, path: str | Path) -> Path:
+        """Write a NetCDF file (engine h5netcdf), atomically: never a half-written file."""
+        from geardyn.io import atomic_path
+
+        ds = self.to_dataset()
+        with atomic_path(path) as tmp:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+        return Path(path)
+
+
+def load_dataset(path: str | Path):
+    """Open a result file written by :meth:`SimulationResult.save` (loaded into memory)."""
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"result file {str(p)!r} does not exist")
+    with xr.open_dataset(p, engine="h5netcdf") as ds:
+        ds.load()
+    if ds.attrs.get("format") != _FORMAT:
+        raise ConfigError(f"{str(p)!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
+    return ds
+
+
+def model_from_dataset(ds) -> GearDynamicsModel:
+    """Rebuild the exact model of a result from its attributes and stored stiffness table."""
+    a = ds.attrs
+    params = DynamicsParameters(**json.loads(a["dynamics_parameters_json"]))
+    return GearDynamicsModel(
+        params=params,
+        pinion_base_radius=float(a["pinion_base_radius_m"]),
+        gear_base_radius=float(a["gear_base_radius_m"]),
+        n_teeth_pinion=int(a["n_teeth_pinion"]),
+        stiffness_angle=np.asarray(ds["table_angle"].values),
+        stiffness=np.asarray(ds["stiffness_table"].values),
+        stiffness_period=float(a["stiffness_period_rad"]),
+        samples_per_mesh=int(a["stiffness_samples_per_mesh"]),
+        n_mesh_cycles=int(a["stiffness_n_mesh_cycles"]),
+        config_toml=a.get("config_toml") or None,
+        description=str(a.get("description", "")),
+    )
+
+
+def recompute(source) -> SimulationResult:
+    """Run again the simulation stored in a result file (path) or Dataset, from it alone."""
+    from geardyn.dynamics.simulate import simulate
+
+    ds = load_dataset(source) if isinstance(source, (str, Path)) else source
+    options = json.loads(ds.attrs["options_json"])
+    return simulate(model_from_dataset(ds), **options)

@@ -1,0 +1,192 @@
+"""The time grid of a simulation: output sampling and integration steps.
+
+Rule (also in docs/dynamics.md):
+
+1. The output has an integer number ``samples_per_mesh`` of samples per mesh cycle, hence an
+   integer number ``samples_per_mesh × n_mesh_cycles`` per revolution of the damaged gear
+   (per period of the stiffness table). Records then tile exactly, spectra of whole
+   revolutions have no leakage, and time-synchronous averaging needs no resampling.
+2. fs = samples_per_mesh · f_mesh must be at least ``fs_factor`` (default 10) times the
+   highest undamped natural frequency of the model at k̄, and samples_per_mesh at least
+   ``min_samples_per_mesh`` (default 32) so that the mesh harmonics are resolved at any speed.
+3. The integrator's grid must contain every node of the stiffness table, because k(t) is
+   linear between nodes and a 4th-order Magnus step is only 4th-order accurate where k is
+   smooth. So samples_per_mesh is rounded up to a divisor of the table's samples per mesh
+   (then the integrator steps on the table grid and the output takes every m-th step) or to
+   a multiple of it (then the integrator steps on the output grid).
+4. ``substeps`` (≥ 1) further divides each integration step, for convergence studies.
+
+A record of duration T holds n = round(T·fs) samples at t = 0, 1/fs, ..., (n−1)/fs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from geardyn.errors import ParameterError
+
+__all__ = ["Sampling", "choose_sampling"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Sampling:
+    """A time grid: ``n_samples`` outputs at fs, integration steps ``steps_per_sample`` per output.
+
+    Attributes
+    ----------
+    speed
+        Pinion speed Ω, rad/s.
+    samples_per_mesh
+        Output samples per mesh cycle.
+    steps_per_sample
+        Integration steps per output sample.
+    n_mesh_cycles
+        Mesh cycles per period of the stiffness table.
+    n_teeth_pinion
+        z1.
+    n_samples
+        Output samples in the record.
+    """
+
+    speed: float
+    samples_per_mesh: int
+    steps_per_sample: int
+    n_mesh_cycles: int
+    n_teeth_pinion: int
+    n_samples: int
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.speed) and self.speed > 0):
+            raise ParameterError(f"speed={self.speed!r} rad/s must be finite and > 0")
+        for name in ("samples_per_mesh", "steps_per_sample", "n_mesh_cycles", "n_teeth_pinion", "n_samples"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ParameterError(f"{name}={v!r} must be an integer >= 1")
+
+    @property
+    def mesh_frequency(self) -> float:
+        """f_mesh = Ω z1 / 2π, Hz."""
+        return self.speed * self.n_teeth_pinion / (2 * math.pi)
+
+    @property
+    def fs(self) -> float:
+        """Output sampling frequency, Hz."""
+        return self.samples_per_mesh * self.mesh_frequency
+
+    @property
+    def dt(self) -> float:
+        """Output sample spacing, s."""
+        return 1.0 / self.fs
+
+    @property
+    def step(self) -> float:
+        """Integration step, s."""
+        return self.dt / self.steps_per_sample
+
+    @property
+    def samples_per_period(self) -> int:
+        """Output samples per stiffness-table period (per revolution of the damaged gear)."""
+        return self.samples_per_mesh * self.n_mesh_cycles
+
+    @property
+    def steps_per_period(self) -> int:
+        """Integration steps per stiffness-table period."""
+        return self.samples_per_period * self.steps_per_sample
+
+    @property
+    def period_time(self) -> float:
+        """Duration of one stiffness-table period, s."""
+        return self.n_mesh_cycles / self.mesh_frequency
+
+    @property
+    def duration(self) -> float:
+        """n_samples / fs, s."""
+        return self.n_samples / self.fs
+
+    def to_dict(self) -> dict:
+        return {
+            "speed_rad_per_s": self.speed, "samples_per_mesh": self.samples_per_mesh,
+            "steps_per_sample": self.steps_per_sample, "n_mesh_cycles": self.n_mesh_cycles,
+            "n_teeth_pinion": self.n_teeth_pinion, "n_samples": self.n_samples,
+        }
+
+
+def _compatible(required: int, table: int) -> int:
+    """Smallest divisor of ``table`` ≥ required, else smallest multiple of ``table`` ≥ required."""
+    if required <= table:
+        for d in range(required, table + 1):
+            if table % d == 0:
+                return d
+    return table * math.ceil(required / table)
+
+
+def choose_sampling(
+    *,
+    speed: float,
+    duration: float,
+    n_teeth_pinion: int,
+    table_samples_per_mesh: int,
+    n_mesh_cycles: int,
+    max_natural_frequency: float,
+    fs_factor: float = 10.0,
+    min_samples_per_mesh: int = 32,
+    samples_per_mesh: int | None = None,
+    substeps: int = 1,
+) -> Sampling:
+    """Choose the time grid by the rule in the module docstring.
+
+    Parameters
+    ----------
+    speed
+        Pinion speed Ω, rad/s.
+    duration
+        Record length, s.
+    n_teeth_pinion, table_samples_per_mesh, n_mesh_cycles
+        z1 and the stiffness table's layout.
+    max_natural_frequency
+        Highest natural frequency of interest, Hz.
+    fs_factor
+        fs ≥ fs_factor × max_natural_frequency.
+    min_samples_per_mesh
+        Lower bound on output samples per mesh cycle.
+    samples_per_mesh
+        Force this many output samples per mesh (it must still divide or be a multiple of
+        the table's samples per mesh); overrides ``fs_factor``.
+    substeps
+        Extra integration steps per step (≥ 1).
+
+    Raises
+    ------
+    ParameterError
+        Non-positive speed, duration or factors; a forced ``samples_per_mesh`` that is not
+        compatible with the table; a record shorter than one sample.
+    """
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration={duration!r} s must be finite and > 0")
+    if not (math.isfinite(fs_factor) and fs_factor > 0):
+        raise ParameterError(f"fs_factor={fs_factor!r} must be finite and > 0")
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise ParameterError(f"substeps={substeps!r} must be an integer >= 1")
+    if isinstance(min_samples_per_mesh, bool) or not isinstance(min_samples_per_mesh, int) or min_samples_per_mesh < 1:
+        raise ParameterError(f"min_samples_per_mesh={min_samples_per_mesh!r} must be an integer >= 1")
+    f_mesh = speed * n_teeth_pinion / (2 * math.pi)
+    table = table_samples_per_mesh
+    if samples_per_mesh is None:
+        required = max(min_samples_per_mesh, math.ceil(fs_factor * max_natural_frequency / f_mesh))
+        n_s = _compatible(required, table)
+    else:
+        n_s = samples_per_mesh
+        if isinstance(n_s, bool) or not isinstance(n_s, int) or n_s < 1 or (table % n_s and n_s % table):
+            raise ParameterError(
+                f"samples_per_mesh={n_s!r} must be a divisor or a multiple of the stiffness table's "
+                f"{table} samples per mesh"
+            )
+    steps = substeps * (table // n_s if n_s < table else 1)
+    n_samples = round(duration * n_s * f_mesh)
+    if n_samples < 1:
+        raise ParameterError(f"duration={duration!r} s is shorter than one sample (fs = {n_s * f_mesh:.6g} Hz)")
+    return Sampling(speed=float(speed), samples_per_mesh=n_s, steps_per_sample=steps,
+                    n_mesh_cycles=n_mesh_cycles, n_teeth_pinion=n_teeth_pinion, n_samples=n_samples)

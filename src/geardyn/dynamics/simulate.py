@@ -1,0 +1,117 @@
+"""``simulate``: one entry point for every solver, returning a :class:`SimulationResult`."""
+
+from __future__ import annotations
+
+import math
+import time as _time
+
+import numpy as np
+
+from geardyn.dynamics.modal import modal_analysis
+from geardyn.dynamics.model import GearDynamicsModel
+from geardyn.dynamics.results import SimulationResult
+from geardyn.dynamics.sampling import choose_sampling
+from geardyn.dynamics.solvers import SOLVER_OPTIONS, SOLVERS, resolve_solver
+from geardyn.errors import ParameterError
+
+__all__ = ["simulate"]
+
+
+def simulate(
+    model: GearDynamicsModel,
+    *,
+    speed: float,
+    duration: float,
+    solver: str = "auto",
+    initial=None,
+    fs_factor: float = 10.0,
+    min_samples_per_mesh: int = 32,
+    samples_per_mesh: int | None = None,
+    substeps: int = 1,
+    progress: bool = False,
+    rtol: float | None = None,
+    atol: float | None = None,
+    max_steps: float | None = None,
+) -> SimulationResult:
+    """Simulate the 6-DOF model at a constant pinion speed.
+
+    Parameters
+    ----------
+    model
+        The assembled model.
+    speed
+        Pinion speed Ω, rad/s (``to_si("1500 rpm", "rad/s")`` at the boundary).
+    duration
+        Record length, s.
+    solver
+        ``"auto"`` (steady state when ``initial`` is None, else march), ``"steady"``,
+        ``"march"``, ``"scipy-rk45"`` or ``"scipy-radau"``.
+    initial
+        None (steady state wanted; the time-marching solvers then start from ``"static"``),
+        ``"static"``, ``"zero"`` or a pair (q̃0, q̃̇0) of 6-vectors in m/rad, m/s, rad/s.
+    fs_factor, min_samples_per_mesh, samples_per_mesh, substeps
+        Time-grid rule, see :func:`geardyn.dynamics.sampling.choose_sampling`.
+    progress
+        A tqdm bar on stderr.
+    rtol, atol, max_steps
+        Options of the scipy solvers (see :func:`~geardyn.dynamics.solvers.reference.solve_scipy`).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ParameterError
+        Bad options (unknown solver, an option the solver does not take, bad grid).
+    SolverError
+        A solver that cannot give a trustworthy result (a stiff set for RK45, no stable
+        steady state, an integration failure).
+    """
+    name = resolve_solver(solver, initial=initial)
+    extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps)) if v is not None}
+    bad = sorted(set(extra) - SOLVER_OPTIONS[name])
+    if bad:
+        raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
+    modal = modal_analysis(model)
+    sampling = choose_sampling(
+        speed=float(speed), duration=float(duration), n_teeth_pinion=model.n_teeth_pinion,
+        table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
+        max_natural_frequency=float(modal.natural_frequencies[-1]), fs_factor=fs_factor,
+        min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh, substeps=substeps,
+    )
+    run_initial = initial
+    if name != "steady" and initial is None:
+        run_initial = "static"
+    t0 = _time.perf_counter()
+    q, qd, info = SOLVERS[name](model, sampling, initial=run_initial, progress=progress, **extra)
+    wall = _time.perf_counter() - t0
+    time = np.arange(sampling.n_samples) / sampling.fs
+    k = model.mesh_stiffness_at(speed * time)
+    c = model.mesh_damping_at(k)
+    p = model.mesh_vector
+    dte, dte_dot = q @ p, qd @ p
+    force = k * dte + c * dte_dot
+    # M q̈ = f − C_s q̇ − K_s q − p F   (exact, with the same k(t) the solvers used)
+    acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
+           - np.outer(force, p)) / np.diag(model.mass_matrix)
+    options = {
+        "speed": float(speed), "duration": float(duration), "solver": name,
+        "initial": _json_initial(initial), "fs_factor": float(fs_factor),
+        "min_samples_per_mesh": int(min_samples_per_mesh), "samples_per_mesh": samples_per_mesh,
+        "substeps": int(substeps), **extra,
+    }
+    return SimulationResult(
+        time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
+        mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=options, info=info,
+        wall_time=wall,
+    )
+
+
+def _json_initial(initial):
+    if initial is None or isinstance(initial, str):
+        return initial
+    q0, qd0 = initial
+    return [np.asarray(q0, dtype=float).tolist(), np.asarray(qd0, dtype=float).tolist()]

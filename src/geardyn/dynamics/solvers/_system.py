@@ -1,0 +1,142 @@
+"""Pieces shared by the solvers: the reduced system, initial states, Magnus propagators."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from geardyn.dynamics.model import GearDynamicsModel
+from geardyn.dynamics.sampling import Sampling
+from geardyn.errors import ParameterError
+
+__all__ = ["ReducedSystem", "initial_state", "magnus_propagators"]
+
+_GAUSS = (0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0)
+
+
+@dataclass(frozen=True)
+class ReducedSystem:
+    """The 5-DOF system in the M-orthogonal complement of the rigid mode, first-order form.
+
+    The state is scaled, x = [z, ż/ω0, 1] (11 entries, the last one carries the constant
+    forcing), so that the blocks of the state matrix are all of order ω0 and the matrix
+    exponential needs few squarings.
+    """
+
+    model: GearDynamicsModel
+
+    @cached_property
+    def basis(self) -> np.ndarray:
+        return self.model.reduced_basis
+
+    @cached_property
+    def mass(self) -> np.ndarray:
+        t = self.basis
+        return t.T @ self.model.mass_matrix @ t
+
+    @cached_property
+    def mass_inv(self) -> np.ndarray:
+        return np.linalg.inv(self.mass)
+
+    @cached_property
+    def mesh_vector(self) -> np.ndarray:
+        """p_r = Tᵀ p, so that Tᵀ p pᵀ T = p_r p_rᵀ."""
+        return self.basis.T @ self.model.mesh_vector
+
+    @cached_property
+    def omega0(self) -> float:
+        """Velocity scale: the highest undamped natural angular frequency at k̄, rad/s."""
+        t = self.basis
+        k = t.T @ self.model.stiffness_matrix(self.model.mean_stiffness) @ t
+        w2 = scipy.linalg.eigvalsh(k, self.mass)
+        return float(math.sqrt(max(w2[-1], 1e-300)))
+
+    @cached_property
+    def parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A_s, A_k, A_c): A(t) = A_s + k(t) A_k + c(t) A_c in the scaled 11-state."""
+        t, w0, minv = self.basis, self.omega0, self.mass_inv
+        ks = t.T @ self.model.structural_stiffness @ t
+        cs = t.T @ self.model.structural_damping @ t
+        pp = np.outer(self.mesh_vector, self.mesh_vector)
+        fr = t.T @ self.model.forcing
+        a_s = np.zeros((11, 11))
+        a_s[:5, 5:10] = w0 * np.eye(5)
+        a_s[5:10, :5] = -minv @ ks / w0
+        a_s[5:10, 5:10] = -minv @ cs
+        a_s[5:10, 10] = minv @ fr / w0
+        a_k = np.zeros((11, 11))
+        a_k[5:10, :5] = -minv @ pp / w0
+        a_c = np.zeros((11, 11))
+        a_c[5:10, 5:10] = -minv @ pp
+        return a_s, a_k, a_c
+
+    def split(self, q: np.ndarray, qd: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """q̃, q̃̇ (6,) → rigid amplitude a, ȧ and the scaled 11-state."""
+        v, m, t = self.model.rigid_mode, self.model.mass_matrix, self.basis
+        vmv = v @ m @ v
+        a, ad = (v @ m @ q) / vmv, (v @ m @ qd) / vmv
+        z, zd = t.T @ (q - a * v), t.T @ (qd - ad * v)
+        return a, ad, np.concatenate([z, zd / self.omega0, [1.0]])
+
+    def join(self, states: np.ndarray, time: np.ndarray, a: float, ad: float) -> tuple[np.ndarray, np.ndarray]:
+        """Scaled states (n, 11) → q̃, q̃̇ (n, 6), adding the free rigid motion a + ȧ t."""
+        t, v = self.basis, self.model.rigid_mode
+        q = states[:, :5] @ t.T + np.outer(a + ad * time, v)
+        qd = (states[:, 5:10] * self.omega0) @ t.T + np.outer(np.full_like(time, ad), v)
+        return q, qd
+
+
+def initial_state(model: GearDynamicsModel, initial: Any) -> tuple[np.ndarray, np.ndarray]:
+    """q̃(0), q̃̇(0) (6,) from ``"static"`` (static deflection at k(0), at rest), ``"zero"``
+    or a pair of 6-vectors (deviation coordinates, m and rad, m/s and rad/s)."""
+    if isinstance(initial, str):
+        if initial == "static":
+            return model.static_deflection(float(model.mesh_stiffness_at(0.0))), np.zeros(6)
+        if initial == "zero":
+            return np.zeros(6), np.zeros(6)
+        raise ParameterError(f"initial={initial!r} must be 'static', 'zero' or a pair (q0, qd0) of 6-vectors")
+    try:
+        q0, qd0 = (np.asarray(x, dtype=float) for x in initial)
+    except (TypeError, ValueError):
+        raise ParameterError("initial must be 'static', 'zero' or a pair (q0, qd0) of 6-vectors") from None
+    if q0.shape != (6,) or qd0.shape != (6,) or not (np.all(np.isfinite(q0)) and np.all(np.isfinite(qd0))):
+        raise ParameterError(f"initial state must be two finite 6-vectors, got shapes {q0.shape}, {qd0.shape}")
+    return q0, qd0
+
+
+def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.ndarray, np.ndarray]:
+    """Step propagators of one stiffness period by the 4th-order Magnus method.
+
+    For the step [t_j, t_j + h] with A_i = A(t_j + c_i h) at the two Gauss points,
+    Ω = h/2 (A_1 + A_2) + (√3/12) h² [A_2, A_1] and P_j = exp(Ω). A(t) only depends on the
+    phase within the table period, so one period's propagators serve for every period.
+    Steps whose Gauss-point stiffness and damping agree to 12 significant digits (healthy
+    mesh cycles of a pitted table, flat stretches of the table) share one exponential.
+
+    Returns
+    -------
+    P : (n_unique, 11, 11) propagators in the scaled state.
+    index : (steps_per_period,) int64, step j of a period uses P[index[j]].
+    """
+    model = system.model
+    n = sampling.steps_per_period
+    h = sampling.step
+    dphi = model.stiffness_period / n
+    j = np.arange(n, dtype=float)
+    # Gauss-point pinion angles (phase within the period; Ω t_j = j·dphi exactly)
+    k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
+    c = model.mesh_damping_at(k)
+    key = np.round(np.concatenate([k / model.mean_stiffness, c / max(model.mean_mesh_damping, 1e-300)], axis=1), 12)
+    _, first, index = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    a_s, a_k, a_c = system.parts
+    kk, cc = k[first], c[first]
+    a1 = a_s + kk[:, 0, None, None] * a_k + cc[:, 0, None, None] * a_c
+    a2 = a_s + kk[:, 1, None, None] * a_k + cc[:, 1, None, None] * a_c
+    omega = (0.5 * h) * (a1 + a2) + (math.sqrt(3.0) / 12.0 * h * h) * (a2 @ a1 - a1 @ a2)
+    p = scipy.linalg.expm(omega)
+    return np.ascontiguousarray(p), np.ascontiguousarray(index.reshape(-1), dtype=np.int64)

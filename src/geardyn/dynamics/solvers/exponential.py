@@ -1,0 +1,131 @@
+"""Fast solvers: Magnus time-marching (``march``) and the periodic steady state (``steady``).
+
+Both step on the integration grid of :class:`~geardyn.dynamics.sampling.Sampling` with the
+4th-order Magnus propagators of :func:`~geardyn.dynamics.solvers._system.magnus_propagators`
+in the 5-DOF reduced, scaled, forcing-augmented state (11 entries). Because the model is
+linear with coefficients periodic in the table period, one period of propagators serves the
+whole record, and the exponentials are the only expensive part.
+
+Adding nonlinear contact later (contact loss, backlash)
+--------------------------------------------------------
+With backlash b the mesh force becomes F = k(t) g(δ) + c(t) δ̇ H(δ) with the dead-zone
+g(δ) = δ − b/2 sign(δ) for |δ| > b/2, else 0. The system is then piecewise linear: within
+each contact state s ∈ {drive contact, separated, back contact} it is the linear system of
+this module with k, c replaced by k·[s≠separated] and a constant offset force k b/2 (sign by
+state) added to the augmented forcing column. The plan: precompute one propagator set per
+contact state (three index tables over the same period grid, still deduplicated), and in the
+compiled loop (``_kernels.march_chunk``) evaluate δ = p_rᵀ z after each step; when its sign
+relative to ±b/2 changes, locate the crossing inside the step (a secant or cubic Hermite
+root on the step's start/end states and velocities), take the partial step with the old
+state's matrix exponential of the shortened step (computed in the loop with a small Padé
+routine, or by sub-stepping with the old propagator's logarithm-free 2-stage rule), and
+continue with the new state's propagators. ``steady`` would then be replaced by a shooting
+method on the one-period map (Newton on x0 with the monodromy of the switched system as the
+Jacobian), since superposition no longer holds.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from geardyn.dynamics.model import GearDynamicsModel
+from geardyn.dynamics.sampling import Sampling
+from geardyn.dynamics.solvers._system import ReducedSystem, initial_state, magnus_propagators
+from geardyn.errors import SolverError
+
+__all__ = ["solve_march", "solve_steady"]
+
+_CHUNK = 1 << 16  # output samples per compiled call: keeps the progress bar alive
+
+
+def _progress(total: int, enabled: bool, desc: str):
+    from tqdm import tqdm
+
+    return tqdm(total=total, disable=not enabled, file=sys.stderr, desc=desc, unit="sample", leave=False)
+
+
+def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static", progress: bool = False):
+    """Time-march from an initial state with Magnus-4 steps (transients included).
+
+    Parameters
+    ----------
+    model, sampling
+        The model and its time grid.
+    initial
+        ``"static"`` (static deflection at k(0), at rest), ``"zero"`` or a pair of 6-vectors
+        (q̃0 in m/rad, q̃̇0 in m/s, rad/s).
+    progress
+        Show a tqdm bar on stderr.
+
+    Returns
+    -------
+    q, qd : (n_samples, 6) deviation displacements and velocities; info : dict.
+    """
+    from geardyn.dynamics.solvers._kernels import march_chunk  # numba: compiled on first use
+
+    system = ReducedSystem(model)
+    q0, qd0 = initial_state(model, initial)
+    a, ad, x = system.split(q0, qd0)
+    p, index = magnus_propagators(system, sampling)
+    n = sampling.n_samples
+    out = np.empty((n, 11))
+    j = 0
+    with _progress(n, progress, "march") as bar:
+        for start in range(0, n, _CHUNK):
+            m = min(_CHUNK, n - start)
+            j = march_chunk(p, index, x, j, m, sampling.steps_per_sample, out[start:start + m])
+            bar.update(m)
+    if not np.all(np.isfinite(out)):
+        raise SolverError("march produced non-finite states (the step is too long for this parameter set)")
+    time = np.arange(n) / sampling.fs
+    q, qd = system.join(out, time, a, ad)
+    return q, qd, {"n_propagators": int(p.shape[0]), "steps": int(n * sampling.steps_per_sample)}
+
+
+def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, progress: bool = False):
+    """The periodic steady state, tiled to the record length.
+
+    The one-period map of the reduced state is x ↦ Φ x + g, with the monodromy matrix Φ and g
+    from the product of the step propagators (the augmented column carries the forcing).
+    The periodic orbit starts at x0 = (I − Φ)⁻¹ g; I − Φ is regular because the rigid mode
+    (Floquet multiplier 1) has been projected out. One period is propagated from x0 and
+    repeated; the record's first sample is phase 0 of the stiffness table.
+
+    Raises
+    ------
+    SolverError
+        If the system is parametrically unstable (a Floquet multiplier |μ| ≥ 1): there is no
+        attracting steady state. Also if ``initial`` is given (a steady state has none).
+    """
+    if initial is not None:
+        raise SolverError("the steady solver computes the periodic steady state; it takes no initial state "
+                          "(use solver 'march' for a transient)")
+    from geardyn.dynamics.solvers._kernels import chain_product, march_chunk
+
+    system = ReducedSystem(model)
+    p, index = magnus_propagators(system, sampling)
+    phi = chain_product(p, index)
+    mono, g = phi[:10, :10], phi[:10, 10]
+    mu = np.linalg.eigvals(mono)
+    rho = float(np.max(np.abs(mu)))
+    if not np.isfinite(rho) or rho >= 1.0 - 1e-12:
+        raise SolverError(
+            f"no stable periodic steady state: largest Floquet multiplier |mu| = {rho:.6g} >= 1 "
+            "(parametric instability at this speed); use solver 'march' to see the growing response"
+        )
+    x0 = np.linalg.solve(np.eye(10) - mono, g)
+    sp = sampling.samples_per_period
+    out = np.empty((sp, 11))
+    x = np.concatenate([x0, [1.0]])
+    with _progress(sp, progress, "steady") as bar:
+        march_chunk(p, index, x, 0, sp, sampling.steps_per_sample, out)
+        bar.update(sp)
+    closure = float(np.linalg.norm(x[:10] - x0) / max(np.linalg.norm(x0), 1e-300))
+    n = sampling.n_samples
+    states = out[np.arange(n) % sp]
+    time = np.arange(n) / sampling.fs
+    q, qd = system.join(states, time, 0.0, 0.0)
+    return q, qd, {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
+                   "steps": int(sampling.steps_per_period)}

@@ -1,0 +1,125 @@
+"""Reference solvers: scipy ``solve_ivp`` on the full 6-DOF deviation equations.
+
+They share nothing with the fast solvers but the model's matrices and its k(t) definition
+(:meth:`~geardyn.dynamics.model.GearDynamicsModel.mesh_stiffness_at` at φ = Ω t): no
+reduction, no scaling, no Magnus steps. RK45 is the seed's ode45 (Dormand–Prince); Radau
+(implicit, order 5, with the exact Jacobian A(t)) handles stiff parameter sets.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from geardyn.dynamics.model import GearDynamicsModel
+from geardyn.dynamics.modal import modal_analysis
+from geardyn.dynamics.sampling import Sampling
+from geardyn.dynamics.solvers._system import initial_state
+from geardyn.errors import ParameterError, SolverError
+
+__all__ = ["estimate_explicit_steps", "solve_scipy"]
+
+# Dormand–Prince 5(4) is stable for h|λ| up to about 3.3 along the negative real axis and
+# about 3.0-3.4 in the directions of lightly damped modes (Hairer, Nørsett & Wanner, Solving
+# ODEs I, Fig. II.4.2): a step count below duration·|λ|max/3.3 is impossible.
+_DOPRI_STABILITY = 3.3
+DEFAULT_MAX_EXPLICIT_STEPS = 20_000_000
+
+
+def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
+    """Lower bound on the RK45 steps for ``duration`` s from the largest |eigenvalue| (1/s)."""
+    lam = modal_analysis(model).max_abs_eigenvalue
+    return duration * lam / _DOPRI_STABILITY
+
+
+def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "RK45", initial="static",
+                progress: bool = False, rtol: float = 1e-8, atol: float | None = None,
+                max_steps: float = DEFAULT_MAX_EXPLICIT_STEPS):
+    """Integrate with ``scipy.integrate.solve_ivp``.
+
+    Parameters
+    ----------
+    method
+        ``"RK45"`` or ``"Radau"`` (or ``"BDF"``).
+    initial
+        As for :func:`~geardyn.dynamics.solvers.exponential.solve_march`.
+    rtol, atol
+        Tolerances; ``atol`` defaults to ``rtol`` times a per-component scale (the static
+        deflection, and ω_max times it for velocities), so that tiny rotations are not
+        drowned by an absolute tolerance meant for metres.
+    max_steps
+        RK45 refuses to start when the stability bound alone needs more steps than this.
+
+    Raises
+    ------
+    SolverError
+        RK45 on a stiff set (too many steps needed), or an integration failure.
+    """
+    if method not in ("RK45", "Radau", "BDF"):
+        raise ParameterError(f"method={method!r} must be 'RK45', 'Radau' or 'BDF'")
+    if not (math.isfinite(rtol) and 0 < rtol < 1):
+        raise ParameterError(f"rtol={rtol!r} must lie in (0, 1)")
+    duration = sampling.duration
+    modal = modal_analysis(model)
+    if method == "RK45":
+        need = duration * modal.max_abs_eigenvalue / _DOPRI_STABILITY
+        if need > max_steps:
+            raise SolverError(
+                f"scipy-rk45 would need at least {need:.3g} steps for {duration:.6g} s: the largest "
+                f"eigenvalue |lambda| = {modal.max_abs_eigenvalue:.3g} 1/s makes this parameter set stiff "
+                f"(limit {max_steps:.3g} steps); use --solver steady, march or scipy-radau"
+            )
+    m_inv = 1.0 / np.diag(model.mass_matrix)
+    ks, cs, p, f = model.structural_stiffness, model.structural_damping, model.mesh_vector, model.forcing
+    speed = sampling.speed
+    q0, qd0 = initial_state(model, initial)
+    scale_q = np.abs(model.static_deflection())
+    scale_q = np.maximum(scale_q, 1e-3 * scale_q.max())
+    w_max = 2 * math.pi * float(modal.natural_frequencies[-1])
+    scale = np.concatenate([scale_q, w_max * scale_q])
+    atol_v = rtol * scale if atol is None else np.full(12, float(atol))
+    time = np.arange(sampling.n_samples) / sampling.fs
+    t_end = time[-1] if time.size > 1 else sampling.dt
+    from tqdm import tqdm
+
+    bar = tqdm(total=1000, disable=not progress, file=sys.stderr, desc=f"scipy-{method.lower()}", leave=False)
+    state = {"mark": 0}
+
+    def rhs(t, y):
+        k = float(model.mesh_stiffness_at(speed * t))
+        c = float(model.mesh_damping_at(k))
+        q, qd = y[:6], y[6:]
+        mesh = p * (k * (p @ q) + c * (p @ qd))
+        acc = m_inv * (f - ks @ q - cs @ qd - mesh)
+        if progress:
+            mark = int(1000 * t / t_end)
+            if mark > state["mark"]:
+                bar.update(min(mark, 1000) - state["mark"])
+                state["mark"] = min(mark, 1000)
+        return np.concatenate([qd, acc])
+
+    def jac(t, y):
+        k = float(model.mesh_stiffness_at(speed * t))
+        c = float(model.mesh_damping_at(k))
+        a = np.zeros((12, 12))
+        a[:6, 6:] = np.eye(6)
+        a[6:, :6] = -m_inv[:, None] * model.stiffness_matrix(k)
+        a[6:, 6:] = -m_inv[:, None] * model.damping_matrix(c)
+        return a
+
+    # never step over more than one table interval: k(t) has a kink at every node
+    max_step = sampling.period_time / (model.samples_per_mesh * model.n_mesh_cycles)
+    kwargs = {"jac": jac} if method != "RK45" else {}
+    try:
+        sol = solve_ivp(rhs, (0.0, t_end), np.concatenate([q0, qd0]), method=method, t_eval=time,
+                        rtol=rtol, atol=atol_v, max_step=max_step, **kwargs)
+    finally:
+        bar.close()
+    if sol.status != 0 or sol.y.shape[1] != time.size:
+        raise SolverError(f"solve_ivp ({method}) failed: {sol.message}")
+    y = sol.y.T
+    return y[:, :6], y[:, 6:], {"nfev": int(sol.nfev), "njev": int(getattr(sol, "njev", 0) or 0),
+                                "rtol": rtol, "method": method}
