@@ -1,0 +1,228 @@
+"""``geardyn stiffness`` and ``geardyn presets``, run in-process through ``main()``."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from geardyn.cli.main import main
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+# a valid config in the preset format; tests change one line of it at a time
+CONFIG = """\
+name = "test-pair"
+[pinion]
+n_teeth = {z1}
+module = "3.2 mm"
+face_width = "16 mm"
+pressure_angle = "20 deg"
+bore_radius = "10 mm"
+[gear]
+n_teeth = 48
+module = "3.2 mm"
+face_width = "16 mm"
+pressure_angle = "20 deg"
+bore_radius = "20 mm"
+[stiffness]
+foundation = {foundation}
+"""
+
+
+def run_json(capsys, *argv: str) -> dict:
+    rc = main(["stiffness", *argv, "--json"])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert err == ""
+    assert len(out.strip().splitlines()) == 1  # one JSON object, nothing else on stdout
+    return json.loads(out)
+
+
+def classic_contact_ratio() -> float:
+    """ε_α of the standard 19/48 pair (m 3.2 mm, 20°, h_a* = 1) from the textbook closed form
+    ε_α = (√(r_a1² − r_b1²) + √(r_a2² − r_b2²) − a sin α) / (π m cos α)."""
+    m, alpha, z1, z2 = 3.2e-3, math.radians(20.0), 19, 48
+    r1, r2 = m * z1 / 2, m * z2 / 2
+    ra1, ra2 = r1 + m, r2 + m
+    rb1, rb2 = r1 * math.cos(alpha), r2 * math.cos(alpha)
+    a = r1 + r2
+    return (math.sqrt(ra1**2 - rb1**2) + math.sqrt(ra2**2 - rb2**2) - a * math.sin(alpha)) / (
+        math.pi * m * math.cos(alpha)
+    )
+
+
+def test_json_keys_and_values(capsys):
+    res = run_json(capsys, "--preset", "classic-19-48")
+    for key in (
+        "contact_ratio",
+        "k_min_N_per_m",
+        "k_max_N_per_m",
+        "k_mean_N_per_m",
+        "iso6336_c_gamma_N_per_m",
+        "hertz_N_per_m",
+        "wall_time_s",
+        "foundation",
+        "samples_per_mesh",
+        "quad_order",
+    ):
+        assert key in res, key
+    # the closed form and the library share no code; only round-off separates them
+    assert res["contact_ratio"] == pytest.approx(classic_contact_ratio(), rel=1e-12)
+    # the value quoted for this pair in the literature, to its 4 printed decimals
+    assert res["contact_ratio"] == pytest.approx(1.6456, abs=5e-5)
+    assert 0 < res["k_min_N_per_m"] < res["k_mean_N_per_m"] < res["k_max_N_per_m"]
+    # Hertz: k = π E L / (4 (1 − ν²)) for one material (Yang & Lin); exact up to round-off
+    hertz = math.pi * 2.068e11 * 16e-3 / (4 * (1 - 0.3**2))
+    assert res["hertz_N_per_m"] == pytest.approx(hertz, rel=1e-12)
+    # ISO 6336 method B is an empirical regression, so only a plausibility band: PEM means
+    # in the literature lie within roughly ±30 % of it; 0.6..1.4 leaves room for the model
+    # choices (fillet foundation, bore radii) without letting an order-of-magnitude slip pass
+    assert 0.6 < res["k_mean_N_per_m"] / res["iso6336_c_gamma_N_per_m"] < 1.4
+    # the preset's [stiffness] table, and the library's defaults
+    assert res["foundation"] is True
+    assert res["samples_per_mesh"] == 200
+    assert res["quad_order"] == 20
+    assert 0 < res["wall_time_s"] < 60
+
+
+def test_foundation_flag_and_config_default(capsys):
+    with_f = run_json(capsys, "--preset", "classic-19-48")
+    without = run_json(capsys, "--preset", "classic-19-48", "--no-foundation")
+    assert without["foundation"] is False
+    # the foundation adds a positive compliance in series: the mesh must get stiffer
+    # without it, at every statistic (no tolerance: a strict physical inequality)
+    assert without["k_mean_N_per_m"] > with_f["k_mean_N_per_m"]
+    assert without["k_min_N_per_m"] > with_f["k_min_N_per_m"]
+    assert without["k_max_N_per_m"] > with_f["k_max_N_per_m"]
+    # seed-table1 switches the foundation off in its [stiffness] table; the flag overrides it
+    assert run_json(capsys, "--preset", "seed-table1")["foundation"] is False
+    assert run_json(capsys, "--preset", "seed-table1", "--foundation")["foundation"] is True
+
+
+def test_config_file_foundation_default(tmp_path, capsys):
+    cfg = tmp_path / "pair.toml"
+    cfg.write_text(CONFIG.format(z1=19, foundation="false"))
+    res = run_json(capsys, "--config", str(cfg))
+    assert res["foundation"] is False
+    # same geometry as the preset, foundation off: the same table as the flag gives
+    ref = run_json(capsys, "--preset", "classic-19-48", "--no-foundation")
+    assert res["k_mean_N_per_m"] == pytest.approx(ref["k_mean_N_per_m"], rel=1e-12)  # same computation
+
+
+def test_out_csv(tmp_path, capsys):
+    out = tmp_path / "k.csv"
+    res = run_json(capsys, "--preset", "classic-19-48", "--samples-per-mesh", "64", "--out", str(out))
+    assert res["samples_per_mesh"] == 64
+    with out.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["angle_rad", "angle_deg", "k_N_per_m", "contact_count"]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (64, 4)  # one healthy mesh period
+    # written with 11+ significant digits: agreement to 1e-9 is what the format allows
+    np.testing.assert_allclose(data[:, 1], np.degrees(data[:, 0]), rtol=1e-9, atol=1e-12)
+    assert data[:, 2].mean() == pytest.approx(res["k_mean_N_per_m"], rel=1e-9)
+    assert data[:, 2].min() == pytest.approx(res["k_min_N_per_m"], rel=1e-9)
+    assert set(np.unique(data[:, 3])) == {1.0, 2.0}
+    # double contact spans (ε_α − 1) of the mesh period; sampling quantises it by 1/64
+    double = np.mean(data[:, 3] == 2)
+    assert double == pytest.approx(res["contact_ratio"] - 1, abs=1 / 64)
+    # the mesh period on the angle grid
+    step = data[1, 0] - data[0, 0]
+    assert 64 * step == pytest.approx(2 * math.pi / 19, rel=1e-9)
+    assert [p.name for p in tmp_path.iterdir()] == ["k.csv"]  # no temporary file left
+
+
+def test_plot_png(tmp_path, capsys):
+    png = tmp_path / "tvms.png"
+    rc = main(["stiffness", "--preset", "classic-19-48", "--plot", str(png)])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert str(png) in out
+    data = png.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    # two empty axes at this size and dpi make 28 kB (measured); the drawn figure is ~170 kB,
+    # so 80 kB separates "something was drawn" from a blank canvas with a wide margin
+    assert len(data) > 80_000
+    width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    assert (width, height) == (1500, 1200)  # 10 x 8 in at 150 dpi
+    assert [p.name for p in tmp_path.iterdir()] == ["tvms.png"]
+
+
+def test_human_summary(capsys):
+    rc = main(["stiffness", "--preset", "classic-19-48"])
+    out, err = capsys.readouterr()
+    assert rc == 0 and err == ""
+    assert "ISO 6336" in out
+    assert "foundation on" in out
+    assert "19/48 teeth" in out
+
+
+def test_presets_lists_both(capsys):
+    assert main(["presets"]) == 0
+    out = capsys.readouterr().out
+    assert "classic-19-48" in out and "seed-table1" in out
+    assert main(["presets", "--json"]) == 0
+    assert {"classic-19-48", "seed-table1"} <= set(json.loads(capsys.readouterr().out))
+
+
+# --- bad input: one line on stderr, exit code 2, no traceback, no file left behind --------
+
+
+def _write(tmp_path, name: str, text: str) -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+BAD_CASES = {
+    "unknown preset": lambda t: ["--preset", "no-such-pair"],
+    "missing config": lambda t: ["--config", str(t / "missing.toml")],
+    "bad toml": lambda t: ["--config", _write(t, "bad.toml", "[pinion\nn_teeth = 19\n")],
+    # z = 12 at 20° with x = 0 is below the undercut limit x_min = 1 − z sin²α / 2 = 0.298
+    "undercut": lambda t: ["--config", _write(t, "undercut.toml", CONFIG.format(z1=12, foundation="true"))],
+    "foundation not bool": lambda t: ["--config", _write(t, "f.toml", CONFIG.format(z1=19, foundation='"yes"'))],
+    "samples too few": lambda t: ["--preset", "classic-19-48", "--samples-per-mesh", "3"],
+    "samples not int": lambda t: ["--preset", "classic-19-48", "--samples-per-mesh", "many"],
+    "quad order too low": lambda t: ["--preset", "classic-19-48", "--quad-order", "1"],
+    "no source": lambda t: [],
+    "two sources": lambda t: ["--preset", "classic-19-48", "--config", str(t / "x.toml")],
+    "out folder missing": lambda t: ["--preset", "classic-19-48", "--out", str(t / "nope" / "k.csv")],
+    "plot folder missing": lambda t: ["--preset", "classic-19-48", "--plot", str(t / "nope" / "k.png")],
+    "plot format unknown": lambda t: ["--preset", "classic-19-48", "--plot", str(t / "k.xyz")],
+    "out is a folder": lambda t: ["--preset", "classic-19-48", "--out", str(t)],
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_CASES))
+def test_bad_input(case, tmp_path, capsys):
+    argv = BAD_CASES[case](tmp_path)
+    before = sorted(tmp_path.rglob("*"))
+    # a valid output next to the bad input must not appear either
+    rc = main(["stiffness", *argv, "--out", str(tmp_path / "side.csv")] if "--out" not in argv else ["stiffness", *argv])
+    out, err = capsys.readouterr()
+    assert rc == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("geardyn: error:")
+    assert "Traceback" not in err
+    assert out == ""
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+def test_failed_plot_leaves_no_csv(tmp_path, capsys, monkeypatch):
+    """--out and --plot appear together or not at all."""
+    from geardyn.errors import GeardynError
+    from geardyn.report import plot_stiffness
+
+    def broken(*args, **kwargs):
+        raise GeardynError("figure failed")
+
+    monkeypatch.setattr(plot_stiffness, "figure_tvms", broken)
+    rc = main(["stiffness", "--preset", "classic-19-48", "--out", str(tmp_path / "k.csv"), "--plot", str(tmp_path / "k.png")])
+    assert rc == 2
+    assert "figure failed" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
