@@ -10,6 +10,9 @@ import numpy as np
 import pytest
 
 from geardyn.cli.main import main
+from geardyn.presets import load_preset
+from geardyn.stiffness import mesh_stiffness
+from geardyn.stiffness.iso6336 import iso6336_stiffness
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -78,14 +81,19 @@ def test_json_keys_and_values(capsys):
     # Hertz: k = π E L / (4 (1 − ν²)) for one material (Yang & Lin); exact up to round-off
     hertz = math.pi * 2.068e11 * 16e-3 / (4 * (1 - 0.3**2))
     assert res["hertz_N_per_m"] == pytest.approx(hertz, rel=1e-12)
-    # ISO 6336 method B is an empirical regression, so only a plausibility band: PEM means
-    # in the literature lie within roughly ±30 % of it; 0.6..1.4 leaves room for the model
-    # choices (fillet foundation, bore radii) without letting an order-of-magnitude slip pass
-    assert 0.6 < res["k_mean_N_per_m"] / res["iso6336_c_gamma_N_per_m"] < 1.4
-    # the preset's [stiffness] table, and the library's defaults
+    # the command reports what the library computes (the physics is tested in the stiffness
+    # tests): same calls, so only JSON's float round trip (exact for doubles) separates them
+    pair = load_preset("classic-19-48").pair
+    ms = mesh_stiffness(pair)
+    assert res["k_mean_N_per_m"] == pytest.approx(ms.mean, rel=1e-12)
+    assert res["k_min_N_per_m"] == pytest.approx(ms.min, rel=1e-12)
+    assert res["k_max_N_per_m"] == pytest.approx(ms.max, rel=1e-12)
+    assert res["iso6336_c_gamma_N_per_m"] == pytest.approx(iso6336_stiffness(pair).mesh, rel=1e-12)
+    assert res["mean_over_iso6336"] == pytest.approx(ms.mean / iso6336_stiffness(pair).mesh, rel=1e-12)
+    # the preset's [stiffness] table, and the library's defaults for what it leaves unset
     assert res["foundation"] is True
-    assert res["samples_per_mesh"] == 200
-    assert res["quad_order"] == 20
+    assert res["samples_per_mesh"] == ms.options["samples_per_mesh"]
+    assert res["quad_order"] == ms.options["quad_order"]
     assert 0 < res["wall_time_s"] < 60
 
 
@@ -115,8 +123,9 @@ def test_config_file_foundation_default(tmp_path, capsys):
 
 def test_out_csv(tmp_path, capsys):
     out = tmp_path / "k.csv"
-    res = run_json(capsys, "--preset", "classic-19-48", "--samples-per-mesh", "64", "--out", str(out))
+    res = run_json(capsys, "--preset", "classic-19-48", "--samples-per-mesh", "64", "--quad-order", "12", "--out", str(out))
     assert res["samples_per_mesh"] == 64
+    assert res["quad_order"] == 12
     with out.open() as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == ["angle_rad", "angle_deg", "k_N_per_m", "contact_count"]

@@ -22,7 +22,6 @@ from geardyn.errors import ConfigError, GeometryError
 _PLOT_FORMATS = ("png", "pdf", "svg")
 # keys of the config's [stiffness] table that this command reads
 _STIFFNESS_KEYS = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
-_DEFAULTS = {"foundation": True, "samples_per_mesh": 200, "quad_order": 20}
 
 
 def _optional(module: str):
@@ -52,8 +51,8 @@ def register(sub) -> None:
         help="include the fillet-foundation compliance (default: the config's [stiffness] "
         "foundation, else on)",
     )
-    p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default 200)")
-    p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default 20)")
+    p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default: the library's)")
+    p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default: the library's)")
     p.add_argument("--out", metavar="FILE", help="write the stiffness table as CSV")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -72,7 +71,11 @@ def _load(args):
 
 
 def _options(args, config) -> dict[str, Any]:
-    """Model options: command-line flags over the config's [stiffness] table over defaults."""
+    """Model options set by command-line flags or, under them, the config's [stiffness] table.
+
+    Options set by neither are left out, so that :func:`~geardyn.stiffness.mesh_stiffness`'s
+    own defaults apply; the options actually used are reported from the result.
+    """
     table = config.table("stiffness")
     unknown = sorted(set(table) - set(_STIFFNESS_KEYS))
     if unknown:
@@ -80,7 +83,7 @@ def _options(args, config) -> dict[str, Any]:
             f"{config.source}: [stiffness] has unknown key(s) {', '.join(unknown)}; "
             f"allowed: {', '.join(_STIFFNESS_KEYS)}"
         )
-    options = dict(_DEFAULTS)
+    options: dict[str, Any] = {}
     for key, kind in _STIFFNESS_KEYS.items():
         if key in table:
             value = table[key]
@@ -118,7 +121,7 @@ def _write_csv(path: Path, table, healthy=None) -> None:
     np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(names), comments="", fmt=fmt)
 
 
-def _summary(config_name: str, pair, healthy, options: dict[str, Any]) -> dict[str, Any]:
+def _summary(config_name: str, pair, healthy) -> dict[str, Any]:
     from geardyn.stiffness.iso6336 import iso6336_stiffness
 
     try:
@@ -138,9 +141,9 @@ def _summary(config_name: str, pair, healthy, options: dict[str, Any]) -> dict[s
         "iso6336_c_prime_N_per_m": iso_single,
         "mean_over_iso6336": None if iso_mesh is None else healthy.mean / iso_mesh,
         "hertz_N_per_m": 1.0 / float(healthy.healthy_compliance["hertz"][0]),
-        "foundation": options["foundation"],
-        "samples_per_mesh": options["samples_per_mesh"],
-        "quad_order": options["quad_order"],
+        "foundation": healthy.options["foundation"],
+        "samples_per_mesh": healthy.options["samples_per_mesh"],
+        "quad_order": healthy.options["quad_order"],
         "n_mesh_cycles": healthy.n_mesh_cycles,
         "period_rad": healthy.period,
         "wall_time_s": healthy.wall_time_s,
@@ -188,7 +191,7 @@ def run(args) -> int:
     faults = tuple(common.faults_from_args(args, pair)) if common is not None else ()
 
     healthy = mesh_stiffness(pair, **options)
-    summary = _summary(name, pair, healthy, options)
+    summary = _summary(name, pair, healthy)
     damaged = None
     if faults:
         damaged = mesh_stiffness(pair, faults=faults, **options)
