@@ -1,0 +1,29 @@
+"""Golden tier: pinned stiffness components along the profile of the classic pair.
+
+The file is written by ``python tests/golden/regenerate.py``; regenerate only when the physics
+is meant to change, and review the diff. Tolerance 1e-11 relative: the values depend on the
+quadrature (converged to ~3e-13) and on libm round-off across machines, not on anything else.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent / "golden"
+sys.path.insert(0, str(HERE))
+
+from regenerate import golden_classic  # noqa: E402
+
+
+def test_classic_components_pinned():
+    pinned = json.loads((HERE / "stiffness_classic_19_48.json").read_text(encoding="utf-8"))
+    now = golden_classic()
+    np.testing.assert_allclose(now["local_angle_rad"], pinned["local_angle_rad"], rtol=1e-13)
+    assert now["compliance_m_per_N"].keys() == pinned["compliance_m_per_N"].keys()
+    for name, values in pinned["compliance_m_per_N"].items():
+        np.testing.assert_allclose(now["compliance_m_per_N"][name], values, rtol=1e-11, atol=1e-24, err_msg=name)
+    np.testing.assert_allclose(now["k_N_per_m"], pinned["k_N_per_m"], rtol=1e-11)
