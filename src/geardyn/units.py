@@ -52,14 +52,9 @@ def to_si(value: object, unit: str, *, name: str = "value") -> float:
         except Exception as exc:  # pint raises several unrelated types on bad strings
             raise ConfigError(f"{name}={value!r} is not a quantity pint can read ({exc})") from None
         try:
-            if isinstance(q, (int, float)) or q.dimensionless and unit in ("", "1"):
-                out = float(q if isinstance(q, (int, float)) else q.magnitude)
-            elif isinstance(q, (int, float)) or q.unitless:
-                out = float(q.magnitude)
-            else:
-                out = float(q.to(unit).magnitude)
+            out = float(q.to(unit or "dimensionless").magnitude)
         except Exception as exc:
-            raise ConfigError(f"{name}={value!r} cannot be converted to {unit} ({exc})") from None
+            raise ConfigError(f"{name}={value!r} cannot be converted to {unit or 'a plain number'} ({exc})") from None
     else:
         raise ConfigError(f"{name}={value!r} is neither a number nor a quantity string")
     if not math.isfinite(out):
