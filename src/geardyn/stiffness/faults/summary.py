@@ -1,0 +1,202 @@
+"""Compare a damaged TVMS table with the healthy one: loss, where and when it happens.
+
+:func:`damage_summary` returns a flat dict of JSON-ready numbers; its keys are added as-is
+to the JSON object of ``geardyn stiffness --json`` (the CLI contract), so keys carry their
+units (``_N_per_m``, ``_percent``, ``_deg``) and never change meaning.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from geardyn.errors import ParameterError
+from geardyn.stiffness.mesh import MeshStiffness
+
+__all__ = ["damage_summary", "damaged_windows", "local_loss", "tiled_healthy"]
+
+
+def tiled_healthy(damaged: MeshStiffness, healthy: MeshStiffness) -> np.ndarray:
+    """The healthy stiffness (N/m) on the damaged table's grid (repeated over its period).
+
+    Raises
+    ------
+    ParameterError
+        Different pairs, sample densities or model options, or a healthy period that does not
+        divide the damaged one.
+    """
+    if damaged.pair != healthy.pair:
+        raise ParameterError("damage_summary: the damaged and healthy tables are for different gear pairs")
+    if damaged.samples_per_mesh != healthy.samples_per_mesh:
+        raise ParameterError(
+            f"damage_summary: samples_per_mesh differ (damaged {damaged.samples_per_mesh}, "
+            f"healthy {healthy.samples_per_mesh})"
+        )
+    for key in ("foundation", "quad_order"):
+        if damaged.options.get(key) != healthy.options.get(key):
+            raise ParameterError(
+                f"damage_summary: option {key} differs (damaged {damaged.options.get(key)!r}, "
+                f"healthy {healthy.options.get(key)!r})"
+            )
+    if healthy.faults:
+        raise ParameterError("damage_summary: the 'healthy' table has faults")
+    if damaged.n_mesh_cycles % healthy.n_mesh_cycles:
+        raise ParameterError(
+            f"damage_summary: healthy period of {healthy.n_mesh_cycles} mesh cycles does not divide "
+            f"the damaged period of {damaged.n_mesh_cycles}"
+        )
+    return np.tile(healthy.k, damaged.n_mesh_cycles // healthy.n_mesh_cycles)
+
+
+def local_loss(damaged: MeshStiffness, healthy: MeshStiffness) -> np.ndarray:
+    """Local stiffness loss (k_healthy − k_damaged)/k_healthy at each sample, as a fraction."""
+    k0 = tiled_healthy(damaged, healthy)
+    return (k0 - damaged.k) / k0
+
+
+def damaged_windows(damaged: MeshStiffness) -> list[dict[str, Any]]:
+    """The first meshing window in the table of each damaged tooth.
+
+    Tooth pair i engages at pinion rotation i·2π/z₁ and couples pinion tooth i mod z₁ with
+    gear tooth i mod z₂; the first window of a damaged tooth is that of the smallest i ≥ 0
+    that carries it. Its end may pass the end of the table; the table is periodic, so those
+    samples are read from its start.
+
+    Returns
+    -------
+    list of dict
+        ``gear``, ``tooth``, ``start`` and ``end`` (pinion rotation, rad), one per damaged tooth.
+    """
+    pair = damaged.pair
+    seen: list[tuple[str, int]] = []
+    for f in damaged.faults:
+        key = (f.gear, int(f.tooth))
+        if key not in seen:
+            seen.append(key)
+    out = []
+    for side, tooth in seen:
+        # pair i = tooth + k z_side for k ≥ 0: the first one is i = tooth
+        start = tooth * pair.mesh_angle
+        out.append({"gear": side, "tooth": tooth, "start": start, "end": start + pair.contact_angle})
+    return out
+
+
+def _window_stats(damaged: MeshStiffness, loss: np.ndarray, start: float) -> dict[str, float]:
+    phase = np.mod(damaged.angle - start, damaged.period) / damaged.pair.contact_angle
+    inside = phase < 1.0
+    lw = np.where(inside, np.maximum(loss, 0.0), 0.0)
+    total = float(np.sum(lw))
+    if total <= 0.0:
+        nan = float("nan")
+        return {"integral": 0.0, "centroid": nan, "peak": nan, "onset": nan, "release": nan, "mean": 0.0}
+    peak = float(phase[np.argmax(lw)])
+    # onset/release: the window part where the loss exceeds 1 % of its peak (a threshold that
+    # ignores round-off yet catches the smallest modelled pit, whose loss is ~1e-4 of k)
+    sel = inside & (lw >= 0.01 * float(np.max(lw)))
+    return {
+        "integral": total,
+        "centroid": float(np.sum(lw * phase) / total),
+        "peak": peak,
+        "onset": float(np.min(phase[sel])),
+        "release": float(np.max(phase[sel])),
+        "mean": float(np.mean(loss[inside])),
+    }
+
+
+def damage_summary(damaged: MeshStiffness, healthy: MeshStiffness) -> dict[str, Any]:
+    """Loss figures of a damaged TVMS table against the healthy one.
+
+    The healthy table is tiled to the damaged period and compared sample by sample (both are
+    on the same grid: same pair, ``samples_per_mesh`` and model options).
+
+    Returns
+    -------
+    dict
+        ``max_loss_percent``
+            Largest local loss 100·(k_h − k_d)/k_h at one pinion angle, %.
+        ``mean_loss_percent``
+            Loss of the mean stiffness over the period, %.
+        ``k_min_damaged_N_per_m``, ``k_mean_damaged_N_per_m``, ``k_max_damaged_N_per_m``
+            Damaged table, N/m.
+        ``k_min_healthy_N_per_m``, ``k_mean_healthy_N_per_m``
+            Healthy table, N/m.
+        ``damaged_gear``, ``damaged_tooth``
+            The damaged tooth whose window holds the largest loss integral.
+        ``damaged_window_deg``
+            [start, end] pinion rotation (deg) of that tooth's first meshing window; ``end``
+            may exceed the period, the table being periodic.
+        ``max_loss_angle_deg``
+            Pinion rotation of the largest local loss, deg.
+        ``loss_timing_fraction``
+            Loss-weighted mean phase within the window, 0 (engagement) .. 1 (release).
+        ``loss_peak_fraction``, ``loss_onset_fraction``, ``loss_release_fraction``
+            Phase of the largest loss, and the first and last phase where the loss exceeds
+            1 % of its peak.
+        ``window_mean_loss_percent``
+            Mean local loss over the window, %.
+        ``damaged_teeth``
+            One entry per damaged tooth: ``gear``, ``tooth``, ``window_deg``,
+            ``timing_fraction``, ``peak_fraction``, ``max_loss_percent``.
+        ``period_deg``, ``n_mesh_cycles``
+            The table's period.
+
+        Phases and windows are ``None`` (JSON null) when nothing is lost.
+    """
+    k0 = tiled_healthy(damaged, healthy)
+    loss = (k0 - damaged.k) / k0
+    i_max = int(np.argmax(loss))
+    out: dict[str, Any] = {
+        "max_loss_percent": 100.0 * float(max(loss[i_max], 0.0)),
+        "mean_loss_percent": 100.0 * (float(np.mean(k0)) - damaged.mean) / float(np.mean(k0)),
+        "k_min_damaged_N_per_m": damaged.min,
+        "k_mean_damaged_N_per_m": damaged.mean,
+        "k_max_damaged_N_per_m": damaged.max,
+        "k_min_healthy_N_per_m": float(np.min(k0)),
+        "k_mean_healthy_N_per_m": float(np.mean(k0)),
+        "max_loss_angle_deg": math.degrees(float(damaged.angle[i_max])),
+        "period_deg": math.degrees(damaged.period),
+        "n_mesh_cycles": int(damaged.n_mesh_cycles),
+    }
+    teeth = []
+    best = None
+    for w in damaged_windows(damaged):
+        st = _window_stats(damaged, loss, w["start"])
+        phase = np.mod(damaged.angle - w["start"], damaged.period) / damaged.pair.contact_angle
+        inside = phase < 1.0
+        entry = {
+            "gear": w["gear"],
+            "tooth": w["tooth"],
+            "window_deg": [math.degrees(w["start"]), math.degrees(w["end"])],
+            "timing_fraction": _none_if_nan(st["centroid"]),
+            "peak_fraction": _none_if_nan(st["peak"]),
+            "max_loss_percent": 100.0 * float(max(np.max(loss[inside]), 0.0)),
+        }
+        teeth.append(entry)
+        if best is None or st["integral"] > best[1]["integral"]:
+            best = (entry, st)
+    out["damaged_teeth"] = teeth
+    if best is None:
+        out.update(
+            damaged_gear=None, damaged_tooth=None, damaged_window_deg=None, loss_timing_fraction=None,
+            loss_peak_fraction=None, loss_onset_fraction=None, loss_release_fraction=None,
+            window_mean_loss_percent=0.0,
+        )
+        return out
+    entry, st = best
+    out.update(
+        damaged_gear=entry["gear"],
+        damaged_tooth=entry["tooth"],
+        damaged_window_deg=entry["window_deg"],
+        loss_timing_fraction=_none_if_nan(st["centroid"]),
+        loss_peak_fraction=_none_if_nan(st["peak"]),
+        loss_onset_fraction=_none_if_nan(st["onset"]),
+        loss_release_fraction=_none_if_nan(st["release"]),
+        window_mean_loss_percent=100.0 * st["mean"],
+    )
+    return out
+
+
+def _none_if_nan(value: float):
+    return None if value != value else float(value)
