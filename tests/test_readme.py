@@ -95,3 +95,10 @@ def test_python_examples(tmp_path, monkeypatch, capsys):
         exec(compile(code, "README.md", "exec"), {"__name__": "readme_example"})
     assert "contact ratio 1.6456" in capsys.readouterr().out
     assert (tmp_path / "tvms-no-foundation.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_linked_docs_exist():
+    links = re.findall(r"\]\(([^)#:]+)\)", README)
+    assert "docs/architecture.md" in links and "docs/develop.md" in links
+    for link in links:
+        assert (ROOT / link).is_file(), link
