@@ -2,7 +2,8 @@
 
 :func:`damage_summary` returns a flat dict of JSON-ready numbers; its keys are added as-is
 to the JSON object of ``geardyn stiffness --json`` (the CLI contract), so keys carry their
-units (``_N_per_m``, ``_percent``, ``_deg``) and never change meaning.
+units (``_N_per_m``, ``_percent``, ``_deg``), never change meaning and never repeat a key of
+the healthy summary (``k_min_N_per_m``, ``n_mesh_cycles``, ...).
 """
 
 from __future__ import annotations
@@ -139,8 +140,8 @@ def damage_summary(damaged: MeshStiffness, healthy: MeshStiffness) -> dict[str, 
         ``damaged_teeth``
             One entry per damaged tooth: ``gear``, ``tooth``, ``window_deg``,
             ``timing_fraction``, ``peak_fraction``, ``max_loss_percent``.
-        ``period_deg``, ``n_mesh_cycles``
-            The table's period.
+        ``period_deg``
+            The table's period, deg of pinion rotation.
 
         Phases and windows are ``None`` (JSON null) when nothing is lost.
     """
@@ -157,7 +158,6 @@ def damage_summary(damaged: MeshStiffness, healthy: MeshStiffness) -> dict[str, 
         "k_mean_healthy_N_per_m": float(np.mean(k0)),
         "max_loss_angle_deg": math.degrees(float(damaged.angle[i_max])),
         "period_deg": math.degrees(damaged.period),
-        "n_mesh_cycles": int(damaged.n_mesh_cycles),
     }
     teeth = []
     best = None

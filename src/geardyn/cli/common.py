@@ -1,0 +1,249 @@
+"""Command-line options shared by commands that take tooth faults (``stiffness``, ``simulate``).
+
+Stable interface used by the commands:
+
+* :func:`add_fault_arguments` adds ``--severity``, ``--damaged-gear``, ``--damaged-tooth``,
+  repeatable ``--pit`` and ``--pits FILE``;
+* :func:`faults_from_args` turns the parsed options (plus any ``[[pits]]`` of the command's
+  ``--config`` file or ``--preset``) into a validated tuple of
+  :class:`~geardyn.stiffness.faults.pits.Pit`.
+
+JSON contract: the keys of :func:`geardyn.stiffness.faults.summary.damage_summary` are added
+as-is to the command's ``--json`` object.
+
+A pit, in a ``--pit`` string or a ``[[pits]]`` table, has the keys
+
+``tooth`` (int, default 0), ``gear`` (``pinion``/``gear``, default ``pinion``), exactly one
+position of the centre along the profile — ``height`` (from the root along the centreline),
+``centre_radius`` (from the gear axis), ``roll`` (involute roll angle, rad) or ``phase``
+(0..1 of the tooth's meshing window) —, ``z`` (across the face, default mid-face),
+``radius`` and ``depth``; lengths take units (``"4 mm"``; plain numbers are metres). A
+``[[pits]]`` table may instead of ``z`` give ``row = N``: N equal pits spread across the face.
+All sources add up; overlapping pits on one tooth are rejected.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping
+
+from geardyn.errors import ConfigError, GeardynError, PitGeometryError
+from geardyn.geometry import GearPair
+from geardyn.units import to_si
+
+__all__ = ["add_fault_arguments", "faults_from_args", "parse_pit_spec", "pit_from_mapping", "pits_from_toml"]
+
+_POSITION_KEYS = ("height", "centre_radius", "roll", "phase")
+_KEYS = ("tooth", "gear", *_POSITION_KEYS, "z", "radius", "depth", "row")
+
+
+def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the fault options to a sub-command's parser (see the module docstring)."""
+    g = parser.add_argument_group("pitting (faults on one or more teeth)")
+    g.add_argument(
+        "--severity",
+        metavar="S",
+        default=None,
+        help="pitting severity of the damaged tooth: pitted fraction of its active flank, 0..1 or "
+        "a percentage such as 25%% (deterministic layout, see docs/pitting.md)",
+    )
+    g.add_argument("--damaged-gear", choices=("pinion", "gear"), default="pinion", help="gear of the --severity layout (default pinion)")
+    g.add_argument("--damaged-tooth", type=int, metavar="N", default=0, help="tooth of the --severity layout (default 0)")
+    g.add_argument(
+        "--pit",
+        action="append",
+        default=None,
+        metavar="SPEC",
+        help='one pit, e.g. "tooth=0,height=4mm,z=8mm,radius=1mm,depth=0.5mm[,gear=pinion]"; '
+        "repeatable; position by height=, centre_radius=, roll= or phase=",
+    )
+    g.add_argument("--pits", metavar="FILE", default=None, help="a TOML file with [[pits]] tables")
+
+
+def parse_pit_spec(spec: str, pair: GearPair):
+    """A :class:`Pit` from a ``key=value,...`` string (``--pit``)."""
+    table: dict[str, str] = {}
+    for part in spec.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        key, sep, value = part.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ConfigError(f"--pit {spec!r}: {part!r} is not key=value")
+        if key in table:
+            raise ConfigError(f"--pit {spec!r}: {key} given twice")
+        table[key] = value.strip()
+    if "row" in table:
+        raise ConfigError(f"--pit {spec!r}: row= is only allowed in a [[pits]] table")
+    pits = pit_from_mapping(table, pair, where=f"--pit {spec!r}")
+    return pits[0]
+
+
+def _integer(value, name: str) -> int:
+    if isinstance(value, bool):
+        raise ConfigError(f"{name}={value!r} is not an integer")
+    if isinstance(value, int):
+        return value
+    if isinstance(value, str):
+        try:
+            return int(value.strip())
+        except ValueError:
+            pass
+    raise ConfigError(f"{name}={value!r} is not an integer")
+
+
+def pit_from_mapping(table: Mapping[str, Any], pair: GearPair, *, where: str) -> tuple:
+    """Pits from one table (a ``[[pits]]`` entry or a parsed ``--pit``): one pit, or a row.
+
+    Raises
+    ------
+    ConfigError
+        Unknown or missing keys, unreadable values.
+    PitGeometryError
+        A pit that does not fit (message prefixed with ``where``).
+    """
+    from geardyn.stiffness.faults.pits import Pit, pit_row
+
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"{where}: a pit must be a table of keys, got {table!r}")
+    unknown = sorted(set(table) - set(_KEYS))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_KEYS)}")
+    given = [k for k in _POSITION_KEYS if k in table]
+    if len(given) != 1:
+        raise ConfigError(
+            f"{where}: give exactly one of {', '.join(_POSITION_KEYS)} for the pit centre (got {len(given)})"
+        )
+    for req in ("radius", "depth"):
+        if req not in table:
+            raise ConfigError(f"{where}: missing the required key {req!r}")
+    gear = str(table.get("gear", "pinion")).strip()
+    tooth = _integer(table.get("tooth", 0), f"{where}: tooth")
+    radius = to_si(table["radius"], "m", name=f"{where}: radius")
+    depth = to_si(table["depth"], "m", name=f"{where}: depth")
+    position = given[0]
+    unit = "m" if position in ("height", "centre_radius") else ""
+    value = to_si(table[position], unit, name=f"{where}: {position}")
+    try:
+        if "row" in table:
+            if "z" in table:
+                raise ConfigError(f"{where}: give either z or row, not both")
+            n = _integer(table["row"], f"{where}: row")
+            height = _height(pair, gear, position, value, radius=radius, depth=depth, tooth=tooth)
+            return pit_row(pair, height=height, n_pits=n, radius=radius, depth=depth, gear=gear, tooth=tooth)
+        z = None if "z" not in table else to_si(table["z"], "m", name=f"{where}: z")
+        kwargs = dict(gear=gear, tooth=tooth, z=z, radius=radius, depth=depth)
+        if position == "height":
+            side = pair.pinion if gear == "pinion" else pair.gear
+            pit = Pit(gear, tooth, value, side.face_width / 2 if z is None else z, radius, depth)
+        elif position == "centre_radius":
+            pit = Pit.at_radius(pair, value, **kwargs)
+        elif position == "roll":
+            pit = Pit.at_roll(pair, value, **kwargs)
+        else:
+            pit = Pit.at_phase(pair, value, **kwargs)
+        pit.validate(pair.pinion if pit.gear == "pinion" else pair.gear)
+        return (pit,)
+    except PitGeometryError as exc:
+        raise PitGeometryError(f"{where}: {exc}") from None
+
+
+def _height(pair, gear, position, value, *, radius, depth, tooth) -> float:
+    """Centre height (m) of a pit placed by any of the position keys."""
+    from geardyn.stiffness.faults.pits import Pit
+
+    if position == "height":
+        return value
+    maker = {"centre_radius": Pit.at_radius, "roll": Pit.at_roll, "phase": Pit.at_phase}[position]
+    return maker(pair, value, gear=gear, tooth=tooth, radius=radius, depth=depth).height
+
+
+def _pit_tables(raw, source: str) -> list:
+    if raw is None:
+        return []
+    if not isinstance(raw, list):
+        raise ConfigError(f"{source}: 'pits' must be an array of tables ([[pits]])")
+    return raw
+
+
+def pits_from_toml(path: str | Path, pair: GearPair) -> tuple:
+    """The pits of a TOML file's ``[[pits]]`` tables (``--pits FILE``)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"--pits {str(p)!r}: file does not exist")
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"--pits {str(p)!r}: not valid TOML ({exc})") from None
+    tables = _pit_tables(raw.get("pits"), f"--pits {str(p)!r}")
+    if not tables:
+        raise ConfigError(f"--pits {str(p)!r}: no [[pits]] tables")
+    out: list = []
+    for i, t in enumerate(tables):
+        out.extend(pit_from_mapping(t, pair, where=f"{p.name} [[pits]] #{i + 1}"))
+    return tuple(out)
+
+
+def _config_pits(args, pair: GearPair) -> tuple:
+    """``[[pits]]`` of the command's --config file or --preset, if any."""
+    config = None
+    path = getattr(args, "config", None)
+    preset = getattr(args, "preset", None)
+    if path is not None and not isinstance(path, (str, Path)):
+        config = path  # a Config object already loaded by the caller
+    elif path is not None:
+        from geardyn.presets import load_config
+
+        config = load_config(path)
+    elif isinstance(preset, str):
+        from geardyn.presets import load_preset
+
+        config = load_preset(preset)
+    if config is None:
+        return ()
+    tables = _pit_tables(config.raw.get("pits"), config.source)
+    out: list = []
+    for i, t in enumerate(tables):
+        out.extend(pit_from_mapping(t, pair, where=f"{config.source} [[pits]] #{i + 1}"))
+    return tuple(out)
+
+
+def faults_from_args(args: argparse.Namespace, pair: GearPair) -> tuple:
+    """All faults requested on the command line (and in the config file), validated.
+
+    Sources, in this order: the config file's / preset's ``[[pits]]``, ``--pits FILE``, each
+    ``--pit``, then the ``--severity`` layout on ``--damaged-gear``/``--damaged-tooth``.
+
+    Returns
+    -------
+    tuple of Pit
+        Empty when no fault is requested (the healthy pair).
+
+    Raises
+    ------
+    ConfigError
+        Unreadable option values or files.
+    PitGeometryError
+        A pit that does not fit, overlapping pits, or a severity beyond the layout's reach.
+    """
+    from geardyn.stiffness.faults.pits import validate_pits
+    from geardyn.stiffness.faults.severity import parse_severity, severity_layout
+
+    pits: list = list(_config_pits(args, pair))
+    if getattr(args, "pits", None) is not None:
+        pits.extend(pits_from_toml(args.pits, pair))
+    for spec in getattr(args, "pit", None) or ():
+        pits.append(parse_pit_spec(spec, pair))
+    severity = getattr(args, "severity", None)
+    if severity is not None:
+        try:
+            s = parse_severity(severity)
+            gear = getattr(args, "damaged_gear", "pinion")
+            tooth = _integer(getattr(args, "damaged_tooth", 0), "--damaged-tooth")
+            pits.extend(severity_layout(pair, s, gear=gear, tooth=tooth))
+        except GeardynError as exc:
+            raise type(exc)(f"--severity {severity!r}: {exc}") from None
+    return validate_pits(pits, pair)
