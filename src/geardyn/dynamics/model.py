@@ -443,6 +443,17 @@ class GearDynamicsModel:
         i = np.mod(i, n)  # u can round to exactly n
         return (1.0 - w) * self.stiffness[i] + w * self.stiffness[(i + 1) % n]
 
+    def mesh_stiffness_scalar(self, angle: float) -> float:
+        """:meth:`mesh_stiffness_at` for one angle without numpy overhead (same arithmetic,
+        same result to the bit for angle ≥ 0); the scipy right-hand sides call it."""
+        k = self.stiffness
+        n = k.size
+        u = math.fmod(angle / self.stiffness_period, 1.0) * n
+        i = math.floor(u)
+        w = u - i
+        i %= n
+        return float((1.0 - w) * k[i] + w * k[(i + 1) % n])
+
     def mesh_damping_at(self, k) -> np.ndarray:
         """c for mesh stiffness value(s) ``k``: c̄, or c̄ k/k̄ when proportional, N s/m."""
         k = np.asarray(k, dtype=float)

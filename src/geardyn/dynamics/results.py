@@ -150,6 +150,10 @@ class SimulationResult:
         """Write a NetCDF file (engine h5netcdf), atomically: never a half-written file."""
         from geardyn.io import atomic_path
 
+        try:
+            import h5py  # noqa: F401 - h5netcdf writes through h5py (its "h5py" extra)
+        except ImportError:
+            raise ConfigError("writing NetCDF needs the h5py package (h5netcdf's h5py extra)") from None
         ds = self.to_dataset()
         with atomic_path(path) as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf")

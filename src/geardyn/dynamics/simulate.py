@@ -32,6 +32,7 @@ def simulate(
     rtol: float | None = None,
     atol: float | None = None,
     max_steps: float | None = None,
+    max_step: float | None = None,
 ) -> SimulationResult:
     """Simulate the 6-DOF model at a constant pinion speed.
 
@@ -53,7 +54,7 @@ def simulate(
         Time-grid rule, see :func:`geardyn.dynamics.sampling.choose_sampling`.
     progress
         A tqdm bar on stderr.
-    rtol, atol, max_steps
+    rtol, atol, max_steps, max_step
         Options of the scipy solvers (see :func:`~geardyn.dynamics.solvers.reference.solve_scipy`).
 
     Returns
@@ -69,7 +70,8 @@ def simulate(
         steady state, an integration failure).
     """
     name = resolve_solver(solver, initial=initial)
-    extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps)) if v is not None}
+    extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps),
+                                              ("max_step", max_step)) if v is not None}
     bad = sorted(set(extra) - SOLVER_OPTIONS[name])
     if bad:
         raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")

@@ -37,7 +37,7 @@ def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
 
 def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "RK45", initial="static",
                 progress: bool = False, rtol: float = 1e-8, atol: float | None = None,
-                max_steps: float = DEFAULT_MAX_EXPLICIT_STEPS):
+                max_steps: float = DEFAULT_MAX_EXPLICIT_STEPS, max_step: float | None = None):
     """Integrate with ``scipy.integrate.solve_ivp``.
 
     Parameters
@@ -52,6 +52,8 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         drowned by an absolute tolerance meant for metres.
     max_steps
         RK45 refuses to start when the stability bound alone needs more steps than this.
+    max_step
+        Largest step, s (default unbounded: the error control finds the kinks of k(t)).
 
     Raises
     ------
@@ -76,8 +78,9 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     ks, cs, p, f = model.structural_stiffness, model.structural_damping, model.mesh_vector, model.forcing
     speed = sampling.speed
     q0, qd0 = initial_state(model, initial)
-    scale_q = np.abs(model.static_deflection())
-    scale_q = np.maximum(scale_q, 1e-3 * scale_q.max())
+    scale_q = np.maximum(np.abs(model.static_deflection()), np.abs(q0))
+    # unloaded and at rest: no natural scale, take 1 nm / 1 nrad
+    scale_q = np.maximum(scale_q, max(1e-3 * scale_q.max(), 1e-9 if scale_q.max() == 0 else 0.0))
     w_max = 2 * math.pi * float(modal.natural_frequencies[-1])
     scale = np.concatenate([scale_q, w_max * scale_q])
     atol_v = rtol * scale if atol is None else np.full(12, float(atol))
@@ -88,9 +91,12 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     bar = tqdm(total=1000, disable=not progress, file=sys.stderr, desc=f"scipy-{method.lower()}", leave=False)
     state = {"mark": 0}
 
+    c_bar, k_bar = model.mean_mesh_damping, model.mean_stiffness
+    proportional = model.params.mesh_damping_proportional
+
     def rhs(t, y):
-        k = float(model.mesh_stiffness_at(speed * t))
-        c = float(model.mesh_damping_at(k))
+        k = model.mesh_stiffness_scalar(speed * t)
+        c = c_bar * k / k_bar if proportional else c_bar  # = mesh_damping_at(k)
         q, qd = y[:6], y[6:]
         mesh = p * (k * (p @ q) + c * (p @ qd))
         acc = m_inv * (f - ks @ q - cs @ qd - mesh)
@@ -110,12 +116,14 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         a[6:, 6:] = -m_inv[:, None] * model.damping_matrix(c)
         return a
 
-    # never step over more than one table interval: k(t) has a kink at every node
-    max_step = sampling.period_time / (model.samples_per_mesh * model.n_mesh_cycles)
     kwargs = {"jac": jac} if method != "RK45" else {}
+    if max_step is not None:
+        if not (max_step > 0):
+            raise ParameterError(f"max_step={max_step!r} s must be > 0")
+        kwargs["max_step"] = float(max_step)
     try:
         sol = solve_ivp(rhs, (0.0, t_end), np.concatenate([q0, qd0]), method=method, t_eval=time,
-                        rtol=rtol, atol=atol_v, max_step=max_step, **kwargs)
+                        rtol=rtol, atol=atol_v, **kwargs)
     finally:
         bar.close()
     if sol.status != 0 or sol.y.shape[1] != time.size:

@@ -1,0 +1,167 @@
+"""6-DOF model: structure, parameters, modal analysis, closed forms.
+
+Tolerances: matrix identities are exact up to floating-point round-off of entries of order
+‖K‖ (relative 1e-14); closed-form frequencies carry the perturbation of the stiff/soft
+springs used to realise the special case (stated per test).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from geardyn.dynamics import DynamicsParameters, GearDynamicsModel, from_mapping, modal_analysis
+from geardyn.dynamics.synthetic import synthetic_stiffness
+from geardyn.errors import ConfigError, ParameterError
+from geardyn.presets import load_preset
+
+
+@pytest.fixture(scope="module")
+def classic():
+    cfg = load_preset("classic-19-48")
+    return cfg.pair, from_mapping(cfg.table("dynamics"))
+
+
+def make(pair, params, **kw):
+    return GearDynamicsModel.from_table(pair, params, synthetic_stiffness(pair.pinion.n_teeth, **kw))
+
+
+def test_matrices_symmetric_and_rigid_mode_is_null(classic):
+    model = make(*classic, dip=0.3)
+    v = model.rigid_mode
+    for k in (model.stiffness.min(), model.stiffness.max()):
+        kmat, cmat = model.stiffness_matrix(k), model.damping_matrix(model.mean_mesh_damping)
+        for a in (model.mass_matrix, kmat, cmat):
+            np.testing.assert_allclose(a, a.T, rtol=0, atol=0)
+        # round-off: r_b2·(r_b1/r_b2) differs from r_b1 in the last bit, times ‖K‖
+        assert np.max(np.abs(kmat @ v)) <= 1e-14 * np.max(np.abs(kmat))
+        assert np.max(np.abs(cmat @ v)) <= 1e-14 * np.max(np.abs(cmat))
+        # positive semi-definite with exactly one zero eigenvalue (the rigid rotation)
+        w = np.linalg.eigvalsh(kmat)
+        assert w[0] >= -1e-12 * w[-1] and w[1] > 1e-9 * w[-1]
+    assert abs(model.mesh_vector @ v) < 1e-16
+    assert abs(v @ model.forcing) < 1e-12 * model.params.input_torque  # static balance
+
+
+def test_motor_and_load_rows_have_the_corrected_signs(classic):
+    """Seed errata 10-11: motor row [.., -kp (θ1), .., +kp (θm), ..], load row -kg, +kg; load
+    torque enters with a minus sign."""
+    model = make(*classic)
+    p = model.params
+    ks = model.structural_stiffness
+    np.testing.assert_array_equal(ks[4], [0, 0, -p.input_coupling_stiffness, 0, p.input_coupling_stiffness, 0])
+    np.testing.assert_array_equal(ks[5], [0, 0, 0, -p.output_coupling_stiffness, 0, p.output_coupling_stiffness])
+    assert model.forcing[4] == p.input_torque and model.forcing[5] < 0
+    assert math.isclose(-model.forcing[5], p.input_torque * model.gear_base_radius / model.pinion_base_radius)
+
+
+def test_reduced_basis_is_m_orthogonal_to_rigid_mode(classic):
+    model = make(*classic)
+    t = model.reduced_basis
+    np.testing.assert_allclose(t.T @ t, np.eye(5), atol=1e-14)
+    assert np.max(np.abs(model.rigid_mode @ model.mass_matrix @ t)) < 1e-16
+
+
+def test_static_deflection_closed_form(classic):
+    """Constant k: δ = T_m/(r_b1 k) exactly; relative round-off of a 5×5 solve, 1e-12."""
+    pair, params = classic
+    model = make(pair, params)
+    k = 4.0e8
+    q = model.static_deflection(k)
+    dte = model.mesh_vector @ q
+    assert math.isclose(dte, params.input_torque / (model.pinion_base_radius * k), rel_tol=1e-12)
+    # bearings carry the mesh force: y1 = -F/k1, y2 = +F/k2
+    force = params.input_torque / model.pinion_base_radius
+    assert math.isclose(q[0], -force / params.pinion_bearing_stiffness, rel_tol=1e-12)
+    assert math.isclose(q[1], force / params.gear_bearing_stiffness, rel_tol=1e-12)
+
+
+def test_mesh_damping_from_ratio(classic):
+    pair, params = classic
+    model = make(pair, params)
+    j1, j2 = params.pinion_inertia, params.gear_inertia
+    r1, r2 = model.pinion_base_radius, model.gear_base_radius
+    me = j1 * j2 / (j1 * r2**2 + j2 * r1**2)
+    assert math.isclose(model.mean_mesh_damping, 2 * 0.07 * math.sqrt(model.mean_stiffness * me), rel_tol=1e-14)
+    prop = make(pair, dataclasses.replace(params, mesh_damping_proportional=True))
+    k = prop.stiffness[:5]
+    np.testing.assert_allclose(prop.mesh_damping_at(k), prop.mean_mesh_damping * k / prop.mean_stiffness)
+    direct = make(pair, dataclasses.replace(params, mesh_damping_ratio=None, mesh_damping=1234.0))
+    assert direct.mean_mesh_damping == 1234.0
+
+
+def test_torsional_mesh_mode_closed_form(classic):
+    """Lateral DOFs made rigid (k_b = 1e14 N/m) and couplings made soft (1e-3 N m/rad): the
+    mesh mode tends to ω² = k (r_b1²/J1 + r_b2²/J2). The bearing compliance in series with
+    the mesh shifts ω² by about k/k_b = 4e-6 relative, the couplings by kp/(k r_b1²) ~ 1e-8;
+    tolerance 2e-5 on the frequency."""
+    pair, params = classic
+    p = dataclasses.replace(
+        params, pinion_bearing_stiffness=1e14, gear_bearing_stiffness=1e14,
+        input_coupling_stiffness=1e-3, output_coupling_stiffness=1e-3)
+    k = 4.0e8
+    model = make(pair, p)
+    r1, r2 = model.pinion_base_radius, model.gear_base_radius
+    expected = math.sqrt(k * (r1**2 / p.pinion_inertia + r2**2 / p.gear_inertia)) / (2 * math.pi)
+    f = modal_analysis(model, stiffness=k).natural_frequencies
+    closest = f[np.argmin(np.abs(f - expected))]
+    assert abs(closest / expected - 1) < 2e-5
+
+
+def test_modal_damping_matches_single_mode_estimate(classic):
+    """For light damping ζ_i ≈ φ_iᵀ C φ_i / (2 ω_i) (first-order perturbation, error O(ζ²));
+    the state-matrix ratios must agree within 0.2·ζ + 0.005 (ζ ≤ 0.15 here)."""
+    model = make(*classic)
+    res = modal_analysis(model)
+    c = model.damping_matrix(model.mean_mesh_damping)
+    w = 2 * math.pi * res.natural_frequencies
+    est = np.einsum("ij,ik,kj->j", res.mode_shapes, c, res.mode_shapes) / (2 * w)
+    assert np.all(np.abs(res.damping_ratios - est) < 0.2 * est + 0.005)
+    assert np.all(res.damping_ratios > 0)
+    # critical speeds: rpm = 60 f_n/(n z1)
+    row = res.critical_speeds()[5]
+    assert math.isclose(row["rpm"], 60 * row["natural_frequency_Hz"] / (row["harmonic"] * 19))
+
+
+def test_from_mapping_units_and_errors(classic):
+    cfg = load_preset("classic-19-48")
+    table = dict(cfg.table("dynamics"))
+    params = from_mapping(table)
+    assert params.pinion_inertia == pytest.approx(4.3659e-4, rel=1e-12)
+    assert params.input_coupling_damping == 2.0
+    assert from_mapping({**table, "pinion_mass": "960 g"}).pinion_mass == pytest.approx(0.96)
+    with pytest.raises(ConfigError, match="unknown key"):
+        from_mapping({**table, "pinion_mas": "1 kg"})
+    with pytest.raises(ConfigError, match="missing"):
+        from_mapping({k: v for k, v in table.items() if k != "load_inertia"})
+    with pytest.raises(ConfigError, match="cannot be converted"):
+        from_mapping({**table, "pinion_mass": "1 m"})
+    with pytest.raises(ParameterError, match="pinion_mass=-1.0"):
+        from_mapping({**table, "pinion_mass": "-1 kg"})
+    with pytest.raises(ParameterError, match="exactly one"):
+        from_mapping({**table, "mesh_damping": "100 N s/m"})
+
+
+def test_parameters_validated():
+    base = dict(pinion_mass=1, gear_mass=1, pinion_inertia=1e-3, gear_inertia=1e-3, motor_inertia=1e-3,
+                load_inertia=1e-3, pinion_bearing_stiffness=1e8, gear_bearing_stiffness=1e8,
+                pinion_bearing_damping=0, gear_bearing_damping=0, input_coupling_stiffness=1e4,
+                output_coupling_stiffness=1e4, input_coupling_damping=0, output_coupling_damping=0,
+                input_torque=10, mesh_damping_ratio=0.05)
+    DynamicsParameters(**base)
+    with pytest.raises(ParameterError, match=r"gear_bearing_damping=-1 must be"):
+        DynamicsParameters(**{**base, "gear_bearing_damping": -1})
+    with pytest.raises(ParameterError, match="input_torque=nan"):
+        DynamicsParameters(**{**base, "input_torque": float("nan")})
+    with pytest.raises(TypeError):
+        DynamicsParameters(1, 2)  # keyword-only
+
+
+def test_seed_table1_preset_is_stiff():
+    """Erratum 4: the printed damping gives state eigenvalues of order 1e9 1/s."""
+    cfg = load_preset("seed-table1")
+    model = make(cfg.pair, from_mapping(cfg.table("dynamics")))
+    assert modal_analysis(model).max_abs_eigenvalue > 1e8

@@ -1,0 +1,189 @@
+"""Solvers against each other, closed forms and the stiff seed set.
+
+Where the tolerances come from (measured, see docs/dynamics.md):
+* scipy RK45 at rtol 1e-10 (atol scaled per component) is accurate to a few 1e-8 relative
+  RMS in DTE on these runs: the march at half step (error ≈ 1/16 of the default's) lies
+  within 7e-9..3e-8 of it. (At rtol 1e-9 RK45 itself is off by up to 1.6e-7.)
+* Magnus-4 on the default grid has a DTE error of 1e-7..4e-7 relative RMS, estimated by step
+  halving (the difference between substeps=1 and substeps=2). The tolerance 1e-6 leaves a
+  factor 2.5 over the largest estimate; the same tests require the error to drop by ≥ 4×
+  when the step is halved, which a mistake in k(t) or the matrices would not show.
+* The steady state is the exact periodic solution of the same discrete propagators, so it
+  equals the late part of a march to round-off (1e-10 after transients decay by ≥ 1e-12).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from geardyn.dynamics import GearDynamicsModel, from_mapping, load_dataset, recompute, simulate
+from geardyn.dynamics.synthetic import synthetic_stiffness
+from geardyn.errors import ParameterError, SolverError
+from geardyn.presets import load_preset
+
+
+def rpm(x):
+    return x * 2 * math.pi / 60
+
+
+def rel_rms(a, b):
+    return float(np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean(b**2)))
+
+
+@pytest.fixture(scope="module")
+def classic():
+    cfg = load_preset("classic-19-48")
+    return cfg.pair, from_mapping(cfg.table("dynamics"))
+
+
+def make(pair, params, **kw):
+    return GearDynamicsModel.from_table(pair, params, synthetic_stiffness(pair.pinion.n_teeth, **kw))
+
+
+# duration: at least 2 mesh cycles, so that the dip (teeth 0 and 1) is inside the run
+@pytest.mark.parametrize("speed_rpm,duration", [(100, 0.07), (1000, 0.012), (3000, 0.006)])
+@pytest.mark.parametrize("dip", [0.0, 0.3], ids=["healthy", "pitted"])
+def test_march_and_steady_agree_with_rk45(classic, speed_rpm, duration, dip):
+    model = make(*classic, dip=dip)
+    w = rpm(speed_rpm)
+    ref = simulate(model, speed=w, duration=duration, solver="scipy-rk45", initial="static", rtol=1e-10)
+    m1 = simulate(model, speed=w, duration=duration, solver="march", initial="static")
+    m2 = simulate(model, speed=w, duration=duration, solver="march", initial="static", substeps=2)
+    e1, e2 = rel_rms(m1.dte, ref.dte), rel_rms(m2.dte, ref.dte)
+    assert e1 < 1e-6
+    assert e2 < e1 / 4  # 4th order: ideally /16; RK45's own few 1e-8 limit the ratio
+    assert rel_rms(m1.mesh_force, ref.mesh_force) < 1e-6
+    # the steady state is RK45 started on the periodic orbit
+    st = simulate(model, speed=w, duration=duration, solver="steady")
+    q0, qd0 = st.displacement[0], st.velocity[0]
+    ref_st = simulate(model, speed=w, duration=duration, solver="scipy-rk45", initial=(q0, qd0), rtol=1e-10)
+    assert rel_rms(st.dte, ref_st.dte) < 1e-6
+
+
+@pytest.mark.parametrize("dip", [0.0, 0.3], ids=["healthy", "pitted"])
+def test_steady_equals_late_march(classic, dip):
+    model = make(*classic, dip=dip)
+    w = rpm(1000)
+    # slowest decay rate ~ 2π·375 Hz·0.05 ≈ 120 1/s: 0.4 s damps transients by e^-48
+    st = simulate(model, speed=w, duration=0.4, solver="steady")
+    mr = simulate(model, speed=w, duration=0.4, solver="march", initial="zero")
+    n = st.sampling.samples_per_period
+    assert rel_rms(mr.dte[-n:], st.dte[-n:]) < 1e-10
+    assert rel_rms(mr.acceleration[-n:, 0], st.acceleration[-n:, 0]) < 1e-8
+    # a steady record is an exact repetition of one period
+    np.testing.assert_array_equal(st.dte[:n], st.dte[n:2 * n])
+
+
+def test_constant_stiffness_steady_state_is_static(classic):
+    """k constant: the steady DTE is T_m/(r_b1 k) with no oscillation (exponentials of a
+    constant system are exact; round-off of the monodromy solve, 1e-10)."""
+    pair, params = classic
+    k = 4.0e8
+    model = make(pair, params, k_single=k, k_double=k)
+    st = simulate(model, speed=rpm(1500), duration=0.01, solver="steady")
+    expected = params.input_torque / (model.pinion_base_radius * k)
+    np.testing.assert_allclose(st.dte, expected, rtol=1e-10)
+    np.testing.assert_allclose(st.mesh_force, params.input_torque / model.pinion_base_radius, rtol=1e-10)
+
+
+@pytest.mark.parametrize("solver", ["march", "scipy-rk45"])
+def test_free_response_energy_never_grows(classic, solver):
+    """Without forcing and with constant k, E = ½q̇ᵀMq̇ + ½qᵀKq is non-increasing
+    (dE/dt = −q̇ᵀCq̇ ≤ 0). Allowed rise: 1e-9 E0 per sample (integration error)."""
+    import dataclasses
+
+    pair, params = classic
+    k = 4.0e8
+    model = make(pair, dataclasses.replace(params, input_torque=0.0), k_single=k, k_double=k)
+    q0 = np.array([1e-6, -2e-6, 3e-5, -1e-5, 2e-5, 0.0])
+    res = simulate(model, speed=rpm(1000), duration=0.01, solver=solver, initial=(q0, np.zeros(6)),
+                   **({"rtol": 1e-10} if solver == "scipy-rk45" else {}))
+    m, kk = model.mass_matrix, model.stiffness_matrix(k)
+    q, qd = res.displacement, res.velocity
+    e = 0.5 * np.einsum("ni,ij,nj->n", qd, m, qd) + 0.5 * np.einsum("ni,ij,nj->n", q, kk, q)
+    assert np.all(np.diff(e) <= 1e-9 * e[0])
+    assert e[-1] < 0.5 * e[0]  # and it does decay
+
+
+def test_magnus_fourth_order(classic):
+    """Halving the step divides the march error by ~16 (4th order): measured against the
+    march at substeps=8 as reference, the ratio for substeps 1→2 must lie in [10, 22]."""
+    model = make(*classic, dip=0.3)
+    w = rpm(3000)
+    runs = {s: simulate(model, speed=w, duration=0.01, solver="march", initial="static", substeps=s)
+            for s in (1, 2, 8)}
+    e1, e2 = rel_rms(runs[1].dte, runs[8].dte), rel_rms(runs[2].dte, runs[8].dte)
+    assert 10 < e1 / e2 < 22
+
+
+def test_seed_table1_is_handled():
+    """Eigenvalues ~1e9 1/s: RK45 refuses at once with a clear message; steady, march and
+    Radau agree (Radau rtol 1e-9; Magnus error bounded as above)."""
+    cfg = load_preset("seed-table1")
+    model = make(cfg.pair, from_mapping(cfg.table("dynamics")), dip=0.3)
+    w = rpm(1000)
+    t0 = time.perf_counter()
+    with pytest.raises(SolverError, match=r"scipy-rk45 would need at least .* steps.*stiff.*scipy-radau"):
+        simulate(model, speed=w, duration=10.0, solver="scipy-rk45")
+    assert time.perf_counter() - t0 < 5.0  # decided before integrating, not by timing out
+    st = simulate(model, speed=w, duration=10.0)  # auto → steady, the full 10 s record
+    assert st.solver == "steady" and np.all(np.isfinite(st.dte))
+    dur = 0.004
+    ra = simulate(model, speed=w, duration=dur, solver="scipy-radau", initial="static", rtol=1e-9)
+    mr = simulate(model, speed=w, duration=dur, solver="march", initial="static", substeps=4)
+    assert rel_rms(mr.dte, ra.dte) < 1e-6
+    # the steady state satisfies the same equations: Radau from its first sample follows it
+    ra_st = simulate(model, speed=w, duration=dur, solver="scipy-radau",
+                     initial=(st.displacement[0], st.velocity[0]), rtol=1e-9)
+    n = ra_st.time.size
+    assert rel_rms(st.dte[:n], ra_st.dte) < 1e-6
+
+
+def test_auto_and_bad_options(classic):
+    model = make(*classic)
+    assert simulate(model, speed=rpm(1000), duration=0.01).solver == "steady"
+    assert simulate(model, speed=rpm(1000), duration=0.01, initial="zero").solver == "march"
+    with pytest.raises(ParameterError, match="solver='rk4'"):
+        simulate(model, speed=rpm(1000), duration=0.01, solver="rk4")
+    with pytest.raises(ParameterError, match="does not take"):
+        simulate(model, speed=rpm(1000), duration=0.01, solver="march", rtol=1e-6)
+    with pytest.raises(SolverError, match="no initial state"):
+        simulate(model, speed=rpm(1000), duration=0.01, solver="steady", initial="zero")
+    with pytest.raises(ParameterError, match="speed"):
+        simulate(model, speed=-1.0, duration=0.01)
+    with pytest.raises(TypeError):
+        simulate(model, rpm(1000), 0.01)  # keyword-only
+
+
+def test_sampling_rule(classic):
+    model = make(*classic, dip=0.3)
+    for speed_rpm in (100, 1000, 3000):
+        res = simulate(model, speed=rpm(speed_rpm), duration=0.05)
+        s = res.sampling
+        from geardyn.dynamics import modal_analysis
+
+        assert s.fs >= 10 * modal_analysis(model).natural_frequencies[-1]
+        assert s.samples_per_mesh >= 32
+        assert 200 % s.samples_per_mesh == 0 or s.samples_per_mesh % 200 == 0
+        assert s.samples_per_period == s.samples_per_mesh * 19
+        np.testing.assert_allclose(np.diff(res.time), 1 / s.fs, rtol=1e-9)
+
+
+def test_dataset_netcdf_and_recompute(classic, tmp_path):
+    pytest.importorskip("h5py", reason="h5netcdf writes through h5py: pyproject must declare h5netcdf[h5py]")
+    model = make(*classic, dip=0.3)
+    res = simulate(model, speed=rpm(3000), duration=0.01, solver="march", initial="static")
+    ds = res.to_dataset()
+    assert ds["y1"].attrs["units"] == "m" and ds["theta1_ddot"].attrs["units"] == "rad/s^2"
+    assert ds["dte"].dims == ("time",) and ds["time"].attrs["units"] == "s"
+    path = res.save(tmp_path / "run.nc")
+    back = load_dataset(path)
+    np.testing.assert_array_equal(back["dte"].values, res.dte)
+    again = recompute(path)
+    assert again.solver == "march"
+    np.testing.assert_array_equal(again.dte, res.dte)  # same inputs, same arithmetic
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]  # no temporary left
