@@ -243,8 +243,14 @@ class Pit:
         return np.array([self.height - self.radius, self.height + self.radius])
 
     def width_loss(self, height) -> np.ndarray:
-        """ΔL_x: chord of the pit's mouth at ``height`` (m), m."""
+        """ΔL_x: chord of the pit's mouth at ``height`` (m), m; zero for a pit of depth 0.
+
+        The contact line is interrupted by a cavity of any depth δ > 0 (the model has no
+        contact closure), so ΔL does not tend to 0 with δ: only δ = 0 exactly is "no pit".
+        """
         d = np.asarray(height, dtype=float) - self.height
+        if self.depth == 0.0:
+            return np.zeros_like(d)
         return 2.0 * np.sqrt(np.maximum(self.radius * self.radius - d * d, 0.0))
 
     def section_loss(self, gear: SpurGear, height, half_thickness) -> SectionLoss:
