@@ -235,3 +235,67 @@ def test_failed_plot_leaves_no_csv(tmp_path, capsys, monkeypatch):
     assert rc == 2
     assert "figure failed" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+# --- pitting: the healthy mesh period plus the damaged full revolution ---------------------
+
+
+def test_severity_json_and_csv(tmp_path, capsys):
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    out = tmp_path / "k.csv"
+    res = run_json(capsys, "--preset", "classic-19-48", "--severity", "25%", "--samples-per-mesh", "64", "--out", str(out))
+    pair = load_preset("classic-19-48").pair
+    pits = severity_layout(pair, 0.25, gear="pinion", tooth=0)
+    damaged = mesh_stiffness(pair, faults=pits, samples_per_mesh=64)
+    healthy = mesh_stiffness(pair, samples_per_mesh=64)
+    assert res["n_faults"] == len(pits) > 0
+    # the damaged table covers one pinion revolution; the healthy figures stay those of the healthy mesh
+    assert res["n_mesh_cycles"] == 19
+    assert res["period_rad"] == pytest.approx(2 * math.pi, rel=1e-12)
+    assert res["k_mean_N_per_m"] == pytest.approx(healthy.mean, rel=1e-12)
+    # damage_summary's keys, from the same computation as the library's (round-off only)
+    assert res["k_mean_damaged_N_per_m"] == pytest.approx(damaged.mean, rel=1e-12)
+    assert res["k_min_damaged_N_per_m"] == pytest.approx(damaged.min, rel=1e-12)
+    assert res["damaged_gear"] == "pinion" and res["damaged_tooth"] == 0
+    # pits remove material: the damaged mesh is softer (strict physical inequality)
+    assert res["k_mean_damaged_N_per_m"] < res["k_mean_N_per_m"]
+    assert res["max_loss_percent"] > 0
+    assert res["wall_time_healthy_s"] > 0 and res["wall_time_s"] > 0
+    with out.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["angle_rad", "angle_deg", "k_N_per_m", "contact_count", "k_healthy_N_per_m"]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (19 * 64, 5)
+    # never stiffer than healthy, up to the CSV's 11 significant digits
+    assert np.all(data[:, 2] <= data[:, 4] * (1 + 1e-10))
+    np.testing.assert_allclose(data[:, 2], damaged.k, rtol=1e-10)
+
+
+def test_pit_spec_plot_and_summary(tmp_path, capsys):
+    png = tmp_path / "d.png"
+    rc = main(
+        ["stiffness", "--preset", "classic-19-48", "--pit", "tooth=3,phase=0.5,radius=0.8mm,depth=0.4mm", "--plot", str(png)]
+    )
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "stiffness loss on pinion tooth 3" in out
+    assert "damaged revolution" in out
+    assert png.read_bytes()[:8] == PNG_MAGIC
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--severity", "2.5"],  # beyond 100 %
+        ["--pit", "tooth=0,radius=1mm"],  # no position, no depth
+        ["--pit", "tooth=99,phase=0.5,radius=1mm,depth=0.5mm"],  # no tooth 99 on a 19-tooth pinion
+    ],
+)
+def test_bad_fault_options(argv, tmp_path, capsys):
+    rc = main(["stiffness", "--preset", "classic-19-48", *argv, "--out", str(tmp_path / "k.csv")])
+    out, err = capsys.readouterr()
+    assert rc == 2
+    assert len(err.strip().splitlines()) == 1 and err.startswith("geardyn: error:")
+    assert "Traceback" not in err and out == ""
+    assert list(tmp_path.iterdir()) == []

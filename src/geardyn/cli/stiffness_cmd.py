@@ -169,11 +169,24 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
     else:
         print(f"  ISO 6336-1 method B c_gamma_alpha {iso:.4g} N/m: PEM mean / ISO = {summary['mean_over_iso6336']:.3f}")
     print(f"  Hertz contact stiffness {summary['hertz_N_per_m']:.4g} N/m")
-    for key, value in summary.items():
-        if key.startswith("damage") or key.startswith("damaged"):
-            shown = f"{value:.4g}" if isinstance(value, float) else value
-            print(f"  {key}: {shown}")
-    print(f"  computed in {summary['wall_time_s'] * 1e3:.1f} ms")
+    if "n_faults" in summary:
+        print(f"  damaged: {summary['n_faults']} pit(s); table over {summary['period_rad'] * 180 / math.pi:.4g} deg "
+              f"of pinion rotation ({summary['n_mesh_cycles']} mesh cycles)")
+        if "mean_loss_percent" in summary:
+            where = ""
+            if summary.get("damaged_tooth") is not None:
+                where = f" on {summary['damaged_gear']} tooth {summary['damaged_tooth']}"
+            print(
+                f"  stiffness loss{where}: mean {summary['mean_loss_percent']:.3g} %, largest "
+                f"{summary['max_loss_percent']:.3g} % at {summary['max_loss_angle_deg']:.4g} deg; "
+                f"damaged min {summary['k_min_damaged_N_per_m']:.4g} N/m"
+            )
+        print(
+            f"  computed in {summary['wall_time_s'] * 1e3:.1f} ms (damaged revolution; healthy mesh "
+            f"{summary['wall_time_healthy_s'] * 1e3:.1f} ms)"
+        )
+    else:
+        print(f"  computed in {summary['wall_time_s'] * 1e3:.1f} ms")
     for path in written:
         print(f"  wrote {path}")
 

@@ -109,15 +109,17 @@ def plot_tvms(ms, *, ax=None, periods: int = 3, damaged=None):
     else:
         angle = damaged.angle
         x = np.degrees(angle)
-        for f in damaged.faults:
-            teeth = damaged.pinion_tooth if f.gear == "pinion" else damaged.gear_tooth
-            label = f"{f.gear} tooth {f.tooth} in mesh"
-            for lo, hi in _runs(np.any(teeth == f.tooth, axis=1)):
+        for side, tooth in sorted({(f.gear, int(f.tooth)) for f in damaged.faults}):
+            teeth = damaged.pinion_tooth if side == "pinion" else damaged.gear_tooth
+            label = f"{side} tooth {tooth} in mesh"
+            for lo, hi in _runs(np.any(teeth == tooth, axis=1)):
                 ax.axvspan(x[lo], x[hi - 1] + math.degrees(step), color="#fbe3e3", lw=0, zorder=0, label=label)
                 label = None
-        ax.plot(x, ms.at(angle) / _SCALE, color="0.45", lw=1.0, label="healthy")
+        k_healthy = ms.at(angle)
+        ax.plot(x, k_healthy / _SCALE, color="0.45", lw=1.0, label="healthy")
         ax.plot(x, damaged.k / _SCALE, color=_HERTZ_COLOUR, lw=1.2, label="damaged")
         end = np.degrees(damaged.period)
+        _zoom_on_largest_loss(ax, x, k_healthy, damaged)
     iso = _iso_mesh(ms.pair)
     if iso is not None:
         ax.axhline(iso / _SCALE, color="#ff7f0e", lw=1.2, ls=":", label=f"ISO 6336 $c_{{\\gamma\\alpha}}$ {iso / _SCALE:.3g}")
@@ -129,6 +131,26 @@ def plot_tvms(ms, *, ax=None, periods: int = 3, damaged=None):
     ax.legend(loc="lower right", fontsize="small", ncols=2, framealpha=0.9)
     ax.grid(True, lw=0.3, alpha=0.6)
     return ax.figure
+
+
+def _zoom_on_largest_loss(ax, x_deg, k_healthy, damaged) -> None:
+    """Inset: three mesh periods around the largest local loss, so a one-tooth dip is legible
+    on a revolution of many mesh cycles."""
+    loss = k_healthy - damaged.k
+    if damaged.n_mesh_cycles < 4 or not np.any(loss > 0):
+        return
+    centre = x_deg[int(np.argmax(loss))]
+    half = 1.5 * math.degrees(damaged.pair.mesh_angle)
+    lo, hi = max(centre - half, 0.0), min(centre + half, x_deg[-1])
+    sel = (x_deg >= lo) & (x_deg <= hi)
+    inset = ax.inset_axes((0.2, 0.1, 0.3, 0.27))
+    inset.plot(x_deg[sel], k_healthy[sel] / _SCALE, color="0.45", lw=1.0)
+    inset.plot(x_deg[sel], damaged.k[sel] / _SCALE, color=_HERTZ_COLOUR, lw=1.2)
+    inset.set_xlim(lo, hi)
+    inset.tick_params(labelsize="x-small")
+    inset.set_title("largest loss, zoomed (deg)", fontsize="x-small")
+    inset.grid(True, lw=0.3, alpha=0.6)
+    ax.indicate_inset_zoom(inset, edgecolor="0.4")
 
 
 def plot_components(ms, *, ax=None):
