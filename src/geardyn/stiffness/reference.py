@@ -130,7 +130,7 @@ def reference_mesh_stiffness(
     for n in range(out.size):
         phi = n * step
         total = 0.0
-        first = math.floor(phi / pair.mesh_angle)
+        first = n // samples_per_mesh  # integer: floor(n*step/T) can round down at engagements
         for i in range(first - 3, first + 1):
             local = phi - i * pair.mesh_angle
             m = n - i * samples_per_mesh
