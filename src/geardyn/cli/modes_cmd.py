@@ -1,0 +1,110 @@
+"""``geardyn modes``: natural frequencies, damping ratios and critical speeds of the 6-DOF model."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import time
+from pathlib import Path
+
+from geardyn.errors import ConfigError
+
+_PLOT_FORMATS = ("png", "pdf", "svg")
+
+
+def _optional(module: str):
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and module.startswith(exc.name):
+            return None
+        raise
+
+
+def add_source_arguments(p) -> None:
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--preset", metavar="NAME", help="a shipped preset (see `geardyn presets`)")
+    src.add_argument("--config", metavar="FILE", help="a TOML file in the preset format")
+
+
+def load_source(args):
+    """(Config, its TOML text, a name) of --preset or --config."""
+    from geardyn.dynamics.build import config_text
+    from geardyn.presets import load_config, load_preset
+
+    if args.preset is not None:
+        return load_preset(args.preset), config_text(preset=args.preset), args.preset
+    return load_config(args.config), config_text(path=args.config), str(args.config)
+
+
+def check_plot_path(path) -> None:
+    from geardyn.io import check_writable
+
+    if path is None:
+        return
+    check_writable(path)
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in _PLOT_FORMATS:
+        raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(_PLOT_FORMATS)}")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "modes",
+        help="natural frequencies, modal damping and critical speeds of the 6-DOF model",
+        description="Modal analysis of the 6-DOF torsional-lateral model at the mean mesh stiffness, "
+        "and the pinion speeds at which mesh harmonics 1-4 meet a natural frequency.",
+    )
+    add_source_arguments(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--plot", metavar="FILE", help="write a Campbell diagram (.png, .pdf or .svg)")
+    common = _optional("geardyn.cli.common")
+    if common is not None:
+        common.add_fault_arguments(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from geardyn.dynamics import modal_analysis
+    from geardyn.dynamics.build import model_from_config
+
+    t0 = time.perf_counter()
+    config, text, name = load_source(args)
+    check_plot_path(args.plot)
+    common = _optional("geardyn.cli.common")
+    faults = tuple(common.faults_from_args(args, config.pair)) if common is not None else ()
+    model = model_from_config(config, faults=faults, toml_text=text)
+    res = modal_analysis(model)
+    out = {"source": name, "n_faults": len(faults), **res.to_dict(), "wall_time_s": time.perf_counter() - t0}
+    if args.plot is not None:
+        from geardyn.io import atomic_path
+        from geardyn.report.plot_dynamics import plot_campbell
+
+        fig = plot_campbell(res)
+        with atomic_path(args.plot) as tmp:
+            fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
+        out["plot"] = str(args.plot)
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"geardyn modes: {name}: mean mesh stiffness {res.mean_stiffness:.4g} N/m"
+          + (f", {len(faults)} pit(s)" if faults else ""))
+    import numpy as np
+
+    from geardyn.dynamics import DOF_NAMES
+
+    print("  mode  f_n [Hz]   zeta     largest kinetic-energy share")
+    # share of modal kinetic energy per DOF: M_jj φ_j² sums to 1 for mass-normalised shapes
+    energy = np.diag(model.mass_matrix)[:, None] * res.mode_shapes**2
+    for i, (f, z) in enumerate(zip(res.natural_frequencies, res.damping_ratios)):
+        j = int(np.argmax(energy[:, i]))
+        print(f"  {i + 1:>4}  {f:9.2f}  {z:7.4f}  {DOF_NAMES[j]} ({100 * energy[j, i]:.0f} %)")
+    print("  critical pinion speeds [rpm] (n x f_mesh = f_n):")
+    print("  mode " + "".join(f"   n={n:<6}" for n in (1, 2, 3, 4)))
+    rows = res.critical_speeds()
+    for i in range(res.natural_frequencies.size):
+        vals = [r["rpm"] for r in rows if r["mode"] == i + 1]
+        print(f"  {i + 1:>4} " + "".join(f" {v:9.1f}" for v in vals))
+    if args.plot is not None:
+        print(f"  wrote {args.plot}")
+    return 0

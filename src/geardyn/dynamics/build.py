@@ -1,0 +1,63 @@
+"""Assemble a :class:`GearDynamicsModel` from a configuration (preset or file) and faults.
+
+The mesh stiffness comes from :func:`geardyn.stiffness.mesh_stiffness`, whose
+:class:`~geardyn.stiffness.MeshStiffness` provides what the model reads: ``angle`` (uniform,
+from 0, rad), ``k`` (N/m), ``period`` (rad), ``samples_per_mesh`` and ``n_mesh_cycles``.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Sequence
+
+from geardyn.dynamics.model import GearDynamicsModel, from_mapping
+from geardyn.errors import ConfigError
+
+__all__ = ["config_text", "model_from_config"]
+
+_STIFFNESS_KEYS = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
+
+
+def config_text(*, preset: str | None = None, path: str | Path | None = None) -> str:
+    """The TOML text of a shipped preset or of a configuration file (stored with results)."""
+    if preset is not None:
+        return resources.files("geardyn.presets").joinpath(f"{preset}.toml").read_text(encoding="utf-8")
+    if path is not None:
+        return Path(path).read_text(encoding="utf-8")
+    raise ConfigError("config_text needs a preset name or a path")
+
+
+def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | None = None,
+                      toml_text: str | None = None, description: str = "") -> GearDynamicsModel:
+    """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
+
+    Parameters
+    ----------
+    config
+        Needs ``.pair``, ``.table("dynamics")`` and ``.table("stiffness")``.
+    faults
+        Tooth faults for the mesh stiffness (healthy when empty).
+    samples_per_mesh
+        Stiffness-table samples per mesh; default the config's [stiffness] value, else 200.
+    toml_text
+        The configuration's text, kept with results for provenance.
+    description
+        Free-form text kept with results (e.g. the faults).
+    """
+    from geardyn.stiffness import mesh_stiffness
+
+    params = from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
+    table = config.table("stiffness")
+    options = {}
+    for key, kind in _STIFFNESS_KEYS.items():
+        if key in table:
+            if type(table[key]) is not kind:
+                raise ConfigError(f"{config.source}: [stiffness] {key}={table[key]!r} must be a {kind.__name__}")
+            options[key] = table[key]
+    if samples_per_mesh is not None:
+        options["samples_per_mesh"] = samples_per_mesh
+    options.setdefault("samples_per_mesh", 200)
+    stiffness = mesh_stiffness(config.pair, faults=tuple(faults), **options)
+    return GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
+                                        description=description)
