@@ -14,7 +14,7 @@ from typing import Sequence
 from geardyn.dynamics.model import GearDynamicsModel, from_mapping
 from geardyn.errors import ConfigError
 
-__all__ = ["config_text", "model_from_config"]
+__all__ = ["config_text", "model_from_config", "stiffness_options"]
 
 _STIFFNESS_KEYS = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
 
@@ -28,36 +28,47 @@ def config_text(*, preset: str | None = None, path: str | Path | None = None) ->
     raise ConfigError("config_text needs a preset name or a path")
 
 
-def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | None = None,
-                      toml_text: str | None = None, description: str = "") -> GearDynamicsModel:
-    """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
-
-    Parameters
-    ----------
-    config
-        Needs ``.pair``, ``.table("dynamics")`` and ``.table("stiffness")``.
-    faults
-        Tooth faults for the mesh stiffness (healthy when empty).
-    samples_per_mesh
-        Stiffness-table samples per mesh; default the config's [stiffness] value, else 200.
-    toml_text
-        The configuration's text, kept with results for provenance.
-    description
-        Free-form text kept with results (e.g. the faults).
-    """
-    from geardyn.stiffness import mesh_stiffness
-
-    params = from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
+def stiffness_options(config, *, samples_per_mesh: int | None = None) -> dict:
+    """Keyword options of :func:`geardyn.stiffness.mesh_stiffness` from the config's
+    [stiffness] table (``foundation``, ``samples_per_mesh``, ``quad_order``), with
+    ``samples_per_mesh`` overriding the table's and defaulting to 200."""
     table = config.table("stiffness")
     options = {}
     for key, kind in _STIFFNESS_KEYS.items():
         if key in table:
-            if type(table[key]) is not kind:
+            if type(table[key]) is not kind:  # bool is an int subclass: compare exactly
                 raise ConfigError(f"{config.source}: [stiffness] {key}={table[key]!r} must be a {kind.__name__}")
             options[key] = table[key]
     if samples_per_mesh is not None:
         options["samples_per_mesh"] = samples_per_mesh
     options.setdefault("samples_per_mesh", 200)
-    stiffness = mesh_stiffness(config.pair, faults=tuple(faults), **options)
+    return options
+
+
+def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | None = None,
+                      stiffness=None, toml_text: str | None = None, description: str = "") -> GearDynamicsModel:
+    """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
+
+    Parameters
+    ----------
+    config
+        Needs ``.pair``, ``.source``, ``.table("dynamics")`` and ``.table("stiffness")``.
+    faults
+        Tooth faults for the mesh stiffness (healthy when empty).
+    samples_per_mesh
+        Stiffness-table samples per mesh; default the config's [stiffness] value, else 200.
+    stiffness
+        A ready mesh-stiffness table (then ``faults`` and ``samples_per_mesh`` are unused).
+    toml_text
+        The configuration's text, kept with results for provenance.
+    description
+        Free-form text kept with results (e.g. the faults).
+    """
+    params = from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
+    if stiffness is None:
+        from geardyn.stiffness import mesh_stiffness
+
+        stiffness = mesh_stiffness(config.pair, faults=tuple(faults),
+                                   **stiffness_options(config, samples_per_mesh=samples_per_mesh))
     return GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
                                         description=description)

@@ -1,0 +1,141 @@
+"""``geardyn simulate``: the 6-DOF response at a constant pinion speed.
+
+All input is validated, and the output folder checked, before anything is computed; the
+NetCDF file is written atomically, so a failed run leaves no file behind.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import sys
+import time
+
+from geardyn.cli.modes_cmd import add_source_arguments, load_source
+from geardyn.errors import ConfigError
+
+_SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
+
+
+def _optional(module: str):
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and module.startswith(exc.name):
+            return None
+        raise
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="6-DOF torsional-lateral response at constant speed",
+        description="Simulate the 6-DOF torsional-lateral gearbox model at a constant pinion speed "
+        "(healthy or pitted) and report DTE, mesh force and accelerations.",
+    )
+    add_source_arguments(p)
+    p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
+    p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
+    p.add_argument("--solver", choices=_SOLVERS, default="auto",
+                   help="auto (periodic steady state), steady, march (transient from the static "
+                   "deflection), scipy-rk45, scipy-radau (references)")
+    p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
+                   help="stiffness-table samples per mesh (default: the config's, else 200)")
+    p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
+                   help="sampling rate >= F x the highest natural frequency (default 10)")
+    p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    common = _optional("geardyn.cli.common")
+    if common is not None:
+        common.add_fault_arguments(p)
+    p.set_defaults(func=run)
+
+
+def _quantity(text: str, unit: str, plain_unit: str, name: str) -> float:
+    """A plain number is in ``plain_unit``; a string with a unit goes through pint."""
+    from geardyn.units import to_si
+
+    try:
+        value = float(text)
+    except ValueError:
+        return to_si(text, unit, name=name)
+    return to_si(f"{value!r} {plain_unit}", unit, name=name)
+
+
+def run(args) -> int:
+    from geardyn.dynamics import modal_analysis, simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.io import check_writable
+
+    t0 = time.perf_counter()
+    speed = _quantity(args.rpm, "rad/s", "rpm", "--rpm")
+    duration = _quantity(args.duration, "s", "s", "--duration")
+    if not (speed > 0):
+        raise ConfigError(f"--rpm {args.rpm!r} must be > 0")
+    if not (duration > 0):
+        raise ConfigError(f"--duration {args.duration!r} must be > 0")
+    if args.out is not None:
+        check_writable(args.out)
+        if not args.out.endswith(".nc"):
+            raise ConfigError(f"--out {args.out!r}: the record is written as NetCDF; use a .nc file name")
+        try:
+            import h5py  # noqa: F401 - needed by h5netcdf to write
+        except ImportError:
+            raise ConfigError("--out needs the h5py package (h5netcdf's h5py extra) to write NetCDF") from None
+    config, text, name = load_source(args)
+    common = _optional("geardyn.cli.common")
+    faults = tuple(common.faults_from_args(args, config.pair)) if common is not None else ()
+    description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
+    from geardyn.dynamics.build import stiffness_options
+    from geardyn.stiffness import mesh_stiffness
+
+    options = stiffness_options(config, samples_per_mesh=args.samples_per_mesh)
+    table = mesh_stiffness(config.pair, faults=faults, **options)
+    model = model_from_config(config, stiffness=table, toml_text=text, description=description)
+    modal = modal_analysis(model)
+    progress = (not args.json) and sys.stderr.isatty()
+    result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
+                      progress=progress)
+    summary = {
+        "source": name,
+        "rpm": speed * 60 / (2 * math.pi),
+        "duration_s": result.sampling.duration,
+        **result.summary(),
+        "natural_frequencies_Hz": [float(f) for f in modal.natural_frequencies],
+        "damping_ratios": [float(z) for z in modal.damping_ratios],
+        "mean_mesh_stiffness_N_per_m": model.mean_stiffness,
+        "n_faults": len(faults),
+        "samples_per_mesh": result.sampling.samples_per_mesh,
+        "n_mesh_cycles": model.n_mesh_cycles,
+    }
+    summary_module = _optional("geardyn.stiffness.faults.summary") if faults else None
+    if summary_module is not None:
+        damage = summary_module.damage_summary(table, mesh_stiffness(config.pair, **options))
+        clash = sorted(set(damage) & set(summary))
+        if clash:
+            raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")
+        summary.update(damage)
+    summary["wall_time_s"] = result.wall_time
+    if args.out is not None:
+        result.save(args.out)
+        summary["out"] = args.out
+    summary["total_time_s"] = time.perf_counter() - t0
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s, "
+          f"{f'{len(faults)} pit(s)' if faults else 'healthy'}")
+    print(f"  solver {result.solver}: {result.time.size} samples at {result.fs:.6g} Hz "
+          f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
+    print(f"  mesh frequency {summary['mesh_frequency_Hz']:.6g} Hz; natural frequencies "
+          + ", ".join(f"{f:.0f}" for f in modal.natural_frequencies) + " Hz")
+    print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um (mean {summary['mean_dte_m'] * 1e6:.4g} um); "
+          f"mesh force max {summary['max_mesh_force_N']:.5g} N, min {summary['min_mesh_force_N']:.5g} N")
+    print(f"  pinion lateral acceleration rms {summary['rms_acc_y1_m_per_s2']:.4g} m/s^2")
+    if summary["min_mesh_force_N"] < 0:
+        print("  warning: the mesh force turns negative: the teeth would separate, which this linear "
+              "model does not represent", file=sys.stderr)
+    if args.out is not None:
+        print(f"  wrote {args.out}")
+    return 0

@@ -1,0 +1,89 @@
+"""``geardyn modes`` and ``geardyn simulate`` run in-process through ``geardyn.cli.main.main``."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from geardyn.cli.main import main
+
+
+def run_json(capsys, argv):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    lines = [line for line in out.splitlines() if line.strip()]
+    assert len(lines) == 1  # exactly one JSON object on stdout
+    return json.loads(lines[0])
+
+
+def test_modes_json_and_plot(capsys, tmp_path):
+    plot = tmp_path / "campbell.png"
+    data = run_json(capsys, ["modes", "--preset", "classic-19-48", "--json", "--plot", str(plot)])
+    f = data["natural_frequencies_Hz"]
+    assert len(f) == 5 and all(a < b for a, b in zip(f, f[1:]))
+    assert all(0 < z < 1 for z in data["damping_ratios"])  # the shipped default is underdamped
+    row = data["critical_speeds"][0]
+    assert math.isclose(row["rpm"], 60 * row["natural_frequency_Hz"] / (row["harmonic"] * 19))
+    assert plot.stat().st_size > 1000
+
+
+def test_simulate_json(capsys):
+    data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "1500 rpm",
+                             "--duration", "50 ms", "--json"])
+    for key in ("mesh_frequency_Hz", "rms_dte_m", "rms_acc_y1_m_per_s2", "max_mesh_force_N",
+                "natural_frequencies_Hz", "solver", "wall_time_s"):
+        assert key in data
+    assert data["solver"] == "steady"
+    assert math.isclose(data["mesh_frequency_Hz"], 1500 / 60 * 19)
+    # the mean DTE is the static deflection under the mean stiffness within the TVMS spread
+    r_b1 = 0.0285666556718916
+    static = 20.0 / (r_b1 * data["mean_mesh_stiffness_N_per_m"])
+    assert 0.7 * static < data["mean_dte_m"] < 1.3 * static
+
+
+def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
+    pytest.importorskip("h5py", reason="h5netcdf writes through h5py: pyproject must declare h5netcdf[h5py]")
+    from geardyn.dynamics import load_dataset, recompute
+
+    out = tmp_path / "run.nc"
+    data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "3000", "--duration", "0.03",
+                             "--severity", "25%", "--solver", "march", "--out", str(out), "--json"])
+    assert data["n_faults"] > 0 and data["n_mesh_cycles"] == 19
+    ds = load_dataset(out)
+    assert ds.attrs["solver"] == "march" and "[dynamics]" in ds.attrs["config_toml"]
+    assert math.isclose(float(np.sqrt(np.mean(ds["dte"].values ** 2))), data["rms_dte_m"], rel_tol=1e-12)
+    again = recompute(out)
+    np.testing.assert_allclose(again.dte, ds["dte"].values, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--rpm", "-100", "--duration", "1"], "--rpm"),
+    (["--rpm", "1000 kg", "--duration", "1"], "cannot be converted"),
+    (["--rpm", "1000", "--duration", "0"], "--duration"),
+    (["--rpm", "1000", "--duration", "1", "--solver", "euler"], "invalid choice"),
+    (["--rpm", "1000", "--duration", "1", "--out", "/no/such/folder/run.nc"], "does not exist"),
+])
+def test_simulate_bad_input(capsys, tmp_path, argv, message):
+    code = main(["simulate", "--preset", "classic-19-48", *argv])
+    out, err = capsys.readouterr()
+    assert code == 2
+    assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert out == ""
+
+
+def test_simulate_stiff_rk45_refused_and_no_file_left(capsys, tmp_path):
+    out = tmp_path / "run.nc"
+    code = main(["simulate", "--preset", "seed-table1", "--rpm", "1000", "--duration", "10",
+                 "--solver", "scipy-rk45", "--out", str(out)])
+    _, err = capsys.readouterr()
+    assert code == 2 and "stiff" in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_simulate_seed_table1_steady(capsys):
+    data = run_json(capsys, ["simulate", "--preset", "seed-table1", "--rpm", "1000", "--duration", "0.1", "--json"])
+    assert data["solver"] == "steady" and math.isfinite(data["rms_dte_m"])
