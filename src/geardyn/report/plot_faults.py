@@ -1,0 +1,201 @@
+"""Figures of pitted mesh stiffness: the seed's Fig. 3, severity levels and the tooth face.
+
+Plot functions take computed results (:mod:`geardyn.stiffness.faults.seed_cases`,
+:class:`~geardyn.stiffness.MeshStiffness`, pit layouts) and an optional ``ax``, and return
+the figure. Figures are built on the Agg canvas directly, so no pyplot state is created.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Rectangle
+
+__all__ = ["figure_fig3", "figure_severity", "plot_tooth_face", "plot_tvms_cases", "plot_window_cases"]
+
+_SCALE = 1e8  # stiffness axis in 10^8 N/m
+_HEALTHY = dict(color="0.55", lw=1.0, label="healthy")
+
+
+def _new_figure(figsize):
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _axes(ax, figsize=(8.0, 3.5)):
+    if ax is not None:
+        return ax
+    return _new_figure(figsize).add_subplot()
+
+
+def plot_tvms_cases(cases, *, healthy=None, ax=None, title: str | None = None):
+    """Full-period stiffness of several cases against pinion rotation (deg).
+
+    Parameters
+    ----------
+    cases
+        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase` or
+        :class:`~geardyn.stiffness.MeshStiffness`.
+    healthy
+        Healthy table, drawn in grey (tiled to each case's period when shorter).
+    """
+    ax = _axes(ax)
+    period = None
+    for label, c in cases.items():
+        table = getattr(c, "table", c)
+        period = table.period
+        ax.plot(np.degrees(table.angle), table.k / _SCALE, lw=1.0, label=label)
+    if healthy is not None:
+        n = 1 if period is None else max(1, round(period / healthy.period))
+        angle = np.arange(n * healthy.k.size) * (healthy.period / healthy.k.size)
+        ax.plot(np.degrees(angle), np.tile(healthy.k, n) / _SCALE, zorder=0, **_HEALTHY)
+    ax.set_xlabel("pinion rotation (deg)")
+    ax.set_ylabel("mesh stiffness (1e8 N/m)")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="lower right", fontsize="small")
+    return ax.figure
+
+
+def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, ax=None, title: str | None = None):
+    """Stiffness over the damaged tooth's meshing window, against its phase 0..1.
+
+    The window of tooth pair ``tooth`` (on the pinion or gear) spans pinion rotation
+    [tooth·2π/z₁, tooth·2π/z₁ + ε_α·2π/z₁]; the axis is the phase in that window, so
+    root / pitch / tip pits can be compared with Table 2's early / middle / late.
+    """
+    ax = _axes(ax)
+    pair = healthy.pair
+    start = tooth * pair.mesh_angle
+    for label, c in cases.items():
+        table = getattr(c, "table", c)
+        phase = np.mod(table.angle - start, table.period) / pair.contact_angle
+        order = np.argsort(phase)
+        sel = order[phase[order] < 1.0]
+        ax.plot(phase[sel], table.k[sel] / _SCALE, lw=1.2, label=label)
+    # the healthy mesh repeats every mesh period, so its window looks the same for every tooth
+    reps = math.ceil(pair.contact_angle / healthy.period) + 1
+    phase0 = (healthy.angle[None, :] + np.arange(reps)[:, None] * healthy.period).ravel() / pair.contact_angle
+    k0 = np.tile(healthy.k, reps)
+    keep = phase0 < 1.0
+    ax.plot(phase0[keep], k0[keep] / _SCALE, zorder=0, **_HEALTHY)
+    for edge in (1 / 3, 2 / 3):
+        ax.axvline(edge, color="0.8", lw=0.8, ls="--", zorder=0)
+    ax.set_xlim(0, 1)
+    ax.set_xlabel(f"phase in the meshing window of {gear} tooth {tooth} (0 engagement, 1 release)")
+    ax.set_ylabel("mesh stiffness (1e8 N/m)")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="lower right", fontsize="small")
+    return ax.figure
+
+
+def figure_fig3(data):
+    """The seed's Fig. 3 from :func:`~geardyn.stiffness.faults.seed_cases.fig3_data`.
+
+    (a) healthy, one revolution; (b) pits near the root, at the pitch point and near the tip,
+    one revolution; (c) the same and the 25 % / 50 % severity layouts over the damaged tooth's
+    window; (d) depth series and width series over the window.
+    """
+    fig = _new_figure((11.0, 9.0))
+    grid = fig.add_gridspec(3, 2)
+    ax_a = fig.add_subplot(grid[0, :])
+    ax_b = fig.add_subplot(grid[1, 0])
+    ax_c = fig.add_subplot(grid[1, 1])
+    ax_d1 = fig.add_subplot(grid[2, 0])
+    ax_d2 = fig.add_subplot(grid[2, 1])
+    h = data.healthy
+    ax_a.plot(np.degrees(h.angle), h.k / _SCALE, color="tab:blue", lw=1.0)
+    ax_a.set_xlabel("pinion rotation (deg)")
+    ax_a.set_ylabel("mesh stiffness (1e8 N/m)")
+    ax_a.set_title(f"(a) healthy, one revolution of the {data.gear}: {data.pair.describe()}")
+    one = _healthy_mesh(data)
+    plot_tvms_cases(
+        {f"pits near {k}" if k != "pitch" else "pits at pitch point": v for k, v in data.positions.items()},
+        healthy=one, ax=ax_b, title="(b) pit position, one revolution",
+    )
+    window = {**data.positions, **{f"severity {k}": v for k, v in data.severities.items()}}
+    plot_window_cases(window, healthy=one, gear=data.gear, tooth=data.tooth, ax=ax_c,
+                      title="(c) position and severity, damaged tooth's window")
+    plot_window_cases({c.label: c for c in data.depths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
+                      ax=ax_d1, title="(d) pit depth (row of 4 pits, r = 1 mm, at the pitch point)")
+    plot_window_cases({c.label: c for c in data.widths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
+                      ax=ax_d2, title="(d) pit width: lost fraction of the face (depth 0.25 mm)")
+    return fig
+
+
+def _healthy_mesh(data):
+    """One mesh period of the healthy table (its first samples_per_mesh samples)."""
+    from dataclasses import replace
+
+    h = data.healthy
+    spm = h.samples_per_mesh
+    return replace(
+        h, angle=h.angle[:spm], k=h.k[:spm], period=h.pair.mesh_angle, n_mesh_cycles=1,
+        pair_index=h.pair_index[:spm], pinion_tooth=h.pinion_tooth[:spm], gear_tooth=h.gear_tooth[:spm],
+        k_pair=h.k_pair[:spm],
+    )
+
+
+def plot_tooth_face(pits, pair, *, gear: str = "pinion", tooth: int = 0, ax=None, title: str | None = None):
+    """The loaded flank of one tooth, unrolled: face width (mm) across, height (mm) up.
+
+    Draws the involute flank from its lowest point to the tip, the active profile band
+    (shaded), the pitch line (dashed) and the pits of ``gear``/``tooth`` as circles (shade by
+    depth).
+    """
+    from geardyn.stiffness.faults.pits import active_band
+    from geardyn.stiffness.faults.seed_cases import pitch_height
+
+    ax = _axes(ax, figsize=(6.0, 3.2))
+    g = pair.pinion if gear == "pinion" else pair.gear
+    L = g.face_width * 1e3
+    x_lo, x_hi = g.form_height * 1e3, g.tip_height * 1e3
+    a_lo, a_hi = (v * 1e3 for v in active_band(pair, gear=gear))
+    ax.add_patch(Rectangle((0, x_lo), L, x_hi - x_lo, fill=False, ec="k", lw=1.0))
+    ax.add_patch(Rectangle((0, a_lo), L, a_hi - a_lo, color="#dbe9f6", lw=0, zorder=0, label="active profile"))
+    ax.axhline(pitch_height(pair, gear=gear) * 1e3, color="0.4", ls="--", lw=0.8, label="pitch line")
+    mine = [p for p in pits if p.gear == gear and p.tooth == tooth]
+    depth_max = max((p.depth for p in mine), default=1.0) or 1.0
+    for i, p in enumerate(mine):
+        shade = 0.35 + 0.6 * p.depth / depth_max
+        ax.add_patch(
+            Circle((p.z * 1e3, p.height * 1e3), p.radius * 1e3, color=(0.75 * shade, 0.1, 0.1, 0.85), lw=0,
+                   label="pit (darker: deeper)" if i == 0 else None)
+        )
+    ax.set_xlim(-0.02 * L, 1.02 * L)
+    ax.set_ylim(x_lo - 0.3, x_hi + 0.3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("face width z (mm)")
+    ax.set_ylabel("height from root x (mm)")
+    ax.set_title(title or f"{gear} tooth {tooth}: {len(mine)} pits")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    return ax.figure
+
+
+def figure_severity(pair, levels, *, healthy, tables, gear: str = "pinion", tooth: int = 0):
+    """Tooth faces of the severity layouts and their stiffness in the damaged tooth's window.
+
+    Parameters
+    ----------
+    levels
+        Mapping label → pit layout (e.g. :func:`~geardyn.stiffness.faults.severity.severity_levels`
+        without ``healthy``).
+    healthy
+        Healthy table (one mesh period or more).
+    tables
+        Mapping label → pitted :class:`~geardyn.stiffness.MeshStiffness` (same labels).
+    """
+    n = len(levels)
+    fig = _new_figure((11.0, 3.0 * math.ceil((n + 1) / 2)))
+    grid = fig.add_gridspec(math.ceil((n + 1) / 2), 2)
+    for i, (label, pits) in enumerate(levels.items()):
+        plot_tooth_face(pits, pair, gear=gear, tooth=tooth, ax=fig.add_subplot(grid[i // 2, i % 2]),
+                        title=f"severity {label}: {len(pits)} pits")
+    plot_window_cases(tables, healthy=healthy, gear=gear, tooth=tooth, ax=fig.add_subplot(grid[n // 2, n % 2]),
+                      title="mesh stiffness in the damaged tooth's window")
+    return fig
