@@ -3,7 +3,9 @@
 Healthy pair: one mesh period is tabulated (the healthy mesh repeats every mesh period).
 With pits (options from :mod:`geardyn.cli.common`, when that module is present) the damaged
 table covers a full revolution of the damaged gear and is what ``--out`` and ``--plot`` show,
-against the healthy one.
+against the healthy one. In ``--json`` the healthy figures keep their keys (``k_mean_N_per_m``,
+...), the keys of :func:`~geardyn.stiffness.faults.summary.damage_summary` are added as they
+are, and ``wall_time_s`` is the time of the damaged full-revolution computation.
 """
 
 from __future__ import annotations
