@@ -165,3 +165,18 @@ def test_seed_table1_preset_is_stiff():
     cfg = load_preset("seed-table1")
     model = make(cfg.pair, from_mapping(cfg.table("dynamics")))
     assert modal_analysis(model).max_abs_eigenvalue > 1e8
+
+
+def test_compiled_expm_matches_scipy():
+    """Padé(13) scaling and squaring is accurate to a few ulp × cond; scipy's expm is the
+    same algorithm. Tolerance 1e-13 relative over norms 1e-2..1e2."""
+    import scipy.linalg
+
+    from geardyn.dynamics.solvers._kernels import expm_batch
+
+    rng = np.random.default_rng(7)
+    for scale in (1e-2, 1.0, 8.0, 100.0):
+        a = rng.standard_normal((20, 11, 11)) * scale / 11
+        ref = scipy.linalg.expm(a)
+        got = expm_batch(a)
+        assert np.max(np.abs(got - ref)) <= 1e-13 * np.max(np.abs(ref)) * max(1.0, scale)

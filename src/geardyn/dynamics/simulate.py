@@ -89,8 +89,8 @@ def simulate(
         run_initial = "static"
     t0 = _time.perf_counter()
     q, qd, info = SOLVERS[name](model, sampling, initial=run_initial, progress=progress, **extra)
-    wall = _time.perf_counter() - t0
-    time = np.arange(sampling.n_samples) / sampling.fs
+    periodic = bool(info.pop("periodic", False))
+    time = np.arange(q.shape[0]) / sampling.fs
     k = model.mesh_stiffness_at(speed * time)
     c = model.mesh_damping_at(k)
     p = model.mesh_vector
@@ -99,6 +99,12 @@ def simulate(
     # M q̈ = f − C_s q̇ − K_s q − p F   (exact, with the same k(t) the solvers used)
     acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
            - np.outer(force, p)) / np.diag(model.mass_matrix)
+    n = sampling.n_samples
+    if periodic:  # one period of a steady state: the record repeats it exactly
+        rows = np.arange(n) % q.shape[0]
+        q, qd, acc, dte, force, k = (x[rows] for x in (q, qd, acc, dte, force, k))
+        time = np.arange(n) / sampling.fs
+    wall = _time.perf_counter() - t0
     options = {
         "speed": float(speed), "duration": float(duration), "solver": name,
         "initial": _json_initial(initial), "fs_factor": float(fs_factor),

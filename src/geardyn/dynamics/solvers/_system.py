@@ -138,5 +138,7 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     a1 = a_s + kk[:, 0, None, None] * a_k + cc[:, 0, None, None] * a_c
     a2 = a_s + kk[:, 1, None, None] * a_k + cc[:, 1, None, None] * a_c
     omega = (0.5 * h) * (a1 + a2) + (math.sqrt(3.0) / 12.0 * h * h) * (a2 @ a1 - a1 @ a2)
-    p = scipy.linalg.expm(omega)
-    return np.ascontiguousarray(p), np.ascontiguousarray(index.reshape(-1), dtype=np.int64)
+    from geardyn.dynamics.solvers._kernels import expm_batch  # numba: compiled on first use
+
+    p = expm_batch(np.ascontiguousarray(omega))
+    return p, np.ascontiguousarray(index.reshape(-1), dtype=np.int64)

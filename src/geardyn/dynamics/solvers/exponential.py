@@ -93,6 +93,10 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     (Floquet multiplier 1) has been projected out. One period is propagated from x0 and
     repeated; the record's first sample is phase 0 of the stiffness table.
 
+    Returns
+    -------
+    q, qd : (samples_per_period, 6) one period of the steady state (``info["periodic"]``).
+
     Raises
     ------
     SolverError
@@ -123,9 +127,8 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
         march_chunk(p, index, x, 0, sp, sampling.steps_per_sample, out)
         bar.update(sp)
     closure = float(np.linalg.norm(x[:10] - x0) / max(np.linalg.norm(x0), 1e-300))
-    n = sampling.n_samples
-    states = out[np.arange(n) % sp]
-    time = np.arange(n) / sampling.fs
-    q, qd = system.join(states, time, 0.0, 0.0)
+    time = np.arange(sp) / sampling.fs
+    q, qd = system.join(out, time, 0.0, 0.0)
+    # one period only: the caller tiles it (and what it derives from it) to the record
     return q, qd, {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
-                   "steps": int(sampling.steps_per_period)}
+                   "steps": int(sampling.steps_per_period), "periodic": True}
