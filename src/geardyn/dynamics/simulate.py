@@ -101,8 +101,8 @@ def simulate(
            - np.outer(force, p)) / np.diag(model.mass_matrix)
     n = sampling.n_samples
     if periodic:  # one period of a steady state: the record repeats it exactly
-        rows = np.arange(n) % q.shape[0]
-        q, qd, acc, dte, force, k = (x[rows] for x in (q, qd, acc, dte, force, k))
+        q, qd, acc = (np.resize(x, (n, 6)) for x in (q, qd, acc))  # np.resize repeats cyclically
+        dte, force, k = (np.resize(x, n) for x in (dte, force, k))
         time = np.arange(n) / sampling.fs
     wall = _time.perf_counter() - t0
     options = {

@@ -104,3 +104,19 @@ def expm_batch(A):  # pragma: no cover - compiled
             r = r @ r
         out[i] = r
     return out
+
+
+@numba.njit(cache=True)
+def magnus4_exponents(a_s, a_k, a_c, k, c, h):  # pragma: no cover - compiled
+    """Ω_j = h/2 (A1 + A2) + (√3/12) h² [A2, A1] with A_i = a_s + k[j, i] a_k + c[j, i] a_c.
+
+    Building the (m, n, n) stack here avoids four temporaries of that size in numpy.
+    """
+    m, n = k.shape[0], a_s.shape[0]
+    out = np.empty((m, n, n))
+    w = np.sqrt(3.0) / 12.0 * h * h
+    for j in range(m):
+        a1 = a_s + k[j, 0] * a_k + c[j, 0] * a_c
+        a2 = a_s + k[j, 1] * a_k + c[j, 1] * a_c
+        out[j] = 0.5 * h * (a1 + a2) + w * (a2 @ a1 - a1 @ a2)
+    return out

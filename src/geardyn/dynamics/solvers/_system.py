@@ -132,13 +132,12 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
     c = model.mesh_damping_at(k)
     key = np.round(np.concatenate([k / model.mean_stiffness, c / max(model.mean_mesh_damping, 1e-300)], axis=1), 12)
-    _, first, index = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    a_s, a_k, a_c = system.parts
-    kk, cc = k[first], c[first]
-    a1 = a_s + kk[:, 0, None, None] * a_k + cc[:, 0, None, None] * a_c
-    a2 = a_s + kk[:, 1, None, None] * a_k + cc[:, 1, None, None] * a_c
-    omega = (0.5 * h) * (a1 + a2) + (math.sqrt(3.0) / 12.0 * h * h) * (a2 @ a1 - a1 @ a2)
-    from geardyn.dynamics.solvers._kernels import expm_batch  # numba: compiled on first use
+    # rows compared as raw bytes: equality is all that matters, and a 1-D sort is ~6x faster
+    rows = np.ascontiguousarray(key).view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
+    _, first, index = np.unique(rows, return_index=True, return_inverse=True)
+    from geardyn.dynamics.solvers._kernels import expm_batch, magnus4_exponents  # numba, compiled on first use
 
-    p = expm_batch(np.ascontiguousarray(omega))
+    a_s, a_k, a_c = system.parts
+    omega = magnus4_exponents(a_s, a_k, a_c, np.ascontiguousarray(k[first]), np.ascontiguousarray(c[first]), h)
+    p = expm_batch(omega)
     return p, np.ascontiguousarray(index.reshape(-1), dtype=np.int64)
