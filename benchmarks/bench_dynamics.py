@@ -9,7 +9,8 @@ default path (``simulate(..., solver="auto")`` = periodic steady state) and time
 ``solve_ivp`` RK45 at rtol 1e-6 over a shorter span started on the same periodic orbit; the
 RK45 time is extrapolated linearly to 10 s (its cost per simulated second is constant at
 constant speed once on the orbit). DTE agreement is the relative RMS difference over the
-shorter span. Peak memory by tracemalloc (numpy allocations are traced).
+shorter span. The default path is timed as the median of 3 runs without tracemalloc; peak
+memory comes from a separate run under tracemalloc (numpy allocations are traced).
 """
 
 from __future__ import annotations
@@ -49,10 +50,16 @@ def main() -> None:
     print(f"{args.preset}, {len(pits)} pits ({args.severity}), table over {model.n_mesh_cycles} mesh cycles")
     for rpm in args.rpm:
         w = rpm * math.pi / 30
+        # timing without tracemalloc (it slows every numpy allocation), median of 3
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            fast = simulate(model, speed=w, duration=args.duration)
+            times.append(time.perf_counter() - t0)
+        t_fast = sorted(times)[1]
+        del fast
         tracemalloc.start()
-        t0 = time.perf_counter()
         fast = simulate(model, speed=w, duration=args.duration)
-        t_fast = time.perf_counter() - t0
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         t0 = time.perf_counter()

@@ -115,8 +115,10 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     For the step [t_j, t_j + h] with A_i = A(t_j + c_i h) at the two Gauss points,
     Ω = h/2 (A_1 + A_2) + (√3/12) h² [A_2, A_1] and P_j = exp(Ω). A(t) only depends on the
     phase within the table period, so one period's propagators serve for every period.
-    Steps whose Gauss-point stiffness and damping agree to 12 significant digits (healthy
-    mesh cycles of a pitted table, flat stretches of the table) share one exponential.
+    Mesh cycles whose table segments agree to 1e-12 relative (the healthy cycles of a pitted
+    table) reuse one cycle's propagators; within the distinct cycles, steps whose Gauss-point
+    stiffness and damping agree to 12 significant digits (flat stretches) share one
+    exponential. Both merges change k by at most 1e-12 relative.
 
     Returns
     -------
@@ -125,19 +127,37 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     """
     model = system.model
     n = sampling.steps_per_period
+    n_cycles = model.n_mesh_cycles
+    per_cycle = n // n_cycles
     h = sampling.step
     dphi = model.stiffness_period / n
-    j = np.arange(n, dtype=float)
-    # Gauss-point pinion angles (phase within the period; Ω t_j = j·dphi exactly)
+    # representative of each mesh cycle: the first earlier cycle with the same table segment
+    # (including the next node, which the interpolation in the segment's last interval uses)
+    seg = model.stiffness.reshape(n_cycles, -1)
+    seg = np.concatenate([seg, np.roll(seg, -1, axis=0)[:, :1]], axis=1)
+    rep = np.arange(n_cycles)
+    reps: list[int] = []
+    for cyc in range(n_cycles):
+        for r in reps:
+            if np.allclose(seg[cyc], seg[r], rtol=1e-12, atol=0.0):
+                rep[cyc] = r
+                break
+        else:
+            reps.append(cyc)
+    # Gauss-point pinion angles of the representative cycles' steps (Ω t_j = j·dphi exactly)
+    j = (np.asarray(reps)[:, None] * per_cycle + np.arange(per_cycle)[None, :]).ravel().astype(float)
     k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
     c = model.mesh_damping_at(k)
     key = np.round(np.concatenate([k / model.mean_stiffness, c / max(model.mean_mesh_damping, 1e-300)], axis=1), 12)
     # rows compared as raw bytes: equality is all that matters, and a 1-D sort is ~6x faster
     rows = np.ascontiguousarray(key).view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
-    _, first, index = np.unique(rows, return_index=True, return_inverse=True)
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(len(reps), per_cycle)
+    slot = {r: i for i, r in enumerate(reps)}
+    index = inverse[[slot[int(r)] for r in rep]].reshape(-1)
     from geardyn.dynamics.solvers._kernels import expm_batch, magnus4_exponents  # numba, compiled on first use
 
     a_s, a_k, a_c = system.parts
     omega = magnus4_exponents(a_s, a_k, a_c, np.ascontiguousarray(k[first]), np.ascontiguousarray(c[first]), h)
     p = expm_batch(omega)
-    return p, np.ascontiguousarray(index.reshape(-1), dtype=np.int64)
+    return p, np.ascontiguousarray(index, dtype=np.int64)

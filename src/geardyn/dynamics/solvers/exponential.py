@@ -110,7 +110,13 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
 
     system = ReducedSystem(model)
     p, index = magnus_propagators(system, sampling)
-    phi = chain_product(p, index)
+    # Mesh cycles with identical step sequences (the healthy ones of a pitted table) have
+    # identical one-cycle products: multiply each distinct cycle once, then chain the cycles.
+    cycles = index.reshape(model.n_mesh_cycles, -1)
+    rows = np.ascontiguousarray(cycles).view(np.dtype((np.void, cycles.itemsize * cycles.shape[1]))).ravel()
+    _, first, which = np.unique(rows, return_index=True, return_inverse=True)
+    per_cycle = np.stack([chain_product(p, np.ascontiguousarray(cycles[i])) for i in first])
+    phi = chain_product(per_cycle, np.ascontiguousarray(which.reshape(-1), dtype=np.int64))
     mono, g = phi[:10, :10], phi[:10, 10]
     mu = np.linalg.eigvals(mono)
     rho = float(np.max(np.abs(mu)))
