@@ -71,8 +71,8 @@ def parse_pit_spec(spec: str, pair: GearPair):
             continue
         key, sep, value = part.partition("=")
         key = key.strip()
-        if not sep or not key:
-            raise ConfigError(f"--pit {spec!r}: {part!r} is not key=value")
+        if not sep or not key or "=" in value:
+            raise ConfigError(f"--pit {spec!r}: {part!r} is not key=value (keys are separated by commas)")
         if key in table:
             raise ConfigError(f"--pit {spec!r}: {key} given twice")
         table[key] = value.strip()
