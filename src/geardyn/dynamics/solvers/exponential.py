@@ -8,20 +8,17 @@ whole record, and the exponentials are the only expensive part.
 
 Adding nonlinear contact later (contact loss, backlash)
 --------------------------------------------------------
-With backlash b the mesh force becomes F = k(t) g(δ) + c(t) δ̇ H(δ) with the dead-zone
-g(δ) = δ − b/2 sign(δ) for |δ| > b/2, else 0. The system is then piecewise linear: within
-each contact state s ∈ {drive contact, separated, back contact} it is the linear system of
-this module with k, c replaced by k·[s≠separated] and a constant offset force k b/2 (sign by
-state) added to the augmented forcing column. The plan: precompute one propagator set per
-contact state (three index tables over the same period grid, still deduplicated), and in the
-compiled loop (``_kernels.march_chunk``) evaluate δ = p_rᵀ z after each step; when its sign
-relative to ±b/2 changes, locate the crossing inside the step (a secant or cubic Hermite
-root on the step's start/end states and velocities), take the partial step with the old
-state's matrix exponential of the shortened step (computed in the loop with a small Padé
-routine, or by sub-stepping with the old propagator's logarithm-free 2-stage rule), and
-continue with the new state's propagators. ``steady`` would then be replaced by a shooting
-method on the one-period map (Newton on x0 with the monodromy of the switched system as the
-Jacobian), since superposition no longer holds.
+With backlash b the mesh force becomes F = k(t) g(δ) + c(t) δ̇ [contact], with the dead zone
+g(δ) = δ − (b/2) sign(δ) for |δ| > b/2, else 0. The system is then piecewise linear: in each
+contact state (drive-side contact, separated, back-side contact) it is this module's linear
+system with k, c replaced by 0 when separated and a constant offset force ±k b/2 added to the
+augmented forcing column. The plan: (1) precompute one propagator set per contact state on
+the same period grid (same deduplication); (2) in the compiled loop, after each step evaluate
+δ = p_rᵀ z; when it crosses ±b/2, locate the crossing time inside the step by a cubic Hermite
+root from the step's end states and velocities, take the partial steps with exponentials of
+the shortened step computed in the loop (``expm_batch`` on one matrix), and continue with the
+new state's propagators; (3) replace ``steady`` by shooting on the one-period map (Newton on
+x0, Jacobian = the switched system's monodromy), since superposition no longer holds.
 """
 
 from __future__ import annotations
