@@ -29,10 +29,9 @@ def test_no_fault_options_give_no_faults(classic_pair):
 
 def test_pit_spec_with_units(classic_pair):
     p = parse_pit_spec("tooth=3, height=4mm, z=8 mm, radius=1mm, depth=0.5mm, gear=gear", classic_pair)
-    assert p == Pit("gear", 3, 4e-3, 8e-3, 1e-3, 0.5e-3) or (
-        p.gear == "gear" and p.tooth == 3 and p.height == pytest.approx(4e-3) and p.z == pytest.approx(8e-3)
-        and p.radius == pytest.approx(1e-3) and p.depth == pytest.approx(0.5e-3)
-    )
+    # pint's mm -> m conversion may differ from the literal by an ulp
+    assert (p.gear, p.tooth) == ("gear", 3)
+    assert (p.height, p.z, p.radius, p.depth) == pytest.approx((4e-3, 8e-3, 1e-3, 0.5e-3), rel=1e-15)
     q = parse_pit_spec("phase=0.5,radius=0.5mm,depth=100um", classic_pair)  # defaults: pinion, tooth 0, mid-face
     assert (q.gear, q.tooth) == ("pinion", 0) and q.z == pytest.approx(8e-3) and q.depth == pytest.approx(1e-4)
     assert q.mesh_phase(classic_pair) == pytest.approx(0.5, abs=1e-10)

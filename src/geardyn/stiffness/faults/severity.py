@@ -47,6 +47,7 @@ __all__ = [
     "SEVERITY_LEVELS",
     "PittingStage",
     "SeverityGrid",
+    "layout_phases",
     "max_severity",
     "parse_severity",
     "pitting_evolution",
