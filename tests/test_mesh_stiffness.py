@@ -178,3 +178,17 @@ def test_property_valid_geometries(z1, dz, m, b_over_m, alpha, x1, foundation):
     assert ms.contact_count.min() >= math.floor(eps) and ms.contact_count.max() <= math.ceil(eps)
     for n in np.unique(ms.contact_count)[:-1]:
         assert ms.k[ms.contact_count == n].max() < ms.k[ms.contact_count == n + 1].min()
+
+
+def test_overlapping_faults_rejected_by_the_stiffness_code(classic_pair):
+    # section losses are added, so two overlapping pits passed straight to mesh_stiffness
+    # would remove the shared material twice: the fault class's set-level hook rejects them
+    from geardyn.errors import PitGeometryError
+    from geardyn.stiffness.faults import Pit
+
+    a = Pit("pinion", 0, 4e-3, 8e-3, 1e-3, 0.3e-3)
+    with pytest.raises(PitGeometryError, match="overlap"):
+        mesh_stiffness(classic_pair, faults=[a, dataclasses.replace(a, height=4.5e-3)])
+    # the same pits on different teeth are fine
+    ms = mesh_stiffness(classic_pair, faults=[a, dataclasses.replace(a, tooth=1)], samples_per_mesh=20)
+    assert ms.n_mesh_cycles == 19

@@ -273,22 +273,37 @@ class SpurGear:
         return np.sqrt(np.maximum((r / self.base_radius) ** 2 - 1.0, 0.0))
 
     def param_of_height(self, height):
-        """Invert :meth:`height_of_param` on the involute part (vectorised bisection).
+        """Invert :meth:`height_of_param` on the involute part (vectorised).
 
-        Height is monotone in α but flat at the base circle (dx/dα = r_b(α − α₂) cos α → 0),
-        where Newton's method stalls, so bisect: 64 halvings of the bracket reach round-off.
-        Heights outside [x(α₂), x(tip)] are clamped to the ends of the bracket.
+        Height falls monotonically with α but is flat at the base circle
+        (dx/dα = r_b(α − α₂) cos α → 0), where plain Newton stalls. So: 16 bisections of the
+        bracket, then Newton steps kept inside the bracket; a point whose Newton steps leave
+        it is bisected instead. Heights outside [x(α₂), x(tip)] clamp to the bracket ends.
         """
         x = np.asarray(height, dtype=float)
         a2 = self.base_half_angle
+        rb = self.base_radius
         lo = np.full(x.shape, max(a2 - 1.2 * self.tip_roll_angle - 0.05, -1.5))  # above the tip
         hi = np.full(x.shape, a2)
-        for _ in range(64):
+        for _ in range(16):
             mid = 0.5 * (lo + hi)
             above = self.height_of_param(mid) > x  # still above the target: move towards the root
             lo = np.where(above, mid, lo)
             hi = np.where(above, hi, mid)
-        return 0.5 * (lo + hi)
+        a = 0.5 * (lo + hi)
+        tol = 4e-16 * (self.root_projection + self.tip_radius)  # round-off of a height, m
+        for _ in range(60):
+            f = self.height_of_param(a) - x
+            if np.all((np.abs(f) <= tol) | (hi - lo <= 1e-15)):
+                return a
+            lo = np.where(f > 0, a, lo)
+            hi = np.where(f > 0, hi, a)
+            slope = rb * (a - a2) * np.cos(a)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                newton = a - f / slope
+            inside = (newton > lo) & (newton < hi) & np.isfinite(newton)
+            a = np.where(inside, newton, 0.5 * (lo + hi))
+        return a
 
     @cached_property
     def tip_height(self) -> float:

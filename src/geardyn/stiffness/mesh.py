@@ -155,6 +155,17 @@ class MeshStiffness:
         return ds
 
 
+def _validate_together(faults: Sequence[ToothFault], gears) -> None:
+    """Call each fault class's optional ``validate_together`` hook once per tooth."""
+    groups: dict[tuple, list[ToothFault]] = {}
+    for f in faults:
+        groups.setdefault((f.gear, int(f.tooth), type(f)), []).append(f)
+    for (side, _, cls), group in groups.items():
+        hook = getattr(cls, "validate_together", None)
+        if hook is not None:
+            hook(group, gears[side])
+
+
 def _local_grid(pair: GearPair, samples_per_mesh: int) -> np.ndarray:
     step = pair.mesh_angle / samples_per_mesh
     n_local = math.ceil(pair.contact_ratio * samples_per_mesh - 1e-9)
@@ -227,6 +238,7 @@ def mesh_stiffness(
         if not 0 <= int(f.tooth) < z[f.gear]:
             raise GeometryError(f"fault tooth={f.tooth!r} must lie in [0, {z[f.gear]}) on the {f.gear}")
         f.validate(gears[f.gear])
+    _validate_together(faults, gears)
     natural = natural_period_cycles(pair, faults)
     cycles = natural if n_mesh_cycles is None else int(n_mesh_cycles)
     if cycles < 1 or cycles % natural:

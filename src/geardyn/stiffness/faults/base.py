@@ -88,6 +88,10 @@ class ToothFault(Protocol):
         """The section loss at ``height`` (m) where the intact half thickness is ``half_thickness``."""
         ...
 
+    # Optional set-level hook, looked up on the fault's class: ``validate_together(faults,
+    # gear)`` receives all faults of that class on one tooth and raises PitGeometryError if
+    # they cannot coexist (e.g. overlapping pits, whose losses would be counted twice).
+
 
 def section_properties(
     half_thickness: np.ndarray, face_width: float, loss: SectionLoss | None

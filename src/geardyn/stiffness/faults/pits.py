@@ -237,6 +237,32 @@ class Pit:
                 f"{h_min * 1e3:.6g} mm (the pit would cut through the tooth)"
             )
 
+    @classmethod
+    def validate_together(cls, pits: Sequence["Pit"], gear: SpurGear) -> None:
+        """Reject overlapping pits among ``pits`` (all on one tooth of ``gear``).
+
+        Two pits overlap when the distance between their centres in the (height, z) plane is
+        less than the sum of their radii (by more than round-off); touching is allowed. The
+        stiffness code calls this for every tooth (the optional set-level hook of
+        :class:`~geardyn.stiffness.faults.ToothFault`), because it adds section losses.
+        """
+        group = list(pits)
+        if len(group) < 2:
+            return
+        side, tooth = group[0].gear, group[0].tooth
+        c = np.array([[p.height, p.z] for p in group])
+        r = np.array([p.radius for p in group])
+        dist = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
+        gap = dist - (r[:, None] + r[None, :])
+        np.fill_diagonal(gap, np.inf)
+        i, j = np.unravel_index(np.argmin(gap), gap.shape)
+        if gap[i, j] < -1e-9 * float(np.max(r)):
+            raise PitGeometryError(
+                f"pits overlap on {side} tooth {tooth}: [{group[i].describe()}] and "
+                f"[{group[j].describe()}] are {dist[i, j] * 1e3:.4g} mm apart, less than the sum of "
+                f"their radii {(r[i] + r[j]) * 1e3:.4g} mm (overlapping pits are rejected, not merged)"
+            )
+
     def breakpoints(self, gear: SpurGear) -> np.ndarray:
         """Heights of the pit's lower and upper edge, u ∓ r (m): the section loss has
         square-root ends there."""
@@ -374,20 +400,7 @@ def validate_pits(pits: Iterable[Pit], pair: GearPair) -> tuple[Pit, ...]:
         p.validate(_side_gear(pair, p.gear))
         by_tooth.setdefault((p.gear, p.tooth), []).append(p)
     for (side, tooth), group in by_tooth.items():
-        if len(group) < 2:
-            continue
-        c = np.array([[p.height, p.z] for p in group])
-        r = np.array([p.radius for p in group])
-        dist = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
-        gap = dist - (r[:, None] + r[None, :])
-        np.fill_diagonal(gap, np.inf)
-        i, j = np.unravel_index(np.argmin(gap), gap.shape)
-        if gap[i, j] < -1e-9 * float(np.max(r)):
-            raise PitGeometryError(
-                f"pits overlap on {side} tooth {tooth}: [{group[i].describe()}] and "
-                f"[{group[j].describe()}] are {dist[i, j] * 1e3:.4g} mm apart, less than the sum of "
-                f"their radii {(r[i] + r[j]) * 1e3:.4g} mm (overlapping pits are rejected, not merged)"
-            )
+        Pit.validate_together(group, _side_gear(pair, side))
     return pits
 
 
