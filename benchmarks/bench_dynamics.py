@@ -37,13 +37,13 @@ def main() -> None:
     args = ap.parse_args()
 
     from geardyn.dynamics import simulate
-    from geardyn.dynamics.build import config_text, model_from_config
+    from geardyn.dynamics.build import model_from_config
     from geardyn.presets import load_preset
     from geardyn.stiffness.faults.severity import parse_severity, severity_layout
 
     cfg = load_preset(args.preset)
     pits = severity_layout(cfg.pair, parse_severity(args.severity), gear="pinion", tooth=0)
-    model = model_from_config(cfg, faults=pits, toml_text=config_text(preset=args.preset))
+    model = model_from_config(cfg, faults=pits, toml_text=cfg.text)
     # warm up compiled kernels (numba caches on disk; the first process also compiles)
     simulate(model, speed=3000 * math.pi / 30, duration=0.01)
     simulate(model, speed=3000 * math.pi / 30, duration=0.01, solver="march", initial="static")

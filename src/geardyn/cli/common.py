@@ -1,6 +1,9 @@
-"""Command-line options shared by commands that take tooth faults (``stiffness``, ``simulate``).
+"""Command-line options shared by the commands.
 
-Stable interface used by the commands:
+* :func:`add_source_arguments` / :func:`load_source`: ``--preset NAME | --config FILE``;
+* :func:`check_plot_path`: a figure path's folder and format, checked before computing.
+
+Tooth faults (``stiffness``, ``simulate``), a stable interface used by the commands:
 
 * :func:`add_fault_arguments` adds ``--severity``, ``--damaged-gear``, ``--damaged-tooth``,
   repeatable ``--pit`` and ``--pits FILE``;
@@ -33,7 +36,48 @@ from geardyn.errors import ConfigError, GeardynError, PitGeometryError
 from geardyn.geometry import GearPair
 from geardyn.units import to_si
 
-__all__ = ["add_fault_arguments", "faults_from_args", "parse_pit_spec", "pit_from_mapping", "pits_from_toml"]
+__all__ = [
+    "PLOT_FORMATS",
+    "add_fault_arguments",
+    "add_source_arguments",
+    "check_plot_path",
+    "faults_from_args",
+    "load_source",
+    "parse_pit_spec",
+    "pit_from_mapping",
+    "pits_from_toml",
+]
+
+# figure formats matplotlib writes without extra packages
+PLOT_FORMATS = ("png", "pdf", "svg")
+
+
+def add_source_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--preset NAME | --config FILE`` (one of them required)."""
+    src = parser.add_mutually_exclusive_group(required=True)
+    src.add_argument("--preset", metavar="NAME", help="a shipped preset (see `geardyn presets`)")
+    src.add_argument("--config", metavar="FILE", help="a TOML file in the preset format")
+
+
+def load_source(args: argparse.Namespace):
+    """The :class:`~geardyn.presets.Config` named by ``--preset`` or ``--config``, and a label."""
+    from geardyn.presets import load_config, load_preset
+
+    if args.preset is not None:
+        return load_preset(args.preset), args.preset
+    return load_config(args.config), str(args.config)
+
+
+def check_plot_path(path) -> None:
+    """Fail before computing if a figure cannot be written to ``path`` (folder, format)."""
+    from geardyn.io import check_writable
+
+    if path is None:
+        return
+    check_writable(path)
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in PLOT_FORMATS:
+        raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(PLOT_FORMATS)}")
 
 _POSITION_KEYS = ("height", "centre_radius", "roll", "phase")
 _KEYS = ("tooth", "gear", *_POSITION_KEYS, "z", "radius", "depth", "row")

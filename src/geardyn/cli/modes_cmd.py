@@ -2,51 +2,17 @@
 
 from __future__ import annotations
 
-import importlib
 import json
 import time
 from pathlib import Path
 
-from geardyn.errors import ConfigError
-
-_PLOT_FORMATS = ("png", "pdf", "svg")
-
-
-def _optional(module: str):
-    try:
-        return importlib.import_module(module)
-    except ModuleNotFoundError as exc:
-        if exc.name is not None and module.startswith(exc.name):
-            return None
-        raise
-
-
-def add_source_arguments(p) -> None:
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--preset", metavar="NAME", help="a shipped preset (see `geardyn presets`)")
-    src.add_argument("--config", metavar="FILE", help="a TOML file in the preset format")
-
-
-def load_source(args):
-    """(Config, its TOML text, a name) of --preset or --config."""
-    from geardyn.dynamics.build import config_text
-    from geardyn.presets import load_config, load_preset
-
-    if args.preset is not None:
-        return load_preset(args.preset), config_text(preset=args.preset), args.preset
-    return load_config(args.config), config_text(path=args.config), str(args.config)
-
-
-def check_plot_path(path) -> None:
-    from geardyn.io import check_writable
-
-    if path is None:
-        return
-    check_writable(path)
-    fmt = Path(path).suffix.lower().lstrip(".")
-    if fmt not in _PLOT_FORMATS:
-        raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(_PLOT_FORMATS)}")
-
+from geardyn.cli.common import (
+    add_fault_arguments,
+    add_source_arguments,
+    check_plot_path,
+    faults_from_args,
+    load_source,
+)
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -58,9 +24,7 @@ def register(sub) -> None:
     add_source_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--plot", metavar="FILE", help="write a Campbell diagram (.png, .pdf or .svg)")
-    common = _optional("geardyn.cli.common")
-    if common is not None:
-        common.add_fault_arguments(p)
+    add_fault_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -69,11 +33,10 @@ def run(args) -> int:
     from geardyn.dynamics.build import model_from_config
 
     t0 = time.perf_counter()
-    config, text, name = load_source(args)
+    config, name = load_source(args)
     check_plot_path(args.plot)
-    common = _optional("geardyn.cli.common")
-    faults = tuple(common.faults_from_args(args, config.pair)) if common is not None else ()
-    model = model_from_config(config, faults=faults, toml_text=text)
+    faults = faults_from_args(args, config.pair)
+    model = model_from_config(config, faults=faults)
     res = modal_analysis(model)
     out = {"source": name, "n_faults": len(faults), **res.to_dict(), "wall_time_s": time.perf_counter() - t0}
     if args.plot is not None:

@@ -6,25 +6,22 @@ NetCDF file is written atomically, so a failed run leaves no file behind.
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 import sys
 import time
 
-from geardyn.cli.modes_cmd import add_source_arguments, load_source
+from geardyn.cli.common import (
+    add_fault_arguments,
+    add_source_arguments,
+    faults_from_args,
+    load_source,
+)
 from geardyn.errors import ConfigError
 
 _SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
 
 
-def _optional(module: str):
-    try:
-        return importlib.import_module(module)
-    except ModuleNotFoundError as exc:
-        if exc.name is not None and module.startswith(exc.name):
-            return None
-        raise
 
 
 def register(sub) -> None:
@@ -46,9 +43,7 @@ def register(sub) -> None:
                    help="sampling rate >= F x the highest natural frequency (default 10)")
     p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    common = _optional("geardyn.cli.common")
-    if common is not None:
-        common.add_fault_arguments(p)
+    add_fault_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -83,16 +78,15 @@ def run(args) -> int:
             import h5py  # noqa: F401 - needed by h5netcdf to write
         except ImportError:
             raise ConfigError("--out needs the h5py package (h5netcdf's h5py extra) to write NetCDF") from None
-    config, text, name = load_source(args)
-    common = _optional("geardyn.cli.common")
-    faults = tuple(common.faults_from_args(args, config.pair)) if common is not None else ()
+    config, name = load_source(args)
+    faults = faults_from_args(args, config.pair)
     description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
     from geardyn.dynamics.build import stiffness_options
     from geardyn.stiffness import mesh_stiffness
 
     options = stiffness_options(config, samples_per_mesh=args.samples_per_mesh)
     table = mesh_stiffness(config.pair, faults=faults, **options)
-    model = model_from_config(config, stiffness=table, toml_text=text, description=description)
+    model = model_from_config(config, stiffness=table, description=description)
     modal = modal_analysis(model)
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
@@ -109,9 +103,10 @@ def run(args) -> int:
         "samples_per_mesh": result.sampling.samples_per_mesh,
         "n_mesh_cycles": model.n_mesh_cycles,
     }
-    summary_module = _optional("geardyn.stiffness.faults.summary") if faults else None
-    if summary_module is not None:
-        damage = summary_module.damage_summary(table, mesh_stiffness(config.pair, **options))
+    if faults:
+        from geardyn.stiffness.faults.summary import damage_summary
+
+        damage = damage_summary(table, mesh_stiffness(config.pair, **options))
         clash = sorted(set(damage) & set(summary))
         if clash:
             raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")

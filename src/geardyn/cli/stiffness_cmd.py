@@ -1,7 +1,7 @@
 """``geardyn stiffness``: the time-varying mesh stiffness of a preset or configuration file.
 
 Healthy pair: one mesh period is tabulated (the healthy mesh repeats every mesh period).
-With pits (options from :mod:`geardyn.cli.common`, when that module is present) the damaged
+With pits (options from :mod:`geardyn.cli.common`) the damaged
 table covers a full revolution of the damaged gear and is what ``--out`` and ``--plot`` show,
 against the healthy one. In ``--json`` the healthy figures keep their keys (``k_mean_N_per_m``,
 ...), the keys of :func:`~geardyn.stiffness.faults.summary.damage_summary` are added as they
@@ -11,29 +11,20 @@ are, and ``wall_time_s`` is the time of the damaged full-revolution computation.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import math
 from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
+from geardyn.cli.common import (
+    add_fault_arguments,
+    add_source_arguments,
+    check_plot_path,
+    faults_from_args,
+    load_source,
+)
 from geardyn.errors import ConfigError, GeometryError
-
-# figure formats matplotlib writes without extra packages
-_PLOT_FORMATS = ("png", "pdf", "svg")
-# keys of the config's [stiffness] table that this command reads
-_STIFFNESS_KEYS = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
-
-
-def _optional(module: str):
-    """Import ``module`` if it exists yet (pit support is written alongside this command)."""
-    try:
-        return importlib.import_module(module)
-    except ModuleNotFoundError as exc:
-        if exc.name is not None and module.startswith(exc.name):
-            return None
-        raise
 
 
 def register(sub) -> None:
@@ -43,9 +34,7 @@ def register(sub) -> None:
         description="Tabulate the time-varying mesh stiffness of a gear pair and compare its mean "
         "with ISO 6336-1 method B.",
     )
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--preset", metavar="NAME", help="a shipped preset (see `geardyn presets`)")
-    src.add_argument("--config", metavar="FILE", help="a TOML file in the preset format")
+    add_source_arguments(p)
     p.add_argument(
         "--foundation",
         action=argparse.BooleanOptionalAction,
@@ -58,18 +47,8 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="FILE", help="write the stiffness table as CSV")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    common = _optional("geardyn.cli.common")
-    if common is not None:
-        common.add_fault_arguments(p)
+    add_fault_arguments(p)
     p.set_defaults(func=run)
-
-
-def _load(args):
-    from geardyn.presets import load_config, load_preset
-
-    if args.preset is not None:
-        return load_preset(args.preset), args.preset
-    return load_config(args.config), str(args.config)
 
 
 def _options(args, config) -> dict[str, Any]:
@@ -78,20 +57,10 @@ def _options(args, config) -> dict[str, Any]:
     Options set by neither are left out, so that :func:`~geardyn.stiffness.mesh_stiffness`'s
     own defaults apply; the options actually used are reported from the result.
     """
-    table = config.table("stiffness")
-    unknown = sorted(set(table) - set(_STIFFNESS_KEYS))
-    if unknown:
-        raise ConfigError(
-            f"{config.source}: [stiffness] has unknown key(s) {', '.join(unknown)}; "
-            f"allowed: {', '.join(_STIFFNESS_KEYS)}"
-        )
-    options: dict[str, Any] = {}
-    for key, kind in _STIFFNESS_KEYS.items():
-        if key in table:
-            value = table[key]
-            if type(value) is not kind:  # bool is an int subclass: compare exactly
-                raise ConfigError(f"{config.source}: [stiffness] {key}={value!r} must be a {kind.__name__}")
-            options[key] = value
+    from geardyn.stiffness.mesh import OPTION_TYPES, stiffness_options
+
+    options = stiffness_options(config.table("stiffness"), source=config.source)
+    for key in OPTION_TYPES:
         flag = getattr(args, key)
         if flag is not None:
             options[key] = flag
@@ -104,10 +73,7 @@ def _check_outputs(args) -> None:
     paths = [check_writable(p) for p in (args.out, args.plot) if p is not None]
     if len(paths) == 2 and paths[0].resolve() == paths[1].resolve():
         raise ConfigError(f"--out and --plot name the same file {args.out!r}")
-    if args.plot is not None:
-        fmt = Path(args.plot).suffix.lower().lstrip(".")
-        if fmt not in _PLOT_FORMATS:
-            raise ConfigError(f"--plot {args.plot!r}: unknown figure format {fmt!r}; use one of {', '.join(_PLOT_FORMATS)}")
+    check_plot_path(args.plot)
 
 
 def _write_csv(path: Path, table, healthy=None) -> None:
@@ -196,27 +162,25 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
 def run(args) -> int:
     from geardyn.io import atomic_path
     from geardyn.stiffness import mesh_stiffness
+    from geardyn.stiffness.faults.summary import damage_summary
 
-    config, name = _load(args)
+    config, name = load_source(args)
     options = _options(args, config)
     _check_outputs(args)
     pair = config.pair
 
-    common = _optional("geardyn.cli.common")
-    faults = tuple(common.faults_from_args(args, pair)) if common is not None else ()
+    faults = faults_from_args(args, pair)
 
     healthy = mesh_stiffness(pair, **options)
     summary = _summary(name, pair, healthy)
     damaged = None
     if faults:
         damaged = mesh_stiffness(pair, faults=faults, **options)
-        summary_module = _optional("geardyn.stiffness.faults.summary")
-        if summary_module is not None:
-            damage = summary_module.damage_summary(damaged, healthy)
-            clash = sorted(set(damage) & set(summary))
-            if clash:  # a silent overwrite would hide the healthy figures
-                raise RuntimeError(f"damage_summary keys clash with the stiffness summary: {clash}")
-            summary.update(damage)
+        damage = damage_summary(damaged, healthy)
+        clash = sorted(set(damage) & set(summary))
+        if clash:  # a silent overwrite would hide the healthy figures
+            raise RuntimeError(f"damage_summary keys clash with the stiffness summary: {clash}")
+        summary.update(damage)
         summary["n_faults"] = len(faults)
         summary["n_mesh_cycles"] = damaged.n_mesh_cycles
         summary["period_rad"] = damaged.period

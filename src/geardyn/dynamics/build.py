@@ -7,38 +7,20 @@ from 0, rad), ``k`` (N/m), ``period`` (rad), ``samples_per_mesh`` and ``n_mesh_c
 
 from __future__ import annotations
 
-from importlib import resources
-from pathlib import Path
 from typing import Sequence
 
 from geardyn.dynamics.model import GearDynamicsModel, from_mapping
-from geardyn.errors import ConfigError
 
-__all__ = ["config_text", "model_from_config", "stiffness_options"]
-
-_STIFFNESS_KEYS = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
-
-
-def config_text(*, preset: str | None = None, path: str | Path | None = None) -> str:
-    """The TOML text of a shipped preset or of a configuration file (stored with results)."""
-    if preset is not None:
-        return resources.files("geardyn.presets").joinpath(f"{preset}.toml").read_text(encoding="utf-8")
-    if path is not None:
-        return Path(path).read_text(encoding="utf-8")
-    raise ConfigError("config_text needs a preset name or a path")
+__all__ = ["model_from_config", "stiffness_options"]
 
 
 def stiffness_options(config, *, samples_per_mesh: int | None = None) -> dict:
     """Keyword options of :func:`geardyn.stiffness.mesh_stiffness` from the config's
-    [stiffness] table (``foundation``, ``samples_per_mesh``, ``quad_order``), with
+    [stiffness] table (:func:`geardyn.stiffness.mesh.stiffness_options`), with
     ``samples_per_mesh`` overriding the table's and defaulting to 200."""
-    table = config.table("stiffness")
-    options = {}
-    for key, kind in _STIFFNESS_KEYS.items():
-        if key in table:
-            if type(table[key]) is not kind:  # bool is an int subclass: compare exactly
-                raise ConfigError(f"{config.source}: [stiffness] {key}={table[key]!r} must be a {kind.__name__}")
-            options[key] = table[key]
+    from geardyn.stiffness.mesh import stiffness_options as parse
+
+    options = parse(config.table("stiffness"), source=config.source)
     if samples_per_mesh is not None:
         options["samples_per_mesh"] = samples_per_mesh
     options.setdefault("samples_per_mesh", 200)
@@ -60,7 +42,7 @@ def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | 
     stiffness
         A ready mesh-stiffness table (then ``faults`` and ``samples_per_mesh`` are unused).
     toml_text
-        The configuration's text, kept with results for provenance.
+        The configuration's text, kept with results for provenance; default ``config.text``.
     description
         Free-form text kept with results (e.g. the faults).
     """
@@ -70,5 +52,7 @@ def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | 
 
         stiffness = mesh_stiffness(config.pair, faults=tuple(faults),
                                    **stiffness_options(config, samples_per_mesh=samples_per_mesh))
+    if toml_text is None:
+        toml_text = getattr(config, "text", None) or None
     return GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
                                         description=description)

@@ -8,7 +8,6 @@ model's parameters) and ``[[pits]]`` (faults). Each stage parses its own table.
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -73,6 +72,7 @@ class Config:
     summary: str
     source: str
     raw: Mapping[str, Any] = field(repr=False)
+    text: str = field(default="", repr=False)  # the TOML text, stored with results
 
     def __post_init__(self) -> None:
         self.pair  # noqa: B018 - validate eagerly
@@ -110,6 +110,7 @@ def _parse(text: str, source: str, default_name: str) -> Config:
         summary=str(raw.get("summary", "")),
         source=source,
         raw=raw,
+        text=text,
     )
 
 

@@ -25,14 +25,39 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from geardyn.errors import GeometryError, ParameterError
+from geardyn.errors import ConfigError, GeometryError, ParameterError
 from geardyn.geometry import GearPair
 from geardyn.stiffness.compliance import ToothCompliance, hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.base import ToothFault
 
-__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles"]
+__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffness_options"]
 
 COMPONENTS = ("hertz", "bending", "shear", "axial", "foundation")
+
+# keys of a config's [stiffness] table: mesh_stiffness keyword options and their types
+OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
+
+
+def stiffness_options(table: dict, *, source: str = "config") -> dict[str, Any]:
+    """Keyword options of :func:`mesh_stiffness` from a config's ``[stiffness]`` table.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown key or a value of the wrong type.
+    """
+    unknown = sorted(set(table) - set(OPTION_TYPES))
+    if unknown:
+        raise ConfigError(
+            f"{source}: [stiffness] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(OPTION_TYPES)}"
+        )
+    options: dict[str, Any] = {}
+    for key, kind in OPTION_TYPES.items():
+        if key in table:
+            if type(table[key]) is not kind:  # bool is an int subclass: compare exactly
+                raise ConfigError(f"{source}: [stiffness] {key}={table[key]!r} must be a {kind.__name__}")
+            options[key] = table[key]
+    return options
 
 
 def natural_period_cycles(pair: GearPair, faults: Sequence[ToothFault]) -> int:
