@@ -12,6 +12,23 @@ from geardyn.presets import load_preset
 
 
 @pytest.fixture(scope="session")
+def classic_dynamics():
+    """(pair, DynamicsParameters) of the ``classic-19-48`` preset."""
+    from geardyn.dynamics import from_mapping
+
+    cfg = load_preset("classic-19-48")
+    return cfg.pair, from_mapping(cfg.table("dynamics"))
+
+
+def make_synthetic_model(pair, params, **kw):
+    """A 6-DOF model on the synthetic square-wave stiffness (optionally with a dip)."""
+    from geardyn.dynamics import GearDynamicsModel
+    from geardyn.dynamics.synthetic import synthetic_stiffness
+
+    return GearDynamicsModel.from_table(pair, params, synthetic_stiffness(pair.pinion.n_teeth, **kw))
+
+
+@pytest.fixture(scope="session")
 def classic_pair():
     """The classic 19/48 pair of the ``classic-19-48`` preset."""
     return load_preset("classic-19-48").pair

@@ -13,20 +13,15 @@ import math
 import numpy as np
 import pytest
 
-from geardyn.dynamics import DynamicsParameters, GearDynamicsModel, from_mapping, modal_analysis
-from geardyn.dynamics.synthetic import synthetic_stiffness
+from geardyn.dynamics import DynamicsParameters, from_mapping, modal_analysis
 from geardyn.errors import ConfigError, ParameterError
+from conftest import make_synthetic_model as make
 from geardyn.presets import load_preset
 
 
 @pytest.fixture(scope="module")
-def classic():
-    cfg = load_preset("classic-19-48")
-    return cfg.pair, from_mapping(cfg.table("dynamics"))
-
-
-def make(pair, params, **kw):
-    return GearDynamicsModel.from_table(pair, params, synthetic_stiffness(pair.pinion.n_teeth, **kw))
+def classic(classic_dynamics):
+    return classic_dynamics
 
 
 def test_matrices_symmetric_and_rigid_mode_is_null(classic):

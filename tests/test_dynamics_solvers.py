@@ -20,9 +20,9 @@ import time
 import numpy as np
 import pytest
 
-from geardyn.dynamics import GearDynamicsModel, from_mapping, load_dataset, recompute, simulate
-from geardyn.dynamics.synthetic import synthetic_stiffness
+from geardyn.dynamics import from_mapping, load_dataset, recompute, simulate
 from geardyn.errors import ParameterError, SolverError
+from conftest import make_synthetic_model as make
 from geardyn.presets import load_preset
 
 
@@ -35,13 +35,8 @@ def rel_rms(a, b):
 
 
 @pytest.fixture(scope="module")
-def classic():
-    cfg = load_preset("classic-19-48")
-    return cfg.pair, from_mapping(cfg.table("dynamics"))
-
-
-def make(pair, params, **kw):
-    return GearDynamicsModel.from_table(pair, params, synthetic_stiffness(pair.pinion.n_teeth, **kw))
+def classic(classic_dynamics):
+    return classic_dynamics
 
 
 # duration: at least 2 mesh cycles, so that the dip (teeth 0 and 1) is inside the run
