@@ -182,3 +182,26 @@ def test_dataset_netcdf_and_recompute(classic, tmp_path):
     assert again.solver == "march"
     np.testing.assert_array_equal(again.dte, res.dte)  # same inputs, same arithmetic
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]  # no temporary left
+
+
+def test_stiffness_at_simulated_angle(classic):
+    # option of issue 4: k read at the simulated pinion angle Ωt + θ̃1 instead of Ωt. The
+    # deviation θ̃1 (~1e-4 rad) is a small fraction of a table step, so the response changes
+    # slightly: measurably (> 1e-6 relative) but far less than the response itself (< 5 %)
+    pair, params = classic
+    model = make(pair, params, dip=0.3)
+    speed = rpm(1000)
+    kw = dict(speed=speed, duration=0.01, solver="scipy-rk45", initial="static", rtol=1e-9)
+    nominal = simulate(model, **kw)
+    shifted = simulate(model, stiffness_angle="simulated", **kw)
+    diff = rel_rms(shifted.dte, nominal.dte)
+    assert 1e-6 < diff < 0.05
+    assert shifted.options["stiffness_angle"] == "simulated"
+    # k in the result is read at the simulated angle
+    np.testing.assert_allclose(
+        shifted.mesh_stiffness, model.mesh_stiffness_at(speed * shifted.time + shifted.displacement[:, 2]), rtol=1e-14
+    )
+    with pytest.raises(ParameterError, match="nonlinear"):
+        simulate(model, speed=speed, duration=0.01, solver="steady", stiffness_angle="simulated")
+    with pytest.raises(ParameterError, match="must be 'nominal' or 'simulated'"):
+        simulate(model, speed=speed, duration=0.01, solver="scipy-rk45", stiffness_angle="actual")

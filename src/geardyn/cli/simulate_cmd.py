@@ -39,6 +39,9 @@ def register(sub) -> None:
                    "deflection), scipy-rk45, scipy-radau (references)")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
                    help="stiffness-table samples per mesh (default: the config's, else 200)")
+    p.add_argument("--stiffness-angle", choices=("nominal", "simulated"), default="nominal",
+                   help="read k at the nominal pinion angle (default; a linear periodic model) or "
+                   "at the simulated one (nonlinear; scipy solvers only)")
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
     p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")
@@ -90,10 +93,11 @@ def run(args) -> int:
     modal = modal_analysis(model)
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
+                      stiffness_angle=args.stiffness_angle,
                       progress=progress)
     summary = {
         "source": name,
-        "rpm": speed * 60 / (2 * math.pi),
+        "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
         "duration_s": result.sampling.duration,
         **result.summary(),
         "natural_frequencies_Hz": [float(f) for f in modal.natural_frequencies],

@@ -33,6 +33,7 @@ def simulate(
     atol: float | None = None,
     max_steps: float | None = None,
     max_step: float | None = None,
+    stiffness_angle: str | None = None,
 ) -> SimulationResult:
     """Simulate the 6-DOF model at a constant pinion speed.
 
@@ -56,6 +57,9 @@ def simulate(
         A tqdm bar on stderr.
     rtol, atol, max_steps, max_step
         Options of the scipy solvers (see :func:`~geardyn.dynamics.solvers.reference.solve_scipy`).
+    stiffness_angle
+        ``"nominal"`` (default: k read at the nominal pinion angle Ω t, a linear periodic
+        model) or ``"simulated"`` (k at Ω t + θ̃₁(t), nonlinear; scipy solvers only).
 
     Returns
     -------
@@ -71,7 +75,17 @@ def simulate(
     """
     name = resolve_solver(solver, initial=initial)
     extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps),
-                                              ("max_step", max_step)) if v is not None}
+                                              ("max_step", max_step), ("stiffness_angle", stiffness_angle))
+             if v is not None}
+    if stiffness_angle not in (None, "nominal", "simulated"):
+        raise ParameterError(f"stiffness_angle={stiffness_angle!r} must be 'nominal' or 'simulated'")
+    if stiffness_angle == "nominal":
+        extra.pop("stiffness_angle")  # every solver reads k at the nominal angle
+    elif stiffness_angle == "simulated" and "stiffness_angle" not in SOLVER_OPTIONS[name]:
+        raise ParameterError(
+            f"stiffness_angle='simulated' makes the model nonlinear: solver {name!r} cannot take it; "
+            "use scipy-rk45 or scipy-radau"
+        )
     bad = sorted(set(extra) - SOLVER_OPTIONS[name])
     if bad:
         raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")
@@ -91,7 +105,10 @@ def simulate(
     q, qd, info = SOLVERS[name](model, sampling, initial=run_initial, progress=progress, **extra)
     periodic = bool(info.pop("periodic", False))
     time = np.arange(q.shape[0]) / sampling.fs
-    k = model.mesh_stiffness_at(speed * time)
+    angle = speed * time
+    if stiffness_angle == "simulated":
+        angle = angle + q[:, 2]  # θ̃₁: the pinion's deviation from its nominal rotation
+    k = model.mesh_stiffness_at(angle)
     c = model.mesh_damping_at(k)
     p = model.mesh_vector
     dte, dte_dot = q @ p, qd @ p

@@ -26,8 +26,8 @@ SOLVERS = {
 SOLVER_OPTIONS = {
     "steady": frozenset(),
     "march": frozenset(),
-    "scipy-rk45": frozenset({"rtol", "atol", "max_steps", "max_step"}),
-    "scipy-radau": frozenset({"rtol", "atol", "max_step"}),
+    "scipy-rk45": frozenset({"rtol", "atol", "max_steps", "max_step", "stiffness_angle"}),
+    "scipy-radau": frozenset({"rtol", "atol", "max_step", "stiffness_angle"}),
 }
 
 

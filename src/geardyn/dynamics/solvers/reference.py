@@ -27,6 +27,7 @@ __all__ = ["estimate_explicit_steps", "solve_scipy"]
 # ODEs I, Fig. II.4.2): a step count below duration·|λ|max/3.3 is impossible.
 _DOPRI_STABILITY = 3.3
 DEFAULT_MAX_EXPLICIT_STEPS = 20_000_000
+THETA1 = 2  # index of the pinion rotation in q = [y1, y2, θ1, θ2, θm, θL]
 
 
 def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
@@ -37,7 +38,8 @@ def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
 
 def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "RK45", initial="static",
                 progress: bool = False, rtol: float = 1e-8, atol: float | None = None,
-                max_steps: float = DEFAULT_MAX_EXPLICIT_STEPS, max_step: float | None = None):
+                max_steps: float = DEFAULT_MAX_EXPLICIT_STEPS, max_step: float | None = None,
+                stiffness_angle: str = "nominal"):
     """Integrate with ``scipy.integrate.solve_ivp``.
 
     Parameters
@@ -54,6 +56,11 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         RK45 refuses to start when the stability bound alone needs more steps than this.
     max_step
         Largest step, s (default unbounded: the error control finds the kinks of k(t)).
+    stiffness_angle
+        ``"nominal"``: k at the nominal pinion angle Ω t (the linear periodic model every
+        solver shares); ``"simulated"``: k at the simulated angle Ω t + θ̃₁(t), which makes
+        the model nonlinear (only these reference solvers take it; the Radau Jacobian then
+        omits the small ∂k/∂θ₁ term, which slows its Newton iterations, not its accuracy).
 
     Raises
     ------
@@ -62,6 +69,9 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     """
     if method not in ("RK45", "Radau", "BDF"):
         raise ParameterError(f"method={method!r} must be 'RK45', 'Radau' or 'BDF'")
+    if stiffness_angle not in ("nominal", "simulated"):
+        raise ParameterError(f"stiffness_angle={stiffness_angle!r} must be 'nominal' or 'simulated'")
+    simulated = stiffness_angle == "simulated"
     if not (math.isfinite(rtol) and 0 < rtol < 1):
         raise ParameterError(f"rtol={rtol!r} must lie in (0, 1)")
     duration = sampling.duration
@@ -94,8 +104,11 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     c_bar, k_bar = model.mean_mesh_damping, model.mean_stiffness
     proportional = model.params.mesh_damping_proportional
 
+    def angle(t, y):
+        return speed * t + y[THETA1] if simulated else speed * t
+
     def rhs(t, y):
-        k = model.mesh_stiffness_scalar(speed * t)
+        k = model.mesh_stiffness_scalar(angle(t, y))
         c = c_bar * k / k_bar if proportional else c_bar  # = mesh_damping_at(k)
         q, qd = y[:6], y[6:]
         mesh = p * (k * (p @ q) + c * (p @ qd))
@@ -108,7 +121,7 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         return np.concatenate([qd, acc])
 
     def jac(t, y):
-        k = float(model.mesh_stiffness_at(speed * t))
+        k = float(model.mesh_stiffness_at(angle(t, y)))
         c = float(model.mesh_damping_at(k))
         a = np.zeros((12, 12))
         a[:6, 6:] = np.eye(6)
@@ -130,4 +143,4 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         raise SolverError(f"solve_ivp ({method}) failed: {sol.message}")
     y = sol.y.T
     return y[:, :6], y[:, 6:], {"nfev": int(sol.nfev), "njev": int(getattr(sol, "njev", 0) or 0),
-                                "rtol": rtol, "method": method}
+                                "rtol": rtol, "method": method, "stiffness_angle": stiffness_angle}
