@@ -86,7 +86,7 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     for edge in (1 / 3, 2 / 3):
         ax.axvline(edge, color="0.8", lw=0.8, ls="--", zorder=0)
     ax.set_xlim(0, 1)
-    ax.set_xlabel(f"phase in the meshing window of {gear} tooth {tooth} (0 engagement, 1 release)")
+    ax.set_xlabel(f"meshing phase of {gear} tooth {tooth} (0 = engagement, 1 = release)")
     ax.set_ylabel("mesh stiffness (1e8 N/m)")
     if title:
         ax.set_title(title)
@@ -124,7 +124,7 @@ def figure_fig3(data):
     plot_window_cases({c.label: c for c in data.depths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
                       ax=ax_d1, title="(d) pit depth (row of 4 pits, r = 1 mm, at the pitch point)")
     plot_window_cases({c.label: c for c in data.widths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
-                      ax=ax_d2, title="(d) pit width: lost fraction of the face (depth 0.25 mm)")
+                      ax=ax_d2, title="(e) pit width: lost fraction of the face (depth 0.25 mm)")
     return fig
 
 
