@@ -115,22 +115,45 @@ def straight_root_compliance(gear: SpurGear, load_angle) -> tuple[np.ndarray, np
     return bending, shear, axial
 
 
-def _fault_breakpoints(gear: SpurGear, faults: Sequence[ToothFault]) -> np.ndarray:
-    """Sorted Tian parameters α of all fault edges on this tooth."""
+def _fault_breakpoints(gear: SpurGear, faults: Sequence[ToothFault]) -> tuple[np.ndarray, list[slice]]:
+    """Sorted Tian parameters α of all fault edges on this tooth, and for each fault the
+    slice of integration sub-intervals that lie inside its support.
+
+    Sub-interval j spans [bp_{j−1}, bp_j] (bp_{−1} = contact, bp_nb = root) for every contact
+    position, clipped to its domain; a fault's section loss vanishes outside its outermost
+    breakpoints (the protocol's contract), so it need only be evaluated on its own slice.
+    """
     heights = [np.atleast_1d(np.asarray(f.breakpoints(gear), dtype=float)) for f in faults]
     if not heights:
-        return np.empty(0)
+        return np.empty(0), []
     x = np.unique(np.concatenate(heights))
-    x = x[(x > gear.form_height) & (x < gear.tip_height)]
-    return np.sort(gear.param_of_height(x))
+    x = x[(x > gear.form_height) & (x < gear.tip_height)]  # ascending height = descending α
+    nb = x.size
+    slices = []
+    for h in heights:
+        # bps (ascending α) index of height x[i] is nb − 1 − i; outside the flank the support
+        # runs to the end of the integration domain
+        i_lo = np.searchsorted(x, h.min(), side="left")
+        i_hi = np.searchsorted(x, h.max(), side="right") - 1
+        first = 0 if h.max() >= gear.tip_height else nb - i_hi  # = (nb − 1 − i_hi) + 1
+        last = nb if h.min() <= gear.form_height else nb - 1 - i_lo
+        slices.append(slice(first, last + 1))
+    return gear.param_of_height(x)[::-1].copy(), slices
 
 
-def _total_loss(gear: SpurGear, faults: Sequence[ToothFault], height, half_thickness) -> SectionLoss | None:
-    loss = None
-    for fault in faults:
-        part = fault.section_loss(gear, height, half_thickness)
-        loss = part if loss is None else loss + part
-    return loss
+def _total_loss(
+    gear: SpurGear, faults: Sequence[ToothFault], slices: Sequence[slice], height, half_thickness
+) -> SectionLoss:
+    """Sum of the faults' section losses, each evaluated on its own sub-intervals only."""
+    width, area, first, second = (np.zeros(height.shape) for _ in range(4))
+    for fault, sl in zip(faults, slices):
+        idx = (slice(None), sl)
+        part = fault.section_loss(gear, height[idx], half_thickness[idx])
+        width[idx] += part.width
+        area[idx] += part.area
+        first[idx] += part.first_moment
+        second[idx] += part.second_moment
+    return SectionLoss(width, area, first, second)
 
 
 def involute_compliance(
@@ -162,7 +185,7 @@ def involute_compliance(
             f"contact below the involute: load angle {float(np.min(a1)):.6g} rad < {-hi:.6g} rad"
         )
     lo = np.minimum(lo, hi)
-    bps = _fault_breakpoints(gear, faults)
+    bps, slices = _fault_breakpoints(gear, faults)
     inner = np.clip(np.broadcast_to(bps, (a1.size, bps.size)), lo[:, None], hi)
     edges = np.concatenate([lo[:, None], inner, np.full((a1.size, 1), hi)], axis=1)
     alpha, w = mapped_nodes(edges, order)  # (n, n_sub, order)
@@ -178,7 +201,7 @@ def involute_compliance(
     moment = rb - projection * c1  # (d − x) cos α₁ − h sin α₁ for a unit force
     loss = None
     if faults:
-        loss = _total_loss(gear, faults, projection - gear.root_projection, h)
+        loss = _total_loss(gear, faults, slices, projection - gear.root_projection, h)
     area, inertia = section_properties(h, b, loss)
     wdx = w * dx
     bending = np.sum(wdx * moment**2 / (e * inertia), axis=(1, 2))

@@ -81,7 +81,12 @@ class ToothFault(Protocol):
         ...
 
     def breakpoints(self, gear: SpurGear) -> np.ndarray:
-        """Heights (m) where the section loss is not smooth, e.g. a pit's lower/upper edge."""
+        """Heights (m) where the section loss is not smooth, e.g. a pit's lower/upper edge.
+
+        They must include both ends of the fault's support: the section loss is zero below
+        the lowest and above the highest breakpoint (the stiffness code relies on it and
+        evaluates a fault only between them).
+        """
         ...
 
     def section_loss(self, gear: SpurGear, height: np.ndarray, half_thickness: np.ndarray) -> SectionLoss:
