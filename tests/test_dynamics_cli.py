@@ -87,3 +87,16 @@ def test_simulate_stiff_rk45_refused_and_no_file_left(capsys, tmp_path):
 def test_simulate_seed_table1_steady(capsys):
     data = run_json(capsys, ["simulate", "--preset", "seed-table1", "--rpm", "1000", "--duration", "0.1", "--json"])
     assert data["solver"] == "steady" and math.isfinite(data["rms_dte_m"])
+
+
+def test_simulate_negative_input_torque_refused(capsys, tmp_path):
+    from geardyn.presets import load_preset
+
+    text = load_preset("classic-19-48").text
+    assert 'input_torque = "20 N m"' in text
+    cfg = tmp_path / "reverse.toml"
+    cfg.write_text(text.replace('input_torque = "20 N m"', 'input_torque = "-20 N m"'))
+    code = main(["simulate", "--config", str(cfg), "--rpm", "1500", "--duration", "0.01", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert "input_torque" in err and "coast flanks" in err and len(err.strip().splitlines()) == 1

@@ -151,6 +151,10 @@ def test_parameters_validated():
         DynamicsParameters(**{**base, "gear_bearing_damping": -1})
     with pytest.raises(ParameterError, match="input_torque=nan"):
         DynamicsParameters(**{**base, "input_torque": float("nan")})
+    # the stiffness tables are drive-flank tables: a reverse torque is refused, zero is allowed
+    with pytest.raises(ParameterError, match=r"input_torque=-20 N m must be >= 0.*coast flanks"):
+        DynamicsParameters(**{**base, "input_torque": -20})
+    DynamicsParameters(**{**base, "input_torque": 0.0})
     with pytest.raises(TypeError):
         DynamicsParameters(1, 2)  # keyword-only
 

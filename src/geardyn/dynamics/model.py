@@ -105,7 +105,9 @@ class DynamicsParameters:
     input_coupling_damping, output_coupling_damping
         cp, cg, N m s/rad.
     input_torque
-        T_m, N m; the load torque is T_m r_b2/r_b1 (static balance).
+        T_m ≥ 0, N m; the load torque is T_m r_b2/r_b1 (static balance). A negative
+        (reverse) torque would load the coast flanks, which the drive-flank stiffness does
+        not describe, so it is rejected.
     mesh_damping
         c̄, the mesh damping in N s/m, given directly; exclusive with ``mesh_damping_ratio``.
     mesh_damping_ratio
@@ -119,7 +121,7 @@ class DynamicsParameters:
     ------
     ParameterError
         A non-finite or non-positive mass, inertia or stiffness, a negative damping, a
-        non-finite torque, or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
+        non-finite or negative torque, or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
     """
 
     pinion_mass: float
@@ -156,6 +158,11 @@ class DynamicsParameters:
         t = self.input_torque
         if not (isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)):
             raise ParameterError(f"input_torque={t!r} must be a finite number")
+        if t < 0:
+            raise ParameterError(
+                f"input_torque={t!r} N m must be >= 0: a reverse (negative) torque loads the coast flanks, "
+                "which this drive-flank model does not describe"
+            )
         if (self.mesh_damping is None) == (self.mesh_damping_ratio is None):
             raise ParameterError(
                 "give exactly one of mesh_damping (N s/m) and mesh_damping_ratio; got "
