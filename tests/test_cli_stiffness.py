@@ -175,7 +175,7 @@ def test_presets_lists_both(capsys):
     out = capsys.readouterr().out
     assert "classic-19-48" in out and "seed-table1" in out
     assert main(["presets", "--json"]) == 0
-    assert {"classic-19-48", "seed-table1"} <= set(json.loads(capsys.readouterr().out))
+    assert {"classic-19-48", "seed-table1"} <= set(json.loads(capsys.readouterr().out)["presets"])
 
 
 # --- bad input: one line on stderr, exit code 2, no traceback, no file left behind --------
@@ -299,3 +299,31 @@ def test_bad_fault_options(argv, tmp_path, capsys):
     assert len(err.strip().splitlines()) == 1 and err.startswith("geardyn: error:")
     assert "Traceback" not in err and out == ""
     assert list(tmp_path.iterdir()) == []
+
+
+def test_warnings_one_line_and_in_json(tmp_path, capsys):
+    # a small bore (h_f = 8.0, just outside Sainsot's 1.4..7) warns: the CLI prints
+    # one line per warning (no source excerpt) and lists it in the JSON object
+    cfg = _write(
+        tmp_path,
+        "small-bore.toml",
+        """
+[pinion]
+n_teeth = 30
+module = "2 mm"
+face_width = "20 mm"
+pressure_angle = "20 deg"
+bore_radius = "3.44 mm"
+[gear]
+n_teeth = 30
+module = "2 mm"
+face_width = "20 mm"
+pressure_angle = "20 deg"
+bore_radius = "12 mm"
+""",
+    )
+    assert main(["stiffness", "--config", cfg, "--json"]) == 0
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert lines and all(line.startswith("geardyn: warning: ") for line in lines)
+    assert any("h_f" in w for w in json.loads(captured.out)["warnings"])

@@ -171,9 +171,12 @@ def test_foundation_formula_by_hand(classic_pair):
 
 
 def test_foundation_range_warning_and_missing_bore():
-    g = SpurGear(30, 2e-3, 2e-2, bore_radius=2e-3)  # h_f = 14.5, far outside [1.4, 7]
+    g = SpurGear(30, 2e-3, 2e-2, bore_radius=3.44e-3)  # h_f = 8.0, just outside [1.4, 7]
     with pytest.warns(GeardynWarning, match="h_f"):
         foundation_compliance(g, 0.2)
+    # far outside (h_f = 14.5) the fit is extrapolated into nonsense: refused, with a hint
+    with pytest.raises(GeometryError, match=r"does not extend to h_f=13.75.*bore radius between"):
+        foundation_compliance(SpurGear(30, 2e-3, 2e-2, bore_radius=2e-3), 0.2)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         foundation_compliance(SpurGear(30, 2e-3, 2e-2, bore_radius=1.2e-2), 0.2)  # h_f = 2.3: silent

@@ -38,6 +38,7 @@ from geardyn.units import to_si
 
 __all__ = [
     "PLOT_FORMATS",
+    "WARNINGS",
     "add_fault_arguments",
     "add_source_arguments",
     "check_plot_path",
@@ -46,10 +47,21 @@ __all__ = [
     "parse_pit_spec",
     "pit_from_mapping",
     "pits_from_toml",
+    "print_json",
 ]
 
 # figure formats matplotlib writes without extra packages
 PLOT_FORMATS = ("png", "pdf", "svg")
+
+# warnings of the running command (filled by cli.main, reported by print_json)
+WARNINGS: list[str] = []
+
+
+def print_json(obj: Mapping[str, Any]) -> None:
+    """Print ``obj`` as one strict JSON object on stdout, with the command's ``warnings``."""
+    import json
+
+    print(json.dumps({**obj, "warnings": list(WARNINGS)}, allow_nan=False))
 
 
 def add_source_arguments(parser: argparse.ArgumentParser) -> None:

@@ -16,6 +16,7 @@ import warnings
 from collections.abc import Sequence
 
 from geardyn import __version__
+from geardyn.cli import common
 from geardyn.errors import GeardynError
 
 # module names under geardyn.cli, in the order they appear in --help
@@ -28,7 +29,7 @@ class UsageError(GeardynError, ValueError):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit code 2, as for every other bad input
-        raise UsageError(f"{self.prog}: {message}")
+        raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -49,6 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """One line per warning on stderr (no source excerpt); also kept for ``--json``."""
+    text = str(message)
+    common.WARNINGS.append(text)
+    print(f"geardyn: warning: {text}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
@@ -58,7 +66,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.print_help(sys.stderr)
             return 2
         with warnings.catch_warnings():
-            warnings.simplefilter("default")
+            warnings.simplefilter("default")  # each distinct warning once
+            warnings.showwarning = _show_warning
+            common.WARNINGS.clear()
             return int(args.func(args) or 0)
     except GeardynError as exc:
         print(f"geardyn: error: {exc}", file=sys.stderr)

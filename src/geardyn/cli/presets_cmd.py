@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 
 
 def register(sub) -> None:
@@ -16,7 +15,9 @@ def run(args) -> int:
 
     presets = list_presets()
     if args.json:
-        print(json.dumps(presets))
+        from geardyn.cli.common import print_json
+
+        print_json({"presets": presets})
     else:
         width = max(len(n) for n in presets)
         for name, summary in presets.items():

@@ -11,7 +11,6 @@ are, and ``wall_time_s`` is the time of the damaged full-revolution computation.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from contextlib import ExitStack
 from pathlib import Path
@@ -23,6 +22,7 @@ from geardyn.cli.common import (
     check_plot_path,
     faults_from_args,
     load_source,
+    print_json,
 )
 from geardyn.errors import ConfigError, GeometryError
 
@@ -205,7 +205,7 @@ def run(args) -> int:
             written.append(args.plot)
 
     if args.json:
-        print(json.dumps({k: _jsonable(v) for k, v in summary.items()}))
+        print_json({k: _jsonable(v) for k, v in summary.items()})
     else:
         _print_human(summary, written)
     return 0

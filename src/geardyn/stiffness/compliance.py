@@ -55,6 +55,9 @@ SAINSOT_COEFFICIENTS = {
 }
 # the fitted range: h_f = r_f / r_int in [1.4, 7], θ_f in [0.01, 0.12] rad
 SAINSOT_RANGE = {"h_f": (1.4, 7.0), "theta_f": (0.01, 0.12)}
+# beyond 30 % outside it the polynomial fit is extrapolated into nonsense (a 2 mm bore in a
+# 30-tooth, m = 2 mm gear, h_f = 14.5, gives a quarter of the stiffness): refuse there
+SAINSOT_LIMIT = 1.3
 
 
 def hertz_stiffness(
@@ -226,7 +229,8 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     Raises
     ------
     GeometryError
-        If the gear has no ``bore_radius``.
+        If the gear has no ``bore_radius``, or h_f or θ_f lies more than 30 % outside the
+        fitted range (:data:`SAINSOT_LIMIT`), where the fit gives meaningless values.
 
     Warns
     -----
@@ -242,6 +246,19 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     rf = gear.root_radius
     h_f = rf / gear.bore_radius
     theta_f = gear.root_half_angle
+    for key, val in (("h_f", h_f), ("theta_f", theta_f)):
+        lo_, hi_ = SAINSOT_RANGE[key]
+        if not lo_ / SAINSOT_LIMIT <= val <= hi_ * SAINSOT_LIMIT:
+            hint = (
+                f"give a bore radius between r_f/{hi_:g} and r_f/{lo_:g} "
+                f"({rf / hi_ * 1e3:.4g} to {rf / lo_ * 1e3:.4g} mm)"
+                if key == "h_f"
+                else "this tooth count lies outside the correlation"
+            )
+            raise GeometryError(
+                f"Sainsot's fillet-foundation fit does not extend to {key}={val:.4g} (gear z={gear.n_teeth}, "
+                f"fitted {lo_:g}..{hi_:g}): {hint}, or switch the foundation off"
+            )
     if warn:
         for key, val in (("h_f", h_f), ("theta_f", theta_f)):
             lo_, hi_ = SAINSOT_RANGE[key]
