@@ -192,3 +192,41 @@ def test_overlapping_faults_rejected_by_the_stiffness_code(classic_pair):
     # the same pits on different teeth are fine
     ms = mesh_stiffness(classic_pair, faults=[a, dataclasses.replace(a, tooth=1)], samples_per_mesh=20)
     assert ms.n_mesh_cycles == 19
+
+
+def test_union_length_against_a_sweep():
+    # the vectorised union of intervals against a plain merge sweep (exact arithmetic on
+    # sums of interval ends: round-off tolerance)
+    from geardyn.stiffness.mesh import _union_length
+
+    rng = np.random.default_rng(7)
+    lo = rng.uniform(0, 10, (200, 6))
+    hi = lo + rng.uniform(-1, 3, (200, 6))  # some empty (hi < lo)
+    got = _union_length(lo, hi)
+    for row in range(200):
+        total, reach = 0.0, -np.inf
+        for a, b in sorted(zip(lo[row], hi[row])):
+            if b > max(a, reach):
+                total += b - max(a, reach)
+                reach = b
+        assert got[row] == pytest.approx(total, rel=1e-12, abs=1e-12)
+
+
+def test_pits_on_both_gears_share_the_contact_line(classic_pair):
+    # a pinion pit and a gear pit at the same z meeting on one contact line cut the same
+    # stretch of it: the Hertz width loss is their union, not their sum (the audit's case of a
+    # pinion row plus a gear pit used to be rejected as "removing the whole contact line")
+    from geardyn.stiffness.faults import Pit
+    from geardyn.stiffness.faults.pits import pit_row
+
+    pair = classic_pair
+    p_height = float(pair.pinion.height_of_param(pair.pinion.param_of_roll(pair.pinion_roll(pair.pitch_point))))
+    g_height = float(pair.gear.height_of_param(pair.gear.param_of_roll(pair.gear_roll(pair.pitch_point))))
+    row = pit_row(pair, gear="pinion", tooth=0, n_pits=4, height=p_height, radius=1.8e-3, depth=0.3e-3)
+    gear_pit = Pit("gear", 0, g_height, row[1].z, 1.0e-3, 0.3e-3)
+    both = mesh_stiffness(pair, faults=(*row, gear_pit), samples_per_mesh=40)
+    ref = reference_mesh_stiffness(pair, faults=(*row, gear_pit), samples_per_mesh=40)
+    np.testing.assert_allclose(both.k, ref, rtol=1e-10)
+    # the gear pit lies inside the pinion pit's gap where the two meet: same Hertz loss there
+    only_pinion = mesh_stiffness(pair, faults=row, samples_per_mesh=40, n_mesh_cycles=both.n_mesh_cycles)
+    assert np.all(both.k <= only_pinion.k * (1 + 1e-12))

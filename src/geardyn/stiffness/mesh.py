@@ -206,13 +206,50 @@ def _tooth_faults(faults: Sequence[ToothFault], side: str) -> dict[int, list[Too
     return out
 
 
-def _contact_width_loss(gear, faults, height) -> np.ndarray:
-    loss = np.zeros_like(height)
-    if faults:
-        h = gear.half_thickness_of_param(gear.param_of_height(height))
-        for f in faults:
-            loss = loss + f.section_loss(gear, height, h).width
-    return loss
+@dataclass(frozen=True)
+class _ContactLoss:
+    """What the faults of one tooth take from the contact line along its meshing window.
+
+    ``lo``/``hi`` (n_local, K): the face-width intervals (m, from the common reference face)
+    lost by faults that report them (the optional ``contact_gaps`` hook); ``extra`` (n_local,):
+    the width lost by faults that do not, which can only be added.
+    """
+
+    lo: np.ndarray
+    hi: np.ndarray
+    extra: np.ndarray
+
+
+def _contact_loss(gear, faults, height) -> _ContactLoss:
+    los, his = [], []
+    extra = np.zeros_like(height)
+    h = None
+    for f in faults:
+        gaps = getattr(f, "contact_gaps", None)
+        if gaps is not None:
+            lo, hi = gaps(gear, height)
+            los.append(lo)
+            his.append(hi)
+        else:
+            if h is None:
+                h = gear.half_thickness_of_param(gear.param_of_height(height))
+            extra = extra + f.section_loss(gear, height, h).width
+    shape = (height.size, 0)
+    lo = np.stack(los, axis=1) if los else np.empty(shape)
+    hi = np.stack(his, axis=1) if his else np.empty(shape)
+    return _ContactLoss(lo, hi, extra)
+
+
+def _union_length(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Length of the union of intervals [lo, hi] along the last axis (empty where hi ≤ lo)."""
+    if lo.shape[-1] == 0:
+        return np.zeros(lo.shape[:-1])
+    order = np.argsort(lo, axis=-1)
+    lo = np.take_along_axis(lo, order, axis=-1)
+    hi = np.maximum(np.take_along_axis(hi, order, axis=-1), lo)
+    reach = np.maximum.accumulate(hi, axis=-1)  # right end covered so far
+    start = np.maximum(lo[..., 1:], reach[..., :-1])
+    return (hi[..., 0] - lo[..., 0]) + np.sum(np.maximum(hi[..., 1:] - start, 0.0), axis=-1)
 
 
 def mesh_stiffness(
@@ -288,8 +325,8 @@ def mesh_stiffness(
     healthy = {side: compliance(side, ()) for side in gears}
     per_tooth = {side: {t: compliance(side, fs) for t, fs in _tooth_faults(faults, side).items()} for side in gears}
     width = min(pair.pinion.face_width, pair.gear.face_width)
-    width_loss = {
-        side: {t: _contact_width_loss(gears[side], fs, height[side]) for t, fs in _tooth_faults(faults, side).items()}
+    contact_loss = {
+        side: {t: _contact_loss(gears[side], fs, height[side]) for t, fs in _tooth_faults(faults, side).items()}
         for side in gears
     }
     material = (
@@ -319,13 +356,24 @@ def mesh_stiffness(
             out = np.where(sel, comp.total[mm], out)
         return out
 
-    def lost_width(side: str, teeth: np.ndarray) -> np.ndarray:
+    def lost_width() -> np.ndarray:
+        """Contact-line width lost at each (sample, slot): the union of both teeth's gaps."""
         out = np.zeros(mm.shape)
-        for t, loss in width_loss[side].items():
-            out = np.where(teeth == t, loss[mm], out)
+        none = _ContactLoss(np.empty((n_local, 0)), np.empty((n_local, 0)), np.zeros(n_local))
+        for t1 in (None, *contact_loss["pinion"]):
+            for t2 in (None, *contact_loss["gear"]):
+                if t1 is None and t2 is None:
+                    continue
+                a = contact_loss["pinion"].get(t1, none)
+                b = contact_loss["gear"].get(t2, none)
+                lost = _union_length(np.concatenate([a.lo, b.lo], 1), np.concatenate([a.hi, b.hi], 1))
+                lost = lost + a.extra + b.extra
+                sel1 = tooth1 == t1 if t1 is not None else ~np.isin(tooth1, list(contact_loss["pinion"]))
+                sel2 = tooth2 == t2 if t2 is not None else ~np.isin(tooth2, list(contact_loss["gear"]))
+                out = np.where(sel1 & sel2, lost[mm], out)
         return out
 
-    contact_width = width - lost_width("pinion", tooth1) - lost_width("gear", tooth2)
+    contact_width = width - lost_width()
     if np.any(contact_width[active] <= 0):
         raise GeometryError("faults remove the whole contact line on some tooth pair")
     c_hertz = 1.0 / hertz_stiffness(np.where(active, contact_width, width), *material)

@@ -113,18 +113,34 @@ def reference_mesh_stiffness(
             )
         return cache[key]
 
-    def lost_width(side: str, index: int, m: int) -> float:
+    def gaps(side: str, index: int, m: int) -> tuple[list[tuple[float, float]], float]:
+        """Lost contact-line intervals (z) of one tooth at local sample m, and added widths."""
         s = pair.contact_start + pair.pinion.base_radius * m * step
         gear = pair.pinion if side == "pinion" else pair.gear
         roll = s / gear.base_radius if side == "pinion" else (pair.line_of_action_length - s) / gear.base_radius
         alpha = gear.base_half_angle - roll
-        x = float(gear.height_of_param(alpha))
-        h = float(gear.half_thickness_of_param(alpha))
-        return sum(
-            float(f.section_loss(gear, np.array([x]), np.array([h])).width[0])
-            for f in faults
-            if f.gear == side and f.tooth == index
-        )
+        x = np.array([float(gear.height_of_param(alpha))])
+        h = np.array([float(gear.half_thickness_of_param(alpha))])
+        intervals, extra = [], 0.0
+        for f in faults:
+            if f.gear != side or f.tooth != index:
+                continue
+            if hasattr(f, "contact_gaps"):
+                lo, hi = f.contact_gaps(gear, x)
+                if hi[0] > lo[0]:
+                    intervals.append((float(lo[0]), float(hi[0])))
+            else:
+                extra += float(f.section_loss(gear, x, h).width[0])
+        return intervals, extra
+
+    def lost_width(t1: int, t2: int, m: int) -> float:
+        (a, ea), (b, eb) = gaps("pinion", t1, m), gaps("gear", t2, m)
+        total, reach = 0.0, -math.inf
+        for lo, hi in sorted(a + b):  # merge overlapping intervals in a sweep
+            if hi > reach:
+                total += hi - max(lo, reach)
+                reach = hi
+        return total + ea + eb
 
     out = np.zeros(cycles * samples_per_mesh)
     for n in range(out.size):
@@ -137,7 +153,7 @@ def reference_mesh_stiffness(
             if m < 0 or local >= pair.contact_angle * (1.0 - 1e-12):
                 continue
             t1, t2 = i % z1, i % z2
-            w = width - lost_width("pinion", t1, m) - lost_width("gear", t2, m)
+            w = width - lost_width(t1, t2, m)
             c = (
                 1.0
                 / float(

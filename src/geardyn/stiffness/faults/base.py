@@ -93,6 +93,11 @@ class ToothFault(Protocol):
         """The section loss at ``height`` (m) where the intact half thickness is ``half_thickness``."""
         ...
 
+    # Optional hook ``contact_gaps(gear, height) -> (z_lo, z_hi)``: the face-width interval
+    # (m, from the face both gears share as reference) lost by the contact line; with it the
+    # Hertz width of a pair is L minus the union of both teeth's gaps, without it the faults'
+    # ``width`` losses are added.
+    #
     # Optional set-level hook, looked up on the fault's class: ``validate_together(faults,
     # gear)`` receives all faults of that class on one tooth and raises PitGeometryError if
     # they cannot coexist (e.g. overlapping pits, whose losses would be counted twice).

@@ -279,6 +279,14 @@ class Pit:
             return np.zeros_like(d)
         return 2.0 * np.sqrt(np.maximum(self.radius * self.radius - d * d, 0.0))
 
+    def contact_gaps(self, gear: SpurGear, height) -> tuple[np.ndarray, np.ndarray]:
+        """Face-width interval [z − ΔL/2, z + ΔL/2] (m) the pit cuts from the contact line at
+        ``height``; empty (lo = hi = z) where the contact misses the pit. The stiffness code
+        takes the union over both teeth of a pair, so pits on pinion and gear that line up
+        across the face are not counted twice."""
+        half = 0.5 * self.width_loss(height)
+        return self.z - half, self.z + half
+
     def section_loss(self, gear: SpurGear, height, half_thickness) -> SectionLoss:
         """Section loss at ``height`` (m) with intact half thickness ``half_thickness`` (m).
 
