@@ -17,6 +17,16 @@ Rule (also in docs/dynamics.md):
 4. ``substeps`` (≥ 1) further divides each integration step, for convergence studies.
 
 A record of duration T holds n = round(T·fs) samples at t = 0, 1/fs, ..., (n−1)/fs.
+
+Run-size limits (:func:`check_run_size`, applied by ``simulate`` before anything is
+computed; also in docs/dynamics.md):
+
+* output arrays: n × 22 channels (time, q, q̇, q̈, DTE, mesh force, k) × 8 B ≤ 2 GiB;
+* ``march`` and the scipy solvers: n × steps_per_sample integration steps ≤ 2e7 (a
+  compiled march step costs ~0.2 µs, so ~4 s);
+* step propagators (11×11 matrix exponentials, ~15 µs and 968 B each) ≤ 1e6: the ``steady``
+  solver needs one per step of a whole stiffness period, ``march`` one per step of the
+  period or of the record, whichever is shorter (~15 s and ~1 GB at the limit).
 """
 
 from __future__ import annotations
@@ -26,7 +36,20 @@ from dataclasses import dataclass
 
 from geardyn.errors import ParameterError
 
-__all__ = ["Sampling", "choose_sampling"]
+__all__ = [
+    "MAX_INTEGRATION_STEPS",
+    "MAX_OUTPUT_BYTES",
+    "MAX_PROPAGATORS",
+    "OUTPUT_CHANNELS",
+    "Sampling",
+    "check_run_size",
+    "choose_sampling",
+]
+
+MAX_OUTPUT_BYTES = 2 * 1024**3
+OUTPUT_CHANNELS = 22  # time, 6 displacements, 6 velocities, 6 accelerations, DTE, mesh force, k
+MAX_INTEGRATION_STEPS = 20_000_000
+MAX_PROPAGATORS = 1_000_000
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -103,6 +126,16 @@ class Sampling:
     def duration(self) -> float:
         """n_samples / fs, s."""
         return self.n_samples / self.fs
+
+    @property
+    def record_steps(self) -> int:
+        """Integration steps of the whole record."""
+        return self.n_samples * self.steps_per_sample
+
+    @property
+    def output_bytes(self) -> int:
+        """Memory of the result's arrays, B (``OUTPUT_CHANNELS`` float64 channels)."""
+        return self.n_samples * OUTPUT_CHANNELS * 8
 
     def to_dict(self) -> dict:
         return {
@@ -190,3 +223,58 @@ def choose_sampling(
         raise ParameterError(f"duration={duration!r} s is shorter than one sample (fs = {n_s * f_mesh:.6g} Hz)")
     return Sampling(speed=float(speed), samples_per_mesh=n_s, steps_per_sample=steps,
                     n_mesh_cycles=n_mesh_cycles, n_teeth_pinion=n_teeth_pinion, n_samples=n_samples)
+
+
+def _gib(x: float) -> str:
+    return f"{x / 1024**3:.3g} GiB"
+
+
+def check_run_size(sampling: Sampling, solver: str) -> None:
+    """Refuse a run whose output or integration would exceed the limits of the module docstring.
+
+    Parameters
+    ----------
+    sampling
+        The run's time grid.
+    solver
+        The resolved solver name (``"steady"``, ``"march"``, ``"scipy-rk45"``, ``"scipy-radau"``).
+
+    Raises
+    ------
+    ParameterError
+        One line naming the estimate, the limit and what to change.
+    """
+    s = sampling
+    if s.output_bytes > MAX_OUTPUT_BYTES:
+        longest = MAX_OUTPUT_BYTES / (OUTPUT_CHANNELS * 8) / s.fs
+        raise ParameterError(
+            f"run too large: {s.n_samples:,} samples x {OUTPUT_CHANNELS} channels x 8 B = "
+            f"{_gib(s.output_bytes)} of output arrays, above the limit of {_gib(MAX_OUTPUT_BYTES)}; "
+            f"use a shorter duration (at most {longest:.3g} s at fs = {s.fs:.6g} Hz) or fewer samples "
+            "(a smaller fs_factor, --fs-factor)"
+        )
+    if solver == "steady":
+        if s.steps_per_period > MAX_PROPAGATORS:
+            raise ParameterError(
+                f"run too long: the steady solver integrates one whole stiffness period "
+                f"({s.period_time:.4g} s at this speed) in {s.steps_per_period:,} steps, one matrix "
+                f"exponential each, above the limit of {MAX_PROPAGATORS:,}; use a higher speed (rpm), "
+                "solver 'march' for a short transient (it integrates only the record), or a smaller "
+                "fs_factor (--fs-factor)"
+            )
+        return
+    if s.record_steps > MAX_INTEGRATION_STEPS:
+        longest = MAX_INTEGRATION_STEPS / s.steps_per_sample / s.fs
+        raise ParameterError(
+            f"run too long: {solver} would take {s.record_steps:,} integration steps for "
+            f"{s.duration:.4g} s, above the limit of {MAX_INTEGRATION_STEPS:,}; use a shorter duration "
+            f"(at most {longest:.3g} s here) or fewer samples (a smaller fs_factor, --fs-factor)"
+        )
+    if solver == "march" and min(s.record_steps, s.steps_per_period) > MAX_PROPAGATORS:
+        longest = MAX_PROPAGATORS / s.steps_per_sample / s.fs
+        raise ParameterError(
+            f"run too long: march would build {min(s.record_steps, s.steps_per_period):,} step "
+            f"propagators (one matrix exponential each), above the limit of {MAX_PROPAGATORS:,}; use a "
+            f"shorter duration (at most {longest:.3g} s here), a higher speed (rpm) or a smaller "
+            "fs_factor (--fs-factor)"
+        )

@@ -10,7 +10,7 @@ import numpy as np
 from geardyn.dynamics.modal import modal_analysis
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
-from geardyn.dynamics.sampling import choose_sampling
+from geardyn.dynamics.sampling import check_run_size, choose_sampling
 from geardyn.dynamics.solvers import SOLVER_OPTIONS, SOLVERS, resolve_solver
 from geardyn.errors import ParameterError
 
@@ -68,7 +68,9 @@ def simulate(
     Raises
     ------
     ParameterError
-        Bad options (unknown solver, an option the solver does not take, bad grid).
+        Bad options (unknown solver, an option the solver does not take, bad grid), or a run
+        above the size limits of :func:`~geardyn.dynamics.sampling.check_run_size` (2 GiB of
+        output arrays, 2e7 integration steps, 1e6 step propagators).
     SolverError
         A solver that cannot give a trustworthy result (a stiff set for RK45, no stable
         steady state, an integration failure).
@@ -98,6 +100,7 @@ def simulate(
         max_natural_frequency=float(modal.natural_frequencies[-1]), fs_factor=fs_factor,
         min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh, substeps=substeps,
     )
+    check_run_size(sampling, name)  # before any large array or long loop
     run_initial = initial
     if name != "steady" and initial is None:
         run_initial = "static"

@@ -109,7 +109,11 @@ def initial_state(model: GearDynamicsModel, initial: Any) -> tuple[np.ndarray, n
     return q0, qd0
 
 
-def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.ndarray, np.ndarray]:
+_EXPM_CHUNK = 1 << 14  # exponentials per compiled call: bounds the exponent stack, feeds progress
+
+
+def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int | None = None,
+                       progress=None) -> tuple[np.ndarray, np.ndarray]:
     """Step propagators of one stiffness period by the 4th-order Magnus method.
 
     For the step [t_j, t_j + h] with A_i = A(t_j + c_i h) at the two Gauss points,
@@ -120,10 +124,18 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     stiffness and damping agree to 12 significant digits (flat stretches) share one
     exponential. Both merges change k by at most 1e-12 relative.
 
+    Parameters
+    ----------
+    n_steps
+        Only the first ``n_steps`` steps are needed (a record shorter than a period): when
+        fewer than a period, only their propagators are built and ``index`` has that length.
+    progress
+        Optional callable taking the fraction (0..1] of the exponentials done so far.
+
     Returns
     -------
     P : (n_unique, 11, 11) propagators in the scaled state.
-    index : (steps_per_period,) int64, step j of a period uses P[index[j]].
+    index : (steps_per_period,) int64, step j of a period uses P[index[j]] (or (n_steps,)).
     """
     model = system.model
     n = sampling.steps_per_period
@@ -133,6 +145,13 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     dphi = model.stiffness_period / n
     # representative of each mesh cycle: the first earlier cycle with the same table segment
     # (including the next node, which the interpolation in the segment's last interval uses)
+    if n_steps is not None and n_steps < n:
+        # a record shorter than one period: just its own steps (no cycle reuse needed)
+        j = np.arange(n_steps, dtype=float)
+        k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
+        c = model.mesh_damping_at(k)
+        first, index = _unique_steps(model, k, c)
+        return _exponentials(system, k[first], c[first], h, progress), np.ascontiguousarray(index, dtype=np.int64)
     seg = model.stiffness.reshape(n_cycles, -1)
     seg = np.concatenate([seg, np.roll(seg, -1, axis=0)[:, :1]], axis=1)
     rep = np.arange(n_cycles)
@@ -148,16 +167,34 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling) -> tuple[np.nd
     j = (np.asarray(reps)[:, None] * per_cycle + np.arange(per_cycle)[None, :]).ravel().astype(float)
     k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
     c = model.mesh_damping_at(k)
+    first, inverse = _unique_steps(model, k, c)
+    inverse = inverse.reshape(len(reps), per_cycle)
+    slot = {r: i for i, r in enumerate(reps)}
+    index = inverse[[slot[int(r)] for r in rep]].reshape(-1)
+    return _exponentials(system, k[first], c[first], h, progress), np.ascontiguousarray(index, dtype=np.int64)
+
+
+def _unique_steps(model: GearDynamicsModel, k: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Steps whose Gauss-point (k, c) agree to 12 significant digits: (first of each, inverse)."""
     key = np.round(np.concatenate([k / model.mean_stiffness, c / max(model.mean_mesh_damping, 1e-300)], axis=1), 12)
     # rows compared as raw bytes: equality is all that matters, and a 1-D sort is ~6x faster
     rows = np.ascontiguousarray(key).view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
     _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(len(reps), per_cycle)
-    slot = {r: i for i, r in enumerate(reps)}
-    index = inverse[[slot[int(r)] for r in rep]].reshape(-1)
+    return first, inverse
+
+
+def _exponentials(system: ReducedSystem, k: np.ndarray, c: np.ndarray, h: float, progress) -> np.ndarray:
+    """exp(Ω_j) of the Magnus-4 exponents for the steps' Gauss-point (k, c), in chunks."""
     from geardyn.dynamics.solvers._kernels import expm_batch, magnus4_exponents  # numba, compiled on first use
 
     a_s, a_k, a_c = system.parts
-    omega = magnus4_exponents(a_s, a_k, a_c, np.ascontiguousarray(k[first]), np.ascontiguousarray(c[first]), h)
-    p = expm_batch(omega)
-    return p, np.ascontiguousarray(index, dtype=np.int64)
+    m = k.shape[0]
+    p = np.empty((m, 11, 11))
+    for start in range(0, m, _EXPM_CHUNK):
+        stop = min(m, start + _EXPM_CHUNK)
+        omega = magnus4_exponents(a_s, a_k, a_c, np.ascontiguousarray(k[start:stop]),
+                                  np.ascontiguousarray(c[start:stop]), h)
+        p[start:stop] = expm_batch(omega)
+        if progress is not None:
+            progress(stop / m)
+    return p

@@ -34,13 +34,57 @@ from geardyn.errors import SolverError
 
 __all__ = ["solve_march", "solve_steady"]
 
+
+def _chain(chain_product, p: np.ndarray, steps: np.ndarray, progress) -> np.ndarray:
+    """P[steps[-1]] ⋯ P[steps[0]] in compiled chunks (progress after each)."""
+    phi = None
+    n = steps.shape[0]
+    for start in range(0, n, _PRODUCT_CHUNK):
+        part = chain_product(p, np.ascontiguousarray(steps[start:start + _PRODUCT_CHUNK], dtype=np.int64))
+        phi = part if phi is None else part @ phi
+        progress(min(start + _PRODUCT_CHUNK, n) / n)
+    return phi
+
 _CHUNK = 1 << 16  # output samples per compiled call: keeps the progress bar alive
+_PRODUCT_CHUNK = 1 << 16  # steps per compiled monodromy product call, likewise
 
 
-def _progress(total: int, enabled: bool, desc: str):
-    from tqdm import tqdm
+class _Progress:
+    """A tqdm bar on stderr in simulated seconds, through the phases of a solve.
 
-    return tqdm(total=total, disable=not enabled, file=sys.stderr, desc=desc, unit="sample", leave=False)
+    Each phase (propagators, monodromy product, stepping) covers a span of simulated time and
+    the bar shows how much of it is done, e.g. ``steady 2/3 monodromy: 40%|... 0.024/0.06 s``.
+    """
+
+    def __init__(self, enabled: bool, name: str, n_phases: int):
+        from tqdm import tqdm
+
+        self.name, self.n_phases, self.phase = name, n_phases, 0
+        self.bar = tqdm(total=1.0, disable=not enabled, file=sys.stderr, leave=False, unit="s",
+                        bar_format="{desc}{percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} s "
+                        "simulated [{elapsed}<{remaining}]")
+        self.span = 1.0
+
+    def start(self, label: str, span: float) -> None:
+        """Begin the next phase, which covers ``span`` s of simulated time."""
+        self.phase += 1
+        self.span = float(span)
+        self.bar.set_description(f"{self.name} {self.phase}/{self.n_phases} {label}", refresh=False)
+        self.bar.reset(total=self.span)
+
+    def fraction(self, done: float) -> None:
+        """The current phase is ``done`` (0..1) complete."""
+        self.bar.n = min(done, 1.0) * self.span
+        self.bar.refresh()
+
+    def close(self) -> None:
+        self.bar.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static", progress: bool = False):
@@ -65,15 +109,19 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
     system = ReducedSystem(model)
     q0, qd0 = initial_state(model, initial)
     a, ad, x = system.split(q0, qd0)
-    p, index = magnus_propagators(system, sampling)
     n = sampling.n_samples
-    out = np.empty((n, 11))
-    j = 0
-    with _progress(n, progress, "march") as bar:
+    with _Progress(progress, "march", 2) as bar:
+        # a record shorter than one stiffness period only needs its own steps' propagators
+        n_steps = n * sampling.steps_per_sample
+        bar.start("propagators", min(n_steps, sampling.steps_per_period) * sampling.step)
+        p, index = magnus_propagators(system, sampling, n_steps=n_steps, progress=bar.fraction)
+        bar.start("stepping", sampling.duration)
+        out = np.empty((n, 11))
+        j = 0
         for start in range(0, n, _CHUNK):
             m = min(_CHUNK, n - start)
             j = march_chunk(p, index, x, j, m, sampling.steps_per_sample, out[start:start + m])
-            bar.update(m)
+            bar.fraction((start + m) / n)
     if not np.all(np.isfinite(out)):
         raise SolverError("march produced non-finite states (the step is too long for this parameter set)")
     time = np.arange(n) / sampling.fs
@@ -106,29 +154,38 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     from geardyn.dynamics.solvers._kernels import chain_product, march_chunk
 
     system = ReducedSystem(model)
-    p, index = magnus_propagators(system, sampling)
-    # Mesh cycles with identical step sequences (the healthy ones of a pitted table) have
-    # identical one-cycle products: multiply each distinct cycle once, then chain the cycles.
-    cycles = index.reshape(model.n_mesh_cycles, -1)
-    rows = np.ascontiguousarray(cycles).view(np.dtype((np.void, cycles.itemsize * cycles.shape[1]))).ravel()
-    _, first, which = np.unique(rows, return_index=True, return_inverse=True)
-    per_cycle = np.stack([chain_product(p, np.ascontiguousarray(cycles[i])) for i in first])
-    phi = chain_product(per_cycle, np.ascontiguousarray(which.reshape(-1), dtype=np.int64))
-    mono, g = phi[:10, :10], phi[:10, 10]
-    mu = np.linalg.eigvals(mono)
-    rho = float(np.max(np.abs(mu)))
-    if not np.isfinite(rho) or rho >= 1.0 - 1e-12:
-        raise SolverError(
-            f"no stable periodic steady state: largest Floquet multiplier |mu| = {rho:.6g} >= 1 "
-            "(parametric instability at this speed); use solver 'march' to see the growing response"
-        )
-    x0 = np.linalg.solve(np.eye(10) - mono, g)
-    sp = sampling.samples_per_period
-    out = np.empty((sp, 11))
-    x = np.concatenate([x0, [1.0]])
-    with _progress(sp, progress, "steady") as bar:
-        march_chunk(p, index, x, 0, sp, sampling.steps_per_sample, out)
-        bar.update(sp)
+    period = sampling.period_time
+    with _Progress(progress, "steady", 3) as bar:
+        bar.start("propagators", period)
+        p, index = magnus_propagators(system, sampling, progress=bar.fraction)
+        # Mesh cycles with identical step sequences (the healthy ones of a pitted table) have
+        # identical one-cycle products: multiply each distinct cycle once, then chain the cycles.
+        bar.start("monodromy", period)
+        cycles = index.reshape(model.n_mesh_cycles, -1)
+        rows = np.ascontiguousarray(cycles).view(np.dtype((np.void, cycles.itemsize * cycles.shape[1]))).ravel()
+        _, first, which = np.unique(rows, return_index=True, return_inverse=True)
+        per_cycle = []
+        for done, i in enumerate(first):
+            per_cycle.append(_chain(chain_product, p, cycles[i], lambda f, d=done: bar.fraction((d + f) / len(first))))
+        phi = chain_product(np.stack(per_cycle), np.ascontiguousarray(which.reshape(-1), dtype=np.int64))
+        mono, g = phi[:10, :10], phi[:10, 10]
+        mu = np.linalg.eigvals(mono)
+        rho = float(np.max(np.abs(mu)))
+        if not np.isfinite(rho) or rho >= 1.0 - 1e-12:
+            raise SolverError(
+                f"no stable periodic steady state: largest Floquet multiplier |mu| = {rho:.6g} >= 1 "
+                "(parametric instability at this speed); use solver 'march' to see the growing response"
+            )
+        x0 = np.linalg.solve(np.eye(10) - mono, g)
+        bar.start("period", period)
+        sp = sampling.samples_per_period
+        out = np.empty((sp, 11))
+        x = np.concatenate([x0, [1.0]])
+        j = 0
+        for start in range(0, sp, _CHUNK):
+            m = min(_CHUNK, sp - start)
+            j = march_chunk(p, index, x, j, m, sampling.steps_per_sample, out[start:start + m])
+            bar.fraction((start + m) / sp)
     closure = float(np.linalg.norm(x[:10] - x0) / max(np.linalg.norm(x0), 1e-300))
     time = np.arange(sp) / sampling.fs
     q, qd = system.join(out, time, 0.0, 0.0)

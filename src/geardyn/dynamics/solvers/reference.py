@@ -27,6 +27,7 @@ __all__ = ["estimate_explicit_steps", "solve_scipy"]
 # ODEs I, Fig. II.4.2): a step count below duration·|λ|max/3.3 is impossible.
 _DOPRI_STABILITY = 3.3
 DEFAULT_MAX_EXPLICIT_STEPS = 20_000_000
+N_CHUNKS = 50  # successive solve_ivp calls per record (progress granularity)
 THETA1 = 2  # index of the pinion rotation in q = [y1, y2, θ1, θ2, θm, θL]
 
 
@@ -98,8 +99,11 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     t_end = time[-1] if time.size > 1 else sampling.dt
     from tqdm import tqdm
 
-    bar = tqdm(total=1000, disable=not progress, file=sys.stderr, desc=f"scipy-{method.lower()}", leave=False)
-    state = {"mark": 0}
+    # the bar counts simulated seconds, advanced per chunk (solve_ivp tries points near the
+    # end of its span early, so the largest t seen inside rhs is no measure of progress)
+    bar = tqdm(total=float(t_end), disable=not progress, file=sys.stderr, desc=f"scipy-{method.lower()}",
+               leave=False, unit="s", bar_format="{desc}{percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} s "
+               "simulated [{elapsed}<{remaining}]")
 
     c_bar, k_bar = model.mean_mesh_damping, model.mean_stiffness
     proportional = model.params.mesh_damping_proportional
@@ -113,11 +117,6 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         q, qd = y[:6], y[6:]
         mesh = p * (k * (p @ q) + c * (p @ qd))
         acc = m_inv * (f - ks @ q - cs @ qd - mesh)
-        if progress:
-            mark = int(1000 * t / t_end)
-            if mark > state["mark"]:
-                bar.update(min(mark, 1000) - state["mark"])
-                state["mark"] = min(mark, 1000)
         return np.concatenate([qd, acc])
 
     def jac(t, y):
@@ -134,13 +133,29 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         if not (max_step > 0):
             raise ParameterError(f"max_step={max_step!r} s must be > 0")
         kwargs["max_step"] = float(max_step)
+    # Integrate in up to N_CHUNKS successive solve_ivp calls over consecutive slices of the
+    # output grid, each from the previous end state. Always (not only with progress on), so the
+    # result does not depend on the flag; each restart costs one initial-step choice.
+    y = np.empty((time.size, 12))
+    y0 = np.concatenate([q0, qd0])
+    nfev = njev = 0
+    if time.size == 1:
+        edges = [(0, 1)]
+    else:
+        cuts = np.unique(np.linspace(0, time.size - 1, min(N_CHUNKS, time.size - 1) + 1).round().astype(int))
+        edges = list(zip(cuts[:-1], cuts[1:] + 1))  # slices share their boundary sample
     try:
-        sol = solve_ivp(rhs, (0.0, t_end), np.concatenate([q0, qd0]), method=method, t_eval=time,
-                        rtol=rtol, atol=atol_v, **kwargs)
+        for a, b in edges:
+            t0, t1 = float(time[a]), (float(time[b - 1]) if b - a > 1 else t_end)
+            sol = solve_ivp(rhs, (t0, t1), y0, method=method, t_eval=time[a:b], rtol=rtol, atol=atol_v, **kwargs)
+            if sol.status != 0 or sol.y.shape[1] != b - a:
+                raise SolverError(f"solve_ivp ({method}) failed at t = {t0:.6g} s: {sol.message}")
+            y[a:b] = sol.y.T
+            y0 = sol.y[:, -1]
+            nfev += int(sol.nfev)
+            njev += int(getattr(sol, "njev", 0) or 0)
+            bar.update(t1 - bar.n)
     finally:
         bar.close()
-    if sol.status != 0 or sol.y.shape[1] != time.size:
-        raise SolverError(f"solve_ivp ({method}) failed: {sol.message}")
-    y = sol.y.T
-    return y[:, :6], y[:, 6:], {"nfev": int(sol.nfev), "njev": int(getattr(sol, "njev", 0) or 0),
-                                "rtol": rtol, "method": method, "stiffness_angle": stiffness_angle}
+    return y[:, :6], y[:, 6:], {"nfev": nfev, "njev": njev, "rtol": rtol, "method": method,
+                                "stiffness_angle": stiffness_angle, "n_chunks": len(edges)}
