@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -327,3 +328,35 @@ bore_radius = "12 mm"
     lines = captured.err.strip().splitlines()
     assert lines and all(line.startswith("geardyn: warning: ") for line in lines)
     assert any("h_f" in w for w in json.loads(captured.out)["warnings"])
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("[stifness]\nfoundation = false\n", "unknown top-level key"),
+        ("foo = 1\n", "unknown top-level key"),
+        ("pits = 3\n", "pits must be an array of tables"),
+    ],
+)
+def test_config_typos_are_errors(tmp_path, capsys, text, match):
+    # a typo in a table name used to be ignored silently; now one line and exit 2
+    base = (Path(__file__).parents[1] / "src/geardyn/presets/classic-19-48.toml").read_text()
+    # top-level keys must precede the first table in TOML; tables may follow anywhere
+    cfg = _write(tmp_path, "typo.toml", base + "\n" + text if text.startswith("[") else text + base)
+    assert main(["stiffness", "--config", cfg]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and match in err[0]
+
+
+def test_bare_numbers_need_units(tmp_path, capsys):
+    # module = 3.2 (metres? millimetres?) is refused with a hint instead of computing a 3.2 m gear
+    base = (Path(__file__).parents[1] / "src/geardyn/presets/classic-19-48.toml").read_text()
+    cfg = _write(tmp_path, "bare.toml", base.replace('module = "3.2 mm"', "module = 3.2", 1))
+    assert main(["stiffness", "--config", cfg]) == 2
+    assert 'needs a unit, e.g. "3.2 mm"' in capsys.readouterr().err
+
+
+def test_damaged_tooth_needs_severity(capsys):
+    # --damaged-tooth alone used to run healthy without a word
+    assert main(["stiffness", "--preset", "classic-19-48", "--damaged-tooth", "3"]) == 2
+    assert "give --severity too" in capsys.readouterr().err

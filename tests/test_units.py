@@ -18,7 +18,9 @@ from geardyn.units import to_si
         ("1500 rpm", "rad/s", 1500 * 2 * math.pi / 60),
         ("206.8 GPa", "Pa", 206.8e9),
         ("0.3", "", 0.3),
-        (16e-3, "m", 16e-3),  # plain numbers are already SI
+        (0.3, "", 0.3),  # plain numbers where the target is dimensionless
+        (0, "m", 0.0),  # zero needs no unit
+        ("0.35 rad", "rad", 0.35),
         ("4.4e4 N*m/rad", "N*m/rad", 4.4e4),
     ],
 )
@@ -30,6 +32,8 @@ def test_conversions(value, unit, expected):
     "value, unit, match",
     [
         ("3.2", "m", "cannot be converted"),
+        (3.2, "m", 'needs a unit, e.g. "3.2 mm"'),  # metres or millimetres? refuse
+        ("20", "rad", "needs an angle unit"),  # 20 rad would be silently wrong
         ("3 kg", "m", "cannot be converted"),
         ("abc", "m", "not a quantity"),
         ("nan mm", "m", "not finite"),

@@ -20,7 +20,7 @@ A pit, in a ``--pit`` string or a ``[[pits]]`` table, has the keys
 position of the centre along the profile — ``height`` (from the root along the centreline),
 ``centre_radius`` (from the gear axis), ``roll`` (involute roll angle, rad) or ``phase``
 (0..1 of the tooth's meshing window) —, ``z`` (across the face, default mid-face),
-``radius`` and ``depth``; lengths take units (``"4 mm"``; plain numbers are metres). A
+``radius`` and ``depth``; lengths need units (``"4 mm"``; a bare number other than 0 is refused). A
 ``[[pits]]`` table may instead of ``z`` give ``row = N``: N equal pits spread across the face.
 All sources add up; overlapping pits on one tooth are rejected.
 """
@@ -105,8 +105,8 @@ def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
         help="pitting severity of the damaged tooth: pitted fraction of its active flank, 0..1 or "
         "a percentage such as 25%% (deterministic layout, see docs/pitting.md)",
     )
-    g.add_argument("--damaged-gear", choices=("pinion", "gear"), default="pinion", help="gear of the --severity layout (default pinion)")
-    g.add_argument("--damaged-tooth", type=int, metavar="N", default=0, help="tooth of the --severity layout (default 0)")
+    g.add_argument("--damaged-gear", choices=("pinion", "gear"), default=None, help="gear of the --severity layout (default pinion)")
+    g.add_argument("--damaged-tooth", type=int, metavar="N", default=None, help="tooth of the --severity layout (default 0)")
     g.add_argument(
         "--pit",
         action="append",
@@ -294,11 +294,15 @@ def faults_from_args(args: argparse.Namespace, pair: GearPair) -> tuple:
     for spec in getattr(args, "pit", None) or ():
         pits.append(parse_pit_spec(spec, pair))
     severity = getattr(args, "severity", None)
+    gear = getattr(args, "damaged_gear", None)
+    tooth = getattr(args, "damaged_tooth", None)
+    if severity is None and (gear is not None or tooth is not None):
+        raise ConfigError("--damaged-gear/--damaged-tooth place the --severity layout: give --severity too")
     if severity is not None:
         try:
             s = parse_severity(severity)
-            gear = getattr(args, "damaged_gear", "pinion")
-            tooth = _integer(getattr(args, "damaged_tooth", 0), "--damaged-tooth")
+            gear = "pinion" if gear is None else gear
+            tooth = _integer(0 if tooth is None else tooth, "--damaged-tooth")
             pits.extend(severity_layout(pair, s, gear=gear, tooth=tooth))
         except GeardynError as exc:
             raise type(exc)(f"--severity {severity!r}: {exc}") from None

@@ -47,8 +47,6 @@ def gear_from_mapping(table: Mapping[str, Any], *, where: str) -> SpurGear:
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ConfigError(f"[{where}] {key}={value!r} must be an integer")
             kwargs[key] = value
-        elif key == "pressure_angle" and isinstance(value, (int, float)) and not isinstance(value, bool):
-            raise ConfigError(f"[{where}] pressure_angle={value!r} needs a unit, e.g. \"20 deg\"")
         else:
             kwargs[key] = to_si(value, unit or "", name=f"[{where}] {key}")
     for req in ("n_teeth", "module", "face_width"):
@@ -100,11 +98,25 @@ class Config:
         return value
 
 
+# what a configuration file may contain at its top level; each stage checks its own table
+TOP_LEVEL = {"name": str, "summary": str, "pinion": dict, "gear": dict, "pair": dict,
+             "stiffness": dict, "dynamics": dict, "pits": list}
+
+
 def _parse(text: str, source: str, default_name: str) -> Config:
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: not valid TOML ({exc})") from None
+    unknown = sorted(set(raw) - set(TOP_LEVEL))
+    if unknown:  # a typo such as [stifness] would otherwise be silently ignored
+        raise ConfigError(
+            f"{source}: unknown top-level key(s) or table(s) {', '.join(unknown)}; allowed: {', '.join(TOP_LEVEL)}"
+        )
+    for key, kind in TOP_LEVEL.items():
+        if key in raw and not isinstance(raw[key], kind):
+            what = {"dict": "a table [" + key + "]", "list": "an array of tables [[" + key + "]]", "str": "a string"}
+            raise ConfigError(f"{source}: {key} must be {what[kind.__name__]}")
     return Config(
         name=str(raw.get("name", default_name)),
         summary=str(raw.get("summary", "")),
@@ -136,6 +148,8 @@ def load_preset(name: str) -> Config:
 def load_config(path: str | Path) -> Config:
     """Load a user configuration file in the preset format."""
     p = Path(path)
+    if p.is_dir():
+        raise ConfigError(f"config file {str(p)!r} is a folder, not a TOML file")
     if not p.is_file():
         raise ConfigError(f"config file {str(p)!r} does not exist")
     return _parse(p.read_text(encoding="utf-8"), str(p), p.stem)
