@@ -100,3 +100,9 @@ def test_simulate_negative_input_torque_refused(capsys, tmp_path):
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
     assert "input_torque" in err and "coast flanks" in err and len(err.strip().splitlines()) == 1
+
+
+def test_simulate_auto_with_simulated_stiffness_angle(capsys):
+    data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "3000", "--duration", "2 ms",
+                             "--stiffness-angle", "simulated", "--json"])
+    assert data["solver"] == "scipy-radau" and math.isfinite(data["rms_dte_m"])

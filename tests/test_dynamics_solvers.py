@@ -205,3 +205,16 @@ def test_stiffness_at_simulated_angle(classic):
         simulate(model, speed=speed, duration=0.01, solver="steady", stiffness_angle="simulated")
     with pytest.raises(ParameterError, match="must be 'nominal' or 'simulated'"):
         simulate(model, speed=speed, duration=0.01, solver="scipy-rk45", stiffness_angle="actual")
+
+
+def test_auto_with_simulated_stiffness_angle_picks_radau(classic):
+    # the nonlinear option rules out steady/march; auto takes the stiff-safe reference, from
+    # the static deflection, exactly as an explicit scipy-radau run does
+    model = make(*classic, dip=0.3)
+    kw = dict(speed=rpm(3000), duration=0.002, stiffness_angle="simulated")
+    auto = simulate(model, **kw)
+    assert auto.solver == "scipy-radau" and auto.options["stiffness_angle"] == "simulated"
+    explicit = simulate(model, solver="scipy-radau", initial="static", **kw)
+    np.testing.assert_array_equal(auto.dte, explicit.dte)
+    with pytest.raises(ParameterError, match="cannot take it"):
+        simulate(model, solver="steady", **kw)

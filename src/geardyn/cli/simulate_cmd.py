@@ -35,13 +35,13 @@ def register(sub) -> None:
     p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
     p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
     p.add_argument("--solver", choices=_SOLVERS, default="auto",
-                   help="auto (periodic steady state), steady, march (transient from the static "
-                   "deflection), scipy-rk45, scipy-radau (references)")
+                   help="auto (periodic steady state; scipy-radau with --stiffness-angle simulated), "
+                   "steady, march (transient from the static deflection), scipy-rk45, scipy-radau (references)")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
                    help="stiffness-table samples per mesh (default: the config's, else 200)")
     p.add_argument("--stiffness-angle", choices=("nominal", "simulated"), default="nominal",
                    help="read k at the nominal pinion angle (default; a linear periodic model) or "
-                   "at the simulated one (nonlinear; scipy solvers only)")
+                   "at the simulated one (nonlinear; scipy solvers only, auto picks scipy-radau)")
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
     p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")

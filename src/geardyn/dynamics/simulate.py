@@ -46,7 +46,8 @@ def simulate(
     duration
         Record length, s.
     solver
-        ``"auto"`` (steady state when ``initial`` is None, else march), ``"steady"``,
+        ``"auto"`` (steady state when ``initial`` is None, else march; ``scipy-radau`` from
+        the static deflection with ``stiffness_angle="simulated"``), ``"steady"``,
         ``"march"``, ``"scipy-rk45"`` or ``"scipy-radau"``.
     initial
         None (steady state wanted; the time-marching solvers then start from ``"static"``),
@@ -75,7 +76,7 @@ def simulate(
         A solver that cannot give a trustworthy result (a stiff set for RK45, no stable
         steady state, an integration failure).
     """
-    name = resolve_solver(solver, initial=initial)
+    name = resolve_solver(solver, initial=initial, stiffness_angle=stiffness_angle)
     extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps),
                                               ("max_step", max_step), ("stiffness_angle", stiffness_angle))
              if v is not None}

@@ -31,10 +31,14 @@ SOLVER_OPTIONS = {
 }
 
 
-def resolve_solver(solver: str, *, initial) -> str:
+def resolve_solver(solver: str, *, initial, stiffness_angle: str | None = None) -> str:
     """``"auto"``: the periodic steady state for a constant-speed run without an initial
-    state, else the Magnus march. Never an explicit method, which a stiff set could hang."""
+    state, else the Magnus march; with ``stiffness_angle="simulated"`` (a nonlinear model,
+    which the fast solvers cannot take) ``scipy-radau``, stiff-safe. Never an explicit
+    method, which a stiff set could hang."""
     if solver == "auto":
+        if stiffness_angle == "simulated":
+            return "scipy-radau"
         return "steady" if initial is None else "march"
     if solver not in SOLVERS:
         raise ParameterError(f"solver={solver!r} is not one of auto, {', '.join(SOLVERS)}")
