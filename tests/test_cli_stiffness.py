@@ -360,3 +360,19 @@ def test_damaged_tooth_needs_severity(capsys):
     # --damaged-tooth alone used to run healthy without a word
     assert main(["stiffness", "--preset", "classic-19-48", "--damaged-tooth", "3"]) == 2
     assert "give --severity too" in capsys.readouterr().err
+
+
+def test_netcdf_out_and_faults_in_json(tmp_path, capsys):
+    import xarray as xr
+
+    out = tmp_path / "k.nc"
+    assert main(["stiffness", "--preset", "classic-19-48", "--severity", "25%", "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["n_faults"] == len(summary["faults"]) == 12
+    assert {"gear", "tooth", "height", "z", "radius", "depth"} <= set(summary["faults"][0])
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert ds["k"].attrs["units"] == "N/m" and ds.sizes["angle"] == 19 * 200
+        # the file's damaged minimum is the JSON's, to the digit (same array)
+        assert float(ds["k"].min()) == summary["k_min_damaged_N_per_m"]
+    assert main(["stiffness", "--preset", "classic-19-48", "--out", str(tmp_path / "k.txt")]) == 2
+    assert not (tmp_path / "k.txt").exists()

@@ -11,6 +11,7 @@ are, and ``wall_time_s`` is the time of the damaged full-revolution computation.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 from contextlib import ExitStack
 from pathlib import Path
@@ -44,7 +45,7 @@ def register(sub) -> None:
     )
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default: the library's)")
     p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default: the library's)")
-    p.add_argument("--out", metavar="FILE", help="write the stiffness table as CSV")
+    p.add_argument("--out", metavar="FILE", help="write the stiffness table: .csv (text) or .nc (NetCDF)")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_fault_arguments(p)
@@ -70,10 +71,22 @@ def _options(args, config) -> dict[str, Any]:
 def _check_outputs(args) -> None:
     from geardyn.io import check_writable
 
+    if args.out is not None and Path(args.out).suffix.lower() not in (".csv", ".nc"):
+        raise ConfigError(f"--out {args.out!r}: the table is written as .csv or .nc (NetCDF)")
     paths = [check_writable(p) for p in (args.out, args.plot) if p is not None]
     if len(paths) == 2 and paths[0].resolve() == paths[1].resolve():
         raise ConfigError(f"--out and --plot name the same file {args.out!r}")
     check_plot_path(args.plot)
+
+
+def _write_netcdf(path: Path, table, healthy, summary: dict[str, Any]) -> None:
+    """The table as NetCDF (h5netcdf), with the healthy stiffness and the summary in attrs."""
+    ds = table.to_dataset()
+    ds["k_healthy"] = ("angle", healthy.at(table.angle), {"units": "N/m", "long_name": "healthy mesh stiffness"})
+    for key, value in summary.items():
+        if isinstance(value, (bool, int, float, str)) and value is not None:
+            ds.attrs[f"summary_{key}"] = int(value) if isinstance(value, bool) else value
+    ds.to_netcdf(path, engine="h5netcdf")
 
 
 def _write_csv(path: Path, table, healthy=None) -> None:
@@ -182,6 +195,8 @@ def run(args) -> int:
             raise RuntimeError(f"damage_summary keys clash with the stiffness summary: {clash}")
         summary.update(damage)
         summary["n_faults"] = len(faults)
+        # the pits themselves (SI), so that the run can be repeated from its JSON
+        summary["faults"] = [dataclasses.asdict(f) for f in faults]
         summary["n_mesh_cycles"] = damaged.n_mesh_cycles
         summary["period_rad"] = damaged.period
         summary["wall_time_healthy_s"] = healthy.wall_time_s
@@ -191,7 +206,9 @@ def run(args) -> int:
     with ExitStack() as stack:  # both files appear, or neither
         if args.out is not None:
             tmp = stack.enter_context(atomic_path(args.out))
-            if damaged is None:
+            if Path(args.out).suffix.lower() == ".nc":
+                _write_netcdf(tmp, damaged if damaged is not None else healthy, healthy, summary)
+            elif damaged is None:
                 _write_csv(tmp, healthy)
             else:
                 _write_csv(tmp, damaged, healthy)
