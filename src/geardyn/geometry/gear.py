@@ -142,7 +142,11 @@ class SpurGear:
 
     @cached_property
     def tip_radius(self) -> float:
-        """Tip (addendum) radius r_a = r + (h_a* + x) m, m."""
+        """Tip (addendum) radius r_a = r + (h_a* + x) m, m.
+
+        No tip shortening is applied for profile-shifted pairs; the pair checks the tip–root
+        clearance and interference instead.
+        """
         return self.pitch_radius + (self.addendum_coefficient + self.profile_shift) * self.module
 
     @cached_property

@@ -159,7 +159,7 @@ class Pit:
     radius
         Mouth radius r, m (> 0).
     depth
-        Depth δ below the loaded flank, m (≥ 0; 0 is an empty pit, kept so that a depth
+        Depth δ from the loaded flank, normal to the tooth centreline, m (≥ 0; 0 is an empty pit, kept so that a depth
         series can start at the healthy tooth).
 
     Raises
