@@ -64,6 +64,10 @@ def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
     (["--rpm", "-100", "--duration", "1"], "--rpm"),
     (["--rpm", "1000 kg", "--duration", "1"], "cannot be converted"),
     (["--rpm", "1000", "--duration", "0"], "--duration"),
+    # pint reads Hz as 1/s, which would silently become rad/s (25 Hz -> 238.7 rpm)
+    (["--rpm", "25 Hz", "--duration", "1"], '"25 Hz" is ambiguous'),
+    (["--rpm", "1 kHz", "--duration", "1"], 'use "1500 rpm" or "157 rad/s"'),
+    (["--rpm", "25 1/s", "--duration", "1"], "frequency without an angle"),
     (["--rpm", "1000", "--duration", "1", "--solver", "euler"], "invalid choice"),
     (["--rpm", "1000", "--duration", "1", "--out", "/no/such/folder/run.nc"], "does not exist"),
 ])
@@ -106,3 +110,17 @@ def test_simulate_auto_with_simulated_stiffness_angle(capsys):
     data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "3000", "--duration", "2 ms",
                              "--stiffness-angle", "simulated", "--json"])
     assert data["solver"] == "scipy-radau" and math.isfinite(data["rms_dte_m"])
+
+
+def test_simulate_durations_without_float_noise(capsys):
+    # 157 rad/s is not a whole number of samples per 0.5 s: the record is n/fs, reported to
+    # 12 significant digits, and the requested duration is reported as given
+    data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "157 rad/s",
+                             "--duration", "500 ms", "--json"])
+    assert data["duration_s"] == 0.5
+    record = data["n_samples"] / data["fs_Hz"]
+    assert data["record_length_s"] == float(f"{record:.12g}") and data["record_length_s"] != 0.5
+    assert abs(data["record_length_s"] - 0.5) <= 0.5 / data["fs_Hz"]  # round(T fs) samples
+    assert math.isclose(data["rpm"], 157 * 30 / math.pi, rel_tol=1e-11)
+    data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "1500", "--duration", "0.5", "--json"])
+    assert data["duration_s"] == 0.5 and data["record_length_s"] == 0.5  # no 0.500001

@@ -61,13 +61,37 @@ def _quantity(text: str, unit: str, plain_unit: str, name: str) -> float:
     return to_si(f"{value!r} {plain_unit}", unit, name=name)
 
 
+def _speed(text: str) -> float:
+    """--rpm: a plain number is rpm; a quantity must carry an angle per time ("157 rad/s").
+
+    pint reads Hz (and 1/s) as 1/s, which ``to("rad/s")`` takes as rad/s: "25 Hz" would run
+    at 25 rad/s = 238.7 rpm, not 25 rev/s. A frequency without an angle is therefore refused.
+    """
+    from geardyn.units import _registry
+
+    try:
+        float(text)
+    except ValueError:
+        try:
+            q = _registry().Quantity(text.strip())
+        except Exception:  # pint raises several unrelated types; to_si below words the error
+            q = None
+        if q is not None and "radian" not in dict(q.to_root_units().unit_items()) \
+                and q.dimensionality == _registry().Quantity("1/s").dimensionality:
+            raise ConfigError(
+                f'--rpm {text!r} is a frequency without an angle (pint would read it as rad/s); '
+                'use "1500 rpm" or "157 rad/s"; "25 Hz" is ambiguous (rev/s or rad/s?)'
+            )
+    return _quantity(text, "rad/s", "rpm", "--rpm")
+
+
 def run(args) -> int:
     from geardyn.dynamics import modal_analysis, simulate
     from geardyn.dynamics.build import model_from_config
     from geardyn.io import check_writable
 
     t0 = time.perf_counter()
-    speed = _quantity(args.rpm, "rad/s", "rpm", "--rpm")
+    speed = _speed(args.rpm)
     duration = _quantity(args.duration, "s", "s", "--duration")
     if not (speed > 0):
         raise ConfigError(f"--rpm {args.rpm!r} must be > 0")
@@ -98,7 +122,9 @@ def run(args) -> int:
     summary = {
         "source": name,
         "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
-        "duration_s": result.sampling.duration,
+        "duration_s": float(f"{duration:.12g}"),  # as requested
+        # the record holds a whole number of samples: n/fs, without round-off noise
+        "record_length_s": float(f"{result.sampling.duration:.12g}"),
         **result.summary(),
         "natural_frequencies_Hz": [float(f) for f in modal.natural_frequencies],
         "damping_ratios": [float(z) for z in modal.damping_ratios],
@@ -123,7 +149,8 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(summary))
         return 0
-    print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s, "
+    print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s "
+          f"(record {summary['record_length_s']:.6g} s), "
           f"{f'{len(faults)} pit(s)' if faults else 'healthy'}")
     print(f"  solver {result.solver}: {result.time.size} samples at {result.fs:.6g} Hz "
           f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
