@@ -61,13 +61,16 @@ def run(args) -> int:
     energy = np.diag(model.mass_matrix)[:, None] * res.mode_shapes**2
     for i, (f, z) in enumerate(zip(res.natural_frequencies, res.damping_ratios)):
         j = int(np.argmax(energy[:, i]))
-        print(f"  {i + 1:>4}  {f:9.2f}  {z:7.4f}  {DOF_NAMES[j]} ({100 * energy[j, i]:.0f} %)")
+        zeta = f"{z:7.4f}" if z < 1 else f"{z:7.4g}"
+        note = "  overdamped (no resonance)" if res.overdamped[i] else ""
+        print(f"  {i + 1:>4}  {f:9.2f}  {zeta}  {DOF_NAMES[j]} ({100 * energy[j, i]:.0f} %){note}")
     print("  critical pinion speeds [rpm] (n x f_mesh = f_n):")
     print("  mode " + "".join(f"   n={n:<6}" for n in (1, 2, 3, 4)))
     rows = res.critical_speeds()
     for i in range(res.natural_frequencies.size):
         vals = [r["rpm"] for r in rows if r["mode"] == i + 1]
-        print(f"  {i + 1:>4} " + "".join(f" {v:9.1f}" for v in vals))
+        print(f"  {i + 1:>4} " + "".join(f" {v:9.1f}" for v in vals)
+              + ("  (overdamped: not a resonance)" if res.overdamped[i] else ""))
     if args.plot is not None:
         print(f"  wrote {args.plot}")
     return 0

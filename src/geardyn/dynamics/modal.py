@@ -59,6 +59,11 @@ class ModalResult:
     mean_stiffness: float
 
     @property
+    def overdamped(self) -> np.ndarray:
+        """(5,) bool: ζ ≥ 1, a mode that decays without oscillating, hence no resonance."""
+        return np.asarray(self.damping_ratios) >= 1.0
+
+    @property
     def max_abs_eigenvalue(self) -> float:
         """max |λ| of the state matrix, 1/s (sets an explicit method's stable step)."""
         return float(np.max(np.abs(self.eigenvalues)))
@@ -77,10 +82,11 @@ class ModalResult:
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """JSON-ready summary (``overdamped``: the 1-based numbers of the modes with ζ ≥ 1)."""
         return {
             "natural_frequencies_Hz": [float(x) for x in self.natural_frequencies],
             "damping_ratios": [float(x) for x in self.damping_ratios],
+            "overdamped": [i + 1 for i in np.flatnonzero(self.overdamped).tolist()],  # 1-based modes
             "mode_shapes": {name: [float(x) for x in row] for name, row in zip(DOF_NAMES, self.mode_shapes)},
             "max_abs_eigenvalue_per_s": self.max_abs_eigenvalue,
             "mean_stiffness_N_per_m": self.mean_stiffness,

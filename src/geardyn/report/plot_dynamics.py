@@ -24,6 +24,9 @@ def _new_axes(ax, size=(8.0, 5.0)):
 def plot_campbell(modal, *, rpm_max: float | None = None, harmonics=(1, 2, 3, 4), ax=None):
     """Campbell diagram: mesh harmonics n·f_mesh(rpm) against the natural frequencies.
 
+    Overdamped modes (ζ ≥ 1) are not resonances: they are drawn greyed and dashed and
+    labelled "overdamped".
+
     Parameters
     ----------
     modal
@@ -46,21 +49,34 @@ def plot_campbell(modal, *, rpm_max: float | None = None, harmonics=(1, 2, 3, 4)
         rpm_max = 1.2 * 60 * fn[-1] / (min(harmonics) * z1)
     rpm = np.array([0.0, rpm_max])
     for n in harmonics:
-        ax.plot(rpm, n * rpm * z1 / 60, lw=1.2, label=f"{n}× f_mesh")
+        ax.plot(rpm, n * rpm * z1 / 60, lw=1.2, label=rf"{n}$\times f_\mathrm{{mesh}}$")
+    zeta = np.asarray(modal.damping_ratios)
+    over = zeta >= 1.0  # overdamped: decays without oscillating, no resonance
     for i, f in enumerate(fn):
-        ax.axhline(f, color="0.4", lw=0.8, ls="--")
-        ax.text(rpm_max, f, f"  mode {i + 1}: {f:.0f} Hz (ζ={modal.damping_ratios[i]:.3f})",
-                va="center", ha="left", fontsize=8, clip_on=False)
+        if over[i]:
+            ax.axhline(f, color="0.75", lw=0.8, ls=(0, (4, 3)))
+            text, color = f"  mode {i + 1}: {f:.0f} Hz, overdamped (ζ={zeta[i]:.3g})", "0.55"
+        else:
+            ax.axhline(f, color="0.4", lw=0.8, ls="--")
+            text, color = f"  mode {i + 1}: {f:.0f} Hz (ζ={zeta[i]:.3f})", "k"
+        ax.text(rpm_max, f, text, va="center", ha="left", fontsize=8, clip_on=False, color=color)
     crit = [r for r in modal.critical_speeds(harmonics) if r["rpm"] <= rpm_max]
-    ax.plot([r["rpm"] for r in crit], [r["natural_frequency_Hz"] for r in crit], "o", mfc="none",
-            color="k", ms=5, label="critical speeds")
+    res = [r for r in crit if not over[r["mode"] - 1]]
+    dead = [r for r in crit if over[r["mode"] - 1]]
+    if res:
+        ax.plot([r["rpm"] for r in res], [r["natural_frequency_Hz"] for r in res], "o", mfc="none",
+                color="k", ms=5, label="critical speeds")
+    if dead:
+        ax.plot([r["rpm"] for r in dead], [r["natural_frequency_Hz"] for r in dead], "o", mfc="none",
+                color="0.7", ms=5, label="overdamped mode (no resonance)")
     ax.set_xlim(0, rpm_max)
     ax.set_ylim(0, 1.1 * max(harmonics) * rpm_max * z1 / 60 if fn[-1] > max(harmonics) * rpm_max * z1 / 60
                 else 1.1 * fn[-1])
     ax.set_xlabel("pinion speed [rpm]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title("Campbell diagram (mean mesh stiffness)")
-    ax.legend(loc="upper left", fontsize=8)
+    # lower right is free: the harmonic lines leave it below the first one
+    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
     return ax.figure
 
 
