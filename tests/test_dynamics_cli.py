@@ -124,3 +124,36 @@ def test_simulate_durations_without_float_noise(capsys):
     assert math.isclose(data["rpm"], 157 * 30 / math.pi, rel_tol=1e-11)
     data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "1500", "--duration", "0.5", "--json"])
     assert data["duration_s"] == 0.5 and data["record_length_s"] == 0.5  # no 0.500001
+
+
+def test_simulate_plot(capsys, tmp_path):
+    plot = tmp_path / "run.svg"
+    data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "1500", "--duration", "0.05",
+                             "--plot", str(plot), "--json"])
+    assert data["plot"] == str(plot) and plot.stat().st_size > 1000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.svg"]  # written atomically
+    # a bad figure path is refused before computing, with one line and no file
+    for bad, message in (("run.gif", "unknown figure format"), ("/no/such/folder/run.png", "does not exist")):
+        code = main(["simulate", "--preset", "classic-19-48", "--rpm", "1500", "--duration", "0.05",
+                     "--plot", str(tmp_path / bad) if not bad.startswith("/") else bad])
+        _, err = capsys.readouterr()
+        assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_plot_simulation_panels(classic_dynamics):
+    # the time panels show 4 mesh periods (healthy) or one revolution (pitted); the spectrum
+    # peaks at the marked mesh harmonic 1 (the steady state is f_mesh-periodic)
+    from conftest import make_synthetic_model
+    from geardyn.dynamics import simulate
+    from geardyn.report.plot_dynamics import plot_simulation
+
+    w = 1500 * math.pi / 30
+    for dip, periods in ((0.0, 4), (0.3, 19)):
+        res = simulate(make_synthetic_model(*classic_dynamics, dip=dip), speed=w, duration=0.1)
+        fig = plot_simulation(res)
+        ax_dte, _, ax_spec = fig.axes
+        t = ax_dte.get_lines()[0].get_xdata()
+        assert t.size == periods * res.sampling.samples_per_mesh
+        f, a = ax_spec.get_lines()[0].get_xydata().T
+        assert abs(f[np.argmax(a)] - res.sampling.mesh_frequency) < 1e-6 * res.sampling.mesh_frequency
+        assert any("f_\\mathrm{mesh}" in txt.get_text() for txt in ax_spec.texts)

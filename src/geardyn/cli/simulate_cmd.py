@@ -14,6 +14,7 @@ import time
 from geardyn.cli.common import (
     add_fault_arguments,
     add_source_arguments,
+    check_plot_path,
     faults_from_args,
     load_source,
 )
@@ -45,6 +46,8 @@ def register(sub) -> None:
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
     p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")
+    p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg): DTE and mesh force "
+                   "over a few mesh periods (a revolution for pitted runs) and the DTE spectrum")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_fault_arguments(p)
     p.set_defaults(func=run)
@@ -105,6 +108,7 @@ def run(args) -> int:
             import h5py  # noqa: F401 - needed by h5netcdf to write
         except ImportError:
             raise ConfigError("--out needs the h5py package (h5netcdf's h5py extra) to write NetCDF") from None
+    check_plot_path(args.plot)
     config, name = load_source(args)
     faults = faults_from_args(args, config.pair)
     description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
@@ -145,6 +149,16 @@ def run(args) -> int:
     if args.out is not None:
         result.save(args.out)
         summary["out"] = args.out
+    if args.plot is not None:
+        from pathlib import Path
+
+        from geardyn.io import atomic_path
+        from geardyn.report.plot_dynamics import plot_simulation
+
+        fig = plot_simulation(result)
+        with atomic_path(args.plot) as tmp:
+            fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
+        summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
     if args.json:
         print(json.dumps(summary))
@@ -164,4 +178,6 @@ def run(args) -> int:
               "model does not represent", file=sys.stderr)
     if args.out is not None:
         print(f"  wrote {args.out}")
+    if args.plot is not None:
+        print(f"  wrote {args.plot}")
     return 0

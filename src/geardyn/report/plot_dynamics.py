@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-__all__ = ["plot_campbell", "plot_response"]
+__all__ = ["plot_campbell", "plot_response", "plot_simulation"]
 
 
 def _new_axes(ax, size=(8.0, 5.0)):
@@ -103,3 +103,69 @@ def plot_response(result, *, quantity: str = "dte", ax=None):
     ax.set_ylabel(label)
     ax.set_title(f"{result.solver}, {result.speed * 30 / np.pi:.0f} rpm")
     return ax.figure
+
+
+def plot_simulation(result, *, n_mesh: int = 4, n_harmonics: int = 6):
+    """DTE and dynamic mesh force over a few mesh periods, and the DTE amplitude spectrum.
+
+    Parameters
+    ----------
+    result
+        A :class:`~geardyn.dynamics.results.SimulationResult`.
+    n_mesh
+        Mesh periods shown in the time panels (healthy runs). A pitted run (a stiffness table
+        over several mesh cycles) shows one table period (a revolution of the damaged gear).
+    n_harmonics
+        Mesh harmonics marked in the spectrum.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = Figure(figsize=(9.0, 7.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_dte, ax_force, ax_spec = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1, 1, 1.1]})
+    s = result.sampling
+    f_mesh = s.mesh_frequency
+    per = s.samples_per_period if s.n_mesh_cycles > 1 else n_mesh * s.samples_per_mesh
+    n = min(result.time.size, per)
+    t_ms = result.time[:n] * 1e3
+    ax_dte.plot(t_ms, result.dte[:n] * 1e6, lw=0.9, color="C0")
+    ax_dte.set_ylabel("DTE [µm]")
+    ax_force.plot(t_ms, result.mesh_force[:n], lw=0.9, color="C3")
+    ax_force.set_ylabel("mesh force [N]")
+    ax_force.set_xlabel("time [ms]")
+    shown = "one revolution of the damaged gear" if s.n_mesh_cycles > 1 and n == per else \
+        f"{n / s.samples_per_mesh:.3g} mesh periods"
+    ax_dte.set_title(f"{result.solver}, {result.speed * 30 / np.pi:.6g} rpm, "
+                     rf"$f_\mathrm{{mesh}}$ = {f_mesh:.6g} Hz: {shown}", fontsize=10)
+    for ax in (ax_dte, ax_force):
+        ax.set_xlim(t_ms[0], t_ms[-1] if n > 1 else 1.0)
+        ax.grid(True, lw=0.3, alpha=0.5)
+        # mesh-period ticks as faint verticals
+        for m in range(1, int(n / s.samples_per_mesh) + 1):
+            if s.n_mesh_cycles == 1 or n != per:
+                ax.axvline(m * 1e3 / f_mesh, color="0.85", lw=0.6, zorder=0)
+    # single-sided amplitude spectrum of the DTE about its mean, over whole table periods
+    # when the record holds one or more (no leakage, see the sampling rule)
+    n_spec = result.dte.size
+    if n_spec >= s.samples_per_period:
+        n_spec -= n_spec % s.samples_per_period
+    x = result.dte[:n_spec] - np.mean(result.dte[:n_spec])
+    amp = np.abs(np.fft.rfft(x)) * 2 / max(x.size, 1)
+    freq = np.fft.rfftfreq(x.size, d=s.dt)
+    f_max = min(freq[-1], (n_harmonics + 0.5) * f_mesh) if freq.size > 1 else f_mesh
+    keep = freq <= f_max
+    ax_spec.plot(freq[keep], amp[keep] * 1e6, lw=0.8, color="C0")
+    for h in range(1, n_harmonics + 1):
+        if h * f_mesh <= f_max:
+            ax_spec.axvline(h * f_mesh, color="C1", lw=0.8, ls=":", zorder=0)
+            ax_spec.text(h * f_mesh, 1.0, rf"{h}$f_\mathrm{{mesh}}$", transform=ax_spec.get_xaxis_transform(),
+                         ha="center", va="bottom", fontsize=8, color="C1")
+    ax_spec.set_xlim(0, f_max)
+    ax_spec.set_xlabel("frequency [Hz]")
+    ax_spec.set_ylabel("DTE amplitude [µm]")
+    ax_spec.grid(True, lw=0.3, alpha=0.5)
+    ax_spec.set_title(f"DTE amplitude spectrum ({n_spec} samples, "
+                      f"resolution {1 / (x.size * s.dt):.3g} Hz)", fontsize=10, pad=14)
+    return fig
