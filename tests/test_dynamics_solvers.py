@@ -199,8 +199,15 @@ def test_stiffness_at_simulated_angle(classic):
     assert shifted.options["stiffness_angle"] == "simulated"
     # k in the result is read at the simulated angle
     np.testing.assert_allclose(
-        shifted.mesh_stiffness, model.mesh_stiffness_at(speed * shifted.time + shifted.displacement[:, 2]), rtol=1e-14
+        shifted.mesh_stiffness,
+        model.mesh_stiffness_at(model.simulated_angle(speed * shifted.time, shifted.displacement[:, 2])),
+        rtol=1e-14,
     )
+    # the reading is Ωt + θ̃1 less the constant static θ̃1 (the deviation coordinates' rigid-mode
+    # convention), so the mesh phase is the nominal one at static equilibrium
+    theta_s = float(model.static_deflection()[2])
+    assert model.static_pinion_rotation == theta_s != 0.0
+    assert model.simulated_angle(1.0, theta_s) == 1.0
     with pytest.raises(ParameterError, match="nonlinear"):
         simulate(model, speed=speed, duration=0.01, solver="steady", stiffness_angle="simulated")
     with pytest.raises(ParameterError, match="must be 'nominal' or 'simulated'"):

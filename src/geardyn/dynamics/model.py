@@ -481,6 +481,21 @@ class GearDynamicsModel:
         _, _, vt = np.linalg.svd(w[None, :])
         return np.ascontiguousarray(vt[1:].T)
 
+    @cached_property
+    def static_pinion_rotation(self) -> float:
+        """θ̃₁ of the static deflection at k̄, rad.
+
+        Deviation rotations are defined up to the rigid mode (q̃ is kept M-orthogonal to v),
+        so θ̃₁ carries this constant; the simulated-angle stiffness reading subtracts it, so
+        that the mesh phase equals the nominal one at static equilibrium and moves only with
+        the dynamic deviation.
+        """
+        return float(self.static_deflection()[2])
+
+    def simulated_angle(self, nominal, theta1):
+        """Pinion angle for the simulated-angle stiffness reading: Ω t + θ̃₁ − θ̃₁,static, rad."""
+        return nominal + (theta1 - self.static_pinion_rotation)
+
     def static_deflection(self, k: float | None = None) -> np.ndarray:
         """Static q̃ (M-orthogonal to v) under f for constant mesh stiffness k (default k̄)."""
         k = self.mean_stiffness if k is None else k

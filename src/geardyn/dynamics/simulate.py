@@ -111,7 +111,7 @@ def simulate(
     time = np.arange(q.shape[0]) / sampling.fs
     angle = speed * time
     if stiffness_angle == "simulated":
-        angle = angle + q[:, 2]  # θ̃₁: the pinion's deviation from its nominal rotation
+        angle = model.simulated_angle(angle, q[:, 2])  # θ̃₁ less its static part
     k = model.mesh_stiffness_at(angle)
     c = model.mesh_damping_at(k)
     p = model.mesh_vector

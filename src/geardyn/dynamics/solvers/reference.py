@@ -59,7 +59,8 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         Largest step, s (default unbounded: the error control finds the kinks of k(t)).
     stiffness_angle
         ``"nominal"``: k at the nominal pinion angle Ω t (the linear periodic model every
-        solver shares); ``"simulated"``: k at the simulated angle Ω t + θ̃₁(t), which makes
+        solver shares); ``"simulated"``: k at the simulated angle Ω t + θ̃₁(t) − θ̃₁,static
+        (:meth:`~geardyn.dynamics.model.GearDynamicsModel.simulated_angle`), which makes
         the model nonlinear (only these reference solvers take it; the Radau Jacobian then
         omits the small ∂k/∂θ₁ term, which slows its Newton iterations, not its accuracy).
 
@@ -109,7 +110,7 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     proportional = model.params.mesh_damping_proportional
 
     def angle(t, y):
-        return speed * t + y[THETA1] if simulated else speed * t
+        return model.simulated_angle(speed * t, y[THETA1]) if simulated else speed * t
 
     def rhs(t, y):
         k = model.mesh_stiffness_scalar(angle(t, y))
