@@ -157,3 +157,31 @@ def test_plot_simulation_panels(classic_dynamics):
         f, a = ax_spec.get_lines()[0].get_xydata().T
         assert abs(f[np.argmax(a)] - res.sampling.mesh_frequency) < 1e-6 * res.sampling.mesh_frequency
         assert any("f_\\mathrm{mesh}" in txt.get_text() for txt in ax_spec.texts)
+
+
+def test_negative_mesh_force_warns(classic_dynamics):
+    # a strongly varying stiffness (1e8 / 6e8 N/m) with 0.5 % mesh damping, at 2650 rpm, swings
+    # the mesh force negative (min about -3.7 kN): the library warns that contact loss is not
+    # modelled; the healthy classic preset at 1000 rpm stays positive and silent
+    import dataclasses
+    import warnings
+
+    from conftest import make_synthetic_model
+    from geardyn.dynamics import simulate
+    from geardyn.errors import GeardynWarning
+
+    pair, params = classic_dynamics
+    light = dataclasses.replace(params, mesh_damping_ratio=0.005)
+    model = make_synthetic_model(pair, light, k_single=1e8, k_double=6e8, edge_fraction=0.01)
+    with pytest.warns(GeardynWarning, match="mesh force turns negative"):
+        run = simulate(model, speed=2650 * math.pi / 30, duration=0.01)
+    assert float(run.mesh_force.min()) < 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", GeardynWarning)
+        simulate(make_synthetic_model(pair, params), speed=1000 * math.pi / 30, duration=0.01)
+
+
+def test_json_carries_warnings_key(capsys):
+    assert main(["simulate", "--preset", "classic-19-48", "--rpm", "1000", "--duration", "0.02", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["warnings"] == [] and out["faults"] == []

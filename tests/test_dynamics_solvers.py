@@ -85,6 +85,7 @@ def test_constant_stiffness_steady_state_is_static(classic):
     np.testing.assert_allclose(st.mesh_force, params.input_torque / model.pinion_base_radius, rtol=1e-10)
 
 
+@pytest.mark.filterwarnings("ignore:the mesh force turns negative")  # free vibration about 0: expected
 @pytest.mark.parametrize("solver", ["march", "scipy-rk45"])
 def test_free_response_energy_never_grows(classic, solver):
     """Without forcing and with constant k, E = ½q̇ᵀMq̇ + ½qᵀKq is non-increasing

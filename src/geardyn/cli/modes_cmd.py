@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -12,6 +11,7 @@ from geardyn.cli.common import (
     check_plot_path,
     faults_from_args,
     load_source,
+    print_json,
 )
 
 def register(sub) -> None:
@@ -48,7 +48,7 @@ def run(args) -> int:
             fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
         out["plot"] = str(args.plot)
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
         return 0
     print(f"geardyn modes: {name}: mean mesh stiffness {res.mean_stiffness:.4g} N/m"
           + (f", {len(faults)} pit(s)" if faults else ""))

@@ -6,7 +6,7 @@ NetCDF file is written atomically, so a failed run leaves no file behind.
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import math
 import sys
 import time
@@ -17,6 +17,7 @@ from geardyn.cli.common import (
     check_plot_path,
     faults_from_args,
     load_source,
+    print_json,
 )
 from geardyn.errors import ConfigError
 
@@ -134,6 +135,7 @@ def run(args) -> int:
         "damping_ratios": [float(z) for z in modal.damping_ratios],
         "mean_mesh_stiffness_N_per_m": model.mean_stiffness,
         "n_faults": len(faults),
+        "faults": [dataclasses.asdict(f) for f in faults],  # SI, so the run can be repeated
         "samples_per_mesh": result.sampling.samples_per_mesh,
         "n_mesh_cycles": model.n_mesh_cycles,
     }
@@ -161,7 +163,7 @@ def run(args) -> int:
         summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
     if args.json:
-        print(json.dumps(summary))
+        print_json(summary)
         return 0
     print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s "
           f"(record {summary['record_length_s']:.6g} s), "
@@ -173,9 +175,6 @@ def run(args) -> int:
     print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um (mean {summary['mean_dte_m'] * 1e6:.4g} um); "
           f"mesh force max {summary['max_mesh_force_N']:.5g} N, min {summary['min_mesh_force_N']:.5g} N")
     print(f"  pinion lateral acceleration rms {summary['rms_acc_y1_m_per_s2']:.4g} m/s^2")
-    if summary["min_mesh_force_N"] < 0:
-        print("  warning: the mesh force turns negative: the teeth would separate, which this linear "
-              "model does not represent", file=sys.stderr)
     if args.out is not None:
         print(f"  wrote {args.out}")
     if args.plot is not None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 import time as _time
 
 import numpy as np
@@ -12,7 +13,7 @@ from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
 from geardyn.dynamics.sampling import check_run_size, choose_sampling
 from geardyn.dynamics.solvers import SOLVER_OPTIONS, SOLVERS, resolve_solver
-from geardyn.errors import ParameterError
+from geardyn.errors import GeardynWarning, ParameterError
 
 __all__ = ["simulate"]
 
@@ -117,6 +118,13 @@ def simulate(
     p = model.mesh_vector
     dte, dte_dot = q @ p, qd @ p
     force = k * dte + c * dte_dot
+    if force.size and float(np.min(force)) < 0.0:
+        warnings.warn(
+            f"the mesh force turns negative (min {float(np.min(force)):.4g} N): the teeth would separate, "
+            "which this linear model does not represent (contact loss is not modelled)",
+            GeardynWarning,
+            stacklevel=2,
+        )
     # M q̈ = f − C_s q̇ − K_s q − p F   (exact, with the same k(t) the solvers used)
     acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
            - np.outer(force, p)) / np.diag(model.mass_matrix)
