@@ -230,3 +230,9 @@ def test_pits_on_both_gears_share_the_contact_line(classic_pair):
     # the gear pit lies inside the pinion pit's gap where the two meet: same Hertz loss there
     only_pinion = mesh_stiffness(pair, faults=row, samples_per_mesh=40, n_mesh_cycles=both.n_mesh_cycles)
     assert np.all(both.k <= only_pinion.k * (1 + 1e-12))
+
+
+def test_size_limit(classic_pair):
+    # ten million samples per mesh would need ~24 GB: refused before any allocation
+    with pytest.raises(ParameterError, match="use fewer samples per mesh"):
+        mesh_stiffness(classic_pair, samples_per_mesh=10_000_000)

@@ -43,8 +43,8 @@ def register(sub) -> None:
         help="include the fillet-foundation compliance (default: the config's [stiffness] "
         "foundation, else on)",
     )
-    p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default: the library's)")
-    p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default: the library's)")
+    p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default: the config's [stiffness], else 200)")
+    p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default: the config's, else 24)")
     p.add_argument("--out", metavar="FILE", help="write the stiffness table: .csv (text) or .nc (NetCDF)")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")

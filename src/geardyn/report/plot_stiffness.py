@@ -104,7 +104,7 @@ def plot_tvms(ms, *, ax=None, periods: int = 3, damaged=None):
         count = np.tile(ms.contact_count, math.ceil(n / ms.k.size))[:n]
         _shade_zones(ax, np.degrees(angle), count, math.degrees(step))
         ax.plot(np.degrees(angle), k / _SCALE, color="black", lw=1.6, label="TVMS (healthy)")
-        ax.axhline(ms.mean / _SCALE, color="0.35", lw=1.0, ls="--", label=f"mean {ms.mean / _SCALE:.3g}")
+        ax.axhline(ms.mean / _SCALE, color="0.35", lw=1.0, ls="--", label=f"mean {ms.mean:.3g} N/m")
         end = np.degrees(angle[-1] + step)
     else:
         angle = damaged.angle
@@ -122,7 +122,7 @@ def plot_tvms(ms, *, ax=None, periods: int = 3, damaged=None):
         _zoom_on_largest_loss(ax, x, k_healthy, damaged)
     iso = _iso_mesh(ms.pair)
     if iso is not None:
-        ax.axhline(iso / _SCALE, color="#ff7f0e", lw=1.2, ls=":", label=f"ISO 6336 $c_{{\\gamma\\alpha}}$ {iso / _SCALE:.3g}")
+        ax.axhline(iso / _SCALE, color="#ff7f0e", lw=1.2, ls=":", label=f"ISO 6336 $c_{{\\gamma\\alpha}}$ {iso:.3g} N/m")
     ax.set_xlim(0.0, end)
     ax.set_ylim(0.0, 1.15 * max(ms.max, iso or 0.0) / _SCALE)  # from zero: losses read as fractions
     ax.set_xlabel("pinion rotation (deg)")

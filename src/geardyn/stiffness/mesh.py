@@ -34,6 +34,10 @@ __all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffnes
 
 COMPONENTS = ("hertz", "bending", "shear", "axial", "foundation")
 
+# memory guards: ~0.5 GB of table arrays, ~1 GB of quadrature temporaries at the most
+MAX_TABLE_ENTRIES = 20_000_000
+MAX_QUADRATURE_NODES = 10_000_000
+
 # keys of a config's [stiffness] table: mesh_stiffness keyword options and their types
 OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
 
@@ -291,6 +295,8 @@ def mesh_stiffness(
         raise ParameterError(f"samples_per_mesh={samples_per_mesh!r} is not an integer")
     if samples_per_mesh < 8:
         raise ParameterError(f"samples_per_mesh={samples_per_mesh} must be >= 8")
+    if isinstance(quad_order, bool) or not isinstance(quad_order, (int, np.integer)) or quad_order < 2:
+        raise ParameterError(f"quad_order={quad_order!r} is not an integer >= 2")
     faults = tuple(faults)
     z = {"pinion": pair.pinion.n_teeth, "gear": pair.gear.n_teeth}
     gears = {"pinion": pair.pinion, "gear": pair.gear}
@@ -305,6 +311,15 @@ def mesh_stiffness(
     cycles = natural if n_mesh_cycles is None else int(n_mesh_cycles)
     if cycles < 1 or cycles % natural:
         raise ParameterError(f"n_mesh_cycles={n_mesh_cycles!r} must be a positive multiple of {natural}")
+    # size limits (a 2-core, 24 GB machine): the table and the quadrature nodes of one tooth
+    n_table = cycles * samples_per_mesh * (math.ceil(pair.contact_ratio) + 1)
+    n_nodes = math.ceil(pair.contact_ratio * samples_per_mesh) * quad_order * (2 * len(faults) + 1)
+    if n_table > MAX_TABLE_ENTRIES or n_nodes > MAX_QUADRATURE_NODES:
+        raise ParameterError(
+            f"samples_per_mesh={samples_per_mesh} over {cycles} mesh cycles needs {n_table:.3g} table entries and "
+            f"up to {n_nodes:.3g} quadrature nodes per tooth (limits {MAX_TABLE_ENTRIES:.0e}, "
+            f"{MAX_QUADRATURE_NODES:.0e}): use fewer samples per mesh"
+        )
 
     local = _local_grid(pair, samples_per_mesh)
     s = pair.contact_position(local)
