@@ -46,7 +46,6 @@ def test_simulate_json(capsys):
 
 
 def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
-    pytest.importorskip("h5py", reason="h5netcdf writes through h5py: pyproject must declare h5netcdf[h5py]")
     from geardyn.dynamics import load_dataset, recompute
 
     out = tmp_path / "run.nc"

@@ -170,7 +170,6 @@ def test_sampling_rule(classic):
 
 
 def test_dataset_netcdf_and_recompute(classic, tmp_path):
-    pytest.importorskip("h5py", reason="h5netcdf writes through h5py: pyproject must declare h5netcdf[h5py]")
     model = make(*classic, dip=0.3)
     res = simulate(model, speed=rpm(3000), duration=0.01, solver="march", initial="static")
     ds = res.to_dataset()

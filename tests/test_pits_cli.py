@@ -22,9 +22,19 @@ def _args(argv):
     return p.parse_args(argv)
 
 
+def _faults(args, pair, config=None):
+    """faults_from_args with the command's loaded config (default: the classic preset)."""
+    from geardyn.presets import load_preset
+
+    if config is None:
+        config = load_preset("classic-19-48")
+    assert config.pair == pair
+    return faults_from_args(args, config)
+
+
 def test_no_fault_options_give_no_faults(classic_pair):
-    assert faults_from_args(_args([]), classic_pair) == ()
-    assert faults_from_args(_args(["--preset", "classic-19-48"]), classic_pair) == ()
+    assert _faults(_args([]), classic_pair) == ()
+    assert _faults(_args(["--preset", "classic-19-48"]), classic_pair) == ()
 
 
 def test_pit_spec_with_units(classic_pair):
@@ -66,19 +76,19 @@ def test_pits_file_and_rows(classic_pair, tmp_path):
         '[[pits]]\ngear = "gear"\ntooth = 5\nphase = 0.5\nrow = 4\nradius = "1 mm"\ndepth = "0.4 mm"\n',
         encoding="utf-8",
     )
-    pits = faults_from_args(_args(["--pits", str(f)]), classic_pair)
+    pits = _faults(_args(["--pits", str(f)]), classic_pair)
     assert len(pits) == 5
     assert pits[0] == Pit("pinion", 2, 4e-3, 4e-3, 0.8e-3, 0.3e-3)
     assert [p.z for p in pits[1:]] == pytest.approx([2e-3, 6e-3, 10e-3, 14e-3])
     bad = tmp_path / "bad.toml"
     bad.write_text("[[pits]]\nheight = 1\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=r"bad.toml \[\[pits\]\] #1: give exactly one|missing the required"):
-        faults_from_args(_args(["--pits", str(bad)]), classic_pair)
+        _faults(_args(["--pits", str(bad)]), classic_pair)
     with pytest.raises(ConfigError, match="does not exist"):
-        faults_from_args(_args(["--pits", str(tmp_path / "none.toml")]), classic_pair)
+        _faults(_args(["--pits", str(tmp_path / "none.toml")]), classic_pair)
     (tmp_path / "empty.toml").write_text("x = 1\n", encoding="utf-8")
     with pytest.raises(ConfigError, match="no \\[\\[pits\\]\\] tables"):
-        faults_from_args(_args(["--pits", str(tmp_path / "empty.toml")]), classic_pair)
+        _faults(_args(["--pits", str(tmp_path / "empty.toml")]), classic_pair)
 
 
 def test_config_pits_and_severity_add_up(classic_pair, tmp_path):
@@ -87,19 +97,23 @@ def test_config_pits_and_severity_add_up(classic_pair, tmp_path):
     text = resources.files("geardyn.presets").joinpath("classic-19-48.toml").read_text(encoding="utf-8")
     cfg = tmp_path / "pitted.toml"
     cfg.write_text(text + '\n[[pits]]\ntooth = 7\nheight = "5 mm"\nradius = "0.5 mm"\ndepth = "0.2 mm"\n', encoding="utf-8")
-    pits = faults_from_args(_args(["--config", str(cfg), "--severity", "25%", "--damaged-tooth", "3"]), classic_pair)
+    from geardyn.presets import load_config
+
+    pits = _faults(
+        _args(["--config", str(cfg), "--severity", "25%", "--damaged-tooth", "3"]), classic_pair, load_config(cfg)
+    )
     assert pits[0] == Pit("pinion", 7, 5e-3, 8e-3, 0.5e-3, 0.2e-3)
     assert pits[1:] == severity_layout(classic_pair, 0.25, tooth=3)
     with pytest.raises(PitGeometryError, match="--severity '90%': severity=0.9 exceeds"):
-        faults_from_args(_args(["--severity", "90%"]), classic_pair)
+        _faults(_args(["--severity", "90%"]), classic_pair)
     with pytest.raises(PitGeometryError, match="--severity 'lots'"):
-        faults_from_args(_args(["--severity", "lots"]), classic_pair)
+        _faults(_args(["--severity", "lots"]), classic_pair)
 
 
 def test_overlap_across_sources_is_rejected(classic_pair):
     argv = ["--severity", "0.01", "--pit", "phase=0.6,radius=0.7mm,depth=0.2mm"]
     with pytest.raises(PitGeometryError, match="pits overlap on pinion tooth 0"):
-        faults_from_args(_args(argv), classic_pair)
+        _faults(_args(argv), classic_pair)
 
 
 def test_stiffness_command_json_and_errors(capsys):

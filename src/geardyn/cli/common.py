@@ -243,21 +243,8 @@ def pits_from_toml(path: str | Path, pair: GearPair) -> tuple:
     return tuple(out)
 
 
-def _config_pits(args, pair: GearPair) -> tuple:
-    """``[[pits]]`` of the command's --config file or --preset, if any."""
-    config = None
-    path = getattr(args, "config", None)
-    preset = getattr(args, "preset", None)
-    if path is not None and not isinstance(path, (str, Path)):
-        config = path  # a Config object already loaded by the caller
-    elif path is not None:
-        from geardyn.presets import load_config
-
-        config = load_config(path)
-    elif isinstance(preset, str):
-        from geardyn.presets import load_preset
-
-        config = load_preset(preset)
+def _config_pits(config, pair: GearPair) -> tuple:
+    """``[[pits]]`` of the command's already loaded configuration, if any."""
     if config is None:
         return ()
     tables = _pit_tables(config.raw.get("pits"), config.source)
@@ -267,8 +254,11 @@ def _config_pits(args, pair: GearPair) -> tuple:
     return tuple(out)
 
 
-def faults_from_args(args: argparse.Namespace, pair: GearPair) -> tuple:
-    """All faults requested on the command line (and in the config file), validated.
+def faults_from_args(args: argparse.Namespace, config) -> tuple:
+    """All faults requested on the command line and in the configuration, validated.
+
+    ``config`` is the :class:`~geardyn.presets.Config` the command loaded (its pair is used,
+    its ``[[pits]]`` are included); the file is not read again.
 
     Sources, in this order: the config file's / preset's ``[[pits]]``, ``--pits FILE``, each
     ``--pit``, then the ``--severity`` layout on ``--damaged-gear``/``--damaged-tooth``.
@@ -288,7 +278,8 @@ def faults_from_args(args: argparse.Namespace, pair: GearPair) -> tuple:
     from geardyn.stiffness.faults.pits import validate_pits
     from geardyn.stiffness.faults.severity import parse_severity, severity_layout
 
-    pits: list = list(_config_pits(args, pair))
+    pair = config.pair
+    pits: list = list(_config_pits(config, pair))
     if getattr(args, "pits", None) is not None:
         pits.extend(pits_from_toml(args.pits, pair))
     for spec in getattr(args, "pit", None) or ():

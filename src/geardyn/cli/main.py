@@ -40,13 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"geardyn {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in _COMMANDS:
-        try:
-            module = importlib.import_module(f"geardyn.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"geardyn.cli.{name}":
-                continue  # a command still being written is simply absent
-            raise
-        module.register(sub)
+        importlib.import_module(f"geardyn.cli.{name}").register(sub)
     return parser
 
 

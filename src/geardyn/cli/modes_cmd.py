@@ -29,15 +29,14 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from geardyn.dynamics import modal_analysis
     from geardyn.dynamics.build import model_from_config
 
     t0 = time.perf_counter()
     config, name = load_source(args)
     check_plot_path(args.plot)
-    faults = faults_from_args(args, config.pair)
+    faults = faults_from_args(args, config)
     model = model_from_config(config, faults=faults)
-    res = modal_analysis(model)
+    res = model.modal
     out = {"source": name, "n_faults": len(faults), **res.to_dict(), "wall_time_s": time.perf_counter() - t0}
     if args.plot is not None:
         from geardyn.io import atomic_path

@@ -90,7 +90,7 @@ def _speed(text: str) -> float:
 
 
 def run(args) -> int:
-    from geardyn.dynamics import modal_analysis, simulate
+    from geardyn.dynamics import simulate
     from geardyn.dynamics.build import model_from_config
     from geardyn.io import check_writable
 
@@ -105,13 +105,9 @@ def run(args) -> int:
         check_writable(args.out)
         if not args.out.endswith(".nc"):
             raise ConfigError(f"--out {args.out!r}: the record is written as NetCDF; use a .nc file name")
-        try:
-            import h5py  # noqa: F401 - needed by h5netcdf to write
-        except ImportError:
-            raise ConfigError("--out needs the h5py package (h5netcdf's h5py extra) to write NetCDF") from None
     check_plot_path(args.plot)
     config, name = load_source(args)
-    faults = faults_from_args(args, config.pair)
+    faults = faults_from_args(args, config)
     description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
     from geardyn.dynamics.build import stiffness_options
     from geardyn.stiffness import mesh_stiffness
@@ -119,7 +115,7 @@ def run(args) -> int:
     options = stiffness_options(config, samples_per_mesh=args.samples_per_mesh)
     table = mesh_stiffness(config.pair, faults=faults, **options)
     model = model_from_config(config, stiffness=table, description=description)
-    modal = modal_analysis(model)
+    modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
                       stiffness_angle=args.stiffness_angle,

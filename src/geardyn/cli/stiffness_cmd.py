@@ -182,7 +182,7 @@ def run(args) -> int:
     _check_outputs(args)
     pair = config.pair
 
-    faults = faults_from_args(args, pair)
+    faults = faults_from_args(args, config)
 
     healthy = mesh_stiffness(pair, **options)
     summary = _summary(name, pair, healthy)

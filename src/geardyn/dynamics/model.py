@@ -482,6 +482,13 @@ class GearDynamicsModel:
         return np.ascontiguousarray(vt[1:].T)
 
     @cached_property
+    def modal(self):
+        """:func:`~geardyn.dynamics.modal.modal_analysis` of this model, computed once."""
+        from geardyn.dynamics.modal import modal_analysis
+
+        return modal_analysis(self)
+
+    @cached_property
     def static_pinion_rotation(self) -> float:
         """θ̃₁ of the static deflection at k̄, rad.
 

@@ -138,22 +138,15 @@ class SimulationResult:
             "description": m.description,
             "rotation_convention": "theta* are deviations from the nominal rigid rotation Omega*t*v",
         }
-        try:
-            from geardyn import __version__
+        from geardyn import __version__
 
-            attrs["geardyn_version"] = __version__
-        except ImportError:  # pragma: no cover
-            pass
+        attrs["geardyn_version"] = __version__
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def save(self, path: str | Path) -> Path:
         """Write a NetCDF file (engine h5netcdf), atomically: never a half-written file."""
         from geardyn.io import atomic_path
 
-        try:
-            import h5py  # noqa: F401 - h5netcdf writes through h5py (its "h5py" extra)
-        except ImportError:
-            raise ConfigError("writing NetCDF needs the h5py package (h5netcdf's h5py extra)") from None
         ds = self.to_dataset()
         with atomic_path(path) as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf")

@@ -8,7 +8,6 @@ import time as _time
 
 import numpy as np
 
-from geardyn.dynamics.modal import modal_analysis
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
 from geardyn.dynamics.sampling import check_run_size, choose_sampling
@@ -95,7 +94,7 @@ def simulate(
         raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
         raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
-    modal = modal_analysis(model)
+    modal = model.modal
     sampling = choose_sampling(
         speed=float(speed), duration=float(duration), n_teeth_pinion=model.n_teeth_pinion,
         table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,

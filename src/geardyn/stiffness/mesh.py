@@ -32,8 +32,6 @@ from geardyn.stiffness.faults.base import ToothFault
 
 __all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffness_options"]
 
-COMPONENTS = ("hertz", "bending", "shear", "axial", "foundation")
-
 # memory guards: ~0.5 GB of table arrays, ~1 GB of quadrature temporaries at the most
 MAX_TABLE_ENTRIES = 20_000_000
 MAX_QUADRATURE_NODES = 10_000_000

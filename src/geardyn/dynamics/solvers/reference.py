@@ -15,7 +15,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from geardyn.dynamics.model import GearDynamicsModel
-from geardyn.dynamics.modal import modal_analysis
 from geardyn.dynamics.sampling import Sampling
 from geardyn.dynamics.solvers._system import initial_state
 from geardyn.errors import ParameterError, SolverError
@@ -33,7 +32,7 @@ THETA1 = 2  # index of the pinion rotation in q = [y1, y2, θ1, θ2, θm, θL]
 
 def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
     """Lower bound on the RK45 steps for ``duration`` s from the largest |eigenvalue| (1/s)."""
-    lam = modal_analysis(model).max_abs_eigenvalue
+    lam = model.modal.max_abs_eigenvalue
     return duration * lam / _DOPRI_STABILITY
 
 
@@ -77,9 +76,9 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     if not (math.isfinite(rtol) and 0 < rtol < 1):
         raise ParameterError(f"rtol={rtol!r} must lie in (0, 1)")
     duration = sampling.duration
-    modal = modal_analysis(model)
+    modal = model.modal
     if method == "RK45":
-        need = duration * modal.max_abs_eigenvalue / _DOPRI_STABILITY
+        need = estimate_explicit_steps(model, duration)
         if need > max_steps:
             raise SolverError(
                 f"scipy-rk45 would need at least {need:.3g} steps for {duration:.6g} s: the largest "

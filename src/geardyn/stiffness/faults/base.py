@@ -54,11 +54,6 @@ class SectionLoss:
             self.second_moment + other.second_moment,
         )
 
-    @classmethod
-    def zeros(cls, shape) -> "SectionLoss":
-        z = np.zeros(shape)
-        return cls(z, z, z, z)
-
 
 @runtime_checkable
 class ToothFault(Protocol):

@@ -46,6 +46,7 @@ __all__ = [
     "on_teeth",
     "pit_grid",
     "pit_row",
+    "pitch_height",
     "random_pits",
     "validate_pits",
 ]
@@ -97,6 +98,13 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
     else:
         a = brentq(f, a_tip, gear.root_param, xtol=1e-15, rtol=4 * np.finfo(float).eps)
     return rb * ((a2 - a) * math.cos(a) + math.sin(a))
+
+
+def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
+    """Height (m) of the flank point of ``gear`` at the pitch point."""
+    g = pair.pinion if gear == "pinion" else pair.gear
+    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
+    return float(g.height_of_param(g.param_of_roll(roll)))
 
 
 def active_band(pair: GearPair, *, gear: GearSide = "pinion") -> tuple[float, float]:

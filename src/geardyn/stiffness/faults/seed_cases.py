@@ -35,7 +35,7 @@ from typing import Any
 
 from geardyn.geometry import GearPair
 from geardyn.stiffness.faults.base import GearSide
-from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, pit_row
+from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, pit_row, pitch_height
 from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, severity_layout
 from geardyn.stiffness.faults.summary import damage_summary
 from geardyn.stiffness.mesh import MeshStiffness, mesh_stiffness
@@ -66,13 +66,6 @@ ROW_PITS = 4
 ROW_RADIUS = 0.5e-3
 ROW_DEPTH = 0.25e-3
 SERIES_RADIUS = 1.0e-3  # radius of the depth series (pits at the pitch point)
-
-
-def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
-    """Height (m) of the flank point of ``gear`` at the pitch point."""
-    g = pair.pinion if gear == "pinion" else pair.gear
-    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
-    return float(g.height_of_param(g.param_of_roll(roll)))
 
 
 def position_height(pair: GearPair, position: str, *, radius: float, gear: GearSide = "pinion") -> float:

@@ -40,7 +40,7 @@ import numpy as np
 from geardyn.errors import PitGeometryError
 from geardyn.geometry import GearPair
 from geardyn.stiffness.faults.base import GearSide
-from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, validate_pits
+from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, pitch_height, validate_pits
 
 __all__ = [
     "DEFAULT_EVOLUTION",
@@ -156,7 +156,7 @@ def _grid(pair: GearPair, gear: str, n_rows: int, fill: float) -> SeverityGrid:
     rows = lo + ch * (np.arange(n_rows) + 0.5)
     cols = cw * (np.arange(n_cols) + 0.5)
     # pitting starts near the pitch line: rows by distance from the pitch-point height
-    x_pitch = _pitch_height(pair, gear)
+    x_pitch = pitch_height(pair, gear=gear)
     row_rank = sorted(range(n_rows), key=lambda i: (round(abs(rows[i] - x_pitch) / ch, 9), i))
     col_rank = sorted(range(n_cols), key=lambda j: (round(abs(cols[j] - 0.5 * width) / cw, 9), j))
     order = np.array([(i, j) for i in row_rank for j in col_rank], dtype=int)
@@ -164,12 +164,6 @@ def _grid(pair: GearPair, gear: str, n_rows: int, fill: float) -> SeverityGrid:
     cols.setflags(write=False)
     order.setflags(write=False)
     return SeverityGrid((lo, hi), rows, cols, ch, cw, fill * 0.5 * min(ch, cw), order)
-
-
-def _pitch_height(pair: GearPair, gear: str) -> float:
-    g = pair.pinion if gear == "pinion" else pair.gear
-    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
-    return float(g.height_of_param(g.param_of_roll(roll)))
 
 
 def severity_grid(pair: GearPair, *, gear: GearSide = "pinion", n_rows: int = 3, fill: float = 0.9) -> SeverityGrid:
