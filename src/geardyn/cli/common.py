@@ -28,6 +28,7 @@ All sources add up; overlapping pits on one tooth are rejected.
 from __future__ import annotations
 
 import argparse
+import math
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping
@@ -48,6 +49,7 @@ __all__ = [
     "pit_from_mapping",
     "pits_from_toml",
     "print_json",
+    "save_figure",
 ]
 
 # figure formats matplotlib writes without extra packages
@@ -57,11 +59,29 @@ PLOT_FORMATS = ("png", "pdf", "svg")
 WARNINGS: list[str] = []
 
 
+def _jsonable(value):
+    """Plain Python values: numpy scalars and arrays unpacked, NaN/inf (not JSON) as null."""
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "tolist"):  # numpy scalar or array
+        return _jsonable(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def print_json(obj: Mapping[str, Any]) -> None:
     """Print ``obj`` as one strict JSON object on stdout, with the command's ``warnings``."""
     import json
 
-    print(json.dumps({**obj, "warnings": list(WARNINGS)}, allow_nan=False))
+    print(json.dumps(_jsonable({**obj, "warnings": list(WARNINGS)}), allow_nan=False))
+
+
+def save_figure(fig, tmp, path) -> None:
+    """Write ``fig`` to the temporary file ``tmp`` in the format of ``path``'s extension."""
+    fig.savefig(tmp, format=Path(path).suffix.lower().lstrip("."), dpi=150)
 
 
 def add_source_arguments(parser: argparse.ArgumentParser) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 from geardyn.cli.common import (
     add_fault_arguments,
@@ -12,6 +11,7 @@ from geardyn.cli.common import (
     faults_from_args,
     load_source,
     print_json,
+    save_figure,
 )
 
 def register(sub) -> None:
@@ -44,7 +44,7 @@ def run(args) -> int:
 
         fig = plot_campbell(res)
         with atomic_path(args.plot) as tmp:
-            fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
+            save_figure(fig, tmp, args.plot)
         out["plot"] = str(args.plot)
     if args.json:
         print_json(out)

@@ -18,6 +18,7 @@ from geardyn.cli.common import (
     faults_from_args,
     load_source,
     print_json,
+    save_figure,
 )
 from geardyn.errors import ConfigError
 
@@ -148,14 +149,12 @@ def run(args) -> int:
         result.save(args.out)
         summary["out"] = args.out
     if args.plot is not None:
-        from pathlib import Path
-
         from geardyn.io import atomic_path
         from geardyn.report.plot_dynamics import plot_simulation
 
         fig = plot_simulation(result)
         with atomic_path(args.plot) as tmp:
-            fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
+            save_figure(fig, tmp, args.plot)
         summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
     if args.json:

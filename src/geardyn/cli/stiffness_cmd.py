@@ -24,6 +24,7 @@ from geardyn.cli.common import (
     faults_from_args,
     load_source,
     print_json,
+    save_figure,
 )
 from geardyn.errors import ConfigError, GeometryError
 
@@ -218,20 +219,11 @@ def run(args) -> int:
 
             tmp = stack.enter_context(atomic_path(args.plot))
             fig = figure_tvms(healthy, damaged=damaged, title=f"{name}: {pair.describe()}")
-            fig.savefig(tmp, format=Path(args.plot).suffix.lower().lstrip("."), dpi=150)
+            save_figure(fig, tmp, args.plot)
             written.append(args.plot)
 
     if args.json:
-        print_json({k: _jsonable(v) for k, v in summary.items()})
+        print_json(summary)
     else:
         _print_human(summary, written)
     return 0
-
-
-def _jsonable(value):
-    """Plain Python scalars (numpy floats and NaN are not valid JSON as they come)."""
-    if hasattr(value, "item") and not isinstance(value, (list, dict)):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value

@@ -7,18 +7,14 @@ build a :class:`matplotlib.figure.Figure` on the Agg canvas (no pyplot state).
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+
+from geardyn.report._figure import new_axes, new_figure
 
 __all__ = ["plot_campbell", "plot_response", "plot_simulation"]
 
 
 def _new_axes(ax, size=(8.0, 5.0)):
-    if ax is not None:
-        return ax
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig.add_subplot()
+    return new_axes(ax, size)
 
 
 def plot_campbell(modal, *, rpm_max: float | None = None, harmonics=(1, 2, 3, 4), ax=None):
@@ -122,8 +118,7 @@ def plot_simulation(result, *, n_mesh: int = 4, n_harmonics: int = 6):
     -------
     matplotlib.figure.Figure
     """
-    fig = Figure(figsize=(9.0, 7.5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((9.0, 7.5))
     ax_dte, ax_force, ax_spec = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1, 1, 1.1]})
     s = result.sampling
     f_mesh = s.mesh_frequency

@@ -10,9 +10,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
+
+from geardyn.report._figure import new_axes, new_figure
 
 __all__ = ["figure_fig3", "figure_severity", "plot_tooth_face", "plot_tvms_cases", "plot_window_cases"]
 
@@ -20,16 +20,11 @@ _SCALE = 1e8  # stiffness axis in 10^8 N/m
 _HEALTHY = dict(color="0.55", lw=1.0, label="healthy")
 
 
-def _new_figure(figsize):
-    fig = Figure(figsize=figsize, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+_new_figure = new_figure
 
 
 def _axes(ax, figsize=(8.0, 3.5)):
-    if ax is not None:
-        return ax
-    return _new_figure(figsize).add_subplot()
+    return new_axes(ax, figsize)
 
 
 def plot_tvms_cases(cases, *, healthy=None, ax=None, title: str | None = None):

@@ -10,8 +10,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from geardyn.report._figure import new_axes, new_figure
 
 from geardyn.errors import GeometryError
 
@@ -33,11 +34,7 @@ _SCALE = 1e8  # stiffness axis in units of 10^8 N/m
 
 
 def _new_axes(ax):
-    if ax is not None:
-        return ax
-    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig.add_subplot()
+    return new_axes(ax, (9.0, 4.0))
 
 
 def _runs(mask: np.ndarray):
@@ -216,8 +213,7 @@ def figure_tvms(ms, damaged=None, *, periods: int = 3, title: str | None = None)
     title
         Figure title; default: the pair's description. The foundation setting is appended.
     """
-    fig = Figure(figsize=(10.0, 8.0), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((10.0, 8.0))
     top, bottom = fig.subplots(2, 1, height_ratios=(1.15, 1.0))
     plot_tvms(ms, ax=top, periods=periods, damaged=damaged)
     plot_components(ms, ax=bottom)
