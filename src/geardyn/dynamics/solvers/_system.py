@@ -147,9 +147,7 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: in
     # (including the next node, which the interpolation in the segment's last interval uses)
     if n_steps is not None and n_steps < n:
         # a record shorter than one period: just its own steps (no cycle reuse needed)
-        j = np.arange(n_steps, dtype=float)
-        k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
-        c = model.mesh_damping_at(k)
+        k, c = _gauss_point_mesh(model, np.arange(n_steps, dtype=float), dphi)
         first, index = _unique_steps(model, k, c)
         return _exponentials(system, k[first], c[first], h, progress), np.ascontiguousarray(index, dtype=np.int64)
     seg = model.stiffness.reshape(n_cycles, -1)
@@ -165,8 +163,7 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: in
             reps.append(cyc)
     # Gauss-point pinion angles of the representative cycles' steps (Ω t_j = j·dphi exactly)
     j = (np.asarray(reps)[:, None] * per_cycle + np.arange(per_cycle)[None, :]).ravel().astype(float)
-    k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
-    c = model.mesh_damping_at(k)
+    k, c = _gauss_point_mesh(model, j, dphi)
     first, inverse = _unique_steps(model, k, c)
     inverse = inverse.reshape(len(reps), per_cycle)
     slot = {r: i for i, r in enumerate(reps)}
@@ -174,13 +171,27 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: in
     return _exponentials(system, k[first], c[first], h, progress), np.ascontiguousarray(index, dtype=np.int64)
 
 
+def _gauss_point_mesh(model: GearDynamicsModel, j: np.ndarray, dphi: float) -> tuple[np.ndarray, np.ndarray]:
+    """k and c at the two Gauss points of steps j (pinion angle Ω t_j = j·dphi exactly)."""
+    k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
+    return k, model.mesh_damping_at(k)
+
+
+def unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(index of the first of each distinct row, inverse) of a 2-D array.
+
+    Rows are compared as raw bytes: equality is all that matters, and a 1-D sort is ~6x
+    faster than ``np.unique(axis=0)``.
+    """
+    rows = np.ascontiguousarray(a).view(np.dtype((np.void, a.dtype.itemsize * a.shape[1]))).ravel()
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    return first, inverse
+
+
 def _unique_steps(model: GearDynamicsModel, k: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Steps whose Gauss-point (k, c) agree to 12 significant digits: (first of each, inverse)."""
     key = np.round(np.concatenate([k / model.mean_stiffness, c / max(model.mean_mesh_damping, 1e-300)], axis=1), 12)
-    # rows compared as raw bytes: equality is all that matters, and a 1-D sort is ~6x faster
-    rows = np.ascontiguousarray(key).view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
-    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    return first, inverse
+    return unique_rows(key)
 
 
 def _exponentials(system: ReducedSystem, k: np.ndarray, c: np.ndarray, h: float, progress) -> np.ndarray:

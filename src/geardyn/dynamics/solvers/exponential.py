@@ -29,7 +29,7 @@ import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
-from geardyn.dynamics.solvers._system import ReducedSystem, initial_state, magnus_propagators
+from geardyn.dynamics.solvers._system import ReducedSystem, initial_state, magnus_propagators, unique_rows
 from geardyn.errors import SolverError
 
 __all__ = ["solve_march", "solve_steady"]
@@ -87,6 +87,19 @@ class _Progress:
         self.close()
 
 
+def _march(p: np.ndarray, index: np.ndarray, x: np.ndarray, n: int, steps_per_sample: int, bar) -> np.ndarray:
+    """n output states from x (updated in place) with the compiled stepper, in chunks."""
+    from geardyn.dynamics.solvers._kernels import march_chunk  # numba: compiled on first use
+
+    out = np.empty((n, 11))
+    j = 0
+    for start in range(0, n, _CHUNK):
+        m = min(_CHUNK, n - start)
+        j = march_chunk(p, index, x, j, m, steps_per_sample, out[start:start + m])
+        bar.fraction((start + m) / n)
+    return out
+
+
 def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static", progress: bool = False):
     """Time-march from an initial state with Magnus-4 steps (transients included).
 
@@ -104,8 +117,6 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
     -------
     q, qd : (n_samples, 6) deviation displacements and velocities; info : dict.
     """
-    from geardyn.dynamics.solvers._kernels import march_chunk  # numba: compiled on first use
-
     system = ReducedSystem(model)
     q0, qd0 = initial_state(model, initial)
     a, ad, x = system.split(q0, qd0)
@@ -116,12 +127,7 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
         bar.start("propagators", min(n_steps, sampling.steps_per_period) * sampling.step)
         p, index = magnus_propagators(system, sampling, n_steps=n_steps, progress=bar.fraction)
         bar.start("stepping", sampling.duration)
-        out = np.empty((n, 11))
-        j = 0
-        for start in range(0, n, _CHUNK):
-            m = min(_CHUNK, n - start)
-            j = march_chunk(p, index, x, j, m, sampling.steps_per_sample, out[start:start + m])
-            bar.fraction((start + m) / n)
+        out = _march(p, index, x, n, sampling.steps_per_sample, bar)
     if not np.all(np.isfinite(out)):
         raise SolverError("march produced non-finite states (the step is too long for this parameter set)")
     time = np.arange(n) / sampling.fs
@@ -151,7 +157,7 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     if initial is not None:
         raise SolverError("the steady solver computes the periodic steady state; it takes no initial state "
                           "(use solver 'march' for a transient)")
-    from geardyn.dynamics.solvers._kernels import chain_product, march_chunk
+    from geardyn.dynamics.solvers._kernels import chain_product
 
     system = ReducedSystem(model)
     period = sampling.period_time
@@ -162,8 +168,7 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
         # identical one-cycle products: multiply each distinct cycle once, then chain the cycles.
         bar.start("monodromy", period)
         cycles = index.reshape(model.n_mesh_cycles, -1)
-        rows = np.ascontiguousarray(cycles).view(np.dtype((np.void, cycles.itemsize * cycles.shape[1]))).ravel()
-        _, first, which = np.unique(rows, return_index=True, return_inverse=True)
+        first, which = unique_rows(cycles)
         per_cycle = []
         for done, i in enumerate(first):
             per_cycle.append(_chain(chain_product, p, cycles[i], lambda f, d=done: bar.fraction((d + f) / len(first))))
@@ -179,13 +184,8 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
         x0 = np.linalg.solve(np.eye(10) - mono, g)
         bar.start("period", period)
         sp = sampling.samples_per_period
-        out = np.empty((sp, 11))
         x = np.concatenate([x0, [1.0]])
-        j = 0
-        for start in range(0, sp, _CHUNK):
-            m = min(_CHUNK, sp - start)
-            j = march_chunk(p, index, x, j, m, sampling.steps_per_sample, out[start:start + m])
-            bar.fraction((start + m) / sp)
+        out = _march(p, index, x, sp, sampling.steps_per_sample, bar)
     closure = float(np.linalg.norm(x[:10] - x0) / max(np.linalg.norm(x0), 1e-300))
     time = np.arange(sp) / sampling.fs
     q, qd = system.join(out, time, 0.0, 0.0)
