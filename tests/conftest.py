@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import math
 import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -9,6 +11,23 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 import pytest
 
 from geardyn.presets import load_preset
+
+
+def rpm(x: float) -> float:
+    """Pinion speed in rad/s from rpm."""
+    return x * 2 * math.pi / 60
+
+
+def cli_json(capsys, argv) -> dict:
+    """Run the CLI in-process with ``argv``; assert success and exactly one JSON object."""
+    from geardyn.cli.main import main
+
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    lines = [line for line in out.splitlines() if line.strip()]
+    assert len(lines) == 1  # exactly one JSON object on stdout, nothing else
+    return json.loads(lines[0])
 
 
 @pytest.fixture(scope="session")

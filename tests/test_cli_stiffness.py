@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import cli_json
 from geardyn.cli.main import main
 from geardyn.presets import load_preset
 from geardyn.stiffness import mesh_stiffness
@@ -38,12 +39,9 @@ foundation = {foundation}
 
 
 def run_json(capsys, *argv: str) -> dict:
-    rc = main(["stiffness", *argv, "--json"])
-    out, err = capsys.readouterr()
-    assert rc == 0, err
-    assert err == ""
-    assert len(out.strip().splitlines()) == 1  # one JSON object, nothing else on stdout
-    return json.loads(out)
+    out = cli_json(capsys, ["stiffness", *argv, "--json"])
+    assert out["warnings"] == []  # nothing on stderr either
+    return out
 
 
 def classic_contact_ratio() -> float:

@@ -8,16 +8,12 @@ import math
 import numpy as np
 import pytest
 
+from conftest import cli_json
 from geardyn.cli.main import main
 
 
 def run_json(capsys, argv):
-    code = main(argv)
-    out, err = capsys.readouterr()
-    assert code == 0, err
-    lines = [line for line in out.splitlines() if line.strip()]
-    assert len(lines) == 1  # exactly one JSON object on stdout
-    return json.loads(lines[0])
+    return cli_json(capsys, argv)
 
 
 def test_modes_json_and_plot(capsys, tmp_path):

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import make_synthetic_model as make
+from conftest import rpm
 from geardyn.cli.main import main
 from geardyn.dynamics import simulate
 from geardyn.dynamics.sampling import (
@@ -23,10 +24,6 @@ from geardyn.dynamics.sampling import (
     OUTPUT_CHANNELS,
 )
 from geardyn.errors import ParameterError
-
-
-def rpm(x):
-    return x * 2 * math.pi / 60
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,6 @@ Where the tolerances come from (measured, see docs/dynamics.md):
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -23,11 +22,8 @@ import pytest
 from geardyn.dynamics import from_mapping, load_dataset, recompute, simulate
 from geardyn.errors import ParameterError, SolverError
 from conftest import make_synthetic_model as make
+from conftest import rpm
 from geardyn.presets import load_preset
-
-
-def rpm(x):
-    return x * 2 * math.pi / 60
 
 
 def rel_rms(a, b):
