@@ -127,3 +127,10 @@ def test_stiffness_command_json_and_errors(capsys):
     code = main(["stiffness", "--preset", "classic-19-48", "--pit", "height=1mm,radius=1mm,depth=0.1mm"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "below the involute flank" in err
+
+
+def test_row_zero_names_the_key(classic_pair, tmp_path):
+    f = tmp_path / "row0.toml"
+    f.write_text('[[pits]]\nphase = 0.5\nrow = 0\nradius = "0.5 mm"\ndepth = "0.2 mm"\n', encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"row=0 must be >= 1"):
+        _faults(_args(["--pits", str(f)]), classic_pair)

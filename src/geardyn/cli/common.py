@@ -208,6 +208,8 @@ def pit_from_mapping(table: Mapping[str, Any], pair: GearPair, *, where: str) ->
             if "z" in table:
                 raise ConfigError(f"{where}: give either z or row, not both")
             n = _integer(table["row"], f"{where}: row")
+            if n < 1:
+                raise ConfigError(f"{where}: row={n} must be >= 1 (the number of pits across the face)")
             height = _height(pair, gear, position, value, radius=radius, depth=depth, tooth=tooth)
             return pit_row(pair, height=height, n_pits=n, radius=radius, depth=depth, gear=gear, tooth=tooth)
         z = None if "z" not in table else to_si(table["z"], "m", name=f"{where}: z")
