@@ -4,15 +4,7 @@ from __future__ import annotations
 
 import time
 
-from geardyn.cli.common import (
-    add_fault_arguments,
-    add_source_arguments,
-    check_plot_path,
-    faults_from_args,
-    load_source,
-    print_json,
-    save_figure,
-)
+from geardyn.cli import common
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -21,10 +13,10 @@ def register(sub) -> None:
         description="Modal analysis of the 6-DOF torsional-lateral model at the mean mesh stiffness, "
         "and the pinion speeds at which mesh harmonics 1-4 meet a natural frequency.",
     )
-    add_source_arguments(p)
+    common.add_source_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--plot", metavar="FILE", help="write a Campbell diagram (.png, .pdf or .svg)")
-    add_fault_arguments(p)
+    common.add_fault_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -32,9 +24,9 @@ def run(args) -> int:
     from geardyn.dynamics.build import model_from_config
 
     t0 = time.perf_counter()
-    config, name = load_source(args)
-    check_plot_path(args.plot)
-    faults = faults_from_args(args, config)
+    config, name = common.load_source(args)
+    common.check_plot_path(args.plot)
+    faults = common.faults_from_args(args, config)
     model = model_from_config(config, faults=faults)
     res = model.modal
     out = {"source": name, "n_faults": len(faults), **res.to_dict(), "wall_time_s": time.perf_counter() - t0}
@@ -44,10 +36,10 @@ def run(args) -> int:
 
         fig = plot_campbell(res)
         with atomic_path(args.plot) as tmp:
-            save_figure(fig, tmp, args.plot)
+            common.save_figure(fig, tmp, args.plot)
         out["plot"] = str(args.plot)
     if args.json:
-        print_json(out)
+        common.print_json(out)
         return 0
     print(f"geardyn modes: {name}: mean mesh stiffness {res.mean_stiffness:.4g} N/m"
           + (f", {len(faults)} pit(s)" if faults else ""))

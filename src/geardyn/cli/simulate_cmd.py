@@ -11,15 +11,7 @@ import math
 import sys
 import time
 
-from geardyn.cli.common import (
-    add_fault_arguments,
-    add_source_arguments,
-    check_plot_path,
-    faults_from_args,
-    load_source,
-    print_json,
-    save_figure,
-)
+from geardyn.cli import common
 from geardyn.errors import ConfigError
 
 _SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
@@ -34,7 +26,7 @@ def register(sub) -> None:
         description="Simulate the 6-DOF torsional-lateral gearbox model at a constant pinion speed "
         "(healthy or pitted) and report DTE, mesh force and accelerations.",
     )
-    add_source_arguments(p)
+    common.add_source_arguments(p)
     p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
     p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
     p.add_argument("--solver", choices=_SOLVERS, default="auto",
@@ -51,7 +43,7 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg): DTE and mesh force "
                    "over a few mesh periods (a revolution for pitted runs) and the DTE spectrum")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    add_fault_arguments(p)
+    common.add_fault_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -106,9 +98,9 @@ def run(args) -> int:
         check_writable(args.out)
         if not args.out.endswith(".nc"):
             raise ConfigError(f"--out {args.out!r}: the record is written as NetCDF; use a .nc file name")
-    check_plot_path(args.plot)
-    config, name = load_source(args)
-    faults = faults_from_args(args, config)
+    common.check_plot_path(args.plot)
+    config, name = common.load_source(args)
+    faults = common.faults_from_args(args, config)
     description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
     from geardyn.dynamics.build import stiffness_options
     from geardyn.stiffness import mesh_stiffness
@@ -154,11 +146,11 @@ def run(args) -> int:
 
         fig = plot_simulation(result)
         with atomic_path(args.plot) as tmp:
-            save_figure(fig, tmp, args.plot)
+            common.save_figure(fig, tmp, args.plot)
         summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
     if args.json:
-        print_json(summary)
+        common.print_json(summary)
         return 0
     print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s "
           f"(record {summary['record_length_s']:.6g} s), "

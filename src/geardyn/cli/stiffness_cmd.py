@@ -17,15 +17,7 @@ from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
-from geardyn.cli.common import (
-    add_fault_arguments,
-    add_source_arguments,
-    check_plot_path,
-    faults_from_args,
-    load_source,
-    print_json,
-    save_figure,
-)
+from geardyn.cli import common
 from geardyn.errors import ConfigError, GeometryError
 
 
@@ -36,7 +28,7 @@ def register(sub) -> None:
         description="Tabulate the time-varying mesh stiffness of a gear pair and compare its mean "
         "with ISO 6336-1 method B.",
     )
-    add_source_arguments(p)
+    common.add_source_arguments(p)
     p.add_argument(
         "--foundation",
         action=argparse.BooleanOptionalAction,
@@ -49,7 +41,7 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="FILE", help="write the stiffness table: .csv (text) or .nc (NetCDF)")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    add_fault_arguments(p)
+    common.add_fault_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -77,7 +69,7 @@ def _check_outputs(args) -> None:
     paths = [check_writable(p) for p in (args.out, args.plot) if p is not None]
     if len(paths) == 2 and paths[0].resolve() == paths[1].resolve():
         raise ConfigError(f"--out and --plot name the same file {args.out!r}")
-    check_plot_path(args.plot)
+    common.check_plot_path(args.plot)
 
 
 def _write_netcdf(path: Path, table, healthy, summary: dict[str, Any]) -> None:
@@ -178,12 +170,12 @@ def run(args) -> int:
     from geardyn.stiffness import mesh_stiffness
     from geardyn.stiffness.faults.summary import damage_summary
 
-    config, name = load_source(args)
+    config, name = common.load_source(args)
     options = _options(args, config)
     _check_outputs(args)
     pair = config.pair
 
-    faults = faults_from_args(args, config)
+    faults = common.faults_from_args(args, config)
 
     healthy = mesh_stiffness(pair, **options)
     summary = _summary(name, pair, healthy)
@@ -219,11 +211,11 @@ def run(args) -> int:
 
             tmp = stack.enter_context(atomic_path(args.plot))
             fig = figure_tvms(healthy, damaged=damaged, title=f"{name}: {pair.describe()}")
-            save_figure(fig, tmp, args.plot)
+            common.save_figure(fig, tmp, args.plot)
             written.append(args.plot)
 
     if args.json:
-        print_json(summary)
+        common.print_json(summary)
     else:
         _print_human(summary, written)
     return 0
