@@ -7,10 +7,11 @@ import json
 
 import pytest
 
-from geardyn.cli.common import add_fault_arguments, faults_from_args, parse_pit_spec
+from geardyn.cli.common import add_fault_arguments, faults_from_args
 from geardyn.cli.main import main
 from geardyn.errors import ConfigError, PitGeometryError
 from geardyn.stiffness.faults.pits import Pit
+from geardyn.stiffness.faults.registry import parse_pit_spec
 from geardyn.stiffness.faults.severity import severity_layout
 
 

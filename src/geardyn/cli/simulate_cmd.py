@@ -101,13 +101,10 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
-    description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
-    from geardyn.dynamics.build import stiffness_options
-    from geardyn.stiffness import mesh_stiffness
+    from geardyn.stiffness.mesh import stiffness_from_config
 
-    options = stiffness_options(config, samples_per_mesh=args.samples_per_mesh)
-    table = mesh_stiffness(config.pair, faults=faults, **options)
-    model = model_from_config(config, stiffness=table, description=description)
+    table = stiffness_from_config(config, faults=faults, samples_per_mesh=args.samples_per_mesh)
+    model = model_from_config(config, stiffness=table)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
@@ -131,7 +128,7 @@ def run(args) -> int:
     if faults:
         from geardyn.stiffness.faults.summary import damage_summary
 
-        damage = damage_summary(table, mesh_stiffness(config.pair, **options))
+        damage = damage_summary(table, stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh))
         clash = sorted(set(damage) & set(summary))
         if clash:
             raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")

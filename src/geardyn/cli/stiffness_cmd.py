@@ -45,22 +45,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _options(args, config) -> dict[str, Any]:
-    """Model options set by command-line flags or, under them, the config's [stiffness] table.
-
-    Options set by neither are left out, so that :func:`~geardyn.stiffness.mesh_stiffness`'s
-    own defaults apply; the options actually used are reported from the result.
-    """
-    from geardyn.stiffness.mesh import OPTION_TYPES, stiffness_options
-
-    options = stiffness_options(config.table("stiffness"), source=config.source)
-    for key in OPTION_TYPES:
-        flag = getattr(args, key)
-        if flag is not None:
-            options[key] = flag
-    return options
-
-
 def _check_outputs(args) -> None:
     from geardyn.io import check_writable
 
@@ -167,21 +151,20 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
 
 def run(args) -> int:
     from geardyn.io import atomic_path
-    from geardyn.stiffness import mesh_stiffness
+    from geardyn.stiffness.mesh import stiffness_from_config
     from geardyn.stiffness.faults.summary import damage_summary
 
     config, name = common.load_source(args)
-    options = _options(args, config)
     _check_outputs(args)
     pair = config.pair
 
     faults = common.faults_from_args(args, config)
-
-    healthy = mesh_stiffness(pair, **options)
+    flags = {"foundation": args.foundation, "samples_per_mesh": args.samples_per_mesh, "quad_order": args.quad_order}
+    healthy = stiffness_from_config(config, faults=(), **flags)
     summary = _summary(name, pair, healthy)
     damaged = None
     if faults:
-        damaged = mesh_stiffness(pair, faults=faults, **options)
+        damaged = stiffness_from_config(config, faults=faults, **flags)
         damage = damage_summary(damaged, healthy)
         clash = sorted(set(damage) & set(summary))
         if clash:  # a silent overwrite would hide the healthy figures

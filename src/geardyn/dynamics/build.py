@@ -1,6 +1,6 @@
 """Assemble a :class:`GearDynamicsModel` from a configuration (preset or file) and faults.
 
-The mesh stiffness comes from :func:`geardyn.stiffness.mesh_stiffness`, whose
+The mesh stiffness comes from :func:`geardyn.stiffness.mesh.stiffness_from_config`, whose
 :class:`~geardyn.stiffness.MeshStiffness` provides what the model reads: ``angle`` (uniform,
 from 0, rad), ``k`` (N/m), ``period`` (rad), ``samples_per_mesh`` and ``n_mesh_cycles``.
 """
@@ -9,34 +9,49 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from geardyn.dynamics.model import GearDynamicsModel, from_mapping
+from geardyn.dynamics.model import GearDynamicsModel
 
 __all__ = ["model_from_config", "stiffness_options"]
 
 
 def stiffness_options(config, *, samples_per_mesh: int | None = None) -> dict:
-    """Keyword options of :func:`geardyn.stiffness.mesh_stiffness` from the config's
-    [stiffness] table (:func:`geardyn.stiffness.mesh.stiffness_options`), with
-    ``samples_per_mesh`` overriding the table's and defaulting to 200."""
-    from geardyn.stiffness.mesh import stiffness_options as parse
+    """Keyword options of :func:`geardyn.stiffness.mesh_stiffness` for a configuration.
 
-    options = parse(config.table("stiffness"), source=config.source)
+    Parameters
+    ----------
+    config
+        A :class:`geardyn.presets.Config` (its ``[stiffness]`` table).
+    samples_per_mesh
+        Overrides the table's value; default the table's, else 200.
+
+    Returns
+    -------
+    dict
+    """
+    options = dict(config.stiffness_options)
     if samples_per_mesh is not None:
         options["samples_per_mesh"] = samples_per_mesh
     options.setdefault("samples_per_mesh", 200)
     return options
 
 
-def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | None = None,
-                      stiffness=None, toml_text: str | None = None, description: str = "") -> GearDynamicsModel:
+def _describe(faults) -> str:
+    if not faults:
+        return "healthy"
+    return f"{len(faults)} fault(s): " + "; ".join(f.describe() if hasattr(f, "describe") else repr(f) for f in faults)
+
+
+def model_from_config(config, *, faults: Sequence | None = None, samples_per_mesh: int | None = None,
+                      stiffness=None, toml_text: str | None = None, description: str | None = None) -> GearDynamicsModel:
     """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
 
     Parameters
     ----------
     config
-        Needs ``.pair``, ``.source``, ``.table("dynamics")`` and ``.table("stiffness")``.
+        The configuration: pair, ``[dynamics]``, ``[stiffness]`` and its faults.
     faults
-        Tooth faults for the mesh stiffness (healthy when empty).
+        Tooth faults for the mesh stiffness; ``None`` (default): the configuration's own
+        (``config.faults``, its ``[[pits]]``/``[[faults]]``); ``()``: the healthy pair.
     samples_per_mesh
         Stiffness-table samples per mesh; default the config's [stiffness] value, else 200.
     stiffness
@@ -44,15 +59,27 @@ def model_from_config(config, *, faults: Sequence = (), samples_per_mesh: int | 
     toml_text
         The configuration's text, kept with results for provenance; default ``config.text``.
     description
-        Free-form text kept with results (e.g. the faults).
-    """
-    params = from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
-    if stiffness is None:
-        from geardyn.stiffness import mesh_stiffness
+        Free-form text kept with results; default a one-line list of the faults.
 
-        stiffness = mesh_stiffness(config.pair, faults=tuple(faults),
-                                   **stiffness_options(config, samples_per_mesh=samples_per_mesh))
+    Returns
+    -------
+    GearDynamicsModel
+
+    Raises
+    ------
+    ConfigError, ParameterError
+        A missing or bad ``[dynamics]`` or ``[stiffness]`` table.
+    GeometryError
+        Faults that do not fit.
+    """
+    params = config.dynamics
+    if stiffness is None:
+        from geardyn.stiffness.mesh import stiffness_from_config
+
+        stiffness = stiffness_from_config(config, faults=faults, **stiffness_options(config, samples_per_mesh=samples_per_mesh))
     if toml_text is None:
         toml_text = getattr(config, "text", None) or None
+    if description is None:
+        description = _describe(stiffness.faults if hasattr(stiffness, "faults") else ())
     return GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
                                         description=description)

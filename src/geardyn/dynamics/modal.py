@@ -29,7 +29,7 @@ def state_matrix(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
     return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ModalResult:
     """Modes of the model at the mean mesh stiffness.
 
@@ -57,6 +57,12 @@ class ModalResult:
     eigenvalues: np.ndarray = field(repr=False)
     n_teeth_pinion: int
     mean_stiffness: float
+
+    def __post_init__(self) -> None:
+        for name in ("natural_frequencies", "mode_shapes", "damping_ratios", "damped_natural_frequencies", "eigenvalues"):
+            arr = getattr(self, name)
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
 
     @property
     def overdamped(self) -> np.ndarray:

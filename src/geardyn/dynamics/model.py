@@ -39,14 +39,15 @@ gear system and vibration-based tooth crack detection analysis. Mech. Syst. Sign
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from functools import cached_property
 from typing import Any, Mapping, Protocol
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import ConfigError, GeardynError, ParameterError
-from geardyn.units import to_si
+from geardyn.schema import Key, parse_table
 
 __all__ = [
     "DOF_NAMES",
@@ -77,13 +78,11 @@ class StiffnessTable(Protocol):
 
 
 def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
-        raise ParameterError(f"{name}={value!r} must be a finite number > 0")
+    check_number(name, value, bound="positive")
 
 
 def _non_negative(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 0):
-        raise ParameterError(f"{name}={value!r} must be a finite number >= 0")
+    check_number(name, value, bound="non_negative")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -155,9 +154,8 @@ class DynamicsParameters:
             "output_coupling_damping",
         ):
             _non_negative(name, getattr(self, name))
+        check_number("input_torque", self.input_torque)
         t = self.input_torque
-        if not (isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)):
-            raise ParameterError(f"input_torque={t!r} must be a finite number")
         if t < 0:
             raise ParameterError(
                 f"input_torque={t!r} N m must be >= 0: a reverse (negative) torque loads the coast flanks, "
@@ -176,26 +174,17 @@ class DynamicsParameters:
             raise ParameterError(f"mesh_damping_proportional={self.mesh_damping_proportional!r} must be true or false")
 
 
-# TOML key -> SI unit for pint; None: a plain (unit-less) value
-_UNITS: dict[str, str | None] = {
-    "pinion_mass": "kg",
-    "gear_mass": "kg",
-    "pinion_inertia": "kg*m**2",
-    "gear_inertia": "kg*m**2",
-    "motor_inertia": "kg*m**2",
-    "load_inertia": "kg*m**2",
-    "pinion_bearing_stiffness": "N/m",
-    "gear_bearing_stiffness": "N/m",
-    "pinion_bearing_damping": "N*s/m",
-    "gear_bearing_damping": "N*s/m",
-    "input_coupling_stiffness": "N*m/rad",
-    "output_coupling_stiffness": "N*m/rad",
-    "input_coupling_damping": "N*m*s/rad",
-    "output_coupling_damping": "N*m*s/rad",
-    "input_torque": "N*m",
-    "mesh_damping": "N*s/m",
-    "mesh_damping_ratio": "",
-    "mesh_damping_proportional": None,
+# the [dynamics] table: TOML key -> kind and SI unit (geardyn.schema)
+SCHEMA: dict[str, Key] = {
+    **{k: Key(unit="kg") for k in ("pinion_mass", "gear_mass")},
+    **{k: Key(unit="kg*m**2") for k in ("pinion_inertia", "gear_inertia", "motor_inertia", "load_inertia")},
+    **{k: Key(unit="N/m") for k in ("pinion_bearing_stiffness", "gear_bearing_stiffness")},
+    **{k: Key(unit="N*s/m") for k in ("pinion_bearing_damping", "gear_bearing_damping", "mesh_damping")},
+    **{k: Key(unit="N*m/rad") for k in ("input_coupling_stiffness", "output_coupling_stiffness")},
+    **{k: Key(unit="N*m*s/rad") for k in ("input_coupling_damping", "output_coupling_damping")},
+    "input_torque": Key(unit="N*m"),
+    "mesh_damping_ratio": Key(unit=""),
+    "mesh_damping_proportional": Key(kind="bool"),
 }
 # shorthands that set the pinion and gear (input and output) values together
 _SHORTHANDS = {
@@ -204,14 +193,25 @@ _SHORTHANDS = {
     "coupling_stiffness": ("input_coupling_stiffness", "output_coupling_stiffness"),
     "coupling_damping": ("input_coupling_damping", "output_coupling_damping"),
 }
+_REQUIRED = tuple(f.name for f in fields(DynamicsParameters) if f.default is MISSING)
 
 
 def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> DynamicsParameters:
     """Parse a ``[dynamics]`` table (values with units, e.g. ``pinion_mass = "0.96 kg"``).
 
-    Plain numbers are taken to be in SI units. ``bearing_stiffness``, ``bearing_damping``,
-    ``coupling_stiffness`` and ``coupling_damping`` set the pinion/gear (input/output) pair
-    together.
+    ``bearing_stiffness``, ``bearing_damping``, ``coupling_stiffness`` and
+    ``coupling_damping`` set the pinion/gear (input/output) pair together.
+
+    Parameters
+    ----------
+    table
+        The TOML table (see :data:`SCHEMA` for the keys and their SI units).
+    where
+        The table's name in error messages.
+
+    Returns
+    -------
+    DynamicsParameters
 
     Raises
     ------
@@ -222,36 +222,14 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     """
     if not isinstance(table, Mapping) or not table:
         raise ConfigError(f"[{where}] table is missing or empty; it needs the 6-DOF model's parameters")
-    allowed = set(_UNITS) | set(_SHORTHANDS)
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise ConfigError(f"[{where}] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
-    expanded: dict[str, Any] = {}
-    for key, value in table.items():
-        for target in _SHORTHANDS.get(key, (key,)):
-            if target in expanded:
-                raise ConfigError(f"[{where}] sets {target} twice (directly and through a shorthand)")
-            expanded[target] = value
-    kwargs: dict[str, Any] = {}
-    for key, value in expanded.items():
-        unit = _UNITS[key]
-        if unit is None:
-            if not isinstance(value, bool):
-                raise ConfigError(f"[{where}] {key}={value!r} must be true or false")
-            kwargs[key] = value
-        else:
-            kwargs[key] = to_si(value, unit, name=f"[{where}] {key}")
-    required = [f.name for f in fields(DynamicsParameters) if f.default is not None and f.name not in kwargs
-                and f.name != "mesh_damping_proportional"]
-    if required:
-        raise ConfigError(f"[{where}] is missing the required key(s) {', '.join(required)}")
+    kwargs = parse_table(table, SCHEMA, where=f"[{where}]", required=_REQUIRED, shorthands=_SHORTHANDS)
     try:
         return DynamicsParameters(**kwargs)
     except GeardynError as exc:
         raise type(exc)(f"[{where}] {exc}") from None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GearDynamicsModel:
     """The assembled 6-DOF model: parameters, base radii and the mesh-stiffness table.
 
@@ -323,6 +301,24 @@ class GearDynamicsModel:
         a.setflags(write=False)
         object.__setattr__(self, "stiffness", k)
         object.__setattr__(self, "stiffness_angle", a)
+
+    @property
+    def fingerprint(self) -> str:
+        """Stable content hash of the model's inputs (parameters, radii, teeth, the stiffness
+        table's values), without the provenance fields (SHA-256 hex, :mod:`geardyn.fingerprint`)."""
+        from geardyn.fingerprint import fingerprint
+
+        cached = self.__dict__.get("_fingerprint")
+        if cached is None:
+            cached = fingerprint(self)
+            self.__dict__["_fingerprint"] = cached
+        return cached
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, GearDynamicsModel) and self.fingerprint == other.fingerprint
+
+    def __hash__(self) -> int:
+        return hash(self.fingerprint)
 
     @classmethod
     def from_table(cls, pair, params: DynamicsParameters, table: StiffnessTable, *,

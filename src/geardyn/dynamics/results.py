@@ -25,7 +25,7 @@ __all__ = ["SimulationResult", "load_dataset", "model_from_dataset", "recompute"
 _FORMAT = "geardyn.dynamics/1"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SimulationResult:
     """A simulated record.
 
@@ -67,6 +67,24 @@ class SimulationResult:
     options: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     wall_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        # a result is a value: its channels cannot be changed after the run
+        for name in ("time", "displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness"):
+            arr = getattr(self, name)
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
+
+    def fingerprint_data(self) -> dict:
+        """The inputs of the run: the model and every option of :func:`~geardyn.dynamics.simulate`."""
+        return {"model": self.model, "options": self.options}
+
+    @property
+    def fingerprint(self) -> str:
+        """Stable content hash of :meth:`fingerprint_data` (SHA-256 hex, :mod:`geardyn.fingerprint`)."""
+        from geardyn.fingerprint import fingerprint
+
+        return fingerprint(self)
 
     @property
     def speed(self) -> float:

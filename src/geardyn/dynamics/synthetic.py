@@ -18,7 +18,7 @@ from geardyn.errors import ParameterError
 __all__ = ["SyntheticStiffness", "synthetic_stiffness"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SyntheticStiffness:
     """A mesh-stiffness table (angle in rad of pinion rotation, k in N/m)."""
 

@@ -18,6 +18,7 @@ from functools import cached_property
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import GeometryError
 
 __all__ = ["SpurGear", "involute"]
@@ -29,15 +30,11 @@ def involute(angle):
 
 
 def _require_positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)):
-        raise GeometryError(f"{name}={value!r} is not a finite number")
-    if value <= 0:
-        raise GeometryError(f"{name}={value!r} must be > 0")
+    check_number(name, value, bound="positive", error=GeometryError)
 
 
 def _require_finite(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)):
-        raise GeometryError(f"{name}={value!r} is not a finite number")
+    check_number(name, value, error=GeometryError)
 
 
 @dataclass(frozen=True)

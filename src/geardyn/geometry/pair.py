@@ -16,6 +16,7 @@ from functools import cached_property
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import GeometryError
 from geardyn.geometry.gear import SpurGear, involute
 
@@ -74,9 +75,7 @@ class GearPair:
                 f"{math.degrees(p.pressure_angle):.6g} deg, gear {math.degrees(g.pressure_angle):.6g} deg"
             )
         if self.centre_distance is not None:
-            a = self.centre_distance
-            if not (isinstance(a, (int, float)) and math.isfinite(a) and a > 0):
-                raise GeometryError(f"centre_distance={a!r} must be a finite number > 0")
+            a = check_number("centre_distance", self.centre_distance, bound="positive", unit="m", error=GeometryError)
             if a < self.tight_mesh_distance * (1.0 - 1e-9):
                 raise GeometryError(
                     f"centre_distance={a * 1e3:.6g} mm is below the tight-mesh distance "
@@ -119,6 +118,40 @@ class GearPair:
                 f"contact ratio eps_alpha={self.contact_ratio:.6g} must be >= 1 "
                 "(the mesh would lose contact between tooth pairs)"
             )
+
+    def side(self, name: str) -> SpurGear:
+        """The gear called ``name``: ``"pinion"`` or ``"gear"``.
+
+        Parameters
+        ----------
+        name
+            ``"pinion"`` (the driving gear) or ``"gear"`` (the driven one).
+
+        Returns
+        -------
+        SpurGear
+
+        Raises
+        ------
+        GeometryError
+            Any other name.
+        """
+        if name == "pinion":
+            return self.pinion
+        if name == "gear":
+            return self.gear
+        raise GeometryError(f"gear={name!r} must be 'pinion' or 'gear'")
+
+    def fingerprint_data(self) -> dict:
+        """The SI inputs that define the pair (for :func:`geardyn.fingerprint.fingerprint`)."""
+        return {"pinion": self.pinion, "gear": self.gear, "centre_distance": self.centre_distance}
+
+    @property
+    def fingerprint(self) -> str:
+        """Stable content hash of the pair's inputs (SHA-256 hex, see :mod:`geardyn.fingerprint`)."""
+        from geardyn.fingerprint import fingerprint
+
+        return fingerprint(self)
 
     # --- centre distance and operating pressure angle ---------------------------------------
     @cached_property

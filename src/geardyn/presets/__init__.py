@@ -3,7 +3,9 @@
 A preset is a TOML file with the tables ``[pinion]`` and ``[gear]`` (SpurGear fields, values
 with units such as ``"3.2 mm"``), an optional ``[pair]`` (``centre_distance``), and optional
 tables that later stages read: ``[stiffness]`` (model options), ``[dynamics]`` (the 6-DOF
-model's parameters) and ``[[pits]]`` (faults). Each stage parses its own table.
+model's parameters), and faults as ``[[pits]]`` tables or generic ``[[faults]]`` tables with a
+``kind`` (see :mod:`geardyn.stiffness.faults.registry`). :class:`Config` parses them all:
+``config.pair``, ``config.stiffness_options``, ``config.dynamics``, ``config.faults``.
 """
 
 from __future__ import annotations
@@ -17,53 +19,80 @@ from typing import Any, Mapping
 
 from geardyn.errors import ConfigError, GeardynError
 from geardyn.geometry import GearPair, SpurGear
-from geardyn.units import to_si
+from geardyn.schema import Key, parse_table
 
-__all__ = ["Config", "list_presets", "load_config", "load_preset", "gear_from_mapping"]
+__all__ = ["Config", "GEAR_SCHEMA", "list_presets", "load_config", "load_preset", "gear_from_mapping"]
 
-_GEAR_UNITS: dict[str, str | None] = {
-    "n_teeth": None,
-    "module": "m",
-    "face_width": "m",
-    "pressure_angle": "rad",
-    "addendum_coefficient": "",
-    "dedendum_coefficient": "",
-    "profile_shift": "",
-    "bore_radius": "m",
-    "youngs_modulus": "Pa",
-    "poisson_ratio": "",
+# a [pinion]/[gear] table: SpurGear keyword -> kind and SI unit (geardyn.schema)
+GEAR_SCHEMA: dict[str, Key] = {
+    "n_teeth": Key(kind="int"),
+    "module": Key(unit="m"),
+    "face_width": Key(unit="m"),
+    "pressure_angle": Key(unit="rad"),
+    "addendum_coefficient": Key(unit=""),
+    "dedendum_coefficient": Key(unit=""),
+    "profile_shift": Key(unit=""),
+    "bore_radius": Key(unit="m"),
+    "youngs_modulus": Key(unit="Pa"),
+    "poisson_ratio": Key(unit=""),
 }
+PAIR_SCHEMA: dict[str, Key] = {"centre_distance": Key(unit="m")}
 
 
 def gear_from_mapping(table: Mapping[str, Any], *, where: str) -> SpurGear:
-    """Build a :class:`SpurGear` from a TOML table with unit strings."""
-    unknown = sorted(set(table) - set(_GEAR_UNITS))
-    if unknown:
-        raise ConfigError(f"[{where}] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_GEAR_UNITS)}")
-    kwargs: dict[str, Any] = {}
-    for key, value in table.items():
-        unit = _GEAR_UNITS[key]
-        if unit is None:
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ConfigError(f"[{where}] {key}={value!r} must be an integer")
-            kwargs[key] = value
-        else:
-            kwargs[key] = to_si(value, unit or "", name=f"[{where}] {key}")
-    for req in ("n_teeth", "module", "face_width"):
-        if req not in kwargs:
-            raise ConfigError(f"[{where}] is missing the required key {req!r}")
+    """Build a :class:`SpurGear` from a TOML table with unit strings.
+
+    Parameters
+    ----------
+    table
+        The ``[pinion]`` or ``[gear]`` table (keys of :data:`GEAR_SCHEMA`).
+    where
+        The table's name (``"pinion"``), for messages.
+
+    Returns
+    -------
+    SpurGear
+
+    Raises
+    ------
+    ConfigError
+        Unknown or missing keys, values without units or of the wrong kind.
+    GeometryError
+        A gear that cannot be cut (see :class:`SpurGear`).
+    """
+    kwargs = parse_table(table, GEAR_SCHEMA, where=f"[{where}]", required=("n_teeth", "module", "face_width"))
     try:
         return SpurGear(**kwargs)
     except GeardynError as exc:
         raise type(exc)(f"[{where}] {exc}") from None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Config:
     """A parsed preset or configuration file.
 
-    ``raw`` keeps the whole TOML document; ``pair`` is built eagerly so that geometry errors
-    surface when the file is read.
+    ``raw`` keeps the whole TOML document; ``pair`` and ``faults`` are built eagerly so that
+    geometry and fault errors surface when the file is read. Two configs are equal when
+    their SI inputs are (:attr:`fingerprint`), whatever their name, comments or spelling
+    of units.
+
+    Parameters
+    ----------
+    name, summary
+        The document's ``name`` and ``summary`` (or the file's stem and "").
+    source
+        Where it was read from (``"preset classic-19-48"`` or the file path), for messages.
+    raw
+        The TOML document.
+    text
+        The TOML text, stored with results.
+
+    Raises
+    ------
+    ConfigError
+        Missing or bad tables.
+    GeometryError, PitGeometryError
+        A pair or a fault that does not fit.
     """
 
     name: str
@@ -74,33 +103,95 @@ class Config:
 
     def __post_init__(self) -> None:
         self.pair  # noqa: B018 - validate eagerly
+        self.stiffness_options  # noqa: B018
+        self.faults  # noqa: B018
 
     @cached_property
     def pair(self) -> GearPair:
+        """The gear pair of ``[pinion]``, ``[gear]`` and ``[pair]``."""
         for section in ("pinion", "gear"):
             if not isinstance(self.raw.get(section), dict):
                 raise ConfigError(f"{self.source}: missing table [{section}]")
         pinion = gear_from_mapping(self.raw["pinion"], where="pinion")
         gear = gear_from_mapping(self.raw["gear"], where="gear")
-        pair_table = self.raw.get("pair", {})
-        unknown = sorted(set(pair_table) - {"centre_distance"})
-        if unknown:
-            raise ConfigError(f"[pair] has unknown key(s) {', '.join(unknown)}; allowed: centre_distance")
-        a = pair_table.get("centre_distance")
-        a_si = None if a is None else to_si(a, "m", name="[pair] centre_distance")
-        return GearPair(pinion, gear, centre_distance=a_si)
+        a = parse_table(self.table("pair"), PAIR_SCHEMA, where="[pair]").get("centre_distance")
+        return GearPair(pinion, gear, centre_distance=a)
+
+    @cached_property
+    def stiffness_options(self) -> dict[str, Any]:
+        """The :func:`~geardyn.stiffness.mesh_stiffness` options the ``[stiffness]`` table sets."""
+        from geardyn.stiffness.mesh import stiffness_options
+
+        return stiffness_options(self.table("stiffness"), source=self.source)
+
+    @cached_property
+    def faults(self):
+        """The faults of the ``[[pits]]`` and ``[[faults]]`` tables, validated together
+        (a :class:`~geardyn.stiffness.faults.registry.FaultSet`; empty when healthy)."""
+        from geardyn.stiffness.faults.registry import FaultSet, fault_sources_from_document
+
+        if "pits" not in self.raw and "faults" not in self.raw:
+            return FaultSet()
+        return FaultSet.combine(fault_sources_from_document(self.raw, self.pair, source=self.source), self.pair)
+
+    @cached_property
+    def dynamics(self):
+        """The :class:`~geardyn.dynamics.DynamicsParameters` of the ``[dynamics]`` table.
+
+        Raises
+        ------
+        ConfigError
+            No ``[dynamics]`` table, or bad keys (see :func:`geardyn.dynamics.from_mapping`).
+        """
+        from geardyn.dynamics.model import from_mapping
+
+        return from_mapping(self.table("dynamics"), where=f"{self.source} [dynamics]")
 
     def table(self, name: str) -> Mapping[str, Any]:
-        """An optional top-level table (``{}`` when absent)."""
+        """An optional top-level table (``{}`` when absent).
+
+        Parameters
+        ----------
+        name
+            The table's name (``"stiffness"``).
+
+        Returns
+        -------
+        Mapping
+
+        Raises
+        ------
+        ConfigError
+            ``name`` is not a table.
+        """
         value = self.raw.get(name, {})
         if not isinstance(value, dict):
             raise ConfigError(f"{self.source}: [{name}] must be a table")
         return value
 
+    def fingerprint_data(self) -> dict[str, Any]:
+        """The SI inputs (pair, stiffness options, dynamics parameters if any, faults)."""
+        dynamics = self.dynamics if "dynamics" in self.raw else None
+        return {"pair": self.pair, "stiffness": self.stiffness_options, "dynamics": dynamics,
+                "faults": self.faults}
+
+    @cached_property
+    def fingerprint(self) -> str:
+        """Stable content hash of :meth:`fingerprint_data` (SHA-256 hex, :mod:`geardyn.fingerprint`)."""
+        from geardyn.fingerprint import fingerprint
+
+        return fingerprint(self)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Config) and self.fingerprint == other.fingerprint
+
+    def __hash__(self) -> int:
+        return hash(self.fingerprint)
+
 
 # what a configuration file may contain at its top level; each stage checks its own table
 TOP_LEVEL = {"name": str, "summary": str, "pinion": dict, "gear": dict, "pair": dict,
-             "stiffness": dict, "dynamics": dict, "pits": list}
+             "stiffness": dict, "dynamics": dict, "pits": list, "faults": list}
 
 
 def _parse(text: str, source: str, default_name: str) -> Config:

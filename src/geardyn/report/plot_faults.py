@@ -147,7 +147,7 @@ def plot_tooth_face(pits, pair, *, gear: str = "pinion", tooth: int = 0, ax=None
     from geardyn.stiffness.faults.seed_cases import pitch_height
 
     ax = _axes(ax, figsize=(6.0, 3.2))
-    g = pair.pinion if gear == "pinion" else pair.gear
+    g = pair.side(gear)
     L = g.face_width * 1e3
     x_lo, x_hi = g.form_height * 1e3, g.tip_height * 1e3
     a_lo, a_hi = (v * 1e3 for v in active_band(pair, gear=gear))

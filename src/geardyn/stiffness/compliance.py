@@ -279,7 +279,7 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ToothCompliance:
     """Compliance components of one tooth along its contact path, m/N (arrays)."""
 

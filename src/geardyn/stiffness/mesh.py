@@ -27,39 +27,74 @@ import numpy as np
 
 from geardyn.errors import ConfigError, GeometryError, ParameterError
 from geardyn.geometry import GearPair
+from geardyn.schema import Key, parse_table
 from geardyn.stiffness.compliance import ToothCompliance, hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.base import ToothFault
 
-__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffness_options"]
+__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffness_from_config", "stiffness_options"]
 
 # memory guards: ~0.5 GB of table arrays, ~1 GB of quadrature temporaries at the most
 MAX_TABLE_ENTRIES = 20_000_000
 MAX_QUADRATURE_NODES = 10_000_000
 
-# keys of a config's [stiffness] table: mesh_stiffness keyword options and their types
+# keys of a config's [stiffness] table: mesh_stiffness keyword options (geardyn.schema)
+SCHEMA = {"foundation": Key(kind="bool"), "samples_per_mesh": Key(kind="int"), "quad_order": Key(kind="int")}
 OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
 
 
 def stiffness_options(table: dict, *, source: str = "config") -> dict[str, Any]:
     """Keyword options of :func:`mesh_stiffness` from a config's ``[stiffness]`` table.
 
+    Parameters
+    ----------
+    table
+        The ``[stiffness]`` table (keys of :data:`SCHEMA`).
+    source
+        The file or preset name, for messages.
+
+    Returns
+    -------
+    dict
+        The options the table sets (the others are left to :func:`mesh_stiffness`'s defaults).
+
     Raises
     ------
     ConfigError
         For an unknown key or a value of the wrong type.
     """
-    unknown = sorted(set(table) - set(OPTION_TYPES))
-    if unknown:
-        raise ConfigError(
-            f"{source}: [stiffness] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(OPTION_TYPES)}"
-        )
-    options: dict[str, Any] = {}
-    for key, kind in OPTION_TYPES.items():
-        if key in table:
-            if type(table[key]) is not kind:  # bool is an int subclass: compare exactly
-                raise ConfigError(f"{source}: [stiffness] {key}={table[key]!r} must be a {kind.__name__}")
-            options[key] = table[key]
-    return options
+    return parse_table(table, SCHEMA, where=f"{source}: [stiffness]")
+
+
+def stiffness_from_config(config, *, faults=None, **options) -> "MeshStiffness":
+    """The mesh-stiffness table of a configuration (:class:`geardyn.presets.Config`).
+
+    Parameters
+    ----------
+    config
+        The configuration: its pair, its ``[stiffness]`` options and its faults.
+    faults
+        Faults to apply instead of the configuration's (``None``: ``config.faults``; ``()``:
+        the healthy pair).
+    **options
+        :func:`mesh_stiffness` options overriding the ``[stiffness]`` table (``None`` values
+        are ignored, so parsed command-line flags can be passed as they are).
+
+    Returns
+    -------
+    MeshStiffness
+
+    Raises
+    ------
+    ConfigError, ParameterError, GeometryError
+        As :func:`stiffness_options` and :func:`mesh_stiffness`.
+    """
+    merged = {**config.stiffness_options, **{k: v for k, v in options.items() if v is not None}}
+    return mesh_stiffness(config.pair, faults=config.faults if faults is None else faults, **merged)
+
+
+def _freeze(arr) -> None:
+    if isinstance(arr, np.ndarray):
+        arr.setflags(write=False)
 
 
 def natural_period_cycles(pair: GearPair, faults: Sequence[ToothFault]) -> int:
@@ -79,7 +114,7 @@ def natural_period_cycles(pair: GearPair, faults: Sequence[ToothFault]) -> int:
     return math.lcm(z1, z2)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MeshStiffness:
     """A TVMS table over one period of pinion rotation.
 
@@ -132,6 +167,35 @@ class MeshStiffness:
     options: dict[str, Any] = field(default_factory=dict)
     faults: tuple = ()
     wall_time_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        # results are values: their arrays cannot be changed behind the back of a cache
+        for name in ("angle", "k", "pair_index", "pinion_tooth", "gear_tooth", "k_pair", "local_angle"):
+            _freeze(getattr(self, name))
+        for arr in self.healthy_compliance.values():
+            _freeze(arr)
+
+    def fingerprint_data(self) -> dict[str, Any]:
+        """The SI inputs the table is computed from: pair, faults, model options, period."""
+        return {"pair": self.pair, "faults": list(self.faults), "options": self.options,
+                "n_mesh_cycles": self.n_mesh_cycles}
+
+    @property
+    def fingerprint(self) -> str:
+        """Stable content hash of :meth:`fingerprint_data` (SHA-256 hex, :mod:`geardyn.fingerprint`)."""
+        from geardyn.fingerprint import fingerprint
+
+        cached = self.__dict__.get("_fingerprint")
+        if cached is None:
+            cached = fingerprint(self)
+            self.__dict__["_fingerprint"] = cached
+        return cached
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, MeshStiffness) and self.fingerprint == other.fingerprint
+
+    def __hash__(self) -> int:
+        return hash(self.fingerprint)
 
     @property
     def contact_count(self) -> np.ndarray:
@@ -295,7 +359,7 @@ def mesh_stiffness(
         raise ParameterError(f"samples_per_mesh={samples_per_mesh} must be >= 8")
     if isinstance(quad_order, bool) or not isinstance(quad_order, (int, np.integer)) or quad_order < 2:
         raise ParameterError(f"quad_order={quad_order!r} is not an integer >= 2")
-    faults = tuple(faults)
+    faults = faults if isinstance(faults, tuple) else tuple(faults)  # a FaultSet keeps its provenance
     z = {"pinion": pair.pinion.n_teeth, "gear": pair.gear.n_teeth}
     gears = {"pinion": pair.pinion, "gear": pair.gear}
     for f in faults:

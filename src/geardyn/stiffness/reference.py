@@ -116,7 +116,7 @@ def reference_mesh_stiffness(
     def gaps(side: str, index: int, m: int) -> tuple[list[tuple[float, float]], float]:
         """Lost contact-line intervals (z) of one tooth at local sample m, and added widths."""
         s = pair.contact_start + pair.pinion.base_radius * m * step
-        gear = pair.pinion if side == "pinion" else pair.gear
+        gear = pair.side(side)
         roll = s / gear.base_radius if side == "pinion" else (pair.line_of_action_length - s) / gear.base_radius
         alpha = gear.base_half_angle - roll
         x = np.array([float(gear.height_of_param(alpha))])

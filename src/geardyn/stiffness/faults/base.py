@@ -24,7 +24,7 @@ __all__ = ["GearSide", "SectionLoss", "ToothFault", "section_properties"]
 GearSide = Literal["pinion", "gear"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SectionLoss:
     """Material a fault removes from the tooth section at given heights (arrays, SI).
 

@@ -29,11 +29,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from numbers import Integral, Real
+from numbers import Integral
 from typing import Iterable, Sequence
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import PitGeometryError
 from geardyn.geometry import GearPair, SpurGear
 from geardyn.stiffness.faults.base import GearSide, SectionLoss
@@ -55,15 +56,13 @@ _SIDES = ("pinion", "gear")
 
 
 def _finite(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(float(value)):
-        raise PitGeometryError(f"pit {name}={value!r} is not a finite number")
-    return float(value)
+    return check_number(f"pit {name}", value, error=PitGeometryError)
 
 
 def _side_gear(pair: GearPair, gear: GearSide) -> SpurGear:
     if gear not in _SIDES:
         raise PitGeometryError(f"pit gear={gear!r} must be 'pinion' or 'gear'")
-    return pair.pinion if gear == "pinion" else pair.gear
+    return pair.side(gear)
 
 
 # --- flank coordinates: height <-> radius <-> roll angle <-> meshing-cycle phase ---------------
@@ -102,7 +101,7 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
 
 def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
     """Height (m) of the flank point of ``gear`` at the pitch point."""
-    g = pair.pinion if gear == "pinion" else pair.gear
+    g = _side_gear(pair, gear)
     roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
     return float(g.height_of_param(g.param_of_roll(roll)))
 
@@ -195,10 +194,8 @@ class Pit:
         for name in ("height", "z", "radius", "depth"):
             object.__setattr__(self, name, _finite(name, getattr(self, name)))
         object.__setattr__(self, "tooth", int(self.tooth))
-        if self.radius <= 0:
-            raise PitGeometryError(f"pit radius={self.radius!r} m must be > 0")
-        if self.depth < 0:
-            raise PitGeometryError(f"pit depth={self.depth!r} m must be >= 0")
+        check_number("pit radius", self.radius, bound="positive", unit="m", error=PitGeometryError)
+        check_number("pit depth", self.depth, bound="non_negative", unit="m", error=PitGeometryError)
 
     # --- the ToothFault protocol ---------------------------------------------------------
     def validate(self, gear: SpurGear) -> None:
@@ -382,6 +379,33 @@ class Pit:
         if isinstance(gear, GearPair):
             return _side_gear(gear, self.gear)
         return gear
+
+    def to_dict(self) -> dict:
+        """JSON-ready, SI, units in the keys: ``kind`` ("pit"), ``gear``, ``tooth``,
+        ``height_m``, ``z_m``, ``radius_m``, ``depth_m``."""
+        return {"kind": "pit", "gear": self.gear, "tooth": self.tooth, "height_m": self.height, "z_m": self.z,
+                "radius_m": self.radius, "depth_m": self.depth}
+
+    @classmethod
+    def from_dict(cls, data) -> "Pit":
+        """The pit of :meth:`to_dict`'s output.
+
+        Parameters
+        ----------
+        data
+            A mapping with the keys of :meth:`to_dict`.
+
+        Returns
+        -------
+        Pit
+
+        Raises
+        ------
+        PitGeometryError
+            Bad values (see the class).
+        """
+        return cls(str(data["gear"]), int(data["tooth"]), data["height_m"], data["z_m"], data["radius_m"],
+                   data["depth_m"])
 
     def describe(self) -> str:
         """One-line summary with lengths in mm."""

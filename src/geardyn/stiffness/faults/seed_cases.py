@@ -87,7 +87,7 @@ def timing_class(phase: float | None) -> str:
     return "early" if phase < 1 / 3 else ("middle" if phase < 2 / 3 else "late")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SeedCase:
     """One pitted case: its layout, full-revolution table and damage summary."""
 
@@ -97,7 +97,7 @@ class SeedCase:
     summary: dict[str, Any] = field(repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Fig3Data:
     """Everything the seed's Fig. 3 and Tables 2–3 show, computed.
 
@@ -145,7 +145,7 @@ def fig3_data(
 
         pair = load_preset("classic-19-48").pair
     options = dict(samples_per_mesh=samples_per_mesh, foundation=foundation)
-    period = pair.pinion.n_teeth if gear == "pinion" else pair.gear.n_teeth  # a revolution of it
+    period = pair.side(gear).n_teeth  # a revolution of it
     healthy_one = mesh_stiffness(pair, **options)
     healthy = mesh_stiffness(pair, n_mesh_cycles=period, **options)
 
@@ -173,7 +173,7 @@ def fig3_data(
         )
         for d in depths
     }
-    width = (pair.pinion if gear == "pinion" else pair.gear).face_width
+    width = pair.side(gear).face_width
     width_cases = {
         float(f): case(
             f"width {f:.2f} L",

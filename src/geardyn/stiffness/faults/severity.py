@@ -98,7 +98,7 @@ def pitting_severity(pits, pair: GearPair, *, gear: GearSide = "pinion", tooth: 
     band. Pits are assumed not to overlap (:func:`validate_pits` rejects overlaps).
     """
     lo, hi = active_band(pair, gear=gear)
-    width = (pair.pinion if gear == "pinion" else pair.gear).face_width
+    width = pair.side(gear).face_width
     area = 0.0
     for p in pits:
         if p.gear == gear and p.tooth == tooth:
@@ -106,7 +106,7 @@ def pitting_severity(pits, pair: GearPair, *, gear: GearSide = "pinion", tooth: 
     return area / (width * (hi - lo))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SeverityGrid:
     """The cell grid of the deterministic severity layout (all lengths m).
 
@@ -149,7 +149,7 @@ def _check_options(n_rows, fill, depth_ratio):
 
 def _grid(pair: GearPair, gear: str, n_rows: int, fill: float) -> SeverityGrid:
     lo, hi = active_band(pair, gear=gear)
-    width = (pair.pinion if gear == "pinion" else pair.gear).face_width
+    width = pair.side(gear).face_width
     ch = (hi - lo) / n_rows
     n_cols = max(1, math.floor(width / ch * (1 + 1e-12)))
     cw = width / n_cols
