@@ -252,13 +252,13 @@ def test_severity_json_and_csv(tmp_path, capsys):
     # the damaged table covers one pinion revolution; the healthy figures stay those of the healthy mesh
     assert res["n_mesh_cycles"] == 19
     assert res["period_rad"] == pytest.approx(2 * math.pi, rel=1e-12)
-    assert res["k_mean_N_per_m"] == pytest.approx(healthy.mean, rel=1e-12)
-    # damage_summary's keys, from the same computation as the library's (round-off only)
-    assert res["k_mean_damaged_N_per_m"] == pytest.approx(damaged.mean, rel=1e-12)
-    assert res["k_min_damaged_N_per_m"] == pytest.approx(damaged.min, rel=1e-12)
+    assert res["healthy_k_mean_N_per_m"] == pytest.approx(healthy.mean, rel=1e-12)
+    # k_* describe the table computed (the damaged one), from the same computation as the library's
+    assert res["k_mean_N_per_m"] == pytest.approx(damaged.mean, rel=1e-12)
+    assert res["k_min_N_per_m"] == pytest.approx(damaged.min, rel=1e-12)
     assert res["damaged_gear"] == "pinion" and res["damaged_tooth"] == 0
     # pits remove material: the damaged mesh is softer (strict physical inequality)
-    assert res["k_mean_damaged_N_per_m"] < res["k_mean_N_per_m"]
+    assert res["k_mean_N_per_m"] < res["healthy_k_mean_N_per_m"]
     assert res["max_loss_percent"] > 0
     assert res["wall_time_healthy_s"] > 0 and res["wall_time_s"] > 0
     with out.open() as fh:
@@ -367,10 +367,10 @@ def test_netcdf_out_and_faults_in_json(tmp_path, capsys):
     assert main(["stiffness", "--preset", "classic-19-48", "--severity", "25%", "--out", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["n_faults"] == len(summary["faults"]) == 12
-    assert {"gear", "tooth", "height", "z", "radius", "depth"} <= set(summary["faults"][0])
+    assert set(summary["faults"][0]) == {"kind", "gear", "tooth", "height_m", "z_m", "radius_m", "depth_m"}
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         assert ds["k"].attrs["units"] == "N/m" and ds.sizes["angle"] == 19 * 200
         # the file's damaged minimum is the JSON's, to the digit (same array)
-        assert float(ds["k"].min()) == summary["k_min_damaged_N_per_m"]
+        assert float(ds["k"].min()) == summary["k_min_N_per_m"]
     assert main(["stiffness", "--preset", "classic-19-48", "--out", str(tmp_path / "k.txt")]) == 2
     assert not (tmp_path / "k.txt").exists()

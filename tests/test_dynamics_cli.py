@@ -37,7 +37,7 @@ def test_simulate_json(capsys):
     assert math.isclose(data["mesh_frequency_Hz"], 1500 / 60 * 19)
     # the mean DTE is the static deflection under the mean stiffness within the TVMS spread
     r_b1 = 0.0285666556718916
-    static = 20.0 / (r_b1 * data["mean_mesh_stiffness_N_per_m"])
+    static = 20.0 / (r_b1 * data["k_mean_N_per_m"])
     assert 0.7 * static < data["mean_dte_m"] < 1.3 * static
 
 

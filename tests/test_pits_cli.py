@@ -122,7 +122,7 @@ def test_stiffness_command_json_and_errors(capsys):
     code = main(["stiffness", "--preset", "classic-19-48", "--samples-per-mesh", "20", "--severity", "25%", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert code == 0
-    for key in ("max_loss_percent", "k_min_damaged_N_per_m", "k_mean_damaged_N_per_m", "damaged_window_deg",
+    for key in ("max_loss_percent", "k_min_N_per_m", "healthy_k_mean_N_per_m", "damaged_window_deg",
                 "loss_timing_fraction"):
         assert key in out
     code = main(["stiffness", "--preset", "classic-19-48", "--pit", "height=1mm,radius=1mm,depth=0.1mm"])

@@ -104,8 +104,8 @@ def test_summary_keys_and_values(classic_pair, healthy):
     k0 = np.tile(healthy.k, 19)
     loss = (k0 - dam.k) / k0
     assert s["max_loss_percent"] == pytest.approx(100 * loss.max(), rel=1e-12)
-    assert s["k_min_damaged_N_per_m"] == pytest.approx(dam.k.min(), rel=1e-15)
-    assert s["k_mean_damaged_N_per_m"] == pytest.approx(dam.k.mean(), rel=1e-15)
+    assert s["k_min_N_per_m"] == pytest.approx(dam.k.min(), rel=1e-15)
+    assert s["k_mean_N_per_m"] == pytest.approx(dam.k.mean(), rel=1e-15)
     assert s["mean_loss_percent"] == pytest.approx(100 * (k0.mean() - dam.k.mean()) / k0.mean(), rel=1e-9)
     start = math.degrees(4 * classic_pair.mesh_angle)
     assert s["damaged_window_deg"] == pytest.approx([start, start + math.degrees(classic_pair.contact_angle)], rel=1e-12)

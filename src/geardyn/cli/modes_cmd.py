@@ -22,6 +22,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from geardyn.dynamics.build import model_from_config
+    from geardyn.dynamics.summary import modes_summary
 
     t0 = time.perf_counter()
     config, name = common.load_source(args)
@@ -29,7 +30,7 @@ def run(args) -> int:
     faults = common.faults_from_args(args, config)
     model = model_from_config(config, faults=faults)
     res = model.modal
-    out = {"source": name, "n_faults": len(faults), **res.to_dict(), "wall_time_s": time.perf_counter() - t0}
+    out = {**modes_summary(model, source=name), "wall_time_s": time.perf_counter() - t0}
     if args.plot is not None:
         from geardyn.io import atomic_path
         from geardyn.report.plot_dynamics import plot_campbell
@@ -48,8 +49,7 @@ def run(args) -> int:
     from geardyn.dynamics import DOF_NAMES
 
     print("  mode  f_n [Hz]   zeta     largest kinetic-energy share")
-    # share of modal kinetic energy per DOF: M_jj φ_j² sums to 1 for mass-normalised shapes
-    energy = np.diag(model.mass_matrix)[:, None] * res.mode_shapes**2
+    energy = res.energy_shares
     for i, (f, z) in enumerate(zip(res.natural_frequencies, res.damping_ratios)):
         j = int(np.argmax(energy[:, i]))
         zeta = f"{z:7.4f}" if z < 1 else f"{z:7.4g}"

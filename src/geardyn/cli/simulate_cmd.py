@@ -6,7 +6,6 @@ NetCDF file is written atomically, so a failed run leaves no file behind.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import sys
 import time
@@ -101,39 +100,18 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
+    from geardyn.dynamics.summary import simulation_summary
     from geardyn.stiffness.mesh import stiffness_from_config
 
     table = stiffness_from_config(config, faults=faults, samples_per_mesh=args.samples_per_mesh)
+    healthy = stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh) if faults else table
     model = model_from_config(config, stiffness=table)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
                       stiffness_angle=args.stiffness_angle,
                       progress=progress)
-    summary = {
-        "source": name,
-        "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
-        "duration_s": float(f"{duration:.12g}"),  # as requested
-        # the record holds a whole number of samples: n/fs, without round-off noise
-        "record_length_s": float(f"{result.sampling.duration:.12g}"),
-        **result.summary(),
-        "natural_frequencies_Hz": [float(f) for f in modal.natural_frequencies],
-        "damping_ratios": [float(z) for z in modal.damping_ratios],
-        "mean_mesh_stiffness_N_per_m": model.mean_stiffness,
-        "n_faults": len(faults),
-        "faults": [dataclasses.asdict(f) for f in faults],  # SI, so the run can be repeated
-        "samples_per_mesh": result.sampling.samples_per_mesh,
-        "n_mesh_cycles": model.n_mesh_cycles,
-    }
-    if faults:
-        from geardyn.stiffness.faults.summary import damage_summary
-
-        damage = damage_summary(table, stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh))
-        clash = sorted(set(damage) & set(summary))
-        if clash:
-            raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")
-        summary.update(damage)
-    summary["wall_time_s"] = result.wall_time
+    summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
     if args.out is not None:
         result.save(args.out)
         summary["out"] = args.out

@@ -46,8 +46,13 @@ class ModalResult:
         (5,) sqrt(λa λb)/2π of the eigenvalue pair assigned to each mode, Hz.
     eigenvalues
         (10,) complex eigenvalues of the reduced state matrix, 1/s, sorted by |λ|.
-    mesh_frequency_per_rpm
-        z1/60, Hz per rpm of the pinion.
+    n_teeth_pinion
+        z1 (n·f_mesh = n z1 rpm/60).
+    mean_stiffness
+        The mesh stiffness linearised at, N/m.
+    energy_shares
+        (6, 5) share of each DOF in each mode's kinetic energy, M_jj φ_jm² (columns sum to 1
+        for the mass-normalised shapes of a diagonal M).
     """
 
     natural_frequencies: np.ndarray
@@ -57,9 +62,11 @@ class ModalResult:
     eigenvalues: np.ndarray = field(repr=False)
     n_teeth_pinion: int
     mean_stiffness: float
+    energy_shares: np.ndarray = field(repr=False, default=None)
 
     def __post_init__(self) -> None:
-        for name in ("natural_frequencies", "mode_shapes", "damping_ratios", "damped_natural_frequencies", "eigenvalues"):
+        for name in ("natural_frequencies", "mode_shapes", "damping_ratios", "damped_natural_frequencies", "eigenvalues",
+                     "energy_shares"):
             arr = getattr(self, name)
             if isinstance(arr, np.ndarray):
                 arr.setflags(write=False)
@@ -88,14 +95,26 @@ class ModalResult:
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (``overdamped``: the 1-based numbers of the modes with ζ ≥ 1)."""
+        """JSON-ready summary (the modal part of ``geardyn modes --json``, docs/json.md).
+
+        Returns
+        -------
+        dict
+            ``natural_frequencies_Hz``, ``damping_ratios``, ``overdamped`` (1-based numbers
+            of the modes with ζ ≥ 1), ``mode_shapes`` and ``energy_shares`` (per DOF name, one
+            value per mode), ``max_abs_eigenvalue_per_s``, ``k_mean_N_per_m`` (the stiffness
+            linearised at) and ``critical_speeds``.
+        """
+        shares = self.energy_shares
         return {
             "natural_frequencies_Hz": [float(x) for x in self.natural_frequencies],
             "damping_ratios": [float(x) for x in self.damping_ratios],
             "overdamped": [i + 1 for i in np.flatnonzero(self.overdamped).tolist()],  # 1-based modes
             "mode_shapes": {name: [float(x) for x in row] for name, row in zip(DOF_NAMES, self.mode_shapes)},
+            "energy_shares": None if shares is None
+            else {name: [float(x) for x in row] for name, row in zip(DOF_NAMES, shares)},
             "max_abs_eigenvalue_per_s": self.max_abs_eigenvalue,
-            "mean_stiffness_N_per_m": self.mean_stiffness,
+            "k_mean_N_per_m": self.mean_stiffness,
             "critical_speeds": self.critical_speeds(),
         }
 
@@ -152,4 +171,6 @@ def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) 
         eigenvalues=lam,
         n_teeth_pinion=model.n_teeth_pinion,
         mean_stiffness=k,
+        # share of modal kinetic energy per DOF: M_jj φ_j² sums to 1 for mass-normalised shapes
+        energy_shares=np.diag(model.mass_matrix)[:, None] * shapes**2,
     )

@@ -248,9 +248,11 @@ class GearDynamicsModel:
         Pinion rotation (rad) after which the table repeats.
     samples_per_mesh, n_mesh_cycles
         Table points per mesh cycle; mesh cycles per table period.
-    config_toml, description
+    config_toml, description, provenance
         Provenance stored with results (the configuration's TOML text; a free-form
-        description of faults etc.). They do not enter the computation.
+        description of faults etc.; a JSON-ready record of the gear pair, the faults and
+        how they were made, and the stiffness options, with units in its keys). They do not
+        enter the computation, the fingerprint or ``==``.
 
     Notes
     -----
@@ -269,6 +271,7 @@ class GearDynamicsModel:
     n_mesh_cycles: int
     config_toml: str | None = field(default=None, repr=False, compare=False)
     description: str = field(default="", compare=False)
+    provenance: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.params, DynamicsParameters):
@@ -325,9 +328,33 @@ class GearDynamicsModel:
                    config_toml: str | None = None, description: str = "") -> GearDynamicsModel:
         """Assemble the model from a gear pair, parameters and a mesh-stiffness table.
 
-        ``pair`` needs ``pinion.base_radius``, ``gear.base_radius``, ``pinion.n_teeth``;
-        ``table`` the fields of :class:`StiffnessTable`.
+        Parameters
+        ----------
+        pair
+            The :class:`~geardyn.geometry.GearPair` (base radii, teeth).
+        params
+            Lumped parameters.
+        table
+            The fields of :class:`StiffnessTable`; a
+            :class:`~geardyn.stiffness.MeshStiffness` also gives its faults and options to
+            :attr:`provenance`.
+        config_toml, description
+            Provenance stored with results.
+
+        Returns
+        -------
+        GearDynamicsModel
         """
+        from geardyn.provenance import pair_dict
+
+        provenance: dict[str, Any] = {"pair": pair_dict(pair)}
+        if hasattr(table, "faults") and hasattr(table, "options"):
+            from geardyn.stiffness.summary import faults_summary
+
+            f = faults_summary(table.faults)
+            provenance["faults"] = {"faults": f["faults"], "sources": f["fault_sources"]}
+            provenance["stiffness_options"] = dict(table.options)
+            provenance["stiffness_fingerprint"] = table.fingerprint
         return cls(
             params=params,
             pinion_base_radius=float(pair.pinion.base_radius),
@@ -340,6 +367,7 @@ class GearDynamicsModel:
             n_mesh_cycles=int(table.n_mesh_cycles),
             config_toml=config_toml,
             description=description,
+            provenance=provenance,
         )
 
     # --- derived scalars ---------------------------------------------------------------------

@@ -244,7 +244,7 @@ def table3(data: Fig3Data) -> list[dict[str, Any]]:
                     "max_loss_percent": s["max_loss_percent"],
                     "window_mean_loss_percent": s["window_mean_loss_percent"],
                     "mean_loss_percent": s["mean_loss_percent"],
-                    "k_min_N_per_m": s["k_min_damaged_N_per_m"],
+                    "k_min_N_per_m": s["k_min_N_per_m"],
                 }
             )
     return rows

@@ -1,9 +1,10 @@
 """Compare a damaged TVMS table with the healthy one: loss, where and when it happens.
 
-:func:`damage_summary` returns a flat dict of JSON-ready numbers; its keys are added as-is
-to the JSON object of ``geardyn stiffness --json`` (the CLI contract), so keys carry their
-units (``_N_per_m``, ``_percent``, ``_deg``), never change meaning and never repeat a key of
-the healthy summary (``k_min_N_per_m``, ``n_mesh_cycles``, ...).
+:func:`damage_summary` returns a flat dict of JSON-ready numbers; its keys are part of
+the JSON objects of ``geardyn stiffness --json`` and ``geardyn simulate --json``
+(docs/json.md), so keys carry their units (``_N_per_m``, ``_percent``, ``_deg``) and never
+change meaning: ``k_*_N_per_m`` describe the table computed, ``healthy_k_*_N_per_m`` the
+healthy one.
 """
 
 from __future__ import annotations
@@ -109,6 +110,21 @@ def _window_stats(damaged: MeshStiffness, loss: np.ndarray, start: float) -> dic
 def damage_summary(damaged: MeshStiffness, healthy: MeshStiffness) -> dict[str, Any]:
     """Loss figures of a damaged TVMS table against the healthy one.
 
+    A healthy table compared with itself gives the same keys with zero losses (and ``None``
+    phases), so a loop over severities, 0 included, always meets the same keys.
+
+    Parameters
+    ----------
+    damaged
+        The damaged table (or a healthy one).
+    healthy
+        The healthy table of the same pair and options.
+
+    Raises
+    ------
+    ParameterError
+        Tables that cannot be compared (see :func:`tiled_healthy`).
+
     The healthy table is tiled to the damaged period and compared sample by sample (both are
     on the same grid: same pair, ``samples_per_mesh`` and model options).
 
@@ -119,17 +135,17 @@ def damage_summary(damaged: MeshStiffness, healthy: MeshStiffness) -> dict[str, 
             Largest local loss 100·(k_h − k_d)/k_h at one pinion angle, %.
         ``mean_loss_percent``
             Loss of the mean stiffness over the period, %.
-        ``k_min_damaged_N_per_m``, ``k_mean_damaged_N_per_m``, ``k_max_damaged_N_per_m``
-            Damaged table, N/m.
-        ``k_min_healthy_N_per_m``, ``k_mean_healthy_N_per_m``
-            Healthy table, N/m.
+        ``k_min_N_per_m``, ``k_mean_N_per_m``, ``k_max_N_per_m``
+            The damaged table, N/m (the same keys as every other summary's computed table).
+        ``healthy_k_min_N_per_m``, ``healthy_k_mean_N_per_m``, ``healthy_k_max_N_per_m``
+            The healthy table, N/m.
         ``damaged_gear``, ``damaged_tooth``
             The damaged tooth whose window holds the largest loss integral.
         ``damaged_window_deg``
             [start, end] pinion rotation (deg) of that tooth's first meshing window; ``end``
             may exceed the period, the table being periodic.
         ``max_loss_angle_deg``
-            Pinion rotation of the largest local loss, deg.
+            Pinion rotation of the largest local loss, deg (``None`` when nothing is lost).
         ``loss_timing_fraction``
             Loss-weighted mean phase within the window, 0 (engagement) .. 1 (release).
         ``loss_peak_fraction``, ``loss_onset_fraction``, ``loss_release_fraction``
@@ -151,12 +167,13 @@ def damage_summary(damaged: MeshStiffness, healthy: MeshStiffness) -> dict[str, 
     out: dict[str, Any] = {
         "max_loss_percent": 100.0 * float(max(loss[i_max], 0.0)),
         "mean_loss_percent": 100.0 * (float(np.mean(k0)) - damaged.mean) / float(np.mean(k0)),
-        "k_min_damaged_N_per_m": damaged.min,
-        "k_mean_damaged_N_per_m": damaged.mean,
-        "k_max_damaged_N_per_m": damaged.max,
-        "k_min_healthy_N_per_m": float(np.min(k0)),
-        "k_mean_healthy_N_per_m": float(np.mean(k0)),
-        "max_loss_angle_deg": math.degrees(float(damaged.angle[i_max])),
+        "k_min_N_per_m": damaged.min,
+        "k_mean_N_per_m": damaged.mean,
+        "k_max_N_per_m": damaged.max,
+        "healthy_k_min_N_per_m": float(np.min(k0)),
+        "healthy_k_mean_N_per_m": float(np.mean(k0)),
+        "healthy_k_max_N_per_m": float(np.max(k0)),
+        "max_loss_angle_deg": math.degrees(float(damaged.angle[i_max])) if loss[i_max] > 0 else None,
         "period_deg": math.degrees(damaged.period),
     }
     teeth = []

@@ -1,0 +1,119 @@
+"""Every command's --json object has exactly the keys docs/json.md documents.
+
+The schema is read from the tables of docs/json.md (one table per command, and one per kind
+of list entry); each command is run in-process on small inputs, healthy, at severity 0 and
+pitted, so that a key present for one input and missing for another fails the test.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from conftest import cli_json
+
+DOC = (Path(__file__).resolve().parents[1] / "docs" / "json.md").read_text(encoding="utf-8")
+
+
+def _sections() -> dict[str, str]:
+    parts = re.split(r"^## ", DOC, flags=re.M)[1:]
+    return {p.splitlines()[0].strip(): p for p in parts}
+
+
+def _keys(table_text: str) -> tuple[set[str], set[str]]:
+    """(required, optional) keys of the first markdown table in ``table_text``."""
+    required, optional = set(), set()
+    for line in table_text.splitlines():
+        if not line.startswith("| `"):
+            continue
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        names = re.findall(r"`([^`]+)`", cells[0])
+        (optional if "*optional*" in line else required).update(names)
+    return required, optional
+
+
+def command_keys(command: str) -> tuple[set[str], set[str]]:
+    return _keys(_sections()[f"`geardyn {command} --json`"])
+
+
+def entry_keys(name: str) -> set[str]:
+    text = _sections()["Entries of the lists"]
+    block = text.split(f"`{name}` (", 1)[1]
+    block = block.split("\n\n", 2)[1]  # the table after the caption
+    return _keys(block)[0]
+
+
+def check(obj: dict, command: str, present: set[str] = frozenset()) -> None:
+    required, optional = command_keys(command)
+    assert optional >= present
+    assert set(obj) == required | present, (set(obj) ^ (required | present))
+
+
+SPM = ["--samples-per-mesh", "24"]
+
+
+def test_presets(capsys):
+    check(cli_json(capsys, ["presets", "--json"]), "presets")
+
+
+@pytest.mark.parametrize("faults", [[], ["--severity", "0"], ["--severity", "20%"],
+                                    ["--pit", "tooth=2,phase=0.5,radius=0.5mm,depth=0.1mm,gear=gear"]],
+                         ids=["healthy", "severity0", "severity20", "gear-pit"])
+def test_stiffness(capsys, tmp_path, faults):
+    out = cli_json(capsys, ["stiffness", "--preset", "classic-19-48", *SPM, *faults, "--json"])
+    check(out, "stiffness")
+    if out["n_faults"]:
+        assert {tuple(sorted(e)) for e in out["faults"]} == {tuple(sorted(entry_keys("faults")))}
+        assert all(set(e) == entry_keys("damaged_teeth") for e in out["damaged_teeth"])
+        assert all(set(e) == entry_keys("fault_sources") for e in out["fault_sources"])
+    else:
+        assert out["max_loss_percent"] == 0 and out["mean_loss_percent"] == 0 and out["damaged_teeth"] == []
+
+
+def test_stiffness_optional_keys(capsys, tmp_path):
+    out = cli_json(capsys, ["stiffness", "--preset", "classic-19-48", *SPM, "--out", str(tmp_path / "k.nc"),
+                            "--plot", str(tmp_path / "k.png"), "--json"])
+    check(out, "stiffness", {"out", "plot"})
+
+
+@pytest.mark.parametrize("faults", [[], ["--severity", "0"], ["--severity", "20%"]],
+                         ids=["healthy", "severity0", "severity20"])
+def test_modes(capsys, faults):
+    out = cli_json(capsys, ["modes", "--preset", "classic-19-48", *faults, "--json"])
+    check(out, "modes")
+    assert all(set(e) == entry_keys("critical_speeds") for e in out["critical_speeds"])
+    for mode in range(5):  # kinetic-energy shares of a mass-normalised mode add up to 1 (round-off)
+        assert sum(v[mode] for v in out["energy_shares"].values()) == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("faults", [[], ["--severity", "0"], ["--severity", "20%"]],
+                         ids=["healthy", "severity0", "severity20"])
+def test_simulate(capsys, tmp_path, faults):
+    argv = ["simulate", "--preset", "classic-19-48", "--rpm", "1000", "--duration", "0.02", *SPM, *faults, "--json"]
+    check(cli_json(capsys, argv), "simulate")
+
+
+def test_simulate_optional_keys(capsys, tmp_path):
+    argv = ["simulate", "--preset", "classic-19-48", "--rpm", "1000", "--duration", "0.02", *SPM,
+            "--out", str(tmp_path / "r.nc"), "--plot", str(tmp_path / "r.png"), "--json"]
+    check(cli_json(capsys, argv), "simulate", {"out", "plot"})
+
+
+def test_mean_stiffness_has_one_key_everywhere(capsys):
+    """One quantity, one key: the mean mesh stiffness is k_mean_N_per_m in every command, same value."""
+    st = cli_json(capsys, ["stiffness", "--preset", "classic-19-48", *SPM, "--severity", "20%", "--json"])
+    mo = cli_json(capsys, ["modes", "--preset", "classic-19-48", "--severity", "20%", "--json"])
+    si = cli_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "1000", "--duration", "0.02", *SPM,
+                           "--severity", "20%", "--json"])
+    from geardyn.presets import load_preset
+    from geardyn.stiffness.faults.registry import FaultSet, severity_source
+    from geardyn.stiffness.mesh import stiffness_from_config
+
+    assert st["k_mean_N_per_m"] == si["k_mean_N_per_m"]  # the same table (samples_per_mesh 24), same mean
+    cfg = load_preset("classic-19-48")
+    faults = FaultSet.combine([severity_source(cfg.pair, "20%")], cfg.pair)
+    assert mo["k_mean_N_per_m"] == stiffness_from_config(cfg, faults=faults).mean  # modes: the default 200 per mesh
+    for obj in (st, mo, si):
+        assert not [k for k in obj if "stiffness_N_per_m" in k]  # the old names are gone
