@@ -42,7 +42,8 @@ def test_simulate_json(capsys):
 
 
 def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
-    from geardyn.dynamics import load_dataset, recompute
+    import geardyn
+    from geardyn.dynamics import DOF_NAMES, load_dataset, recompute
 
     out = tmp_path / "run.nc"
     data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "3000", "--duration", "0.03",
@@ -52,7 +53,16 @@ def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
     assert ds.attrs["solver"] == "march" and "[dynamics]" in ds.attrs["config_toml"]
     assert math.isclose(float(np.sqrt(np.mean(ds["dte"].values ** 2))), data["rms_dte_m"], rel_tol=1e-12)
     again = recompute(out)
-    np.testing.assert_allclose(again.dte, ds["dte"].values, rtol=0, atol=0)
+    run = geardyn.open_run(out)
+    # bit for bit, every channel: the file alone reproduces the run
+    for name in ("dte", "mesh_force", "mesh_stiffness"):
+        assert np.array_equal(getattr(again, name), ds[name].values), name
+    for i, dof in enumerate(DOF_NAMES):
+        assert np.array_equal(again.displacement[:, i], run[dof]), dof
+        assert np.array_equal(again.velocity[:, i], run[f"{dof}_dot"]), dof
+        assert np.array_equal(again.acceleration[:, i], run[f"{dof}_ddot"]), dof
+    assert len(run.faults) == data["n_faults"]
+    assert run.fault_sources[0]["where"] == "--severity '25%'"
 
 
 @pytest.mark.parametrize("argv,message", [

@@ -2,11 +2,61 @@
 
 The pipeline runs geometry → stiffness (healthy and faulted) → dynamics → signals →
 sensitivity/sweeps → report. Import the pieces from their sub-packages, e.g.
-``from geardyn.geometry import SpurGear, GearPair``.
+``from geardyn.geometry import SpurGear, GearPair``. Two entry points for result files sit
+here: :func:`open_run` and :func:`recompute`.
 """
 
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "open_run", "recompute"]
+
+
+def open_run(path):
+    """Read a simulated record (``.nc``) with everything the signal analysis needs.
+
+    See :func:`geardyn.dynamics.run.open_run` (imported on first use, so that ``import
+    geardyn`` stays fast).
+
+    Parameters
+    ----------
+    path
+        The file written by ``geardyn simulate --out`` or ``SimulationResult.save``.
+
+    Returns
+    -------
+    geardyn.dynamics.run.Run
+
+    Raises
+    ------
+    ConfigError
+        A missing file or one that is not a geardyn run.
+    """
+    from geardyn.dynamics.run import open_run as _open_run
+
+    return _open_run(path)
+
+
+def recompute(path):
+    """Run again the simulation stored in a record (``.nc``), bit for bit, from the file alone.
+
+    See :func:`geardyn.dynamics.results.recompute`.
+
+    Parameters
+    ----------
+    path
+        The file written by ``geardyn simulate --out`` or ``SimulationResult.save``.
+
+    Returns
+    -------
+    geardyn.dynamics.SimulationResult
+
+    Raises
+    ------
+    ConfigError
+        A missing file or one that is not a geardyn run.
+    """
+    from geardyn.dynamics.results import recompute as _recompute
+
+    return _recompute(path)

@@ -155,11 +155,45 @@ class SimulationResult:
             "config_toml": m.config_toml or "",
             "description": m.description,
             "rotation_convention": "theta* are deviations from the nominal rigid rotation Omega*t*v",
+            **self._self_description(),
         }
-        from geardyn import __version__
-
-        attrs["geardyn_version"] = __version__
         return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def _self_description(self) -> dict[str, Any]:
+        """Structured attributes (numbers with units in their names, JSON with units in its
+        keys) that let a reader use the file without geardyn: pair, faults, frequencies,
+        conventions, solver, software (:mod:`geardyn.provenance`)."""
+        from geardyn.dynamics.model import SCHEMA
+        from geardyn.provenance import DYNAMICS_CONVENTIONS, software
+        from geardyn.schema import schema_units
+
+        m, s = self.model, self.sampling
+        prov = dict(m.provenance)
+        z2 = prov.get("pair", {}).get("gear", {}).get("n_teeth")
+        pinion_hz = s.speed / (2 * np.pi)
+        out: dict[str, Any] = {
+            "pinion_shaft_Hz": pinion_hz,
+            "samples_per_mesh": s.samples_per_mesh,
+            "samples_per_pinion_rev": s.samples_per_mesh * m.n_teeth_pinion,
+            "dof_names_json": json.dumps(list(DOF_NAMES)),
+            "dof_units_json": json.dumps(list(DOF_UNITS)),
+            "mesh_vector_json": json.dumps(m.mesh_vector.tolist()),
+            "rigid_mode_json": json.dumps(m.rigid_mode.tolist()),
+            "conventions_json": json.dumps(DYNAMICS_CONVENTIONS, sort_keys=True),
+            "dynamics_parameters_units_json": json.dumps(
+                {k: u for k, u in schema_units(SCHEMA).items() if u is not None}, sort_keys=True),
+            "provenance_json": json.dumps(prov, sort_keys=True),
+            "pair_json": json.dumps(prov.get("pair"), sort_keys=True),
+            "faults_json": json.dumps(prov.get("faults", {"faults": [], "sources": []}), sort_keys=True),
+            "n_faults": len(prov.get("faults", {}).get("faults", [])),
+            "fingerprint": self.fingerprint,
+            "model_fingerprint": m.fingerprint,
+            **software(),
+        }
+        if z2 is not None:
+            out.update(n_teeth_gear=int(z2), gear_shaft_Hz=pinion_hz * m.n_teeth_pinion / z2,
+                       samples_per_gear_rev=s.samples_per_mesh * int(z2))
+        return out
 
     def save(self, path: str | Path) -> Path:
         """Write a NetCDF file (engine h5netcdf), atomically: never a half-written file."""
@@ -201,6 +235,7 @@ def model_from_dataset(ds) -> GearDynamicsModel:
         n_mesh_cycles=int(a["stiffness_n_mesh_cycles"]),
         config_toml=a.get("config_toml") or None,
         description=str(a.get("description", "")),
+        provenance=json.loads(a["provenance_json"]) if "provenance_json" in a else {},
     )
 
 
