@@ -30,7 +30,7 @@ def load_angles(pair: GearPair, side: str, n: int = 25) -> np.ndarray:
 
 
 def test_hertz_closed_form():
-    # physics.md §8 item 1: k_h(L = 16 mm, E = 2.068e11, nu = 0.3) = 2.8557e9 N/m (5 digits)
+    # k_h = pi E L / (4 (1 - nu^2)) (Yang & Lin 1987) at L = 16 mm, E = 2.068e11, nu = 0.3: 2.8557e9 N/m (5 digits)
     k = float(hertz_stiffness(16e-3, 2.068e11, 0.3))
     assert k == pytest.approx(2.8557e9, rel=5e-5)
     # and exactly pi E L / (4 (1 - nu^2)): pure arithmetic, round-off tolerance
@@ -49,7 +49,7 @@ def test_hertz_mixed_material():
 
 
 def tian_integrals(gear: SpurGear, a1: float) -> tuple[float, float, float]:
-    """Tian's closed integrands (physics.md §1.2), integrated by adaptive quad."""
+    """Tian's closed integrands (Tian 2004; Wu, Zuo & Parey 2008), integrated by adaptive quad."""
     a2, e, b, nu = gear.base_half_angle, gear.youngs_modulus, gear.face_width, gear.poisson_ratio
     upper = gear.root_param
 
@@ -86,7 +86,7 @@ def test_beam_form_equals_tian_integrands(classic_pair, z):
 
 
 def test_straight_root_closed_forms_against_quadrature(classic_pair):
-    # physics.md §1.3 closed forms (with the 1/r_b factor the seed and a public code omit)
+    # the closed forms of Liang, Zuo & Pandey (2014) (with the 1/r_b factor the seed and a public code omit)
     # against direct integration of the beam formulas over the constant section
     g = classic_pair.pinion
     assert g.root_straight
@@ -151,7 +151,7 @@ def test_quadrature_convergence(classic_pair):
 
 
 def test_foundation_formula_by_hand(classic_pair):
-    # one point evaluated by hand from Sainsot's polynomial (physics.md §2)
+    # one point evaluated by hand from Sainsot's polynomial (Sainsot, Velex & Duverger 2004)
     g = classic_pair.pinion
     a1 = 0.3
     hf, tf = g.root_radius / g.bore_radius, g.root_half_angle

@@ -18,7 +18,7 @@ def gear(z, m=1e-3, b=1e-2, **kw):
 
 
 def test_classic_contact_ratio(classic_pair):
-    # physics.md §8 item 7: eps_alpha = 1.6456 for the standard 19/48 pair (4 digits quoted)
+    # eps_alpha = 1.6456 for the standard 19/48 pair (the literature value, 4 digits quoted)
     assert classic_pair.contact_ratio == pytest.approx(1.6456, abs=5e-5)
 
 
@@ -41,7 +41,7 @@ def test_radii_and_half_angle():
     assert g.base_radius == pytest.approx(30.4e-3 * math.cos(20 * DEG), rel=1e-15)
     assert g.tip_radius == pytest.approx(33.6e-3, rel=1e-15)
     assert g.root_radius == pytest.approx(26.4e-3, rel=1e-15)
-    # physics.md §1.1: alpha2 = pi/(2N) + inv(alpha0)
+    # Tian (2004): alpha2 = pi/(2N) + inv(alpha0)
     assert g.base_half_angle == pytest.approx(math.pi / 38 + math.tan(20 * DEG) - 20 * DEG, rel=1e-15)
     # the involute's half angle at the base circle is alpha2 itself
     assert float(g.half_angle_at(g.base_radius)) == pytest.approx(g.base_half_angle, rel=1e-15)
@@ -50,8 +50,8 @@ def test_radii_and_half_angle():
 @pytest.mark.parametrize("z", [19, 30, 41, 42, 48, 80])
 def test_root_section_is_height_origin(z):
     # the lower end of the involute (base circle or alpha5 on the root circle) is consistent:
-    # its radius r_b sqrt(1 + (alpha2 - alpha)^2) equals max(r_b, r_f) (physics.md §1.3 flags a
-    # sign bug in a public alpha5 solver; this catches it) and heights start at 0 on the root
+    # its radius r_b sqrt(1 + (alpha2 - alpha)^2) equals max(r_b, r_f) (a public alpha5 solver has a
+    # sign bug that this catches) and heights start at 0 on the root
     g = gear(z)
     a = g.root_param
     radius = g.base_radius * math.sqrt(1 + (g.base_half_angle - a) ** 2)

@@ -12,7 +12,7 @@ from geardyn.stiffness.iso6336 import iso6336_stiffness
 
 
 def test_classic_pair_by_hand(classic_pair):
-    # hand evaluation of physics.md §5 for 19/48, x = 0: q' = C1 + C2/19 + C3/48
+    # hand evaluation of ISO 6336-1 clause 9 for 19/48, x = 0: q' = C1 + C2/19 + C3/48
     q = 0.04723 + 0.15551 / 19 + 0.25791 / 48
     c_b = (1 + 0.5 * (1.2 - 1.25)) * 1.0  # alpha_n = 20 deg
     c_single = (1 / q) * 0.8 * 1.0 * c_b * (2.068e11 / 2.06e11)
@@ -21,7 +21,7 @@ def test_classic_pair_by_hand(classic_pair):
     assert iso.factors["C_B"] == pytest.approx(0.975, rel=1e-15)
     assert iso.single_per_width == pytest.approx(c_single, rel=1e-14)
     assert iso.mesh_per_width == pytest.approx(c_mesh, rel=1e-14)
-    # N/(mm um) per mm of width -> N/m: x b[mm] x 1e6 (physics.md §8 item 6)
+    # N/(mm um) per mm of width -> N/m: x b[mm] x 1e6
     assert iso.mesh == pytest.approx(c_mesh * 16 * 1e6, rel=1e-14)
     # method C typical values c' ~ 14, c_gamma ~ 20 N/(mm um) [R]: same order
     assert 10 < iso.single_per_width < 18 and 14 < iso.mesh_per_width < 26

@@ -87,13 +87,14 @@ def test_cli_examples(tmp_path, monkeypatch, capsys):
                 assert (tmp_path / argv[argv.index(flag) + 1]).stat().st_size > 0, line
 
 
-def test_python_examples(tmp_path, monkeypatch, capsys):
-    examples = blocks("example:python")
-    assert len(examples) >= 2
+def test_python_examples(tmp_path, monkeypatch):
+    """The README's python blocks run, and print what the README shows (tests/doc_examples.py)."""
+    from doc_examples import examples, run_examples
+
+    assert len(blocks("example:python")) >= 2
+    assert [code for code, _ in examples(README)] == [b + "\n" for b in blocks("example:python")]
     monkeypatch.chdir(tmp_path)
-    for code in examples:
-        exec(compile(code, "README.md", "exec"), {"__name__": "readme_example"})
-    assert "contact ratio 1.6456" in capsys.readouterr().out
+    assert run_examples(README, "README.md", {"__name__": "readme_example"}) >= 1
     assert (tmp_path / "tvms-no-foundation.png").read_bytes()[:8] == PNG_MAGIC
 
 

@@ -13,9 +13,23 @@ terms, :func:`straight_root_compliance`); above, the involute part is integrated
     1/k_b = ∫ M(x)²/(E I_x) dx,   1/k_s = ∫ 1.2 cos²α₁/(G A_x) dx,   1/k_a = ∫ sin²α₁/(E A_x) dx,
 
 where M = (d − x) cos α₁ − h sin α₁ is the moment of a unit contact force. For an intact
-tooth these reduce exactly to Tian's integrands (physics.md §1.2); written this way, the same
+tooth these reduce exactly to Tian's integrands (Tian 2004, MSc thesis, University of Alberta;
+Wu, Zuo & Parey 2008, J. Sound Vib. 317, 608–624); written this way, the same
 code takes the reduced A_x, I_x of a faulted section (:mod:`geardyn.stiffness.faults`).
 The seed's printed Eqs. 13–16 contain errors corrected here (docs/errata.md, seed errata 5–7).
+
+References
+----------
+Tian, X. (2004). Dynamic simulation for system response of gearbox including localized gear
+faults. MSc thesis, University of Alberta.
+Wu, S., Zuo, M. J., Parey, A. (2008). Simulation of spur gear dynamics and estimation of fault
+growth. J. Sound Vib. 317, 608–624.
+Liang, X., Zuo, M. J., Pandey, M. (2014). Analytically evaluating the influence of crack on the
+mesh stiffness of a planetary gear set. Mech. Mach. Theory 76, 20–38.
+Sainsot, P., Velex, P., Duverger, O. (2004). Contribution of gear body to tooth deflections — a
+new bidimensional analytical formula. J. Mech. Des. 126(4), 748–752. doi:10.1115/1.1758252
+Yang, D. C. H., Lin, J. Y. (1987). Hertzian damping, tooth friction and bending elasticity in
+gear impact dynamics. ASME J. Mech. Transm. Autom. Des. 109, 189–196.
 """
 
 from __future__ import annotations
@@ -46,7 +60,7 @@ __all__ = [
 SHEAR_FACTOR = 1.2  # shear correction factor of a rectangular section
 
 # Sainsot, Velex & Duverger 2004, J. Mech. Des. 126(4):748-752, doi:10.1115/1.1758252:
-# X* = A/θf² + B hf² + C hf/θf + D/θf + E hf + F, columns A..F (physics.md Table 2.1).
+# X* = A/θf² + B hf² + C hf/θf + D/θf + E hf + F, columns A..F (the paper's coefficient table).
 SAINSOT_COEFFICIENTS = {
     "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
     "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
@@ -91,7 +105,9 @@ def straight_root_compliance(gear: SpurGear, load_angle) -> tuple[np.ndarray, np
     """Bending, shear and axial compliance of the straight part below the base circle, m/N.
 
     Closed forms for a constant section of half thickness r_b sin α₂ from the root circle up
-    to the base circle (length d₁ = r_b cos α₂ − r_f cos α₃), physics.md §1.3:
+    to the base circle (length d₁ = r_b cos α₂ − r_f cos α₃), as in Liang, Zuo & Pandey (2014),
+Mech. Mach. Theory 76, 20–38, with the 1/r_b factor of the shear and axial terms (seed
+erratum 7 in docs/errata.md):
 
         Δ(1/k_b) = [(1 − (r_f/r_b) cos α₁ cos α₃)³ − (1 − cos α₁ cos α₂)³] / (2EL cos α₁ sin³α₂)
         Δ(1/k_s) = 1.2(1 + ν) cos²α₁ d₁ / (E L r_b sin α₂)

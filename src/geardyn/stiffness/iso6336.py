@@ -1,6 +1,6 @@
 """ISO 6336-1 method B tooth stiffness: an independent plausibility check of the PEM mean.
 
-ISO 6336-1:2006/2019 clause 9 (physics.md §5):
+ISO 6336-1:2006 and ISO 6336-1:2019, clause 9 (tooth stiffness parameters c′ and c_γ):
 
     q' = C1 + C2/z_n1 + C3/z_n2 + C4 x1 + C5 x1/z_n1 + C6 x2 + C7 x2/z_n2 + C8 x1² + C9 x2²
     c'_th = 1/q'                      [N/(mm·µm)], per mm of face width
@@ -10,6 +10,12 @@ ISO 6336-1:2006/2019 clause 9 (physics.md §5):
 with C_M = 0.8 (solid discs), C_R = 1 (solid blanks),
 C_B = [1 + 0.5(1.2 − h_fP/m)][1 − 0.02(20° − α_n)], and, when the line load F_t K_A / b is
 below 100 N/mm, c' multiplied by (F_t K_A / b / 100)^0.25. In SI, k [N/m] = c × b[mm] × 10⁶.
+
+References
+----------
+ISO 6336-1:2006 and ISO 6336-1:2019. Calculation of load capacity of spur and helical gears —
+Part 1: Basic principles, introduction and general influence factors. Clause 9, tooth
+stiffness parameters.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Circular (cylindrical) pits on the loaded flank, and layouts of many pits.
 
-A pit is a shallow cylinder cut into the loaded flank of one tooth (physics.md §3.1; the
-seed's Eqs. 10–12 with erratum 8 corrected). Its mouth is a disc of radius r centred at
+A pit is a shallow cylinder cut into the loaded flank of one tooth (Liang, Zhang, Liu & Zuo
+2016, Mech. Mach. Theory 106, 1–15; the seed's Eqs. 10–12 with seed erratum 8 of
+docs/errata.md corrected). Its mouth is a disc of radius r centred at
 height u (distance along the tooth centreline from the root section, the project's height
 coordinate x) and at z across the face width (from one face); its depth δ is measured
 inwards from the loaded flank, normal to the tooth centreline. At height x the pit removes,
@@ -23,6 +24,11 @@ Overlap rule: pits on one tooth must not overlap (their mouths may touch). The s
 of separate pits add, which is what the stiffness code assumes; a union of overlapping
 cylinders would need the overlap subtracted, so overlapping pits are *rejected* by
 :func:`validate_pits` with a message naming both pits. Build a larger pit, or move one.
+
+References
+----------
+Liang, X., Zhang, H., Liu, L., Zuo, M. J. (2016). The influence of tooth pitting on the mesh
+stiffness of a pair of external spur gears. Mech. Mach. Theory 106, 1–15.
 """
 
 from __future__ import annotations
