@@ -108,9 +108,14 @@ def test_result_arrays_are_read_only(classic_pair):
 
 
 def test_gear_pair_side(classic_pair):
-    assert classic_pair.side("pinion") is classic_pair.pinion and classic_pair.side("gear") is classic_pair.gear
+    p = classic_pair
+    assert p.side("pinion") is p.pinion and p.side("gear") is p.gear
     with pytest.raises(GeometryError, match="gear='wheel' must be 'pinion' or 'gear'"):
-        classic_pair.side("wheel")
+        p.side("wheel")
+    s = np.linspace(p.contact_start, p.contact_end, 5)
+    for side in ("pinion", "gear"):  # roll and position_of_roll are inverses (round-off)
+        np.testing.assert_allclose(p.position_of_roll(side, p.roll(side, s)), s, rtol=1e-14)
+    assert p.active_start_radius("pinion") == p.pinion_start_radius and p.active_start_radius("gear") == p.gear_end_radius
 
 
 @pytest.mark.parametrize(

@@ -254,16 +254,113 @@ class GearPair:
         return self.contact_length / self.pinion.base_radius
 
     def contact_position(self, local_angle):
-        """s along the line of action for a tooth pair ``local_angle`` rad after it engaged."""
+        """s along the line of action (m) for a tooth pair ``local_angle`` rad after it engaged.
+
+        Parameters
+        ----------
+        local_angle
+            Pinion rotation since the pair's engagement, rad.
+
+        Returns
+        -------
+        ndarray
+        """
         return self.contact_start + self.pinion.base_radius * np.asarray(local_angle, dtype=float)
 
     def pinion_roll(self, s):
-        """Pinion roll angle ξ₁ = s / r_b1 at line-of-action position s."""
+        """Pinion roll angle ξ₁ = s / r_b1 (rad) at line-of-action position s.
+
+        Parameters
+        ----------
+        s
+            Position(s) from T₁, m.
+
+        Returns
+        -------
+        ndarray
+        """
         return np.asarray(s, dtype=float) / self.pinion.base_radius
 
     def gear_roll(self, s):
-        """Gear roll angle ξ₂ = (T₁T₂ − s) / r_b2 at line-of-action position s."""
+        """Gear roll angle ξ₂ = (T₁T₂ − s) / r_b2 (rad) at line-of-action position s.
+
+        Parameters
+        ----------
+        s
+            Position(s) from T₁, m.
+
+        Returns
+        -------
+        ndarray
+        """
         return (self.line_of_action_length - np.asarray(s, dtype=float)) / self.gear.base_radius
+
+    def roll(self, side: str, s):
+        """Roll angle (rad) of gear ``side`` ("pinion"/"gear") at line-of-action position ``s`` (m).
+
+        Parameters
+        ----------
+        side
+            ``"pinion"`` (ξ₁ = s/r_b1) or ``"gear"`` (ξ₂ = (T₁T₂ − s)/r_b2).
+        s
+            Position(s) along the line of action from T₁, m.
+
+        Returns
+        -------
+        ndarray
+
+        Raises
+        ------
+        GeometryError
+            An unknown side.
+        """
+        self.side(side)
+        return self.pinion_roll(s) if side == "pinion" else self.gear_roll(s)
+
+    def position_of_roll(self, side: str, roll):
+        """Line-of-action position s (m from T₁) where gear ``side``'s flank has roll ``roll``
+        (rad); the inverse of :meth:`roll`.
+
+        Parameters
+        ----------
+        side
+            ``"pinion"`` or ``"gear"``.
+        roll
+            Roll angle(s), rad.
+
+        Returns
+        -------
+        ndarray
+
+        Raises
+        ------
+        GeometryError
+            An unknown side.
+        """
+        rb = self.side(side).base_radius
+        r = np.asarray(roll, dtype=float)
+        return r * rb if side == "pinion" else self.line_of_action_length - r * rb
+
+    def active_start_radius(self, side: str) -> float:
+        """Radius (m) where the active profile of gear ``side`` begins (the other end is its tip):
+        :attr:`pinion_start_radius` or :attr:`gear_end_radius`.
+
+        Parameters
+        ----------
+        side
+            ``"pinion"`` or ``"gear"``.
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        GeometryError
+            An unknown side.
+        """
+        self.side(side)
+        return self.pinion_start_radius if side == "pinion" else self.gear_end_radius
 
     def describe(self) -> str:
         """One-line summary of the pair."""

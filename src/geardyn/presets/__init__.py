@@ -218,7 +218,13 @@ def _parse(text: str, source: str, default_name: str) -> Config:
 
 
 def list_presets() -> dict[str, str]:
-    """Names of the shipped presets with their one-line summaries."""
+    """Names of the shipped presets with their one-line summaries.
+
+    Returns
+    -------
+    dict
+        Name -> summary, sorted by name.
+    """
     out = {}
     for entry in sorted(resources.files(__package__).iterdir(), key=lambda p: p.name):
         if entry.name.endswith(".toml"):
@@ -228,7 +234,24 @@ def list_presets() -> dict[str, str]:
 
 
 def load_preset(name: str) -> Config:
-    """Load a shipped preset by name (see :func:`list_presets`)."""
+    """Load a shipped preset by name (see :func:`list_presets`).
+
+    Parameters
+    ----------
+    name
+        The preset's name, e.g. ``"classic-19-48"``.
+
+    Returns
+    -------
+    Config
+
+    Raises
+    ------
+    ConfigError
+        An unknown name, or a bad table in the preset.
+    GeometryError
+        A pair or fault that does not fit.
+    """
     entry = resources.files(__package__).joinpath(f"{name}.toml")
     if not entry.is_file():
         names = ", ".join(list_presets())
@@ -237,7 +260,25 @@ def load_preset(name: str) -> Config:
 
 
 def load_config(path: str | Path) -> Config:
-    """Load a user configuration file in the preset format."""
+    """Load a user configuration file in the preset format.
+
+    Parameters
+    ----------
+    path
+        The TOML file.
+
+    Returns
+    -------
+    Config
+        With its pair, options and faults parsed and validated.
+
+    Raises
+    ------
+    ConfigError
+        A missing file, a folder, invalid TOML, unknown or bad tables and keys.
+    GeometryError
+        A pair or fault that does not fit (``PitGeometryError`` for faults).
+    """
     p = Path(path)
     if p.is_dir():
         raise ConfigError(f"config file {str(p)!r} is a folder, not a TOML file")

@@ -102,6 +102,17 @@ def natural_period_cycles(pair: GearPair, faults: Sequence[ToothFault]) -> int:
 
     1 for a healthy pair, z₁ (one pinion revolution) with faults on the pinion only, z₂ with
     faults on the gear only, lcm(z₁, z₂) (the hunting period) with faults on both.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    faults
+        The faults (each with a ``gear`` side).
+
+    Returns
+    -------
+    int
     """
     sides = {f.gear for f in faults}
     z1, z2 = pair.pinion.n_teeth, pair.gear.n_teeth
@@ -216,7 +227,17 @@ class MeshStiffness:
         return float(np.max(self.k))
 
     def at(self, angle) -> np.ndarray:
-        """Stiffness at arbitrary pinion rotation (periodic linear interpolation), N/m."""
+        """Stiffness at arbitrary pinion rotation (periodic linear interpolation), N/m.
+
+        Parameters
+        ----------
+        angle
+            Pinion rotation(s), rad (any real value; the table is periodic).
+
+        Returns
+        -------
+        ndarray
+        """
         phi = np.mod(np.asarray(angle, dtype=float), self.period)
         grid = np.append(self.angle, self.period)
         vals = np.append(self.k, self.k[0])
@@ -351,6 +372,15 @@ def mesh_stiffness(
     Returns
     -------
     MeshStiffness
+
+    Raises
+    ------
+    ParameterError
+        A bad ``samples_per_mesh``, ``quad_order`` or ``n_mesh_cycles``, or a table beyond
+        the memory limits (:data:`MAX_TABLE_ENTRIES`, :data:`MAX_QUADRATURE_NODES`).
+    GeometryError
+        A fault on an unknown gear or tooth, a fault that does not fit, or faults that remove
+        the whole contact line.
     """
     t0 = time.perf_counter()
     if isinstance(samples_per_mesh, bool) or not isinstance(samples_per_mesh, (int, np.integer)):

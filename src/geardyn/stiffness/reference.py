@@ -104,10 +104,7 @@ def reference_mesh_stiffness(
         key = (side, index if faults_here else -1, m)
         if key not in cache:
             s = pair.contact_start + pair.pinion.base_radius * m * step
-            if side == "pinion":
-                gear, roll = pair.pinion, s / pair.pinion.base_radius
-            else:
-                gear, roll = pair.gear, (pair.line_of_action_length - s) / pair.gear.base_radius
+            gear, roll = pair.side(side), float(pair.roll(side, s))
             cache[key] = reference_tooth_compliance(
                 gear, roll - gear.base_half_angle, faults=faults_here, foundation=foundation
             )
@@ -117,7 +114,7 @@ def reference_mesh_stiffness(
         """Lost contact-line intervals (z) of one tooth at local sample m, and added widths."""
         s = pair.contact_start + pair.pinion.base_radius * m * step
         gear = pair.side(side)
-        roll = s / gear.base_radius if side == "pinion" else (pair.line_of_action_length - s) / gear.base_radius
+        roll = float(pair.roll(side, s))
         alpha = gear.base_half_angle - roll
         x = np.array([float(gear.height_of_param(alpha))])
         h = np.array([float(gear.half_thickness_of_param(alpha))])

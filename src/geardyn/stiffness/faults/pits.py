@@ -108,7 +108,7 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
 def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
     """Height (m) of the flank point of ``gear`` at the pitch point."""
     g = _side_gear(pair, gear)
-    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
+    roll = pair.roll(gear, pair.pitch_point)
     return float(g.height_of_param(g.param_of_roll(roll)))
 
 
@@ -120,7 +120,7 @@ def active_band(pair: GearPair, *, gear: GearSide = "pinion") -> tuple[float, fl
     gear from the radius where contact ends (:attr:`GearPair.gear_end_radius`) to the tip.
     """
     g = _side_gear(pair, gear)
-    lower_radius = pair.pinion_start_radius if gear == "pinion" else pair.gear_end_radius
+    lower_radius = pair.active_start_radius(gear)
     lower = float(_height_of_roll(g, g.roll_of_radius(lower_radius)))
     return lower, g.tip_height
 
@@ -136,11 +136,7 @@ def mesh_phase_of_height(pair: GearPair, height, *, gear: GearSide = "pinion"):
     profile.
     """
     g = _side_gear(pair, gear)
-    roll = _roll_of_height(g, np.asarray(height, dtype=float))
-    if gear == "pinion":
-        s = roll * g.base_radius
-    else:
-        s = pair.line_of_action_length - roll * g.base_radius
+    s = pair.position_of_roll(gear, _roll_of_height(g, np.asarray(height, dtype=float)))
     out = (s - pair.contact_start) / pair.contact_length
     return float(out) if np.ndim(out) == 0 else out
 
@@ -149,8 +145,7 @@ def height_of_mesh_phase(pair: GearPair, phase, *, gear: GearSide = "pinion"):
     """Inverse of :func:`mesh_phase_of_height`: flank height (m) touched at ``phase`` (0..1)."""
     g = _side_gear(pair, gear)
     s = pair.contact_start + np.asarray(phase, dtype=float) * pair.contact_length
-    roll = s / g.base_radius if gear == "pinion" else (pair.line_of_action_length - s) / g.base_radius
-    out = _height_of_roll(g, roll)
+    out = _height_of_roll(g, pair.roll(gear, s))
     return float(out) if np.ndim(out) == 0 else out
 
 
