@@ -1,6 +1,7 @@
-"""Involute spur-gear geometry: single gears, pairs, the line of action."""
+"""Involute spur-gear geometry: single gears, pairs, the line of action, tooth profiles."""
 
 from geardyn.geometry.gear import SpurGear, involute
 from geardyn.geometry.pair import GearPair
+from geardyn.geometry.profile import ToothProfile, sector_outline, tooth_profile
 
-__all__ = ["GearPair", "SpurGear", "involute"]
+__all__ = ["GearPair", "SpurGear", "ToothProfile", "involute", "sector_outline", "tooth_profile"]
