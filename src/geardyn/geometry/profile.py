@@ -34,7 +34,7 @@ import numpy as np
 from geardyn.errors import GeometryError
 from geardyn.geometry.gear import SpurGear
 
-__all__ = ["ISO53_TIP_RADIUS", "ToothProfile", "sector_outline", "tooth_profile"]
+__all__ = ["ISO53_TIP_RADIUS", "ToothProfile", "gear_outline", "sector_outline", "tooth_profile"]
 
 ISO53_TIP_RADIUS = 0.38  # ρ_fP* of ISO 53 basic rack profile A (h_fP* = 1.25)
 
@@ -287,4 +287,45 @@ def sector_outline(
     pieces.append(("root", arc(rf, -half * pitch - prof.root_angle, -edge, 5)))
     pieces.append(("side:left", arc(1.0, -edge, -edge, 2) * np.array([[rf], [rb_in]])))
     pieces.append(("bore", arc(rb_in, -edge, edge, n_arc)))
+    return pieces
+
+
+def gear_outline(gear: SpurGear, *, profile: ToothProfile | None = None) -> list[tuple[str, np.ndarray]]:
+    """Closed outer outline of the whole gear (all teeth), counter-clockwise, m.
+
+    Tooth k sits at polar angle k·2π/z (clockwise from +y); the pieces run over teeth
+    0, z−1, z−2, ..., 1 with the kinds of :func:`sector_outline` (``"root"``,
+    ``"fillet:k:right"``, ``"flank:k:right"``, ``"tip:k"``, ``"flank:k:left"``,
+    ``"fillet:k:left"``); each piece's last point is the next one's first.
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    profile
+        Tooth profile to use (default :func:`tooth_profile` with its defaults).
+    """
+    prof = tooth_profile(gear) if profile is None else profile
+    pitch = gear.angular_pitch
+    right = prof.right
+    left = (right * np.array([-1.0, 1.0]))[::-1]
+    a_tip = math.atan2(right[-1, 0], right[-1, 1])
+    n_fil, n_inv = prof.fillet.shape[0], prof.involute.shape[0]
+    pieces: list[tuple[str, np.ndarray]] = []
+    for j in range(gear.n_teeth):
+        k = (-j) % gear.n_teeth
+        centre = -j * pitch  # polar angle, decreasing: counter-clockwise
+        tooth = _rot(j * pitch, right)
+        ltooth = _rot(j * pitch, left)
+        a = np.linspace(centre + a_tip, centre - a_tip, 7)
+        tip = gear.tip_radius * np.stack([np.sin(a), np.cos(a)], axis=1)
+        pieces += [
+            (f"fillet:{k}:right", tooth[:n_fil]),
+            (f"flank:{k}:right", tooth[n_fil - 1:]),
+            (f"tip:{k}", tip),
+            (f"flank:{k}:left", ltooth[:n_inv]),
+            (f"fillet:{k}:left", ltooth[n_inv - 1:]),
+        ]
+        a = np.linspace(centre - prof.root_angle, centre - pitch + prof.root_angle, 5)
+        pieces.append(("root", gear.root_radius * np.stack([np.sin(a), np.cos(a)], axis=1)))
     return pieces

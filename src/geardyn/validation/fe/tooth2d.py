@@ -1,0 +1,376 @@
+"""2D finite-element compliance of a spur-gear tooth along its line of action.
+
+Model. A sector of ``n_sector_teeth`` teeth (default 5) of the exact rack-cut outline
+(:func:`geardyn.geometry.profile.sector_outline`) down to the bore, meshed by gmsh with
+straight-sided triangles (size ``module / elements_per_module`` in the teeth and near the
+root, growing to about one module in the body) and solved with quadratic triangles
+(scikit-fem ``ElementVector(ElementTriP2())``), plane stress or plane strain, clamped at the
+bore, radial sides free. The middle tooth is loaded on its right flank.
+
+Load and the contact singularity. At each contact point C (roll angle ξ) the line load F'
+acts along the line of action (the flank normal, into the tooth), spread over the flank as a
+Hertzian pressure p(s) = (2F'/(π b)) sqrt(1 − s²/b²) of half-width b from the pair's radii
+of curvature (:func:`hertz_half_width`); the load vector is scaled so that its resultant is
+exactly F'. The displacement right under the load contains the local (Hertzian) indentation,
+which the PEM counts separately in its Hertz term; so the tooth deflection is measured away
+from it: the displacements of the section through C normal to the tooth centreline are read
+on its far half (from the centreline to the unloaded flank), fitted by a rigid motion of the
+section (translation + rotation, the plane-section kinematics of the PEM's beam), and that
+motion is evaluated at C and projected on the line of action. This **section compliance**
+contains bending, shear, axial and the body (fillet foundation + rim) deformation, i.e. it
+corresponds to the PEM's 1/k_b + 1/k_s + 1/k_a + 1/k_f. The work-conjugate compliance
+(load-weighted displacement under the pressure, which includes the local indentation) is
+reported alongside (``compliance_work``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from geardyn.errors import GeometryError, ParameterError
+from geardyn.geometry import GearPair, SpurGear
+from geardyn.geometry.profile import ToothProfile, gear_outline, sector_outline, tooth_profile
+from geardyn.validation.fe.elastic import ElasticProblem, Plane, gmsh_session, mesh_from_gmsh
+
+__all__ = [
+    "DEFAULT_LINE_LOAD",
+    "ToothFECompliance",
+    "contact_point",
+    "hertz_half_width",
+    "sector_mesh",
+    "tooth_compliance_fe",
+]
+
+DEFAULT_LINE_LOAD = 2.0e5  # N/m (200 N/mm): sets only the Hertz width, the model is linear
+
+
+def contact_point(gear: SpurGear, roll) -> tuple[np.ndarray, np.ndarray]:
+    """Points (n, 2) of the right involute flank of tooth 0 at roll angles ξ and their outward
+    unit normals (n, 2), in the tooth frame (centreline along +y).
+
+    The outward normal is the line of action: cos α_r e_t + sin α_r e_r with the pressure
+    angle α_r at radius r (cos α_r = r_b / r), e_r radial and e_t = (cos ψ, −sin ψ) the
+    tangential direction towards the flank's outside.
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    roll
+        Roll angles ξ (rad).
+    """
+    xi = np.atleast_1d(np.asarray(roll, dtype=float))
+    r = gear.radius_of_roll(xi)
+    psi = gear.half_angle_at(r)
+    alpha_r = np.arctan(xi)
+    pts = np.stack([r * np.sin(psi), r * np.cos(psi)], axis=1)
+    normal = np.stack([np.cos(alpha_r - psi), np.sin(alpha_r - psi)], axis=1)
+    return pts, normal
+
+
+def hertz_half_width(pair: GearPair, s, line_load: float = DEFAULT_LINE_LOAD) -> np.ndarray:
+    """Hertz contact half-width b = sqrt(4 F' R / (π E*)) along the line of action, m.
+
+    R = ρ₁ρ₂/(ρ₁ + ρ₂) with the flank radii of curvature ρ₁ = s and ρ₂ = T₁T₂ − s, and
+    1/E* = (1 − ν₁²)/E₁ + (1 − ν₂²)/E₂ (Johnson, *Contact Mechanics*, 1985, §4.2).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    s
+        Positions on the line of action from T₁, m.
+    line_load
+        F' = force per face width, N/m.
+    """
+    s = np.asarray(s, dtype=float)
+    p, g = pair.pinion, pair.gear
+    rho1, rho2 = s, pair.line_of_action_length - s
+    radius = rho1 * rho2 / (rho1 + rho2)
+    inv_e = (1 - p.poisson_ratio**2) / p.youngs_modulus + (1 - g.poisson_ratio**2) / g.youngs_modulus
+    return np.sqrt(4.0 * line_load * radius * inv_e / math.pi)
+
+
+def sector_mesh(
+    gear: SpurGear,
+    *,
+    n_sector_teeth: int | None = None,
+    elements_per_module: float = 8.0,
+    bore_radius: float | None = None,
+    profile: ToothProfile | None = None,
+    refined_teeth: int = 1,
+):
+    """gmsh triangle mesh of the whole gear or a sector of it (scikit-fem ``MeshTri``), m.
+
+    The mesh has size h = module / ``elements_per_module`` within 1.2 modules of the teeth
+    0, ±1, ..., ±``refined_teeth`` (flanks, fillets, tips, roots) and grows to
+    min(12 h, (r_f − r_bore)/4) elsewhere, so a refinement study refines the body too.
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    n_sector_teeth
+        Teeth in the sector (odd, < z), or ``None`` for the whole gear with its bore.
+    elements_per_module
+        Element size in the refined teeth = module / elements_per_module.
+    bore_radius
+        Inner radius, m (default ``gear.bore_radius``).
+    profile
+        Tooth profile (default :func:`~geardyn.geometry.profile.tooth_profile`).
+    refined_teeth
+        Teeth on each side of tooth 0 meshed as finely as tooth 0.
+
+    Raises
+    ------
+    ParameterError
+        ``elements_per_module`` not a number ≥ 1.
+    GeometryError
+        From :func:`~geardyn.geometry.profile.sector_outline`, or no bore radius.
+    """
+    if not (isinstance(elements_per_module, (int, float)) and math.isfinite(elements_per_module)
+            and elements_per_module >= 1):
+        raise ParameterError(f"elements_per_module={elements_per_module!r} must be a number >= 1")
+    r_in = gear.bore_radius if bore_radius is None else float(bore_radius)
+    if r_in is None or not 0 < r_in < gear.root_radius:
+        raise GeometryError(f"the FE model needs a bore radius inside the root circle (got {r_in!r})")
+    full = n_sector_teeth is None
+    prof = tooth_profile(gear) if profile is None else profile
+    if full:
+        pieces = gear_outline(gear, profile=prof)
+    else:
+        pieces = sector_outline(gear, n_sector_teeth, bore_radius=r_in, profile=prof)
+    m = gear.module
+    h_min = m / elements_per_module
+    h_max = max(h_min, min(12.0 * h_min, 0.25 * (gear.root_radius - r_in)))
+    near_teeth = {k % gear.n_teeth for k in range(-refined_teeth, refined_teeth + 1)}
+    with gmsh_session("gear") as gmsh:
+        geo = gmsh.model.geo
+        centre = geo.addPoint(0, 0, 0)
+        first = geo.addPoint(*pieces[0][1][0], 0)
+        start = first
+        curves, near = [], []
+        for k, (kind, pts) in enumerate(pieces):
+            end = first if k == len(pieces) - 1 else geo.addPoint(*pts[-1], 0)
+            if kind.startswith(("flank", "fillet")):
+                inner = [geo.addPoint(*q, 0) for q in pts[1:-1]]
+                c = geo.addSpline([start, *inner, end])
+            elif kind.startswith("side"):
+                c = geo.addLine(start, end)
+            else:
+                c = geo.addCircleArc(start, centre, end)
+            curves.append(c)
+            parts = kind.split(":")
+            tooth_near = len(parts) > 1 and int(parts[1]) % gear.n_teeth in near_teeth
+            if tooth_near or kind == "root":
+                near.append(c)
+            start = end
+        loops = [geo.addCurveLoop(curves)]
+        if full:
+            p = [geo.addPoint(r_in * math.cos(a), r_in * math.sin(a), 0) for a in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)]
+            arcs = [geo.addCircleArc(p[i], centre, p[(i + 1) % 3]) for i in range(3)]
+            loops.append(geo.addCurveLoop(arcs))
+        geo.addPlaneSurface(loops)
+        geo.synchronize()
+        if full:  # refine the roots only near the loaded tooth: drop far root arcs
+            near = [c for c, (kind, pts) in zip(curves, pieces) if c in near and (
+                kind != "root" or abs(math.atan2(pts[2, 0], pts[2, 1])) < (refined_teeth + 1) * gear.angular_pitch)]
+        field = gmsh.model.mesh.field
+        dist = field.add("Distance")
+        field.setNumbers(dist, "CurvesList", near)
+        field.setNumber(dist, "Sampling", 400)
+        thr = field.add("Threshold")
+        field.setNumber(thr, "InField", dist)
+        field.setNumber(thr, "SizeMin", h_min)
+        field.setNumber(thr, "SizeMax", h_max)
+        field.setNumber(thr, "DistMin", 1.2 * m)  # the whole tooth and the root at h_min
+        field.setNumber(thr, "DistMax", 1.2 * m + 3 * h_max)
+        field.setAsBackgroundMesh(thr)
+        for opt in ("MeshSizeFromPoints", "MeshSizeFromCurvature", "MeshSizeExtendFromBoundary"):
+            gmsh.option.setNumber(f"Mesh.{opt}", 0)
+        gmsh.model.mesh.generate(2)
+        return mesh_from_gmsh(gmsh, 2)
+
+
+@dataclass(frozen=True)
+class ToothFECompliance:
+    """FE compliance of one tooth at a set of contact positions.
+
+    Attributes
+    ----------
+    roll
+        Roll angles ξ of the contact points.
+    compliance
+        Section compliance (tooth deflection along the line of action away from the local
+        contact zone, see the module docstring), m/N, for the gear's face width.
+    compliance_work
+        Work-conjugate compliance under the Hertzian pressure (includes local indentation), m/N.
+    half_width
+        Hertz half-width b of each load, m.
+    plane
+        ``"stress"`` or ``"strain"``.
+    elements_per_module
+        Mesh density in the teeth.
+    n_dofs, n_elements
+        Size of the FE model.
+    mesh_time_s, assembly_time_s, factor_time_s, solve_time_s
+        Wall times of the stages, s.
+    """
+
+    roll: np.ndarray
+    compliance: np.ndarray
+    compliance_work: np.ndarray
+    half_width: np.ndarray
+    plane: str
+    elements_per_module: float
+    n_dofs: int
+    n_elements: int
+    mesh_time_s: float
+    assembly_time_s: float
+    factor_time_s: float
+    solve_time_s: float
+
+    @property
+    def wall_time_s(self) -> float:
+        """Total wall time, s."""
+        return self.mesh_time_s + self.assembly_time_s + self.factor_time_s + self.solve_time_s
+
+
+def _hertz_loads(prob: ElasticProblem, pts, normal, half_width, line_load, h):
+    """Load vectors (N, n) of Hertzian pressures along −normal at the contact points."""
+    from skfem import FacetBasis, LinearForm, asm
+
+    mesh = prob.mesh
+    loads = np.zeros((prob.n_dofs, pts.shape[0]))
+    for j, (c, n, b) in enumerate(zip(pts, normal, half_width)):
+        reach = b + 2.0 * h
+
+        def near(x, c=c, reach=reach):
+            return np.hypot(x[0] - c[0], x[1] - c[1]) < reach
+
+        facets = mesh.facets_satisfying(near, boundaries_only=True)
+        if facets.size == 0:
+            raise GeometryError(f"no boundary facet near the contact point {c}")
+        fb = FacetBasis(mesh, prob.basis.elem, facets=facets, intorder=24)
+
+        @LinearForm
+        def pressure(v, w, c=c, n=n, b=b):
+            s = np.hypot(w.x[0] - c[0], w.x[1] - c[1])
+            p = np.sqrt(np.clip(1.0 - (s / b) ** 2, 0.0, None))
+            return -p * (n[0] * v[0] + n[1] * v[1])
+
+        f = asm(pressure, fb)
+        total = prob.translation(-n) @ f
+        if not total > 0:
+            raise GeometryError(f"the Hertz pressure at {c} missed the flank")
+        loads[:, j] = f * (line_load / total)
+    return loads
+
+
+def tooth_compliance_fe(
+    gear: SpurGear,
+    roll,
+    *,
+    half_width,
+    plane: Plane = "stress",
+    n_sector_teeth: int | None = None,
+    elements_per_module: float = 8.0,
+    line_load: float = DEFAULT_LINE_LOAD,
+    bore_radius: float | None = None,
+    n_section: int = 12,
+    sides: str = "clamped",
+) -> ToothFECompliance:
+    """FE compliance (m/N) of the middle tooth of a sector at contact roll angles ``roll``.
+
+    Parameters
+    ----------
+    gear
+        The gear (its face width scales the 2D result).
+    roll
+        Roll angles ξ of the contact points on the flank.
+    half_width
+        Hertz half-width b per contact point (or one value), m (:func:`hertz_half_width`).
+    plane
+        ``"stress"`` or ``"strain"``.
+    n_sector_teeth
+        ``None`` (default): the whole gear, clamped at the bore; else the teeth of a sector
+        (odd), clamped at the bore and (``sides="clamped"``) on its radial sides.
+    elements_per_module
+        Mesh density in the teeth (element size = module / this).
+    line_load
+        F', N/m (only the Hertz width depends on it; the model is linear).
+    bore_radius
+        Clamped inner radius, m (default ``gear.bore_radius``).
+    n_section
+        Points on the far half of the section used for the rigid-motion fit.
+    sides
+        ``"clamped"`` (default: the radial sides held, standing in for the rest of the gear
+        body) or ``"free"``.
+
+    Raises
+    ------
+    GeometryError
+        A contact point off the involute, no bore radius, or a sector that does not fit.
+    ParameterError
+        Bad mesh options or an unknown ``plane``.
+
+    References
+    ----------
+    Chaari, F., Fakhfakh, T. & Haddar, M. (2009). Analytical modelling of spur gear tooth crack
+    and influence on gearmesh stiffness. Eur. J. Mech. A/Solids 28:461–468 (FE check of the PEM).
+    """
+    if sides not in ("clamped", "free"):
+        raise ParameterError(f"sides={sides!r} must be 'clamped' or 'free'")
+    xi = np.atleast_1d(np.asarray(roll, dtype=float))
+    r = gear.radius_of_roll(xi)
+    prof = tooth_profile(gear)
+    if np.any(r < prof.form_radius * (1 - 1e-9)) or np.any(r > gear.tip_radius * (1 + 1e-9)):
+        raise GeometryError("a contact point lies outside the involute flank (form circle to tip)")
+    b = np.broadcast_to(np.asarray(half_width, dtype=float), xi.shape)
+    t0 = time.perf_counter()
+    mesh = sector_mesh(gear, n_sector_teeth=n_sector_teeth, elements_per_module=elements_per_module,
+                       bore_radius=bore_radius, profile=prof)
+    mesh_time = time.perf_counter() - t0
+    r_in = gear.bore_radius if bore_radius is None else bore_radius
+
+    edge = math.inf if n_sector_teeth is None else (n_sector_teeth // 2 + 0.5) * gear.angular_pitch
+
+    def clamped(x):
+        bore = np.hypot(x[0], x[1]) < r_in * (1 + 1e-6)
+        if sides == "free" or n_sector_teeth is None:
+            return bore
+        return bore | (np.abs(np.arctan2(x[0], x[1])) > edge - 1e-9)
+
+    prob = ElasticProblem(mesh, gear.youngs_modulus, gear.poisson_ratio, plane, clamped)
+    pts, normal = contact_point(gear, xi)
+    h = gear.module / elements_per_module
+    loads = _hertz_loads(prob, pts, normal, b, line_load, h)
+    u = prob.solve(loads)
+    width = gear.face_width
+    # section fit: far half of the section y = C_y, x in [−0.95 C_x, 0]
+    frac = np.linspace(-0.95, 0.0, n_section)
+    sx = (pts[:, 0][:, None] * frac[None, :]).ravel()
+    sy = np.repeat(pts[:, 1], n_section)
+    probe = prob.basis.probes(np.vstack([sx, sy])).tocsr()
+    vals = probe @ u  # (2 n n_section, n)
+    n = xi.size
+    comp = np.empty(n)
+    for j in range(n):
+        rows = slice(j * n_section, (j + 1) * n_section)
+        ux = vals[: n * n_section][rows, j]
+        uy = vals[n * n_section:][rows, j]
+        a = ux.mean()
+        theta, b0 = np.polyfit(sx[rows], uy, 1)
+        u_c = np.array([a, b0 + theta * pts[j, 0]])  # rigid section motion at C (same y)
+        comp[j] = float(-normal[j] @ u_c) / (line_load * width)
+    work = np.einsum("ij,ij->j", loads, u) / (line_load**2 * width)
+    return ToothFECompliance(
+        roll=xi, compliance=comp, compliance_work=work, half_width=np.array(b), plane=plane,
+        elements_per_module=float(elements_per_module), n_dofs=prob.n_dofs, n_elements=int(mesh.t.shape[1]),
+        mesh_time_s=mesh_time, assembly_time_s=prob.assembly_time_s, factor_time_s=prob.factor_time_s,
+        solve_time_s=prob.solve_time_s,
+    )

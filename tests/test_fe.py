@@ -1,0 +1,107 @@
+"""FE cross-check: manufactured checks of the FE code, then one coarse gear comparison.
+
+The manufactured checks compare against closed-form elasticity solutions; the gear test only
+checks what the FE must satisfy whatever the PEM says (kinematics identical to the PEM's,
+convergence, plane strain stiffer than plane stress), plus where the FE lies relative to the
+two PEM variants (the finding documented in docs/fe.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skfem")
+pytest.importorskip("gmsh")
+
+from geardyn.presets import load_preset  # noqa: E402
+from geardyn.stiffness import mesh_stiffness  # noqa: E402
+from geardyn.validation.fe.checks import cantilever_check, kirsch_check, observed_order  # noqa: E402
+from geardyn.validation.fe.elastic import lame  # noqa: E402
+from geardyn.validation.fe.mesh_stiffness import combine_pairs, fe_mesh_comparison  # noqa: E402
+from geardyn.validation.fe.tooth2d import contact_point, hertz_half_width, tooth_compliance_fe  # noqa: E402
+
+
+def test_cantilever_converges_to_timoshenko_at_the_p2_rate():
+    """P2 on a cubic exact field: displacement error O(h³) (observed order > 2.7 on
+    2/4/8 rows), tip deflection (bending + shear) to 1e-5 on the finest mesh."""
+    res = [cantilever_check(n) for n in (2, 4, 8)]
+    order = observed_order([r.h for r in res], [r.displacement_error for r in res])
+    assert np.all(order > 2.7)
+    assert res[-1].quantity_error < 1e-5
+
+
+@pytest.mark.parametrize("plane", ["strain", "stress"])
+def test_kirsch_plate_converges(plane):
+    """Chords of the hole limit P2 to O(h²) in displacement (observed > 1.7); the hoop stress
+    at the hole (3σ) within 3 % on the finest of three meshes (h = a/10)."""
+    res = [kirsch_check(h, plane=plane) for h in (0.4, 0.2, 0.1)]
+    order = observed_order([r.h for r in res], [r.displacement_error for r in res])
+    assert np.all(order > 1.7)
+    errs = [r.quantity_error for r in res]
+    assert errs[0] > errs[1] > errs[2] and errs[2] < 0.03
+
+
+def test_lame_plane_stress_reduces_lambda():
+    lam, mu = lame(2e11, 0.3, "strain")
+    lam_s, mu_s = lame(2e11, 0.3, "stress")
+    assert mu_s == mu and lam_s == pytest.approx(2 * lam * mu / (lam + 2 * mu))
+    # plane stress: the in-plane Young's modulus is E itself, 4μ(λ*+μ)/(λ*+2μ)
+    assert 4 * mu * (lam_s + mu) / (lam_s + 2 * mu) == pytest.approx(2e11)
+
+
+def test_contact_normal_is_the_involute_normal(classic_pair):
+    """The analytic outward normal is perpendicular to the involute's chord direction (finite
+    differences over Δξ = 1e-6: O(Δξ²) error) and points out of the tooth (+x)."""
+    g = classic_pair.pinion
+    xi = np.linspace(0.2, g.tip_roll_angle - 1e-3, 7)
+    p, n = contact_point(g, xi)
+    dp = contact_point(g, xi + 1e-6)[0] - contact_point(g, xi - 1e-6)[0]
+    dp /= np.linalg.norm(dp, axis=1)[:, None]
+    assert np.max(np.abs(np.sum(dp * n, axis=1))) < 1e-8
+    assert np.all(n[:, 0] > 0)
+
+
+def test_combine_pairs_reproduces_the_pem_kinematics(classic_pair):
+    """The FE table is built from one pair's stiffness by combine_pairs; fed with the PEM's own
+    healthy compliances it must give mesh_stiffness's table to round-off."""
+    pem = mesh_stiffness(classic_pair, samples_per_mesh=64)
+    c = pem.healthy_compliance
+    k_pair = 1.0 / sum(c.values())
+    np.testing.assert_allclose(combine_pairs(k_pair, 64), pem.k, rtol=1e-13)
+
+
+@pytest.fixture(scope="module")
+def coarse_comparison(classic_pair):
+    return fe_mesh_comparison(classic_pair, elements_per_module=4, n_positions=5, samples_per_mesh=32)
+
+
+def test_coarse_gear_comparison(coarse_comparison, classic_pair):
+    """One coarse FE (4 elements per module, ~8-12 k dofs per gear): the FE mean lies between the
+    PEM with and without the fillet foundation, and within 15 % of ISO 6336-1 (the full
+    study: docs/fe.md). Plane strain is stiffer than plane stress."""
+    s = coarse_comparison.summary()
+    assert s["pem_k_mean_N_per_m"] < s["fe_k_mean_N_per_m"] < s["pem_no_foundation_k_mean_N_per_m"]
+    assert abs(s["iso_mean_error_percent"]) < 15
+    shares = coarse_comparison.shares()
+    assert sum(v for k, v in shares.items() if k.startswith("fe_")) == pytest.approx(100)
+    # plane strain: stiffer by at most 1/(1 − ν²) = 1.099 on the compliance
+    g = classic_pair.pinion
+    s_mid = np.array([classic_pair.pitch_point])
+    b = hertz_half_width(classic_pair, s_mid)
+    xi = classic_pair.pinion_roll(s_mid)
+    c_stress = tooth_compliance_fe(g, xi, half_width=b, plane="stress", elements_per_module=4).compliance
+    c_strain = tooth_compliance_fe(g, xi, half_width=b, plane="strain", elements_per_module=4).compliance
+    assert 1.0 < c_stress[0] / c_strain[0] < 1 / (1 - g.poisson_ratio**2) + 1e-9
+
+
+def test_tooth_compliance_converges_under_refinement(classic_pair):
+    """Three meshes (3, 6, 12 elements per module) at the pitch point: successive differences
+    shrink (the observed order is positive), the finest two agree to 1 %."""
+    g = classic_pair.pinion
+    s_mid = np.array([classic_pair.pitch_point])
+    b = hertz_half_width(classic_pair, s_mid)
+    xi = classic_pair.pinion_roll(s_mid)
+    c = [tooth_compliance_fe(g, xi, half_width=b, elements_per_module=e).compliance[0] for e in (3, 6, 12)]
+    assert abs(c[2] - c[1]) < abs(c[1] - c[0])
+    assert abs(c[2] / c[1] - 1) < 0.01
