@@ -1,0 +1,289 @@
+"""``build_paper``: run every part, write the figures, tables, data, summary and report.html
+into a temporary sibling folder, then swap it into place."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from geardyn.errors import ConfigError, ParameterError
+from geardyn.report.paper.core import VERDICTS, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
+from geardyn.report.paper.registry import PARTS
+
+__all__ = ["EXECUTORS", "FORMAT", "MARKER", "PaperResult", "build_paper", "check_output_dir"]
+
+FORMAT = "geardyn.paper/1"
+MARKER = ".geardyn-paper"  # marks a folder this command wrote, so that only such folders are replaced
+EXECUTORS = ("serial", "processes")
+
+
+@dataclass(frozen=True)
+class PaperResult:
+    """What :func:`build_paper` wrote.
+
+    Attributes
+    ----------
+    out
+        The output folder.
+    report
+        Path of report.html.
+    summary
+        The contents of summary.json.
+    parts
+        Part key → :class:`~geardyn.report.paper.core.PartResult` (figures already saved and closed).
+    files
+        Every file written, relative to ``out``.
+    wall_time
+        Wall-clock time of the whole build, s.
+    """
+
+    out: Path
+    report: Path
+    summary: dict = field(repr=False)
+    parts: dict = field(repr=False)
+    files: tuple[str, ...] = field(repr=False)
+    wall_time: float = 0.0
+
+
+def check_output_dir(out) -> Path:
+    """Fail before any work unless ``out`` can be (re)written as a report folder.
+
+    ``out`` must not exist, be an empty folder, or be a folder an earlier run of this command
+    wrote (it holds the ``.geardyn-paper`` marker); its parent folder must exist and accept new
+    entries (a trial folder is created and removed there).
+
+    Parameters
+    ----------
+    out
+        The output folder.
+
+    Raises
+    ------
+    ConfigError
+        With one line saying why the folder cannot be written.
+    """
+    if str(out) in ("", "-"):
+        raise ConfigError(f"cannot write the report to {str(out)!r}: give a folder name")
+    p = Path(out)
+    parent = p.absolute().parent
+    if not parent.is_dir():
+        raise ConfigError(f"cannot write the report to {str(out)!r}: folder {str(parent)!r} does not exist")
+    if p.is_symlink():
+        raise ConfigError(f"cannot write the report to {str(out)!r}: it is a symbolic link; give a real folder")
+    if p.exists():
+        if not p.is_dir():
+            raise ConfigError(f"cannot write the report to {str(out)!r}: it exists and is not a folder")
+        try:
+            entries = any(p.iterdir())
+        except OSError as exc:
+            raise ConfigError(f"cannot write the report to {str(out)!r}: {exc.strerror or exc}") from None
+        if entries and not (p / MARKER).is_file():
+            raise ConfigError(
+                f"cannot write the report to {str(out)!r}: the folder has files that an earlier "
+                "'geardyn paper' did not write; give a new or empty folder")
+    try:
+        trial = tempfile.mkdtemp(prefix=f".{p.name}.check-", dir=parent)
+        os.rmdir(trial)
+    except OSError as exc:
+        raise ConfigError(f"cannot write the report to {str(out)!r}: {exc.strerror or exc}") from None
+    return p
+
+
+def _swap_into_place(tmp: Path, out: Path) -> None:
+    """Move the finished folder ``tmp`` to ``out``, replacing an earlier report.
+
+    Two renames in the same folder: the old report is moved aside, the new one moved in, the
+    old one removed. Readers see the old or the new report, never a half-written one (between
+    the two renames, for microseconds, none).
+    """
+    if out.exists():
+        aside = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.absolute().parent))
+        os.rmdir(aside)
+        os.replace(out, aside)
+        try:
+            os.replace(tmp, out)
+        except BaseException:
+            os.replace(aside, out)
+            raise
+        shutil.rmtree(aside, ignore_errors=True)
+    else:
+        os.replace(tmp, out)
+
+
+def _netcdf_attrs(ds):
+    """NetCDF cannot store bool or None attributes: make them int / text."""
+    def clean(attrs):
+        for k, v in list(attrs.items()):
+            if isinstance(v, bool):
+                attrs[k] = int(v)
+            elif v is None:
+                attrs[k] = ""
+    clean(ds.attrs)
+    for var in ds.variables.values():
+        clean(var.attrs)
+    return ds
+
+
+def _write_part_files(res: PartResult, folder: Path, files: list[str]) -> None:
+    for fig in res.figures:
+        for ext in ("png", "svg"):
+            path = folder / "figures" / f"{fig.key}.{ext}"
+            fig.figure.savefig(path, format=ext, dpi=110, metadata={"Date": None} if ext == "svg" else None)
+            files.append(f"figures/{fig.key}.{ext}")
+        if fig.data is not None:
+            _netcdf_attrs(fig.data).to_netcdf(folder / "data" / f"{fig.key}.nc", engine="h5netcdf")
+            files.append(f"data/{fig.key}.nc")
+    for table in res.tables:
+        path = folder / "tables" / f"{table.key}.csv"
+        keys = [c[0] for c in table.columns]
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            writer = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
+            writer.writeheader()
+            for row in table.rows:
+                writer.writerow({k: row.get(k, "") for k in keys})
+        files.append(f"tables/{table.key}.csv")
+
+
+def _unavailable(part, missing: list[str]) -> PartResult:
+    return PartResult(
+        status="unavailable",
+        intro=[f"Not yet available in this version: this part needs {', '.join(missing)}, which this installation "
+               f"of geardyn does not have. No data is shown for {part.seed_items}; nothing here is estimated or "
+               "invented."],
+    )
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "tolist"):
+        return _jsonable(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def build_paper(out, *, quick: bool = False, executor: str = "serial", progress: bool = False) -> PaperResult:
+    """Reproduce the seed paper's figures and tables into the folder ``out``.
+
+    Writes ``report.html``, ``figures/*.png`` and ``*.svg``, ``tables/*.csv``, ``data/*.nc`` (the
+    numbers behind each figure) and ``summary.json``. The folder is built beside ``out`` and
+    swapped into place at the end, so a failure leaves any earlier report untouched.
+
+    Parameters
+    ----------
+    out
+        Output folder (created; an earlier report there is replaced).
+    quick
+        The coarser grid for CI (see :meth:`~geardyn.report.paper.core.PaperSettings.for_run`).
+    executor
+        ``"serial"`` or ``"processes"``: how the parts' independent runs are executed.
+    progress
+        A tqdm bar across the parts on stderr.
+
+    Returns
+    -------
+    PaperResult
+
+    Raises
+    ------
+    ConfigError
+        ``out`` cannot be written (checked before any work).
+    ParameterError
+        Unknown executor.
+    """
+    if executor not in EXECUTORS:
+        raise ParameterError(f"executor={executor!r} must be one of {', '.join(EXECUTORS)}")
+    out = check_output_dir(out)
+    from tqdm import tqdm
+
+    from geardyn.report.paper.html import render_report
+    from geardyn.report.paper.provenance import provenance
+
+    t_start = time.perf_counter()
+    settings = PaperSettings.for_run(quick)
+    ctx = PaperContext(settings=settings, executor=executor)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.absolute().parent))
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; give it the mode of a plain mkdir
+        for sub in ("figures", "tables", "data"):
+            (tmp / sub).mkdir()
+        files: list[str] = []
+        bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
+                   bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
+        try:
+            for part in PARTS:
+                bar.set_description_str(part.title[:34])
+                missing = [m for m in part.requires if not module_available(m)]
+                with Stopwatch() as watch:
+                    res = _unavailable(part, missing) if missing else part.compute(ctx)
+                    _write_part_files(res, tmp, files)
+                res.wall_time = watch.seconds
+                for fig in res.figures:  # free the figures: only their files are kept
+                    fig.figure.clf()
+                ctx.results[part.key] = res
+                bar.update()
+            bar.set_description_str("RK45 cost estimate")
+            with Stopwatch() as watch:
+                timing = _rk45(ctx)
+            timing["wall_time_s"] = watch.seconds
+            bar.update()
+        finally:
+            bar.close()
+        prov = provenance()
+        wall = time.perf_counter() - t_start
+        summary = _summary(ctx, timing, prov, wall)
+        (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, allow_nan=False) + "\n",
+                                          encoding="utf-8")
+        files.append("summary.json")
+        html = render_report(ctx, PARTS, timing=timing, provenance=prov, summary=summary, files=files)
+        (tmp / "report.html").write_text(html, encoding="utf-8")
+        files.append("report.html")
+        (tmp / MARKER).write_text(FORMAT + "\n", encoding="utf-8")
+        _swap_into_place(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return PaperResult(out=out, report=out / "report.html", summary=summary, parts=dict(ctx.results),
+                       files=tuple(files), wall_time=time.perf_counter() - t_start)
+
+
+def _rk45(ctx: PaperContext) -> dict:
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.report.paper.timing import rk45_estimate
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    runs = [r for res in ctx.results.values() for r in res.runs]
+    if not runs:
+        return {"runs": 0, "simulated_s": 0.0, "geardyn_wall_s": 0.0, "rk45_estimated_s": 0.0, "ratio": None,
+                "speeds": []}
+    cfg = ctx.preset("classic-19-48")
+    model = ctx.cached("model:classic:50%", lambda: model_from_config(
+        cfg, faults=severity_layout(cfg.pair, 0.5), samples_per_mesh=ctx.settings.samples_per_mesh))
+    return rk45_estimate(model, runs)
+
+
+def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float) -> dict:
+    claims = [c.to_dict() | {"part": key} for key, res in ctx.results.items() for c in res.claims]
+    counts = {v: sum(c["verdict"] == v for c in claims) for v in VERDICTS}
+    summary: dict = {"format": FORMAT, "geardyn_version": prov["geardyn_version"], "commit": prov["commit"],
+                     "settings": ctx.settings.to_dict(), "executor": ctx.executor}
+    for res in ctx.results.values():
+        summary.update(res.summary)
+    summary["parts"] = {key: {"status": res.status, "wall_time_s": res.wall_time} for key, res in ctx.results.items()}
+    summary["verdict_counts"] = counts
+    summary["claims"] = [{k: c[k] for k in ("key", "ref", "verdict", "result")} for c in claims]
+    summary["timing"] = {"wall_time_s": wall, "rk45_estimate": {k: v for k, v in timing.items()}}
+    return summary

@@ -1,0 +1,335 @@
+"""The building blocks of the paper report: claims with computed verdicts, figures, tables,
+the result of one part, and the run context the parts share.
+
+A *part* is a function ``compute(ctx) -> PartResult`` that computes its data from the library
+and returns figures, tables and the seed's claims judged against the results. A verdict is
+never typed in: :func:`judge` turns a stated criterion evaluated on the results (a bool, or
+None when the claim cannot be tested as worded) into one of :data:`VERDICTS`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+__all__ = [
+    "CONFIRMED",
+    "CONTRADICTED",
+    "NOT_REPRODUCIBLE",
+    "VERDICTS",
+    "Claim",
+    "PaperContext",
+    "PaperFigure",
+    "PaperSettings",
+    "PaperTable",
+    "Part",
+    "PartResult",
+    "RunRecord",
+    "judge",
+    "module_available",
+]
+
+CONFIRMED = "confirmed"
+CONTRADICTED = "contradicted"
+NOT_REPRODUCIBLE = "not reproducible as stated"
+VERDICTS = (CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE)
+
+
+def module_available(name: str) -> bool:
+    """Whether the module ``name`` (dotted) can be imported in this installation.
+
+    Parameters
+    ----------
+    name
+        Dotted module name (``"geardyn.validation.fe"``); a missing parent package counts as absent.
+    """
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ModuleNotFoundError, ValueError):
+        return False
+
+
+def judge(holds: bool | None) -> str:
+    """The verdict of a criterion: True → confirmed, False → contradicted, None → not
+    reproducible as stated (the claim is undefined, inconsistent or untestable as worded).
+
+    Parameters
+    ----------
+    holds
+        The criterion evaluated on computed results, or None.
+    """
+    if holds is None:
+        return NOT_REPRODUCIBLE
+    return CONFIRMED if bool(holds) else CONTRADICTED
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the seed, what geardyn computes for it, and the verdict.
+
+    Attributes
+    ----------
+    ref
+        Where the seed says it ("Fig. 3(a)", "Table 2", "Abstract").
+    quote
+        The seed's words, briefly quoted.
+    criterion
+        How the verdict is decided, in words, with the thresholds.
+    result
+        What geardyn finds (numbers with units).
+    verdict
+        One of :data:`VERDICTS`, from :func:`judge`.
+    why
+        Why the verdict is what it is (one sentence), especially for "not reproducible".
+    key
+        A short identifier for summary.json.
+    """
+
+    ref: str
+    quote: str
+    criterion: str
+    result: str
+    verdict: str
+    why: str = ""
+    key: str = ""
+
+    def __post_init__(self) -> None:
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict={self.verdict!r} must be one of {VERDICTS}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return {"key": self.key, "ref": self.ref, "quote": self.quote, "criterion": self.criterion,
+                "result": self.result, "verdict": self.verdict, "why": self.why}
+
+
+@dataclass(frozen=True)
+class PaperFigure:
+    """A figure of the report: the matplotlib figure, its caption and the data behind it.
+
+    Attributes
+    ----------
+    key
+        File stem (``fig3`` → figures/fig3.png, figures/fig3.svg, data/fig3.nc).
+    number
+        The label shown ("3" for the seed's Fig. 3, "V1" for a validation figure).
+    title, caption, alt
+        Short title, caption under the figure, alternative text for the image.
+    figure
+        A matplotlib Figure (saved and closed by the builder).
+    data
+        An ``xarray.Dataset`` with the plotted numbers (units in attrs), or None.
+    """
+
+    key: str
+    number: str
+    title: str
+    caption: str
+    alt: str
+    figure: Any = field(repr=False)
+    data: Any = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class PaperTable:
+    """A table of the report, written as CSV (keys carry units) and shown in HTML.
+
+    Attributes
+    ----------
+    key
+        File stem (tables/KEY.csv).
+    number
+        Label ("1" for the seed's Table 1, "V1" for a validation table).
+    title, caption
+        Title and a caption.
+    columns
+        (key, header, format) triples; format is a ``format()`` spec for numbers ("" for text).
+    rows
+        One mapping per row, keyed by the column keys.
+    """
+
+    key: str
+    number: str
+    title: str
+    caption: str
+    columns: tuple[tuple[str, str, str], ...]
+    rows: tuple[dict, ...]
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """A dynamic run a part made, for the RK45 cost estimate: pinion speed (rad/s) and
+    simulated duration (s), with the wall time it took (s)."""
+
+    speed: float
+    duration: float
+    wall_time: float
+
+
+@dataclass
+class PartResult:
+    """What one part produced.
+
+    Attributes
+    ----------
+    status
+        ``"done"`` or ``"unavailable"`` (its library is not in this version: no data).
+    intro
+        Paragraphs (HTML-escaped text) opening the section.
+    figures, tables, claims
+        The part's output.
+    summary
+        Key figures for summary.json (units in key names).
+    notes
+        Extra paragraphs (text) after the claims.
+    runs
+        The dynamic runs made (for the RK45 estimate).
+    wall_time
+        Wall-clock time of the part, s (set by the builder).
+    """
+
+    status: str = "done"
+    intro: list[str] = field(default_factory=list)
+    figures: list[PaperFigure] = field(default_factory=list)
+    tables: list[PaperTable] = field(default_factory=list)
+    claims: list[Claim] = field(default_factory=list)
+    summary: dict = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    runs: list[RunRecord] = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+    wall_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class Part:
+    """A registered part: key, section title, the modules it needs and its function.
+
+    ``requires`` names geardyn modules (``"geardyn.signals"``); when one is missing the part
+    renders as "not yet available in this version" instead of running.
+    """
+
+    key: str
+    title: str
+    compute: Callable[["PaperContext"], PartResult]
+    requires: tuple[str, ...] = ()
+    seed_items: str = ""
+
+
+@dataclass(frozen=True)
+class PaperSettings:
+    """The grid of a report run.
+
+    Attributes
+    ----------
+    quick
+        The coarser grid (for CI), stated in the report.
+    samples_per_mesh
+        Stiffness-table samples per mesh cycle.
+    response_rpm
+        Pinion speed of Figs. 4–6, rpm (the seed's 100 rpm).
+    record_length
+        Simulated record length of every dynamic run, s (the seed's 10 s).
+    sweep_rpm
+        Pinion speeds of the sensitivity study (Figs. 7–12), rpm.
+    step
+        Relative one-at-a-time perturbation of the sensitivity study (the seed's ±20 %).
+    severities
+        Damage states, as severity strings (``"0%"`` healthy).
+    validation_pairs
+        (z1, z2) pairs of the stiffness validation.
+    """
+
+    quick: bool
+    samples_per_mesh: int
+    response_rpm: float
+    record_length: float
+    sweep_rpm: tuple[float, ...]
+    step: float
+    severities: tuple[str, ...]
+    validation_pairs: tuple[tuple[int, int], ...]
+
+    @classmethod
+    def for_run(cls, quick: bool) -> "PaperSettings":
+        """The full grid (the seed's: 500–3000 rpm every 500 rpm, 10 s records) or the quick one.
+
+        Parameters
+        ----------
+        quick
+            True for the coarser CI grid (3 speeds, 1 s records, 100 samples per mesh).
+        """
+        if quick:
+            return cls(True, 100, 100.0, 1.0, (500.0, 1500.0, 3000.0), 0.2, ("0%", "25%", "50%"),
+                       ((19, 48), (25, 30)))
+        return cls(False, 200, 100.0, 10.0, (500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0), 0.2,
+                   ("0%", "25%", "50%"), ((19, 48), (20, 40), (25, 30), (62, 62)))
+
+    def describe(self) -> str:
+        """One sentence for the report."""
+        rpm = ", ".join(f"{r:g}" for r in self.sweep_rpm)
+        kind = "quick grid (coarser than the seed's, for CI)" if self.quick else "the seed's full grid"
+        return (f"{kind}: {self.record_length:g} s records, {self.samples_per_mesh} stiffness samples per mesh "
+                f"cycle, Figs. 4–6 at {self.response_rpm:g} rpm, sensitivity at {rpm} rpm with ±{self.step:.0%} "
+                f"one-at-a-time steps, damage states {', '.join(self.severities)}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready form (units in key names)."""
+        return {"quick": self.quick, "samples_per_mesh": self.samples_per_mesh,
+                "response_rpm": self.response_rpm, "record_length_s": self.record_length,
+                "sweep_rpm": list(self.sweep_rpm), "step": self.step, "severities": list(self.severities),
+                "validation_pairs": [list(p) for p in self.validation_pairs]}
+
+
+@dataclass
+class PaperContext:
+    """Shared state of one report run: settings, executor name, a cache of computed inputs
+    (so that parts share the Fig. 3 data or the models) and the input configurations used."""
+
+    settings: PaperSettings
+    executor: str = "serial"
+    cache: dict = field(default_factory=dict)
+    configs: dict = field(default_factory=dict)  # name → TOML text (provenance)
+    results: dict = field(default_factory=dict)  # part key → PartResult, filled in order
+
+    def cached(self, key: str, make: Callable[[], Any]) -> Any:
+        """``cache[key]``, computed by ``make()`` the first time.
+
+        Parameters
+        ----------
+        key
+            Cache key.
+        make
+            Zero-argument function computing the value.
+        """
+        if key not in self.cache:
+            self.cache[key] = make()
+        return self.cache[key]
+
+    def preset(self, name: str):
+        """A shipped preset (:func:`geardyn.presets.load_preset`), recorded for provenance.
+
+        Parameters
+        ----------
+        name
+            Preset name.
+        """
+        from geardyn.presets import load_preset
+
+        cfg = self.cached(f"preset:{name}", lambda: load_preset(name))
+        self.configs[f"preset {name}"] = cfg.text
+        return cfg
+
+
+class Stopwatch:
+    """``with Stopwatch() as w: ...``; ``w.seconds`` afterwards (wall clock, s)."""
+
+    def __enter__(self):
+        self._t0 = time.perf_counter()
+        self.seconds = 0.0
+        return self
+
+    def __exit__(self, *exc):
+        self.seconds = time.perf_counter() - self._t0
+        return False

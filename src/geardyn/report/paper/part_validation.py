@@ -1,0 +1,244 @@
+"""Validation evidence: the PEM against its independent quadrature path and ISO 6336-1, the
+fast dynamics against scipy Radau, the signal indicators against closed forms, and the FE
+cross-check when that module exists."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from geardyn.report.paper.core import PaperContext, PaperFigure, PaperTable, PartResult, module_available
+
+__all__ = ["compute_validation", "validation_pair", "PEM_RTOL", "ISO_BAND", "DYNAMICS_RTOL"]
+
+PEM_RTOL = 1e-10  # fast vs quad reference: both compute the same model (tests/test_mesh_stiffness.py)
+ISO_BAND = (0.75, 1.25)  # PEM mean with foundation / ISO 6336-1 c_γα (erratum 9, the project's test band)
+ISO_BAND_4C = (1.8, 3.0)  # the seed's four-component model overestimates by the known factor 2–3
+# steady state vs Radau (rtol 1e-8): the default grid's Magnus error is ~1.5e-5 relative RMS at
+# 1500 rpm (docs/dynamics.md), and up to ~1e-4 at the sampling rule's limit
+DYNAMICS_RTOL = 2e-4
+RADAU_RTOL = 1e-8
+REFERENCE_SAMPLES = 24  # samples per mesh of the quad reference (it costs ~5 ms per sample)
+
+
+def validation_pair(z1: int, z2: int, *, module: float = 3e-3, face_width: float = 20e-3, h_f: float = 2.5):
+    """A standard pair with bores at r_f/h_f (inside Sainsot's fitted range).
+
+    Parameters
+    ----------
+    z1, z2
+        Tooth numbers.
+    module
+        Module, m.
+    face_width
+        Face width, m.
+    h_f
+        Root-to-bore radius ratio r_f/r_bore (Sainsot's fit covers 1.4–7).
+    """
+    from geardyn.geometry import GearPair, SpurGear
+
+    rf = lambda z: module * (z / 2 - 1.25)  # noqa: E731
+    return GearPair(SpurGear(z1, module, face_width, bore_radius=rf(z1) / h_f),
+                    SpurGear(z2, module, face_width, bore_radius=rf(z2) / h_f))
+
+
+def _stiffness_rows(ctx: PaperContext):
+    from geardyn.stiffness import mesh_stiffness
+    from geardyn.stiffness.iso6336 import iso6336_stiffness
+    from geardyn.stiffness.reference import reference_mesh_stiffness
+
+    rows = []
+    for z1, z2 in ctx.settings.validation_pairs:
+        pair = validation_pair(z1, z2)
+        full = mesh_stiffness(pair, samples_per_mesh=REFERENCE_SAMPLES)
+        four = mesh_stiffness(pair, samples_per_mesh=REFERENCE_SAMPLES, foundation=False)
+        ref = reference_mesh_stiffness(pair, samples_per_mesh=REFERENCE_SAMPLES)
+        iso = iso6336_stiffness(pair).mesh
+        mean_full = mesh_stiffness(pair).mean
+        rows.append({
+            "pair": f"{z1}/{z2}", "contact_ratio": pair.contact_ratio,
+            "max_rel_diff_quad": float(np.max(np.abs(full.k - ref) / ref)),
+            "k_mean_N_per_m": mean_full, "k_iso_N_per_m": iso,
+            "ratio_iso": mean_full / iso, "ratio_iso_four_components": mesh_stiffness(pair, foundation=False).mean / iso,
+            "_four": four,
+        })
+    return rows
+
+
+def _pitted_row(ctx: PaperContext):
+    """The fast path against the quad reference for a row of 4 pits at the pitch point (one
+    revolution). The quad reference integrates piecewise between the pit edges, so a
+    dense severity layout would take minutes; a row exercises the same section-loss code."""
+    from geardyn.stiffness import mesh_stiffness
+    from geardyn.stiffness.faults.pits import pit_row, pitch_height
+    from geardyn.stiffness.reference import reference_mesh_stiffness
+
+    pair = ctx.preset("classic-19-48").pair
+    pits = pit_row(pair, height=pitch_height(pair), n_pits=4, radius=0.5e-3, depth=0.25e-3)
+    n = 12
+    fast = mesh_stiffness(pair, faults=pits, samples_per_mesh=n)
+    ref = reference_mesh_stiffness(pair, faults=pits, samples_per_mesh=n)
+    return float(np.max(np.abs(fast.k - ref) / ref)), len(pits), n
+
+
+def _dynamics_rows(ctx: PaperContext):
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    cfg = ctx.preset("classic-19-48")
+    spm = ctx.settings.samples_per_mesh
+    model = ctx.cached("model:classic:50%", lambda: model_from_config(
+        cfg, faults=severity_layout(cfg.pair, 0.5), samples_per_mesh=spm))
+    rows = []
+    for rpm in (1500.0,) if ctx.settings.quick else (1500.0, 3000.0):
+        w = rpm * math.pi / 30
+        span = (2 * math.pi / w) / cfg.pair.pinion.n_teeth  # one mesh period
+        fast = simulate(model, speed=w, duration=span)
+        t0 = time.perf_counter()
+        ref = simulate(model, speed=w, duration=span, solver="scipy-radau",
+                       initial=(fast.displacement[0], fast.velocity[0]), rtol=RADAU_RTOL)
+        t_ref = time.perf_counter() - t0
+        n = min(ref.dte.size, fast.dte.size)
+        err = float(np.sqrt(np.mean((fast.dte[:n] - ref.dte[:n]) ** 2)) / np.sqrt(np.mean(ref.dte[:n] ** 2)))
+        rows.append({"rpm": rpm, "record_s": span, "samples": n, "rel_rms_dte": err, "radau_wall_s": t_ref,
+                     "_fast": fast, "_ref": ref})
+    return rows
+
+
+def _figure(stiff_rows, dyn_rows):
+    from geardyn.report._figure import new_figure
+
+    fig = new_figure((10.0, 3.6))
+    ax1, ax2 = fig.subplots(1, 2)
+    labels = [r["pair"] for r in stiff_rows]
+    x = np.arange(len(labels))
+    ax1.bar(x - 0.2, [r["ratio_iso"] for r in stiff_rows], 0.4, label="PEM with fillet foundation")
+    ax1.bar(x + 0.2, [r["ratio_iso_four_components"] for r in stiff_rows], 0.4, label="four components (seed)")
+    ax1.axhspan(*ISO_BAND, color="0.9", zorder=0, label="±25 % band")
+    ax1.axhline(1.0, color="k", lw=0.8)
+    ax1.set_xticks(x, labels)
+    ax1.set_xlabel("pair z1/z2 (m = 3 mm, b = 20 mm)")
+    ax1.set_ylabel("PEM mean / ISO 6336-1 c_γα")
+    ax1.set_title("(a) mean mesh stiffness against ISO 6336-1")
+    ax1.legend(fontsize="small", loc="upper left")
+    r = dyn_rows[-1]
+    fast, ref = r["_fast"], r["_ref"]
+    n = min(fast.time.size, ref.time.size)
+    ax2.plot(fast.time[:n] * 1e3, fast.dte[:n] * 1e6, lw=1.6, label="steady state (geardyn default)")
+    ax2.plot(ref.time[:n] * 1e3, ref.dte[:n] * 1e6, lw=0.8, ls="--", label=f"scipy Radau (rtol {RADAU_RTOL:.0e})")
+    ax2.set_xlabel("time (ms)")
+    ax2.set_ylabel("DTE (µm)")
+    ax2.set_title(f"(b) DTE at {r['rpm']:g} rpm, 50 % pitting (rel. RMS diff {r['rel_rms_dte']:.1e})")
+    ax2.legend(fontsize="small", loc="lower right")
+    return fig
+
+
+def _dataset(stiff_rows, dyn_rows):
+    import xarray as xr
+
+    r = dyn_rows[-1]
+    n = min(r["_fast"].time.size, r["_ref"].time.size)
+    return xr.Dataset(
+        {
+            "ratio_iso": ("pair", [s["ratio_iso"] for s in stiff_rows], {"units": "1"}),
+            "ratio_iso_four_components": ("pair", [s["ratio_iso_four_components"] for s in stiff_rows], {"units": "1"}),
+            "dte_steady": ("time", r["_fast"].dte[:n], {"units": "m"}),
+            "dte_radau": ("time", r["_ref"].dte[:n], {"units": "m"}),
+        },
+        coords={"pair": [s["pair"] for s in stiff_rows], "time": ("time", r["_fast"].time[:n], {"units": "s"})},
+        attrs={"rpm": r["rpm"], "preset": "classic-19-48", "severity": "50%"},
+    )
+
+
+def _signals_checks():
+    """Closed-form checks of the signal indicators (when geardyn.signals exists)."""
+    from geardyn.report.paper.part_response import closed_form_checks
+
+    return closed_form_checks()
+
+
+def compute_validation(ctx: PaperContext) -> PartResult:
+    """The validation section's tables, figure and pass/fail lines.
+
+    Parameters
+    ----------
+    ctx
+        The report run's context.
+    """
+    stiff = _stiffness_rows(ctx)
+    pitted_err, n_pits, n_pitted = _pitted_row(ctx)
+    dyn = _dynamics_rows(ctx)
+    checks = []
+
+    def check(name, value, limit, holds, evidence):
+        checks.append({"check": name, "value": value, "limit": limit, "passed": "pass" if holds else "FAIL",
+                       "evidence": evidence})
+
+    worst = max(r["max_rel_diff_quad"] for r in stiff)
+    check("PEM fast path = scipy.quad reference, healthy pairs", f"{worst:.2e}", f"< {PEM_RTOL:.0e}",
+          worst < PEM_RTOL, f"{len(stiff)} pairs, {REFERENCE_SAMPLES} samples per mesh, largest relative difference")
+    check("PEM fast path = scipy.quad reference, pitted", f"{pitted_err:.2e}", f"< {PEM_RTOL:.0e}",
+          pitted_err < PEM_RTOL, f"classic 19/48, a row of {n_pits} pits at the pitch point, one revolution at "
+          f"{n_pitted} samples per mesh")
+    in_band = all(ISO_BAND[0] < r["ratio_iso"] < ISO_BAND[1] for r in stiff)
+    check("PEM mean with foundation / ISO 6336-1 c_γα", ", ".join(f"{r['ratio_iso']:.2f}" for r in stiff),
+          f"{ISO_BAND[0]}–{ISO_BAND[1]}", in_band, "pairs " + ", ".join(r["pair"] for r in stiff))
+    four = all(ISO_BAND_4C[0] < r["ratio_iso_four_components"] < ISO_BAND_4C[1] for r in stiff)
+    check("seed's four-component PEM / ISO 6336-1", ", ".join(f"{r['ratio_iso_four_components']:.2f}" for r in stiff),
+          f"{ISO_BAND_4C[0]}–{ISO_BAND_4C[1]}", four, "the known overestimate without the fillet foundation (erratum 9)")
+    for r in dyn:
+        check(f"steady state = scipy Radau at {r['rpm']:g} rpm (50 % pitting)", f"{r['rel_rms_dte']:.2e}",
+              f"< {DYNAMICS_RTOL:.0e}", r["rel_rms_dte"] < DYNAMICS_RTOL,
+              f"relative RMS DTE difference over {r['record_s'] * 1e3:.3g} ms ({r['samples']} samples); Radau took "
+              f"{r['radau_wall_s']:.2f} s")
+    notes = []
+    if module_available("geardyn.signals"):
+        for row in _signals_checks():
+            checks.append(row)
+    else:
+        notes.append("Signal indicators against closed forms: not yet available in this version "
+                     "(geardyn.signals is not installed).")
+    if module_available("geardyn.validation.fe"):
+        notes.append("The finite-element cross-check (geardyn.validation.fe) exists; run `geardyn fe` for it: "
+                     "this report does not run it because meshing takes minutes.")
+    else:
+        notes.append("Finite-element cross-check: not yet available in this version (geardyn.validation.fe is not "
+                     "installed).")
+    table_stiff = PaperTable(
+        "validation_stiffness", "V1", "Mesh stiffness: fast path, quadrature reference and ISO 6336-1",
+        "Standard pairs (m = 3 mm, b = 20 mm, bores at h_f = 2.5). The quadrature reference "
+        "(geardyn.stiffness.reference: adaptive scipy.integrate.quad, scalar assembly) shares no code with the fast "
+        "path.",
+        (("pair", "pair", ""), ("contact_ratio", "ε_α", ".4f"), ("max_rel_diff_quad", "fast vs quad (max rel.)", ".2e"),
+         ("k_mean_N_per_m", "PEM mean (N/m)", ".4g"), ("k_iso_N_per_m", "ISO c_γα·b (N/m)", ".4g"),
+         ("ratio_iso", "PEM / ISO", ".3f"), ("ratio_iso_four_components", "4-comp. PEM / ISO", ".3f")),
+        tuple({k: v for k, v in r.items() if not k.startswith("_")} for r in stiff),
+    )
+    table_checks = PaperTable(
+        "validation_checks", "V2", "Validation checks", "Each check, its measured value, its limit and where the "
+        "limit comes from.",
+        (("check", "check", ""), ("value", "measured", ""), ("limit", "limit", ""), ("passed", "result", ""),
+         ("evidence", "evidence", "")),
+        tuple(checks),
+    )
+    fig = PaperFigure(
+        "validation", "V1", "Validation", "(a) Mean PEM stiffness over ISO 6336-1 method B for standard pairs, with "
+        "and without the fillet foundation. (b) Dynamic transmission error of the 50 % pitted classic pair: geardyn's "
+        "periodic steady state against scipy's Radau started on the same state.",
+        "Left: bar chart of stiffness ratios, the foundation model's bars near 1 and the four-component bars near "
+        "2.3. Right: two overlapping DTE curves over one mesh period.",
+        _figure(stiff, dyn), _dataset(stiff, dyn),
+    )
+    passed = sum(c["passed"] == "pass" for c in checks)
+    return PartResult(
+        intro=["Correctness does not rest on the seed, whose numbers cannot be trusted (see the errata): each fast "
+               "path is checked against an independent reference on the same inputs, in this run."],
+        figures=[fig], tables=[table_stiff, table_checks], notes=notes,
+        summary={"validation": {"checks_passed": passed, "checks_total": len(checks),
+                                "pem_vs_quad_max_rel": max(worst, pitted_err),
+                                "pem_over_iso": {r["pair"]: r["ratio_iso"] for r in stiff},
+                                "dynamics_rel_rms_dte": {f"{r['rpm']:g}_rpm": r["rel_rms_dte"] for r in dyn}}},
+    )
