@@ -34,3 +34,8 @@ class SolverError(GeardynError, RuntimeError):
 
 class GeardynWarning(UserWarning):
     """Base class of geardyn warnings (e.g. a correlation used outside its fitted range)."""
+
+
+class SignalError(GeardynError, ValueError):
+    """A signal that cannot be analysed: no sampling rate, rpm <= 0, NaN samples, a record
+    shorter than one revolution, a channel that does not exist."""

@@ -1,0 +1,332 @@
+"""One entry point: every indicator, the spectrum and the sideband table of a record.
+
+:func:`analyze` works on one :class:`~geardyn.signals.signal.Signal`;
+:func:`analyze_ensemble` on a sequence of records in time order (a healthy baseline, then
+growing damage), where NA4/NB4 take the ensemble's running mean variance and NA4*/NB4* the
+frozen baseline's.
+
+Which samples each indicator uses:
+
+* ``rms``, ``peak``, ``p2p``, ``crest_factor``, ``kurtosis``: the record (mean removed);
+* ``fm0``: the TSA and its mesh-harmonic amplitudes; ``fm4``, ``m6a``, ``m8a``: the
+  difference signal; ``na4``: the residual; ``nb4``: the mesh-band envelope;
+  ``energy_ratio``: difference and regular; ``sideband_level_factor``, ``sideband_index``,
+  ``sideband_energy_ratio``: the TSA's order spectrum around the fundamental mesh order
+  (see :mod:`geardyn.signals.indicators`, :mod:`geardyn.signals.tsa`).
+
+Periodic steady states. A geardyn ``steady`` run of any length is one period (a revolution
+of the damaged gear) tiled. Its TSA over that shaft is the period itself, and the record's
+moments over whole periods equal the period's. :func:`analyze` therefore cuts a periodic
+record to whole periods (time-domain indicators and spectrum), and
+``analyze(signal.one_period())`` gives the same indicators as ``analyze(signal)`` (to
+round-off) at a fraction of the cost; only the spectrum's line spacing differs (f_shaft
+instead of 1/duration), and the lines the sideband table reads (whole orders of the shafts
+that fit the period) have the same amplitudes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from geardyn.errors import SignalError
+from geardyn.signals import indicators as ind
+from geardyn.signals.sidebands import SidebandTable, sideband_table
+from geardyn.signals.signal import Signal
+from geardyn.signals.spectrum import Spectrum, amplitude_spectrum
+from geardyn.signals.tsa import (
+    SynchronousAverage,
+    difference_signal,
+    mesh_band_envelope,
+    regular_signal,
+    residual_signal,
+    synchronous_average,
+)
+
+__all__ = ["AnalysisOptions", "AnalysisResult", "EnsembleResult", "analyze", "analyze_ensemble"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnalysisOptions:
+    """Options of :func:`analyze` (frozen, validated).
+
+    Parameters
+    ----------
+    shaft
+        Shaft to average over and whose sidebands the TSA indicators use.
+    window
+        Window of the amplitude spectrum (a scipy name); None (default): ``"boxcar"`` for a
+        periodic steady state cut to whole periods (no leakage; a window would spread each
+        line into its neighbours), ``"hann"`` otherwise.
+    harmonics
+        Mesh harmonics in the sideband table and in FM0's denominator.
+    sidebands
+        Sidebands per side and shaft in the table.
+    shaft_harmonics
+        H_s, shaft orders removed from the difference and residual signals.
+    samples_per_rev
+        Samples per revolution when angular resampling is needed (None: automatic).
+    ser_sidebands
+        Sidebands per side in the sideband energy ratio (6 by its definition).
+
+    Raises
+    ------
+    SignalError
+        A bad shaft or a count < 1.
+    """
+
+    shaft: str = "pinion"
+    window: str | None = None
+    harmonics: int = 3
+    sidebands: int = 3
+    shaft_harmonics: int = 2
+    samples_per_rev: int | None = None
+    ser_sidebands: int = 6
+
+    def __post_init__(self) -> None:
+        if self.shaft not in ("pinion", "gear"):
+            raise SignalError(f"shaft={self.shaft!r} must be 'pinion' or 'gear'")
+        for name in ("harmonics", "sidebands", "ser_sidebands"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise SignalError(f"{name}={v!r} must be an integer >= 1")
+        if isinstance(self.shaft_harmonics, bool) or not isinstance(self.shaft_harmonics, int) or self.shaft_harmonics < 0:
+            raise SignalError(f"shaft_harmonics={self.shaft_harmonics!r} must be an integer >= 0")
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """Indicators, spectrum, sideband table and TSA of one record.
+
+    Attributes
+    ----------
+    indicators
+        Name (lower case, e.g. ``"fm4"``) → value; units in ``indicator_units``.
+    indicator_units
+        Name → unit (``""`` dimensionless, else the signal's unit).
+    sidebands
+        The mesh harmonics and sidebands (:class:`SidebandTable`).
+    spectrum
+        The record's amplitude spectrum.
+    average
+        The TSA.
+    signal
+        Metadata of the analysed record (:meth:`Signal.describe`).
+    options
+        The options used.
+    residual_variance, envelope_variance
+        μ_2 of the residual and of the envelope (the ensemble normalisation's inputs), in
+        the signal's unit squared.
+    """
+
+    indicators: dict = field(repr=False)
+    indicator_units: dict = field(repr=False)
+    sidebands: SidebandTable = field(repr=False)
+    spectrum: Spectrum = field(repr=False)
+    average: SynchronousAverage = field(repr=False)
+    signal: dict
+    options: AnalysisOptions
+    residual_variance: float = 0.0
+    envelope_variance: float = 0.0
+
+    def to_dict(self, *, strongest: int = 5) -> dict:
+        """JSON-ready: the indicators as top-level keys, the sideband table as a list
+        ``sidebands`` and the ``strongest`` sidebands by amplitude.
+
+        Parameters
+        ----------
+        strongest
+            How many of the strongest sidebands to list.
+        """
+        return {
+            **self.signal,
+            "shaft": self.options.shaft,
+            "mesh_frequency_Hz": self.sidebands.mesh_frequency,
+            "shaft_frequencies_Hz": list(self.sidebands.shaft_frequencies),
+            "n_revolutions": self.average.n_revolutions,
+            "samples_per_rev": self.average.samples_per_rev,
+            "tsa_exact": self.average.exact,
+            **self.indicators,
+            "indicator_units": self.indicator_units,
+            "sidebands": self.sidebands.to_list(),
+            "strongest_sidebands": [r.label for r in self.sidebands.strongest(strongest)],
+        }
+
+
+@dataclass(frozen=True)
+class EnsembleResult:
+    """The per-record results of an ensemble, in the order given.
+
+    Attributes
+    ----------
+    records
+        One :class:`AnalysisResult` per record, with ensemble NA4/NB4 and NA4*/NB4*.
+    baseline
+        Records in the frozen baseline.
+    """
+
+    records: tuple[AnalysisResult, ...]
+    baseline: int
+
+    def to_dict(self) -> dict:
+        """``{"records": [...], "baseline_records": b, "n_records": M}`` (JSON-ready)."""
+        return {"n_records": len(self.records), "baseline_records": self.baseline,
+                "records": [r.to_dict() for r in self.records]}
+
+    def indicator(self, name: str) -> np.ndarray:
+        """One indicator over the records.
+
+        Parameters
+        ----------
+        name
+            E.g. ``"na4"``.
+        """
+        return np.array([r.indicators[name] for r in self.records])
+
+
+# relative RMS below which a derived signal is round-off of the TSA (double precision FFTs
+# of up to ~10^6 points leave ~1e-13 of the TSA's RMS)
+_ROUND_OFF = 1e-9
+_NAN = float("nan")
+
+
+def _units(unit: str) -> dict:
+    return {k: (unit if v == "signal" else "") for k, v in ind.INDICATOR_UNITS.items()}
+
+
+def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs) -> AnalysisResult:
+    """All indicators, the amplitude spectrum and the sideband table of one record.
+
+    Parameters
+    ----------
+    signal
+        A record with its speed (or tachometer) and teeth.
+    options
+        An :class:`AnalysisOptions`; or give its fields as keywords (``shaft="gear"``).
+    **kwargs
+        Fields of :class:`AnalysisOptions` (not together with ``options``).
+
+    Returns
+    -------
+    AnalysisResult
+
+    Raises
+    ------
+    SignalError
+        Speed or teeth unknown, a record shorter than one revolution, bad options, a
+        sampling rate below twice the mesh frequency.
+    """
+    opts = _options(options, kwargs)
+    signal.require_teeth()
+    signal.require_speed()
+    x = _whole_periods(signal)
+    avg = synchronous_average(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev)
+    z = avg.mesh_order
+    if avg.samples_per_rev // 2 < z + opts.ser_sidebands + 1:
+        raise SignalError(f"{avg.samples_per_rev} samples per revolution resolve orders up to "
+                          f"{avg.samples_per_rev // 2}: too few for the mesh order {z} and its sidebands (fs too low)")
+    amps = avg.order_amplitudes()
+    d = difference_signal(avg, shaft_harmonics=opts.shaft_harmonics)
+    r = residual_signal(avg, shaft_harmonics=opts.shaft_harmonics)
+    y = regular_signal(avg, shaft_harmonics=opts.shaft_harmonics)
+    e = mesh_band_envelope(avg)
+    # a noise-free healthy steady state has d, r (and a flat envelope) zero to round-off:
+    # their moment ratios would be ratios of round-off, so they are undefined (nan, JSON null)
+    floor = _ROUND_OFF * ind.rms(avg.samples)
+    d_ok, r_ok, e_ok = (ind.rms(v) > floor for v in (d, r, e))
+    mesh_lines = [amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size]
+    values = {
+        "rms": ind.rms(x), "peak": ind.peak(x), "p2p": ind.peak_to_peak(x), "crest_factor": ind.crest_factor(x),
+        "kurtosis": ind.kurtosis(x),
+        "fm0": ind.fm0(avg.samples, mesh_lines),
+        "fm4": ind.fm4(d) if d_ok else _NAN, "m6a": ind.m6a(d) if d_ok else _NAN, "m8a": ind.m8a(d) if d_ok else _NAN,
+        "na4": ind.na4(r) if r_ok else _NAN, "nb4": ind.nb4(e) if e_ok else _NAN,
+        "na4_star": ind.na4(r) if r_ok else _NAN, "nb4_star": ind.nb4(e) if e_ok else _NAN,
+        "energy_ratio": ind.energy_ratio(d, y),
+        "sideband_level_factor": ind.sideband_level_factor(amps, z, avg.samples),
+        "sideband_index": ind.sideband_index(amps, z),
+        "sideband_energy_ratio": ind.sideband_energy_ratio(amps, z, n_sidebands=opts.ser_sidebands),
+    }
+    coherent = bool(signal.periodic and signal.period_samples)
+    window = opts.window or ("boxcar" if coherent else "hann")
+    spectrum = amplitude_spectrum(signal.with_samples(x), window=window)
+    table = sideband_table(spectrum, mesh_frequency=signal.mesh_frequency,
+                           shaft_frequencies=(signal.shaft_frequency("pinion"), signal.shaft_frequency("gear")),
+                           n_teeth=signal.n_teeth, harmonics=opts.harmonics, sidebands=opts.sidebands,
+                           coherent=coherent and window == "boxcar")
+    return AnalysisResult(indicators={k: float(v) for k, v in values.items()}, indicator_units=_units(signal.unit),
+                          sidebands=table, spectrum=spectrum, average=avg, signal=signal.describe(), options=opts,
+                          residual_variance=ind.central_moment(r, 2), envelope_variance=ind.central_moment(e, 2))
+
+
+def _whole_periods(signal: Signal) -> np.ndarray:
+    """The record cut to whole periods when it is a periodic steady state (its moments and
+    spectrum then have no end effects), else the record."""
+    x = signal.samples
+    if signal.periodic and signal.period_samples:
+        return x[: (x.size // signal.period_samples) * signal.period_samples]
+    return x
+
+
+def _options(options, kwargs) -> AnalysisOptions:
+    if options is not None and kwargs:
+        raise SignalError("give either options= or keyword options, not both")
+    if options is not None:
+        return options
+    try:
+        return AnalysisOptions(**kwargs)
+    except TypeError as exc:
+        raise SignalError(f"unknown analysis option: {exc}") from None
+
+
+def analyze_ensemble(signals: Sequence[Signal], *, baseline: int = 1, options: AnalysisOptions | None = None,
+                     **kwargs) -> EnsembleResult:
+    """Analyse records in time order as one run ensemble (NA4/NB4 in their ensemble form).
+
+    Record M's ``na4`` is μ_4(r_M) / [(1/M) Σ_{j≤M} μ_2(r_j)]² and ``na4_star`` uses the mean
+    variance of the first ``baseline`` records instead (:class:`EnsembleNormaliser`); the
+    same for ``nb4`` / ``nb4_star`` with the envelope. Every other indicator is per record.
+
+    Parameters
+    ----------
+    signals
+        Records in time order, the healthy baseline first. They should share the channel
+        and the sampling; each is analysed with the same options.
+    baseline
+        Leading records forming the frozen baseline of NA4*/NB4*.
+    options
+        An :class:`AnalysisOptions`; or its fields as keywords.
+    **kwargs
+        Fields of :class:`AnalysisOptions`.
+
+    Raises
+    ------
+    SignalError
+        No records, baseline < 1 or > the number of records, and anything :func:`analyze`
+        raises.
+    """
+    opts = _options(options, kwargs)
+    if len(signals) == 0:
+        raise SignalError("an ensemble needs at least one record")
+    if baseline > len(signals):
+        raise SignalError(f"baseline={baseline!r} records but only {len(signals)} given")
+    res_norm, env_norm = ind.EnsembleNormaliser(baseline), ind.EnsembleNormaliser(baseline)
+    out = []
+    for sig in signals:
+        res = analyze(sig, options=opts)
+        r = residual_signal(res.average, shaft_harmonics=opts.shaft_harmonics)
+        e = mesh_band_envelope(res.average)
+        run_r, frozen_r = res_norm.add(r)
+        run_e, frozen_e = env_norm.add(e)
+        values = dict(res.indicators)
+        floor = _ROUND_OFF * ind.rms(res.average.samples)
+        if ind.rms(r) > floor:
+            values["na4"], values["na4_star"] = ind.na4(r, run_r), ind.na4(r, frozen_r)
+        if ind.rms(e) > floor:
+            values["nb4"], values["nb4_star"] = ind.nb4(e, run_e), ind.nb4(e, frozen_e)
+        out.append(AnalysisResult(indicators=values, indicator_units=res.indicator_units, sidebands=res.sidebands,
+                                  spectrum=res.spectrum, average=res.average, signal=res.signal, options=opts,
+                                  residual_variance=res.residual_variance, envelope_variance=res.envelope_variance))
+    return EnsembleResult(records=tuple(out), baseline=int(baseline))

@@ -1,0 +1,428 @@
+"""Gear condition indicators (physics.md §7), each a plain function of arrays.
+
+Notation: x a record, t its TSA (one revolution), d the difference, r the residual and y_r
+the regular signal (:mod:`geardyn.signals.tsa`), e the mesh-band envelope, N the number of
+samples, x̄ the mean, μ_m(x) = (1/N) Σ (x_i − x̄)^m the m-th central moment, A(o) the
+amplitude of order o in the TSA's order spectrum, z the mesh order of the averaged shaft.
+
+The statistical indicators are normalised moments, so they do not depend on the unit or
+the scale of the signal; RMS, peak, peak-to-peak and the sideband index carry the signal's
+unit. Each function's docstring states its definition and its source.
+
+NA4 and NB4 are ensemble indicators: the fourth moment of the current record M is divided
+by the square of the mean variance of records 1..M (:class:`EnsembleNormaliser`); NA4* and
+NB4* freeze that denominator at the baseline records. For a single record they reduce to
+the kurtosis of r (resp. e).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geardyn.errors import SignalError
+
+__all__ = [
+    "INDICATOR_UNITS",
+    "EnsembleNormaliser",
+    "central_moment",
+    "crest_factor",
+    "energy_ratio",
+    "fm0",
+    "fm4",
+    "kurtosis",
+    "m6a",
+    "m8a",
+    "na4",
+    "nb4",
+    "normalised_moment",
+    "peak",
+    "peak_to_peak",
+    "rms",
+    "sideband_energy_ratio",
+    "sideband_index",
+    "sideband_level_factor",
+]
+
+# "signal" = the unit of the analysed channel; "" = dimensionless
+INDICATOR_UNITS = {
+    "rms": "signal", "peak": "signal", "p2p": "signal", "crest_factor": "", "kurtosis": "", "fm0": "",
+    "fm4": "", "m6a": "", "m8a": "", "na4": "", "nb4": "", "na4_star": "", "nb4_star": "",
+    "energy_ratio": "", "sideband_level_factor": "", "sideband_index": "signal", "sideband_energy_ratio": "",
+}
+
+
+def _arr(x) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1 or a.size < 2:
+        raise SignalError(f"an indicator needs a 1-D array of >= 2 samples, got shape {a.shape}")
+    return a
+
+
+def central_moment(x, m: int) -> float:
+    """μ_m = (1/N) Σ (x_i − x̄)^m.
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+    m
+        Order.
+    """
+    a = _arr(x)
+    return float(np.mean((a - a.mean()) ** m))
+
+
+def normalised_moment(x, m: int) -> float:
+    """μ_m / μ_2^(m/2) = N^(m/2−1) Σ(x_i − x̄)^m / [Σ(x_i − x̄)²]^(m/2): 3 (m = 4), 15 (m = 6),
+    105 (m = 8) for Gaussian samples; nan for a constant record.
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+    m
+        Even order.
+    """
+    a = _arr(x)
+    c = a - a.mean()
+    v = float(np.dot(c, c)) / a.size
+    if v == 0.0:
+        return float("nan")
+    return float(np.mean(c**m)) / v ** (m / 2)
+
+
+def rms(x) -> float:
+    """RMS of the fluctuation, sqrt(μ_2) = sqrt((1/N) Σ (x_i − x̄)²), in the signal's unit.
+
+    The mean is removed because a DTE or mesh force carries its static value, which says
+    nothing about vibration (an accelerometer has mean ~0 and is unaffected).
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    return math.sqrt(max(central_moment(x, 2), 0.0))
+
+
+def peak(x) -> float:
+    """Peak of the fluctuation, max |x_i − x̄|, in the signal's unit.
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    a = _arr(x)
+    return float(np.max(np.abs(a - a.mean())))
+
+
+def peak_to_peak(x) -> float:
+    """max(x) − min(x), in the signal's unit.
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    a = _arr(x)
+    return float(a.max() - a.min())
+
+
+def crest_factor(x) -> float:
+    """CF = peak / RMS (both of the fluctuation about the mean); √2 for a sine.
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    r = rms(x)
+    return peak(x) / r if r > 0 else float("nan")
+
+
+def kurtosis(x) -> float:
+    """K = N Σ(x_i − x̄)⁴ / [Σ(x_i − x̄)²]² (not the excess: 3 for Gaussian, 1.5 for a sine).
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    return normalised_moment(x, 4)
+
+
+def fm0(tsa, mesh_amplitudes) -> float:
+    """FM0 = PP(t) / Σ_n A(n z): peak-to-peak of the TSA over the sum of the mesh-harmonic
+    amplitudes. Grows when a local fault raises the peaks more than the mesh lines.
+
+    Parameters
+    ----------
+    tsa
+        (N,) one revolution of the TSA.
+    mesh_amplitudes
+        Amplitudes A(n z) of the mesh harmonics n = 1..H, in the TSA's unit.
+
+    References
+    ----------
+    Stewart R.M., "Some useful data analysis techniques for gearbox diagnostics", Report
+    MHM/R/10/77, Univ. of Southampton (1977); Zakrajsek J.J. et al., NASA TM-105950 (1993).
+    """
+    s = float(np.sum(mesh_amplitudes))
+    return peak_to_peak(tsa) / s if s > 0 else float("nan")
+
+
+def fm4(difference) -> float:
+    """FM4 = N Σ(d_i − d̄)⁴ / [Σ(d_i − d̄)²]², the kurtosis of the difference signal d
+    (≈ 3 for a healthy gear, whose d is Gaussian-like; a local fault gives peaks in d).
+
+    Parameters
+    ----------
+    difference
+        (N,) difference signal.
+
+    References
+    ----------
+    Stewart R.M. (1977); Zakrajsek J.J. et al., NASA TM-105950 (1993).
+    """
+    return normalised_moment(difference, 4)
+
+
+def m6a(difference) -> float:
+    """M6A = N² Σ(d_i − d̄)⁶ / [Σ(d_i − d̄)²]³ (15 for Gaussian d).
+
+    Parameters
+    ----------
+    difference
+        (N,) difference signal.
+
+    References
+    ----------
+    Martin H.R., "Statistical moment analysis as a means of surface damage detection",
+    Proc. 7th Int. Modal Analysis Conf. (1989) 1016–1021; Zakrajsek et al. (1993).
+    """
+    return normalised_moment(difference, 6)
+
+
+def m8a(difference) -> float:
+    """M8A = N³ Σ(d_i − d̄)⁸ / [Σ(d_i − d̄)²]⁴ (105 for Gaussian d).
+
+    Parameters
+    ----------
+    difference
+        (N,) difference signal.
+
+    References
+    ----------
+    Martin H.R. (1989); Zakrajsek et al., NASA TM-105950 (1993).
+    """
+    return normalised_moment(difference, 8)
+
+
+def na4(residual, mean_variance: float | None = None) -> float:
+    """NA4 = μ_4(r_M) / [(1/M) Σ_{j≤M} μ_2(r_j)]², the residual's fourth moment over the
+    squared mean variance of the ensemble's records 1..M; with ``mean_variance`` None
+    (M = 1) it is the kurtosis of r.
+
+    Parameters
+    ----------
+    residual
+        (N,) residual signal of the current record.
+    mean_variance
+        (1/M) Σ_{j≤M} μ_2(r_j), in the signal's unit squared (see :class:`EnsembleNormaliser`).
+
+    References
+    ----------
+    Zakrajsek J.J., Handschuh R.F., Decker H.J., "Application of fault detection techniques
+    to spiral bevel gear fatigue data", NASA TM-106467 (1994), NTRS 19940020010.
+    """
+    v = central_moment(residual, 2) if mean_variance is None else float(mean_variance)
+    return central_moment(residual, 4) / v**2 if v > 0 else float("nan")
+
+
+def nb4(envelope, mean_variance: float | None = None) -> float:
+    """NB4 = μ_4(e_M) / [(1/M) Σ_{j≤M} μ_2(e_j)]², NA4's form applied to the envelope e of the
+    TSA band-passed around the mesh frequency (:func:`~geardyn.signals.tsa.mesh_band_envelope`).
+
+    Parameters
+    ----------
+    envelope
+        (N,) envelope of the current record.
+    mean_variance
+        Mean variance of the ensemble's envelopes 1..M (None: this record's own).
+
+    References
+    ----------
+    Zakrajsek J.J., Handschuh R.F., Decker H.J., NASA TM-106467 (1994), NTRS 19940020010.
+    """
+    return na4(envelope, mean_variance)
+
+
+def energy_ratio(difference, regular) -> float:
+    """ER = RMS(d) / RMS(y_r): energy off the regular meshing pattern relative to it.
+
+    Parameters
+    ----------
+    difference
+        (N,) difference signal.
+    regular
+        (N,) regular signal.
+
+    References
+    ----------
+    Swansson N.S., "Application of vibration signal analysis techniques to signal monitoring",
+    Conf. on Friction and Wear in Engineering, Barton (1980) 262–267; Lebold et al. (2000).
+    """
+    r = rms(regular)
+    return rms(difference) / r if r > 0 else float("nan")
+
+
+def sideband_level_factor(order_amplitudes, mesh_order: int, tsa) -> float:
+    """SLF = (A(z − 1) + A(z + 1)) / RMS(t): the first-order sidebands of the fundamental
+    mesh line over the TSA's RMS (about its mean).
+
+    Parameters
+    ----------
+    order_amplitudes
+        Amplitudes of orders 0..N/2 of the TSA.
+    mesh_order
+        z.
+    tsa
+        (N,) one revolution of the TSA.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    a = np.asarray(order_amplitudes)
+    r = rms(tsa)
+    return (a[mesh_order - 1] + a[mesh_order + 1]) / r if r > 0 else float("nan")
+
+
+def sideband_index(order_amplitudes, mesh_order: int) -> float:
+    """SI = (A(z − 1) + A(z + 1)) / 2: mean first-order sideband of the fundamental mesh line,
+    in the signal's unit.
+
+    Parameters
+    ----------
+    order_amplitudes
+        Amplitudes of orders 0..N/2 of the TSA.
+    mesh_order
+        z.
+
+    References
+    ----------
+    Lebold M. et al., Proc. 54th MFPT (2000) 623–634.
+    """
+    a = np.asarray(order_amplitudes)
+    return float(a[mesh_order - 1] + a[mesh_order + 1]) / 2
+
+
+def sideband_energy_ratio(order_amplitudes, mesh_order: int, *, n_sidebands: int = 6, harmonic: int = 1) -> float:
+    """SER = Σ_{k=1..6} (A(n z − k) + A(n z + k)) / A(n z): the first six sidebands on each
+    side of a mesh harmonic over that harmonic (n = 1 by default).
+
+    Parameters
+    ----------
+    order_amplitudes
+        Amplitudes of orders 0..N/2 of the TSA.
+    mesh_order
+        z.
+    n_sidebands
+        Sidebands per side (6 in the definition; fewer when z ≤ 12 so that they stay below
+        half-way to the neighbouring harmonic).
+    harmonic
+        n.
+
+    Raises
+    ------
+    SignalError
+        A harmonic whose sidebands pass the Nyquist order.
+
+    References
+    ----------
+    Hanna J., Hatch C., Kalb M., Weiss A., Luo H., "Detection of wind turbine gear tooth
+    defects using sideband energy ratio", GE Bently Nevada, Orbit 31(2) (2011) 32–39.
+    """
+    a = np.asarray(order_amplitudes)
+    c = harmonic * mesh_order
+    k = min(n_sidebands, (mesh_order - 1) // 2)
+    if c + k >= a.size:
+        raise SignalError(f"the sidebands of order {c} pass the Nyquist order {a.size - 1}")
+    s = float(np.sum(a[c - k: c]) + np.sum(a[c + 1: c + k + 1]))
+    return s / a[c] if a[c] > 0 else float("nan")
+
+
+@dataclass
+class EnsembleNormaliser:
+    """The running mean variance of an ensemble of records (NA4, NB4) and its frozen
+    baseline (NA4*, NB4*).
+
+    Feed the records in time order (a healthy baseline first, then growing damage) with
+    :meth:`add`; it returns (running, frozen) for the current record M:
+    running = (1/M) Σ_{j≤M} μ_2(x_j); frozen = the mean variance of the first
+    ``baseline`` records (for M < baseline, the running value).
+
+    Parameters
+    ----------
+    baseline
+        Number of leading records that form the frozen baseline (>= 1).
+
+    Raises
+    ------
+    SignalError
+        baseline < 1.
+
+    References
+    ----------
+    Zakrajsek J.J., Handschuh R.F., Decker H.J., NASA TM-106467 (1994); Decker H.J.,
+    Handschuh R.F., Zakrajsek J.J., "An enhancement to the NA4 gear vibration diagnostic
+    parameter", NASA TM-106553 (1994).
+    """
+
+    baseline: int = 1
+    count: int = 0
+    total: float = 0.0
+    frozen: float | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.baseline, bool) or int(self.baseline) != self.baseline or self.baseline < 1:
+            raise SignalError(f"baseline={self.baseline!r} must be an integer >= 1 (records)")
+
+    def add(self, x) -> tuple[float, float]:
+        """Add record x (its variance) and return (running mean variance, baseline variance).
+
+        Parameters
+        ----------
+        x
+            (N,) the record's residual (NA4) or envelope (NB4).
+        """
+        self.count += 1
+        self.total += central_moment(x, 2)
+        running = self.total / self.count
+        if self.count == self.baseline:
+            self.frozen = running
+        return running, (running if self.frozen is None else self.frozen)

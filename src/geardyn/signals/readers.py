@@ -1,0 +1,374 @@
+"""Signals from geardyn runs and from measured files (CSV, WAV, NetCDF, HDF5).
+
+* :func:`signal_from_run`: any channel of a geardyn run, from a result file (NetCDF), an
+  ``xarray.Dataset`` or a :class:`~geardyn.dynamics.SimulationResult` in memory (so studies
+  need no file). fs, speed and both gears' teeth come from the run; a ``steady`` run is
+  marked periodic with its period (one revolution of the damaged gear).
+* :func:`read_signal`: a file by its extension — ``.csv``/``.txt`` (a column by name or
+  index; fs from ``fs`` or from a ``time`` column), ``.wav`` (``scipy.io.wavfile``; integer
+  PCM scaled to ±1 full scale), ``.nc`` (a geardyn run, or any NetCDF variable with fs from
+  its attributes ``fs_Hz``/``fs`` or its time coordinate), ``.h5``/``.hdf5`` (a dataset by
+  path, fs from its attributes or ``fs``). ``rpm`` (of ``shaft``), ``teeth`` and ``fs``
+  supply or override what the file says; ``tach`` names a once-per-revolution tachometer
+  channel of the same file (variable speed).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from geardyn.errors import ConfigError, SignalError
+from geardyn.signals.orders import tach_pulses
+from geardyn.signals.signal import Signal, _check_shaft
+
+__all__ = ["list_run_channels", "read_signal", "signal_from_run"]
+
+_RUN_FORMAT = "geardyn.dynamics/1"
+
+
+def _gear_teeth_from_toml(text: str, z1: int, rb1: float | None, rb2: float | None) -> int:
+    """z2 from the run's configuration; from the base-radius ratio when it has none."""
+    if text:
+        import tomllib
+
+        try:
+            z2 = tomllib.loads(text).get("gear", {}).get("n_teeth")
+        except tomllib.TOMLDecodeError:
+            z2 = None
+        if isinstance(z2, int) and z2 >= 1:
+            return z2
+    if rb1 and rb2:  # equal module and pressure angle: base radii are in the ratio of the teeth
+        return int(round(z1 * rb2 / rb1))
+    raise SignalError("the run does not say the gear's teeth; give teeth=(z1, z2)")
+
+
+def _dataset_channels(ds) -> list[str]:
+    return [str(name) for name, v in ds.data_vars.items() if v.dims == ("time",)]
+
+
+def list_run_channels(source) -> list[str]:
+    """Channel names of a geardyn run (``dte``, ``mesh_force``, ``y1_ddot``, ...).
+
+    Parameters
+    ----------
+    source
+        A result file path, an ``xarray.Dataset`` or a ``SimulationResult``.
+    """
+    return _dataset_channels(_as_dataset(source))
+
+
+def _as_dataset(source):
+    from geardyn.dynamics.results import SimulationResult, load_dataset
+
+    if isinstance(source, SimulationResult):
+        return source.to_dataset()
+    if isinstance(source, (str, Path)):
+        return load_dataset(source)
+    return source
+
+
+def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Signal:
+    """One channel of a geardyn run as a :class:`Signal`.
+
+    Parameters
+    ----------
+    source
+        A result file (NetCDF, :meth:`SimulationResult.save`), an ``xarray.Dataset`` of one,
+        or a :class:`~geardyn.dynamics.SimulationResult`.
+    channel
+        A variable along ``time``: ``dte`` (m), ``mesh_force`` (N), ``mesh_stiffness``,
+        ``y1``/``y1_dot``/``y1_ddot``, ``y2...``, ``theta1...`` (deviations from the nominal
+        rotation).
+    period
+        Return only the first period of a periodic (``steady``) run: one revolution of the
+        damaged gear, which the whole record repeats (see :meth:`Signal.one_period`).
+
+    Raises
+    ------
+    ConfigError
+        A file that is not a geardyn run.
+    SignalError
+        An unknown channel, ``period`` for a run that is not periodic.
+    """
+    from geardyn.dynamics.results import SimulationResult
+
+    if isinstance(source, SimulationResult):
+        return _signal_from_result(source, channel, period=period)
+    ds = _as_dataset(source)
+    if ds.attrs.get("format") != _RUN_FORMAT:
+        raise ConfigError(f"{source!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
+    names = _dataset_channels(ds)
+    if channel not in names:
+        raise SignalError(f"channel {channel!r} does not exist; the run has {', '.join(names)}")
+    a = ds.attrs
+    import json
+
+    z1 = int(a["n_teeth_pinion"])
+    z2 = _gear_teeth_from_toml(str(a.get("config_toml", "")), z1, a.get("pinion_base_radius_m"), a.get("gear_base_radius_m"))
+    sampling = json.loads(a["sampling_json"])
+    per = int(sampling["samples_per_mesh"]) * int(sampling["n_mesh_cycles"])
+    periodic = str(a.get("solver")) == "steady"
+    sig = Signal(samples=np.asarray(ds[channel].values, dtype=float), fs=float(a["fs_Hz"]),
+                 unit=str(ds[channel].attrs.get("units", "")), channel=channel, speed=float(a["speed_rad_per_s"]),
+                 n_teeth=(z1, z2), periodic=periodic, period_samples=per if periodic and per <= ds.sizes["time"] else None,
+                 source=str(source) if isinstance(source, (str, Path)) else "geardyn run")
+    return sig.one_period() if period else sig
+
+
+def _signal_from_result(result, channel: str, *, period: bool) -> Signal:
+    from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS
+
+    channels: dict[str, tuple[Any, str]] = {"dte": (lambda: result.dte, "m"),
+                                            "mesh_force": (lambda: result.mesh_force, "N"),
+                                            "mesh_stiffness": (lambda: result.mesh_stiffness, "N/m")}
+    for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
+        channels[name] = (lambda i=i: result.displacement[:, i], unit)
+        channels[f"{name}_dot"] = (lambda i=i: result.velocity[:, i], f"{unit}/s")
+        channels[f"{name}_ddot"] = (lambda i=i: result.acceleration[:, i], f"{unit}/s^2")
+    if channel not in channels:
+        raise SignalError(f"channel {channel!r} does not exist; the run has {', '.join(channels)}")
+    get, unit = channels[channel]
+    m = result.model
+    z1 = int(m.n_teeth_pinion)
+    z2 = _gear_teeth_from_toml(m.config_toml or "", z1, m.pinion_base_radius, m.gear_base_radius)
+    periodic = result.solver == "steady"
+    per = result.sampling.samples_per_period
+    sig = Signal(samples=np.asarray(get(), dtype=float), fs=result.fs, unit=unit, channel=channel, speed=result.speed,
+                 n_teeth=(z1, z2), periodic=periodic, period_samples=per if periodic and per <= result.time.size else None,
+                 source="SimulationResult")
+    return sig.one_period() if period else sig
+
+
+# ---------------------------------------------------------------------------------------------
+def _speed_of(rpm: float | None, shaft: str, teeth) -> float | None:
+    if rpm is None:
+        return None
+    if not (math.isfinite(rpm) and rpm > 0):
+        raise SignalError(f"rpm={rpm!r} must be finite and > 0")
+    f = rpm / 60.0
+    if shaft == "gear":
+        if teeth is None:
+            raise SignalError("rpm of the gear shaft needs the teeth (--teeth Z1,Z2) to give the pinion speed")
+        f = f * teeth[1] / teeth[0]
+    return 2 * math.pi * f
+
+
+def read_signal(path: str | Path, *, channel: str | int | None = None, fs: float | None = None,
+                rpm: float | None = None, shaft: str = "pinion", teeth: tuple[int, int] | None = None,
+                tach: str | int | None = None) -> Signal:
+    """A :class:`Signal` from a file, chosen by its extension (see the module docstring).
+
+    Parameters
+    ----------
+    path
+        ``.nc`` (geardyn run or NetCDF variable), ``.csv``/``.txt``, ``.wav``, ``.h5``/``.hdf5``.
+    channel
+        Variable, column (name or 0-based index) or dataset path; default ``dte`` for a run,
+        else the first data column / variable / WAV channel 0.
+    fs
+        Sampling frequency, Hz, when the file does not say it (it overrides the file).
+    rpm
+        Speed of ``shaft``, rev/min (it overrides a run's).
+    shaft
+        The shaft ``rpm`` refers to.
+    teeth
+        (z1, z2) when the file does not say them.
+    tach
+        A once-per-revolution tachometer channel of the same file, on ``shaft``.
+
+    Raises
+    ------
+    SignalError
+        No fs, rpm <= 0, NaN samples, a channel that does not exist, an unknown extension.
+    ConfigError
+        A file that does not exist or cannot be read.
+    """
+    p = Path(path)
+    _check_shaft(shaft)
+    if not p.is_file():
+        raise ConfigError(f"signal file {str(p)!r} does not exist")
+    if fs is not None and not (math.isfinite(fs) and fs > 0):
+        raise SignalError(f"fs={fs!r} Hz must be finite and > 0")
+    ext = p.suffix.lower()
+    readers = {".csv": _read_csv, ".txt": _read_csv, ".wav": _read_wav, ".nc": _read_netcdf,
+               ".h5": _read_hdf5, ".hdf5": _read_hdf5}
+    if ext not in readers:
+        raise SignalError(f"{str(p)!r}: unknown signal file type {ext!r}; use .nc, .csv, .txt, .wav, .h5 or .hdf5")
+    samples, file_fs, unit, name, meta, tach_samples = readers[ext](p, channel, tach)
+    fs_ = fs if fs is not None else file_fs
+    if fs_ is None:
+        raise SignalError(f"{str(p)!r}: the file does not give the sampling frequency; give --fs HZ")
+    teeth_ = tuple(teeth) if teeth is not None else meta.get("n_teeth")
+    speed = _speed_of(rpm, shaft, teeth_) if rpm is not None else meta.get("speed")
+    pulses = None
+    if tach_samples is not None:
+        pulses = tach_pulses(tach_samples, fs_)
+        if speed is None:  # mean speed from the pulses
+            f_shaft = (pulses.size - 1) / (pulses[-1] - pulses[0])
+            speed = _speed_of(60 * f_shaft, shaft, teeth_)
+    periodic = bool(meta.get("periodic", False)) and fs is None and rpm is None
+    return Signal(samples=samples, fs=fs_, unit=unit, channel=name, speed=speed, n_teeth=teeth_, tach=pulses,
+                  tach_shaft=shaft, periodic=periodic, period_samples=meta.get("period_samples") if periodic else None,
+                  source=str(p))
+
+
+def _read_csv(p: Path, channel, tach):
+    import csv
+
+    with open(p, newline="", encoding="utf-8") as fh:
+        first = fh.readline()
+    try:
+        dialect = csv.Sniffer().sniff(first, delimiters=",;\t ")
+        delim = dialect.delimiter
+    except csv.Error:
+        delim = ","
+    cells = [c.strip() for c in first.strip().split(delim) if c.strip() != "" or delim != " "]
+    header = not all(_is_number(c) for c in cells)
+    try:
+        data = np.loadtxt(p, delimiter=None if delim == " " else delim, skiprows=1 if header else 0, ndmin=2)
+    except ValueError as exc:
+        raise SignalError(f"{str(p)!r}: not a numeric table ({exc})") from None
+    names = cells if header else [str(i) for i in range(data.shape[1])]
+    time_col = next((i for i, n in enumerate(names) if n.lower() in ("time", "time_s", "t", "t_s")), None)
+    fs = None
+    if time_col is not None and data.shape[0] > 1:
+        dt = np.diff(data[:, time_col])
+        if np.all(dt > 0) and np.ptp(dt) <= 1e-6 * dt.mean():
+            fs = 1.0 / dt.mean()
+
+    def column(key, what):
+        if key is None:
+            choices = [i for i in range(data.shape[1]) if i != time_col]
+            if not choices:
+                raise SignalError(f"{str(p)!r}: no data column")
+            return choices[0]
+        if isinstance(key, int) or (isinstance(key, str) and key.isdigit() and key not in names):
+            i = int(key)
+            if not (0 <= i < data.shape[1]):
+                raise SignalError(f"{str(p)!r}: {what} column {i} does not exist (0..{data.shape[1] - 1})")
+            return i
+        if key not in names:
+            raise SignalError(f"{str(p)!r}: {what} {key!r} does not exist; the columns are {', '.join(names)}")
+        return names.index(key)
+
+    i = column(channel, "channel")
+    tach_samples = data[:, column(tach, "tach")] if tach is not None else None
+    return data[:, i], fs, "", names[i], {}, tach_samples
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _read_wav(p: Path, channel, tach):
+    from scipy.io import wavfile
+
+    try:
+        rate, data = wavfile.read(p)
+    except ValueError as exc:
+        raise SignalError(f"{str(p)!r}: not a WAV file scipy can read ({exc})") from None
+    data = np.atleast_2d(data.T).T if data.ndim == 1 else data
+    unit = ""
+    if np.issubdtype(data.dtype, np.integer):
+        info = np.iinfo(data.dtype)
+        scale = max(abs(info.min), info.max)
+        data = data.astype(float) / scale
+        unit = "full scale"
+    data = np.asarray(data, dtype=float)
+
+    def col(key, what):
+        i = 0 if key is None else key
+        try:
+            i = int(i)
+        except (TypeError, ValueError):
+            raise SignalError(f"{str(p)!r}: a WAV {what} is a channel index 0..{data.shape[1] - 1}, got {key!r}") from None
+        if not (0 <= i < data.shape[1]):
+            raise SignalError(f"{str(p)!r}: {what} channel {i} does not exist (0..{data.shape[1] - 1})")
+        return i
+
+    i = col(channel, "channel")
+    tach_samples = data[:, col(tach, "tach")] if tach is not None else None
+    return data[:, i], float(rate), unit, f"channel {i}", {}, tach_samples
+
+
+def _fs_from_attrs(attrs) -> float | None:
+    for key in ("fs_Hz", "fs", "sampling_frequency", "sample_rate"):
+        if key in attrs:
+            try:
+                return float(np.asarray(attrs[key]).ravel()[0])
+            except (TypeError, ValueError):
+                pass
+    return None
+
+
+def _read_netcdf(p: Path, channel, tach):
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(p, engine="h5netcdf") as ds:
+            ds.load()
+    except Exception as exc:  # h5netcdf/h5py raise several types on foreign files
+        raise ConfigError(f"{str(p)!r}: not a NetCDF file xarray can read ({exc})") from None
+    if ds.attrs.get("format") == _RUN_FORMAT:
+        sig = signal_from_run(ds, "dte" if channel is None else str(channel))
+        meta = {"n_teeth": sig.n_teeth, "speed": sig.speed, "periodic": sig.periodic,
+                "period_samples": sig.period_samples}
+        tach_samples = _variable(ds, tach, p)[0] if tach is not None else None
+        return sig.samples, sig.fs, sig.unit, sig.channel, meta, tach_samples
+    samples, var = _variable(ds, channel, p)
+    fs = _fs_from_attrs(var.attrs) or _fs_from_attrs(ds.attrs)
+    if fs is None and var.dims:
+        coord = ds.coords.get(var.dims[0])
+        if coord is not None and coord.size > 1:
+            dt = np.diff(np.asarray(coord.values, dtype=float))
+            if np.all(dt > 0) and np.ptp(dt) <= 1e-6 * dt.mean():
+                fs = 1.0 / dt.mean()
+    tach_samples = _variable(ds, tach, p)[0] if tach is not None else None
+    return samples, fs, str(var.attrs.get("units", "")), str(var.name), {}, tach_samples
+
+
+def _variable(ds, name, p: Path):
+    names = [str(n) for n, v in ds.data_vars.items() if v.ndim == 1]
+    if name is None:
+        if not names:
+            raise SignalError(f"{str(p)!r}: no 1-D variable")
+        name = names[0]
+    if str(name) not in names:
+        raise SignalError(f"{str(p)!r}: variable {name!r} does not exist; the 1-D variables are {', '.join(names)}")
+    var = ds[str(name)]
+    return np.asarray(var.values, dtype=float), var
+
+
+def _read_hdf5(p: Path, channel, tach):
+    import h5py
+
+    try:
+        fh = h5py.File(p, "r")
+    except OSError as exc:
+        raise ConfigError(f"{str(p)!r}: not an HDF5 file ({exc})") from None
+    with fh:
+        found: list[str] = []
+        fh.visititems(lambda n, obj: found.append(n) if isinstance(obj, h5py.Dataset) and obj.ndim == 1 else None)
+
+        def get(key, what):
+            k = found[0] if key is None and found else key
+            if k is None or str(k) not in found:
+                raise SignalError(f"{str(p)!r}: {what} dataset {key!r} does not exist; the 1-D datasets are "
+                                  f"{', '.join(found) or 'none'}")
+            return fh[str(k)]
+
+        ds = get(channel, "channel")
+        samples = np.asarray(ds[...], dtype=float)
+        fs = _fs_from_attrs(ds.attrs) or _fs_from_attrs(fh.attrs)
+        unit = ds.attrs.get("units", "")
+        unit = unit.decode() if isinstance(unit, bytes) else str(unit)
+        tach_samples = np.asarray(get(tach, "tach")[...], dtype=float) if tach is not None else None
+        return samples, fs, unit, str(ds.name).lstrip("/"), {}, tach_samples

@@ -1,0 +1,202 @@
+"""Mesh harmonics and their sidebands n·f_mesh ± k·f_shaft, as a labelled table.
+
+With the speed and the teeth known, the lines are placed, not guessed: f_mesh = z1 f1 and
+its harmonics n f_mesh (labels ``fm``, ``2fm``, ...), and the sidebands n f_mesh ± k f1
+(pinion shaft, ``2fm-3f1``) and n f_mesh ± k f2 (gear shaft, ``fm+1f2``) for k = 1..K.
+Each amplitude is read from the amplitude spectrum (:meth:`Spectrum.amplitude_at`): for a
+coherent record (whole periods of a steady state, rectangular window) at the exact line,
+skipping sidebands that fall between lines (the gear's in a record of whole pinion
+revolutions: they are absent there); otherwise at the stronger line bracketing the expected
+frequency, and only for a shaft whose frequency spans at least ``MIN_LINES`` (3) lines, so
+that a sideband is never read on the main lobe of its mesh line (Hann: ±2 lines). The level
+in dB is relative to the fundamental mesh line, 20 log10(A / A(f_mesh)). K is limited to
+(z − 1)/2 of each shaft so that the sidebands of neighbouring harmonics never coincide.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from geardyn.errors import SignalError
+from geardyn.signals.spectrum import Spectrum
+
+__all__ = ["MIN_LINES", "SidebandLine", "SidebandTable", "sideband_table"]
+
+MIN_LINES = 3  # a shaft's sidebands are read only when f_shaft spans this many lines
+
+
+@dataclass(frozen=True)
+class SidebandLine:
+    """One row of the table.
+
+    Attributes
+    ----------
+    label
+        ``"2fm"``, ``"2fm-3f1"``, ``"fm+1f2"``.
+    harmonic
+        n (mesh harmonic).
+    shaft
+        ``"pinion"``, ``"gear"`` or None for the mesh line itself.
+    k
+        Signed sideband index (−3 for ``-3f1``; 0 for the mesh line).
+    freq
+        Expected frequency, Hz.
+    line_freq
+        Frequency of the spectrum line read, Hz.
+    order
+        freq as an order of the pinion shaft.
+    amplitude
+        In the signal's unit.
+    level_dB
+        20 log10(amplitude / amplitude of fm).
+    """
+
+    label: str
+    harmonic: int
+    shaft: str | None
+    k: int
+    freq: float
+    line_freq: float
+    order: float
+    amplitude: float
+    level_dB: float
+
+    def to_dict(self) -> dict:
+        """Keys with units (JSON-ready)."""
+        return {"label": self.label, "harmonic": self.harmonic, "shaft": self.shaft, "k": self.k,
+                "freq_Hz": self.freq, "line_freq_Hz": self.line_freq, "order": self.order,
+                "amplitude": self.amplitude, "level_dB": self.level_dB}
+
+
+@dataclass(frozen=True)
+class SidebandTable:
+    """Mesh harmonics and sidebands of one spectrum.
+
+    Attributes
+    ----------
+    lines
+        Rows in the order (harmonic, shaft, k).
+    mesh_frequency, shaft_frequencies
+        f_mesh and (f1, f2), Hz.
+    unit
+        Unit of the amplitudes.
+    """
+
+    lines: tuple[SidebandLine, ...] = field(repr=False)
+    mesh_frequency: float
+    shaft_frequencies: tuple[float, float]
+    unit: str = ""
+
+    def __len__(self) -> int:
+        return len(self.lines)
+
+    def get(self, label: str) -> SidebandLine:
+        """The row with this label.
+
+        Parameters
+        ----------
+        label
+            E.g. ``"fm-1f1"``.
+
+        Raises
+        ------
+        KeyError
+            No such row.
+        """
+        for line in self.lines:
+            if line.label == label:
+                return line
+        raise KeyError(label)
+
+    def sidebands(self) -> list[SidebandLine]:
+        """The rows that are sidebands (not mesh lines)."""
+        return [r for r in self.lines if r.shaft is not None]
+
+    def strongest(self, n: int = 5, *, sidebands_only: bool = True) -> list[SidebandLine]:
+        """The ``n`` rows of largest amplitude.
+
+        Parameters
+        ----------
+        n
+            How many.
+        sidebands_only
+            Leave out the mesh lines themselves.
+        """
+        rows = self.sidebands() if sidebands_only else list(self.lines)
+        return sorted(rows, key=lambda r: -r.amplitude if math.isfinite(r.amplitude) else math.inf)[:n]
+
+    def to_list(self) -> list[dict]:
+        """Rows as dicts (JSON-ready)."""
+        return [r.to_dict() for r in self.lines]
+
+
+def _label(n: int, k: int, shaft_index: int | None) -> str:
+    head = "fm" if n == 1 else f"{n}fm"
+    if shaft_index is None:
+        return head
+    return f"{head}{'+' if k > 0 else '-'}{abs(k)}f{shaft_index}"
+
+
+def sideband_table(spectrum: Spectrum, *, mesh_frequency: float, shaft_frequencies: tuple[float, float],
+                   n_teeth: tuple[int, int], harmonics: int = 3, sidebands: int = 3,
+                   coherent: bool = False) -> SidebandTable:
+    """Mesh harmonics 1..``harmonics`` and their sidebands ±1..``sidebands`` of both shafts.
+
+    Parameters
+    ----------
+    spectrum
+        An amplitude spectrum (:func:`~geardyn.signals.spectrum.amplitude_spectrum`).
+    mesh_frequency
+        f_mesh, Hz.
+    shaft_frequencies
+        (f1, f2), pinion and gear, Hz.
+    n_teeth
+        (z1, z2), which bound the sideband index (see the module docstring).
+    harmonics
+        Mesh harmonics n = 1..harmonics (those below the spectrum's top).
+    sidebands
+        Sidebands k = 1..sidebands on each side, for each shaft.
+    coherent
+        The spectrum is of whole periods of a steady state with a rectangular window: lines
+        are read exactly, and a sideband between lines is left out.
+
+    Raises
+    ------
+    SignalError
+        Non-positive frequencies or counts, a mesh frequency above the spectrum.
+    """
+    if not (mesh_frequency > 0 and all(f > 0 for f in shaft_frequencies)):
+        raise SignalError(f"mesh_frequency={mesh_frequency!r} and shaft_frequencies={shaft_frequencies!r} must be > 0")
+    if harmonics < 1 or sidebands < 0:
+        raise SignalError(f"harmonics={harmonics!r} must be >= 1 and sidebands={sidebands!r} >= 0")
+    top = spectrum.freq[-1]
+    if mesh_frequency > top:
+        raise SignalError(f"the mesh frequency {mesh_frequency:.6g} Hz is above the spectrum's {top:.6g} Hz (fs too low)")
+    a_ref, _ = spectrum.amplitude_at(mesh_frequency, exact=coherent)
+    f1 = shaft_frequencies[0]
+    rows: list[SidebandLine] = []
+
+    def add(n, k, idx, f):
+        a, fl = spectrum.amplitude_at(f, exact=coherent)
+        if not math.isfinite(a):
+            return
+        db = 20 * math.log10(a / a_ref) if a > 0 and a_ref > 0 else -math.inf
+        rows.append(SidebandLine(label=_label(n, k, idx), harmonic=n, shaft=None if idx is None else ("pinion", "gear")[idx - 1],
+                                 k=k, freq=f, line_freq=fl, order=f / f1, amplitude=a, level_dB=db))
+
+    for n in range(1, harmonics + 1):
+        fn = n * mesh_frequency
+        if fn > top:
+            break
+        add(n, 0, None, fn)
+        for idx, (fs_, z) in enumerate(zip(shaft_frequencies, n_teeth), start=1):
+            kmax = min(sidebands, max(0, (z - 1) // 2))
+            if not coherent and fs_ < MIN_LINES * spectrum.resolution:
+                kmax = 0  # unresolved: it would read the mesh line's main lobe
+            for k in range(-kmax, kmax + 1):
+                if k:
+                    add(n, k, idx, fn + k * fs_)
+    return SidebandTable(lines=tuple(rows), mesh_frequency=float(mesh_frequency),
+                         shaft_frequencies=(float(shaft_frequencies[0]), float(shaft_frequencies[1])),
+                         unit=spectrum.unit)
