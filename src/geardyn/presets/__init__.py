@@ -100,7 +100,8 @@ class Config:
 
 # what a configuration file may contain at its top level; each stage checks its own table
 TOP_LEVEL = {"name": str, "summary": str, "pinion": dict, "gear": dict, "pair": dict,
-             "stiffness": dict, "dynamics": dict, "pits": list}
+             "stiffness": dict, "dynamics": dict, "pits": list,
+             "sensor": dict}  # [sensor]: housing accelerometer model (geardyn.signals.transfer)
 
 
 def _parse(text: str, source: str, default_name: str) -> Config:

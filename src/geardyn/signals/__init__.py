@@ -8,7 +8,14 @@ One :class:`Signal` type for geardyn runs and measured files (:mod:`.readers`); 
 the entry point :func:`analyze` (:mod:`.analyze`).
 """
 
-from geardyn.signals.analyze import AnalysisOptions, AnalysisResult, EnsembleResult, analyze, analyze_ensemble
+from geardyn.signals.analyze import (
+    AnalysisOptions,
+    AnalysisResult,
+    EnsembleResult,
+    analyze,
+    analyze_ensemble,
+    analyze_files,
+)
 from geardyn.signals.readers import read_signal, signal_from_run
 from geardyn.signals.sidebands import SidebandTable, sideband_table
 from geardyn.signals.signal import Signal
@@ -23,7 +30,7 @@ from geardyn.signals.tsa import (
 
 __all__ = [
     "AnalysisOptions", "AnalysisResult", "EnsembleResult", "SidebandTable", "Signal", "Spectrum",
-    "SynchronousAverage", "amplitude_spectrum", "analyze", "analyze_ensemble", "difference_signal",
+    "SynchronousAverage", "amplitude_spectrum", "analyze", "analyze_ensemble", "analyze_files", "difference_signal",
     "order_spectrum", "read_signal", "regular_signal", "residual_signal", "sideband_table",
     "signal_from_run", "synchronous_average", "welch_psd",
 ]

@@ -45,7 +45,7 @@ from geardyn.signals.tsa import (
     synchronous_average,
 )
 
-__all__ = ["AnalysisOptions", "AnalysisResult", "EnsembleResult", "analyze", "analyze_ensemble"]
+__all__ = ["AnalysisOptions", "AnalysisResult", "EnsembleResult", "analyze", "analyze_ensemble", "analyze_files"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -314,6 +314,7 @@ def analyze_ensemble(signals: Sequence[Signal], *, baseline: int = 1, options: A
         raise SignalError(f"baseline={baseline!r} records but only {len(signals)} given")
     res_norm, env_norm = ind.EnsembleNormaliser(baseline), ind.EnsembleNormaliser(baseline)
     out = []
+    base_scale = 0.0  # largest TSA RMS among the baseline records
     for sig in signals:
         res = analyze(sig, options=opts)
         r = residual_signal(res.average, shaft_harmonics=opts.shaft_harmonics)
@@ -321,12 +322,53 @@ def analyze_ensemble(signals: Sequence[Signal], *, baseline: int = 1, options: A
         run_r, frozen_r = res_norm.add(r)
         run_e, frozen_e = env_norm.add(e)
         values = dict(res.indicators)
-        floor = _ROUND_OFF * ind.rms(res.average.samples)
-        if ind.rms(r) > floor:
-            values["na4"], values["na4_star"] = ind.na4(r, run_r), ind.na4(r, frozen_r)
-        if ind.rms(e) > floor:
-            values["nb4"], values["nb4_star"] = ind.nb4(e, run_e), ind.nb4(e, frozen_e)
+        scale = ind.rms(res.average.samples)
+        if len(out) < baseline:
+            base_scale = max(base_scale, scale)
+        # a baseline whose residual (envelope) is round-off, as a noise-free healthy run's,
+        # cannot normalise: NA4* (NB4*) is then undefined
+        base_floor = (_ROUND_OFF * base_scale) ** 2
+        for key, key_star, fn, v, run_v, frozen_v in (("na4", "na4_star", ind.na4, r, run_r, frozen_r),
+                                                      ("nb4", "nb4_star", ind.nb4, e, run_e, frozen_e)):
+            defined = ind.rms(v) > _ROUND_OFF * scale
+            values[key] = fn(v, run_v) if defined else _NAN
+            values[key_star] = fn(v, frozen_v) if defined and frozen_v > base_floor else _NAN
         out.append(AnalysisResult(indicators=values, indicator_units=res.indicator_units, sidebands=res.sidebands,
                                   spectrum=res.spectrum, average=res.average, signal=res.signal, options=opts,
                                   residual_variance=res.residual_variance, envelope_variance=res.envelope_variance))
     return EnsembleResult(records=tuple(out), baseline=int(baseline))
+
+
+def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, rpm: float | None = None,
+                  teeth: tuple[int, int] | None = None, shaft: str = "pinion", tach=None, baseline: int = 1,
+                  options: AnalysisOptions | None = None, **kwargs) -> tuple[list[Signal], EnsembleResult]:
+    """Read files (:func:`~geardyn.signals.readers.read_signal`) and analyse them as one
+    ensemble in the order given (what ``geardyn analyze FILE...`` does).
+
+    Parameters
+    ----------
+    paths
+        Files: geardyn runs (``.nc``) or measured signals (``.csv``, ``.wav``, ``.nc``, ``.h5``).
+    channel, fs, rpm, teeth, shaft, tach
+        As in :func:`~geardyn.signals.readers.read_signal` (``shaft`` is also the averaged shaft).
+    baseline
+        Leading records of the NA4*/NB4* baseline.
+    options
+        An :class:`AnalysisOptions` (its ``shaft`` must match), or its fields as keywords.
+    **kwargs
+        Fields of :class:`AnalysisOptions` other than ``shaft``.
+
+    Returns
+    -------
+    (signals, EnsembleResult)
+
+    Raises
+    ------
+    SignalError, ConfigError
+        As the reader and :func:`analyze_ensemble`.
+    """
+    from geardyn.signals.readers import read_signal
+
+    opts = _options(options, {**kwargs, "shaft": shaft} if options is None else kwargs)
+    signals = [read_signal(p, channel=channel, fs=fs, rpm=rpm, shaft=shaft, teeth=teeth, tach=tach) for p in paths]
+    return signals, analyze_ensemble(signals, baseline=baseline, options=opts)

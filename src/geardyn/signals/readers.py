@@ -25,7 +25,10 @@ from geardyn.errors import ConfigError, SignalError
 from geardyn.signals.orders import tach_pulses
 from geardyn.signals.signal import Signal, _check_shaft
 
-__all__ = ["list_run_channels", "read_signal", "signal_from_run"]
+__all__ = ["HOUSING_CHANNEL", "list_run_channels", "read_signal", "run_bearings", "run_sensor", "signal_from_run"]
+
+# a derived channel of every run: the housing accelerometer of geardyn.signals.transfer
+HOUSING_CHANNEL = "housing_acc"
 
 _RUN_FORMAT = "geardyn.dynamics/1"
 
@@ -71,6 +74,57 @@ def _as_dataset(source):
     return source
 
 
+def run_bearings(source) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((k1, c1), (k2, c2)): stiffness (N/m) and damping (N s/m) of the pinion and gear bearings.
+
+    Parameters
+    ----------
+    source
+        A ``SimulationResult``, a run file or its Dataset.
+    """
+    from geardyn.dynamics.results import SimulationResult
+
+    if isinstance(source, SimulationResult):
+        p = source.model.params
+        d = {k: getattr(p, k) for k in ("pinion_bearing_stiffness", "pinion_bearing_damping",
+                                         "gear_bearing_stiffness", "gear_bearing_damping")}
+    else:
+        import json
+
+        d = json.loads(_as_dataset(source).attrs["dynamics_parameters_json"])
+    return ((float(d["pinion_bearing_stiffness"]), float(d["pinion_bearing_damping"])),
+            (float(d["gear_bearing_stiffness"]), float(d["gear_bearing_damping"])))
+
+
+def run_sensor(source):
+    """The :class:`~geardyn.signals.transfer.SensorModel` of a run: its configuration's
+    ``[sensor]`` table, else the default model.
+
+    Parameters
+    ----------
+    source
+        A ``SimulationResult``, a run file or its Dataset.
+
+    Raises
+    ------
+    ConfigError
+        A bad ``[sensor]`` table.
+    """
+    import tomllib
+
+    from geardyn.dynamics.results import SimulationResult
+    from geardyn.signals.transfer import SensorModel
+
+    text = source.model.config_toml if isinstance(source, SimulationResult) else _as_dataset(source).attrs.get("config_toml")
+    table = {}
+    if text:
+        try:
+            table = tomllib.loads(str(text)).get("sensor", {})
+        except tomllib.TOMLDecodeError:
+            table = {}
+    return SensorModel.from_mapping(table)
+
+
 def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Signal:
     """One channel of a geardyn run as a :class:`Signal`.
 
@@ -82,7 +136,8 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     channel
         A variable along ``time``: ``dte`` (m), ``mesh_force`` (N), ``mesh_stiffness``,
         ``y1``/``y1_dot``/``y1_ddot``, ``y2...``, ``theta1...`` (deviations from the nominal
-        rotation).
+        rotation); or ``housing_acc`` (m/s²), the housing accelerometer of
+        :func:`geardyn.signals.transfer.housing_signal` with the run's ``[sensor]`` table.
     period
         Return only the first period of a periodic (``steady``) run: one revolution of the
         damaged gear, which the whole record repeats (see :meth:`Signal.one_period`).
@@ -96,6 +151,11 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     """
     from geardyn.dynamics.results import SimulationResult
 
+    if channel == HOUSING_CHANNEL:
+        from geardyn.signals.transfer import housing_signal
+
+        sig = housing_signal(source, run_sensor(source))
+        return sig.one_period() if period else sig
     if isinstance(source, SimulationResult):
         return _signal_from_result(source, channel, period=period)
     ds = _as_dataset(source)

@@ -264,7 +264,7 @@ class Signal:
         out = {"channel": self.channel, "unit": self.unit, "fs_Hz": self.fs, "n_samples": self.n_samples,
                "duration_s": self.duration, "source": self.source, "periodic": self.periodic}
         if self.speed is not None:
-            out["rpm"] = self.speed * 30 / math.pi
+            out["rpm"] = float(f"{self.speed * 30 / math.pi:.12g}")  # no float noise (999.9999999999999)
         if self.n_teeth is not None:
             out["n_teeth"] = list(self.n_teeth)
         if self.tach is not None:
