@@ -14,8 +14,22 @@ import time
 from geardyn.cli import common
 from geardyn.errors import ConfigError
 
-_SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
 
+
+class _SolverChoices:
+    """The --solver choices, read from the solver registry only when argparse needs them
+    (checking a value, or ``simulate --help``): ``geardyn --help`` imports no numpy."""
+
+    def _names(self):
+        from geardyn.dynamics.solvers import solver_names
+
+        return solver_names()
+
+    def __contains__(self, name) -> bool:
+        return name in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
 
 
 
@@ -29,9 +43,9 @@ def register(sub) -> None:
     common.add_source_arguments(p)
     p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
     p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
-    p.add_argument("--solver", choices=_SOLVERS, default="auto",
-                   help="auto (periodic steady state; scipy-radau with --stiffness-angle simulated), "
-                   "steady, march (transient from the static deflection), scipy-rk45, scipy-radau (references)")
+    p.add_argument("--solver", choices=_SolverChoices(), default="auto", metavar="NAME",
+                   help="one of %(choices)s; auto (default) picks the periodic steady state, march "
+                   "with an initial state, scipy-radau with --stiffness-angle simulated")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
                    help="stiffness-table samples per mesh (default: the config's, else 200)")
     p.add_argument("--stiffness-angle", choices=("nominal", "simulated"), default="nominal",

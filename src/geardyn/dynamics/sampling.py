@@ -42,6 +42,10 @@ __all__ = [
     "MAX_PROPAGATORS",
     "OUTPUT_CHANNELS",
     "Sampling",
+    "check_integration_steps",
+    "check_march_propagators",
+    "check_output_size",
+    "check_period_propagators",
     "check_run_size",
     "choose_sampling",
 ]
@@ -232,12 +236,36 @@ def _gib(x: float) -> str:
 def check_run_size(sampling: Sampling, solver: str) -> None:
     """Refuse a run whose output or integration would exceed the limits of the module docstring.
 
+    The output-array limit holds for every run; the rest is the registered solver's own
+    ``check_size`` (:class:`~geardyn.dynamics.solvers.registry.SolverSpec`).
+
     Parameters
     ----------
     sampling
         The run's time grid.
     solver
-        The resolved solver name (``"steady"``, ``"march"``, ``"scipy-rk45"``, ``"scipy-radau"``).
+        A registered solver name (``"steady"``, ``"march"``, ``"scipy-rk45"``, ...).
+
+    Raises
+    ------
+    ParameterError
+        One line naming the estimate, the limit and what to change.
+    """
+    from geardyn.dynamics.solvers import resolve_solver
+
+    check_output_size(sampling)
+    spec = resolve_solver(solver)
+    if spec.check_size is not None:
+        spec.check_size(sampling)
+
+
+def check_output_size(sampling: Sampling) -> None:
+    """Refuse a record whose output arrays would exceed ``MAX_OUTPUT_BYTES``.
+
+    Parameters
+    ----------
+    sampling
+        The run's time grid.
 
     Raises
     ------
@@ -253,16 +281,49 @@ def check_run_size(sampling: Sampling, solver: str) -> None:
             f"use a shorter duration (at most {longest:.3g} s at fs = {s.fs:.6g} Hz) or fewer samples "
             "(a smaller fs_factor, --fs-factor)"
         )
-    if solver == "steady":
-        if s.steps_per_period > MAX_PROPAGATORS:
-            raise ParameterError(
-                f"run too long: the steady solver integrates one whole stiffness period "
-                f"({s.period_time:.4g} s at this speed) in {s.steps_per_period:,} steps, one matrix "
-                f"exponential each, above the limit of {MAX_PROPAGATORS:,}; use a higher speed (rpm), "
-                "solver 'march' for a short transient (it integrates only the record), or a smaller "
-                "fs_factor (--fs-factor)"
-            )
-        return
+
+
+def check_period_propagators(sampling: Sampling) -> None:
+    """Refuse a steady-state run whose one stiffness period needs more than
+    ``MAX_PROPAGATORS`` steps (one matrix exponential each).
+
+    Parameters
+    ----------
+    sampling
+        The run's time grid.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the estimate, the limit and what to change.
+    """
+    s = sampling
+    if s.steps_per_period > MAX_PROPAGATORS:
+        raise ParameterError(
+            f"run too long: the steady solver integrates one whole stiffness period "
+            f"({s.period_time:.4g} s at this speed) in {s.steps_per_period:,} steps, one matrix "
+            f"exponential each, above the limit of {MAX_PROPAGATORS:,}; use a higher speed (rpm), "
+            "solver 'march' for a short transient (it integrates only the record), or a smaller "
+            "fs_factor (--fs-factor)"
+        )
+
+
+def check_integration_steps(sampling: Sampling, solver: str) -> None:
+    """Refuse a time-marching run of more than ``MAX_INTEGRATION_STEPS`` steps.
+
+    Parameters
+    ----------
+    sampling
+        The run's time grid.
+    solver
+        The solver's name, for the message.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the estimate, the limit and what to change.
+    """
+    s = sampling
     if s.record_steps > MAX_INTEGRATION_STEPS:
         longest = MAX_INTEGRATION_STEPS / s.steps_per_sample / s.fs
         raise ParameterError(
@@ -270,7 +331,25 @@ def check_run_size(sampling: Sampling, solver: str) -> None:
             f"{s.duration:.4g} s, above the limit of {MAX_INTEGRATION_STEPS:,}; use a shorter duration "
             f"(at most {longest:.3g} s here) or fewer samples (a smaller fs_factor, --fs-factor)"
         )
-    if solver == "march" and min(s.record_steps, s.steps_per_period) > MAX_PROPAGATORS:
+
+
+def check_march_propagators(sampling: Sampling) -> None:
+    """Refuse a march that needs more than ``MAX_PROPAGATORS`` step propagators (those of
+    the record or of one period, whichever is shorter).
+
+    Parameters
+    ----------
+    sampling
+        The run's time grid.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the estimate, the limit and what to change.
+    """
+    s = sampling
+    check_integration_steps(s, "march")
+    if min(s.record_steps, s.steps_per_period) > MAX_PROPAGATORS:
         longest = MAX_PROPAGATORS / s.steps_per_sample / s.fs
         raise ParameterError(
             f"run too long: march would build {min(s.record_steps, s.steps_per_period):,} step "

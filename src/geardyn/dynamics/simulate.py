@@ -10,9 +10,9 @@ import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
-from geardyn.dynamics.sampling import check_run_size, choose_sampling
-from geardyn.dynamics.solvers import SOLVER_OPTIONS, SOLVERS, resolve_solver
-from geardyn.errors import GeardynWarning, ParameterError
+from geardyn.dynamics.sampling import check_output_size, choose_sampling
+from geardyn.dynamics.solvers import resolve_solver
+from geardyn.errors import GeardynWarning, ParameterError, SolverError
 
 __all__ = ["simulate"]
 
@@ -34,6 +34,7 @@ def simulate(
     max_steps: float | None = None,
     max_step: float | None = None,
     stiffness_angle: str | None = None,
+    **options,
 ) -> SimulationResult:
     """Simulate the 6-DOF model at a constant pinion speed.
 
@@ -46,9 +47,10 @@ def simulate(
     duration
         Record length, s.
     solver
-        ``"auto"`` (steady state when ``initial`` is None, else march; ``scipy-radau`` from
-        the static deflection with ``stiffness_angle="simulated"``), ``"steady"``,
-        ``"march"``, ``"scipy-rk45"`` or ``"scipy-radau"``.
+        ``"auto"`` (:func:`~geardyn.dynamics.solvers.registry.resolve_solver`: steady state
+        when ``initial`` is None, else march; ``scipy-radau`` from the static deflection with
+        ``stiffness_angle="simulated"``) or a registered name (``"steady"``, ``"march"``,
+        ``"scipy-rk45"``, ``"scipy-radau"``, see ``geardyn.dynamics.solvers.SOLVERS``).
     initial
         None (steady state wanted; the time-marching solvers then start from ``"static"``),
         ``"static"``, ``"zero"`` or a pair (q̃0, q̃̇0) of 6-vectors in m/rad, m/s, rad/s.
@@ -61,6 +63,9 @@ def simulate(
     stiffness_angle
         ``"nominal"`` (default: k read at the nominal pinion angle Ω t, a linear periodic
         model) or ``"simulated"`` (k at Ω t + θ̃₁(t), nonlinear; scipy solvers only).
+    **options
+        Further options of the chosen solver (those in its ``SolverSpec.options``, e.g. of a
+        solver added through the registry); any other is refused.
 
     Returns
     -------
@@ -76,20 +81,28 @@ def simulate(
         A solver that cannot give a trustworthy result (a stiff set for RK45, no stable
         steady state, an integration failure).
     """
-    name = resolve_solver(solver, initial=initial, stiffness_angle=stiffness_angle)
+    if stiffness_angle not in (None, "nominal", "simulated"):
+        raise ParameterError(f"stiffness_angle={stiffness_angle!r} must be 'nominal' or 'simulated'")
+    spec = resolve_solver(solver, initial=initial, stiffness_angle=stiffness_angle)
+    name = spec.name
     extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps),
                                               ("max_step", max_step), ("stiffness_angle", stiffness_angle))
              if v is not None}
-    if stiffness_angle not in (None, "nominal", "simulated"):
-        raise ParameterError(f"stiffness_angle={stiffness_angle!r} must be 'nominal' or 'simulated'")
+    extra.update(options)
     if stiffness_angle == "nominal":
         extra.pop("stiffness_angle")  # every solver reads k at the nominal angle
-    elif stiffness_angle == "simulated" and "stiffness_angle" not in SOLVER_OPTIONS[name]:
+    elif stiffness_angle == "simulated" and not spec.nonlinear:
+        from geardyn.dynamics.solvers import SOLVERS
+
+        able = ", ".join(s.name for s in SOLVERS.values() if s.nonlinear)
         raise ParameterError(
             f"stiffness_angle='simulated' makes the model nonlinear: solver {name!r} cannot take it; "
-            "use scipy-rk45 or scipy-radau"
+            f"use {able}"
         )
-    bad = sorted(set(extra) - SOLVER_OPTIONS[name])
+    if initial is not None and not spec.takes_initial:
+        raise SolverError(f"solver {name!r} computes the periodic steady state; it takes no initial state "
+                          "(use solver 'march' for a transient)")
+    bad = sorted(set(extra) - spec.options)
     if bad:
         raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
@@ -101,13 +114,16 @@ def simulate(
         max_natural_frequency=float(modal.natural_frequencies[-1]), fs_factor=fs_factor,
         min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh, substeps=substeps,
     )
-    check_run_size(sampling, name)  # before any large array or long loop
+    check_output_size(sampling)  # before any large array or long loop
+    if spec.check_size is not None:
+        spec.check_size(sampling)
     run_initial = initial
-    if name != "steady" and initial is None:
+    if spec.takes_initial and initial is None:
         run_initial = "static"
     t0 = _time.perf_counter()
-    q, qd, info = SOLVERS[name](model, sampling, initial=run_initial, progress=progress, **extra)
-    periodic = bool(info.pop("periodic", False))
+    q, qd, info = spec.solve(model, sampling, initial=run_initial, progress=progress, **extra)
+    info.pop("periodic", None)
+    periodic = spec.periodic
     time = np.arange(q.shape[0]) / sampling.fs
     angle = speed * time
     if stiffness_angle == "simulated":
@@ -133,7 +149,7 @@ def simulate(
         dte, force, k = (np.resize(x, n) for x in (dte, force, k))
         time = np.arange(n) / sampling.fs
     wall = _time.perf_counter() - t0
-    options = {
+    run_options = {
         "speed": float(speed), "duration": float(duration), "solver": name,
         "initial": _json_initial(initial), "fs_factor": float(fs_factor),
         "min_samples_per_mesh": int(min_samples_per_mesh), "samples_per_mesh": samples_per_mesh,
@@ -141,7 +157,7 @@ def simulate(
     }
     return SimulationResult(
         time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
-        mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=options, info=info,
+        mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=run_options, info=info,
         wall_time=wall,
     )
 

@@ -28,7 +28,8 @@ import sys
 import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
-from geardyn.dynamics.sampling import Sampling
+from geardyn.dynamics.sampling import Sampling, check_march_propagators, check_period_propagators
+from geardyn.dynamics.solvers.registry import register_solver
 from geardyn.dynamics.solvers._system import ReducedSystem, initial_state, magnus_propagators, unique_rows
 from geardyn.errors import SolverError
 
@@ -100,6 +101,9 @@ def _march(p: np.ndarray, index: np.ndarray, x: np.ndarray, n: int, steps_per_sa
     return out
 
 
+@register_solver("march", takes_initial=True, stiff_safe=True, auto_priority=20,
+                 check_size=check_march_propagators,
+                 description="transient from an initial state (default: the static deflection), exponential steps")
 def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static", progress: bool = False):
     """Time-march from an initial state with Magnus-4 steps (transients included).
 
@@ -135,6 +139,9 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
     return q, qd, {"n_propagators": int(p.shape[0]), "steps": int(n * sampling.steps_per_sample)}
 
 
+@register_solver("steady", periodic=True, takes_initial=False, stiff_safe=True, auto_priority=30,
+                 check_size=check_period_propagators,
+                 description="the periodic steady state, one stiffness period tiled to the record")
 def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, progress: bool = False):
     """The periodic steady state, tiled to the record length.
 

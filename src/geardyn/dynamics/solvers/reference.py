@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import math
 import sys
+from functools import partial
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from geardyn.dynamics.model import GearDynamicsModel
-from geardyn.dynamics.sampling import Sampling
+from geardyn.dynamics.sampling import Sampling, check_integration_steps
+from geardyn.dynamics.solvers.registry import register_solver
 from geardyn.dynamics.solvers._system import initial_state
 from geardyn.errors import ParameterError, SolverError
 
@@ -159,3 +161,18 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
         bar.close()
     return y[:, :6], y[:, 6:], {"nfev": nfev, "njev": njev, "rtol": rtol, "method": method,
                                 "stiffness_angle": stiffness_angle, "n_chunks": len(edges)}
+
+
+def _check_scipy_steps(name: str):
+    return lambda sampling: check_integration_steps(sampling, name)
+
+
+_SCIPY_OPTIONS = frozenset({"rtol", "atol", "max_step", "stiffness_angle"})
+register_solver("scipy-rk45", options=_SCIPY_OPTIONS | {"max_steps"}, stiff_safe=False, nonlinear=True,
+                check_size=_check_scipy_steps("scipy-rk45"),
+                description="scipy RK45 (the seed's ode45), a reference; refuses stiff sets")(
+    partial(solve_scipy, method="RK45"))
+register_solver("scipy-radau", options=_SCIPY_OPTIONS, stiff_safe=True, nonlinear=True, auto_priority=10,
+                check_size=_check_scipy_steps("scipy-radau"),
+                description="scipy Radau (implicit, exact Jacobian), the stiff-safe reference")(
+    partial(solve_scipy, method="Radau"))
