@@ -85,3 +85,15 @@ def test_oplib_na4_docstring_example_is_reproduced():
         got.append(ind.na4(r, running))
     # the same arithmetic in a different order (rfft/irfft, moments): round-off only
     np.testing.assert_allclose(got, OPLIB_NA4, rtol=1e-9)
+
+
+def test_one_pass_record_statistics_equal_the_single_functions():
+    x = np.random.default_rng(9).standard_t(5, 10_001) + 3.0
+    got = ind.record_statistics(x)
+    want = {"rms": ind.rms(x), "peak": ind.peak(x), "p2p": ind.peak_to_peak(x), "crest_factor": ind.crest_factor(x),
+            "kurtosis": ind.kurtosis(x)}
+    for k, v in want.items():
+        assert got[k] == pytest.approx(v, rel=1e-12), k
+    for m in (2, 4, 6, 8, 10):  # moments by products against numpy's power
+        c = x - x.mean()
+        assert ind.normalised_moment(x, m) == pytest.approx(np.mean(c**m) / np.mean(c**2) ** (m / 2), rel=1e-12)

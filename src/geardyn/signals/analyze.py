@@ -219,8 +219,8 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
         sampling rate below twice the mesh frequency.
     """
     opts = _options(options, kwargs)
-    signal.require_teeth()
     signal.require_speed()
+    signal.require_teeth()
     x = _whole_periods(signal)
     avg = synchronous_average(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev)
     z = avg.mesh_order
@@ -238,8 +238,7 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     d_ok, r_ok, e_ok = (ind.rms(v) > floor for v in (d, r, e))
     mesh_lines = [amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size]
     values = {
-        "rms": ind.rms(x), "peak": ind.peak(x), "p2p": ind.peak_to_peak(x), "crest_factor": ind.crest_factor(x),
-        "kurtosis": ind.kurtosis(x),
+        **ind.record_statistics(x),  # rms, peak, p2p, crest_factor, kurtosis in one pass
         "fm0": ind.fm0(avg.samples, mesh_lines),
         "fm4": ind.fm4(d) if d_ok else _NAN, "m6a": ind.m6a(d) if d_ok else _NAN, "m8a": ind.m8a(d) if d_ok else _NAN,
         "na4": ind.na4(r) if r_ok else _NAN, "nb4": ind.nb4(e) if e_ok else _NAN,

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import scipy.fft
@@ -158,9 +159,17 @@ def _samples(signal: Signal | np.ndarray, fs: float | None) -> tuple[np.ndarray,
 
 def _window(name: str, n: int) -> np.ndarray:
     try:
-        return scipy.signal.get_window(name, n, fftbins=True)
+        return _cached_window(name, n)
     except (ValueError, TypeError) as exc:
         raise SignalError(f"window={name!r} is not a window scipy knows ({exc}); e.g. {', '.join(WINDOWS)}") from None
+
+
+@lru_cache(maxsize=8)
+def _cached_window(name: str, n: int) -> np.ndarray:
+    # records of one study share their length: the window (~0.1 s for 10^6 points) once
+    w = scipy.signal.get_window(name, n, fftbins=True)
+    w.flags.writeable = False
+    return w
 
 
 def amplitude_spectrum(signal: Signal | np.ndarray, *, fs: float | None = None, window: str = "hann",
@@ -193,9 +202,12 @@ def amplitude_spectrum(signal: Signal | np.ndarray, *, fs: float | None = None, 
     n = x.size
     if detrend:
         x = x - x.mean()
-    w = _window(window, n)
-    X = scipy.fft.rfft(x * w)
-    amp = np.abs(X) * (2.0 / w.sum())
+    if window == "boxcar":  # no multiplication by ones
+        X, gain = scipy.fft.rfft(x), float(n)
+    else:
+        w = _window(window, n)
+        X, gain = scipy.fft.rfft(x * w), float(w.sum())
+    amp = np.abs(X) * (2.0 / gain)
     amp[0] *= 0.5
     if n % 2 == 0:
         amp[-1] *= 0.5  # the Nyquist line has no mirror image
