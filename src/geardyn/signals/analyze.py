@@ -26,6 +26,7 @@ that fit the period) have the same amplitudes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -262,11 +263,19 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
 
 def _whole_periods(signal: Signal) -> np.ndarray:
     """The record cut to whole periods when it is a periodic steady state (its moments and
-    spectrum then have no end effects), else the record."""
+    spectrum then have no end effects), and to whole pinion revolutions too when it holds
+    any (a healthy run's period is one mesh cycle: the pinion sidebands then fall on
+    lines, at their round-off level); else the record."""
     x = signal.samples
-    if signal.periodic and signal.period_samples:
-        return x[: (x.size // signal.period_samples) * signal.period_samples]
-    return x
+    if not (signal.periodic and signal.period_samples):
+        return x
+    from geardyn.signals.orders import integer_samples_per_rev
+
+    unit = int(signal.period_samples)
+    rev = integer_samples_per_rev(signal, "pinion") if signal.speed is not None else None
+    if rev is not None and x.size >= math.lcm(unit, rev):
+        unit = math.lcm(unit, rev)
+    return x[: (x.size // unit) * unit]
 
 
 def _options(options, kwargs) -> AnalysisOptions:

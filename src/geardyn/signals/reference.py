@@ -49,8 +49,12 @@ def reference_analysis(signal: Signal, *, shaft: str = "pinion", shaft_harmonics
     dict with ``indicators`` (name → value) and ``sidebands`` (label → amplitude).
     """
     x = signal.samples
-    if signal.periodic and signal.period_samples:
-        x = x[: (x.size // signal.period_samples) * signal.period_samples]
+    if signal.periodic and signal.period_samples:  # whole periods, and whole pinion revolutions if any
+        unit = signal.period_samples
+        rev = int(round(signal.fs / signal.shaft_frequency("pinion")))
+        if x.size >= math.lcm(unit, rev):
+            unit = math.lcm(unit, rev)
+        x = x[: (x.size // unit) * unit]
     fs = signal.fs
     z1, z2 = signal.n_teeth
     f1 = signal.shaft_frequency("pinion")
