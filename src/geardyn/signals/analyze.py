@@ -101,7 +101,7 @@ class AnalysisOptions:
 class AnalysisResult:
     """Indicators, spectrum, sideband table and TSA of one record.
 
-    Attributes
+    Parameters
     ----------
     indicators
         Name (lower case, e.g. ``"fm4"``) → value; units in ``indicator_units``.
@@ -160,7 +160,7 @@ class AnalysisResult:
 class EnsembleResult:
     """The per-record results of an ensemble, in the order given.
 
-    Attributes
+    Parameters
     ----------
     records
         One :class:`AnalysisResult` per record, with ensemble NA4/NB4 and NA4*/NB4*.

@@ -26,7 +26,7 @@ __all__ = ["ConditionCase", "condition_cases"]
 class ConditionCase:
     """One condition: its label, record, analysis and spectrogram.
 
-    Attributes
+    Parameters
     ----------
     label
         E.g. ``"25% pitting, 100 rpm"``.

@@ -446,9 +446,9 @@ class EnsembleNormaliser:
     """
 
     baseline: int = 1
-    count: int = 0
-    total: float = 0.0
-    frozen: float | None = field(default=None)
+    count: int = field(default=0, init=False)
+    total: float = field(default=0.0, init=False)
+    frozen: float | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:
         if isinstance(self.baseline, bool) or int(self.baseline) != self.baseline or self.baseline < 1:

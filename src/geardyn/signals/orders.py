@@ -40,7 +40,7 @@ _INTEGER_TOL = 1e-9
 class AngleRecord:
     """A record sampled uniformly in shaft angle.
 
-    Attributes
+    Parameters
     ----------
     signal
         The resampled record (fs = samples_per_rev × mean shaft frequency, Hz; constant speed).

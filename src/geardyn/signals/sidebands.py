@@ -30,7 +30,7 @@ MIN_LINES = 3  # a shaft's sidebands are read only when f_shaft spans this many 
 class SidebandLine:
     """One row of the table.
 
-    Attributes
+    Parameters
     ----------
     label
         ``"2fm"``, ``"2fm-3f1"``, ``"fm+1f2"``.
@@ -73,7 +73,7 @@ class SidebandLine:
 class SidebandTable:
     """Mesh harmonics and sidebands of one spectrum.
 
-    Attributes
+    Parameters
     ----------
     lines
         Rows in the order (harmonic, shaft, k).

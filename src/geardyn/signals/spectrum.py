@@ -41,7 +41,7 @@ WINDOWS = ("boxcar", "hann", "hamming", "blackman", "blackmanharris", "flattop")
 class Spectrum:
     """A one-sided amplitude spectrum.
 
-    Attributes
+    Parameters
     ----------
     freq
         (m,) line frequencies, Hz (for an order spectrum, the equivalent frequencies at the
@@ -126,7 +126,7 @@ class Spectrum:
 class PowerSpectrum:
     """A one-sided power spectral density (Welch).
 
-    Attributes
+    Parameters
     ----------
     freq
         (m,) Hz.

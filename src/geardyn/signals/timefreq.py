@@ -41,7 +41,7 @@ __all__ = ["TimeFrequencyMap", "scalogram", "spectrogram"]
 class TimeFrequencyMap:
     """An amplitude map over time and frequency.
 
-    Attributes
+    Parameters
     ----------
     time
         (nt,) centre times of the columns, s from the record's start.

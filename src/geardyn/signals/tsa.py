@@ -62,7 +62,7 @@ __all__ = [
 class SynchronousAverage:
     """The time-synchronous average over the whole revolutions of one shaft.
 
-    Attributes
+    Parameters
     ----------
     samples
         (N,) one revolution, sample j at angle 2π j/N rad, in ``unit``.
