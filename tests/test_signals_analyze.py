@@ -90,6 +90,7 @@ def test_run_file_round_trip_and_channels(pitted_run, tmp_path):
     a = signal_from_run(path, "mesh_force")
     b = signal_from_run(pitted_run, "mesh_force")
     assert a.unit == "N" and a.n_teeth == (19, 48) and a.periodic
+    assert a.period_samples == b.period_samples  # found on the data (open_run) = the run's sampling
     np.testing.assert_allclose(a.samples, b.samples)
     assert a.fs == pytest.approx(b.fs) and a.speed == pytest.approx(b.speed)
     with pytest.raises(SignalError, match="does not exist"):

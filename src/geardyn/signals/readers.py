@@ -1,9 +1,10 @@
 """Signals from geardyn runs and from measured files (CSV, WAV, NetCDF, HDF5).
 
-* :func:`signal_from_run`: any channel of a geardyn run, from a result file (NetCDF), an
-  ``xarray.Dataset`` or a :class:`~geardyn.dynamics.SimulationResult` in memory (so studies
-  need no file). fs, speed and both gears' teeth come from the run; a ``steady`` run is
-  marked periodic with its period (one revolution of the damaged gear).
+* :func:`signal_from_run`: any channel of a geardyn run, from a result file (NetCDF, read by
+  :func:`geardyn.open_run`), an ``xarray.Dataset`` or a
+  :class:`~geardyn.dynamics.SimulationResult` in memory (so studies need no file). fs,
+  speed and both gears' teeth come from the run; a ``steady`` run is marked periodic with
+  its period (one revolution of the damaged gear).
 * :func:`read_signal`: a file by its extension — ``.csv``/``.txt`` (a column by name or
   index; fs from ``fs`` or from a ``time`` column), ``.wav`` (``scipy.io.wavfile``; integer
   PCM scaled to ±1 full scale), ``.nc`` (a geardyn run, or any NetCDF variable with fs from
@@ -158,6 +159,9 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
         return sig.one_period() if period else sig
     if isinstance(source, SimulationResult):
         return _signal_from_result(source, channel, period=period)
+    if isinstance(source, (str, Path)):
+        sig = _signal_from_file(source, channel)
+        return sig.one_period() if period else sig
     ds = _as_dataset(source)
     if ds.attrs.get("format") != _RUN_FORMAT:
         raise ConfigError(f"{source!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
@@ -177,6 +181,34 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
                  n_teeth=(z1, z2), periodic=periodic, period_samples=per if periodic and per <= ds.sizes["time"] else None,
                  source=str(source) if isinstance(source, (str, Path)) else "geardyn run")
     return sig.one_period() if period else sig
+
+
+def _signal_from_file(path, channel: str) -> Signal:
+    """A channel of a run file through :func:`geardyn.open_run` (the self-describing run)."""
+    from geardyn import open_run
+
+    run = open_run(path)
+    if channel not in run.channels:
+        raise SignalError(f"channel {channel!r} does not exist; the run has {', '.join(run.channels)}")
+    ch = run.channels[channel]
+    x = np.array(ch.values, dtype=float)
+    per = _steady_period(x, run.samples_per_mesh, (run.n_teeth_pinion, run.n_teeth_gear)) \
+        if run.solver == "steady" else None
+    return Signal(samples=x, fs=run.fs, unit=ch.units, channel=channel, speed=run.pinion_speed,
+                  n_teeth=(run.n_teeth_pinion, run.n_teeth_gear), periodic=per is not None, period_samples=per,
+                  source=str(path))
+
+
+def _steady_period(x: np.ndarray, samples_per_mesh: int, teeth: tuple[int, int]) -> int | None:
+    """The period of a ``steady`` record, found on the data: the shortest of one mesh cycle,
+    one revolution of either gear or the hunting period after which the record repeats
+    itself exactly (a steady record is its period tiled, bit for bit)."""
+    z1, z2 = teeth
+    for cycles in sorted({1, z1, z2, math.lcm(z1, z2)}):
+        p = samples_per_mesh * cycles
+        if p < x.size and np.array_equal(x[p:], x[:-p]):
+            return p
+    return None
 
 
 def _signal_from_result(result, channel: str, *, period: bool) -> Signal:
@@ -378,7 +410,7 @@ def _read_netcdf(p: Path, channel, tach):
     except Exception as exc:  # h5netcdf/h5py raise several types on foreign files
         raise ConfigError(f"{str(p)!r}: not a NetCDF file xarray can read ({exc})") from None
     if ds.attrs.get("format") == _RUN_FORMAT:
-        sig = signal_from_run(ds, "dte" if channel is None else str(channel))
+        sig = signal_from_run(p, "dte" if channel is None else str(channel))
         meta = {"n_teeth": sig.n_teeth, "speed": sig.speed, "periodic": sig.periodic,
                 "period_samples": sig.period_samples}
         tach_samples = _variable(ds, tach, p)[0] if tach is not None else None
