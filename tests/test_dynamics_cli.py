@@ -50,7 +50,9 @@ def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
     assert data["n_faults"] > 0 and data["n_mesh_cycles"] == 19
     ds = load_dataset(out)
     assert ds.attrs["solver"] == "march" and "[dynamics]" in ds.attrs["config_toml"]
-    assert math.isclose(float(np.sqrt(np.mean(ds["dte"].values ** 2))), data["rms_dte_m"], rel_tol=1e-12)
+    # the summary integrates over every step (Simpson on each, docs/dynamics.md); the file's
+    # samples skip every second table node at 3000 rpm, so their plain RMS is biased by ~1e-4
+    assert math.isclose(float(np.sqrt(np.mean(ds["dte"].values ** 2))), data["rms_dte_m"], rel_tol=1e-3)
     again = recompute(out)
     np.testing.assert_allclose(again.dte, ds["dte"].values, rtol=0, atol=0)
 

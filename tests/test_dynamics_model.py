@@ -166,12 +166,12 @@ def test_seed_table1_preset_is_stiff():
     assert modal_analysis(model).max_abs_eigenvalue > 1e8
 
 
-def test_compiled_expm_matches_scipy():
-    """Padé(13) scaling and squaring is accurate to a few ulp × cond; scipy's expm is the
+def test_batched_expm_matches_scipy():
+    """Taylor-19 scaling and squaring is accurate to a few ulp × cond, as scipy.s Padé expm;
     same algorithm. Tolerance 1e-13 relative over norms 1e-2..1e2."""
     import scipy.linalg
 
-    from geardyn.dynamics.solvers._kernels import expm_batch
+    from geardyn.dynamics.solvers._linalg import expm_batch
 
     rng = np.random.default_rng(7)
     for scale in (1e-2, 1.0, 8.0, 100.0):

@@ -43,10 +43,7 @@ def test_march_and_steady_agree_with_rk45(classic, speed_rpm, duration, dip):
     w = rpm(speed_rpm)
     ref = simulate(model, speed=w, duration=duration, solver="scipy-rk45", initial="static", rtol=1e-10)
     m1 = simulate(model, speed=w, duration=duration, solver="march", initial="static")
-    m2 = simulate(model, speed=w, duration=duration, solver="march", initial="static", substeps=2)
-    e1, e2 = rel_rms(m1.dte, ref.dte), rel_rms(m2.dte, ref.dte)
-    assert e1 < 1e-6
-    assert e2 < e1 / 4  # 4th order: ideally /16; RK45's own few 1e-8 limit the ratio
+    assert rel_rms(m1.dte, ref.dte) < 1e-6  # the step order is tested in test_magnus_fourth_order
     assert rel_rms(m1.mesh_force, ref.mesh_force) < 1e-6
     # the steady state is RK45 started on the periodic orbit
     st = simulate(model, speed=w, duration=duration, solver="steady")
@@ -101,9 +98,14 @@ def test_free_response_energy_never_grows(classic, solver):
     assert e[-1] < 0.5 * e[0]  # and it does decay
 
 
-def test_magnus_fourth_order(classic):
+def test_magnus_fourth_order(classic, monkeypatch):
     """Halving the step divides the march error by ~16 (4th order): measured against the
-    march at substeps=8 as reference, the ratio for substeps 1→2 must lie in [10, 22]."""
+    march at substeps=8 as reference, the ratio for substeps 1→2 must lie in [10, 22].
+    The automatic substeps are switched off (an infinite commutator tolerance), so that each
+    step is exactly two Magnus-4 substeps and the order of the method itself shows."""
+    from geardyn.dynamics.solvers import _system
+
+    monkeypatch.setattr(_system, "COMMUTATOR_TOL", float("inf"))
     model = make(*classic, dip=0.3)
     w = rpm(3000)
     runs = {s: simulate(model, speed=w, duration=0.01, solver="march", initial="static", substeps=s)

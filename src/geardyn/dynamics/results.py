@@ -52,6 +52,11 @@ class SimulationResult:
         Solver diagnostics (step counts, Floquet radius, ...).
     wall_time
         Wall-clock time of the solve, s.
+    averages
+        Time averages integrated over every integration step
+        (:func:`geardyn.dynamics.integrals.average`: ``{channel: (mean, mean_square)}``;
+        one period for a steady state, the record for a march); empty when the solver gives
+        no node states (the scipy references), then :meth:`summary` uses the samples.
     """
 
     time: np.ndarray = field(repr=False)
@@ -67,6 +72,7 @@ class SimulationResult:
     options: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     wall_time: float = 0.0
+    averages: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def speed(self) -> float:
@@ -79,14 +85,39 @@ class SimulationResult:
         return self.sampling.fs
 
     def summary(self) -> dict:
-        """Scalar figures with units in their names (JSON-ready)."""
+        """Scalar figures with units in their names (JSON-ready).
+
+        Means and RMS values are time averages over every integration step (one period of a
+        steady state, exact to O(h⁴), see :mod:`geardyn.dynamics.integrals`), not sample
+        averages, which are biased when the output skips table nodes; without node states
+        (scipy references) they are sample averages. Every key name is set here, once.
+
+        Returns
+        -------
+        dict
+            ``rms_dte_m`` (mean included), ``mean_dte_m``, ``mean_mesh_force_N``,
+            ``rms_acc_y1_m_per_s2`` (mean removed), ``max_mesh_force_N``,
+            ``min_mesh_force_N`` (over the samples), ``mesh_frequency_Hz``, ``fs_Hz``,
+            ``n_samples``, ``solver``, ``wall_time_s``.
+        """
+        av = self.averages
+        if av:
+            mean_dte, ms_dte = av["dte"]
+            mean_force = av["mesh_force"][0]
+            mean_a, ms_a = av["qdd"][0][0], av["qdd"][1][0]
+        else:
+            mean_dte, ms_dte = np.mean(self.dte), np.mean(self.dte**2)
+            mean_force = np.mean(self.mesh_force)
+            a = self.acceleration[:, 0]
+            mean_a, ms_a = np.mean(a), np.mean(a**2)
         return {
             "mesh_frequency_Hz": self.sampling.mesh_frequency,
             "fs_Hz": self.sampling.fs,
             "n_samples": int(self.time.size),
-            "rms_dte_m": float(np.sqrt(np.mean(self.dte**2))),
-            "mean_dte_m": float(np.mean(self.dte)),
-            "rms_acc_y1_m_per_s2": float(np.sqrt(np.mean((self.acceleration[:, 0] - self.acceleration[:, 0].mean()) ** 2))),
+            "rms_dte_m": float(np.sqrt(ms_dte)),
+            "mean_dte_m": float(mean_dte),
+            "mean_mesh_force_N": float(mean_force),
+            "rms_acc_y1_m_per_s2": float(np.sqrt(max(ms_a - mean_a**2, 0.0))),
             "max_mesh_force_N": float(np.max(self.mesh_force)),
             "min_mesh_force_N": float(np.min(self.mesh_force)),
             "solver": self.solver,

@@ -8,6 +8,7 @@ import time as _time
 
 import numpy as np
 
+from geardyn.dynamics.integrals import average, channels
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
 from geardyn.dynamics.sampling import check_output_size, choose_sampling
@@ -123,16 +124,14 @@ def simulate(
     t0 = _time.perf_counter()
     q, qd, info = spec.solve(model, sampling, initial=run_initial, progress=progress, **extra)
     info.pop("periodic", None)
+    sums = info.pop("sums", None)
     periodic = spec.periodic
     time = np.arange(q.shape[0]) / sampling.fs
     angle = speed * time
     if stiffness_angle == "simulated":
         angle = model.simulated_angle(angle, q[:, 2])  # θ̃₁ less its static part
-    k = model.mesh_stiffness_at(angle)
-    c = model.mesh_damping_at(k)
-    p = model.mesh_vector
-    dte, dte_dot = q @ p, qd @ p
-    force = k * dte + c * dte_dot
+    ch = channels(model, angle, q, qd)
+    acc, dte, force, k = ch["qdd"], ch["dte"], ch["mesh_force"], ch["mesh_stiffness"]
     if force.size and float(np.min(force)) < 0.0:
         warnings.warn(
             f"the mesh force turns negative (min {float(np.min(force)):.4g} N): the teeth would separate, "
@@ -140,14 +139,14 @@ def simulate(
             GeardynWarning,
             stacklevel=2,
         )
-    # M q̈ = f − C_s q̇ − K_s q − p F   (exact, with the same k(t) the solvers used)
-    acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
-           - np.outer(force, p)) / np.diag(model.mass_matrix)
     n = sampling.n_samples
     if periodic:  # one period of a steady state: the record repeats it exactly
         q, qd, acc = (np.resize(x, (n, 6)) for x in (q, qd, acc))  # np.resize repeats cyclically
         dte, force, k = (np.resize(x, n) for x in (dte, force, k))
         time = np.arange(n) / sampling.fs
+    # time averages integrated over every step (Simpson per step, docs/dynamics.md), from
+    # solvers that provide them (not the scipy references, nor k at the simulated angle)
+    averages = average(sums) if sums and stiffness_angle != "simulated" else {}
     wall = _time.perf_counter() - t0
     run_options = {
         "speed": float(speed), "duration": float(duration), "solver": name,
@@ -158,7 +157,7 @@ def simulate(
     return SimulationResult(
         time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
         mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=run_options, info=info,
-        wall_time=wall,
+        wall_time=wall, averages=averages,
     )
 
 

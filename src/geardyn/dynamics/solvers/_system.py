@@ -14,7 +14,7 @@ from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
 from geardyn.errors import ParameterError
 
-__all__ = ["ReducedSystem", "initial_state", "magnus_propagators"]
+__all__ = ["ReducedSystem", "initial_state", "step_propagators", "substep_counts", "unique_rows"]
 
 _GAUSS = (0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0)
 
@@ -109,23 +109,40 @@ def initial_state(model: GearDynamicsModel, initial: Any) -> tuple[np.ndarray, n
     return q0, qd0
 
 
-_EXPM_CHUNK = 1 << 14  # exponentials per compiled call: bounds the exponent stack, feeds progress
+_EXPM_CHUNK = 1 << 13  # exponentials per batch: bounds the exponent stack, feeds progress
+
+# Substep rule (docs/dynamics.md, "Accuracy"). The Magnus-4 exponent of a step carries the
+# commutator term h²/12 [ΔA, A₀] (A linear in t inside a step, ΔA its change over the step);
+# where that term is large (a stiffness jump inside one table interval, or a stiff set where
+# h‖A‖ ≫ 1) the truncated Magnus series is inaccurate. A step is therefore cut into m equal
+# substeps with ‖h²/12 [ΔA, A₀]‖₁ / m³ ≤ COMMUTATOR_TOL (the term falls as m⁻³), m a power
+# of 2 up to MAX_SUBSTEPS. On a stiff set (|λ|max h/m > 1) the last substep is further cut
+# geometrically (halves, down to |λ|max τ ≤ 1): the fast, overdamped components at the end of
+# the step are then set by exponentials of A at (nearly) the end time, so the state that
+# q̈ = M⁻¹(f − C q̇ − K q) is computed from sits on the slow manifold of that instant.
+COMMUTATOR_TOL = 1e-6
+MAX_SUBSTEPS = 256
 
 
-def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int | None = None,
-                       progress=None) -> tuple[np.ndarray, np.ndarray]:
-    """Step propagators of one stiffness period by the 4th-order Magnus method.
+def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int | None = None,
+                     progress=None) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Step propagators of one stiffness period (or of the first ``n_steps`` steps).
 
-    For the step [t_j, t_j + h] with A_i = A(t_j + c_i h) at the two Gauss points,
-    Ω = h/2 (A_1 + A_2) + (√3/12) h² [A_2, A_1] and P_j = exp(Ω). A(t) only depends on the
-    phase within the table period, so one period's propagators serve for every period.
-    Mesh cycles whose table segments agree to 1e-12 relative (the healthy cycles of a pitted
-    table) reuse one cycle's propagators; within the distinct cycles, steps whose Gauss-point
-    stiffness and damping agree to 12 significant digits (flat stretches) share one
-    exponential. Both merges change k by at most 1e-12 relative.
+    Each step [t_j, t_j + h] lies inside one stiffness-table interval, where k (and c) are
+    linear in t. Its propagator is the product of 4th-order Magnus substeps: for a substep
+    with A_i = A(t + c_i τ) at its two Gauss points, Ω = τ/2 (A_1 + A_2) + (√3/12) τ² [A_2, A_1]
+    and the substep propagator is exp(Ω). The substeps follow the rule above (one substep for
+    a smooth, non-stiff step). A(t) only depends on the phase within the table period, so one
+    period's propagators serve every period. Mesh cycles whose table segments agree to 1e-12
+    relative (the healthy cycles of a pitted table) reuse one cycle's propagators; steps whose
+    end-point stiffness agree to 12 significant digits share one propagator.
 
     Parameters
     ----------
+    system
+        The reduced system.
+    sampling
+        The time grid (its ``step`` and ``steps_per_period``).
     n_steps
         Only the first ``n_steps`` steps are needed (a record shorter than a period): when
         fewer than a period, only their propagators are built and ``index`` has that length.
@@ -135,7 +152,9 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: in
     Returns
     -------
     P : (n_unique, 11, 11) propagators in the scaled state.
+    H : (n_unique, 11, 11) propagators of the first half of each step (to its midpoint).
     index : (steps_per_period,) int64, step j of a period uses P[index[j]] (or (n_steps,)).
+    info : dict with ``n_exponentials`` and ``max_substeps``.
     """
     model = system.model
     n = sampling.steps_per_period
@@ -143,13 +162,14 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: in
     per_cycle = n // n_cycles
     h = sampling.step
     dphi = model.stiffness_period / n
-    # representative of each mesh cycle: the first earlier cycle with the same table segment
-    # (including the next node, which the interpolation in the segment's last interval uses)
     if n_steps is not None and n_steps < n:
         # a record shorter than one period: just its own steps (no cycle reuse needed)
-        k, c = _gauss_point_mesh(model, np.arange(n_steps, dtype=float), dphi)
-        first, index = _unique_steps(model, k, c)
-        return _exponentials(system, k[first], c[first], h, progress), np.ascontiguousarray(index, dtype=np.int64)
+        k0, k1 = _end_point_stiffness(model, np.arange(n_steps, dtype=float), dphi)
+        first, index = _unique_steps(model, k0, k1)
+        p, half, info = _propagators(system, k0[first], k1[first], h, progress)
+        return p, half, np.ascontiguousarray(index, dtype=np.int64), info
+    # representative of each mesh cycle: the first earlier cycle with the same table segment
+    # (including the next node, which the interpolation in the segment's last interval uses)
     seg = model.stiffness.reshape(n_cycles, -1)
     seg = np.concatenate([seg, np.roll(seg, -1, axis=0)[:, :1]], axis=1)
     rep = np.arange(n_cycles)
@@ -161,20 +181,22 @@ def magnus_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: in
                 break
         else:
             reps.append(cyc)
-    # Gauss-point pinion angles of the representative cycles' steps (Ω t_j = j·dphi exactly)
+    # steps of the representative cycles (pinion angle Ω t_j = j·dphi exactly)
     j = (np.asarray(reps)[:, None] * per_cycle + np.arange(per_cycle)[None, :]).ravel().astype(float)
-    k, c = _gauss_point_mesh(model, j, dphi)
-    first, inverse = _unique_steps(model, k, c)
+    k0, k1 = _end_point_stiffness(model, j, dphi)
+    first, inverse = _unique_steps(model, k0, k1)
     inverse = inverse.reshape(len(reps), per_cycle)
     slot = {r: i for i, r in enumerate(reps)}
     index = inverse[[slot[int(r)] for r in rep]].reshape(-1)
-    return _exponentials(system, k[first], c[first], h, progress), np.ascontiguousarray(index, dtype=np.int64)
+    p, half, info = _propagators(system, k0[first], k1[first], h, progress)
+    return p, half, np.ascontiguousarray(index, dtype=np.int64), info
 
 
-def _gauss_point_mesh(model: GearDynamicsModel, j: np.ndarray, dphi: float) -> tuple[np.ndarray, np.ndarray]:
-    """k and c at the two Gauss points of steps j (pinion angle Ω t_j = j·dphi exactly)."""
-    k = np.stack([model.mesh_stiffness_at((j + g) * dphi) for g in _GAUSS], axis=1)
-    return k, model.mesh_damping_at(k)
+def _end_point_stiffness(model: GearDynamicsModel, j: np.ndarray, dphi: float) -> tuple[np.ndarray, np.ndarray]:
+    """k at the start and the end of steps j (pinion angles j·dphi and (j + 1)·dphi).
+
+    k is continuous, so the end value of a step that ends on a table node is that node's."""
+    return model.mesh_stiffness_at(j * dphi), model.mesh_stiffness_at((j + 1.0) * dphi)
 
 
 def unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -188,24 +210,102 @@ def unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return first, inverse
 
 
-def _unique_steps(model: GearDynamicsModel, k: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Steps whose Gauss-point (k, c) agree to 12 significant digits: (first of each, inverse)."""
-    key = np.round(np.concatenate([k / model.mean_stiffness, c / max(model.mean_mesh_damping, 1e-300)], axis=1), 12)
+def _unique_steps(model: GearDynamicsModel, k0: np.ndarray, k1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Steps whose end-point k agree to 12 significant digits: (first of each, inverse)."""
+    key = np.round(np.stack([k0, k1], axis=1) / model.mean_stiffness, 12)
     return unique_rows(key)
 
 
-def _exponentials(system: ReducedSystem, k: np.ndarray, c: np.ndarray, h: float, progress) -> np.ndarray:
-    """exp(Ω_j) of the Magnus-4 exponents for the steps' Gauss-point (k, c), in chunks."""
-    from geardyn.dynamics.solvers._kernels import expm_batch, magnus4_exponents  # numba, compiled on first use
-
+def _matrices(system: ReducedSystem, k: np.ndarray) -> np.ndarray:
+    """A(k) = A_s + k A_k + c(k) A_c for a stack of k values, (…, 11, 11)."""
     a_s, a_k, a_c = system.parts
-    m = k.shape[0]
-    p = np.empty((m, 11, 11))
-    for start in range(0, m, _EXPM_CHUNK):
-        stop = min(m, start + _EXPM_CHUNK)
-        omega = magnus4_exponents(a_s, a_k, a_c, np.ascontiguousarray(k[start:stop]),
-                                  np.ascontiguousarray(c[start:stop]), h)
-        p[start:stop] = expm_batch(omega)
-        if progress is not None:
-            progress(stop / m)
-    return p
+    c = system.model.mesh_damping_at(k)
+    return a_s + k[..., None, None] * a_k + c[..., None, None] * a_c
+
+
+def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(m, g) per step by the substep rule: m ≥ 2 equal substeps, the last one of each half
+    cut into g + 1 geometric pieces (g = 0: not cut). Powers of two keep the number of
+    distinct schedules small.
+
+    Parameters
+    ----------
+    system
+        The reduced system.
+    k0, k1
+        (n,) mesh stiffness at the start and the end of each step, N/m.
+    h
+        Step, s.
+
+    Returns
+    -------
+    m, g : (n,) int64 arrays.
+    """
+    a0, a1 = _matrices(system, k0), _matrices(system, k1)
+    d = a1 - a0
+    comm = h * h / 12.0 * np.max(np.sum(np.abs(d @ a0 - a0 @ d), axis=1), axis=1)
+    need = np.maximum(comm / COMMUTATOR_TOL, 1.0) ** (1.0 / 3.0)
+    m = np.minimum(2 ** np.ceil(np.log2(need - 1e-9)).astype(np.int64), MAX_SUBSTEPS)
+    m = np.maximum(m, 2)  # ≥ 2: the midpoint is a substep boundary
+    lam = system.model.modal.max_abs_eigenvalue
+    g = np.ceil(np.log2(np.maximum(lam * h / m, 1.0))).astype(np.int64)
+    return m, g
+
+
+def _schedule(m: int, g: int) -> tuple[np.ndarray, int]:
+    """Substep boundaries as fractions of the step, and the position of the midpoint 1/2.
+
+    Each half of the step is cut into m/2 equal substeps, and on a stiff set (g > 0) the
+    last substep of each half is cut in halves g times more, so that both the midpoint and
+    the end state (the summaries integrate with Simpson's rule on the midpoints) are computed
+    from exponentials of A at nearly their own time."""
+    edges: list[float] = []
+    for lo in (0.0, 0.5):
+        half = m // 2
+        edges += [lo + 0.5 * i / half for i in range(half)]
+        last = 0.5 / half
+        start = lo + 0.5 - last
+        edges += [start + last * (1.0 - 0.5**i) for i in range(1, g + 1)]
+        if lo == 0.0:
+            mid = len(edges)
+    edges.append(1.0)
+    return np.asarray(edges), mid
+
+
+def _propagators(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float,
+                 progress) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Propagators of steps with end-point stiffness k0 → k1 (linear in between), and of
+    their first halves."""
+    from geardyn.dynamics.solvers._linalg import expm_batch
+
+    m, g = substep_counts(system, k0, k1, h)
+    w = math.sqrt(3.0) / 12.0
+    out = np.empty((k0.size, 11, 11))
+    half = np.empty((k0.size, 11, 11))
+    pairs = np.stack([m, g], axis=1)
+    groups = {tuple(int(v) for v in row) for row in pairs} if k0.size else set()
+    total = int(np.sum([(mm + 2 * gg) * int(np.sum((m == mm) & (g == gg))) for mm, gg in groups]))
+    done = 0
+    for mm, gg in sorted(groups):
+        sel = np.flatnonzero((m == mm) & (g == gg))
+        edges, mid = _schedule(mm, gg)
+        per = edges.size - 1
+        for start in range(0, sel.size, max(1, _EXPM_CHUNK // per)):
+            part = sel[start:start + max(1, _EXPM_CHUNK // per)]
+            dk = (k1[part] - k0[part])[:, None]
+            prod = None
+            for r, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+                if r == mid:
+                    half[part] = prod
+                tau = (hi - lo) * h
+                ka = k0[part][:, None] + dk * (lo + (hi - lo) * np.asarray(_GAUSS))[None, :]
+                a1, a2 = _matrices(system, ka[:, 0]), _matrices(system, ka[:, 1])
+                omega = 0.5 * tau * (a1 + a2) + w * tau * tau * (a2 @ a1 - a1 @ a2)
+                e = expm_batch(omega)
+                prod = e if prod is None else e @ prod
+            out[part] = prod
+            done += part.size * per
+            if progress is not None:
+                progress(done / max(total, 1))
+    info = {"n_exponentials": total, "max_substeps": int(np.max(m + 2 * g)) if k0.size else 0}
+    return out, half, info

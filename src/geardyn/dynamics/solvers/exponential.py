@@ -1,10 +1,13 @@
 """Fast solvers: Magnus time-marching (``march``) and the periodic steady state (``steady``).
 
 Both step on the integration grid of :class:`~geardyn.dynamics.sampling.Sampling` with the
-4th-order Magnus propagators of :func:`~geardyn.dynamics.solvers._system.magnus_propagators`
-in the 5-DOF reduced, scaled, forcing-augmented state (11 entries). Because the model is
-linear with coefficients periodic in the table period, one period of propagators serves the
-whole record, and the exponentials are the only expensive part.
+step propagators of :func:`~geardyn.dynamics.solvers._system.step_propagators` (products of
+4th-order Magnus substeps, more of them where a step needs it) in the 5-DOF reduced, scaled,
+forcing-augmented state (11 entries). Because the model is linear with coefficients periodic
+in the table period, one period of propagators serves the whole record. Everything is plain
+numpy (no JIT): the chains of propagators are formed in blocks, each Python-level step a
+batched product (:mod:`~geardyn.dynamics.solvers._linalg`), and a march over many periods
+propagates all period starts side by side.
 
 Adding nonlinear contact later (contact loss, backlash)
 --------------------------------------------------------
@@ -13,11 +16,11 @@ g(δ) = δ − (b/2) sign(δ) for |δ| > b/2, else 0. The system is then piecewi
 contact state (drive-side contact, separated, back-side contact) it is this module's linear
 system with k, c replaced by 0 when separated and a constant offset force ±k b/2 added to the
 augmented forcing column. The plan: (1) precompute one propagator set per contact state on
-the same period grid (same deduplication); (2) in the compiled loop, after each step evaluate
-δ = p_rᵀ z; when it crosses ±b/2, locate the crossing time inside the step by a cubic Hermite
-root from the step's end states and velocities, take the partial steps with exponentials of
-the shortened step computed in the loop (``expm_batch`` on one matrix), and continue with the
-new state's propagators; (3) replace ``steady`` by shooting on the one-period map (Newton on
+the same period grid (same deduplication); (2) step sequentially (a Python loop of mat-vecs, or blocks
+between switching events), after each step evaluate δ = p_rᵀ z; when it crosses ±b/2, locate
+the crossing time inside the step by a cubic Hermite root from the step's end states and
+velocities, take the partial steps with exponentials of the shortened step
+(``_linalg.expm_batch`` on one matrix), and continue with the new state's propagators; (3) replace ``steady`` by shooting on the one-period map (Newton on
 x0, Jacobian = the switched system's monodromy), since superposition no longer holds.
 """
 
@@ -29,25 +32,14 @@ import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling, check_march_propagators, check_period_propagators
+from geardyn.dynamics.solvers._linalg import chain_product, prefix_states
+from geardyn.dynamics.solvers._system import ReducedSystem, initial_state, step_propagators
 from geardyn.dynamics.solvers.registry import register_solver
-from geardyn.dynamics.solvers._system import ReducedSystem, initial_state, magnus_propagators, unique_rows
 from geardyn.errors import SolverError
 
 __all__ = ["solve_march", "solve_steady"]
 
-
-def _chain(chain_product, p: np.ndarray, steps: np.ndarray, progress) -> np.ndarray:
-    """P[steps[-1]] ⋯ P[steps[0]] in compiled chunks (progress after each)."""
-    phi = None
-    n = steps.shape[0]
-    for start in range(0, n, _PRODUCT_CHUNK):
-        part = chain_product(p, np.ascontiguousarray(steps[start:start + _PRODUCT_CHUNK], dtype=np.int64))
-        phi = part if phi is None else part @ phi
-        progress(min(start + _PRODUCT_CHUNK, n) / n)
-    return phi
-
-_CHUNK = 1 << 16  # output samples per compiled call: keeps the progress bar alive
-_PRODUCT_CHUNK = 1 << 16  # steps per compiled monodromy product call, likewise
+_GROUP_BYTES = 64 * 1024**2  # node states held at once while a long march is expanded
 
 
 class _Progress:
@@ -88,29 +80,33 @@ class _Progress:
         self.close()
 
 
-def _march(p: np.ndarray, index: np.ndarray, x: np.ndarray, n: int, steps_per_sample: int, bar) -> np.ndarray:
-    """n output states from x (updated in place) with the compiled stepper, in chunks."""
-    from geardyn.dynamics.solvers._kernels import march_chunk  # numba: compiled on first use
+def _sums(system: ReducedSystem, sampling: Sampling, half: np.ndarray, index: np.ndarray, states: np.ndarray,
+          t0: float, a: float, ad: float) -> dict:
+    """Simpson sums of the channels over the steps from states[0] (node states 0..N, the
+    steps using P[index[0..N−1]]), with the midpoint states from the half-step propagators."""
+    from geardyn.dynamics.integrals import simpson_sums
 
-    out = np.empty((n, 11))
-    j = 0
-    for start in range(0, n, _CHUNK):
-        m = min(_CHUNK, n - start)
-        j = march_chunk(p, index, x, j, m, steps_per_sample, out[start:start + m])
-        bar.fraction((start + m) / n)
-    return out
+    h = sampling.step
+    n = index.size
+    mids = np.einsum("nij,nj->ni", half[index], states[:n])
+    t_nodes = t0 + h * np.arange(n + 1)
+    q, qd = system.join(states[:n + 1], t_nodes, a, ad)
+    qm, qdm = system.join(mids, t0 + h * (np.arange(n) + 0.5), a, ad)
+    return simpson_sums(system.model, sampling.speed, t0, h, q, qd, qm, qdm)
 
 
 @register_solver("march", takes_initial=True, stiff_safe=True, auto_priority=20,
                  check_size=check_march_propagators,
                  description="transient from an initial state (default: the static deflection), exponential steps")
 def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static", progress: bool = False):
-    """Time-march from an initial state with Magnus-4 steps (transients included).
+    """Time-march from an initial state with exponential steps (transients included).
 
     Parameters
     ----------
-    model, sampling
-        The model and its time grid.
+    model
+        The model.
+    sampling
+        Its time grid.
     initial
         ``"static"`` (static deflection at k(0), at rest), ``"zero"`` or a pair of 6-vectors
         (q̃0 in m/rad, q̃̇0 in m/s, rad/s).
@@ -119,41 +115,107 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
 
     Returns
     -------
-    q, qd : (n_samples, 6) deviation displacements and velocities; info : dict.
+    q, qd : (n_samples, 6) deviation displacements and velocities; info : dict (its
+    ``"sums"`` entry, the Simpson sums of :mod:`geardyn.dynamics.integrals` over every step, is
+    taken out by ``simulate``).
+
+    Raises
+    ------
+    SolverError
+        Non-finite states (a parametrically unstable or badly scaled set).
     """
     system = ReducedSystem(model)
     q0, qd0 = initial_state(model, initial)
     a, ad, x = system.split(q0, qd0)
     n = sampling.n_samples
+    sps = sampling.steps_per_sample
+    n_steps = (n - 1) * sps  # the last sample is reached after this many steps
+    period = sampling.steps_per_period
     with _Progress(progress, "march", 2) as bar:
         # a record shorter than one stiffness period only needs its own steps' propagators
-        n_steps = n * sampling.steps_per_sample
-        bar.start("propagators", min(n_steps, sampling.steps_per_period) * sampling.step)
-        p, index = magnus_propagators(system, sampling, n_steps=n_steps, progress=bar.fraction)
+        bar.start("propagators", min(max(n_steps, 1), period) * sampling.step)
+        p, half, index, pinfo = step_propagators(system, sampling, n_steps=max(n_steps, 1),
+                                                 progress=bar.fraction)
         bar.start("stepping", sampling.duration)
-        out = _march(p, index, x, n, sampling.steps_per_sample, bar)
+        sums = []
+        if n_steps <= index.size:
+            nodes = prefix_states(p, index[:n_steps], x)
+            out = nodes[::sps]
+            if n_steps:
+                sums.append(_sums(system, sampling, half, index[:n_steps], nodes, 0.0, a, ad))
+        else:
+            out = _march_periods(system, sampling, p, half, index, x, n_steps, (a, ad), sums, bar)
+        bar.fraction(1.0)
     if not np.all(np.isfinite(out)):
-        raise SolverError("march produced non-finite states (the step is too long for this parameter set)")
+        raise SolverError("march produced non-finite states (a parametrically unstable or badly scaled set)")
     time = np.arange(n) / sampling.fs
     q, qd = system.join(out, time, a, ad)
-    return q, qd, {"n_propagators": int(p.shape[0]), "steps": int(n * sampling.steps_per_sample)}
+    info = {"n_propagators": int(p.shape[0]), "steps": int(n_steps), **pinfo}
+    if sums:
+        info["sums"] = sums
+    return q, qd, info
+
+
+def _march_periods(system, sampling, p, half, index, x, n_steps, rigid, sums, bar) -> np.ndarray:
+    """Output states of a march over several periods of the propagator sequence; appends
+    the Simpson sums of each period to ``sums``.
+
+    The period starts follow from the monodromy matrix in sequence (one mat-vec per period);
+    then all periods are expanded side by side, a group of them per call, so the work is a
+    few batched products per step of one period, not per step of the record."""
+    period = index.size
+    sps = sampling.steps_per_sample
+    phi = chain_product(p, index)
+    n_periods = -(-n_steps // period)
+    starts = np.empty((11, n_periods))
+    cur = x.copy()
+    for i in range(n_periods):
+        starts[:, i] = cur
+        cur = phi @ cur
+    out = np.empty((sampling.n_samples, 11))
+    group = max(1, _GROUP_BYTES // (8 * 11 * (period + 1)))
+    a, ad = rigid
+    for g0 in range(0, n_periods, group):
+        g1 = min(n_periods, g0 + group)
+        block = prefix_states(p, index, starts[:, g0:g1])  # (period + 1, 11, g)
+        for i in range(g0, g1):
+            lo = i * period
+            hi = min(n_steps, lo + period)
+            states = block[:hi - lo + 1, :, i - g0]
+            out[lo // sps:hi // sps + 1] = states[::sps]  # period is a whole number of samples
+            sums.append(_sums(system, sampling, half, index[:hi - lo], states, lo * sampling.step, a, ad))
+        bar.fraction(g1 / n_periods)
+    return out
 
 
 @register_solver("steady", periodic=True, takes_initial=False, stiff_safe=True, auto_priority=30,
                  check_size=check_period_propagators,
                  description="the periodic steady state, one stiffness period tiled to the record")
 def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, progress: bool = False):
-    """The periodic steady state, tiled to the record length.
+    """The periodic steady state (one stiffness period; ``simulate`` tiles it).
 
     The one-period map of the reduced state is x ↦ Φ x + g, with the monodromy matrix Φ and g
     from the product of the step propagators (the augmented column carries the forcing).
     The periodic orbit starts at x0 = (I − Φ)⁻¹ g; I − Φ is regular because the rigid mode
-    (Floquet multiplier 1) has been projected out. One period is propagated from x0 and
-    repeated; the record's first sample is phase 0 of the stiffness table.
+    (Floquet multiplier 1) has been projected out. One period is propagated from x0; the
+    record's first sample is phase 0 of the stiffness table.
+
+    Parameters
+    ----------
+    model
+        The model.
+    sampling
+        Its time grid.
+    initial
+        Must be None (a steady state has no initial state).
+    progress
+        Show a tqdm bar on stderr.
 
     Returns
     -------
-    q, qd : (samples_per_period, 6) one period of the steady state (``info["periodic"]``).
+    q, qd : (samples_per_period, 6) one period of the steady state; info : dict (its
+    ``"sums"`` entry, the Simpson sums over every step of the period, is taken out by
+    ``simulate``).
 
     Raises
     ------
@@ -164,22 +226,13 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     if initial is not None:
         raise SolverError("the steady solver computes the periodic steady state; it takes no initial state "
                           "(use solver 'march' for a transient)")
-    from geardyn.dynamics.solvers._kernels import chain_product
-
     system = ReducedSystem(model)
     period = sampling.period_time
     with _Progress(progress, "steady", 3) as bar:
         bar.start("propagators", period)
-        p, index = magnus_propagators(system, sampling, progress=bar.fraction)
-        # Mesh cycles with identical step sequences (the healthy ones of a pitted table) have
-        # identical one-cycle products: multiply each distinct cycle once, then chain the cycles.
+        p, half, index, pinfo = step_propagators(system, sampling, progress=bar.fraction)
         bar.start("monodromy", period)
-        cycles = index.reshape(model.n_mesh_cycles, -1)
-        first, which = unique_rows(cycles)
-        per_cycle = []
-        for done, i in enumerate(first):
-            per_cycle.append(_chain(chain_product, p, cycles[i], lambda f, d=done: bar.fraction((d + f) / len(first))))
-        phi = chain_product(np.stack(per_cycle), np.ascontiguousarray(which.reshape(-1), dtype=np.int64))
+        phi = chain_product(p, index)
         mono, g = phi[:10, :10], phi[:10, 10]
         mu = np.linalg.eigvals(mono)
         rho = float(np.max(np.abs(mu)))
@@ -190,12 +243,14 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
             )
         x0 = np.linalg.solve(np.eye(10) - mono, g)
         bar.start("period", period)
-        sp = sampling.samples_per_period
-        x = np.concatenate([x0, [1.0]])
-        out = _march(p, index, x, sp, sampling.steps_per_sample, bar)
-    closure = float(np.linalg.norm(x[:10] - x0) / max(np.linalg.norm(x0), 1e-300))
+        nodes = prefix_states(p, index, np.concatenate([x0, [1.0]]))
+        bar.fraction(1.0)
+    closure = float(np.linalg.norm(nodes[-1, :10] - x0) / max(np.linalg.norm(x0), 1e-300))
+    sp = sampling.samples_per_period
+    out = nodes[:-1:sampling.steps_per_sample]
     time = np.arange(sp) / sampling.fs
     q, qd = system.join(out, time, 0.0, 0.0)
     # one period only: the caller tiles it (and what it derives from it) to the record
+    sums = [_sums(system, sampling, half, index, nodes, 0.0, 0.0, 0.0)]
     return q, qd, {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
-                   "steps": int(sampling.steps_per_period), "periodic": True}
+                   "steps": int(sampling.steps_per_period), **pinfo, "sums": sums}
