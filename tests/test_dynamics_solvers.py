@@ -101,11 +101,12 @@ def test_free_response_energy_never_grows(classic, solver):
 def test_magnus_fourth_order(classic, monkeypatch):
     """Halving the step divides the march error by ~16 (4th order): measured against the
     march at substeps=8 as reference, the ratio for substeps 1→2 must lie in [10, 22].
-    The automatic substeps are switched off (an infinite commutator tolerance), so that each
+    The automatic substeps are switched off (infinite tolerances of the substep rule), so that each
     step is exactly two Magnus-4 substeps and the order of the method itself shows."""
     from geardyn.dynamics.solvers import _system
 
     monkeypatch.setattr(_system, "COMMUTATOR_TOL", float("inf"))
+    monkeypatch.setattr(_system, "DELTA_TOL", float("inf"))
     model = make(*classic, dip=0.3)
     w = rpm(3000)
     runs = {s: simulate(model, speed=w, duration=0.01, solver="march", initial="static", substeps=s)

@@ -115,12 +115,16 @@ _EXPM_CHUNK = 1 << 13  # exponentials per batch: bounds the exponent stack, feed
 # commutator term h²/12 [ΔA, A₀] (A linear in t inside a step, ΔA its change over the step);
 # where that term is large (a stiffness jump inside one table interval, or a stiff set where
 # h‖A‖ ≫ 1) the truncated Magnus series is inaccurate. A step is therefore cut into m equal
-# substeps with ‖h²/12 [ΔA, A₀]‖₁ / m³ ≤ COMMUTATOR_TOL (the term falls as m⁻³), m a power
-# of 2 up to MAX_SUBSTEPS. On a stiff set (|λ|max h/m > 1) the last substep is further cut
+# substeps, m the smallest power of 2 (≥ 2, ≤ MAX_SUBSTEPS) with h‖ΔA‖₁/m² ≤ DELTA_TOL (the
+# change of A over a substep, times the substep) and ‖h²/12 [ΔA, A₀]‖₁/m³ ≤ COMMUTATOR_TOL.
+# The two tolerances were set on the accuracy cases of tests/test_dynamics_accuracy.py
+# (docs/dynamics.md, "Accuracy"): the first governs the non-stiff classic-19-48 (errors of all
+# channels ≤ 5e-6 of their RMS), the second the jump intervals of the stiff seed-table1. On a stiff set (|λ|max h/m > 1) the last substep is further cut
 # geometrically (halves, down to |λ|max τ ≤ 1): the fast, overdamped components at the end of
 # the step are then set by exponentials of A at (nearly) the end time, so the state that
 # q̈ = M⁻¹(f − C q̇ − K q) is computed from sits on the slow manifold of that instant.
-COMMUTATOR_TOL = 1e-6
+DELTA_TOL = 0.03
+COMMUTATOR_TOL = 0.1
 MAX_SUBSTEPS = 256
 
 
@@ -243,8 +247,10 @@ def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: flo
     """
     a0, a1 = _matrices(system, k0), _matrices(system, k1)
     d = a1 - a0
-    comm = h * h / 12.0 * np.max(np.sum(np.abs(d @ a0 - a0 @ d), axis=1), axis=1)
-    need = np.maximum(comm / COMMUTATOR_TOL, 1.0) ** (1.0 / 3.0)
+    delta = h * np.max(np.sum(np.abs(d), axis=1), axis=1)  # falls as m⁻² per substep
+    comm = h * h / 12.0 * np.max(np.sum(np.abs(d @ a0 - a0 @ d), axis=1), axis=1)  # as m⁻³
+    need = np.maximum(np.sqrt(np.maximum(delta / DELTA_TOL, 1.0)),
+                      np.maximum(comm / COMMUTATOR_TOL, 1.0) ** (1.0 / 3.0))
     m = np.minimum(2 ** np.ceil(np.log2(need - 1e-9)).astype(np.int64), MAX_SUBSTEPS)
     m = np.maximum(m, 2)  # ≥ 2: the midpoint is a substep boundary
     lam = system.model.modal.max_abs_eigenvalue

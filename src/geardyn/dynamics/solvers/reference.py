@@ -13,7 +13,6 @@ import sys
 from functools import partial
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling, check_integration_steps
@@ -21,7 +20,7 @@ from geardyn.dynamics.solvers.registry import register_solver
 from geardyn.dynamics.solvers._system import initial_state
 from geardyn.errors import ParameterError, SolverError
 
-__all__ = ["estimate_explicit_steps", "solve_scipy"]
+__all__ = ["estimate_explicit_steps", "reference_states", "solve_scipy"]
 
 # Dormand–Prince 5(4) is stable for h|λ| up to about 3.3 along the negative real axis and
 # about 3.0-3.4 in the directions of lightly damped modes (Hairer, Nørsett & Wanner, Solving
@@ -70,6 +69,8 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     SolverError
         RK45 on a stiff set (too many steps needed), or an integration failure.
     """
+    from scipy.integrate import solve_ivp  # here, not at import: it costs ~0.3 s of every start-up
+
     if method not in ("RK45", "Radau", "BDF"):
         raise ParameterError(f"method={method!r} must be 'RK45', 'Radau' or 'BDF'")
     if stiffness_angle not in ("nominal", "simulated"):
@@ -176,3 +177,87 @@ register_solver("scipy-radau", options=_SCIPY_OPTIONS, stiff_safe=True, nonlinea
                 check_size=_check_scipy_steps("scipy-radau"),
                 description="scipy Radau (implicit, exact Jacobian), the stiff-safe reference")(
     partial(solve_scipy, method="Radau"))
+
+
+def reference_states(model: GearDynamicsModel, speed: float, times: np.ndarray, q0: np.ndarray, qd0: np.ndarray,
+                     *, rtol: float = 1e-10) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A stiff reference: scipy Radau from node to node, every output time a step end.
+
+    The span is cut at every stiffness-table node and every output time, and each piece is
+    one ``solve_ivp`` call: no step straddles a kink of k(t) (where k may change by ~50 %
+    inside one table interval), and every output is the end point of a Radau step, where
+    Radau IIA is stiffly accurate (its last stage is the step's end, so the fast, overdamped
+    components sit on the slow manifold; the dense output between steps does not have that
+    property). Hairer & Wanner, Solving ODEs II, §IV.8 and §VI.1.
+
+    Parameters
+    ----------
+    model
+        The model (k at the nominal angle Ω t).
+    speed
+        Pinion speed Ω, rad/s.
+    times
+        (n,) increasing output times, s; the first is the start time.
+    q0, qd0
+        (6,) deviation state at ``times[0]`` (m, rad; m/s, rad/s).
+    rtol
+        Relative tolerance; ``atol`` is ``rtol`` times the static deflection per component
+        (and ω_max times it for velocities), as in :func:`solve_scipy`.
+
+    Returns
+    -------
+    q, qd, qdd : (n, 6) displacements, velocities and accelerations (from the equations of
+    motion at the step end).
+
+    Raises
+    ------
+    SolverError
+        If an integration piece fails.
+    """
+    from scipy.integrate import solve_ivp
+
+    m_inv = 1.0 / np.diag(model.mass_matrix)
+    ks, cs, p, f = model.structural_stiffness, model.structural_damping, model.mesh_vector, model.forcing
+
+    def kc(t):
+        k = model.mesh_stiffness_scalar(speed * t)
+        return k, float(model.mesh_damping_at(k))
+
+    def rhs(t, y):
+        k, c = kc(t)
+        q, qd = y[:6], y[6:]
+        return np.concatenate([qd, m_inv * (f - ks @ q - cs @ qd - p * (k * (p @ q) + c * (p @ qd)))])
+
+    def jac(t, y):
+        k, c = kc(t)
+        a = np.zeros((12, 12))
+        a[:6, 6:] = np.eye(6)
+        a[6:, :6] = -m_inv[:, None] * model.stiffness_matrix(k)
+        a[6:, 6:] = -m_inv[:, None] * model.damping_matrix(c)
+        return a
+
+    times = np.asarray(times, dtype=float)
+    dphi = model.stiffness_period / model.stiffness.size
+    first, last = np.ceil(speed * times[0] / dphi), np.floor(speed * times[-1] / dphi)
+    nodes = np.arange(first, last + 1) * dphi / speed
+    cuts = np.unique(np.concatenate([times, nodes[(nodes > times[0]) & (nodes < times[-1])]]))
+    scale_q = np.abs(model.static_deflection())
+    scale_q = np.maximum(scale_q, 1e-3 * scale_q.max())
+    w_max = 2 * math.pi * float(model.modal.natural_frequencies[-1])
+    atol = rtol * np.concatenate([scale_q, w_max * scale_q])
+    out = np.empty((times.size, 12))
+    acc = np.empty((times.size, 6))
+    y = np.concatenate([q0, qd0]).astype(float)
+    j = 0
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        while j < times.size and times[j] <= a:
+            out[j], acc[j] = y, rhs(times[j], y)[6:]
+            j += 1
+        sol = solve_ivp(rhs, (a, b), y, method="Radau", rtol=rtol, atol=atol, jac=jac)
+        if sol.status != 0:
+            raise SolverError(f"reference Radau failed at t = {a:.6g} s: {sol.message}")
+        y = sol.y[:, -1]
+    while j < times.size:
+        out[j], acc[j] = y, rhs(times[j], y)[6:]
+        j += 1
+    return out[:, :6], out[:, 6:], acc

@@ -1,0 +1,153 @@
+"""Benchmark: whole-process times of the command line, from a fresh install.
+
+Plain script, outside the test run:
+
+    python benchmarks/bench_startup.py                 # builds a fresh venv (pip install .)
+    python benchmarks/bench_startup.py --venv .venv    # times an existing environment
+
+It creates a virtual environment in a temporary folder and runs ``pip install`` of this
+repository into it (not editable: what a user gets), then times whole ``geardyn`` processes
+in a fresh working folder, in this order:
+
+1. the very first ``geardyn simulate`` after the install (first run: nothing cached yet);
+2. ``geardyn --help`` (median of 5);
+3. ``geardyn stiffness --preset classic-19-48 --json`` (median of 3);
+4. ``geardyn simulate --preset classic-19-48 --severity 0.5 --rpm 3000 --duration 10 --json``
+   (median of 3; later runs);
+5. the same with ``--out run.nc`` (median of 3).
+
+Each figure is compared with its target (issue 7: 3 s, 0.3 s, 0.6 s, 0.8 s, 2 s on a 2-core
+machine) and each output is checked (one JSON object; the mean mesh force equals T_m/r_b1
+to 1e-6; the NetCDF file opens and holds the record). The script exits with status 1 if a
+target is missed or an output is wrong. The pint registry's share of a start-up is reported
+separately (``geardyn.units._registry()`` in its own process).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SIMULATE = ["simulate", "--preset", "classic-19-48", "--severity", "0.5", "--rpm", "3000", "--duration", "10",
+            "--json"]
+TARGETS = {  # s, whole process
+    "first simulate (fresh install)": 3.0,
+    "geardyn --help": 0.3,
+    "stiffness --json": 0.6,
+    "simulate --json": 0.8,
+    "simulate --json --out run.nc": 2.0,
+}
+
+
+def timed(cmd, cwd) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    return time.perf_counter() - t0, done
+
+
+def median_time(cmd, cwd, n) -> tuple[float, subprocess.CompletedProcess]:
+    runs = [timed(cmd, cwd) for _ in range(n)]
+    return statistics.median(t for t, _ in runs), runs[-1][1]
+
+
+def check_simulate(done, problems, label) -> None:
+    if done.returncode != 0:
+        problems.append(f"{label}: exit {done.returncode}: {done.stderr.strip()[-300:]}")
+        return
+    lines = [line for line in done.stdout.splitlines() if line.strip()]
+    if len(lines) != 1:
+        problems.append(f"{label}: {len(lines)} lines on stdout, expected one JSON object")
+        return
+    data = json.loads(lines[0])
+    # classic-19-48: T_m = 20 N m, r_b1 = 19 * 3.2 mm / 2 * cos 20 deg
+    import math
+
+    expected = 20.0 / (19 * 3.2e-3 / 2 * math.cos(math.radians(20.0)))
+    err = abs(data["mean_mesh_force_N"] / expected - 1.0)
+    if err > 1e-6:
+        problems.append(f"{label}: mean mesh force off by {err:.2e} relative (limit 1e-6)")
+    if data.get("solver") != "steady" or data.get("n_samples", 0) < 900_000:
+        problems.append(f"{label}: unexpected solver/record {data.get('solver')}, {data.get('n_samples')}")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--venv", type=Path, help="time this environment instead of building a fresh one")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary venv")
+    args = ap.parse_args()
+    problems: list[str] = []
+    with tempfile.TemporaryDirectory(prefix="geardyn-bench-") as tmp:
+        tmp = Path(tmp)
+        if args.venv is None:
+            venv = tmp / "venv"
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+            subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(REPO)], check=True)
+            print(f"fresh venv with `pip install .`: {time.perf_counter() - t0:.1f} s")
+        else:
+            venv = args.venv.resolve()
+            print(f"existing environment {venv} (the first-run figure is then not a first run)")
+        exe = str(venv / "bin" / "geardyn")
+        py = str(venv / "bin" / "python")
+        work = tmp / "work"
+        work.mkdir()
+        env_note = f"python {sys.version.split()[0]}, {os.cpu_count()} cores"
+        results = {}
+        t, done = timed([exe, *SIMULATE], work)
+        results["first simulate (fresh install)"] = t
+        check_simulate(done, problems, "first simulate")
+        t, done = median_time([exe, "--help"], work, 5)
+        results["geardyn --help"] = t
+        if done.returncode != 0 or "simulate" not in done.stdout:
+            problems.append("geardyn --help: no command list")
+        t, done = median_time([exe, "stiffness", "--preset", "classic-19-48", "--json"], work, 3)
+        results["stiffness --json"] = t
+        if done.returncode != 0 or "k_mean_N_per_m" not in done.stdout:
+            problems.append(f"stiffness --json: exit {done.returncode} or no k_mean_N_per_m")
+        t, done = median_time([exe, *SIMULATE], work, 3)
+        results["simulate --json"] = t
+        check_simulate(done, problems, "simulate --json")
+        out = work / "run.nc"
+        t, done = median_time([exe, *SIMULATE, "--out", str(out)], work, 3)
+        results["simulate --json --out run.nc"] = t
+        check_simulate(done, problems, "simulate --out")
+        if not out.is_file():
+            problems.append("simulate --out: no run.nc written")
+        else:
+            chk = subprocess.run([py, "-c", "import sys; from geardyn.dynamics import load_dataset; "
+                                  "ds = load_dataset(sys.argv[1]); print(ds.sizes['time'])", str(out)],
+                                 capture_output=True, text=True)
+            if chk.returncode != 0 or int(chk.stdout.strip() or 0) < 900_000:
+                problems.append(f"run.nc does not load as a full record: {chk.stderr.strip()[-200:]}")
+        t_pint, _ = timed([py, "-c", "from geardyn.units import _registry; _registry()"], work)
+        t_bare, _ = timed([py, "-c", "import geardyn.units"], work)
+        if args.keep and args.venv is None:
+            keep = Path(tempfile.mkdtemp(prefix="geardyn-venv-"))
+            os.rename(venv, keep / "venv")
+            print(f"venv kept at {keep / 'venv'}")
+    print(f"\nwhole-process wall times ({env_note}):")
+    for label, t in results.items():
+        target = TARGETS[label]
+        mark = "ok" if t <= target else "MISSED"
+        print(f"  {label:32s} {t:6.3f} s   target <= {target:g} s   {mark}")
+        if t > target:
+            problems.append(f"{label}: {t:.3f} s > {target:g} s")
+    print(f"  pint registry build in its own process: {t_pint - t_bare:.3f} s "
+          f"({t_pint:.3f} s with, {t_bare:.3f} s without)")
+    if problems:
+        print("\nFAILED:\n  " + "\n  ".join(problems))
+        return 1
+    print("\nall targets met, outputs checked")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
