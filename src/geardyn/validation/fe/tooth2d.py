@@ -1,11 +1,15 @@
 """2D finite-element compliance of a spur-gear tooth along its line of action.
 
-Model. A sector of ``n_sector_teeth`` teeth (default 5) of the exact rack-cut outline
-(:func:`geardyn.geometry.profile.sector_outline`) down to the bore, meshed by gmsh with
-straight-sided triangles (size ``module / elements_per_module`` in the teeth and near the
-root, growing to about one module in the body) and solved with quadratic triangles
-(scikit-fem ``ElementVector(ElementTriP2())``), plane stress or plane strain, clamped at the
-bore, radial sides free. The middle tooth is loaded on its right flank.
+Model. The whole gear (default) or a sector of it, with the exact rack-cut outline
+(:func:`geardyn.geometry.profile.gear_outline`, :func:`~geardyn.geometry.profile.sector_outline`)
+down to the bore, meshed by gmsh with straight-sided triangles (size
+``module / elements_per_module`` in tooth 0, its neighbours and their roots, growing to 12
+times that in the body) and solved with quadratic triangles (scikit-fem
+``ElementVector(ElementTriP2())``), plane stress or plane strain, clamped at the bore. Tooth 0
+(centreline along +y) is loaded on its right flank. A sector with free radial sides is far too
+flexible (3 teeth: 4x the whole gear's compliance at the root) and one with clamped sides too
+stiff (3 teeth: -43 %, 9 teeth: -17 %), so the whole gear is the reference; its neighbours
+and body then deform as in a real gear, except that the mating teeth carry no load.
 
 Load and the contact singularity. At each contact point C (roll angle ξ) the line load F'
 acts along the line of action (the flank normal, into the tooth), spread over the flank as a

@@ -1,0 +1,269 @@
+"""3D finite-element compliance of a pitted tooth, against the PEM pit model.
+
+Model. One tooth of the exact rack-cut outline with a rim down to r_f − ``rim_depth``,
+extruded over the face width (gmsh OCC), with each pit (:class:`~geardyn.stiffness.faults.Pit`)
+subtracted as a cylinder of the pit's radius whose axis is the flank normal at the pit centre
+and whose bottom lies ``depth`` below the flank point (the PEM cuts normal to the centreline;
+the FE cuts the physical pit, which is part of what is checked). Quadratic tetrahedra
+(scikit-fem ``ElementVector(ElementTetP2())``), clamped on the rim's inner arc and sides, size
+module / ``elements_per_module`` in the tooth and ``pit_size`` at the pits. The load is the
+line load F' along the contact line at roll angle ξ, Hertzian across it (half-width b), on
+the flank facets only (where a pit cuts the contact line, the rest of the line carries the
+force, as in the PEM's reduced contact width). The deflection is read as in 2D
+(:mod:`~geardyn.validation.fe.tooth2d`): a rigid-section fit on the far half of the section
+through the contact line, averaged over the face width.
+
+What is compared is the *ratio* pitted / healthy of this tooth compliance at the same
+contact positions, with the same mesh settings: the rim, clamp and load model cancel to first
+order, and it is exactly what the PEM's pit model predicts (the loss of section area and
+second moment), so the PEM's ratio (bending + shear + axial + foundation) is set beside it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from geardyn.errors import GeometryError
+from geardyn.geometry import SpurGear
+from geardyn.geometry.profile import tooth_profile
+from geardyn.stiffness.faults import Pit
+from geardyn.validation.fe.elastic import ElasticProblem, gmsh_session, mesh_from_gmsh
+from geardyn.validation.fe.tooth2d import DEFAULT_LINE_LOAD, contact_point
+
+__all__ = ["PittedToothFE", "pitted_tooth_compliance"]
+
+
+@dataclass(frozen=True)
+class PittedToothFE:
+    """3D FE compliance of one tooth at contact roll angles ξ.
+
+    Attributes
+    ----------
+    roll
+        Roll angles ξ of the contact lines.
+    compliance
+        Section compliance (m/N) for the face width.
+    n_pits
+        Pits cut from the tooth.
+    n_dofs, n_elements
+        Model size.
+    mesh_time_s, assembly_time_s, factor_time_s, solve_time_s
+        Wall times, s.
+    """
+
+    roll: np.ndarray
+    compliance: np.ndarray
+    n_pits: int
+    n_dofs: int
+    n_elements: int
+    mesh_time_s: float
+    assembly_time_s: float
+    factor_time_s: float
+    solve_time_s: float
+
+    @property
+    def wall_time_s(self) -> float:
+        """Total wall time, s."""
+        return self.mesh_time_s + self.assembly_time_s + self.factor_time_s + self.solve_time_s
+
+
+def _flank_point(gear: SpurGear, height: float) -> tuple[np.ndarray, np.ndarray]:
+    """Flank point (x, y) at a PEM height and its outward normal (tooth frame)."""
+    alpha = gear.param_of_height(np.array([height]))
+    roll = float(gear.base_half_angle - alpha[0])
+    p, n = contact_point(gear, np.array([roll]))
+    return p[0], n[0]
+
+
+def _tooth_mesh(gear: SpurGear, pits: Sequence[Pit], *, elements_per_module: float, pit_size: float,
+                rim_depth: float, cut: bool = True):
+    prof = tooth_profile(gear)
+    right = prof.right
+    left = (right * np.array([-1.0, 1.0]))[::-1]
+    r_in = gear.root_radius - rim_depth
+    half = 0.5 * gear.angular_pitch
+    L = gear.face_width
+    h = gear.module / elements_per_module
+    with gmsh_session("pitted") as gmsh:
+        occ = gmsh.model.occ
+        centre = occ.addPoint(0, 0, 0)
+
+        def pt(q):
+            return occ.addPoint(float(q[0]), float(q[1]), 0.0)
+
+        def polar(r, a):
+            return pt((r * math.sin(a), r * math.cos(a)))
+
+        p_in_r, p_in_l = polar(r_in, half), polar(r_in, -half)
+        p_root_r, p_root_l = polar(gear.root_radius, half), polar(gear.root_radius, -half)
+        rf0, rf1 = pt(right[0]), pt(right[-1])
+        lf0, lf1 = pt(left[0]), pt(left[-1])
+        curves = [
+            occ.addLine(p_in_r, p_root_r),
+            occ.addCircleArc(p_root_r, centre, rf0),
+            occ.addSpline([rf0, *[pt(q) for q in right[1:-1]], rf1]),
+            occ.addCircleArc(rf1, centre, lf0),
+            occ.addSpline([lf0, *[pt(q) for q in left[1:-1]], lf1]),
+            occ.addCircleArc(lf1, centre, p_root_l),
+            occ.addLine(p_root_l, p_in_l),
+            occ.addCircleArc(p_in_l, centre, p_in_r),
+        ]
+        face = occ.addPlaneSurface([occ.addCurveLoop(curves)])
+        body = occ.extrude([(2, face)], 0, 0, L)
+        vol = [e for e in body if e[0] == 3]
+        tools = []
+        for p in pits:
+            c, n = _flank_point(gear, p.height)
+            start = np.array([c[0], c[1], p.z]) + np.array([n[0], n[1], 0.0]) * p.radius
+            length = p.radius + p.depth
+            tools.append((3, occ.addCylinder(*start, -n[0] * length, -n[1] * length, 0.0, p.radius)))
+        if tools and cut:
+            vol, _ = occ.cut(vol, tools)
+        elif tools:  # the healthy twin: same refinement, nothing cut
+            occ.remove(tools, recursive=True)
+        occ.synchronize()
+        field = gmsh.model.mesh.field
+        fields = []
+        # a ball of fine elements around each pit, the same with and without the cut, so the
+        # pitted/healthy ratio compares like with like
+        for p in pits:
+            c, _ = _flank_point(gear, p.height)
+            ball = field.add("Ball")
+            for key, val in (("XCenter", c[0]), ("YCenter", c[1]), ("ZCenter", p.z),
+                             ("Radius", p.radius + p.depth), ("Thickness", 2 * h), ("VIn", pit_size), ("VOut", h)):
+                field.setNumber(ball, key, float(val))
+            fields.append(ball)
+        const = field.add("MathEval")
+        field.setString(const, "F", f"{h}")
+        fields.append(const)
+        mn = field.add("Min")
+        field.setNumbers(mn, "FieldsList", fields)
+        field.setAsBackgroundMesh(mn)
+        for opt in ("MeshSizeFromPoints", "MeshSizeFromCurvature", "MeshSizeExtendFromBoundary"):
+            gmsh.option.setNumber(f"Mesh.{opt}", 0)
+        gmsh.model.mesh.generate(3)
+        return mesh_from_gmsh(gmsh, 3), r_in
+
+
+def pitted_tooth_compliance(
+    gear: SpurGear,
+    roll,
+    *,
+    pits: Sequence[Pit] = (),
+    half_width,
+    elements_per_module: float = 3.0,
+    pit_size: float | None = None,
+    rim_depth: float | None = None,
+    line_load: float = DEFAULT_LINE_LOAD,
+    solver: str = "direct",
+    n_section: tuple[int, int] = (8, 9),
+    cut: bool = True,
+) -> PittedToothFE:
+    """3D FE section compliance (m/N) of one (pitted) tooth at contact roll angles ``roll``.
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    roll
+        Roll angles ξ of the contact lines.
+    pits
+        Pits on this tooth (their ``gear``/``tooth`` fields are not used).
+    half_width
+        Hertz half-width b per contact (or one value), m.
+    elements_per_module
+        Tooth mesh density (element size module / this).
+    pit_size
+        Element size at the pits, m (default: min(radius, 2·depth)/1.5 of the smallest pit,
+        at least module/20).
+    rim_depth
+        Rim below the root circle, m (default one module).
+    line_load
+        F', N/m.
+    solver
+        ``"direct"`` or ``"amg"`` (:class:`~geardyn.validation.fe.elastic.ElasticProblem`).
+    n_section
+        Section points (across the thickness, across the face width) of the rigid fit.
+    cut
+        ``False`` meshes the healthy twin: the same mesh refinement around the pits, nothing
+        cut (the reference of a pitted/healthy ratio).
+
+    Raises
+    ------
+    GeometryError
+        A contact line off the flank, or no flank facet under a load.
+
+    References
+    ----------
+    Ma, H., Pang, X., Feng, R., Song, R. & Wen, B. (2015). Fault features analysis of cracked
+    gear considering the effects of the extended tooth contact. Eng. Fail. Anal. 48:105–120
+    (FE check of a PEM with local tooth damage).
+    """
+    from skfem import FacetBasis, LinearForm, asm
+
+    xi = np.atleast_1d(np.asarray(roll, dtype=float))
+    b = np.broadcast_to(np.asarray(half_width, dtype=float), xi.shape)
+    m = gear.module
+    depth = m if rim_depth is None else float(rim_depth)
+    pits = tuple(pits)
+    if pit_size is None:
+        pit_size = max(min(min(p.radius, 2 * p.depth) for p in pits) / 1.5, m / 20) if pits else m / elements_per_module
+    t0 = time.perf_counter()
+    mesh, r_in = _tooth_mesh(gear, pits, elements_per_module=elements_per_module, pit_size=pit_size,
+                             rim_depth=depth, cut=cut)
+    mesh_time = time.perf_counter() - t0
+    half = 0.5 * gear.angular_pitch
+
+    def clamped(x):
+        return (np.hypot(x[0], x[1]) < r_in * (1 + 1e-6)) | (np.abs(np.arctan2(x[0], x[1])) > half - 1e-9)
+
+    prob = ElasticProblem(mesh, gear.youngs_modulus, gear.poisson_ratio, None, clamped, solver=solver)
+    pts, normal = contact_point(gear, xi)
+    L = gear.face_width
+    h = m / elements_per_module
+    loads = np.zeros((prob.n_dofs, xi.size))
+    for j, (c, n, bj) in enumerate(zip(pts, normal, b)):
+        def on_line(x, c=c, bj=bj):
+            r = np.hypot(x[0], x[1])
+            near = np.hypot(x[0] - c[0], x[1] - c[1]) < bj + 2 * h
+            # on the healthy flank surface (pit walls and bottoms are at least a depth away)
+            off = r * np.abs(np.arctan2(x[0], x[1]) - gear.half_angle_at(np.clip(r, gear.base_radius, None)))
+            return near & (off < 0.02 * m)
+
+        facets = mesh.facets_satisfying(on_line, boundaries_only=True)
+        if facets.size == 0:
+            raise GeometryError(f"no flank facet under the contact line at roll {xi[j]:.4g}")
+        fb = FacetBasis(mesh, prob.basis.elem, facets=facets, intorder=12)
+
+        @LinearForm
+        def pressure(v, w, c=c, n=n, bj=bj):
+            s = np.hypot(w.x[0] - c[0], w.x[1] - c[1])
+            p = np.sqrt(np.clip(1.0 - (s / bj) ** 2, 0.0, None))
+            return -p * (n[0] * v[0] + n[1] * v[1])
+
+        f = asm(pressure, fb)
+        total = prob.translation(np.array([-n[0], -n[1], 0.0])) @ f
+        if not total > 0:
+            raise GeometryError(f"the Hertz pressure at roll {xi[j]:.4g} missed the flank")
+        loads[:, j] = f * (line_load * L / total)
+    u = prob.solve(loads)
+    nx, nz = n_section
+    fx = np.linspace(-0.95, 0.0, nx)
+    fz = np.linspace(0.02, 0.98, nz) * L
+    comp = np.empty(xi.size)
+    for j in range(xi.size):
+        X, Z = np.meshgrid(fx * pts[j, 0], fz, indexing="ij")
+        q = np.vstack([X.ravel(), np.full(X.size, pts[j, 1]), Z.ravel()])
+        vals = prob.basis.probes(q) @ u[:, j]
+        k = q.shape[1]
+        ux, uy = vals[:k], vals[k: 2 * k]
+        theta, b0 = np.polyfit(q[0], uy, 1)
+        u_c = np.array([ux.mean(), b0 + theta * pts[j, 0]])
+        comp[j] = float(-normal[j] @ u_c) / (line_load * L)
+    return PittedToothFE(xi, comp, len(pits), prob.n_dofs, int(mesh.t.shape[1]), mesh_time,
+                         prob.assembly_time_s, prob.factor_time_s, prob.solve_time_s)

@@ -1,0 +1,187 @@
+"""The FE cross-check study: convergence, PEM-vs-FE-vs-ISO on five pairs, CSV tables.
+
+:func:`study_pairs` gives the five pairs of the study (19/48 m 3.2, 20/40 m 3, 30/90 m 2,
+62/62 m 2, and 20/40 m 3 with profile shift +0.25/−0.25). Bore radii are not part of the
+pairs' definitions in the literature; they are chosen so that Sainsot's h_f = r_f / r_int
+lies inside its fitted range 1.4..7, as in the ``classic-19-48`` preset.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from geardyn.geometry import GearPair, SpurGear
+from geardyn.io import atomic_path
+from geardyn.validation.fe.checks import observed_order
+from geardyn.validation.fe.mesh_stiffness import FEMeshComparison, fe_mesh_comparison
+from geardyn.validation.fe.tooth2d import hertz_half_width, tooth_compliance_fe
+
+__all__ = ["ConvergenceRow", "HealthyStudy", "convergence_study", "healthy_study", "study_pairs", "write_csv"]
+
+
+def study_pairs() -> dict[str, GearPair]:
+    """The five pairs of the healthy study (face width 16 mm, 20°, steel), by name."""
+    from geardyn.presets import load_preset
+
+    def pair(z1, z2, m, bore1, bore2, x1=0.0, x2=0.0):
+        kw = dict(module=m, face_width=16e-3)
+        return GearPair(SpurGear(z1, bore_radius=bore1, profile_shift=x1, **kw),
+                        SpurGear(z2, bore_radius=bore2, profile_shift=x2, **kw))
+
+    return {
+        "19/48 m3.2": load_preset("classic-19-48").pair,
+        "20/40 m3": pair(20, 40, 3e-3, 10e-3, 20e-3),
+        "30/90 m2": pair(30, 90, 2e-3, 10e-3, 25e-3),
+        "62/62 m2": pair(62, 62, 2e-3, 20e-3, 20e-3),
+        "20/40 m3 x+0.25/-0.25": pair(20, 40, 3e-3, 10e-3, 20e-3, 0.25, -0.25),
+    }
+
+
+@dataclass(frozen=True)
+class ConvergenceRow:
+    """One mesh of the convergence study of a tooth compliance at the pitch point.
+
+    Attributes
+    ----------
+    gear
+        ``"pinion"`` or ``"gear"``.
+    elements_per_module
+        Mesh density in the teeth.
+    h_m
+        Element size in the teeth, m.
+    n_dofs
+        Degrees of freedom.
+    compliance_m_per_N
+        Section compliance, m/N.
+    compliance_work_m_per_N
+        Work-conjugate compliance (with local indentation), m/N.
+    wall_time_s
+        Mesh + assembly + factorisation + solve, s.
+    """
+
+    gear: str
+    elements_per_module: float
+    h_m: float
+    n_dofs: int
+    compliance_m_per_N: float
+    compliance_work_m_per_N: float
+    wall_time_s: float
+
+
+def convergence_study(pair: GearPair, *, densities=(4.0, 8.0, 16.0), plane="stress") -> dict:
+    """Tooth compliance at the pitch point on successively refined meshes, both gears.
+
+    Returns rows (:class:`ConvergenceRow`), the Richardson-extrapolated compliance and the
+    observed order p = log2(|c₁ − c₂| / |c₂ − c₃|) for each gear (halving h each time).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    densities
+        Elements per module, each the double of the previous one (three or more).
+    plane
+        ``"stress"`` or ``"strain"``.
+    """
+    s = np.array([pair.pitch_point])
+    b = hertz_half_width(pair, s)
+    rows, out = [], {}
+    for side, gear, roll in (("pinion", pair.pinion, pair.pinion_roll), ("gear", pair.gear, pair.gear_roll)):
+        res = [tooth_compliance_fe(gear, roll(s), half_width=b, plane=plane, elements_per_module=d) for d in densities]
+        for d, r in zip(densities, res):
+            rows.append(ConvergenceRow(side, d, gear.module / d, r.n_dofs, float(r.compliance[0]),
+                                       float(r.compliance_work[0]), r.wall_time_s))
+        c = np.array([r.compliance[0] for r in res])
+        diffs = np.abs(np.diff(c))
+        order = np.log(diffs[:-1] / diffs[1:]) / math.log(2.0)
+        p = float(order[-1])
+        extrap = float(c[-1] + (c[-1] - c[-2]) / (2**p - 1)) if p > 0 else float("nan")
+        out[side] = {"observed_order": order, "extrapolated_m_per_N": extrap,
+                     "finest_error_percent": 100 * abs(c[-1] / extrap - 1) if p > 0 else float("nan")}
+    out["rows"] = rows
+    return out
+
+
+@dataclass(frozen=True)
+class HealthyStudy:
+    """The healthy comparison on several pairs: one :class:`FEMeshComparison` per pair and plane."""
+
+    comparisons: dict = field(repr=False)
+    wall_time_s: float = 0.0
+
+    def table(self) -> list[dict]:
+        """One row per (pair, plane): FE, PEM (with / without foundation) and ISO k_min, k_max,
+        k_mean (N/m), the errors against the FE (%), shares at the pitch point (%)."""
+        rows = []
+        for (name, plane), c in self.comparisons.items():
+            row = {"pair_name": name, **c.summary(), **c.shares()}
+            rows.append(row)
+        return rows
+
+    def profile_table(self) -> list[dict]:
+        """The PEM's tooth compliance error against the FE along the path, every pair and plane."""
+        rows = []
+        for (name, plane), c in self.comparisons.items():
+            pe = c.profile_error()
+            for j in range(pe["s_m"].size):
+                rows.append({"pair_name": name, "plane": plane, **{k: float(v[j]) for k, v in pe.items()}})
+        return rows
+
+
+def healthy_study(pairs: dict[str, GearPair] | None = None, *, planes=("stress", "strain"),
+                  elements_per_module: float = 8.0, n_positions: int = 9, samples_per_mesh: int = 100,
+                  progress=None) -> HealthyStudy:
+    """FE vs PEM vs ISO on ``pairs`` (default :func:`study_pairs`) for both plane models.
+
+    Parameters
+    ----------
+    pairs
+        Pairs by name.
+    planes
+        Plane models to run.
+    elements_per_module
+        FE mesh density in the teeth.
+    n_positions
+        Contact positions solved per tooth.
+    samples_per_mesh
+        Samples per mesh period of the tables.
+    progress
+        Optional callable taking a one-line status string (e.g. a progress bar's update).
+    """
+    t0 = time.perf_counter()
+    pairs = study_pairs() if pairs is None else pairs
+    comps = {}
+    for name, pair in pairs.items():
+        for plane in planes:
+            if progress is not None:
+                progress(f"{name} plane {plane}")
+            comps[(name, plane)] = fe_mesh_comparison(pair, plane=plane, elements_per_module=elements_per_module,
+                                                      n_positions=n_positions, samples_per_mesh=samples_per_mesh)
+    return HealthyStudy(comps, time.perf_counter() - t0)
+
+
+def write_csv(rows: list[dict], path) -> Path:
+    """Write ``rows`` (dicts with the same keys) as CSV, atomically; returns the path.
+
+    Parameters
+    ----------
+    rows
+        Table rows.
+    path
+        Output file.
+    """
+    path = Path(path)
+    keys = list(rows[0]) if rows else []
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=keys)
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return path
