@@ -57,3 +57,11 @@ from hypothesis import settings
 # reproducible property tests: the same examples on every machine and in CI
 settings.register_profile("geardyn", derandomize=True, print_blob=True)
 settings.load_profile("geardyn")
+
+
+@pytest.fixture(scope="session")
+def quick_paper(tmp_path_factory):
+    """The quick paper report (``build_paper(quick=True)``), built once per test session."""
+    from geardyn.report.paper import build_paper
+
+    return build_paper(tmp_path_factory.mktemp("paper") / "paper", quick=True)

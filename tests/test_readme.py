@@ -12,7 +12,6 @@ from pathlib import Path
 import pytest
 
 from geardyn.cli.main import main
-from geardyn.presets import list_presets
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -45,13 +44,13 @@ def test_two_setup_commands():
     assert parts(tests)[1] == '.venv/bin/pip install -e ".[test]"'
     assert parts(tests)[2] == ".venv/bin/python -m pytest"
     job = shlex.split(parts(main_job)[2])
-    assert job[0] == ".venv/bin/geardyn" and job[1] == "stiffness"
+    assert job[:2] == [".venv/bin/geardyn", "paper"] and "--out" in job
+    assert "--quick" not in job  # the main job is the full report; tests add --quick
     assert len(parts(main_job)) == 3 and len(parts(tests)) == 3
-    # what the commands name exists: the test extra, the entry point, the preset
+    # what the commands name exists: the test extra, the entry point
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     assert "pytest" in " ".join(project["optional-dependencies"]["test"])
     assert project["scripts"]["geardyn"] == "geardyn.cli.main:main"
-    assert job[job.index("--preset") + 1] in list_presets()
 
 
 @pytest.mark.skipif(shutil.which("bash") is None or shutil.which("awk") is None, reason="needs bash and awk")
@@ -63,14 +62,25 @@ def test_ci_runs_the_readme_test_command():
 
 
 def test_main_job_runs(tmp_path, monkeypatch, capsys):
-    """The main job's ``geardyn ...`` part, in-process (the install part is what CI checks)."""
+    """The main job's ``geardyn paper ...`` part, in-process, on the quick grid (the full grid is
+    what the README's reader runs; the install part is what CI checks)."""
     monkeypatch.chdir(tmp_path)
     argv = shlex.split(parts(setup_command("main"))[-1])
-    assert main(argv[1:]) == 0
+    assert main([*argv[1:], "--quick"]) == 0
     out = capsys.readouterr().out
-    assert "ISO 6336" in out
-    plot = argv[argv.index("--plot") + 1]
-    assert (tmp_path / plot).read_bytes()[:8] == PNG_MAGIC
+    assert "report.html" in out and "verdicts:" in out
+    folder = tmp_path / argv[argv.index("--out") + 1]
+    assert (folder / "report.html").is_file() and (folder / "summary.json").is_file()
+    assert (folder / "figures" / "fig3.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_readme_shows_what_comes_out():
+    """The README shows a figure of the report (committed under docs/) and the summary's key lines."""
+    images = re.findall(r"!\[[^\]]+\]\(([^)]+)\)", README)
+    assert any(i.startswith("docs/") and i.endswith(".png") for i in images)
+    for i in images:
+        assert (ROOT / i).read_bytes()[:8] == PNG_MAGIC, i
+    assert "k_mean_N_per_m" in README and "verdict_counts" in README
 
 
 def test_cli_examples(tmp_path, monkeypatch, capsys):

@@ -1,0 +1,227 @@
+"""geardyn paper: the report's structure, files, computed verdicts, output folder handling."""
+
+from __future__ import annotations
+
+import csv
+import json
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+
+from geardyn.cli.main import main
+from geardyn.errors import ConfigError
+from geardyn.report.paper import build as build_mod
+from geardyn.report.paper import build_paper, check_output_dir
+from geardyn.report.paper.core import (
+    CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE, VERDICTS, Claim, Part, PaperFigure, PaperTable, PartResult, judge,
+    module_available,
+)
+from geardyn.report.paper.html import LinkCollector
+from geardyn.report.paper.registry import PARTS
+
+
+def parsed(result) -> LinkCollector:
+    page = LinkCollector()
+    page.feed(result.report.read_text(encoding="utf-8"))
+    page.close()
+    return page
+
+
+def test_judge_and_claim_validation():
+    assert judge(True) == CONFIRMED and judge(False) == CONTRADICTED and judge(None) == NOT_REPRODUCIBLE
+    with pytest.raises(ValueError, match="verdict"):
+        Claim("Fig. 1", "q", "c", "r", "probably")
+
+
+def test_module_available():
+    assert module_available("geardyn.stiffness")
+    assert not module_available("geardyn.no_such_package.child")  # a missing parent is "absent", not an error
+
+
+def test_report_files_exist_and_parse(quick_paper):
+    out = quick_paper.out
+    for name in ("report.html", "summary.json", build_mod.MARKER):
+        assert (out / name).is_file()
+    for rel in quick_paper.files:
+        assert (out / rel).stat().st_size > 0, rel
+    page = parsed(quick_paper)
+    # every link and image resolves: relative files exist, fragments name an element of the page
+    for link in page.links:
+        url = urlparse(link)
+        assert url.scheme in ("", "data"), f"{link}: the report must not reach the network"
+        if url.scheme == "data":
+            continue
+        if url.path:
+            assert (out / unquote(url.path)).is_file(), link
+        if url.fragment:
+            assert url.fragment in page.ids, link
+    assert page.images and all(img.get("alt") for img in page.images)
+    assert page.headings[0][0] == "h1"
+    titles = [t for _, t in page.headings]
+    for part in PARTS:
+        assert any(part.title in t for t in titles), part.title
+    assert "Contents" in titles and "Provenance" in titles
+
+
+def test_present_parts_render_and_absent_ones_are_marked(quick_paper):
+    html = quick_paper.report.read_text(encoding="utf-8")
+    for part in PARTS:
+        res = quick_paper.parts[part.key]
+        missing = [m for m in part.requires if not module_available(m)]
+        if missing:
+            assert res.status == "unavailable" and not res.figures and not res.claims
+            assert "Not yet available in this version" in html
+        else:
+            assert res.status == "done", part.key
+    # the parts with their libraries always present draw their figures
+    for key, fig in (("stiffness", "fig3"), ("validation", "validation")):
+        assert fig in [f.key for f in quick_paper.parts[key].figures]
+        assert f'src="figures/{fig}.png"' in html and f'srcset="figures/{fig}.svg"' in html
+        assert (quick_paper.out / "data" / f"{fig}.nc").is_file()
+
+
+def test_summary_json(quick_paper):
+    s = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))
+    assert s["format"] == build_mod.FORMAT and s["settings"]["quick"] is True
+    assert s["stiffness"]["k_mean_N_per_m"] > 0
+    assert set(s["stiffness"]["severities"]) == {"25%", "50%"}
+    assert len(s["modes"]["classic-19-48"]["natural_frequencies_Hz"]) == 5
+    claims = [c for res in quick_paper.parts.values() for c in res.claims]
+    assert len(s["claims"]) == len(claims) > 0
+    assert sum(s["verdict_counts"].values()) == len(claims)
+    assert all(c["verdict"] in VERDICTS for c in s["claims"])
+    assert set(s["parts"]) == {p.key for p in PARTS}
+    assert s["timing"]["wall_time_s"] > 0
+
+
+def read_csv(path: Path) -> list[dict]:
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_tables_as_csv(quick_paper):
+    for res in quick_paper.parts.values():
+        for t in res.tables:
+            rows = read_csv(quick_paper.out / "tables" / f"{t.key}.csv")
+            assert len(rows) == len(t.rows) and list(rows[0]) == [c[0] for c in t.columns]
+
+
+def test_verdicts_follow_from_the_written_numbers(quick_paper):
+    """The verdicts agree with the criteria applied to the CSV tables and summary (independently here)."""
+    out = quick_paper.out
+    verdict = {c.key: c.verdict for c in quick_paper.parts["stiffness"].claims}
+    t2 = {r["position"]: r for r in read_csv(out / "tables" / "table2.csv")}
+    timing_ok = [t2[p]["timing"] for p in ("root", "pitch", "tip")] == ["early", "middle", "late"]
+    assert verdict["table2_timing"] == judge(timing_ok)
+    loss = {p: float(r["max_loss_percent"]) for p, r in t2.items()}
+    assert verdict["table2_severe"] == judge(max(loss, key=loss.get) == "pitch")
+    t3 = read_csv(out / "tables" / "table3.csv")
+    for series in ("depth", "width"):
+        losses = [float(r["max_loss_percent"]) for r in t3 if r["series"] == series]
+        ok = all(b > a for a, b in zip(losses, losses[1:])) and losses[-1] >= 2 * losses[0]
+        assert verdict[f"table3_{series}"] == judge(ok)
+    s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert verdict["abstract_loss"] == judge(s["stiffness"]["severities"]["25%"]["max_loss_percent"] >= 10.0)
+    modes = read_csv(out / "tables" / "table1_modes.csv")
+    assert {r["preset"] for r in modes} == {"classic-19-48", "seed-table1"}
+
+
+def test_netcdf_data_behind_figures(quick_paper):
+    import xarray as xr
+
+    with xr.open_dataset(quick_paper.out / "data" / "fig3.nc", engine="h5netcdf") as ds:
+        assert ds["k_healthy"].attrs["units"] == "N/m"
+        assert ds["angle"].size == ds.attrs["samples_per_mesh"] * 19  # one pinion revolution
+        assert float(ds["k_severity_50pct"].min()) < float(ds["k_healthy"].min())
+
+
+def test_report_states_quick_grid_and_provenance(quick_paper):
+    html = quick_paper.report.read_text(encoding="utf-8")
+    assert "Quick report" in html and "quick grid" in html
+    assert "preset classic-19-48" in html and "[dynamics]" in html  # config texts verbatim
+    assert "geardyn " in html and "cores" in html
+
+
+# --- output folder handling, on a tiny registry (no computation) ------------------------------
+
+def _tiny_part(ctx) -> PartResult:
+    from geardyn.report._figure import new_figure
+
+    fig = new_figure((3, 2))
+    fig.add_subplot().plot([0, 1], [1, 0])
+    table = PaperTable("tiny", "1", "A tiny table", "For tests.", (("x_m", "x (m)", ".2f"),), ({"x_m": 1.0},))
+    claim = Claim("Fig. 0", "a tiny claim", "1 > 0", "1", judge(1 > 0), key="tiny")
+    return PartResult(figures=[PaperFigure("tiny", "0", "Tiny", "A line.", "a falling line", fig)], tables=[table],
+                      claims=[claim])
+
+
+def _failing_part(ctx) -> PartResult:
+    raise RuntimeError("boom")
+
+
+@pytest.fixture
+def tiny_registry(monkeypatch):
+    parts = (Part("tiny", "Tiny part", _tiny_part), Part("absent", "Absent part", _failing_part,
+                                                         requires=("geardyn.not_in_this_version",)))
+    monkeypatch.setattr(build_mod, "PARTS", parts)
+    monkeypatch.setattr(build_mod, "_rk45", lambda ctx: {"runs": 0, "wall_time_s": 0.0, "speeds": []})
+    return parts
+
+
+def test_existing_report_is_replaced(tmp_path, tiny_registry):
+    out = tmp_path / "rep"
+    first = build_paper(out)
+    (out / "stale.txt").write_text("from an earlier run")
+    second = build_paper(out)
+    assert not (out / "stale.txt").exists() and second.report.is_file() and first.out == second.out
+    assert [p.name for p in tmp_path.iterdir()] == ["rep"]  # no temporary sibling left
+    assert "not_in_this_version" in second.report.read_text(encoding="utf-8")
+
+
+def test_failure_leaves_the_old_report(tmp_path, tiny_registry, monkeypatch):
+    out = tmp_path / "rep"
+    build_paper(out)
+    before = (out / "report.html").read_text(encoding="utf-8")
+    monkeypatch.setattr(build_mod, "PARTS", (Part("bad", "Bad part", _failing_part),))
+    with pytest.raises(RuntimeError, match="boom"):
+        build_paper(out)
+    assert (out / "report.html").read_text(encoding="utf-8") == before
+    assert [p.name for p in tmp_path.iterdir()] == ["rep"]
+
+
+@pytest.mark.parametrize("case", ["missing_parent", "file", "foreign", "symlink", "dash"])
+def test_unwritable_out_is_one_line_before_any_work(tmp_path, monkeypatch, capsys, case):
+    monkeypatch.setattr(build_mod, "PARTS", (Part("bad", "Bad part", _failing_part),))  # must never run
+    target = {"missing_parent": tmp_path / "no" / "rep", "file": tmp_path / "f", "foreign": tmp_path / "mine",
+              "symlink": tmp_path / "link", "dash": "-"}[case]
+    if case == "file":
+        target.write_text("x")
+    if case == "foreign":
+        target.mkdir()
+        (target / "thesis.tex").write_text("precious")
+    if case == "symlink":
+        (tmp_path / "real").mkdir()
+        target.symlink_to(tmp_path / "real")
+    with pytest.raises(ConfigError):
+        check_output_dir(target)
+    assert main(["paper", "--out", str(target), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("geardyn: error: cannot write the report") and err.count("\n") == 1
+    if case == "foreign":
+        assert (target / "thesis.tex").read_text() == "precious"
+
+
+def test_cli_json_is_one_object(tmp_path, tiny_registry, capsys):
+    from conftest import cli_json
+
+    out = cli_json(capsys, ["paper", "--out", str(tmp_path / "rep"), "--json"])
+    assert out["report"].endswith("report.html") and out["wall_time_s"] >= 0
+    assert out["verdict_counts"][CONFIRMED] == 1 and out["claims"][0]["key"] == "tiny"
+
+
+def test_cli_and_library_executors_agree():
+    from geardyn.cli import paper_cmd
+
+    assert paper_cmd.EXECUTORS == build_mod.EXECUTORS

@@ -1,0 +1,69 @@
+"""The paper report in a real browser: headless Chromium (Debian's ``chromium``) driven by
+Playwright's Python API with the system browser as executable (no browser download).
+
+Every image loads (naturalWidth > 0, on screen and with the print stylesheet, where the SVG
+versions are used), the console shows no error, and a full-page screenshot is written and is
+not blank. Skipped, saying why, when Chromium or Playwright is missing; .ci/run installs
+Chromium so that CI runs it for real.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium; "
+                                                         ".ci/run installs it on CI)")
+
+IMAGES_LOADED = "Array.from(document.images).map(i => [i.currentSrc, i.complete, i.naturalWidth])"
+
+
+@pytest.fixture(scope="module")
+def browser_page(tmp_path_factory):
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright (the test extra) is not installed")
+    profile = tmp_path_factory.mktemp("chromium-profile")  # a fresh user-data-dir
+    with sync_api.sync_playwright() as pw:
+        context = pw.chromium.launch_persistent_context(
+            str(profile), executable_path=CHROMIUM, headless=True, args=ARGS, viewport={"width": 1280, "height": 900})
+        try:
+            page = context.new_page()
+            messages, errors, failed = [], [], []
+            page.on("console", lambda m: messages.append((m.type, m.text)))
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.on("requestfailed", lambda r: failed.append(r.url))
+            yield page, messages, errors, failed
+        finally:
+            context.close()
+
+
+def test_report_in_chromium(quick_paper, browser_page, tmp_path):
+    page, messages, errors, failed = browser_page
+    page.goto(quick_paper.report.as_uri(), wait_until="load")
+    images = page.evaluate(IMAGES_LOADED)
+    assert len(images) >= 2
+    for src, complete, width in images:
+        assert complete and width > 0, f"image did not load: {src}"
+    shot = tmp_path / "report.png"
+    page.screenshot(path=str(shot), full_page=True)
+    from matplotlib.image import imread
+
+    pixels = imread(shot)[..., :3]
+    assert pixels.shape[0] > 2000 and pixels.shape[1] >= 1200  # a long page at the laptop width
+    # not blank: a real share of non-white pixels and a spread of values (text, plots)
+    ink = np.mean(np.any(pixels < 0.9, axis=-1))
+    assert ink > 0.02 and float(pixels.std()) > 0.05, (ink, float(pixels.std()))
+    # the print stylesheet swaps in the SVG figures; they must load too
+    page.emulate_media(media="print")
+    page.reload(wait_until="load")
+    printed = page.evaluate(IMAGES_LOADED)
+    assert all(src.endswith(".svg") and complete and width > 0 for src, complete, width in printed), printed
+    assert not errors, errors
+    assert not failed, failed
+    assert not [m for m in messages if m[0] == "error"], messages
