@@ -9,7 +9,7 @@ import numpy as np
 
 from geardyn.report.paper.core import PaperContext, PaperTable, PartResult
 
-__all__ = ["compute_errata", "ERRATA"]
+__all__ = ["compute_errata", "ERRATA", "seed_matrices"]
 
 # number, topic, what the seed prints, what geardyn does, where it lives (code / test)
 ERRATA = (
@@ -125,17 +125,52 @@ def _inertia_evidence(gear, height: float) -> str:
     arm = h - delta / 2
     correct = dL * delta**3 / 12 + dA * a0 * arm**2 / (a0 - dA)
     seed = dL * delta**3 / 12 + (a0 * dA * arm) ** 2 / (a0 - dA)
-    # direct: the section as a width profile b(y) on a fine grid, I about its own centroid
-    y = np.linspace(-h, h, 400_001)
-    b = np.where(y > h - delta, L - dL, L)
-    dy = y[1] - y[0]
-    area = np.trapezoid(b, dx=dy)
-    ybar = np.trapezoid(b * y, dx=dy) / area
-    inertia = np.trapezoid(b * (y - ybar) ** 2, dx=dy)
-    direct = (2.0 / 3.0) * h**3 * L - inertia
+    # direct: the remaining section as a width profile b(y), integrated piecewise by Simpson's
+    # rule with the strip edge as a node (exact for these polynomials), I about its own centroid
+    from scipy.integrate import simpson
+
+    pieces = ((np.linspace(-h, h - delta, 101), L), (np.linspace(h - delta, h, 101), L - dL))
+
+    def moment(f):
+        return sum(simpson(w * f(y), x=y) for y, w in pieces)
+
+    area = moment(lambda y: np.ones_like(y))
+    ybar = moment(lambda y: y) / area
+    direct = (2.0 / 3.0) * h**3 * L - moment(lambda y: (y - ybar) ** 2)
     return (f"pinion at the pitch point (h_x = {h * 1e3:.3f} mm), strip ΔL = L/4, δ = 0.25 mm: direct integration "
             f"ΔI = {direct:.5g} m⁴, corrected formula {correct:.5g} m⁴ (rel. diff {abs(correct - direct) / direct:.1e}), "
             f"seed's formula {seed:.3g} (units m⁶, not m⁴)")
+
+
+def seed_matrices(model, k: float, c: float) -> tuple[np.ndarray, np.ndarray]:
+    """The seed's printed stiffness and damping matrices (DOF order y1, y2, θ1, θ2, θm, θL),
+    entry by entry as printed, with this model's numbers.
+
+    Parameters
+    ----------
+    model
+        A :class:`~geardyn.dynamics.GearDynamicsModel` (bearings, couplings, base radii).
+    k, c
+        Mesh stiffness (N/m) and mesh damping (N s/m).
+    """
+    p = model.params
+    r1, r2 = model.pinion_base_radius, model.gear_base_radius
+
+    def matrix(b1, b2, cp, cg, t, load_diagonal):
+        return np.array([
+            [b1 + t, -t, r1 * t, -r2 * t, 0, 0],
+            [-t, b2 + t, -r1 * t, r2 * t, 0, 0],
+            [r1 * t, -r1 * t, r1**2 * t + cp, -r1 * r2 * t, -cp, 0],
+            [-r2 * t, r2 * t, -r1 * r2 * t, r2**2 * t + cg, 0, -cg],
+            [0, 0, -cp, 0, -cp, 0],  # printed: −c_p / −k_p on the diagonal
+            [0, 0, 0, -cg, 0, load_diagonal],  # printed: +k_g in K, but nothing in C
+        ], dtype=float)
+
+    K = matrix(p.pinion_bearing_stiffness, p.gear_bearing_stiffness, p.input_coupling_stiffness,
+               p.output_coupling_stiffness, k, p.output_coupling_stiffness)
+    C = matrix(p.pinion_bearing_damping, p.gear_bearing_damping, p.input_coupling_damping,
+               p.output_coupling_damping, c, 0.0)
+    return K, C
 
 
 def _matrix_evidence(ctx: PaperContext) -> str:
@@ -143,19 +178,20 @@ def _matrix_evidence(ctx: PaperContext) -> str:
 
     cfg = ctx.preset("classic-19-48")
     model = ctx.cached("model:classic:healthy", lambda: model_from_config(cfg, samples_per_mesh=ctx.settings.samples_per_mesh))
-    k = model.mean_stiffness
-    K = model.stiffness_matrix(k)
+    k, c = model.mean_stiffness, model.mean_mesh_damping
     v = model.rigid_mode
-    printed = K.copy()
-    kp, kg = model.params.input_coupling_stiffness, model.params.output_coupling_stiffness
-    printed[4] = [0, 0, -kp, 0, -kp, 0]  # the seed's row 5
-    printed[5] = [0, 0, 0, -kg, 0, kg]  # the seed's row 6
-    asym_p = float(np.max(np.abs(printed - printed.T)) / np.max(np.abs(printed)))
-    asym = float(np.max(np.abs(K - K.T)) / np.max(np.abs(K)))
-    kv_p = float(np.linalg.norm(printed @ v) / (np.linalg.norm(printed) * np.linalg.norm(v)))
-    kv = float(np.linalg.norm(K @ v) / (np.linalg.norm(K) * np.linalg.norm(v)))
-    return (f"at k̄ = {k:.3g} N/m: printed K asymmetry {asym_p:.2e}, |K v|/(|K||v|) = {kv_p:.2e}; geardyn's K "
-            f"asymmetry {asym:.1e}, |K v|/(|K||v|) = {kv:.1e}")
+    K_s, C_s = seed_matrices(model, k, c)
+    K, C = model.stiffness_matrix(k), model.damping_matrix(c)
+
+    def rel(m, x):
+        return float(np.linalg.norm(m @ x) / (np.linalg.norm(m) * np.linalg.norm(x)))
+
+    sym = lambda m: float(np.max(np.abs(m - m.T)))  # noqa: E731
+    neg = float(np.min(np.linalg.eigvalsh((K_s + K_s.T) / 2)))
+    return (f"classic 19/48 at k̄ = {k:.3g} N/m: printed K has K[θm,θm] = {K_s[4, 4]:.3g} N m/rad, an eigenvalue "
+            f"{neg:.3g} < 0 and |K v|/(|K||v|) = {rel(K_s, v):.1e} for the rigid rotation v; printed C has "
+            f"C[θL,θL] = {C_s[5, 5]:g}, |C v|/(|C||v|) = {rel(C_s, v):.1e}. geardyn: asymmetry {sym(K):.0e} / "
+            f"{sym(C):.0e}, |K v| ratio {rel(K, v):.0e}, |C v| ratio {rel(C, v):.0e}")
 
 
 def compute_errata(ctx: PaperContext) -> PartResult:

@@ -1,10 +1,121 @@
-"""Figs. 4–6 of the seed: the vibration response at 100 rpm, healthy, 25 % and 50 % pitting."""
+"""Figs. 4–6 of the seed: the vibration response at 100 rpm, healthy, 25 % and 50 % pitting,
+in the time, frequency and time–frequency domains, with the condition indicators per state;
+and the closed-form checks of the signal analysis for the validation section."""
 
 from __future__ import annotations
 
-from geardyn.report.paper.core import PaperContext, PartResult
+import math
 
-__all__ = ["compute_response", "closed_form_checks"]
+import numpy as np
+
+from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord, judge
+
+__all__ = ["CHANNEL", "FMAX", "closed_form_checks", "compute_response", "simulate_states"]
+
+CHANNEL = "dte"  # the dynamic transmission error: the seed's "vibration response" is not defined
+FMAX = 500.0  # Hz, the seed's "low frequencies (< 500 Hz)"
+DOMINANCE_DB = 10.0  # Fig. 4(b): the dominant line is at least this far above every other line
+SIDEBAND_VISIBLE = 1e-2  # Fig. 5(b): a sideband at least 1 % (−40 dB) of the mesh line is "visible"
+SIDEBAND_ABSENT = 1e-4  # healthy: every sideband below 0.01 % (−80 dB) of the mesh line
+SER_ABSENT = 1e-6  # healthy: no sideband energy beyond round-off
+SER_PRESENT = 1e-2  # damaged: sidebands carry at least 1 % of the mesh harmonics' energy
+AMPLITUDE_GROWTH = 1.05  # Fig. 5(a): "slightly larger" means at least 5 % more peak-to-peak
+STATE_TITLES = {"0%": "healthy", "25%": "25 % pitting", "50%": "50 % pitting"}
+INDICATORS = (("rms", "RMS", "m"), ("p2p", "peak-to-peak", "m"), ("kurtosis", "kurtosis", ""),
+              ("crest_factor", "crest factor", ""), ("fm0", "FM0", ""), ("fm4", "FM4", ""), ("na4", "NA4", ""),
+              ("sideband_energy_ratio", "SER", ""), ("sideband_index", "sideband index", "m"))
+
+
+def simulate_states(ctx: PaperContext, rpm: float, duration: float, runs: list) -> dict:
+    """Simulate the classic pair at ``rpm`` for each damage state; records the runs.
+
+    Parameters
+    ----------
+    ctx
+        The report run's context (models are cached in it).
+    rpm
+        Pinion speed, rpm.
+    duration
+        Record length, s.
+    runs
+        List to append the :class:`~geardyn.report.paper.core.RunRecord` of each run to.
+    """
+    from geardyn.dynamics import simulate
+
+    speed = rpm * math.pi / 30
+    out = {}
+    for state in ctx.settings.severities:
+        model = state_model(ctx, state)
+        run = simulate(model, speed=speed, duration=duration)
+        runs.append(RunRecord(speed, duration, run.wall_time))
+        out[state] = run
+    return out
+
+
+def state_model(ctx: PaperContext, state: str):
+    """The 6-DOF model of the classic pair in damage state ``state`` (``"0%"``, ``"25%"``, ...).
+
+    Parameters
+    ----------
+    ctx
+        The report run's context.
+    state
+        Severity string.
+    """
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.stiffness.faults.severity import parse_severity, severity_layout
+
+    cfg = ctx.preset("classic-19-48")
+    s = parse_severity(state)
+    key = "model:classic:healthy" if s == 0 else f"model:classic:{state}"
+    return ctx.cached(key, lambda: model_from_config(
+        cfg, faults=severity_layout(cfg.pair, s) if s > 0 else (), samples_per_mesh=ctx.settings.samples_per_mesh))
+
+
+def _lines(result):
+    """(mesh line amplitudes by harmonic, largest sideband around the first harmonic) of a result."""
+    table = result.sidebands
+    mesh = {r.harmonic: r.amplitude for r in table.lines if r.shaft is None}
+    first = [r.amplitude for r in table.lines if r.shaft is not None and r.harmonic == 1 and np.isfinite(r.amplitude)]
+    return mesh, (max(first) if first else 0.0)
+
+
+def _strongest_other(result, fmax: float) -> tuple[float, float, float]:
+    """(frequency of the strongest line in (0, fmax], its amplitude, the next strongest line's
+    amplitude). Lines are local maxima of the amplitude spectrum (the record is cut to whole
+    periods, so every line sits on one bin)."""
+    spec = result.spectrum
+    keep = (spec.freq > 0) & (spec.freq <= fmax)
+    f, a = spec.freq[keep], spec.amplitude[keep]
+    peaks = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    if peaks.size == 0:
+        return float("nan"), 0.0, 0.0
+    order = peaks[np.argsort(a[peaks])[::-1]]
+    second = float(a[order[1]]) if order.size > 1 else 0.0
+    return float(f[order[0]]), float(a[order[0]]), second
+
+
+def _dataset(state, signal, result, rev: float):
+    import xarray as xr
+
+    n = min(signal.n_samples, int(round(rev * signal.fs)))
+    spec = result.spectrum
+    keep = spec.freq <= FMAX
+    table = result.sidebands
+    ds = xr.Dataset(
+        {
+            "dte": ("time", signal.samples[:n], {"units": signal.unit, "long_name": "dynamic transmission error"}),
+            "amplitude": ("freq", spec.amplitude[keep], {"units": spec.unit, "long_name": "amplitude spectrum"}),
+            "sideband_amplitude": ("line", [r.amplitude for r in table.lines], {"units": table.unit}),
+            "sideband_freq": ("line", [r.freq for r in table.lines], {"units": "Hz"}),
+        },
+        coords={"time": ("time", np.arange(n) / signal.fs, {"units": "s"}),
+                "freq": ("freq", spec.freq[keep], {"units": "Hz"}),
+                "line": ("line", [r.label for r in table.lines])},
+        attrs={"state": state, "channel": signal.channel, "fs_Hz": signal.fs,
+               **{f"indicator_{k}": float(v) for k, v in result.indicators.items() if np.isfinite(v)}},
+    )
+    return ds
 
 
 def compute_response(ctx: PaperContext) -> PartResult:
@@ -15,10 +126,183 @@ def compute_response(ctx: PaperContext) -> PartResult:
     ctx
         The report run's context.
     """
-    return PartResult(status="unavailable", intro=[
-        "geardyn.signals is installed, but this version of the report does not draw Figs. 4–6 from it yet."])
+    from geardyn.report.plot_signals import plot_analysis, plot_condition_comparison
+    from geardyn.signals import analyze, signal_from_run
+    from geardyn.signals.timefreq import spectrogram
+
+    rpm, duration = ctx.settings.response_rpm, ctx.settings.record_length
+    runs: list = []
+    records = simulate_states(ctx, rpm, duration, runs)
+    analysed = {}
+    for state, run in records.items():
+        sig = signal_from_run(run, CHANNEL)
+        res = analyze(sig)
+        rev = 1.0 / sig.shaft_frequency("pinion")
+        tfm = spectrogram(sig, t_stop=min(sig.duration, 4 * rev))
+        analysed[state] = (sig, res, tfm, rev)
+    figures = []
+    for number, state in zip(("4", "5", "6"), ctx.settings.severities):
+        sig, res, tfm, rev = analysed[state]
+        fig = plot_analysis(sig, res, tfm, fmax=FMAX)
+        title = STATE_TITLES.get(state, state)
+        figures.append(PaperFigure(
+            f"fig{number}", number, f"Vibration response at {rpm:g} rpm, {title}",
+            f"Dynamic transmission error (DTE) of the classic 19/48 pair at {rpm:g} rpm, {title}, from a "
+            f"{duration:g} s record (periodic steady state): (a) one pinion revolution, (b) amplitude spectrum up to "
+            f"{FMAX:g} Hz with the mesh harmonics (dashed) and shaft sidebands marked, (c) spectrogram.",
+            f"Three panels for the {title} state: a DTE time trace over one revolution, a logarithmic amplitude "
+            "spectrum with the mesh frequency and harmonics marked, and a spectrogram.",
+            fig, _dataset(state, sig, res, rev)))
+    cases = [(STATE_TITLES.get(s, s), *analysed[s][:3]) for s in ctx.settings.severities]
+    figures.append(PaperFigure(
+        "fig4-6", "4–6", "The three states side by side on common scales",
+        "Figs. 4–6 in one figure, each column a damage state, with common axes: time record, spectrum, spectrogram.",
+        "A three-by-three grid comparing healthy, 25 % and 50 % pitting on common scales.",
+        plot_condition_comparison(cases, fmax=FMAX)))
+
+    rows, indicators = [], {}
+    for state in ctx.settings.severities:
+        sig, res, _, _ = analysed[state]
+        row = {"state": STATE_TITLES.get(state, state)}
+        for key, _, _ in INDICATORS:
+            row[key] = float(res.indicators.get(key, float("nan")))
+        mesh, side = _lines(res)
+        row["mesh_line_m"] = float(mesh.get(1, float("nan")))
+        row["largest_first_sideband_m"] = side
+        rows.append(row)
+        indicators[state] = {k: v for k, v in row.items() if k != "state"}
+    table = PaperTable(
+        "indicators", "R1", f"Condition indicators per damage state at {rpm:g} rpm",
+        "Indicators of the DTE records (geardyn.signals.analyze: TSA over the pinion, difference and residual "
+        "signals with 2 shaft orders removed; SER with 6 sidebands). NaN (–) marks an indicator undefined for a "
+        "noise-free healthy record (its difference signal is round-off).",
+        (("state", "state", ""), *((k, f"{label} ({unit})" if unit else label, ".4g") for k, label, unit in INDICATORS),
+         ("mesh_line_m", "mesh line (m)", ".4g"), ("largest_first_sideband_m", "largest sideband (m)", ".3g")),
+        tuple(rows),
+    )
+    claims = _claims(ctx, analysed, rows)
+    intro = [
+        f"The seed shows the 'vibration response' at {rpm:g} rpm for the healthy gear and 25 % / 50 % pitting without "
+        "saying which quantity it plots (its amplitudes are in Hz, erratum 16). geardyn shows the dynamic "
+        f"transmission error, the mesh deflection the stiffness drives, from {duration:g} s records of the periodic "
+        "steady state; the analysis is geardyn.signals.analyze.",
+    ]
+    return PartResult(intro=intro, figures=figures, tables=[table], claims=claims, runs=runs,
+                      summary={"indicators": indicators, "response_rpm": rpm})
+
+
+def _claims(ctx, analysed, rows) -> list[Claim]:
+    states = list(ctx.settings.severities)
+    h, s25, s50 = (analysed[s] for s in states[:3])
+    claims = []
+    p2p = {s: analysed[s][0].samples.max() - analysed[s][0].samples.min() for s in states}
+    claims.append(Claim(
+        key="fig4a_units", ref="Fig. 4(a)", quote="the signal indicates a high-frequency oscillatory vibration with an "
+        "amplitude ranging from approximately -1 to +1 Hz",
+        criterion="an amplitude in a unit of the response (m, m/s², N)",
+        result=f"Hz is not a unit of a vibration amplitude; geardyn's healthy DTE varies by {p2p[states[0]] * 1e6:.4g} µm "
+               "peak-to-peak",
+        verdict=judge(None), why="the quantity and unit of the plotted signal are not stated (erratum 16)",
+    ))
+    f0, a0, a1 = _strongest_other(h[1], FMAX)
+    fm = h[1].sidebands.mesh_frequency
+    harmonic = f0 / fm
+    dominant = abs(harmonic - round(harmonic)) < 1e-6 * max(1.0, harmonic) and a0 >= a1 * 10 ** (DOMINANCE_DB / 20)
+    claims.append(Claim(
+        key="fig4b_single", ref="Fig. 4(b)", quote="A single harmonic is dominant; the rest of the spectrum is "
+        "virtually flat",
+        criterion=f"the strongest line below {FMAX:g} Hz is a mesh harmonic and at least {DOMINANCE_DB:g} dB above "
+                  "every other line",
+        result=f"strongest line {f0:.4g} Hz = {harmonic:.3f} f_mesh (f_mesh = {fm:.4g} Hz), next line "
+               f"{20 * math.log10(a0 / a1) if a1 > 0 else float('inf'):.1f} dB lower",
+        verdict=judge(dominant),
+    ))
+    _, side_h = _lines(h[1])
+    mesh25, side25 = _lines(s25[1])
+    mesh_h, _ = _lines(h[1])
+    rel_h = side_h / mesh_h[1]
+    rel25 = side25 / mesh25[1]
+    claims.append(Claim(
+        key="fig5b_sidebands", ref="Fig. 5(b)", quote="several frequency components are observed: the mesh frequency, "
+        "harmonics, and sidebands",
+        criterion=f"at 25 % the largest shaft sideband around f_mesh reaches {SIDEBAND_VISIBLE:.0%} of the mesh line, "
+                  f"while healthy sidebands stay below {SIDEBAND_ABSENT:.2%}",
+        result=f"largest sideband / mesh line: healthy {rel_h:.2e}, 25 % {rel25:.2e}",
+        verdict=judge(rel25 >= SIDEBAND_VISIBLE and rel_h < SIDEBAND_ABSENT),
+    ))
+    growth = p2p[states[1]] / p2p[states[0]]
+    claims.append(Claim(
+        key="fig5a_amplitude", ref="Fig. 5(a)", quote="the amplitude of the vibration signal (-2 to +2) is slightly "
+        "larger than that of the healthy state",
+        criterion=f"the peak-to-peak DTE at 25 % is at least {AMPLITUDE_GROWTH - 1:.0%} larger than healthy",
+        result=f"peak-to-peak: healthy {p2p[states[0]] * 1e6:.4g} µm, 25 % {p2p[states[1]] * 1e6:.4g} µm "
+               f"({growth:.3f}×), 50 % {p2p[states[2]] * 1e6:.4g} µm",
+        verdict=judge(growth >= AMPLITUDE_GROWTH),
+    ))
+    ser = [r["sideband_energy_ratio"] for r in rows]
+    ser_text = "SER " + ", ".join(f"{r['state']}: {r['sideband_energy_ratio']:.3g}" for r in rows)
+    claims.append(Claim(
+        key="abstract_sidebands", ref="Abstract", quote="the onset of pitting leads to … amplitude modulation, and the "
+        "appearance of spectral sidebands near the mesh frequency",
+        criterion=f"the sideband energy ratio is below {SER_ABSENT:g} when healthy and at least {SER_PRESENT:g} at both "
+                  "damaged levels",
+        result=ser_text, verdict=judge(ser[0] < SER_ABSENT and all(v >= SER_PRESENT for v in ser[1:])),
+    ))
+    claims.append(Claim(
+        key="conclusion2", ref="Conclusion 2", quote="Vibration signatures evolve from an essentially harmonic behavior "
+        "in a healthy regime to spectra marked by amplitude modulation and the appearance of sidebands as damage "
+        "progresses",
+        criterion="the sideband energy ratio grows from healthy to 25 % to 50 %",
+        result=ser_text + "; largest first-order sideband " + ", ".join(
+            f"{r['state']}: {r['largest_first_sideband_m'] * 1e9:.3g} nm" for r in rows),
+        verdict=judge(all(b > a for a, b in zip(ser[:-1], ser[1:]))),
+        why="" if all(b > a for a, b in zip(ser[:-1], ser[1:])) else _spread_note(ctx),
+    ))
+    return claims
+
+
+def _spread_note(ctx) -> str:
+    """Why sideband energy need not grow with severity: the stiffness loss of the two layouts."""
+    data = ctx.cache.get("fig3")
+    if data is None or not {"25%", "50%"} <= set(data.severities):
+        return "sidebands appear with pitting but do not grow with the severity on these layouts"
+    a, b = (data.severities[k].summary for k in ("25%", "50%"))
+    return (f"sidebands appear with pitting but do not grow with it here: from 25 % to 50 % the largest local loss "
+            f"grows only from {a['max_loss_percent']:.1f} % to {b['max_loss_percent']:.1f} % while the loss spreads "
+            f"over the tooth's window (window-mean {a['window_mean_loss_percent']:.1f} % → "
+            f"{b['window_mean_loss_percent']:.1f} %)")
 
 
 def closed_form_checks() -> list[dict]:
-    """Closed-form checks of the signal indicators (rows of the validation table)."""
-    return []
+    """Closed-form checks of the signal analysis (rows of the validation table): a pure tone
+    in its FFT line, the sidebands of an amplitude-modulated tone, and the kurtosis of
+    Gaussian noise."""
+    from geardyn.signals import Signal, amplitude_spectrum
+    from geardyn.signals.indicators import kurtosis
+
+    rows = []
+    fs, n = 8192.0, 8192
+    t = np.arange(n) / fs
+    amp, f0 = 2.5e-6, 500.0  # on a line of the 1 Hz grid
+    spec = amplitude_spectrum(amp * np.sin(2 * np.pi * f0 * t), fs=fs, window="boxcar")
+    i = int(np.argmax(spec.amplitude))
+    err = abs(spec.amplitude[i] - amp) / amp
+    rows.append({"check": "pure tone: amplitude-correct spectrum line", "value": f"{spec.freq[i]:g} Hz, rel. err {err:.1e}",
+                 "limit": "< 1e-9 at 500 Hz", "passed": "pass" if err < 1e-9 and spec.freq[i] == f0 else "FAIL",
+                 "evidence": "sine of 2.5 µm at 500 Hz, 1 s at 8192 Hz, boxcar window (a whole number of cycles)"})
+    m, fmod = 0.3, 20.0
+    x = (1 + m * np.cos(2 * np.pi * fmod * t)) * np.cos(2 * np.pi * f0 * t)
+    spec = amplitude_spectrum(Signal(x, fs=fs), window="boxcar")
+    lo, hi = (spec.amplitude[np.argmin(np.abs(spec.freq - f))] for f in (f0 - fmod, f0 + fmod))
+    err = max(abs(lo - m / 2), abs(hi - m / 2)) / (m / 2)
+    rows.append({"check": "AM tone: sidebands at f ± f_mod of amplitude m/2", "value": f"rel. err {err:.1e}",
+                 "limit": "< 1e-9", "passed": "pass" if err < 1e-9 else "FAIL",
+                 "evidence": "carrier 500 Hz, modulation 20 Hz, depth m = 0.3"})
+    rng = np.random.default_rng(20261213)
+    nn = 2**18
+    k = kurtosis(rng.standard_normal(nn))
+    se = math.sqrt(24 / nn)  # standard error of the sample kurtosis of a Gaussian
+    rows.append({"check": "Gaussian noise: kurtosis = 3", "value": f"{k:.4f}", "limit": f"3 ± {4 * se:.4f} (4 SE)",
+                 "passed": "pass" if abs(k - 3) < 4 * se else "FAIL",
+                 "evidence": f"{nn} samples, seed 20261213, SE sqrt(24/N)"})
+    return rows
