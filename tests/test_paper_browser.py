@@ -26,32 +26,41 @@ IMAGES_LOADED = "Array.from(document.images).map(i => [i.currentSrc, i.complete,
 
 
 @pytest.fixture(scope="module")
-def browser_page(tmp_path_factory):
+def browser(tmp_path_factory):
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright (the test extra) is not installed")
     profile = tmp_path_factory.mktemp("chromium-profile")  # a fresh user-data-dir
     with sync_api.sync_playwright() as pw:
         context = pw.chromium.launch_persistent_context(
             str(profile), executable_path=CHROMIUM, headless=True, args=ARGS, viewport={"width": 1280, "height": 900})
         try:
-            page = context.new_page()
-            messages, errors, failed = [], [], []
-            page.on("console", lambda m: messages.append((m.type, m.text)))
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.on("requestfailed", lambda r: failed.append(r.url))
-            yield page, messages, errors, failed
+            yield context
         finally:
             context.close()
 
 
-def test_report_in_chromium(quick_paper, browser_page, tmp_path):
-    page, messages, errors, failed = browser_page
-    page.goto(quick_paper.report.as_uri(), wait_until="load")
+def open_report(context, url: str, media: str):
+    """Load ``url`` in a new page with ``media`` emulated; the page, its images and what went wrong."""
+    page = context.new_page()
+    messages, errors, failed = [], [], []
+    page.on("console", lambda m: messages.append((m.type, m.text)))
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("requestfailed", lambda r: failed.append((r.url, r.failure)))
+    page.emulate_media(media=media)
+    page.goto(url, wait_until="load")
     images = page.evaluate(IMAGES_LOADED)
+    return page, images, {"console errors": [m for m in messages if m[0] == "error"], "page errors": errors,
+                          "failed requests": failed}
+
+
+def test_report_in_chromium(quick_paper, browser, tmp_path):
+    page, images, problems = open_report(browser, quick_paper.report.as_uri(), "screen")
     assert len(images) >= 2
     for src, complete, width in images:
         assert complete and width > 0, f"image did not load: {src}"
+    assert not any(problems.values()), problems
     shot = tmp_path / "report.png"
     page.screenshot(path=str(shot), full_page=True)
+    page.close()
     from matplotlib.image import imread
 
     pixels = imread(shot)[..., :3]
@@ -59,11 +68,10 @@ def test_report_in_chromium(quick_paper, browser_page, tmp_path):
     # not blank: a real share of non-white pixels and a spread of values (text, plots)
     ink = np.mean(np.any(pixels < 0.9, axis=-1))
     assert ink > 0.02 and float(pixels.std()) > 0.05, (ink, float(pixels.std()))
-    # the print stylesheet swaps in the SVG figures; they must load too
-    page.emulate_media(media="print")
-    page.reload(wait_until="load")
-    printed = page.evaluate(IMAGES_LOADED)
-    assert all(src.endswith(".svg") and complete and width > 0 for src, complete, width in printed), printed
-    assert not errors, errors
-    assert not failed, failed
-    assert not [m for m in messages if m[0] == "error"], messages
+
+
+def test_print_stylesheet_uses_the_svg_figures(quick_paper, browser):
+    page, images, problems = open_report(browser, quick_paper.report.as_uri(), "print")
+    page.close()
+    assert images and all(src.endswith(".svg") and complete and width > 0 for src, complete, width in images), images
+    assert not any(problems.values()), problems
