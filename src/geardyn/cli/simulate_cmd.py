@@ -6,7 +6,6 @@ NetCDF file is written atomically, so a failed run leaves no file behind.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import sys
 import time
@@ -14,8 +13,22 @@ import time
 from geardyn.cli import common
 from geardyn.errors import ConfigError
 
-_SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
 
+
+class _SolverChoices:
+    """The --solver choices, read from the solver registry only when argparse needs them
+    (checking a value, or ``simulate --help``): ``geardyn --help`` imports no numpy."""
+
+    def _names(self):
+        from geardyn.dynamics.solvers import solver_names
+
+        return solver_names()
+
+    def __contains__(self, name) -> bool:
+        return name in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
 
 
 
@@ -29,9 +42,9 @@ def register(sub) -> None:
     common.add_source_arguments(p)
     p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
     p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
-    p.add_argument("--solver", choices=_SOLVERS, default="auto",
-                   help="auto (periodic steady state; scipy-radau with --stiffness-angle simulated), "
-                   "steady, march (transient from the static deflection), scipy-rk45, scipy-radau (references)")
+    p.add_argument("--solver", choices=_SolverChoices(), default="auto", metavar="NAME",
+                   help="one of %(choices)s; auto (default) picks the periodic steady state, march "
+                   "with an initial state, scipy-radau with --stiffness-angle simulated")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
                    help="stiffness-table samples per mesh (default: the config's, else 200)")
     p.add_argument("--stiffness-angle", choices=("nominal", "simulated"), default="nominal",
@@ -101,42 +114,18 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
-    description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
-    from geardyn.dynamics.build import stiffness_options
-    from geardyn.stiffness import mesh_stiffness
+    from geardyn.dynamics.summary import simulation_summary
+    from geardyn.stiffness.mesh import stiffness_from_config
 
-    options = stiffness_options(config, samples_per_mesh=args.samples_per_mesh)
-    table = mesh_stiffness(config.pair, faults=faults, **options)
-    model = model_from_config(config, stiffness=table, description=description)
+    table = stiffness_from_config(config, faults=faults, samples_per_mesh=args.samples_per_mesh)
+    healthy = stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh) if faults else table
+    model = model_from_config(config, stiffness=table)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
                       stiffness_angle=args.stiffness_angle,
                       progress=progress)
-    summary = {
-        "source": name,
-        "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
-        "duration_s": float(f"{duration:.12g}"),  # as requested
-        # the record holds a whole number of samples: n/fs, without round-off noise
-        "record_length_s": float(f"{result.sampling.duration:.12g}"),
-        **result.summary(),
-        "natural_frequencies_Hz": [float(f) for f in modal.natural_frequencies],
-        "damping_ratios": [float(z) for z in modal.damping_ratios],
-        "mean_mesh_stiffness_N_per_m": model.mean_stiffness,
-        "n_faults": len(faults),
-        "faults": [dataclasses.asdict(f) for f in faults],  # SI, so the run can be repeated
-        "samples_per_mesh": result.sampling.samples_per_mesh,
-        "n_mesh_cycles": model.n_mesh_cycles,
-    }
-    if faults:
-        from geardyn.stiffness.faults.summary import damage_summary
-
-        damage = damage_summary(table, mesh_stiffness(config.pair, **options))
-        clash = sorted(set(damage) & set(summary))
-        if clash:
-            raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")
-        summary.update(damage)
-    summary["wall_time_s"] = result.wall_time
+    summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
     if args.out is not None:
         result.save(args.out)
         summary["out"] = args.out
