@@ -25,7 +25,11 @@ def _sections() -> dict[str, str]:
 def _keys(table_text: str) -> tuple[set[str], set[str]]:
     """(required, optional) keys of the first markdown table in ``table_text``."""
     required, optional = set(), set()
+    started = False
     for line in table_text.splitlines():
+        if started and not line.startswith("|"):
+            break  # the end of the first table
+        started = started or line.startswith("|")
         if not line.startswith("| `"):
             continue
         cells = [c.strip() for c in line.strip("|").split("|")]
@@ -99,6 +103,30 @@ def test_simulate_optional_keys(capsys, tmp_path):
     argv = ["simulate", "--preset", "classic-19-48", "--rpm", "1000", "--duration", "0.02", *SPM,
             "--out", str(tmp_path / "r.nc"), "--plot", str(tmp_path / "r.png"), "--json"]
     check(cli_json(capsys, argv), "simulate", {"out", "plot"})
+
+
+def test_analyze(capsys, tmp_path):
+    run = tmp_path / "run.nc"
+    cli_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "1500", "--duration", "0.05", *SPM,
+                      "--severity", "10%", "--out", str(run), "--json"])
+    out = cli_json(capsys, ["analyze", str(run), str(run), "--json"])
+    check(out, "analyze")
+    rec_keys = _keys(_sections()["`geardyn analyze --json`"].split("`records` entries", 1)[1])[0]
+    for rec in out["records"]:
+        assert set(rec) == rec_keys, set(rec) ^ rec_keys
+        assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
+
+
+@pytest.mark.slow  # geardyn paper --quick takes ~40 s
+def test_paper(capsys, tmp_path):
+    check(cli_json(capsys, ["paper", "--quick", "--out", str(tmp_path / "paper"), "--json"]), "paper")
+
+
+def test_every_command_is_documented():
+    from geardyn.cli.main import _COMMANDS
+
+    documented = {name.split()[1] for name in _sections() if name.startswith("`geardyn ")}
+    assert documented == {c.removesuffix("_cmd") for c in _COMMANDS}
 
 
 def test_mean_stiffness_has_one_key_everywhere(capsys):
