@@ -128,3 +128,31 @@ def test_check_number(value, bound, match):
     with pytest.raises(ParameterError, match=match):
         check_number("x", value, bound=bound, unit="m")
     assert check_number("x", np.float32(0.5), bound="positive") == 0.5
+
+
+def test_no_generated_eq_on_arrays():
+    """No dataclass holding arrays keeps the generated ``==`` (it raises "truth value of an
+    array is ambiguous"): each uses eq=False (identity) or defines its own ``__eq__``."""
+    import dataclasses
+    import importlib
+    import inspect
+    import pkgutil
+
+    import geardyn
+
+    offenders = []
+    for info in pkgutil.walk_packages(geardyn.__path__, "geardyn."):
+        try:
+            mod = importlib.import_module(info.name)
+        except ImportError:  # an optional extra that is not installed
+            continue
+        for name, cls in vars(mod).items():
+            if not (inspect.isclass(cls) and dataclasses.is_dataclass(cls) and cls.__module__ == mod.__name__):
+                continue
+            holds_arrays = any("ndarray" in str(f.type) for f in dataclasses.fields(cls))
+            eq = cls.__dict__.get("__eq__")
+            # the generated __eq__ is not compiled from the class's own source file
+            generated = cls.__dataclass_params__.eq and eq is not None and eq.__code__.co_filename != inspect.getfile(cls)
+            if holds_arrays and generated:
+                offenders.append(f"{info.name}.{name}")
+    assert offenders == []

@@ -45,7 +45,7 @@ def _rot(phi, pts):
     return np.stack([c * pts[..., 0] - s * pts[..., 1], s * pts[..., 0] + c * pts[..., 1]], axis=-1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ToothProfile:
     """The right half of one tooth in the tooth frame (centreline along +y), m.
 

@@ -28,7 +28,7 @@ def _check_shaft(shaft: str) -> None:
         raise SignalError(f"shaft={shaft!r} must be 'pinion' or 'gear'")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Signal:
     """A uniformly sampled record of one channel.
 

@@ -36,7 +36,7 @@ __all__ = ["WINDOWS", "PowerSpectrum", "Spectrum", "amplitude_spectrum", "order_
 WINDOWS = ("boxcar", "hann", "hamming", "blackman", "blackmanharris", "flattop")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Spectrum:
     """A one-sided amplitude spectrum.
 
@@ -121,7 +121,7 @@ class Spectrum:
                 "resolution_Hz": self.resolution}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PowerSpectrum:
     """A one-sided power spectral density (Welch).
 

@@ -37,7 +37,7 @@ from geardyn.signals.signal import Signal
 __all__ = ["TimeFrequencyMap", "scalogram", "spectrogram"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TimeFrequencyMap:
     """An amplitude map over time and frequency.
 

@@ -58,7 +58,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SynchronousAverage:
     """The time-synchronous average over the whole revolutions of one shaft.
 

@@ -293,7 +293,7 @@ def _tooth_faults(faults: Sequence[ToothFault], side: str) -> dict[int, list[Too
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _ContactLoss:
     """What the faults of one tooth take from the contact line along its meshing window.
 
