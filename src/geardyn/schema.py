@@ -25,8 +25,9 @@ class Key:
     ----------
     kind
         ``"quantity"`` (a number or unit string, converted by :func:`geardyn.units.to_si`),
-        ``"int"``, ``"bool"``, ``"str"`` or ``"number-or-str"`` (kept as written, parsed by
-        its consumer, e.g. a severity ``"25%"``).
+        ``"int"``, ``"bool"``, ``"str"``, ``"number-or-str"`` (kept as written, parsed by
+        its consumer, e.g. a severity ``"25%"``) or ``"tables"`` (an array of tables
+        ``[[name.key]]``, kept as a list of mappings for its consumer to parse).
     unit
         For quantities: the SI unit in pint syntax (``"m"``, ``"rad"``, ``"N*s/m"``) or ``""``
         for a plain number.
@@ -79,6 +80,10 @@ def _convert(key: str, spec: Key, value, where: str):
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
             raise ConfigError(f"{name}={value!r} must be a number or a string")
         return value
+    if spec.kind == "tables":
+        if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+            raise ConfigError(f"{name} must be an array of tables ([[...{key}]])")
+        return list(value)
     if spec.kind == "str":
         if not isinstance(value, str):
             raise ConfigError(f"{name}={value!r} must be a string")

@@ -144,32 +144,20 @@ class SensorModel:
         ConfigError
             Unknown keys, values without units, values out of range.
         """
-        from geardyn.units import to_si
+        from geardyn.schema import Key, parse_table
 
-        allowed = {"source", "snr_db", "seed", "modes"}
-        unknown = sorted(set(table) - allowed)
-        if unknown:
-            raise ConfigError(f"{where} has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
+        schema = {"source": Key(kind="str", choices=SOURCES), "snr_db": Key(unit=""), "seed": Key(kind="int"),
+                  "modes": Key(kind="tables")}
+        values = parse_table(table, schema, where=where)
         modes = DEFAULT_MODES
-        if "modes" in table:
-            rows = table["modes"]
-            if not isinstance(rows, list) or not all(isinstance(r, Mapping) for r in rows):
-                raise ConfigError(f"{where} modes must be an array of tables [[sensor.modes]]")
-            parsed = []
-            for i, r in enumerate(rows):
-                bad = sorted(set(r) - {"frequency", "damping_ratio", "modal_mass"})
-                if bad or len(r) != 3:
-                    raise ConfigError(f"{where} mode #{i + 1} needs exactly frequency, damping_ratio, modal_mass")
-                parsed.append(StructuralMode(to_si(r["frequency"], "Hz", name=f"{where} mode #{i + 1} frequency"),
-                                             to_si(r["damping_ratio"], "", name=f"{where} mode #{i + 1} damping_ratio"),
-                                             to_si(r["modal_mass"], "kg", name=f"{where} mode #{i + 1} modal_mass")))
-            modes = tuple(parsed)
-        snr = table.get("snr_db")
-        seed = table.get("seed", 0)
-        if isinstance(seed, bool) or not isinstance(seed, int):
-            raise ConfigError(f"{where} seed={seed!r} must be an integer")
-        return cls(modes=modes, source=str(table.get("source", "pinion_bearing")),
-                   snr_db=None if snr is None else float(snr), seed=seed)
+        if "modes" in values:
+            mode_schema = {"frequency": Key(unit="Hz"), "damping_ratio": Key(unit=""), "modal_mass": Key(unit="kg")}
+            modes = tuple(
+                StructuralMode(**parse_table(r, mode_schema, where=f"{where} mode #{i + 1}", required=tuple(mode_schema)))
+                for i, r in enumerate(values["modes"])
+            )
+        return cls(modes=modes, source=values.get("source", "pinion_bearing"), snr_db=values.get("snr_db"),
+                   seed=values.get("seed", 0))
 
 
 def accelerance(freq, modes=DEFAULT_MODES) -> np.ndarray:
