@@ -101,6 +101,7 @@ def test_stiffness_file_describes_itself(pitted, tmp_path):
         assert np.array_equal(ds["k"].values, table.k)
         a = dict(ds.attrs)
     assert (a["n_teeth_pinion"], a["n_teeth_gear"]) == (19, 48)
+    assert (a["samples_per_pinion_rev"], a["samples_per_gear_rev"]) == (40 * 19, 40 * 48)
     assert json.loads(a["pair_json"])["gear"]["face_width_m"] == pytest.approx(16e-3)
     rec = json.loads(a["faults_json"])
     assert rec["faults"] == [p.to_dict() for p in faults]  # JSON floats round-trip exactly

@@ -147,7 +147,8 @@ def stiffness_attrs(table, *, config_toml: str | None = None) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``format``, ``n_teeth_pinion``, ``n_teeth_gear``, ``pair_json``, ``faults_json``
+        ``format``, ``n_teeth_pinion``, ``n_teeth_gear``, ``samples_per_pinion_rev``,
+        ``samples_per_gear_rev``, ``pair_json``, ``faults_json``
         (:meth:`FaultSet.to_dict <geardyn.stiffness.faults.registry.FaultSet.to_dict>`:
         every fault and how it was made), ``options_json``, ``conventions_json``,
         ``fingerprint``, ``geardyn_version`` (and ``git_commit``), ``config_toml``.
@@ -159,6 +160,9 @@ def stiffness_attrs(table, *, config_toml: str | None = None) -> dict[str, Any]:
         "format": "geardyn.stiffness/1",
         "n_teeth_pinion": int(table.pair.pinion.n_teeth),
         "n_teeth_gear": int(table.pair.gear.n_teeth),
+        # the table's angle grid per revolution of each shaft (its step is 2*pi/z1/samples_per_mesh)
+        "samples_per_pinion_rev": int(table.samples_per_mesh * table.pair.pinion.n_teeth),
+        "samples_per_gear_rev": int(table.samples_per_mesh * table.pair.gear.n_teeth),
         "pair_json": _json(pair_dict(table.pair)),
         "faults_json": _json({"faults": faults["faults"], "sources": faults["fault_sources"]}),
         "options_json": _json(table.options),
