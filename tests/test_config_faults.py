@@ -116,3 +116,16 @@ def test_bad_fault_tables_fail_when_the_file_is_read(tmp_path, extra, error, mat
     path.write_text(load_preset("classic-19-48").text + "\n" + extra, encoding="utf-8")
     with pytest.raises(error, match=match):
         load_config(path)
+
+
+def test_fault_set_is_an_immutable_picklable_tuple(pitted):
+    import copy
+    import pickle
+
+    faults = load_config(pitted).faults
+    for back in (pickle.loads(pickle.dumps(faults)), copy.deepcopy(faults)):  # Dask ships it to workers
+        assert isinstance(back, FaultSet) and back == faults and back.sources == faults.sources
+        assert back.to_dict() == faults.to_dict()
+    with pytest.raises(AttributeError):
+        faults.extra = 1
+    assert faults == tuple(faults) and faults[1:] == tuple(faults)[1:]
