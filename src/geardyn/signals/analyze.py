@@ -26,6 +26,7 @@ that fit the period) have the same amplitudes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -100,7 +101,7 @@ class AnalysisOptions:
 class AnalysisResult:
     """Indicators, spectrum, sideband table and TSA of one record.
 
-    Attributes
+    Parameters
     ----------
     indicators
         Name (lower case, e.g. ``"fm4"``) → value; units in ``indicator_units``.
@@ -159,7 +160,7 @@ class AnalysisResult:
 class EnsembleResult:
     """The per-record results of an ensemble, in the order given.
 
-    Attributes
+    Parameters
     ----------
     records
         One :class:`AnalysisResult` per record, with ensemble NA4/NB4 and NA4*/NB4*.
@@ -219,8 +220,8 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
         sampling rate below twice the mesh frequency.
     """
     opts = _options(options, kwargs)
-    signal.require_teeth()
     signal.require_speed()
+    signal.require_teeth()
     x = _whole_periods(signal)
     avg = synchronous_average(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev)
     z = avg.mesh_order
@@ -238,8 +239,7 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     d_ok, r_ok, e_ok = (ind.rms(v) > floor for v in (d, r, e))
     mesh_lines = [amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size]
     values = {
-        "rms": ind.rms(x), "peak": ind.peak(x), "p2p": ind.peak_to_peak(x), "crest_factor": ind.crest_factor(x),
-        "kurtosis": ind.kurtosis(x),
+        **ind.record_statistics(x),  # rms, peak, p2p, crest_factor, kurtosis in one pass
         "fm0": ind.fm0(avg.samples, mesh_lines),
         "fm4": ind.fm4(d) if d_ok else _NAN, "m6a": ind.m6a(d) if d_ok else _NAN, "m8a": ind.m8a(d) if d_ok else _NAN,
         "na4": ind.na4(r) if r_ok else _NAN, "nb4": ind.nb4(e) if e_ok else _NAN,
@@ -263,11 +263,19 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
 
 def _whole_periods(signal: Signal) -> np.ndarray:
     """The record cut to whole periods when it is a periodic steady state (its moments and
-    spectrum then have no end effects), else the record."""
+    spectrum then have no end effects), and to whole pinion revolutions too when it holds
+    any (a healthy run's period is one mesh cycle: the pinion sidebands then fall on
+    lines, at their round-off level); else the record."""
     x = signal.samples
-    if signal.periodic and signal.period_samples:
-        return x[: (x.size // signal.period_samples) * signal.period_samples]
-    return x
+    if not (signal.periodic and signal.period_samples):
+        return x
+    from geardyn.signals.orders import integer_samples_per_rev
+
+    unit = int(signal.period_samples)
+    rev = integer_samples_per_rev(signal, "pinion") if signal.speed is not None else None
+    if rev is not None and x.size >= math.lcm(unit, rev):
+        unit = math.lcm(unit, rev)
+    return x[: (x.size // unit) * unit]
 
 
 def _options(options, kwargs) -> AnalysisOptions:
