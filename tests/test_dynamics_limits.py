@@ -8,7 +8,7 @@ below them, so no numerical tolerance is involved.
 from __future__ import annotations
 
 import math
-import time
+import re
 
 import numpy as np
 import pytest
@@ -17,11 +17,10 @@ from conftest import make_synthetic_model as make
 from conftest import rpm
 from geardyn.cli.main import main
 from geardyn.dynamics import simulate
+from geardyn.dynamics.sampling import choose_sampling
 from geardyn.dynamics.sampling import (
-    MAX_INTEGRATION_STEPS,
     MAX_OUTPUT_BYTES,
     MAX_PROPAGATORS,
-    OUTPUT_CHANNELS,
 )
 from geardyn.errors import ParameterError
 
@@ -31,15 +30,36 @@ def model(classic_dynamics):
     return make(*classic_dynamics)
 
 
-def test_output_memory_limit(model):
-    t0 = time.perf_counter()
+@pytest.fixture
+def no_integration(monkeypatch):
+    """Make every solver's work fail loudly: a run refused by a size limit never gets there
+    (refused before computing, not by a MemoryError or a time-out)."""
+    from geardyn.dynamics.solvers import exponential
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the run was not refused before integrating")
+
+    monkeypatch.setattr(exponential, "step_propagators", refuse)
+    monkeypatch.setattr("scipy.integrate.solve_ivp", refuse)
+
+
+def test_output_memory_limit(model, no_integration):
     with pytest.raises(ParameterError, match=r"95,000,000 samples x 22 channels .* 2 GiB.*shorter duration"):
         simulate(model, speed=rpm(1500), duration=1000.0)  # 200 samples/mesh x 475 Hz x 1000 s
-    assert time.perf_counter() - t0 < 5.0  # refused before allocating, not by a MemoryError
-    assert 95_000_000 * OUTPUT_CHANNELS * 8 > MAX_OUTPUT_BYTES
     # the longest record the message offers does run within the limit
-    longest = MAX_OUTPUT_BYTES / (OUTPUT_CHANNELS * 8) / 95000.0
-    assert 10.0 < longest < 1000.0
+    longest = float(re.search(r"at most ([\d.e+]+) s", _message(model, 1000.0)).group(1))
+    s = choose_sampling(speed=rpm(1500), duration=longest, n_teeth_pinion=19, table_samples_per_mesh=200,
+                        n_mesh_cycles=model.n_mesh_cycles,
+                        max_natural_frequency=float(model.modal.natural_frequencies[-1]))
+    assert s.output_bytes <= MAX_OUTPUT_BYTES * 1.001  # the offer is rounded to 3 digits
+
+
+def _message(model, duration):
+    try:
+        simulate(model, speed=rpm(1500), duration=duration)
+    except ParameterError as exc:
+        return str(exc)
+    raise AssertionError("not refused")
 
 
 def test_steady_period_limit_and_march_alternative(model):
@@ -47,15 +67,13 @@ def test_steady_period_limit_and_march_alternative(model):
     with pytest.raises(ParameterError, match=r"steady solver integrates one whole stiffness period .*"
                                              r"[\d,]{9,} steps.*solver 'march'"):
         simulate(model, speed=rpm(0.01), duration=0.01)
-    t0 = time.perf_counter()
     res = simulate(model, speed=rpm(0.01), duration=0.01, solver="march")  # builds only the record's steps
-    assert time.perf_counter() - t0 < 10.0
     assert res.sampling.steps_per_period > MAX_PROPAGATORS
     assert res.info["n_propagators"] <= res.sampling.record_steps < MAX_PROPAGATORS
     assert np.all(np.isfinite(res.dte))
 
 
-def test_march_and_scipy_step_limit(model):
+def test_march_and_scipy_step_limit(model, no_integration):
     # 40 samples/mesh on the 200-node table: 5 steps per sample; 250 s at 1500 rpm = 23.75 M steps
     # with 4.75 M samples (0.78 GiB of output, under that limit)
     kw = dict(speed=rpm(1500), duration=250.0, samples_per_mesh=40, initial="static")
@@ -63,7 +81,6 @@ def test_march_and_scipy_step_limit(model):
         with pytest.raises(ParameterError, match=rf"{solver} would take 23,750,000 integration steps.*"
                                                  r"20,000,000.*shorter duration"):
             simulate(model, solver=solver, **kw)
-    assert 23_750_000 > MAX_INTEGRATION_STEPS and 4_750_000 * OUTPUT_CHANNELS * 8 < MAX_OUTPUT_BYTES
 
 
 def test_march_short_record_matches_full_period_propagators(model):
@@ -82,13 +99,11 @@ def test_march_short_record_matches_full_period_propagators(model):
     (["--rpm", "0.01", "--duration", "0.01"], "steady solver integrates"),
     (["--rpm", "1", "--duration", "1", "--severity", "25%"], "steady solver integrates"),
 ])
-def test_cli_refuses_oversized_runs(capsys, argv, message):
-    t0 = time.perf_counter()
+def test_cli_refuses_oversized_runs(capsys, no_integration, argv, message):
     code = main(["simulate", "--preset", "classic-19-48", *argv, "--json"])
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
     assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
-    assert time.perf_counter() - t0 < 20.0
 
 
 class _RecordingBar:

@@ -14,7 +14,6 @@ Where the tolerances come from (measured, see docs/dynamics.md):
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -115,16 +114,16 @@ def test_magnus_fourth_order(classic, monkeypatch):
     assert 10 < e1 / e2 < 22
 
 
-def test_seed_table1_is_handled():
+def test_seed_table1_is_handled(monkeypatch):
     """Eigenvalues ~1e9 1/s: RK45 refuses at once with a clear message; steady, march and
     Radau agree (Radau rtol 1e-9; Magnus error bounded as above)."""
     cfg = load_preset("seed-table1")
     model = make(cfg.pair, from_mapping(cfg.table("dynamics")), dip=0.3)
     w = rpm(1000)
-    t0 = time.perf_counter()
-    with pytest.raises(SolverError, match=r"scipy-rk45 would need at least .* steps.*stiff.*scipy-radau"):
-        simulate(model, speed=w, duration=10.0, solver="scipy-rk45")
-    assert time.perf_counter() - t0 < 5.0  # decided before integrating, not by timing out
+    with monkeypatch.context() as patch:  # decided before integrating, not by timing out
+        patch.setattr("scipy.integrate.solve_ivp", lambda *a, **k: pytest.fail("RK45 was started"))
+        with pytest.raises(SolverError, match=r"scipy-rk45 would need at least .* steps.*stiff.*scipy-radau"):
+            simulate(model, speed=w, duration=10.0, solver="scipy-rk45")
     st = simulate(model, speed=w, duration=10.0)  # auto → steady, the full 10 s record
     assert st.solver == "steady" and np.all(np.isfinite(st.dte))
     dur = 0.004
@@ -206,7 +205,7 @@ def test_stiffness_at_simulated_angle(classic):
     # convention), so the mesh phase is the nominal one at static equilibrium
     theta_s = float(model.static_deflection()[2])
     assert model.static_pinion_rotation == theta_s != 0.0
-    assert model.simulated_angle(1.0, theta_s) == 1.0
+    assert model.simulated_angle(1.0, theta_s) == 1.0  # exact: 1.0 + (x − x) is 1.0 in floating point
     with pytest.raises(ParameterError, match="nonlinear"):
         simulate(model, speed=speed, duration=0.01, solver="steady", stiffness_angle="simulated")
     with pytest.raises(ParameterError, match="must be 'nominal' or 'simulated'"):

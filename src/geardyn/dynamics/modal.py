@@ -23,7 +23,19 @@ __all__ = ["ModalResult", "modal_analysis", "state_matrix"]
 
 
 def state_matrix(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
-    """A = [[0, I], [−M⁻¹K, −M⁻¹C]] for ẋ = A x with x = [q, q̇] (1/s)."""
+    """A = [[0, I], [−M⁻¹K, −M⁻¹C]] for ẋ = A x with x = [q, q̇] (1/s).
+
+    Parameters
+    ----------
+    m, c, k
+        (n, n) mass (kg, kg m²), damping (N s/m, N m s/rad) and stiffness (N/m, N m/rad)
+        matrices.
+
+    Returns
+    -------
+    numpy.ndarray
+        (2n, 2n) state matrix.
+    """
     n = m.shape[0]
     minv = np.linalg.inv(m)
     return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
@@ -48,6 +60,10 @@ class ModalResult:
         (10,) complex eigenvalues of the reduced state matrix, 1/s, sorted by |λ|.
     mesh_frequency_per_rpm
         z1/60, Hz per rpm of the pinion.
+    n_teeth_pinion
+        z1.
+    mean_stiffness
+        The mesh stiffness the modes are computed at, N/m.
     """
 
     natural_frequencies: np.ndarray

@@ -213,6 +213,13 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     ``coupling_stiffness`` and ``coupling_damping`` set the pinion/gear (input/output) pair
     together.
 
+    Parameters
+    ----------
+    table
+        The table's keys and values (strings with units, or SI numbers).
+    where
+        Name of the table for messages.
+
     Raises
     ------
     ConfigError
@@ -273,6 +280,12 @@ class GearDynamicsModel:
     config_toml, description
         Provenance stored with results (the configuration's TOML text; a free-form
         description of faults etc.). They do not enter the computation.
+
+    Raises
+    ------
+    ParameterError
+        Parameters of the wrong type, non-positive radii or counts, or a stiffness table
+        that is not a positive uniform grid over the stated period.
 
     Notes
     -----

@@ -74,6 +74,11 @@ class Sampling:
         z1.
     n_samples
         Output samples in the record.
+
+    Raises
+    ------
+    ParameterError
+        A non-finite or non-positive speed, or a count that is not an integer >= 1.
     """
 
     speed: float

@@ -20,7 +20,21 @@ __all__ = ["SyntheticStiffness", "synthetic_stiffness"]
 
 @dataclass(frozen=True)
 class SyntheticStiffness:
-    """A mesh-stiffness table (angle in rad of pinion rotation, k in N/m)."""
+    """A mesh-stiffness table (angle in rad of pinion rotation, k in N/m).
+
+    Attributes
+    ----------
+    angle
+        (n,) uniform pinion-rotation grid from 0, rad.
+    k
+        (n,) mesh stiffness there, N/m.
+    period
+        Pinion rotation after which the table repeats, rad.
+    samples_per_mesh
+        Table points per mesh cycle.
+    n_mesh_cycles
+        Mesh cycles per table period.
+    """
 
     angle: np.ndarray = field(repr=False)
     k: np.ndarray = field(repr=False)
@@ -60,6 +74,12 @@ def synthetic_stiffness(
         pinion revolution (``n_mesh_cycles = z1``), otherwise one mesh cycle.
     dip_tooth
         Index of the "pitted" pinion tooth.
+
+    Raises
+    ------
+    ParameterError
+        A contact ratio outside (1, 2), a dip outside [0, 1) or transitions too wide for
+        the contact ratio.
     """
     if not (1.0 < contact_ratio < 2.0):
         raise ParameterError(f"contact_ratio={contact_ratio!r} must lie in (1, 2)")

@@ -26,6 +26,11 @@ class ReducedSystem:
     The state is scaled, x = [z, ż/ω0, 1] (11 entries, the last one carries the constant
     forcing), so that the blocks of the state matrix are all of order ω0 and the matrix
     exponential needs few squarings.
+
+    Parameters
+    ----------
+    model
+        The 6-DOF model.
     """
 
     model: GearDynamicsModel
@@ -93,7 +98,24 @@ class ReducedSystem:
 
 def initial_state(model: GearDynamicsModel, initial: Any) -> tuple[np.ndarray, np.ndarray]:
     """q̃(0), q̃̇(0) (6,) from ``"static"`` (static deflection at k(0), at rest), ``"zero"``
-    or a pair of 6-vectors (deviation coordinates, m and rad, m/s and rad/s)."""
+    or a pair of 6-vectors (deviation coordinates, m and rad, m/s and rad/s).
+
+    Parameters
+    ----------
+    model
+        The model.
+    initial
+        ``"static"``, ``"zero"`` or a pair (q̃0, q̃̇0).
+
+    Returns
+    -------
+    q0, qd0 : (6,) arrays.
+
+    Raises
+    ------
+    ParameterError
+        Anything else, or vectors of the wrong shape or not finite.
+    """
     if isinstance(initial, str):
         if initial == "static":
             return model.static_deflection(float(model.mesh_stiffness_at(0.0))), np.zeros(6)
@@ -208,6 +230,15 @@ def unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Rows are compared as raw bytes: equality is all that matters, and a 1-D sort is ~6x
     faster than ``np.unique(axis=0)``.
+
+    Parameters
+    ----------
+    a
+        (n, m) array.
+
+    Returns
+    -------
+    first, inverse : int arrays; ``a[first][inverse]`` equals ``a``.
     """
     rows = np.ascontiguousarray(a).view(np.dtype((np.void, a.dtype.itemsize * a.shape[1]))).ravel()
     _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)

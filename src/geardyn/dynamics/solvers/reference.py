@@ -32,7 +32,20 @@ THETA1 = 2  # index of the pinion rotation in q = [y1, y2, θ1, θ2, θm, θL]
 
 
 def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
-    """Lower bound on the RK45 steps for ``duration`` s from the largest |eigenvalue| (1/s)."""
+    """Lower bound on the RK45 steps for ``duration`` s from the largest |eigenvalue| (1/s).
+
+    Parameters
+    ----------
+    model
+        The model.
+    duration
+        Span to integrate, s.
+
+    Returns
+    -------
+    float
+        duration·|λ|max/3.3 (the Dormand–Prince stability bound on the real axis).
+    """
     lam = model.modal.max_abs_eigenvalue
     return duration * lam / _DOPRI_STABILITY
 
@@ -45,6 +58,10 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
 
     Parameters
     ----------
+    model, sampling
+        The model and its time grid (outputs at its samples).
+    progress
+        A tqdm bar on stderr, advanced per chunk.
     method
         ``"RK45"`` or ``"Radau"`` (or ``"BDF"``).
     initial
