@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -47,14 +48,26 @@ TARGETS = {  # s, whole process
 }
 
 
-def timed(cmd, cwd) -> tuple[float, subprocess.CompletedProcess]:
-    t0 = time.perf_counter()
+CPU: dict[str, float] = {}  # label -> CPU time (user + sys) of the process, s
+
+
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def timed(cmd, cwd, label=None) -> tuple[float, subprocess.CompletedProcess]:
+    c0, t0 = _cpu(), time.perf_counter()
     done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    return time.perf_counter() - t0, done
+    wall, cpu = time.perf_counter() - t0, _cpu() - c0
+    if label is not None:
+        CPU.setdefault(label, cpu)
+        CPU[label] = min(CPU[label], cpu)
+    return wall, done
 
 
-def median_time(cmd, cwd, n) -> tuple[float, subprocess.CompletedProcess]:
-    runs = [timed(cmd, cwd) for _ in range(n)]
+def median_time(cmd, cwd, n, label) -> tuple[float, subprocess.CompletedProcess]:
+    runs = [timed(cmd, cwd, label) for _ in range(n)]
     return statistics.median(t for t, _ in runs), runs[-1][1]
 
 
@@ -101,22 +114,24 @@ def main() -> int:
         work.mkdir()
         env_note = f"python {sys.version.split()[0]}, {os.cpu_count()} cores"
         results = {}
-        t, done = timed([exe, *SIMULATE], work)
+        t, done = timed([exe, *SIMULATE], work, "first simulate (fresh install)")
         results["first simulate (fresh install)"] = t
         check_simulate(done, problems, "first simulate")
-        t, done = median_time([exe, "--help"], work, 5)
+        t, done = median_time([exe, "--help"], work, 5, "geardyn --help")
         results["geardyn --help"] = t
         if done.returncode != 0 or "simulate" not in done.stdout:
             problems.append("geardyn --help: no command list")
-        t, done = median_time([exe, "stiffness", "--preset", "classic-19-48", "--json"], work, 3)
+        t, done = median_time([exe, "stiffness", "--preset", "classic-19-48", "--json"], work, 3,
+                              "stiffness --json")
         results["stiffness --json"] = t
         if done.returncode != 0 or "k_mean_N_per_m" not in done.stdout:
             problems.append(f"stiffness --json: exit {done.returncode} or no k_mean_N_per_m")
-        t, done = median_time([exe, *SIMULATE], work, 3)
+        t, done = median_time([exe, *SIMULATE], work, 3, "simulate --json")
         results["simulate --json"] = t
         check_simulate(done, problems, "simulate --json")
         out = work / "run.nc"
-        t, done = median_time([exe, *SIMULATE, "--out", str(out)], work, 3)
+        t, done = median_time([exe, *SIMULATE, "--out", str(out)], work, 3,
+                              "simulate --json --out run.nc")
         results["simulate --json --out run.nc"] = t
         check_simulate(done, problems, "simulate --out")
         if not out.is_file():
@@ -127,21 +142,23 @@ def main() -> int:
                                  capture_output=True, text=True)
             if chk.returncode != 0 or int(chk.stdout.strip() or 0) < 900_000:
                 problems.append(f"run.nc does not load as a full record: {chk.stderr.strip()[-200:]}")
-        t_pint, _ = timed([py, "-c", "from geardyn.units import _registry; _registry()"], work)
-        t_bare, _ = timed([py, "-c", "import geardyn.units"], work)
+        t_pint, _ = timed([py, "-c", "from geardyn.units import _registry; _registry()"], work, "pint")
+        t_bare, _ = timed([py, "-c", "import geardyn.units"], work, "bare")
         if args.keep and args.venv is None:
             keep = Path(tempfile.mkdtemp(prefix="geardyn-venv-"))
             os.rename(venv, keep / "venv")
             print(f"venv kept at {keep / 'venv'}")
-    print(f"\nwhole-process wall times ({env_note}):")
+    load = os.getloadavg()[0]
+    print(f"\nwhole-process wall times ({env_note}, load average {load:.1f}; CPU = user + sys of the "
+          "process, the least of its runs, which other jobs on the machine do not inflate):")
     for label, t in results.items():
         target = TARGETS[label]
         mark = "ok" if t <= target else "MISSED"
-        print(f"  {label:32s} {t:6.3f} s   target <= {target:g} s   {mark}")
+        print(f"  {label:32s} {t:6.3f} s wall  {CPU[label]:6.3f} s CPU   target <= {target:g} s   {mark}")
         if t > target:
             problems.append(f"{label}: {t:.3f} s > {target:g} s")
-    print(f"  pint registry build in its own process: {t_pint - t_bare:.3f} s "
-          f"({t_pint:.3f} s with, {t_bare:.3f} s without)")
+    print(f"  pint registry build in its own process: {t_pint - t_bare:.3f} s wall, "
+          f"{CPU['pint'] - CPU['bare']:.3f} s CPU (part of every command that parses a unit)")
     if problems:
         print("\nFAILED:\n  " + "\n  ".join(problems))
         return 1

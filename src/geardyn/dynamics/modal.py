@@ -15,11 +15,32 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
 from geardyn.dynamics.model import DOF_NAMES, GearDynamicsModel
 
-__all__ = ["ModalResult", "modal_analysis", "state_matrix"]
+__all__ = ["eigh_generalized", "ModalResult", "modal_analysis", "state_matrix"]
+
+
+def eigh_generalized(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of K φ = ω² M φ (K symmetric, M symmetric positive definite), ω² ascending,
+    with φᵀ M φ = I.
+
+    By the Cholesky factor M = L Lᵀ: L⁻¹ K L⁻ᵀ y = ω² y, φ = L⁻ᵀ y. numpy only: importing
+    scipy.linalg costs ~0.4 s of every start-up (it pulls in numpy.f2py).
+
+    Parameters
+    ----------
+    k, m
+        (n, n) stiffness and mass matrices (any consistent units).
+
+    Returns
+    -------
+    w2 : (n,) eigenvalues ω², ascending; phi : (n, n) M-orthonormal eigenvectors (columns).
+    """
+    lower = np.linalg.cholesky(m)
+    inv = np.linalg.inv(lower)
+    w2, y = np.linalg.eigh(inv @ k @ inv.T)
+    return w2, inv.T @ y
 
 
 def state_matrix(m: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
@@ -127,7 +148,7 @@ def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) 
     m_r = t.T @ model.mass_matrix @ t
     k_r = t.T @ model.stiffness_matrix(k) @ t
     c_r = t.T @ model.damping_matrix(c) @ t
-    w2, phi_r = scipy.linalg.eigh(k_r, m_r)  # phi_rᵀ m_r phi_r = I
+    w2, phi_r = eigh_generalized(k_r, m_r)  # phi_rᵀ m_r phi_r = I
     w2 = np.clip(w2, 0.0, None)
     freqs = np.sqrt(w2) / (2 * math.pi)
     shapes = t @ phi_r

@@ -141,8 +141,7 @@ def simulate(
         )
     n = sampling.n_samples
     if periodic:  # one period of a steady state: the record repeats it exactly
-        q, qd, acc = (np.resize(x, (n, 6)) for x in (q, qd, acc))  # np.resize repeats cyclically
-        dte, force, k = (np.resize(x, n) for x in (dte, force, k))
+        q, qd, acc, dte, force, k = (_tile(x, n) for x in (q, qd, acc, dte, force, k))
         time = np.arange(n) / sampling.fs
     # time averages integrated over every step (Simpson per step, docs/dynamics.md), from
     # solvers that provide them (not the scipy references, nor k at the simulated angle)
@@ -159,6 +158,16 @@ def simulate(
         mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=run_options, info=info,
         wall_time=wall, averages=averages,
     )
+
+
+def _tile(period: np.ndarray, n: int) -> np.ndarray:
+    """The first n rows of ``period`` repeated cyclically (as ``np.resize``, ~3x faster)."""
+    m = period.shape[0]
+    out = np.empty((n,) + period.shape[1:])
+    whole = n // m
+    out[:whole * m].reshape((whole,) + period.shape)[:] = period
+    out[whole * m:] = period[:n - whole * m]
+    return out
 
 
 def _json_initial(initial):

@@ -8,7 +8,6 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
@@ -58,7 +57,9 @@ class ReducedSystem:
         """Velocity scale: the highest undamped natural angular frequency at k̄, rad/s."""
         t = self.basis
         k = t.T @ self.model.stiffness_matrix(self.model.mean_stiffness) @ t
-        w2 = scipy.linalg.eigvalsh(k, self.mass)
+        from geardyn.dynamics.modal import eigh_generalized
+
+        w2 = eigh_generalized(k, self.mass)[0]
         return float(math.sqrt(max(w2[-1], 1e-300)))
 
     @cached_property

@@ -79,11 +79,10 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
     """Half thickness h_x (m) at one flank height (m), by a scalar root find.
 
     Validation runs once per pit inside every stiffness call; the vectorised bisection of
-    :meth:`SpurGear.param_of_height` costs ~0.5 ms per call on two points, Brent's method on
-    plain floats ~20 µs.
+    :meth:`SpurGear.param_of_height` costs ~0.5 ms per call on two points, a bisection on
+    plain floats ~30 µs (f is monotonic on the bracket). Not scipy's brentq: importing
+    scipy.optimize costs 0.5-1 s of a start-up (it pulls in scipy.linalg and numpy.f2py).
     """
-    from scipy.optimize import brentq  # lazily: importing scipy.optimize costs ~0.1 s
-
     rb, a2, x0 = gear.base_radius, gear.base_half_angle, gear.root_projection
 
     def f(a: float) -> float:
@@ -96,7 +95,15 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
     elif hi_val >= 0.0:  # at the lower end of the involute
         a = gear.root_param
     else:
-        a = brentq(f, a_tip, gear.root_param, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+        lo, hi = a_tip, gear.root_param  # f(lo) > 0 > f(hi)
+        for _ in range(200):  # bisection to the resolution of the floats (about 55 halvings)
+            a = 0.5 * (lo + hi)
+            if not lo < a < hi or hi - lo <= 1e-15:
+                break
+            if f(a) > 0.0:
+                lo = a
+            else:
+                hi = a
     return rb * ((a2 - a) * math.cos(a) + math.sin(a))
 
 
