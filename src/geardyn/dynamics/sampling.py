@@ -22,11 +22,11 @@ Run-size limits (:func:`check_run_size`, applied by ``simulate`` before anything
 computed; also in docs/dynamics.md):
 
 * output arrays: n × 22 channels (time, q, q̇, q̈, DTE, mesh force, k) × 8 B ≤ 2 GiB;
-* ``march`` and the scipy solvers: n × steps_per_sample integration steps ≤ 2e7 (a
-  compiled march step costs ~0.2 µs, so ~4 s);
-* step propagators (11×11 matrix exponentials, ~15 µs and 968 B each) ≤ 1e6: the ``steady``
-  solver needs one per step of a whole stiffness period, ``march`` one per step of the
-  period or of the record, whichever is shorter (~15 s and ~1 GB at the limit).
+* ``march`` and the scipy solvers: n × steps_per_sample integration steps ≤ 2e7;
+* step propagators (each a product of ≥ 2 Magnus substep exponentials of 11×11 matrices,
+  968 B) ≤ 1e6: the ``steady`` solver needs one per step of a whole stiffness period,
+  ``march`` one per step of the period or of the record, whichever is shorter (~1 GB at
+  the limit).
 """
 
 from __future__ import annotations
