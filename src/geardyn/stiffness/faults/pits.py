@@ -1,7 +1,8 @@
 """Circular (cylindrical) pits on the loaded flank, and layouts of many pits.
 
-A pit is a shallow cylinder cut into the loaded flank of one tooth (physics.md §3.1; the
-seed's Eqs. 10–12 with erratum 8 corrected). Its mouth is a disc of radius r centred at
+A pit is a shallow cylinder cut into the loaded flank of one tooth (Liang, Zhang, Liu & Zuo
+2016, Mech. Mach. Theory 106, 1–15; the seed's Eqs. 10–12 with seed erratum 8 of
+docs/errata.md corrected). Its mouth is a disc of radius r centred at
 height u (distance along the tooth centreline from the root section, the project's height
 coordinate x) and at z across the face width (from one face); its depth δ is measured
 inwards from the loaded flank, normal to the tooth centreline. At height x the pit removes,
@@ -23,17 +24,23 @@ Overlap rule: pits on one tooth must not overlap (their mouths may touch). The s
 of separate pits add, which is what the stiffness code assumes; a union of overlapping
 cylinders would need the overlap subtracted, so overlapping pits are *rejected* by
 :func:`validate_pits` with a message naming both pits. Build a larger pit, or move one.
+
+References
+----------
+Liang, X., Zhang, H., Liu, L., Zuo, M. J. (2016). The influence of tooth pitting on the mesh
+stiffness of a pair of external spur gears. Mech. Mach. Theory 106, 1–15.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from numbers import Integral, Real
+from numbers import Integral
 from typing import Iterable, Sequence
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import PitGeometryError
 from geardyn.geometry import GearPair, SpurGear
 from geardyn.stiffness.faults.base import GearSide, SectionLoss
@@ -55,15 +62,13 @@ _SIDES = ("pinion", "gear")
 
 
 def _finite(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(float(value)):
-        raise PitGeometryError(f"pit {name}={value!r} is not a finite number")
-    return float(value)
+    return check_number(f"pit {name}", value, error=PitGeometryError)
 
 
 def _side_gear(pair: GearPair, gear: GearSide) -> SpurGear:
     if gear not in _SIDES:
         raise PitGeometryError(f"pit gear={gear!r} must be 'pinion' or 'gear'")
-    return pair.pinion if gear == "pinion" else pair.gear
+    return pair.side(gear)
 
 
 # --- flank coordinates: height <-> radius <-> roll angle <-> meshing-cycle phase ---------------
@@ -109,8 +114,8 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
 
 def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
     """Height (m) of the flank point of ``gear`` at the pitch point."""
-    g = pair.pinion if gear == "pinion" else pair.gear
-    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
+    g = _side_gear(pair, gear)
+    roll = pair.roll(gear, pair.pitch_point)
     return float(g.height_of_param(g.param_of_roll(roll)))
 
 
@@ -122,7 +127,7 @@ def active_band(pair: GearPair, *, gear: GearSide = "pinion") -> tuple[float, fl
     gear from the radius where contact ends (:attr:`GearPair.gear_end_radius`) to the tip.
     """
     g = _side_gear(pair, gear)
-    lower_radius = pair.pinion_start_radius if gear == "pinion" else pair.gear_end_radius
+    lower_radius = pair.active_start_radius(gear)
     lower = float(_height_of_roll(g, g.roll_of_radius(lower_radius)))
     return lower, g.tip_height
 
@@ -138,11 +143,7 @@ def mesh_phase_of_height(pair: GearPair, height, *, gear: GearSide = "pinion"):
     profile.
     """
     g = _side_gear(pair, gear)
-    roll = _roll_of_height(g, np.asarray(height, dtype=float))
-    if gear == "pinion":
-        s = roll * g.base_radius
-    else:
-        s = pair.line_of_action_length - roll * g.base_radius
+    s = pair.position_of_roll(gear, _roll_of_height(g, np.asarray(height, dtype=float)))
     out = (s - pair.contact_start) / pair.contact_length
     return float(out) if np.ndim(out) == 0 else out
 
@@ -151,8 +152,7 @@ def height_of_mesh_phase(pair: GearPair, phase, *, gear: GearSide = "pinion"):
     """Inverse of :func:`mesh_phase_of_height`: flank height (m) touched at ``phase`` (0..1)."""
     g = _side_gear(pair, gear)
     s = pair.contact_start + np.asarray(phase, dtype=float) * pair.contact_length
-    roll = s / g.base_radius if gear == "pinion" else (pair.line_of_action_length - s) / g.base_radius
-    out = _height_of_roll(g, roll)
+    out = _height_of_roll(g, pair.roll(gear, s))
     return float(out) if np.ndim(out) == 0 else out
 
 
@@ -202,10 +202,8 @@ class Pit:
         for name in ("height", "z", "radius", "depth"):
             object.__setattr__(self, name, _finite(name, getattr(self, name)))
         object.__setattr__(self, "tooth", int(self.tooth))
-        if self.radius <= 0:
-            raise PitGeometryError(f"pit radius={self.radius!r} m must be > 0")
-        if self.depth < 0:
-            raise PitGeometryError(f"pit depth={self.depth!r} m must be >= 0")
+        check_number("pit radius", self.radius, bound="positive", unit="m", error=PitGeometryError)
+        check_number("pit depth", self.depth, bound="non_negative", unit="m", error=PitGeometryError)
 
     # --- the ToothFault protocol ---------------------------------------------------------
     def validate(self, gear: SpurGear) -> None:
@@ -389,6 +387,33 @@ class Pit:
         if isinstance(gear, GearPair):
             return _side_gear(gear, self.gear)
         return gear
+
+    def to_dict(self) -> dict:
+        """JSON-ready, SI, units in the keys: ``kind`` ("pit"), ``gear``, ``tooth``,
+        ``height_m``, ``z_m``, ``radius_m``, ``depth_m``."""
+        return {"kind": "pit", "gear": self.gear, "tooth": self.tooth, "height_m": self.height, "z_m": self.z,
+                "radius_m": self.radius, "depth_m": self.depth}
+
+    @classmethod
+    def from_dict(cls, data) -> "Pit":
+        """The pit of :meth:`to_dict`'s output.
+
+        Parameters
+        ----------
+        data
+            A mapping with the keys of :meth:`to_dict`.
+
+        Returns
+        -------
+        Pit
+
+        Raises
+        ------
+        PitGeometryError
+            Bad values (see the class).
+        """
+        return cls(str(data["gear"]), int(data["tooth"]), data["height_m"], data["z_m"], data["radius_m"],
+                   data["depth_m"])
 
     def describe(self) -> str:
         """One-line summary with lengths in mm."""
