@@ -2,8 +2,8 @@
 
 Averaging the θm and θ1 equations of motion over one period of a periodic solution gives
 r_b1 · mean(F) = T_m exactly (the mean of a periodic q̈ is 0): the summary's mean mesh force
-must equal T_m/r_b1. Tolerance 1e-6 (issue 7); measured ≤ 8.2e-7 at 1000 rpm, where
-Simpson's rule per step has its largest O(h⁴) error, and ≤ 1e-7 elsewhere (docs/dynamics.md).
+must equal T_m/r_b1. Tolerance 1e-6 (issue 7); measured ≤ 1e-9 at 100..3000 rpm with
+Boole's rule per step (docs/dynamics.md; Simpson's rule on the midpoints left 8e-7 at 1000 rpm).
 The plain sample mean misses by 7.8e-4 at 3000 rpm (every second node sampled), which shows
 that the check can fail.
 """
@@ -58,11 +58,13 @@ def test_march_over_whole_periods_has_the_same_averages(models):
 
 
 def test_rms_converges_with_the_step(models):
-    """Halving every step (substeps=2) changes the integrated values only by Simpson's O(h⁴)
-    error: they are integrals of the solution, not properties of the sampling. For a channel
-    with content up to ω that error is about (ω h)⁴/2880 relative: ~1e-8 for the DTE and the
-    force (mesh harmonics), but q̈ reaches the highest mode and its harmonics (ω h ≈ 0.2-0.4
-    at 3000 rpm), so its bound is 1e-5 (measured 2.4e-6); the sample RMS differs by ~1e-4."""
+    """Halving every step (substeps=2) changes the integrated values only by the quadrature's
+    and the solution's own small errors: they are integrals of the solution, not properties
+    of the sampling. Boole's rule errs by about (ω h/4)⁶ · 2/945 relative for content up to
+    ω: ≪ 1e-8 for the DTE and the force (mesh harmonics); q̈ reaches the highest mode and
+    its harmonics (ω h ≈ 0.2-0.4 at 3000 rpm) and carries the solution's q̈ error (≤ 2e-8 of
+    its RMS here, docs/dynamics.md), so its bound is 1e-5 as for Simpson's rule before;
+    the sample RMS differs by ~1e-4."""
     model = models[0.5]
     a = simulate(model, speed=rpm(3000), duration=0.05).summary()
     b = simulate(model, speed=rpm(3000), duration=0.05, substeps=2).summary()

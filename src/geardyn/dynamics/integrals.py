@@ -3,17 +3,19 @@
 The record's samples can skip table nodes (at 3000 rpm the output takes every second node),
 and the mesh stiffness changes by up to ~50 % inside one table interval, so sample means are
 biased (the sample mean of the mesh force misses T_m/r_b1 by 7.8e-4 there). The exponential
-solvers therefore hand over the states at every integration step and at its midpoint; each
-step lies inside one table interval, where every channel is smooth (the kinks of k(t) are at
-the step ends), and Simpson's rule on each step,
+solvers therefore hand over the states at every integration step and at its points 1/4,
+1/2, 3/4 (substep boundaries); each step lies inside one table interval, where every channel
+is smooth (the kinks of k(t) are at the step ends), and Boole's rule on each step,
 
-    ∫_step g dt = h/6 (g(t_j) + 4 g(t_j + h/2) + g(t_j + h)) + O(h⁵ g⁗),
+    ∫_step g dt = h/90 (7 g₀ + 32 g_¼ + 12 g_½ + 32 g_¾ + 7 g₁) − (2/945)(h/4)⁷ g⁽⁶⁾(ξ),
 
-integrates every channel to O(h⁴) overall with the kinks exactly at panel ends. Summing the
-steps of one period gives the steady state's averages; sums over pieces of a record add up.
+integrates every channel to O(h⁶) overall with the kinks exactly at panel ends (Simpson's
+rule on the midpoints left 8e-7 of the mean mesh force at 1000 rpm, too close to the 1e-6
+asked). Summing the steps of one period gives the steady state's averages; sums over pieces
+of a record add up.
 
 Reference: Davis, P. J., Rabinowitz, P. (1984). Methods of Numerical Integration, 2nd ed.,
-Academic Press, §2.1 (Simpson's rule and its error term).
+Academic Press, §2.1 (the closed Newton–Cotes rules and their error terms).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
 
-__all__ = ["average", "channels", "simpson_sums"]
+__all__ = ["average", "channels", "step_sums"]
 
 
 def channels(model: GearDynamicsModel, angle: np.ndarray, q: np.ndarray, qd: np.ndarray) -> dict:
@@ -57,9 +59,12 @@ def channels(model: GearDynamicsModel, angle: np.ndarray, q: np.ndarray, qd: np.
 _AVERAGED = ("q", "qd", "qdd", "dte", "mesh_force")
 
 
-def simpson_sums(model: GearDynamicsModel, speed: float, t0: float, h: float, q: np.ndarray, qd: np.ndarray,
-                 q_mid: np.ndarray, qd_mid: np.ndarray) -> dict:
-    """Integrals of each channel and of its square over consecutive steps (Simpson per step).
+_BOOLE = np.array([7.0, 32.0, 12.0, 32.0, 7.0]) / 90.0
+
+
+def step_sums(model: GearDynamicsModel, speed: float, t0: float, h: float, q: np.ndarray, qd: np.ndarray,
+              q_in: np.ndarray, qd_in: np.ndarray) -> dict:
+    """Integrals of each channel and of its square over consecutive steps (Boole per step).
 
     Parameters
     ----------
@@ -73,8 +78,8 @@ def simpson_sums(model: GearDynamicsModel, speed: float, t0: float, h: float, q:
         Step, s.
     q, qd
         (N + 1, 6) states at the nodes t0 + j h, j = 0..N.
-    q_mid, qd_mid
-        (N, 6) states at the step midpoints t0 + (j + ½) h.
+    q_in, qd_in
+        (N, 3, 6) states at t0 + (j + ¼) h, t0 + (j + ½) h, t0 + (j + ¾) h.
 
     Returns
     -------
@@ -82,15 +87,17 @@ def simpson_sums(model: GearDynamicsModel, speed: float, t0: float, h: float, q:
         ``{channel: (∫ g dt, ∫ g² dt)}`` for ``q``, ``qd``, ``qdd``, ``dte``, ``mesh_force``
         (units of the channel times s, and squared times s), and ``span_s`` = N h.
     """
-    n = q_mid.shape[0]
+    n = q_in.shape[0]
     nodes = channels(model, speed * (t0 + h * np.arange(n + 1)), q, qd)
-    mids = channels(model, speed * (t0 + h * (np.arange(n) + 0.5)), q_mid, qd_mid)
-    w = np.full(n + 1, 2.0)
-    w[0] = w[-1] = 1.0
+    t_in = t0 + h * (np.arange(n)[:, None] + np.array([0.25, 0.5, 0.75])[None, :])
+    inner = channels(model, speed * t_in.reshape(-1), q_in.reshape(-1, 6), qd_in.reshape(-1, 6))
+    w_end = np.full(n + 1, 2.0 * _BOOLE[0])  # a node is the end of one step and the start of the next
+    w_end[0] = w_end[-1] = _BOOLE[0]
+    w_in = np.tile(_BOOLE[1:4], n)
     out: dict = {"span_s": n * h}
     for name in _AVERAGED:
-        a, b = nodes[name], mids[name]
-        out[name] = tuple(h / 6.0 * (np.tensordot(w, f(a), axes=1) + 4.0 * np.sum(f(b), axis=0))
+        a, b = nodes[name], inner[name]
+        out[name] = tuple(h * (np.tensordot(w_end, f(a), axes=1) + np.tensordot(w_in, f(b), axes=1))
                           for f in (lambda x: x, np.square))
     return out
 
@@ -101,7 +108,7 @@ def average(sums: list[dict]) -> dict:
     Parameters
     ----------
     sums
-        Results of :func:`simpson_sums` for consecutive pieces.
+        Results of :func:`step_sums` for consecutive pieces.
 
     Returns
     -------

@@ -138,7 +138,7 @@ _EXPM_CHUNK = 1 << 13  # exponentials per batch: bounds the exponent stack, feed
 # commutator term h²/12 [ΔA, A₀] (A linear in t inside a step, ΔA its change over the step);
 # where that term is large (a stiffness jump inside one table interval, or a stiff set where
 # h‖A‖ ≫ 1) the truncated Magnus series is inaccurate. A step is therefore cut into m equal
-# substeps, m the smallest power of 2 (≥ 2, ≤ MAX_SUBSTEPS) with h‖ΔA‖₁/m² ≤ DELTA_TOL (the
+# substeps, m the smallest power of 2 (≥ 4, ≤ MAX_SUBSTEPS) with h‖ΔA‖₁/m² ≤ DELTA_TOL (the
 # change of A over a substep, times the substep) and ‖h²/12 [ΔA, A₀]‖₁/m³ ≤ COMMUTATOR_TOL.
 # The two tolerances were set on the accuracy cases of tests/test_dynamics_accuracy.py
 # (docs/dynamics.md, "Accuracy"): the first governs the non-stiff classic-19-48 (errors of all
@@ -179,7 +179,8 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
     Returns
     -------
     P : (n_unique, 11, 11) propagators in the scaled state.
-    H : (n_unique, 11, 11) propagators of the first half of each step (to its midpoint).
+    inner : (n_unique, 3, 11, 11) propagators from each step's start to its points 1/4, 1/2
+        and 3/4 (for the summaries' quadrature).
     index : (steps_per_period,) int64, step j of a period uses P[index[j]] (or (n_steps,)).
     info : dict with ``n_exponentials`` and ``max_substeps``.
     """
@@ -193,8 +194,8 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
         # a record shorter than one period: just its own steps (no cycle reuse needed)
         k0, k1 = _end_point_stiffness(model, np.arange(n_steps, dtype=float), dphi)
         first, index = _unique_steps(model, k0, k1)
-        p, half, info = _propagators(system, k0[first], k1[first], h, progress)
-        return p, half, np.ascontiguousarray(index, dtype=np.int64), info
+        p, inner, info = _propagators(system, k0[first], k1[first], h, progress)
+        return p, inner, np.ascontiguousarray(index, dtype=np.int64), info
     # representative of each mesh cycle: the first earlier cycle with the same table segment
     # (including the next node, which the interpolation in the segment's last interval uses)
     seg = model.stiffness.reshape(n_cycles, -1)
@@ -215,8 +216,8 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
     inverse = inverse.reshape(len(reps), per_cycle)
     slot = {r: i for i, r in enumerate(reps)}
     index = inverse[[slot[int(r)] for r in rep]].reshape(-1)
-    p, half, info = _propagators(system, k0[first], k1[first], h, progress)
-    return p, half, np.ascontiguousarray(index, dtype=np.int64), info
+    p, inner, info = _propagators(system, k0[first], k1[first], h, progress)
+    return p, inner, np.ascontiguousarray(index, dtype=np.int64), info
 
 
 def _end_point_stiffness(model: GearDynamicsModel, j: np.ndarray, dphi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -260,7 +261,7 @@ def _matrices(system: ReducedSystem, k: np.ndarray) -> np.ndarray:
 
 
 def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """(m, g) per step by the substep rule: m ≥ 2 equal substeps, the last one of each half
+    """(m, g) per step by the substep rule: m ≥ 4 equal substeps, the last one of each quarter
     cut into g + 1 geometric pieces (g = 0: not cut). Powers of two keep the number of
     distinct schedules small.
 
@@ -284,57 +285,58 @@ def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: flo
     need = np.maximum(np.sqrt(np.maximum(delta / DELTA_TOL, 1.0)),
                       np.maximum(comm / COMMUTATOR_TOL, 1.0) ** (1.0 / 3.0))
     m = np.minimum(2 ** np.ceil(np.log2(need - 1e-9)).astype(np.int64), MAX_SUBSTEPS)
-    m = np.maximum(m, 2)  # ≥ 2: the midpoint is a substep boundary
+    m = np.maximum(m, 4)  # ≥ 4: the quarter points are substep boundaries (Boole's rule)
     lam = system.model.modal.max_abs_eigenvalue
     g = np.ceil(np.log2(np.maximum(lam * h / m, 1.0))).astype(np.int64)
     return m, g
 
 
-def _schedule(m: int, g: int) -> tuple[np.ndarray, int]:
-    """Substep boundaries as fractions of the step, and the position of the midpoint 1/2.
+def _schedule(m: int, g: int) -> tuple[np.ndarray, tuple[int, int, int]]:
+    """Substep boundaries as fractions of the step, and the positions of 1/4, 1/2 and 3/4.
 
-    Each half of the step is cut into m/2 equal substeps, and on a stiff set (g > 0) the
-    last substep of each half is cut in halves g times more, so that both the midpoint and
-    the end state (the summaries integrate with Simpson's rule on the midpoints) are computed
-    from exponentials of A at nearly their own time."""
+    Each quarter of the step is cut into m/4 equal substeps (m ≥ 4), and on a stiff set
+    (g > 0) the last substep of each quarter is cut in halves g times more, so that the
+    states at the quarter points and at the end are computed from exponentials of A at
+    nearly their own time (the summaries integrate each step by Boole's rule on 0, 1/4, 1/2,
+    3/4, 1, :mod:`geardyn.dynamics.integrals`, and need q̈ there)."""
     edges: list[float] = []
-    for lo in (0.0, 0.5):
-        half = m // 2
-        edges += [lo + 0.5 * i / half for i in range(half)]
-        last = 0.5 / half
-        start = lo + 0.5 - last
+    per = m // 4
+    for lo in (0.0, 0.25, 0.5, 0.75):
+        edges += [lo + 0.25 * i / per for i in range(per)]
+        last = 0.25 / per
+        start = lo + 0.25 - last
         edges += [start + last * (1.0 - 0.5**i) for i in range(1, g + 1)]
-        if lo == 0.0:
-            mid = len(edges)
     edges.append(1.0)
-    return np.asarray(edges), mid
+    out = np.asarray(edges)
+    where = tuple(int(np.flatnonzero(out == f)[0]) for f in (0.25, 0.5, 0.75))  # exact binary fractions
+    return out, where
 
 
 def _propagators(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float,
                  progress) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Propagators of steps with end-point stiffness k0 → k1 (linear in between), and of
-    their first halves."""
+    """Propagators of steps with end-point stiffness k0 → k1 (linear in between), and to
+    their points 1/4, 1/2, 3/4."""
     from geardyn.dynamics.solvers._linalg import expm_batch
 
     m, g = substep_counts(system, k0, k1, h)
     w = math.sqrt(3.0) / 12.0
     out = np.empty((k0.size, 11, 11))
-    half = np.empty((k0.size, 11, 11))
+    inner = np.empty((k0.size, 3, 11, 11))
     pairs = np.stack([m, g], axis=1)
     groups = {tuple(int(v) for v in row) for row in pairs} if k0.size else set()
-    total = int(np.sum([(mm + 2 * gg) * int(np.sum((m == mm) & (g == gg))) for mm, gg in groups]))
+    total = int(np.sum([(mm + 4 * gg) * int(np.sum((m == mm) & (g == gg))) for mm, gg in groups]))
     done = 0
     for mm, gg in sorted(groups):
         sel = np.flatnonzero((m == mm) & (g == gg))
-        edges, mid = _schedule(mm, gg)
+        edges, where = _schedule(mm, gg)
         per = edges.size - 1
         for start in range(0, sel.size, max(1, _EXPM_CHUNK // per)):
             part = sel[start:start + max(1, _EXPM_CHUNK // per)]
             dk = (k1[part] - k0[part])[:, None]
             prod = None
             for r, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
-                if r == mid:
-                    half[part] = prod
+                if r in where:
+                    inner[part, where.index(r)] = prod
                 tau = (hi - lo) * h
                 ka = k0[part][:, None] + dk * (lo + (hi - lo) * np.asarray(_GAUSS))[None, :]
                 a1, a2 = _matrices(system, ka[:, 0]), _matrices(system, ka[:, 1])
@@ -345,5 +347,5 @@ def _propagators(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float
             done += part.size * per
             if progress is not None:
                 progress(done / max(total, 1))
-    info = {"n_exponentials": total, "max_substeps": int(np.max(m + 2 * g)) if k0.size else 0}
-    return out, half, info
+    info = {"n_exponentials": total, "max_substeps": int(np.max(m + 4 * g)) if k0.size else 0}
+    return out, inner, info

@@ -40,6 +40,7 @@ from geardyn.errors import SolverError
 __all__ = ["solve_march", "solve_steady"]
 
 _GROUP_BYTES = 64 * 1024**2  # node states held at once while a long march is expanded
+_SUM_CHUNK = 1 << 14  # steps per gather of inner propagators (~47 MB)
 
 
 class _Progress:
@@ -80,19 +81,24 @@ class _Progress:
         self.close()
 
 
-def _sums(system: ReducedSystem, sampling: Sampling, half: np.ndarray, index: np.ndarray, states: np.ndarray,
+def _sums(system: ReducedSystem, sampling: Sampling, inner: np.ndarray, index: np.ndarray, states: np.ndarray,
           t0: float, a: float, ad: float) -> dict:
-    """Simpson sums of the channels over the steps from states[0] (node states 0..N, the
-    steps using P[index[0..N−1]]), with the midpoint states from the half-step propagators."""
-    from geardyn.dynamics.integrals import simpson_sums
+    """Quadrature sums of the channels over the steps from states[0] (node states 0..N, the
+    steps using P[index[0..N−1]]), with the states at each step's points 1/4, 1/2, 3/4 from
+    the inner propagators (in chunks, so no (N, 3, 11, 11) gather is formed)."""
+    from geardyn.dynamics.integrals import step_sums
 
     h = sampling.step
     n = index.size
-    mids = np.einsum("nij,nj->ni", half[index], states[:n])
-    t_nodes = t0 + h * np.arange(n + 1)
-    q, qd = system.join(states[:n + 1], t_nodes, a, ad)
-    qm, qdm = system.join(mids, t0 + h * (np.arange(n) + 0.5), a, ad)
-    return simpson_sums(system.model, sampling.speed, t0, h, q, qd, qm, qdm)
+    pts = np.empty((n, 3, 11))
+    for lo in range(0, n, _SUM_CHUNK):
+        hi = min(n, lo + _SUM_CHUNK)
+        pts[lo:hi] = np.einsum("nkij,nj->nki", inner[index[lo:hi]], states[lo:hi])
+    q, qd = system.join(states[:n + 1], t0 + h * np.arange(n + 1), a, ad)
+    frac = np.array([0.25, 0.5, 0.75])
+    t_in = (t0 + h * (np.arange(n)[:, None] + frac[None, :])).reshape(-1)
+    qi, qdi = system.join(pts.reshape(-1, 11), t_in, a, ad)
+    return step_sums(system.model, sampling.speed, t0, h, q, qd, qi.reshape(n, 3, 6), qdi.reshape(n, 3, 6))
 
 
 @register_solver("march", takes_initial=True, stiff_safe=True, auto_priority=20,
@@ -116,7 +122,7 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
     Returns
     -------
     q, qd : (n_samples, 6) deviation displacements and velocities; info : dict (its
-    ``"sums"`` entry, the Simpson sums of :mod:`geardyn.dynamics.integrals` over every step, is
+    ``"sums"`` entry, the quadrature sums of :mod:`geardyn.dynamics.integrals` over every step, is
     taken out by ``simulate``).
 
     Raises
@@ -134,7 +140,7 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
     with _Progress(progress, "march", 2) as bar:
         # a record shorter than one stiffness period only needs its own steps' propagators
         bar.start("propagators", min(max(n_steps, 1), period) * sampling.step)
-        p, half, index, pinfo = step_propagators(system, sampling, n_steps=max(n_steps, 1),
+        p, inner, index, pinfo = step_propagators(system, sampling, n_steps=max(n_steps, 1),
                                                  progress=bar.fraction)
         bar.start("stepping", sampling.duration)
         sums = []
@@ -142,9 +148,9 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
             nodes = prefix_states(p, index[:n_steps], x)
             out = nodes[::sps]
             if n_steps:
-                sums.append(_sums(system, sampling, half, index[:n_steps], nodes, 0.0, a, ad))
+                sums.append(_sums(system, sampling, inner, index[:n_steps], nodes, 0.0, a, ad))
         else:
-            out = _march_periods(system, sampling, p, half, index, x, n_steps, (a, ad), sums, bar)
+            out = _march_periods(system, sampling, p, inner, index, x, n_steps, (a, ad), sums, bar)
         bar.fraction(1.0)
     if not np.all(np.isfinite(out)):
         raise SolverError("march produced non-finite states (a parametrically unstable or badly scaled set)")
@@ -156,9 +162,9 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
     return q, qd, info
 
 
-def _march_periods(system, sampling, p, half, index, x, n_steps, rigid, sums, bar) -> np.ndarray:
+def _march_periods(system, sampling, p, inner, index, x, n_steps, rigid, sums, bar) -> np.ndarray:
     """Output states of a march over several periods of the propagator sequence; appends
-    the Simpson sums of each period to ``sums``.
+    the quadrature sums of each period to ``sums``.
 
     The period starts follow from the monodromy matrix in sequence (one mat-vec per period);
     then all periods are expanded side by side, a group of them per call, so the work is a
@@ -183,7 +189,7 @@ def _march_periods(system, sampling, p, half, index, x, n_steps, rigid, sums, ba
             hi = min(n_steps, lo + period)
             states = block[:hi - lo + 1, :, i - g0]
             out[lo // sps:hi // sps + 1] = states[::sps]  # period is a whole number of samples
-            sums.append(_sums(system, sampling, half, index[:hi - lo], states, lo * sampling.step, a, ad))
+            sums.append(_sums(system, sampling, inner, index[:hi - lo], states, lo * sampling.step, a, ad))
         bar.fraction(g1 / n_periods)
     return out
 
@@ -214,7 +220,7 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     Returns
     -------
     q, qd : (samples_per_period, 6) one period of the steady state; info : dict (its
-    ``"sums"`` entry, the Simpson sums over every step of the period, is taken out by
+    ``"sums"`` entry, the quadrature sums over every step of the period, is taken out by
     ``simulate``).
 
     Raises
@@ -230,7 +236,7 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     period = sampling.period_time
     with _Progress(progress, "steady", 3) as bar:
         bar.start("propagators", period)
-        p, half, index, pinfo = step_propagators(system, sampling, progress=bar.fraction)
+        p, inner, index, pinfo = step_propagators(system, sampling, progress=bar.fraction)
         bar.start("monodromy", period)
         phi = chain_product(p, index)
         mono, g = phi[:10, :10], phi[:10, 10]
@@ -251,6 +257,6 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     time = np.arange(sp) / sampling.fs
     q, qd = system.join(out, time, 0.0, 0.0)
     # one period only: the caller tiles it (and what it derives from it) to the record
-    sums = [_sums(system, sampling, half, index, nodes, 0.0, 0.0, 0.0)]
+    sums = [_sums(system, sampling, inner, index, nodes, 0.0, 0.0, 0.0)]
     return q, qd, {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
                    "steps": int(sampling.steps_per_period), **pinfo, "sums": sums}
