@@ -197,6 +197,8 @@ _UNITS: dict[str, str | None] = {
     "mesh_damping_ratio": "",
     "mesh_damping_proportional": None,
 }
+# keys of [dynamics] read by other stages: backlash (geardyn.dynamics.nonlinear.backlash_from_mapping)
+_OTHER_STAGES = frozenset({"backlash"})
 # shorthands that set the pinion and gear (input and output) values together
 _SHORTHANDS = {
     "bearing_stiffness": ("pinion_bearing_stiffness", "gear_bearing_stiffness"),
@@ -222,12 +224,14 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     """
     if not isinstance(table, Mapping) or not table:
         raise ConfigError(f"[{where}] table is missing or empty; it needs the 6-DOF model's parameters")
-    allowed = set(_UNITS) | set(_SHORTHANDS)
+    allowed = set(_UNITS) | set(_SHORTHANDS) | _OTHER_STAGES
     unknown = sorted(set(table) - allowed)
     if unknown:
         raise ConfigError(f"[{where}] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
     expanded: dict[str, Any] = {}
     for key, value in table.items():
+        if key in _OTHER_STAGES:
+            continue
         for target in _SHORTHANDS.get(key, (key,)):
             if target in expanded:
                 raise ConfigError(f"[{where}] sets {target} twice (directly and through a shorthand)")

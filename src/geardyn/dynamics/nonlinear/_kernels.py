@@ -1,0 +1,175 @@
+"""Compiled stepping loop of the piecewise-linear (backlash) fast path (numba, cached).
+
+One step is the mat-vec of the current contact state's Magnus propagator, as in
+:func:`geardyn.dynamics.solvers._kernels.march_chunk` (the same loop, so that without a
+switch the states are the linear march's to the bit). When the step ends in another
+contact state, the switch instant inside the step is found by a safeguarded Newton
+iteration on δ(τ) = p_rᵀ z(τ), each iterate propagated exactly on the linear piece by a
+Magnus-4 exponential of the partial step; the step is then finished from the switch in the
+new state (several switches per step are followed in turn).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from geardyn.dynamics.solvers._kernels import expm_batch
+
+DRIVE, SEPARATED, COAST = 0, 1, 2
+G1 = 0.5 - np.sqrt(3.0) / 6.0
+G2 = 0.5 + np.sqrt(3.0) / 6.0
+MAX_SWITCHES_PER_STEP = 32  # a grazing orbit could otherwise chatter forever inside a step
+
+
+@numba.njit(cache=True)
+def _classify(d, backlash):  # pragma: no cover - compiled
+    if d >= 0.0:
+        return DRIVE
+    if backlash == 0.0 or d <= -backlash:
+        return COAST
+    return SEPARATED
+
+
+@numba.njit(cache=True)
+def _matvec(a, x, out):  # pragma: no cover - compiled
+    n = x.shape[0]
+    for i in range(n):
+        s = 0.0
+        for k in range(n):
+            s += a[i, k] * x[k]
+        out[i] = s
+
+
+@numba.njit(cache=True)
+def _dot5(pr, x, start):  # pragma: no cover - compiled
+    s = 0.0
+    for i in range(5):
+        s += pr[i] * x[start + i]
+    return s
+
+
+@numba.njit(cache=True)
+def _partial(state, a_s, ak, a_c, kq, cq, ph, h, sigma, tau, x, out):  # pragma: no cover - compiled
+    """out = exp(Ω) x for the sub-step [σ, σ+τ] of step phase ``ph`` in ``state``.
+
+    k and c are linear inside a step (the grid holds the table's nodes), so their values at
+    the sub-step's Gauss points follow from the step's two Gauss-point values.
+    """
+    n = a_s.shape[0]
+    omega = np.empty((1, n, n))
+    if state == SEPARATED:
+        for i in range(n):
+            for j in range(n):
+                omega[0, i, j] = tau * a_s[i, j]
+    else:
+        u1 = (sigma + G1 * tau) / h
+        u2 = (sigma + G2 * tau) / h
+        k0, k1 = kq[state, ph, 0], kq[state, ph, 1]
+        c0, c1 = cq[state, ph, 0], cq[state, ph, 1]
+        w1 = (u1 - G1) / (G2 - G1)
+        w2 = (u2 - G1) / (G2 - G1)
+        ka, kb = k0 + (k1 - k0) * w1, k0 + (k1 - k0) * w2
+        ca, cb = c0 + (c1 - c0) * w1, c0 + (c1 - c0) * w2
+        a1 = a_s + ka * ak[state] + ca * a_c
+        a2 = a_s + kb * ak[state] + cb * a_c
+        w = np.sqrt(3.0) / 12.0 * tau * tau
+        omega[0] = 0.5 * tau * (a1 + a2) + w * (a2 @ a1 - a1 @ a2)
+    e = expm_batch(omega)
+    _matvec(e[0], x, out)
+
+
+@numba.njit(cache=True)
+def piecewise_chunk(P, idx, kq, cq, a_s, ak, a_c, pr, w0, h, backlash, tol, x, state, j0, n_out, stride,
+                    out, ev_t, ev_to, counts):  # pragma: no cover - compiled
+    """March n_out output states, ``stride`` steps apart, from ``x`` at global step j0.
+
+    P : (m, 11, 11) propagators of all states; idx : (3, period) the propagator of each
+    state at each step phase; kq, cq : (3, period, 2) Gauss-point k and c per state and
+    phase (zeros when separated); ak : (3, 11, 11) the stiffness part of each state (the
+    coast one carries the backlash offset); tol : switch-time tolerance, s.
+    ev_t, ev_to : event buffer (switch time in s, state entered); counts[0] events seen,
+    counts[1] steps that hit MAX_SWITCHES_PER_STEP, counts[2] exponentials computed.
+    Returns (global step reached, contact state).
+    """
+    n = x.shape[0]
+    period = idx.shape[1]
+    y = np.empty(n)
+    xt = np.empty(n)
+    xhi = np.empty(n)
+    j = j0
+    for m in range(n_out):
+        for i in range(n):
+            out[m, i] = x[i]
+        for _ in range(stride):
+            ph = j % period
+            sigma = 0.0
+            n_sw = 0
+            while True:
+                rem = h - sigma
+                if sigma == 0.0:
+                    _matvec(P[idx[state, ph]], x, y)
+                else:
+                    _partial(state, a_s, ak, a_c, kq, cq, ph, h, sigma, rem, x, y)
+                    counts[2] += 1
+                d1 = _dot5(pr, y, 0)
+                s1 = _classify(d1, backlash)
+                if s1 == state or n_sw >= MAX_SWITCHES_PER_STEP:
+                    if n_sw >= MAX_SWITCHES_PER_STEP:
+                        counts[1] += 1
+                        state = s1
+                    for i in range(n):
+                        x[i] = y[i]
+                    break
+                # the adjacent state towards d1, and the boundary level between them
+                if state == DRIVE:
+                    new, level = (SEPARATED if backlash > 0.0 else COAST), 0.0
+                elif state == COAST:
+                    new, level = (SEPARATED if backlash > 0.0 else DRIVE), -backlash
+                elif d1 >= 0.0:
+                    new, level = DRIVE, 0.0
+                else:
+                    new, level = COAST, -backlash
+                g0 = _dot5(pr, x, 0) - level
+                g1 = d1 - level
+                lo, hi = 0.0, rem
+                for i in range(n):
+                    xhi[i] = y[i]
+                tau = rem * g0 / (g0 - g1) if g0 != g1 else 0.5 * rem
+                if not (lo < tau < hi):
+                    tau = 0.5 * rem
+                for _it in range(100):
+                    _partial(state, a_s, ak, a_c, kq, cq, ph, h, sigma, tau, x, xt)
+                    counts[2] += 1
+                    gt = _dot5(pr, xt, 0) - level
+                    old = _classify(gt + level, backlash) == state
+                    if old:
+                        lo = tau
+                    else:
+                        hi = tau
+                        for i in range(n):
+                            xhi[i] = xt[i]
+                    if hi - lo <= tol:
+                        break
+                    gd = w0 * _dot5(pr, xt, 5)
+                    tn = tau - gt / gd if gd != 0.0 else 0.5 * (lo + hi)
+                    if abs(tn - tau) < 0.5 * tol:
+                        # Newton has converged: probe just across the root so the bracket closes
+                        tn = tn + 0.5 * tol if old else tn - 0.5 * tol
+                    if not (lo < tn < hi):
+                        tn = 0.5 * (lo + hi)
+                    tau = tn
+                sigma += hi
+                for i in range(n):
+                    x[i] = xhi[i]
+                k = counts[0]
+                if k < ev_t.shape[0]:
+                    ev_t[k] = j * h + sigma
+                    ev_to[k] = new
+                counts[0] = k + 1
+                state = new
+                n_sw += 1
+                if sigma >= h:
+                    break
+            j += 1
+    return j, state

@@ -1,0 +1,177 @@
+"""Backlash and contact loss: the contact law, the event-located reference, the fast path."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from conftest import rpm
+from geardyn.dynamics import GearDynamicsModel, from_mapping
+from geardyn.dynamics.build import model_from_config
+from geardyn.dynamics.nonlinear import (
+    COAST, DRIVE, SEPARATED, ContactModel, backlash_from_mapping, coast_shift, coast_stiffness, contact_state,
+    geometric_backlash, mesh_force, solve_events, solve_piecewise,
+)
+from geardyn.dynamics.sampling import choose_sampling
+from geardyn.dynamics.solvers.exponential import solve_march
+from geardyn.dynamics.solvers.reference import solve_scipy
+from geardyn.errors import ConfigError, ParameterError
+from geardyn.geometry import GearPair
+from geardyn.presets import load_preset
+
+
+@pytest.fixture(scope="module")
+def classic():
+    cfg = load_preset("classic-19-48")
+    return cfg, model_from_config(cfg)
+
+
+def grid(model, speed_rpm, duration, substeps=1):
+    return choose_sampling(speed=rpm(speed_rpm), duration=duration, n_teeth_pinion=model.n_teeth_pinion,
+                           table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
+                           max_natural_frequency=float(model.modal.natural_frequencies[-1]), substeps=substeps)
+
+
+def kicked(model, pinion_rate):
+    """The static deflection at k(0) with a pinion velocity kick (rad/s): a rattling transient."""
+    q0 = model.static_deflection(float(model.mesh_stiffness_at(0.0)))
+    qd0 = np.zeros(6)
+    qd0[2] = pinion_rate
+    return q0, qd0
+
+
+def test_contact_law():
+    d = np.array([2e-6, 0.0, -1e-6, -5e-6, -6e-6])
+    assert contact_state(d, 5e-6).tolist() == [DRIVE, DRIVE, SEPARATED, COAST, COAST]
+    assert contact_state(d, 0.0).tolist() == [DRIVE, DRIVE, COAST, COAST, COAST]
+    f = mesh_force(d, 0.1, 2e8, 3e8, 1e3, 5e-6)
+    np.testing.assert_allclose(f, [2e8 * 2e-6 + 100, 100, 0.0, 100, 3e8 * -1e-6 + 100])
+
+
+def test_coast_table_is_the_reflected_drive_table(classic):
+    cfg, model = classic
+    pair = cfg.pair
+    shift = coast_shift(pair)
+    # standard teeth at the standard centre distance: the gear space is half a pitch wide
+    phi0 = (pair.pitch_point - pair.contact_start) / pair.pinion.base_radius
+    assert shift == pytest.approx(2 * phi0 + math.pi / pair.pinion.n_teeth, rel=1e-12)
+    kc = coast_stiffness(model.stiffness, model.stiffness_period, shift)
+    n = kc.size
+    m = round(shift / model.stiffness_period * n)
+    j = np.arange(n)
+    np.testing.assert_array_equal(kc, model.stiffness[(m - j) % n])
+    # a reflection: the same values, the single-contact plateau traversed backwards
+    np.testing.assert_array_equal(np.sort(kc), np.sort(model.stiffness))
+
+
+def test_geometric_backlash():
+    cfg = load_preset("classic-19-48")
+    assert geometric_backlash(cfg.pair) == 0.0  # tight mesh
+    da = 0.1e-3
+    wider = GearPair(cfg.pair.pinion, cfg.pair.gear, centre_distance=cfg.pair.tight_mesh_distance + da)
+    # ISO 21771 / textbook: the normal backlash of a centre-distance increase is about 2 Δa sin α_w
+    assert geometric_backlash(wider) == pytest.approx(2 * da * math.sin(wider.operating_pressure_angle), rel=0.02)
+
+
+def test_backlash_from_mapping():
+    assert backlash_from_mapping({}) == 0.0
+    assert backlash_from_mapping({"backlash": "50 um"}) == pytest.approx(50e-6)
+    with pytest.raises(ConfigError):
+        backlash_from_mapping({"backlash": "50 s"})
+    with pytest.raises(ParameterError):
+        backlash_from_mapping({"backlash": "-1 um"})
+    with pytest.raises(ParameterError):
+        ContactModel(load_model(), -1e-6)
+
+
+def load_model():
+    cfg = load_preset("classic-19-48")
+    return model_from_config(cfg)
+
+
+def test_linear_limit_is_the_linear_model_exactly(classic):
+    """b = 0 and δ > 0 throughout: the fast path is the linear march to the bit, and the event
+    reference repeats solve_scipy's arithmetic (same chunks, no switch)."""
+    _, model = classic
+    contact = ContactModel(model, 0.0)
+    s = grid(model, 1500, 0.01)
+    q1, qd1, info = solve_piecewise(contact, s)
+    q2, qd2, _ = solve_march(model, s)
+    assert info["n_switches"] == 0 and np.min(q1 @ model.mesh_vector) > 0
+    np.testing.assert_array_equal(q1, q2)
+    np.testing.assert_array_equal(qd1, qd2)
+    q3, qd3, info3 = solve_events(contact, s, method="RK45", rtol=1e-7)
+    q4, qd4, _ = solve_scipy(model, s, method="RK45", rtol=1e-7)
+    assert info3["events_s"].size == 0
+    np.testing.assert_array_equal(q3, q4)
+    np.testing.assert_array_equal(qd3, qd4)
+
+
+@pytest.mark.parametrize("backlash, rate, kinds", [
+    (10e-6, -6.0, {SEPARATED, DRIVE}),  # single-sided: the drive flanks separate and re-impact
+    (1e-6, -8.0, {SEPARATED, COAST, DRIVE}),  # double-sided: the coast flanks are hit too
+])
+def test_fast_path_agrees_with_event_reference(classic, backlash, rate, kinds):
+    """Piecewise runs: the event-located reference (DOP853, rtol 1e-11) and the fast path with
+    2 substeps agree to <= 1e-6 of the DTE range. The budget: Magnus-4 on the default grid is
+    accurate to ~6e-6 of the DTE here (measured: 6.3e-6 at 1 substep, 4.0e-7 at 2, 3.5e-8 at 4,
+    the 16x of fourth order), the reference to ~1e-8; switch instants to 1e-10 of a step."""
+    cfg, model = classic
+    contact = ContactModel.from_config(cfg, model, backlash=backlash)
+    s = grid(model, 3000, 0.003, substeps=2)
+    init = kicked(model, rate)
+    qr, qdr, ir = solve_events(contact, s, initial=init, rtol=1e-11)
+    q, qd, info = solve_piecewise(contact, s, initial=init)
+    assert set(ir["events_to"].tolist()) == kinds
+    assert info["events_to"].tolist() == ir["events_to"].tolist()
+    # switch instants agree to far below a step (1/fs = 1.3e-5 s here)
+    np.testing.assert_allclose(info["events_s"], ir["events_s"], rtol=0, atol=1e-6 * s.step)
+    p = model.mesh_vector
+    dr, d = qr @ p, q @ p
+    assert np.max(np.abs(d - dr)) <= 1e-6 * np.ptp(dr)
+    assert np.max(np.abs(qd @ p - qdr @ p)) <= 1e-6 * np.ptp(qdr @ p)
+
+
+def energy(contact, q, qd, t, speed):
+    """Mechanical energy of the undamped model: kinetic + structure + mesh potential − work of f."""
+    model = contact.model
+    kin = 0.5 * np.einsum("ij,j,ij->i", qd, np.diag(model.mass_matrix), qd)
+    struct = 0.5 * np.einsum("ij,jk,ik->i", q, model.structural_stiffness, q)
+    d = q @ model.mesh_vector
+    k = model.mesh_stiffness_at(speed * t)
+    kc = contact.coast_stiffness_at(speed * t)
+    mesh = np.where(d >= 0, 0.5 * k * d**2, np.where(d <= -contact.backlash, 0.5 * kc * (d + contact.backlash)**2, 0))
+    return kin + struct + mesh - q @ model.forcing
+
+
+def test_energy_is_conserved_through_impacts(classic):
+    """Undamped, constant mesh stiffness: the contact law is conservative (potential ½k δ² in
+    drive contact, 0 in the gap, ½k (δ + 2b)² in coast contact), so energy is conserved through
+    every impact. Tolerance: both solvers are accurate to ~1e-7 of the state here."""
+    cfg, model = classic
+    p = dataclasses.replace(model.params, pinion_bearing_damping=0.0, gear_bearing_damping=0.0,
+                            input_coupling_damping=0.0, output_coupling_damping=0.0, mesh_damping=0.0,
+                            mesh_damping_ratio=None)
+    flat = dataclasses.replace(model, params=p, stiffness=np.full(model.stiffness.size, model.mean_stiffness))
+    contact = ContactModel(flat, 2e-6)
+    s = grid(flat, 3000, 0.003, substeps=2)
+    init = kicked(flat, -8.0)
+    t = np.arange(s.n_samples) / s.fs
+    for solver in (solve_piecewise, solve_events):
+        q, qd, info = solver(contact, s, initial=init)
+        assert len(info["events_s"]) >= 4
+        e = energy(contact, q, qd, t, s.speed)
+        scale = 0.5 * flat.params.pinion_inertia * 8.0**2  # the kick's kinetic energy, J
+        assert np.max(np.abs(e - e[0])) <= 1e-6 * scale
+
+
+def test_classic_preset_backlash_key():
+    cfg = load_preset("classic-19-48")
+    table = dict(cfg.table("dynamics"))
+    table["backlash"] = "50 um"
+    params = from_mapping(table)  # the key is known to the [dynamics] parser
+    assert isinstance(params, type(from_mapping(cfg.table("dynamics"))))
+    assert isinstance(load_model(), GearDynamicsModel)
