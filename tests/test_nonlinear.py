@@ -175,3 +175,79 @@ def test_classic_preset_backlash_key():
     params = from_mapping(table)  # the key is known to the [dynamics] parser
     assert isinstance(params, type(from_mapping(cfg.table("dynamics"))))
     assert isinstance(load_model(), GearDynamicsModel)
+
+
+# --- periodic solutions and sweeps: Kahraman & Singh's oscillator as a special case ---------
+
+@pytest.fixture(scope="module")
+def ks():
+    from geardyn.dynamics.nonlinear.kahraman_singh import kahraman_singh_model
+
+    return kahraman_singh_model(zeta=0.05, alpha=0.2, mean_load=0.1)
+
+
+def ks_speeds(contact, ratios):
+    m = contact.model
+    return np.asarray(ratios) * math.sqrt(m.mean_stiffness / m.equivalent_mass) / m.n_teeth_pinion
+
+
+def test_ks_sweep_softening_jumps_and_regimes(ks):
+    """Kahraman & Singh (1990): with backlash the primary resonance softens; the sweep up stays
+    on the no-impact branch past the sweep down's jump and jumps up below Ω = 1, the sweep down
+    follows the single-sided impacting branch to a lower jump-down; all orbits are periodic and
+    stable (|μ| < 1 by shooting)."""
+    from geardyn.dynamics.nonlinear.frequency_response import frequency_response
+    from geardyn.dynamics.nonlinear.kahraman_singh import ks_frequency_ratio
+
+    ratios = np.round(np.arange(0.66, 0.97, 0.03), 2)
+    fr = frequency_response(ks, ks_speeds(ks, ratios), direction="both")
+    assert len(fr.bands) == 1
+    up = float(ks_frequency_ratio(ks, fr.jump_up_rpm[0] * math.pi / 30))
+    down = float(ks_frequency_ratio(ks, fr.jump_down_rpm[0] * math.pi / 30))
+    assert down < up < 1.0  # softening: the band lies left of the linear resonance
+    for r, ratio in zip(fr.up, ratios):
+        assert r.kind == "periodic" and r.stable
+        assert r.regime == ("no impact" if ratio < up else "single-sided")
+    in_band = [r for r, ratio in zip(fr.down, ratios) if down < ratio < up]
+    assert in_band and all(r.regime == "single-sided" and r.contact_loss_fraction > 0 for r in in_band)
+    # the upper branch is the larger response: impacts raise the DTE amplitude several-fold
+    i = int(np.searchsorted(ratios, 0.5 * (up + down)))
+    assert fr.down[i].dte_amplitude_m > 2 * fr.up[i].dte_amplitude_m
+
+
+def test_ks_orbit_matches_the_scalar_oscillator(ks):
+    """The 6-DOF special case against the scalar equation m_e δ̈ + c δ̇ + k(t) g(δ) = F_m
+    integrated directly (scipy, events at the switches): on the impacting branch the periodic
+    orbit's DTE agrees to 0.5 % of its range. The budget: the bearings' series compliance and
+    the quasi-static couplings shift the mesh frequency by ~1e-4 relative, which near the jump
+    changes the amplitude by a few 1e-3."""
+    from scipy.integrate import solve_ivp
+
+    from geardyn.dynamics.nonlinear.frequency_response import response_at, speed_sampling
+    from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
+
+    model = ks.model
+    # the upper branch by continuation down from Ω = 0.92, where it is the only response
+    x = None
+    for speed in ks_speeds(ks, [0.92, 0.86, 0.8]):
+        r, x, search = response_at(ks, float(speed), x)
+    x_orbit = x
+    system = PiecewiseSystem(ks, speed_sampling(model, speed))
+    assert search.kind == "periodic" and search.stable and r.regime == "single-sided"
+    pr, w0 = system.drive.mesh_vector, system.drive.omega0
+    d0, dd0 = float(pr @ x_orbit[:5]), float(w0 * pr @ x_orbit[5:10])
+    m_e, c, f_m = model.equivalent_mass, model.mean_mesh_damping, model.params.input_torque / model.pinion_base_radius
+
+    def rhs(t, y):
+        k = model.mesh_stiffness_scalar(speed * t)
+        g = y[0] if y[0] >= 0 else (y[0] + ks.backlash if y[0] <= -ks.backlash else 0.0)
+        damp = c * y[1] if (y[0] >= 0 or y[0] <= -ks.backlash) else 0.0
+        return [y[1], (f_m - k * g - damp) / m_e]
+
+    period = model.stiffness_period / speed
+    t_eval = np.linspace(0, 30 * period, 30 * 400 + 1)
+    sol = solve_ivp(rhs, (0, t_eval[-1]), [d0, dd0], method="DOP853", rtol=1e-10, atol=1e-16,
+                    t_eval=t_eval, max_step=period / 400)
+    last = sol.y[0][-401:]  # the last period, after 29 periods of settling
+    assert 0.5 * np.ptp(last) == pytest.approx(r.dte_amplitude_m, rel=5e-3)
+    assert np.min(last) == pytest.approx(r.dte_min_m, abs=5e-3 * np.ptp(last))

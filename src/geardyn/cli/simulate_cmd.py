@@ -15,6 +15,7 @@ from geardyn.cli import common
 from geardyn.errors import ConfigError
 
 _SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
+_BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
 
 
 
@@ -29,7 +30,10 @@ def register(sub) -> None:
     common.add_source_arguments(p)
     p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
     p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
-    p.add_argument("--solver", choices=_SOLVERS, default="auto",
+    p.add_argument("--backlash", metavar="L", default=None,
+                   help='total play along the line of action, e.g. "50um": contact loss and impacts (default: the '
+                   "preset's [dynamics] backlash; without one, the linear model)")
+    p.add_argument("--solver", choices=_SOLVERS + _BACKLASH_SOLVERS, default="auto",
                    help="auto (periodic steady state; scipy-radau with --stiffness-angle simulated), "
                    "steady, march (transient from the static deflection), scipy-rk45, scipy-radau (references)")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
@@ -82,6 +86,29 @@ def _speed(text: str) -> float:
     return _quantity(text, "rad/s", "rpm", "--rpm")
 
 
+def _contact_model(args, config, model, faults):
+    """The backlash model when --backlash is given or the config has [dynamics] backlash, else None."""
+    from geardyn.dynamics.nonlinear import ContactModel, backlash_from_mapping
+
+    if args.backlash is not None:
+        from geardyn.units import to_si
+
+        backlash = to_si(args.backlash, "m", name="--backlash")
+        if not (backlash >= 0):
+            raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
+    elif "backlash" in (config.table("dynamics") or {}):
+        backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
+    else:
+        if args.solver in _BACKLASH_SOLVERS:
+            raise ConfigError(f"--solver {args.solver} is a solver of the backlash model: give --backlash")
+        return None
+    if args.solver not in ("auto",) + _BACKLASH_SOLVERS:
+        raise ConfigError(f"--solver {args.solver} is linear; with backlash use auto, piecewise or scipy-events")
+    if args.stiffness_angle != "nominal":
+        raise ConfigError("--stiffness-angle simulated is not available with backlash (k is read at the nominal angle)")
+    return ContactModel.from_config(config, model, backlash=backlash, faults=faults)
+
+
 def run(args) -> int:
     from geardyn.dynamics import simulate
     from geardyn.dynamics.build import model_from_config
@@ -110,9 +137,17 @@ def run(args) -> int:
     model = model_from_config(config, stiffness=table, description=description)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
-    result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
-                      stiffness_angle=args.stiffness_angle,
-                      progress=progress)
+    contact = _contact_model(args, config, model, faults)
+    if contact is not None:
+        from geardyn.dynamics.nonlinear.run import simulate_backlash
+
+        result = simulate_backlash(contact, speed=speed, duration=duration,
+                                   solver="piecewise" if args.solver == "auto" else args.solver,
+                                   fs_factor=args.fs_factor, progress=progress)
+    else:
+        result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
+                          stiffness_angle=args.stiffness_angle,
+                          progress=progress)
     summary = {
         "source": name,
         "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
@@ -162,6 +197,10 @@ def run(args) -> int:
     print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um (mean {summary['mean_dte_m'] * 1e6:.4g} um); "
           f"mesh force max {summary['max_mesh_force_N']:.5g} N, min {summary['min_mesh_force_N']:.5g} N")
     print(f"  pinion lateral acceleration rms {summary['rms_acc_y1_m_per_s2']:.4g} m/s^2")
+    if "backlash_m" in summary:
+        print(f"  backlash {summary['backlash_m'] * 1e6:.4g} um: {summary['impact_regime']}, contact lost "
+              f"{summary['contact_loss_fraction'] * 100:.3g} % of the time, {summary['impacts_per_rev']:.4g} "
+              f"impacts/rev; static TE rms {summary['rms_static_te_m'] * 1e6:.4g} um")
     if args.out is not None:
         print(f"  wrote {args.out}")
     if args.plot is not None:

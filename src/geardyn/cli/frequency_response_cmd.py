@@ -1,0 +1,129 @@
+"""``geardyn frequency-response``: speed sweeps of the backlash model, up and down.
+
+All input is validated, and the output paths checked, before anything is computed.
+"""
+
+from __future__ import annotations
+
+import time
+
+from geardyn.cli import common
+from geardyn.errors import ConfigError
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "frequency-response",
+        help="speed sweeps with backlash: jumps, hysteresis, impact regimes",
+        description="Sweep the pinion speed up and/or down, continuing each steady response from the last, "
+        "with backlash (contact loss and impacts). Reports per speed the DTE amplitude, the impact regime, "
+        "periodicity (Floquet multipliers by shooting) and the jump-up / jump-down speeds.",
+    )
+    common.add_source_arguments(p)
+    p.add_argument("--rpm-range", required=True, metavar="A:B:STEP", help="speeds in rpm, e.g. 500:6000:50")
+    p.add_argument("--direction", choices=("up", "down", "both"), default="both", help="sweep direction (default both)")
+    p.add_argument("--backlash", metavar="L", default=None,
+                   help='total play along the line of action, e.g. "50um" (default: the preset\'s [dynamics] '
+                   "backlash, else 0), plus any geometric play")
+    p.add_argument("--torque", metavar="T", default=None, help='input torque, e.g. "5 N m" (default: the preset\'s)')
+    p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
+                   help="sampling rate >= F x the highest natural frequency (default 10)")
+    p.add_argument("--out", metavar="DIR", help="write up.csv, down.csv and summary.json into DIR")
+    p.add_argument("--plot", metavar="FILE", help="write the response figure (.png, .pdf or .svg)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    common.add_fault_arguments(p)
+    p.set_defaults(func=run)
+
+
+def parse_rpm_range(text: str):
+    """``A:B:STEP`` (rpm) → the speeds A, A+STEP, ... ≤ B in rpm (a list of floats)."""
+    parts = text.split(":")
+    try:
+        a, b, step = (float(x) for x in parts)
+    except ValueError:
+        raise ConfigError(f"--rpm-range {text!r} must be A:B:STEP in rpm, e.g. 500:6000:50") from None
+    if not (0 < a < b and step > 0) or (b - a) / step > 100_000:
+        raise ConfigError(f"--rpm-range {text!r} needs 0 < A < B and 0 < STEP (at most 100000 speeds)")
+    n = int((b - a) / step + 1e-9) + 1
+    if n < 2:
+        raise ConfigError(f"--rpm-range {text!r} gives fewer than 2 speeds")
+    return [a + i * step for i in range(n)]
+
+
+def run(args) -> int:
+    import dataclasses
+    import math
+    import sys
+
+    import numpy as np
+
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.dynamics.nonlinear import ContactModel
+    from geardyn.dynamics.nonlinear.frequency_response import frequency_response, save_frequency_response
+    from geardyn.io import check_writable
+    from geardyn.units import to_si
+
+    t0 = time.perf_counter()
+    rpm = parse_rpm_range(args.rpm_range)
+    backlash = None if args.backlash is None else to_si(args.backlash, "m", name="--backlash")
+    if backlash is not None and not (backlash >= 0):
+        raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
+    torque = None if args.torque is None else to_si(args.torque, "N*m", name="--torque")
+    if args.out is not None:
+        from pathlib import Path
+
+        if Path(args.out).exists() and not Path(args.out).is_dir():
+            raise ConfigError(f"--out {args.out!r} must be a folder")
+        if Path(args.out).is_dir():
+            check_writable(Path(args.out) / "summary.json")
+        elif not Path(args.out).resolve().parent.is_dir():
+            raise ConfigError(f"--out {args.out!r}: its parent folder does not exist")
+    common.check_plot_path(args.plot)
+    config, name = common.load_source(args)
+    faults = common.faults_from_args(args, config)
+    model = model_from_config(config, faults=faults)
+    if torque is not None:
+        model = dataclasses.replace(model, params=dataclasses.replace(model.params, input_torque=torque))
+    contact = ContactModel.from_config(config, model, backlash=backlash, faults=faults)
+    progress = (not args.json) and sys.stderr.isatty()
+    fr = frequency_response(contact, np.asarray(rpm) * math.pi / 30, direction=args.direction,
+                            fs_factor=args.fs_factor, progress=progress)
+    out = {"source": name, "rpm_range": args.rpm_range, "direction": args.direction,
+           "input_torque_N_m": model.params.input_torque, "k_mean_N_per_m": model.mean_stiffness,
+           "n_faults": len(faults), **fr.to_dict()}
+    if args.out is not None:
+        out["files"] = save_frequency_response(fr, args.out)
+    if args.plot is not None:
+        from geardyn.io import atomic_path
+        from geardyn.report.plot_nonlinear import plot_frequency_response
+
+        fig = plot_frequency_response(fr)
+        with atomic_path(args.plot) as tmp:
+            common.save_figure(fig, tmp, args.plot)
+        out["plot"] = str(args.plot)
+    out["total_time_s"] = time.perf_counter() - t0
+    if args.json:
+        common.print_json(out)
+        return 0
+    print(f"geardyn frequency-response: {name}, {len(rpm)} speeds {rpm[0]:g}-{rpm[-1]:g} rpm, "
+          f"backlash {contact.backlash * 1e6:.4g} um, torque {model.params.input_torque:.4g} N m, "
+          f"{args.direction} in {fr.wall_time_s:.3g} s")
+    for label, rows in (("up", fr.up), ("down", fr.down)):
+        if not rows:
+            continue
+        regimes = fr.regimes(label)
+        text = "; ".join(f"{k}: {len(v)} speeds ({min(v):g}-{max(v):g} rpm)" for k, v in regimes.items() if v)
+        print(f"  sweep {label}: {text}")
+    if fr.bands:
+        for (lo, hi), ju, jd in zip(fr.bands, fr.jump_up_rpm, fr.jump_down_rpm):
+            print(f"  hysteresis {lo:g}-{hi:g} rpm: jump up at {ju:.6g} rpm, jump down at {jd:.6g} rpm")
+    else:
+        print("  no hysteresis: the sweeps up and down agree at every speed")
+    for note in fr.notes[:10]:
+        print(f"  note: {note}")
+    if len(fr.notes) > 10:
+        print(f"  ... {len(fr.notes) - 10} more notes (see --json)")
+    for key in ("files", "plot"):
+        if key in out:
+            print(f"  wrote {out[key]}")
+    return 0

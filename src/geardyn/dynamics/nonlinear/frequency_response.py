@@ -1,0 +1,392 @@
+"""Frequency-response sweeps of the backlash model: continuation up and down in speed.
+
+Each speed continues from the previous speed's response (the periodic orbit when one was
+found, else the last state), so that a sweep follows one branch of solutions as far as it
+exists: with contact loss the primary resonance softens (bends to lower speeds), the
+upper (impacting) and lower (no-impact) branches coexist over a band of speeds, and the
+sweep up jumps up at the upper end of the band while the sweep down jumps down at its
+lower end (Kahraman & Singh 1990). Per speed it reports the response kind (periodic,
+sub-harmonic of order m, aperiodic; :mod:`~geardyn.dynamics.nonlinear.shooting`), the
+Floquet radius, the impact regime (no impact: the drive flanks never separate;
+single-sided: separation and drive-flank impacts; double-sided: coast-flank impacts too),
+the DTE amplitude, contact-loss fraction, impacts per pinion revolution and the mesh-force
+range. Jumps: wherever the up and down sweeps differ by more than ``hysteresis_tol`` of the
+larger DTE amplitude, a hysteresis band; the sweep up jumps at its upper edge, the sweep
+down at its lower edge.
+
+References
+----------
+Kahraman, A., Singh, R. (1990). Non-linear dynamics of a spur gear pair. J. Sound Vib.
+142(1), 49–75. doi:10.1016/0022-460X(90)90582-K
+Blankenship, G. W., Kahraman, A. (1995). Steady state forced response of a mechanical
+oscillator with combined parametric excitation and clearance type non-linearity. J. Sound
+Vib. 185(5), 743–765. doi:10.1006/jsvi.1995.0416
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel, contact_state
+from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
+from geardyn.dynamics.nonlinear.shooting import find_periodic, state_of
+from geardyn.dynamics.sampling import choose_sampling
+from geardyn.errors import ParameterError
+
+__all__ = ["FrequencyResponse", "SpeedResponse", "frequency_response", "response_at", "save_frequency_response",
+           "speed_sampling"]
+
+REGIMES = ("no impact", "single-sided", "double-sided")
+
+
+@dataclass(frozen=True)
+class SpeedResponse:
+    """The steady response at one speed of a sweep (SI units, rates in rad/s).
+
+    Attributes
+    ----------
+    rpm, speed_rad_per_s
+        Pinion speed.
+    kind, multiple, floquet_radius, stable, note
+        From :class:`~geardyn.dynamics.nonlinear.shooting.PeriodicSearch`.
+    regime
+        ``"no impact"``, ``"single-sided"`` or ``"double-sided"``.
+    dte_mean_m, dte_rms_m, dte_min_m, dte_max_m
+        DTE statistics over the analysed periods (rms of δ − mean), m.
+    dte_amplitude_m
+        (max − min)/2 of the DTE, m.
+    contact_loss_fraction
+        Fraction of time out of drive-flank contact.
+    impacts_per_rev
+        Entries into contact (drive or coast) per pinion revolution.
+    max_mesh_force_N, min_mesh_force_N
+        Mesh-force range, N.
+    """
+
+    rpm: float
+    speed_rad_per_s: float
+    kind: str
+    multiple: int
+    floquet_radius: float
+    stable: bool
+    regime: str
+    dte_mean_m: float
+    dte_rms_m: float
+    dte_min_m: float
+    dte_max_m: float
+    dte_amplitude_m: float
+    contact_loss_fraction: float
+    impacts_per_rev: float
+    max_mesh_force_N: float
+    min_mesh_force_N: float
+    note: str = ""
+
+
+def speed_sampling(model, speed: float, n_periods: int = 1, *, fs_factor: float = 10.0, substeps: int = 1):
+    """The time grid of ``n_periods`` table periods at ``speed`` (rad/s) by the usual rule.
+
+    Parameters
+    ----------
+    model
+        The 6-DOF model.
+    speed
+        Pinion speed, rad/s.
+    n_periods
+        Record length in stiffness-table periods.
+    fs_factor, substeps
+        As for :func:`~geardyn.dynamics.sampling.choose_sampling`.
+    """
+    period = model.stiffness_period / speed
+    return choose_sampling(speed=float(speed), duration=n_periods * period, n_teeth_pinion=model.n_teeth_pinion,
+                           table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
+                           max_natural_frequency=float(model.modal.natural_frequencies[-1]), fs_factor=fs_factor,
+                           substeps=substeps)
+
+
+def _slowest_decay_time(model) -> float:
+    """1/min(ζ ω) over the elastic modes, s: the transient's time constant."""
+    modal = model.modal
+    rate = np.asarray(modal.damping_ratios) * 2 * np.pi * np.asarray(modal.natural_frequencies)
+    rate = rate[rate > 0]
+    return float(1.0 / np.min(rate)) if rate.size else float("inf")
+
+
+def response_at(contact: ContactModel, speed: float, x: np.ndarray | None = None, *, transient_time: float | None = None,
+                min_transient_periods: int = 40, fs_factor: float = 10.0, substeps: int = 1,
+                analysed_periods: int = 8):
+    """The steady response at one speed, continuing from ``x`` (scaled state at phase 0).
+
+    Parameters
+    ----------
+    contact
+        The backlash model.
+    speed
+        Pinion speed, rad/s.
+    x
+        Start state (11,) at a period boundary; None: the static deflection at k(0), at rest.
+    transient_time
+        Transient marched before the analysis, s; default 6 time constants of the slowest
+        mode (1/(ζω)).
+    min_transient_periods
+        At least this many table periods of transient.
+    fs_factor, substeps
+        Time-grid rule.
+    analysed_periods
+        Periods recorded for the statistics of an aperiodic response (a periodic one uses
+        its own period m T).
+
+    Returns
+    -------
+    response : SpeedResponse; x_next : the state to continue from; search : the
+    :class:`~geardyn.dynamics.nonlinear.shooting.PeriodicSearch`.
+    """
+    model = contact.model
+    sampling = speed_sampling(model, speed, fs_factor=fs_factor, substeps=substeps)
+    system = PiecewiseSystem(contact, sampling)
+    if x is None:
+        _, _, x = system.drive.split(model.static_deflection(float(model.mesh_stiffness_at(0.0))), np.zeros(6))
+    if transient_time is None:
+        transient_time = 6.0 * _slowest_decay_time(model)
+    period = sampling.period_time
+    n_trans = max(min_transient_periods, math.ceil(transient_time / period))
+    search, x_end, state_end = find_periodic(system, x, state_of(system, x), transient_periods=n_trans)
+    good = search.kind != "aperiodic" and search.residual <= 1e-7 and search.stable
+    start = search.x0 if good else x_end
+    n_per = search.multiple if good else analysed_periods
+    y = start.copy()
+    sp = sampling.samples_per_period
+    out, _, (ev_t, ev_to), counts, _ = system.march(y, state_of(system, y), n_per * sp + 1)
+    pr, w0 = system.drive.mesh_vector, system.drive.omega0
+    d = out[:-1, :5] @ pr
+    dd = w0 * (out[:-1, 5:10] @ pr)
+    t = np.arange(d.size) / sampling.fs
+    force = contact.force(d, dd, speed * t)
+    st = contact_state(d, contact.backlash)
+    entered = ev_to[ev_t < n_per * period]
+    if counts[0] > ev_t.size:
+        entered = np.concatenate([entered, np.full(int(counts[0]) - ev_t.size, -1)])  # counted, not stored
+    sep_events = np.sum(np.isin(entered, (DRIVE, COAST))) if contact.backlash > 0 else np.sum(entered >= 0)
+    revs = n_per * period * speed / (2 * np.pi)
+    if np.any(st == COAST):
+        regime = REGIMES[2]
+    elif np.any(st == SEPARATED) or ev_t.size:
+        regime = REGIMES[1]
+    else:
+        regime = REGIMES[0]
+    resp = SpeedResponse(
+        rpm=float(speed * 30 / np.pi), speed_rad_per_s=float(speed), kind=search.kind,
+        multiple=int(search.multiple), floquet_radius=search.floquet_radius, stable=search.stable, regime=regime,
+        dte_mean_m=float(np.mean(d)), dte_rms_m=float(np.std(d)), dte_min_m=float(np.min(d)),
+        dte_max_m=float(np.max(d)), dte_amplitude_m=float(0.5 * np.ptp(d)),
+        contact_loss_fraction=float(np.mean(st != DRIVE)), impacts_per_rev=float(sep_events / revs),
+        max_mesh_force_N=float(np.max(force)), min_mesh_force_N=float(np.min(force)), note=search.note,
+    )
+    return resp, (search.x0 if good else x_end), search
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Sweeps over speed and their jumps.
+
+    Attributes
+    ----------
+    up, down
+        The responses of the sweep up and of the sweep down, each in increasing speed order
+        (empty when that direction was not run).
+    bands
+        Hysteresis bands (rpm_low, rpm_high): grid speeds where the sweeps disagree.
+    jump_up_rpm, jump_down_rpm
+        Per band: the sweep up's jump (midway between the band's top speed and the next
+        grid speed) and the sweep down's (midway below its bottom speed), rpm.
+    backlash_m
+        Total play 2b, m.
+    """
+
+    up: tuple[SpeedResponse, ...]
+    down: tuple[SpeedResponse, ...]
+    bands: tuple[tuple[float, float], ...] = ()
+    jump_up_rpm: tuple[float, ...] = ()
+    jump_down_rpm: tuple[float, ...] = ()
+    backlash_m: float = 0.0
+    wall_time_s: float = 0.0
+    notes: tuple[str, ...] = field(default=())
+
+    def to_dict(self) -> dict:
+        """JSON-able summary (units in the keys; NaN as None)."""
+        return _no_nan({
+            "backlash_m": self.backlash_m,
+            "up": [asdict(r) for r in self.up], "down": [asdict(r) for r in self.down],
+            "hysteresis_bands_rpm": [list(b) for b in self.bands],
+            "jump_up_rpm": list(self.jump_up_rpm), "jump_down_rpm": list(self.jump_down_rpm),
+            "notes": list(self.notes), "wall_time_s": self.wall_time_s,
+        })
+
+    def regimes(self, direction: str = "up") -> dict[str, list[float]]:
+        """Speed ranges (rpm lists) per impact regime in one sweep."""
+        rows = self.up if direction == "up" else self.down
+        out: dict[str, list[float]] = {r: [] for r in REGIMES}
+        for r in rows:
+            out[r.regime].append(r.rpm)
+        return out
+
+
+def _no_nan(obj):
+    if isinstance(obj, dict):
+        return {k: _no_nan(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_no_nan(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _bands(up, down, tol):
+    """Hysteresis bands from two sweeps on the same grid (increasing order)."""
+    rpm = np.array([r.rpm for r in up])
+    a = np.array([r.dte_amplitude_m for r in up])
+    b = np.array([r.dte_amplitude_m for r in down])
+    differ = np.abs(a - b) > tol * np.maximum(np.maximum(a, b), 1e-300)
+    bands, jumps_up, jumps_down = [], [], []
+    i = 0
+    while i < rpm.size:
+        if differ[i]:
+            j = i
+            while j + 1 < rpm.size and differ[j + 1]:
+                j += 1
+            bands.append((float(rpm[i]), float(rpm[j])))
+            jumps_up.append(float(0.5 * (rpm[j] + rpm[j + 1])) if j + 1 < rpm.size else float("nan"))
+            jumps_down.append(float(0.5 * (rpm[i] + rpm[i - 1])) if i > 0 else float("nan"))
+            i = j + 1
+        else:
+            i += 1
+    return tuple(bands), tuple(jumps_up), tuple(jumps_down)
+
+
+def frequency_response(contact: ContactModel, speeds, *, direction: str = "both", hysteresis_tol: float = 0.05,
+                       fs_factor: float = 10.0, substeps: int = 1, progress: bool = False,
+                       transient_time: float | None = None) -> FrequencyResponse:
+    """Sweep the speeds up, down or both ways with continuation.
+
+    Parameters
+    ----------
+    contact
+        The backlash model.
+    speeds
+        Increasing pinion speeds, rad/s (≥ 2 of them).
+    direction
+        ``"up"``, ``"down"`` or ``"both"`` (up, then down from the top speed's response).
+    hysteresis_tol
+        Up and down differ where their DTE amplitudes differ by more than this fraction.
+    fs_factor, substeps
+        Time-grid rule at each speed.
+    progress
+        A tqdm bar on stderr (speeds done).
+    transient_time
+        Transient at each speed, s (default 6 time constants of the slowest mode).
+
+    Returns
+    -------
+    FrequencyResponse
+
+    Raises
+    ------
+    ParameterError
+        Fewer than 2 speeds, speeds not increasing and > 0, or an unknown direction.
+    """
+    import time as _time
+
+    from tqdm import tqdm
+
+    w = np.asarray(speeds, dtype=float)
+    if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0) or np.any(np.diff(w) <= 0):
+        raise ParameterError("speeds must be >= 2 increasing finite values > 0 (rad/s)")
+    if direction not in ("up", "down", "both"):
+        raise ParameterError(f"direction={direction!r} must be 'up', 'down' or 'both'")
+    t0 = _time.perf_counter()
+    n_total = w.size * (2 if direction == "both" else 1)
+    bar = tqdm(total=n_total, disable=not progress, file=sys.stderr, desc="frequency response", unit="speed",
+               leave=False)
+    up: list[SpeedResponse] = []
+    down: list[SpeedResponse] = []
+    x = None
+    try:
+        if direction in ("up", "both"):
+            for speed in w:
+                r, x, _ = response_at(contact, speed, x, fs_factor=fs_factor, substeps=substeps,
+                                      transient_time=transient_time)
+                up.append(r)
+                bar.update()
+        if direction in ("down", "both"):
+            for speed in w[::-1]:
+                r, x, _ = response_at(contact, speed, x, fs_factor=fs_factor, substeps=substeps,
+                                      transient_time=transient_time)
+                down.append(r)
+                bar.update()
+            down.reverse()
+    finally:
+        bar.close()
+    bands, ju, jd = _bands(up, down, hysteresis_tol) if up and down else ((), (), ())
+    notes = tuple(sorted({f"{r.rpm:.6g} rpm: {r.note}" for r in up + down if r.kind != "periodic" or not r.stable}))
+    return FrequencyResponse(up=tuple(up), down=tuple(down), bands=bands, jump_up_rpm=ju, jump_down_rpm=jd,
+                             backlash_m=contact.backlash, wall_time_s=_time.perf_counter() - t0, notes=notes)
+
+
+_CSV_COLUMNS = ("rpm", "kind", "multiple", "floquet_radius", "stable", "regime", "dte_mean_m", "dte_rms_m",
+                "dte_min_m", "dte_max_m", "dte_amplitude_m", "contact_loss_fraction", "impacts_per_rev",
+                "max_mesh_force_N", "min_mesh_force_N")
+
+
+def save_frequency_response(fr: FrequencyResponse, directory) -> list[str]:
+    """Write ``up.csv`` / ``down.csv`` (one row per speed) and ``summary.json`` into ``directory``.
+
+    Parameters
+    ----------
+    fr
+        The sweeps.
+    directory
+        Output folder (created if missing); each file is written atomically.
+
+    Returns
+    -------
+    The paths written.
+
+    Raises
+    ------
+    ConfigError
+        A folder that cannot be written (see :func:`geardyn.io.check_writable`).
+    """
+    import csv
+    import io
+    import json
+    from pathlib import Path
+
+    from geardyn.io import atomic_path, check_writable
+
+    folder = Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, rows in (("up", fr.up), ("down", fr.down)):
+        if not rows:
+            continue
+        path = folder / f"{name}.csv"
+        check_writable(path)
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(_CSV_COLUMNS)
+        for r in rows:
+            d = asdict(r)
+            w.writerow([d[c] for c in _CSV_COLUMNS])
+        with atomic_path(path) as tmp:
+            Path(tmp).write_text(buf.getvalue())
+        written.append(str(path))
+    path = folder / "summary.json"
+    check_writable(path)
+    summary = {k: v for k, v in fr.to_dict().items() if k not in ("up", "down")}
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(summary, indent=1, allow_nan=False, default=float) + "\n")
+    written.append(str(path))
+    return written
