@@ -251,3 +251,66 @@ def test_ks_orbit_matches_the_scalar_oscillator(ks):
     last = sol.y[0][-401:]  # the last period, after 29 periods of settling
     assert 0.5 * np.ptp(last) == pytest.approx(r.dte_amplitude_m, rel=5e-3)
     assert np.min(last) == pytest.approx(r.dte_min_m, abs=5e-3 * np.ptp(last))
+
+
+# --- run-ups ---------------------------------------------------------------------------------
+
+def test_speed_profile_angle_is_the_exact_integral():
+    from scipy.integrate import quad
+
+    from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile, parse_ramp
+
+    prof = SpeedProfile(np.array([0.0, 0.3, 1.0]), np.array([50.0, 200.0, 120.0]))
+    for t in (0.1, 0.3, 0.77, 1.0, 1.4):
+        exact = quad(lambda s: float(prof.speed_at(s)), 0, t, points=[0.3, 1.0])[0]
+        assert float(prof.angle_at(t)) == pytest.approx(exact, rel=1e-12)
+    ramp = parse_ramp("500:3000rpm:10s")
+    assert ramp.speeds.tolist() == pytest.approx([rpm(500), rpm(3000)]) and ramp.duration == 10.0
+    assert float(ramp.acceleration_at(3.0)) == pytest.approx(rpm(2500) / 10)
+    with pytest.raises(ConfigError):
+        parse_ramp("500-3000")
+    # a motor torque curve against the load: J Ω̇ = T(Ω) − T_L, here T = a − bΩ (closed form)
+    a, b, tl, j = 10.0, 0.01, 4.0, 0.02
+    prof = SpeedProfile.from_motor_torque(lambda w: a - b * w, load_torque=tl, inertia=j, start=10.0, duration=2.0)
+    w_inf = (a - tl) / b
+    expect = w_inf + (10.0 - w_inf) * np.exp(-b / j * prof.times)
+    np.testing.assert_allclose(prof.speeds, expect, rtol=1e-8)
+
+
+def test_runup_tacho_pulses_at_the_integrated_angle(classic):
+    """The once-per-revolution channel pulses in the first sample at or after each instant where
+    the integrated nominal angle reaches 2πn (geardyn.signals' order tracking is not on this
+    branch: its test of the orders comes with the merge)."""
+    from geardyn.dynamics.nonlinear.runup import simulate_runup
+    from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+
+    _, model = classic
+    prof = SpeedProfile.ramp(rpm(3000), rpm(6000), 0.05)
+    r = simulate_runup(ContactModel(model, 0.0), prof)
+    pulses = r.time[r.tacho == 1]
+    # revolution instants from the closed-form angle (a quadratic in t)
+    w0, acc = rpm(3000), (rpm(6000) - rpm(3000)) / 0.05
+    n = np.arange(pulses.size)
+    t_rev = (-w0 + np.sqrt(w0**2 + 2 * acc * 2 * np.pi * n)) / acc
+    assert pulses.size == int(float(prof.angle_at(r.time[-1])) // (2 * np.pi)) + 1
+    assert np.all(pulses >= t_rev - 1e-12) and np.all(pulses - t_rev < 1.0 / r.fs)
+
+
+def test_runup_fast_path_agrees_with_event_reference(classic):
+    """A rattling run-up (2000 -> 3000 rpm in 4 ms, double-sided impacts from a kick): the fast
+    path with 4 substeps against the event reference (k at the integrated angle, the motor's
+    accelerating torque). Off the table-node grid the kinks of k cost order (steps across a
+    kink are second-order): measured against rtol 1e-11, 5.2e-4 of the DTE range at 1 substep,
+    2.8e-4 at 2, 3.3e-5 at 4, 1.4e-5 at 8; 1e-4 allowed at 4 (3x for the kinks' placement)."""
+    from geardyn.dynamics.nonlinear.runup import simulate_runup
+    from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+
+    cfg, model = classic
+    contact = ContactModel.from_config(cfg, model, backlash=1e-6)
+    prof = SpeedProfile.ramp(rpm(2000), rpm(3000), 0.004)
+    init = kicked(model, -8.0)
+    r = simulate_runup(contact, prof, initial=init, substeps=4)
+    qr, _, ir = solve_events(contact, r.sampling, initial=init, profile=prof, rtol=1e-9)
+    assert r.switch_to.tolist() == ir["events_to"].tolist() and r.switch_to.size >= 3
+    dr = qr @ model.mesh_vector
+    assert np.max(np.abs(r.dte - dr)) <= 1e-4 * np.ptp(dr)

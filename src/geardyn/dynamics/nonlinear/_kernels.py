@@ -50,44 +50,43 @@ def _dot5(pr, x, start):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def _partial(state, a_s, ak, a_c, kq, cq, ph, h, sigma, tau, x, out):  # pragma: no cover - compiled
-    """out = exp(Ω) x for the sub-step [σ, σ+τ] of step phase ``ph`` in ``state``.
+def _partial(state, a_s, ak, a_c, a_f, kq, cq, fq, ph, h, sigma, tau, x, out):  # pragma: no cover - compiled
+    """out = exp(Ω) x for the sub-step [σ, σ+τ] of step ``ph`` in ``state`` (Magnus-4).
 
-    k and c are linear inside a step (the grid holds the table's nodes), so their values at
-    the sub-step's Gauss points follow from the step's two Gauss-point values.
+    A(t) = a_s + k(t) ak[state] + c(t) a_c + f(t) a_f; k, c, f are taken linear inside a
+    step (exact at constant speed, where the grid holds the table's nodes), so their values
+    at the sub-step's Gauss points follow from the step's two Gauss-point values. When
+    separated, k = c = 0 and, without the forcing term, Ω = τ a_s exactly.
     """
     n = a_s.shape[0]
     omega = np.empty((1, n, n))
-    if state == SEPARATED:
-        for i in range(n):
-            for j in range(n):
-                omega[0, i, j] = tau * a_s[i, j]
-    else:
-        u1 = (sigma + G1 * tau) / h
-        u2 = (sigma + G2 * tau) / h
-        k0, k1 = kq[state, ph, 0], kq[state, ph, 1]
-        c0, c1 = cq[state, ph, 0], cq[state, ph, 1]
-        w1 = (u1 - G1) / (G2 - G1)
-        w2 = (u2 - G1) / (G2 - G1)
-        ka, kb = k0 + (k1 - k0) * w1, k0 + (k1 - k0) * w2
-        ca, cb = c0 + (c1 - c0) * w1, c0 + (c1 - c0) * w2
-        a1 = a_s + ka * ak[state] + ca * a_c
-        a2 = a_s + kb * ak[state] + cb * a_c
-        w = np.sqrt(3.0) / 12.0 * tau * tau
-        omega[0] = 0.5 * tau * (a1 + a2) + w * (a2 @ a1 - a1 @ a2)
+    u1 = (sigma + G1 * tau) / h
+    u2 = (sigma + G2 * tau) / h
+    w1 = (u1 - G1) / (G2 - G1)
+    w2 = (u2 - G1) / (G2 - G1)
+    k0, k1 = kq[state, ph, 0], kq[state, ph, 1]
+    c0, c1 = cq[state, ph, 0], cq[state, ph, 1]
+    f0, f1 = fq[ph, 0], fq[ph, 1]
+    a1 = a_s + (k0 + (k1 - k0) * w1) * ak[state] + (c0 + (c1 - c0) * w1) * a_c + (f0 + (f1 - f0) * w1) * a_f
+    a2 = a_s + (k0 + (k1 - k0) * w2) * ak[state] + (c0 + (c1 - c0) * w2) * a_c + (f0 + (f1 - f0) * w2) * a_f
+    w = np.sqrt(3.0) / 12.0 * tau * tau
+    omega[0] = 0.5 * tau * (a1 + a2) + w * (a2 @ a1 - a1 @ a2)
     e = expm_batch(omega)
     _matvec(e[0], x, out)
 
 
 @numba.njit(cache=True)
-def piecewise_chunk(P, idx, kq, cq, a_s, ak, a_c, pr, w0, h, backlash, tol, x, state, j0, n_out, stride,
-                    out, ev_t, ev_to, counts):  # pragma: no cover - compiled
+def piecewise_chunk(P, idx, kq, cq, fq, a_s, ak, a_c, a_f, precomputed, pr, w0, h, backlash, tol, x, state, j0,
+                    n_out, stride, out, ev_t, ev_to, counts):  # pragma: no cover - compiled
     """March n_out output states, ``stride`` steps apart, from ``x`` at global step j0.
 
     P : (m, 11, 11) propagators of all states; idx : (3, period) the propagator of each
     state at each step phase; kq, cq : (3, period, 2) Gauss-point k and c per state and
-    phase (zeros when separated); ak : (3, 11, 11) the stiffness part of each state (the
-    coast one carries the backlash offset); tol : switch-time tolerance, s.
+    phase (zeros when separated); fq : (period, 2) Gauss-point values of the extra forcing
+    (run-ups: the accelerating motor torque, N m) and a_f its column; ak : (3, 11, 11) the
+    stiffness part of each state (the coast one carries the backlash offset); precomputed:
+    full steps use P (constant speed), else each step's exponential is computed here
+    (run-ups, where no two steps are alike); tol : switch-time tolerance, s.
     ev_t, ev_to : event buffer (switch time in s, state entered); counts[0] events seen,
     counts[1] steps that hit MAX_SWITCHES_PER_STEP, counts[2] exponentials computed.
     Returns (global step reached, contact state).
@@ -107,10 +106,10 @@ def piecewise_chunk(P, idx, kq, cq, a_s, ak, a_c, pr, w0, h, backlash, tol, x, s
             n_sw = 0
             while True:
                 rem = h - sigma
-                if sigma == 0.0:
+                if sigma == 0.0 and precomputed:
                     _matvec(P[idx[state, ph]], x, y)
                 else:
-                    _partial(state, a_s, ak, a_c, kq, cq, ph, h, sigma, rem, x, y)
+                    _partial(state, a_s, ak, a_c, a_f, kq, cq, fq, ph, h, sigma, rem, x, y)
                     counts[2] += 1
                 d1 = _dot5(pr, y, 0)
                 s1 = _classify(d1, backlash)
@@ -139,7 +138,7 @@ def piecewise_chunk(P, idx, kq, cq, a_s, ak, a_c, pr, w0, h, backlash, tol, x, s
                 if not (lo < tau < hi):
                     tau = 0.5 * rem
                 for _it in range(100):
-                    _partial(state, a_s, ak, a_c, kq, cq, ph, h, sigma, tau, x, xt)
+                    _partial(state, a_s, ak, a_c, a_f, kq, cq, fq, ph, h, sigma, tau, x, xt)
                     counts[2] += 1
                     gt = _dot5(pr, xt, 0) - level
                     old = _classify(gt + level, backlash) == state

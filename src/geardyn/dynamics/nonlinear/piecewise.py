@@ -108,9 +108,10 @@ class PiecewiseSystem:
         ak = np.zeros((3, 11, 11))
         ak[DRIVE] = a_k
         ak[COAST] = self.coast.parts[1]
-        return {"P": P, "idx": idx, "kq": kq, "cq": cq, "a_s": np.ascontiguousarray(a_s), "ak": ak,
-                "a_c": np.ascontiguousarray(a_c), "pr": np.ascontiguousarray(self.drive.mesh_vector),
-                "w0": float(self.drive.omega0), "n_propagators": int(P.shape[0])}
+        return {"P": P, "idx": idx, "kq": kq, "cq": cq, "fq": np.zeros((n, 2)), "a_s": np.ascontiguousarray(a_s),
+                "ak": ak, "a_c": np.ascontiguousarray(a_c), "a_f": np.zeros((11, 11)),
+                "pr": np.ascontiguousarray(self.drive.mesh_vector), "w0": float(self.drive.omega0),
+                "n_propagators": int(P.shape[0])}
 
     def march(self, x: np.ndarray, state: int, n_out: int, *, j0: int = 0, switch_tol: float = 1e-10,
               bar=None, event_capacity: int | None = None):
@@ -151,9 +152,10 @@ class PiecewiseSystem:
         j = j0
         for start in range(0, n_out, _CHUNK):
             m = min(_CHUNK, n_out - start)
-            j, state = piecewise_chunk(a["P"], a["idx"], a["kq"], a["cq"], a["a_s"], a["ak"], a["a_c"], a["pr"],
-                                       a["w0"], s.step, self.contact.backlash, switch_tol * s.step, x, int(state),
-                                       j, m, s.steps_per_sample, out[start:start + m], ev_t, ev_to, counts)
+            j, state = piecewise_chunk(a["P"], a["idx"], a["kq"], a["cq"], a["fq"], a["a_s"], a["ak"], a["a_c"],
+                                       a["a_f"], True, a["pr"], a["w0"], s.step, self.contact.backlash,
+                                       switch_tol * s.step, x, int(state), j, m, s.steps_per_sample,
+                                       out[start:start + m], ev_t, ev_to, counts)
             if bar is not None:
                 bar.fraction((start + m) / n_out)
         n_ev = int(min(counts[0], cap))

@@ -47,7 +47,7 @@ def initial_contact_state(delta: float, delta_dot: float, backlash: float) -> in
 
 
 def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DOP853", initial="static",
-                 rtol: float = 1e-10, atol: float | None = None, max_step: float | None = None):
+                 rtol: float = 1e-10, atol: float | None = None, max_step: float | None = None, profile=None):
     """Integrate the backlash model with event location at every contact switch.
 
     Parameters
@@ -66,6 +66,10 @@ def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DO
         ``solve_scipy`` (the static deflection, and ω_max times it for velocities).
     max_step
         Largest step, s.
+    profile
+        A :class:`~geardyn.dynamics.nonlinear.speed_profile.SpeedProfile` (run-up): k is read
+        at its integrated angle φ(t) and the motor adds the accelerating torque J_eq Ω̇
+        (:mod:`~geardyn.dynamics.nonlinear.runup`); None: constant speed.
 
     Returns
     -------
@@ -109,7 +113,39 @@ def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DO
     stiff = {DRIVE: model.mesh_stiffness_scalar, COAST: coast_model.mesh_stiffness_scalar}
     offset = {DRIVE: 0.0, COAST: backlash}
 
-    def make_rhs(state):
+    if profile is not None:
+        from geardyn.dynamics.nonlinear.runup import MOTOR, motor_torque_rate
+
+        j_eq, mv = motor_torque_rate(model), model.mass_matrix @ model.rigid_mode
+
+        def make_rhs(state):
+            k_of, off = stiff.get(state), offset.get(state, 0.0)
+
+            def rhs(t, y):
+                acc_nominal = float(profile.acceleration_at(t))
+                force_ext = f - acc_nominal * mv  # deviation coordinates: − Ω̇ M v
+                force_ext[MOTOR] += j_eq * acc_nominal
+                q, qd = y[:6], y[6:]
+                rest = force_ext - ks @ q - cs @ qd
+                if state != SEPARATED:
+                    k = k_of(float(profile.angle_at(t)))
+                    c = c_bar * k / k_bar if proportional else c_bar
+                    rest = rest - p * (k * (p @ q + off) + c * (p @ qd))
+                return np.concatenate([qd, m_inv * rest])
+            return rhs
+
+        def make_jac(state):
+            def jac(t, y):
+                a = np.zeros((12, 12))
+                a[:6, 6:] = np.eye(6)
+                k = 0.0 if state == SEPARATED else stiff[state](float(profile.angle_at(t)))
+                c = 0.0 if state == SEPARATED else float(model.mesh_damping_at(k))
+                a[6:, :6] = -m_inv[:, None] * (ks + k * model.mesh_outer)
+                a[6:, 6:] = -m_inv[:, None] * (cs + c * model.mesh_outer)
+                return a
+            return jac
+
+    def make_rhs_constant(state):
         if state == SEPARATED:
             def rhs(t, y):
                 q, qd = y[:6], y[6:]
@@ -127,7 +163,7 @@ def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DO
             return np.concatenate([qd, acc])
         return rhs
 
-    def make_jac(state):
+    def make_jac_constant(state):
         def jac(t, y):
             a = np.zeros((12, 12))
             a[:6, 6:] = np.eye(6)
@@ -158,6 +194,8 @@ def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DO
         }
     else:
         exits = {DRIVE: [(boundary(0.0, -1.0), COAST)], COAST: [(boundary(0.0, 1.0), DRIVE)]}
+    if profile is None:
+        make_rhs, make_jac = make_rhs_constant, make_jac_constant
     rhs_of = {s: make_rhs(s) for s in exits}
     jac_of = {s: make_jac(s) for s in exits}
     kwargs = {}

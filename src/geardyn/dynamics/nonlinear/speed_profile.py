@@ -1,0 +1,201 @@
+"""Speed profiles for run-ups and coast-downs: ramps, tables, or a motor torque with inertia.
+
+A profile is a table of pinion speeds Ω_i (rad/s) at times t_i (s), linear in between (a
+linear ramp is a two-row table). The nominal pinion angle is its exact integral (piecewise
+quadratic) and the angular acceleration Ω̇ its slope. A profile from a motor torque
+integrates J_eq Ω̇ = T_motor(Ω) − T_load (torques referred to the pinion shaft, J_eq the drive
+line's inertia referred to the pinion, vᵀMv of the model) with scipy and tabulates the result
+finely enough (``n_table`` rows) that the linear interpolation is accurate to far below the
+speed's own variation.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geardyn.errors import ConfigError, ParameterError
+
+__all__ = ["SpeedProfile", "parse_ramp"]
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """Pinion speed over time, piecewise linear.
+
+    Parameters
+    ----------
+    times
+        Increasing times from 0, s (≥ 2 rows).
+    speeds
+        Pinion speeds there, rad/s (> 0: the model's k(φ) needs a turning pinion).
+    description
+        Free text kept with results.
+
+    Raises
+    ------
+    ParameterError
+        Fewer than 2 rows, times not increasing from 0, or speeds not finite and > 0.
+    """
+
+    times: np.ndarray = field(repr=False)
+    speeds: np.ndarray = field(repr=False)
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        t = np.ascontiguousarray(self.times, dtype=float)
+        w = np.ascontiguousarray(self.speeds, dtype=float)
+        if t.ndim != 1 or t.shape != w.shape or t.size < 2:
+            raise ParameterError("a speed profile needs >= 2 (time, speed) rows of equal length")
+        if t[0] != 0.0 or not np.all(np.diff(t) > 0) or not np.all(np.isfinite(t)):
+            raise ParameterError("speed-profile times must start at 0 s and increase")
+        if not (np.all(np.isfinite(w)) and np.all(w > 0)):
+            raise ParameterError("speed-profile speeds must be finite and > 0 rad/s")
+        for a in (t, w):
+            a.setflags(write=False)
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "speeds", w)
+        # angle at the table rows: trapezoids of the linear segments (exact)
+        ang = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t))])
+        ang.setflags(write=False)
+        object.__setattr__(self, "_angles", ang)
+
+    @classmethod
+    def ramp(cls, start: float, end: float, duration: float) -> SpeedProfile:
+        """A linear ramp from ``start`` to ``end`` rad/s over ``duration`` s (a coast-down when
+        end < start).
+
+        Parameters
+        ----------
+        start, end
+            Speeds, rad/s.
+        duration
+            s.
+        """
+        return cls(np.array([0.0, float(duration)]), np.array([float(start), float(end)]),
+                   description=f"ramp {start * 30 / math.pi:.6g}->{end * 30 / math.pi:.6g} rpm in {duration:.6g} s")
+
+    @classmethod
+    def from_motor_torque(cls, motor_torque, *, load_torque: float, inertia: float, start: float, duration: float,
+                          n_table: int = 2001) -> SpeedProfile:
+        """The run-up a motor torque curve gives against a constant load.
+
+        Parameters
+        ----------
+        motor_torque
+            T_motor(Ω) in N m at the pinion shaft: a callable of the speed (rad/s), or a
+            table ((Ω_i, T_i) rows, linear in between).
+        load_torque
+            The load torque referred to the pinion, N m (T_L r_b1/r_b2).
+        inertia
+            J_eq referred to the pinion, kg m² (``model.rigid_mode @ model.mass_matrix @
+            model.rigid_mode``).
+        start
+            Initial speed, rad/s (> 0).
+        duration
+            s.
+        n_table
+            Rows of the tabulated result.
+
+        Raises
+        ------
+        ParameterError
+            A non-positive inertia, or a speed that falls to 0 (the motor cannot hold the load).
+        """
+        from scipy.integrate import solve_ivp
+
+        if not (inertia > 0 and start > 0 and duration > 0):
+            raise ParameterError("inertia, start speed and duration must be > 0")
+        if callable(motor_torque):
+            torque = motor_torque
+        else:
+            tab = np.asarray(motor_torque, dtype=float)
+            if tab.ndim != 2 or tab.shape[1] != 2 or tab.shape[0] < 2 or np.any(np.diff(tab[:, 0]) <= 0):
+                raise ParameterError("a motor torque table needs >= 2 rows (speed rad/s, torque N m), speeds increasing")
+            torque = lambda w: float(np.interp(w, tab[:, 0], tab[:, 1]))  # noqa: E731
+        t = np.linspace(0.0, float(duration), int(n_table))
+        sol = solve_ivp(lambda _t, y: [(torque(y[0]) - load_torque) / inertia], (0.0, t[-1]), [float(start)],
+                        t_eval=t, rtol=1e-10, atol=1e-9 * start)
+        if sol.status != 0 or np.any(sol.y[0] <= 0):
+            raise ParameterError("the motor torque cannot keep the pinion turning against the load")
+        return cls(t, sol.y[0], description=f"motor torque, J_eq {inertia:.4g} kg m^2, load {load_torque:.4g} N m")
+
+    @property
+    def duration(self) -> float:
+        """Last time of the table, s."""
+        return float(self.times[-1])
+
+    @property
+    def max_speed(self) -> float:
+        """Largest speed, rad/s."""
+        return float(np.max(self.speeds))
+
+    def speed_at(self, t) -> np.ndarray:
+        """Ω(t), rad/s (held beyond the table).
+
+        Parameters
+        ----------
+        t
+            Time(s), s.
+        """
+        return np.interp(t, self.times, self.speeds)
+
+    def acceleration_at(self, t) -> np.ndarray:
+        """Ω̇(t), rad/s² (the slope of the segment; 0 beyond the table).
+
+        Parameters
+        ----------
+        t
+            Time(s), s.
+        """
+        t = np.asarray(t, dtype=float)
+        slope = np.append(np.diff(self.speeds) / np.diff(self.times), 0.0)
+        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 1)
+        return slope[i]
+
+    def angle_at(self, t) -> np.ndarray:
+        """The nominal pinion angle φ(t) = ∫₀ᵗ Ω dt, rad (exact for the linear segments).
+
+        Parameters
+        ----------
+        t
+            Time(s), s.
+        """
+        t = np.asarray(t, dtype=float)
+        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 2)
+        dt = t - self.times[i]
+        slope = (self.speeds[i + 1] - self.speeds[i]) / (self.times[i + 1] - self.times[i])
+        beyond = t > self.times[-1]
+        dt_in = np.where(beyond, self.times[i + 1] - self.times[i], dt)
+        ang = self._angles[i] + self.speeds[i] * dt_in + 0.5 * slope * dt_in**2
+        return np.where(beyond, self._angles[-1] + self.speeds[-1] * (t - self.times[-1]), ang)
+
+
+_RAMP = re.compile(r"^\s*([0-9.eE+-]+)\s*:\s*([0-9.eE+-]+)\s*rpm\s*:\s*([0-9.eE+-]+)\s*(s|ms)?\s*$")
+
+
+def parse_ramp(text: str) -> SpeedProfile:
+    """``"500:3000rpm:10s"`` → a linear ramp (rpm to rpm over a duration in s or ms).
+
+    Parameters
+    ----------
+    text
+        START:ENDrpm:DURATION[s|ms].
+
+    Raises
+    ------
+    ConfigError
+        Text not of that form, or non-positive values.
+    """
+    m = _RAMP.match(text)
+    if not m:
+        raise ConfigError(f"--ramp {text!r} must look like 500:3000rpm:10s (start:end rpm, duration)")
+    a, b, d = (float(m.group(i)) for i in (1, 2, 3))
+    if m.group(4) == "ms":
+        d *= 1e-3
+    if not (a > 0 and b > 0 and d > 0):
+        raise ConfigError(f"--ramp {text!r}: speeds and duration must be > 0")
+    return SpeedProfile.ramp(a * math.pi / 30, b * math.pi / 30, d)
