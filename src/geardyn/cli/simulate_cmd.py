@@ -28,11 +28,14 @@ def register(sub) -> None:
         "(healthy or pitted) and report DTE, mesh force and accelerations.",
     )
     common.add_source_arguments(p)
-    p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
-    p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
+    p.add_argument("--rpm", required=False, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
+    p.add_argument("--duration", required=False, metavar="T", help='record length: s, or a quantity such as "500 ms"')
     p.add_argument("--backlash", metavar="L", default=None,
                    help='total play along the line of action, e.g. "50um": contact loss and impacts (default: the '
                    "preset's [dynamics] backlash; without one, the linear model)")
+    p.add_argument("--ramp", metavar="A:Brpm:T", default=None,
+                   help="a run-up (or coast-down) instead of a constant speed, e.g. 500:3000rpm:10s; the record "
+                   "spans T and carries a once-per-revolution tacho channel (--rpm is then not used)")
     p.add_argument("--solver", choices=_SOLVERS + _BACKLASH_SOLVERS, default="auto",
                    help="auto (periodic steady state; scipy-radau with --stiffness-angle simulated), "
                    "steady, march (transient from the static deflection), scipy-rk45, scipy-radau (references)")
@@ -87,7 +90,8 @@ def _speed(text: str) -> float:
 
 
 def _contact_model(args, config, model, faults):
-    """The backlash model when --backlash is given or the config has [dynamics] backlash, else None."""
+    """The backlash model when --backlash is given or the config has [dynamics] backlash, else None
+    (a --ramp run then uses the linear law: ContactModel(model, 0) with k_c = k_d)."""
     from geardyn.dynamics.nonlinear import ContactModel, backlash_from_mapping
 
     if args.backlash is not None:
@@ -99,10 +103,10 @@ def _contact_model(args, config, model, faults):
     elif "backlash" in (config.table("dynamics") or {}):
         backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
     else:
-        if args.solver in _BACKLASH_SOLVERS:
+        if args.solver in _BACKLASH_SOLVERS and args.ramp is None:
             raise ConfigError(f"--solver {args.solver} is a solver of the backlash model: give --backlash")
         return None
-    if args.solver not in ("auto",) + _BACKLASH_SOLVERS:
+    if args.solver not in ("auto",) + _BACKLASH_SOLVERS and args.ramp is None:
         raise ConfigError(f"--solver {args.solver} is linear; with backlash use auto, piecewise or scipy-events")
     if args.stiffness_angle != "nominal":
         raise ConfigError("--stiffness-angle simulated is not available with backlash (k is read at the nominal angle)")
@@ -115,6 +119,18 @@ def run(args) -> int:
     from geardyn.io import check_writable
 
     t0 = time.perf_counter()
+    profile = None
+    if args.ramp is not None:
+        from geardyn.dynamics.nonlinear.speed_profile import parse_ramp
+
+        profile = parse_ramp(args.ramp)
+        if args.rpm is not None or args.duration is not None:
+            raise ConfigError("--ramp sets the speed and the duration: leave out --rpm and --duration")
+        if args.solver not in ("auto", "piecewise"):
+            raise ConfigError("a --ramp run uses the piecewise solver (--solver auto or piecewise)")
+        args.rpm, args.duration = repr(profile.max_speed * 30 / math.pi), repr(profile.duration)
+    elif args.rpm is None or args.duration is None:
+        raise ConfigError("give --rpm and --duration (or --ramp A:Brpm:T)")
     speed = _speed(args.rpm)
     duration = _quantity(args.duration, "s", "s", "--duration")
     if not (speed > 0):
@@ -138,7 +154,13 @@ def run(args) -> int:
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     contact = _contact_model(args, config, model, faults)
-    if contact is not None:
+    if profile is not None:
+        from geardyn.dynamics.nonlinear import ContactModel
+        from geardyn.dynamics.nonlinear.runup import simulate_runup
+
+        result = simulate_runup(contact if contact is not None else ContactModel(model, 0.0), profile,
+                                fs_factor=args.fs_factor, progress=progress)
+    elif contact is not None:
         from geardyn.dynamics.nonlinear.run import simulate_backlash
 
         result = simulate_backlash(contact, speed=speed, duration=duration,
@@ -150,6 +172,7 @@ def run(args) -> int:
                           progress=progress)
     summary = {
         "source": name,
+        **({"ramp": args.ramp, "profile": profile.description} if profile is not None else {}),
         "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
         "duration_s": float(f"{duration:.12g}"),  # as requested
         # the record holds a whole number of samples: n/fs, without round-off noise
@@ -179,7 +202,12 @@ def run(args) -> int:
         from geardyn.io import atomic_path
         from geardyn.report.plot_dynamics import plot_simulation
 
-        fig = plot_simulation(result)
+        if profile is not None:  # a run-up: its spectrogram over the Campbell diagram
+            from geardyn.report.plot_nonlinear import plot_runup_campbell
+
+            fig = plot_runup_campbell(result)
+        else:
+            fig = plot_simulation(result)
         with atomic_path(args.plot) as tmp:
             common.save_figure(fig, tmp, args.plot)
         summary["plot"] = str(args.plot)

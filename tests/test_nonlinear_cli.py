@@ -1,0 +1,72 @@
+"""``geardyn frequency-response`` and ``geardyn simulate --backlash / --ramp``, in-process."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import cli_json
+from geardyn.cli.main import main
+
+
+def test_frequency_response_json_out_and_plot(capsys, tmp_path):
+    out, plot = tmp_path / "fr", tmp_path / "fr.png"
+    data = cli_json(capsys, ["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3100:50",
+                             "--backlash", "50um", "--torque", "5 N m", "--out", str(out), "--plot", str(plot),
+                             "--json"])
+    assert [r["rpm"] for r in data["up"]] == pytest.approx([3000, 3050, 3100])
+    assert [r["rpm"] for r in data["down"]] == pytest.approx([3000, 3050, 3100])
+    assert data["backlash_m"] == pytest.approx(50e-6) and data["input_torque_N_m"] == 5.0
+    for r in data["up"] + data["down"]:
+        # the classic pair's mesh never separates here (minimum mesh force ~100 N of ~175 N)
+        assert r["regime"] == "no impact" and r["kind"] == "periodic" and r["stable"]
+        assert 0 < r["min_mesh_force_N"] < r["max_mesh_force_N"]
+    assert data["hysteresis_bands_rpm"] == [] and "k_mean_N_per_m" in data
+    assert sorted(p.name for p in out.iterdir()) == ["down.csv", "summary.json", "up.csv"]
+    assert json.loads((out / "summary.json").read_text())["backlash_m"] == pytest.approx(50e-6)
+    assert len((out / "up.csv").read_text().splitlines()) == 4
+    assert plot.stat().st_size > 1000
+
+
+def test_simulate_backlash_json(capsys):
+    data = cli_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "3000", "--duration", "10 ms",
+                             "--backlash", "50um", "--json"])
+    assert data["solver"] == "piecewise" and data["impact_regime"] == "no impact"
+    for key in ("contact_loss_fraction", "impacts_per_rev", "max_mesh_force_N", "min_mesh_force_N",
+                "rms_static_te_m", "mean_static_te_m", "backlash_m"):
+        assert key in data
+    # the loaded static TE is F_m/k along the path; the DTE oscillates about it
+    assert data["mean_static_te_m"] == pytest.approx(data["mean_dte_m"], rel=0.05)
+
+
+def test_simulate_ramp_writes_the_tacho_channel(capsys, tmp_path):
+    import xarray as xr
+
+    path = tmp_path / "runup.nc"
+    data = cli_json(capsys, ["simulate", "--preset", "classic-19-48", "--ramp", "2000:3000rpm:40ms",
+                             "--out", str(path), "--json"])
+    assert data["ramp"] == "2000:3000rpm:40ms" and data["solver"] == "piecewise-runup"
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        tacho, angle = ds["tacho"].values, ds["nominal_angle"].values
+    revs = np.floor(angle / (2 * np.pi) + 1e-12)
+    assert tacho.sum() == revs[-1] + 1 and np.all(np.flatnonzero(tacho)[1:] == np.flatnonzero(np.diff(revs)) + 1)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000-4000"], "A:B:STEP"),
+    (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3000:50"], "0 < A < B"),
+    (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3100:50", "--backlash", "5 s"],
+     "--backlash"),
+    (["simulate", "--preset", "classic-19-48", "--ramp", "500:3000rpm:1s", "--rpm", "100"], "leave out"),
+    (["simulate", "--preset", "classic-19-48", "--rpm", "100", "--duration", "1", "--solver", "piecewise"],
+     "--backlash"),
+    (["simulate", "--preset", "classic-19-48", "--rpm", "100", "--duration", "1", "--backlash", "5um",
+      "--solver", "steady"], "linear"),
+    (["simulate", "--preset", "classic-19-48", "--ramp", "fast"], "500:3000rpm:10s"),
+])
+def test_bad_input_is_one_line(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0]
