@@ -7,6 +7,11 @@ contact state, the switch instant inside the step is found by a safeguarded Newt
 iteration on δ(τ) = p_rᵀ z(τ), each iterate propagated exactly on the linear piece by a
 Magnus-4 exponential of the partial step; the step is then finished from the switch in the
 new state (several switches per step are followed in turn).
+
+A partial step needs exp(Ω) x for one vector only, so it is computed as a Taylor series of
+mat-vecs (:func:`_expv`) instead of the matrix exponential: ‖Ω‖₁ ≤ 1 after scaling, so the
+terms fall below 1e-17 of the sum within ~20 mat-vecs, ~10x cheaper than Padé(13) with
+its matrix products and solve.
 """
 
 from __future__ import annotations
@@ -14,7 +19,6 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from geardyn.dynamics.solvers._kernels import expm_batch
 
 DRIVE, SEPARATED, COAST = 0, 1, 2
 G1 = 0.5 - np.sqrt(3.0) / 6.0
@@ -71,8 +75,53 @@ def _partial(state, a_s, ak, a_c, a_f, kq, cq, fq, ph, h, sigma, tau, x, out):  
     a2 = a_s + (k0 + (k1 - k0) * w2) * ak[state] + (c0 + (c1 - c0) * w2) * a_c + (f0 + (f1 - f0) * w2) * a_f
     w = np.sqrt(3.0) / 12.0 * tau * tau
     omega[0] = 0.5 * tau * (a1 + a2) + w * (a2 @ a1 - a1 @ a2)
-    e = expm_batch(omega)
-    _matvec(e[0], x, out)
+    _expv(omega[0], x, out)
+
+
+@numba.njit(cache=True)
+def _expv(omega, x, out):  # pragma: no cover - compiled
+    """out = exp(Ω) x by scaling (‖Ω/2^s‖₁ ≤ 1) and a Taylor series applied 2^s times.
+
+    The series stops when a term's largest entry among the first 10 (the dynamic states; the
+    11th, the constant 1, has a zero row) is below 1e-17 of the sum's: the truncation error
+    is then below that too, since the remaining terms shrink by ‖Ω‖/k ≤ 1/k each.
+    """
+    n = x.shape[0]
+    norm = 0.0
+    for j in range(n):
+        col = 0.0
+        for i in range(n):
+            col += abs(omega[i, j])
+        norm = max(norm, col)
+    s = 0
+    while norm > 1.0:
+        norm *= 0.5
+        s += 1
+    scale = 0.5**s
+    v = x.copy()
+    term = np.empty(n)
+    nxt = np.empty(n)
+    for _rep in range(1 << s):
+        for i in range(n):
+            term[i] = v[i]
+        for k in range(1, 60):
+            big = 0.0
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += omega[i, j] * term[j]
+                nxt[i] = acc * scale / k
+            for i in range(n):
+                term[i] = nxt[i]
+                v[i] += nxt[i]
+            top = 0.0
+            for i in range(n - 1):
+                big = max(big, abs(term[i]))
+                top = max(top, abs(v[i]))
+            if big <= 1e-17 * top or big == 0.0:
+                break
+    for i in range(n):
+        out[i] = v[i]
 
 
 @numba.njit(cache=True)
@@ -134,7 +183,26 @@ def piecewise_chunk(P, idx, kq, cq, fq, a_s, ak, a_c, a_f, precomputed, pr, w0, 
                 lo, hi = 0.0, rem
                 for i in range(n):
                     xhi[i] = y[i]
-                tau = rem * g0 / (g0 - g1) if g0 != g1 else 0.5 * rem
+                # predictor: the root of the cubic Hermite interpolant of g on [0, rem] from the
+                # end values and slopes (error ~(ωh)⁴ of the step), refined on the cubic by Newton
+                d0 = w0 * _dot5(pr, x, 5) * rem
+                d1 = w0 * _dot5(pr, y, 5) * rem
+                u = g0 / (g0 - g1) if g0 != g1 else 0.5
+                for _k in range(8):
+                    h00 = 2 * u**3 - 3 * u**2 + 1
+                    h10 = u**3 - 2 * u**2 + u
+                    h01 = -2 * u**3 + 3 * u**2
+                    h11 = u**3 - u**2
+                    val = h00 * g0 + h10 * d0 + h01 * g1 + h11 * d1
+                    der = (6 * u**2 - 6 * u) * g0 + (3 * u**2 - 4 * u + 1) * d0 + (6 * u - 6 * u**2) * g1 \
+                        + (3 * u**2 - 2 * u) * d1
+                    if der == 0.0:
+                        break
+                    u_new = u - val / der
+                    if not (0.0 < u_new < 1.0):
+                        break
+                    u = u_new
+                tau = u * rem
                 if not (lo < tau < hi):
                     tau = 0.5 * rem
                 for _it in range(100):
