@@ -314,3 +314,33 @@ def test_runup_fast_path_agrees_with_event_reference(classic):
     assert r.switch_to.tolist() == ir["events_to"].tolist() and r.switch_to.size >= 3
     dr = qr @ model.mesh_vector
     assert np.max(np.abs(r.dte - dr)) <= 1e-4 * np.ptp(dr)
+
+
+def test_subharmonic_and_aperiodic_responses_are_detected_and_said():
+    """α = 0.6: near the super-harmonic resonance (Ω ≈ 0.5) the orbit period-doubles (2T at
+    Ω = 0.52, 4T at 0.55: Kahraman & Singh's period-doubling route); the Poincaré points of a
+    period-2 orbit alternate. A response still in its transient is not called periodic."""
+    from geardyn.dynamics.nonlinear.frequency_response import response_at, speed_sampling
+    from geardyn.dynamics.nonlinear.kahraman_singh import kahraman_singh_model
+    from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
+    from geardyn.dynamics.nonlinear.shooting import find_periodic, state_of
+
+    ks6 = kahraman_singh_model(zeta=0.05, alpha=0.6, mean_load=0.1)
+    r2, x2, s2 = response_at(ks6, float(ks_speeds(ks6, [0.52])[0]))
+    assert (s2.kind, s2.multiple, s2.stable) == ("subharmonic", 2, True) and "period 2 T" in s2.note
+    r4, _, s4 = response_at(ks6, float(ks_speeds(ks6, [0.55])[0]))
+    assert (s4.kind, s4.multiple) == ("subharmonic", 4)
+    system = PiecewiseSystem(ks6, speed_sampling(ks6.model, float(ks_speeds(ks6, [0.52])[0])))
+    y = x2.copy()
+    points = [y.copy()]
+    for _ in range(2):
+        system.march(y, state_of(system, y), system.sampling.samples_per_period)
+        points.append(y.copy())
+    size = np.max(np.abs(points[0][:10]))
+    assert np.max(np.abs(points[2][:10] - points[0][:10])) <= 1e-8 * size  # back after 2T
+    assert np.max(np.abs(points[1][:10] - points[0][:10])) > 1e-2 * size  # not after T
+    # no transient marched, a start far from the orbit: the test refuses to call it periodic
+    far = x2.copy()
+    far[:10] *= 5.0
+    search, _, _ = find_periodic(system, far, state_of(system, far), transient_periods=0, poincare_periods=16)
+    assert search.kind == "aperiodic" and search.floquet.size == 0 and "aperiodic" in search.note
