@@ -93,21 +93,31 @@ def load_model():
 
 
 def test_linear_limit_is_the_linear_model_exactly(classic):
-    """b = 0 and δ > 0 throughout: the fast path is the linear march to the bit, and the event
-    reference repeats solve_scipy's arithmetic (same chunks, no switch)."""
+    """b = 0 and δ > 0 throughout: the fast path applies the linear march's own step
+    propagators (step_propagators) step by step, so it is the linear model; the march chains
+    them in blocked batches, so the two agree to the rounding of the products (1e-12 of the
+    DTE range). The event reference repeats solve_scipy's arithmetic chunk for chunk: equal
+    to the bit. Through the registry, simulate(solver="piecewise", backlash=0) gives the
+    linear channels (force k δ + c δ̇)."""
+    from geardyn.dynamics import simulate
+
     _, model = classic
     contact = ContactModel(model, 0.0)
     s = grid(model, 1500, 0.01)
     q1, qd1, info = solve_piecewise(contact, s)
     q2, qd2, _ = solve_march(model, s)
-    assert info["n_switches"] == 0 and np.min(q1 @ model.mesh_vector) > 0
-    np.testing.assert_array_equal(q1, q2)
-    np.testing.assert_array_equal(qd1, qd2)
+    p = model.mesh_vector
+    assert info["n_switches"] == 0 and np.min(q1 @ p) > 0
+    assert np.max(np.abs(q1 @ p - q2 @ p)) <= 1e-12 * np.ptp(q2 @ p)
+    assert np.max(np.abs(q1 - q2)) <= 1e-12 * np.max(np.abs(q2))
     q3, qd3, info3 = solve_events(contact, s, method="RK45", rtol=1e-7)
     q4, qd4, _ = solve_scipy(model, s, method="RK45", rtol=1e-7)
     assert info3["events_s"].size == 0
     np.testing.assert_array_equal(q3, q4)
     np.testing.assert_array_equal(qd3, qd4)
+    r = simulate(model, speed=rpm(1500), duration=0.01, solver="piecewise", initial="static", backlash=0.0)
+    lin = simulate(model, speed=rpm(1500), duration=0.01, solver="march", initial="static")
+    assert np.max(np.abs(r.mesh_force - lin.mesh_force)) <= 1e-10 * np.ptp(lin.mesh_force)
 
 
 @pytest.mark.parametrize("backlash, rate, kinds", [

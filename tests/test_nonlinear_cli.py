@@ -9,6 +9,7 @@ import pytest
 
 from conftest import cli_json
 from geardyn.cli.main import main
+from test_json_schema import check, entry_keys
 
 
 def test_frequency_response_json_out_and_plot(capsys, tmp_path):
@@ -16,6 +17,8 @@ def test_frequency_response_json_out_and_plot(capsys, tmp_path):
     data = cli_json(capsys, ["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3100:50",
                              "--backlash", "50um", "--torque", "5 N m", "--out", str(out), "--plot", str(plot),
                              "--json"])
+    check(data, "frequency-response", {"files", "plot"})  # the keys of docs/json.md
+    assert all(set(r) == entry_keys("up") for r in data["up"] + data["down"])
     assert [r["rpm"] for r in data["up"]] == pytest.approx([3000, 3050, 3100])
     assert [r["rpm"] for r in data["down"]] == pytest.approx([3000, 3050, 3100])
     assert data["backlash_m"] == pytest.approx(50e-6) and data["input_torque_N_m"] == 5.0
@@ -33,6 +36,8 @@ def test_frequency_response_json_out_and_plot(capsys, tmp_path):
 def test_simulate_backlash_json(capsys):
     data = cli_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "3000", "--duration", "10 ms",
                              "--backlash", "50um", "--json"])
+    check(data, "simulate", {"backlash_m", "contact_loss_fraction", "coast_contact_fraction", "n_impacts",
+                             "impacts_per_rev", "impact_regime", "mean_static_te_m", "rms_static_te_m"})
     assert data["solver"] == "piecewise" and data["impact_regime"] == "no impact"
     for key in ("contact_loss_fraction", "impacts_per_rev", "max_mesh_force_N", "min_mesh_force_N",
                 "rms_static_te_m", "mean_static_te_m", "backlash_m"):

@@ -6,7 +6,6 @@ NetCDF file is written atomically, so a failed run leaves no file behind.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import sys
 import time
@@ -14,9 +13,22 @@ import time
 from geardyn.cli import common
 from geardyn.errors import ConfigError
 
-_SOLVERS = ("auto", "steady", "march", "scipy-rk45", "scipy-radau")
-_BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
 
+
+class _SolverChoices:
+    """The --solver choices, read from the solver registry only when argparse needs them
+    (checking a value, or ``simulate --help``): ``geardyn --help`` imports no numpy."""
+
+    def _names(self):
+        from geardyn.dynamics.solvers import solver_names
+
+        return solver_names()
+
+    def __contains__(self, name) -> bool:
+        return name in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
 
 
 
@@ -32,13 +44,14 @@ def register(sub) -> None:
     p.add_argument("--duration", required=False, metavar="T", help='record length: s, or a quantity such as "500 ms"')
     p.add_argument("--backlash", metavar="L", default=None,
                    help='total play along the line of action, e.g. "50um": contact loss and impacts (default: the '
-                   "preset's [dynamics] backlash; without one, the linear model)")
+                   "preset's [dynamics] backlash; without one, the linear model); solvers piecewise (auto), "
+                   "scipy-events")
     p.add_argument("--ramp", metavar="A:Brpm:T", default=None,
                    help="a run-up (or coast-down) instead of a constant speed, e.g. 500:3000rpm:10s; the record "
-                   "spans T and carries a once-per-revolution tacho channel (--rpm is then not used)")
-    p.add_argument("--solver", choices=_SOLVERS + _BACKLASH_SOLVERS, default="auto",
-                   help="auto (periodic steady state; scipy-radau with --stiffness-angle simulated), "
-                   "steady, march (transient from the static deflection), scipy-rk45, scipy-radau (references)")
+                   "spans T and carries a once-per-revolution tacho channel (give no --rpm/--duration)")
+    p.add_argument("--solver", choices=_SolverChoices(), default="auto", metavar="NAME",
+                   help="one of %(choices)s; auto (default) picks the periodic steady state, march "
+                   "with an initial state, scipy-radau with --stiffness-angle simulated")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
                    help="stiffness-table samples per mesh (default: the config's, else 200)")
     p.add_argument("--stiffness-angle", choices=("nominal", "simulated"), default="nominal",
@@ -87,6 +100,9 @@ def _speed(text: str) -> float:
                 'use "1500 rpm" or "157 rad/s"; "25 Hz" is ambiguous (rev/s or rad/s?)'
             )
     return _quantity(text, "rad/s", "rpm", "--rpm")
+
+
+_BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
 
 
 def _contact_model(args, config, model, faults):
@@ -144,13 +160,12 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
-    description = f"{len(faults)} fault(s): " + "; ".join(repr(f) for f in faults) if faults else "healthy"
-    from geardyn.dynamics.build import stiffness_options
-    from geardyn.stiffness import mesh_stiffness
+    from geardyn.dynamics.summary import simulation_summary
+    from geardyn.stiffness.mesh import stiffness_from_config
 
-    options = stiffness_options(config, samples_per_mesh=args.samples_per_mesh)
-    table = mesh_stiffness(config.pair, faults=faults, **options)
-    model = model_from_config(config, stiffness=table, description=description)
+    table = stiffness_from_config(config, faults=faults, samples_per_mesh=args.samples_per_mesh)
+    healthy = stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh) if faults else table
+    model = model_from_config(config, stiffness=table)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     contact = _contact_model(args, config, model, faults)
@@ -170,31 +185,9 @@ def run(args) -> int:
         result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
                           stiffness_angle=args.stiffness_angle,
                           progress=progress)
-    summary = {
-        "source": name,
-        **({"ramp": args.ramp, "profile": profile.description} if profile is not None else {}),
-        "rpm": float(f"{speed * 60 / (2 * math.pi):.12g}"),  # no round-trip noise (999.9999999999999)
-        "duration_s": float(f"{duration:.12g}"),  # as requested
-        # the record holds a whole number of samples: n/fs, without round-off noise
-        "record_length_s": float(f"{result.sampling.duration:.12g}"),
-        **result.summary(),
-        "natural_frequencies_Hz": [float(f) for f in modal.natural_frequencies],
-        "damping_ratios": [float(z) for z in modal.damping_ratios],
-        "mean_mesh_stiffness_N_per_m": model.mean_stiffness,
-        "n_faults": len(faults),
-        "faults": [dataclasses.asdict(f) for f in faults],  # SI, so the run can be repeated
-        "samples_per_mesh": result.sampling.samples_per_mesh,
-        "n_mesh_cycles": model.n_mesh_cycles,
-    }
-    if faults:
-        from geardyn.stiffness.faults.summary import damage_summary
-
-        damage = damage_summary(table, mesh_stiffness(config.pair, **options))
-        clash = sorted(set(damage) & set(summary))
-        if clash:
-            raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")
-        summary.update(damage)
-    summary["wall_time_s"] = result.wall_time
+    summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
+    if profile is not None:
+        summary.update(ramp=args.ramp, profile=profile.description)
     if args.out is not None:
         result.save(args.out)
         summary["out"] = args.out

@@ -16,6 +16,7 @@ from functools import cached_property
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import GeometryError
 from geardyn.geometry.gear import SpurGear, involute
 
@@ -74,9 +75,7 @@ class GearPair:
                 f"{math.degrees(p.pressure_angle):.6g} deg, gear {math.degrees(g.pressure_angle):.6g} deg"
             )
         if self.centre_distance is not None:
-            a = self.centre_distance
-            if not (isinstance(a, (int, float)) and math.isfinite(a) and a > 0):
-                raise GeometryError(f"centre_distance={a!r} must be a finite number > 0")
+            a = check_number("centre_distance", self.centre_distance, bound="positive", unit="m", error=GeometryError)
             if a < self.tight_mesh_distance * (1.0 - 1e-9):
                 raise GeometryError(
                     f"centre_distance={a * 1e3:.6g} mm is below the tight-mesh distance "
@@ -119,6 +118,40 @@ class GearPair:
                 f"contact ratio eps_alpha={self.contact_ratio:.6g} must be >= 1 "
                 "(the mesh would lose contact between tooth pairs)"
             )
+
+    def side(self, name: str) -> SpurGear:
+        """The gear called ``name``: ``"pinion"`` or ``"gear"``.
+
+        Parameters
+        ----------
+        name
+            ``"pinion"`` (the driving gear) or ``"gear"`` (the driven one).
+
+        Returns
+        -------
+        SpurGear
+
+        Raises
+        ------
+        GeometryError
+            Any other name.
+        """
+        if name == "pinion":
+            return self.pinion
+        if name == "gear":
+            return self.gear
+        raise GeometryError(f"gear={name!r} must be 'pinion' or 'gear'")
+
+    def fingerprint_data(self) -> dict:
+        """The SI inputs that define the pair (for :func:`geardyn.fingerprint.fingerprint`)."""
+        return {"pinion": self.pinion, "gear": self.gear, "centre_distance": self.centre_distance}
+
+    @property
+    def fingerprint(self) -> str:
+        """Stable content hash of the pair's inputs (SHA-256 hex, see :mod:`geardyn.fingerprint`)."""
+        from geardyn.fingerprint import fingerprint
+
+        return fingerprint(self)
 
     # --- centre distance and operating pressure angle ---------------------------------------
     @cached_property
@@ -221,16 +254,113 @@ class GearPair:
         return self.contact_length / self.pinion.base_radius
 
     def contact_position(self, local_angle):
-        """s along the line of action for a tooth pair ``local_angle`` rad after it engaged."""
+        """s along the line of action (m) for a tooth pair ``local_angle`` rad after it engaged.
+
+        Parameters
+        ----------
+        local_angle
+            Pinion rotation since the pair's engagement, rad.
+
+        Returns
+        -------
+        ndarray
+        """
         return self.contact_start + self.pinion.base_radius * np.asarray(local_angle, dtype=float)
 
     def pinion_roll(self, s):
-        """Pinion roll angle ξ₁ = s / r_b1 at line-of-action position s."""
+        """Pinion roll angle ξ₁ = s / r_b1 (rad) at line-of-action position s.
+
+        Parameters
+        ----------
+        s
+            Position(s) from T₁, m.
+
+        Returns
+        -------
+        ndarray
+        """
         return np.asarray(s, dtype=float) / self.pinion.base_radius
 
     def gear_roll(self, s):
-        """Gear roll angle ξ₂ = (T₁T₂ − s) / r_b2 at line-of-action position s."""
+        """Gear roll angle ξ₂ = (T₁T₂ − s) / r_b2 (rad) at line-of-action position s.
+
+        Parameters
+        ----------
+        s
+            Position(s) from T₁, m.
+
+        Returns
+        -------
+        ndarray
+        """
         return (self.line_of_action_length - np.asarray(s, dtype=float)) / self.gear.base_radius
+
+    def roll(self, side: str, s):
+        """Roll angle (rad) of gear ``side`` ("pinion"/"gear") at line-of-action position ``s`` (m).
+
+        Parameters
+        ----------
+        side
+            ``"pinion"`` (ξ₁ = s/r_b1) or ``"gear"`` (ξ₂ = (T₁T₂ − s)/r_b2).
+        s
+            Position(s) along the line of action from T₁, m.
+
+        Returns
+        -------
+        ndarray
+
+        Raises
+        ------
+        GeometryError
+            An unknown side.
+        """
+        self.side(side)
+        return self.pinion_roll(s) if side == "pinion" else self.gear_roll(s)
+
+    def position_of_roll(self, side: str, roll):
+        """Line-of-action position s (m from T₁) where gear ``side``'s flank has roll ``roll``
+        (rad); the inverse of :meth:`roll`.
+
+        Parameters
+        ----------
+        side
+            ``"pinion"`` or ``"gear"``.
+        roll
+            Roll angle(s), rad.
+
+        Returns
+        -------
+        ndarray
+
+        Raises
+        ------
+        GeometryError
+            An unknown side.
+        """
+        rb = self.side(side).base_radius
+        r = np.asarray(roll, dtype=float)
+        return r * rb if side == "pinion" else self.line_of_action_length - r * rb
+
+    def active_start_radius(self, side: str) -> float:
+        """Radius (m) where the active profile of gear ``side`` begins (the other end is its tip):
+        :attr:`pinion_start_radius` or :attr:`gear_end_radius`.
+
+        Parameters
+        ----------
+        side
+            ``"pinion"`` or ``"gear"``.
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        GeometryError
+            An unknown side.
+        """
+        self.side(side)
+        return self.pinion_start_radius if side == "pinion" else self.gear_end_radius
 
     def describe(self) -> str:
         """One-line summary of the pair."""

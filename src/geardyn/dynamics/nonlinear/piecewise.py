@@ -5,7 +5,7 @@ period: drive contact is the linear model itself, separation the structure alone
 stiffness or damping) and coast contact the linear model with the coast-flank table and the
 constant offset force −k_c 2b p (carried by the augmented column of the scaled 11-state).
 So each state gets the Magnus-4 step propagators of :func:`~geardyn.dynamics.solvers._system.
-magnus_propagators` on the same period grid (one set per state, built once and reused by
+step_propagators` on the same period grid (one set per state, built once and reused by
 every period); the march applies the current state's propagator and, when a step ends in
 another state, locates the switch instant inside the step by a safeguarded Newton iteration
 on δ(τ), each iterate propagated exactly on its piece by a Magnus-4 exponential of the
@@ -30,7 +30,7 @@ import scipy.linalg
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel
 from geardyn.dynamics.nonlinear.reference import initial_contact_state
 from geardyn.dynamics.sampling import Sampling
-from geardyn.dynamics.solvers._system import _GAUSS, ReducedSystem, initial_state, magnus_propagators
+from geardyn.dynamics.solvers._system import _GAUSS, ReducedSystem, initial_state, step_propagators
 from geardyn.dynamics.solvers.exponential import _Progress
 from geardyn.errors import ParameterError, SolverError
 
@@ -89,8 +89,8 @@ class PiecewiseSystem:
         s = self.sampling
         model = self.contact.model
         n = s.steps_per_period
-        p_d, i_d = magnus_propagators(self.drive, s)
-        p_c, i_c = magnus_propagators(self.coast, s)
+        p_d, _, i_d, _ = step_propagators(self.drive, s)
+        p_c, _, i_c, _ = step_propagators(self.coast, s)
         a_s, a_k, a_c = self.drive.parts
         p_s = scipy.linalg.expm(a_s * s.step)[None]
         P = np.ascontiguousarray(np.concatenate([p_d, p_c, p_s]))
