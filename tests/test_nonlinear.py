@@ -354,3 +354,30 @@ def test_subharmonic_and_aperiodic_responses_are_detected_and_said():
     far[:10] *= 5.0
     search, _, _ = find_periodic(system, far, state_of(system, far), transient_periods=0, poincare_periods=16)
     assert search.kind == "aperiodic" and search.floquet.size == 0 and "aperiodic" in search.note
+
+
+def test_runup_orders_recovered_by_order_tracking(classic, tmp_path):
+    """A 2000 -> 4000 rpm run-up written to a run file; geardyn.signals reads its DTE with the
+    tacho channel and order-tracks it: the mesh order z1 = 19 and its harmonic 38 stand out
+    at exact orders (to the 1/revolutions = 0.13-order resolution of the ~7.5 revolutions),
+    while in the plain spectrum the mesh line is smeared over 600-1270 Hz."""
+    from geardyn.dynamics.nonlinear.runup import simulate_runup
+    from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+    from geardyn.signals.readers import read_signal
+    from geardyn.signals.spectrum import order_spectrum
+
+    _, model = classic
+    r = simulate_runup(ContactModel(model, 0.0), SpeedProfile.ramp(rpm(2000), rpm(4000), 0.2))
+    path = tmp_path / "runup.nc"
+    r.save(path)
+    sig = read_signal(path, channel="dte", tach="tacho")
+    spec = order_spectrum(sig, shaft="pinion")
+    order, amp = spec.freq / spec.shaft_frequency, spec.amplitude
+    sel = order > 5
+    peak = order[sel][np.argmax(amp[sel])]
+    assert peak == pytest.approx(19.0, abs=0.1)
+    near = (order > 37) & (order < 39)
+    assert order[near][np.argmax(amp[near])] == pytest.approx(38.0, abs=0.1)
+    # the harmonic stands clear of the orders between the mesh harmonics
+    between = (order > 25) & (order < 33)
+    assert np.max(amp[near]) > 5 * np.max(amp[between])
