@@ -40,8 +40,15 @@ def register(sub) -> None:
         "(healthy or pitted) and report DTE, mesh force and accelerations.",
     )
     common.add_source_arguments(p)
-    p.add_argument("--rpm", required=True, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
-    p.add_argument("--duration", required=True, metavar="T", help='record length: s, or a quantity such as "500 ms"')
+    p.add_argument("--rpm", required=False, metavar="R", help='pinion speed: rpm, or a quantity such as "157 rad/s"')
+    p.add_argument("--duration", required=False, metavar="T", help='record length: s, or a quantity such as "500 ms"')
+    p.add_argument("--backlash", metavar="L", default=None,
+                   help='total play along the line of action, e.g. "50um": contact loss and impacts (default: the '
+                   "preset's [dynamics] backlash; without one, the linear model); solvers piecewise (auto), "
+                   "scipy-events")
+    p.add_argument("--ramp", metavar="A:Brpm:T", default=None,
+                   help="a run-up (or coast-down) instead of a constant speed, e.g. 500:3000rpm:10s; the record "
+                   "spans T and carries a once-per-revolution tacho channel (give no --rpm/--duration)")
     p.add_argument("--solver", choices=_SolverChoices(), default="auto", metavar="NAME",
                    help="one of %(choices)s; auto (default) picks the periodic steady state, march "
                    "with an initial state, scipy-radau with --stiffness-angle simulated")
@@ -95,12 +102,51 @@ def _speed(text: str) -> float:
     return _quantity(text, "rad/s", "rpm", "--rpm")
 
 
+_BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
+
+
+def _contact_model(args, config, model, faults):
+    """The backlash model when --backlash is given or the config has [dynamics] backlash, else None
+    (a --ramp run then uses the linear law: ContactModel(model, 0) with k_c = k_d)."""
+    from geardyn.dynamics.nonlinear import ContactModel, backlash_from_mapping
+
+    if args.backlash is not None:
+        from geardyn.units import to_si
+
+        backlash = to_si(args.backlash, "m", name="--backlash")
+        if not (backlash >= 0):
+            raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
+    elif "backlash" in (config.table("dynamics") or {}):
+        backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
+    else:
+        if args.solver in _BACKLASH_SOLVERS and args.ramp is None:
+            raise ConfigError(f"--solver {args.solver} is a solver of the backlash model: give --backlash")
+        return None
+    if args.solver not in ("auto",) + _BACKLASH_SOLVERS and args.ramp is None:
+        raise ConfigError(f"--solver {args.solver} is linear; with backlash use auto, piecewise or scipy-events")
+    if args.stiffness_angle != "nominal":
+        raise ConfigError("--stiffness-angle simulated is not available with backlash (k is read at the nominal angle)")
+    return ContactModel.from_config(config, model, backlash=backlash, faults=faults)
+
+
 def run(args) -> int:
     from geardyn.dynamics import simulate
     from geardyn.dynamics.build import model_from_config
     from geardyn.io import check_writable
 
     t0 = time.perf_counter()
+    profile = None
+    if args.ramp is not None:
+        from geardyn.dynamics.nonlinear.speed_profile import parse_ramp
+
+        profile = parse_ramp(args.ramp)
+        if args.rpm is not None or args.duration is not None:
+            raise ConfigError("--ramp sets the speed and the duration: leave out --rpm and --duration")
+        if args.solver not in ("auto", "piecewise"):
+            raise ConfigError("a --ramp run uses the piecewise solver (--solver auto or piecewise)")
+        args.rpm, args.duration = repr(profile.max_speed * 30 / math.pi), repr(profile.duration)
+    elif args.rpm is None or args.duration is None:
+        raise ConfigError("give --rpm and --duration (or --ramp A:Brpm:T)")
     speed = _speed(args.rpm)
     duration = _quantity(args.duration, "s", "s", "--duration")
     if not (speed > 0):
@@ -122,10 +168,26 @@ def run(args) -> int:
     model = model_from_config(config, stiffness=table)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
-    result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
-                      stiffness_angle=args.stiffness_angle,
-                      progress=progress)
+    contact = _contact_model(args, config, model, faults)
+    if profile is not None:
+        from geardyn.dynamics.nonlinear import ContactModel
+        from geardyn.dynamics.nonlinear.runup import simulate_runup
+
+        result = simulate_runup(contact if contact is not None else ContactModel(model, 0.0), profile,
+                                fs_factor=args.fs_factor, progress=progress)
+    elif contact is not None:
+        from geardyn.dynamics.nonlinear.run import simulate_backlash
+
+        result = simulate_backlash(contact, speed=speed, duration=duration,
+                                   solver="piecewise" if args.solver == "auto" else args.solver,
+                                   fs_factor=args.fs_factor, progress=progress)
+    else:
+        result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
+                          stiffness_angle=args.stiffness_angle,
+                          progress=progress)
     summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
+    if profile is not None:
+        summary.update(ramp=args.ramp, profile=profile.description)
     if args.out is not None:
         result.save(args.out)
         summary["out"] = args.out
@@ -133,7 +195,12 @@ def run(args) -> int:
         from geardyn.io import atomic_path
         from geardyn.report.plot_dynamics import plot_simulation
 
-        fig = plot_simulation(result)
+        if profile is not None:  # a run-up: its spectrogram over the Campbell diagram
+            from geardyn.report.plot_nonlinear import plot_runup_campbell
+
+            fig = plot_runup_campbell(result)
+        else:
+            fig = plot_simulation(result)
         with atomic_path(args.plot) as tmp:
             common.save_figure(fig, tmp, args.plot)
         summary["plot"] = str(args.plot)
@@ -151,6 +218,10 @@ def run(args) -> int:
     print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um (mean {summary['mean_dte_m'] * 1e6:.4g} um); "
           f"mesh force max {summary['max_mesh_force_N']:.5g} N, min {summary['min_mesh_force_N']:.5g} N")
     print(f"  pinion lateral acceleration rms {summary['rms_acc_y1_m_per_s2']:.4g} m/s^2")
+    if "backlash_m" in summary:
+        print(f"  backlash {summary['backlash_m'] * 1e6:.4g} um: {summary['impact_regime']}, contact lost "
+              f"{summary['contact_loss_fraction'] * 100:.3g} % of the time, {summary['impacts_per_rev']:.4g} "
+              f"impacts/rev; static TE rms {summary['rms_static_te_m'] * 1e6:.4g} um")
     if args.out is not None:
         print(f"  wrote {args.out}")
     if args.plot is not None:

@@ -132,7 +132,13 @@ def simulate(
         angle = model.simulated_angle(angle, q[:, 2])  # θ̃₁ less its static part
     ch = channels(model, angle, q, qd)
     acc, dte, force, k = ch["qdd"], ch["dte"], ch["mesh_force"], ch["mesh_stiffness"]
-    if force.size and float(np.min(force)) < 0.0:
+    contact = info.pop("contact", None)  # a backlash solver (solvers/backlash.py): its contact law
+    if contact is not None:
+        force = contact.force(dte, qd @ model.mesh_vector, angle)
+        acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
+               - np.outer(force, model.mesh_vector)) / np.diag(model.mass_matrix)
+        sums = None  # the Simpson sums of the linear law do not apply
+    elif force.size and float(np.min(force)) < 0.0:
         warnings.warn(
             f"the mesh force turns negative (min {float(np.min(force)):.4g} N): the teeth would separate, "
             "which this linear model does not represent (contact loss is not modelled)",
@@ -151,7 +157,8 @@ def simulate(
         "speed": float(speed), "duration": float(duration), "solver": name,
         "initial": _json_initial(initial), "fs_factor": float(fs_factor),
         "min_samples_per_mesh": int(min_samples_per_mesh), "samples_per_mesh": samples_per_mesh,
-        "substeps": int(substeps), **extra,
+        "substeps": int(substeps),
+        **{key: (v.tolist() if isinstance(v, np.ndarray) else v) for key, v in extra.items()},  # JSON-able
     }
     return SimulationResult(
         time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
