@@ -126,3 +126,13 @@ def test_bad_inputs(pitted_run):
         analyze(sig.with_samples(sig.samples, speed=None))
     with pytest.raises(SignalError, match="shorter than one revolution"):
         analyze(sig.with_samples(sig.samples[:100], periodic=False, period_samples=None))
+
+
+def test_gear_shaft_average(pitted_run):
+    sig = signal_from_run(pitted_run, "dte")
+    res = analyze(sig, shaft="gear")
+    assert res.average.mesh_order == 48 and res.average.exact
+    assert res.average.samples_per_rev == round(sig.fs / sig.shaft_frequency("gear"))
+    # the pinion's pit is not synchronous with the gear: averaged over 7 gear revolutions it
+    # is spread over 7 pinion phases, so the gear-shaft residual is less peaked
+    assert res.indicators["na4"] < analyze(sig).indicators["na4"]

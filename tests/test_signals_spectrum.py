@@ -113,3 +113,29 @@ def test_bad_inputs():
         Signal(np.ones(4), 0.0)
     with pytest.raises(SignalError, match="speed"):
         Signal(np.ones(4), 10.0, speed=-1.0)
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(z1=st.integers(12, 40), z2=st.integers(20, 90), k=st.integers(1, 3), n=st.integers(1, 2),
+       shaft=st.sampled_from(["pinion", "gear"]))
+def test_sidebands_land_at_mesh_harmonics_plus_minus_shaft_orders(z1, z2, k, n, shaft):
+    # a tone placed at n·fm + k·f_shaft is found in the row labelled so, at full amplitude
+    f1 = 8.0
+    f2 = f1 * z1 / z2
+    fsh = f1 if shaft == "pinion" else f2
+    fm = z1 * f1
+    dur = z2 / math.gcd(z1, z2) / f1  # a hunting period: both shafts turn whole revolutions
+    fs = 8 * (n + 1) * fm
+    t = np.arange(int(round(dur * fs))) / fs
+    x = np.cos(2 * math.pi * (n * fm + k * fsh) * t)
+    spec = amplitude_spectrum(x, fs=fs, window="boxcar")
+    table = sideband_table(spec, mesh_frequency=fm, shaft_frequencies=(f1, f2), n_teeth=(z1, z2),
+                           harmonics=n, sidebands=3, coherent=True)
+    label = f"{'fm' if n == 1 else f'{n}fm'}+{k}f{1 if shaft == 'pinion' else 2}"
+    row = table.get(label)
+    assert row.amplitude == pytest.approx(1.0, rel=1e-9)
+    assert row.freq == pytest.approx(n * fm + k * fsh)
