@@ -46,6 +46,9 @@ def test_analyze_runs_json_ensemble(capsys, run_files, tmp_path):
 def test_analyze_plot_dir(capsys, run_files, tmp_path):
     data = cli_json(capsys, ["analyze", run_files[2], "--channel", "housing_acc", "--json",
                              "--plot", str(tmp_path / "figs")])
+    from test_json_schema import check
+
+    check(data, "analyze", {"plots"})
     assert data["records"][0]["unit"] == "m/s^2"
     assert data["plots"] == [str(tmp_path / "figs" / "01_dip0.2.png")]
     assert (tmp_path / "figs" / "01_dip0.2.png").stat().st_size > 1000
@@ -89,3 +92,14 @@ def test_analyze_nan_samples_refused(capsys, tmp_path):
     np.savetxt(p, np.r_[np.ones(10), np.nan][:, None], delimiter=",")
     assert main(["analyze", str(p), "--fs", "100"]) == 2
     assert "NaN" in capsys.readouterr().err
+
+
+def test_analyze_json_keys_are_those_docs_json_md_lists(capsys, run_files, tmp_path):
+    from test_json_schema import check, entry_keys
+
+    data = cli_json(capsys, ["analyze", *run_files[:2], "--json"])
+    check(data, "analyze")
+    optional = {"tach_pulses", "tach_shaft"}
+    for rec in data["records"]:  # healthy (nulls) and pitted: the same keys
+        assert set(rec) == entry_keys("records") - optional
+        assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
