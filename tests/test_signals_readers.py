@@ -141,3 +141,32 @@ def test_sensor_table_parsing():
         SensorModel.from_mapping({"sorce": "both"})
     with pytest.raises(ConfigError, match="needs a unit"):
         SensorModel.from_mapping({"modes": [{"frequency": 2000, "damping_ratio": 0.02, "modal_mass": "3 kg"}]})
+
+
+def test_sensor_table_of_a_config_drives_the_housing_channel(tmp_path):
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.presets import load_config, load_preset
+    from geardyn.signals import signal_from_run
+
+    text = load_preset("classic-19-48").text + (
+        '\n[sensor]\nsource = "gear_bearing"\n[[sensor.modes]]\nfrequency = "3 kHz"\n'
+        'damping_ratio = 0.05\nmodal_mass = "1 kg"\n')
+    p = tmp_path / "c.toml"
+    p.write_text(text, encoding="utf-8")
+    cfg = load_config(p)
+    run = simulate(model_from_config(cfg), speed=3000 * math.pi / 30, duration=0.05)
+    acc = signal_from_run(run, "housing_acc")
+    # the same path computed by hand: gear bearing force through one mode
+    from geardyn.signals.readers import run_bearings
+
+    (_, _), (k2, c2) = run_bearings(run)
+    force = signal_from_run(run, "y2").with_samples(
+        k2 * signal_from_run(run, "y2").samples + c2 * signal_from_run(run, "y2_dot").samples, unit="N")
+    n = acc.n_samples
+    want = housing_acceleration(force.with_samples(force.samples[:n]), [StructuralMode(3000.0, 0.05, 1.0)])
+    np.testing.assert_allclose(acc.samples, want.samples, rtol=1e-12, atol=1e-12 * np.max(np.abs(want.samples)))
+    path = tmp_path / "r.nc"
+    run.save(path)
+    np.testing.assert_allclose(signal_from_run(path, "housing_acc").samples, acc.samples, rtol=1e-12,
+                               atol=1e-12 * np.max(np.abs(acc.samples)))

@@ -131,3 +131,18 @@ def test_record_shorter_than_a_revolution_is_refused():
         synchronous_average(Signal(np.ones(100), 1000.0, speed=2 * math.pi * 1.0, n_teeth=Z))
     with pytest.raises(SignalError, match="teeth"):
         synchronous_average(Signal(np.ones(100), 1000.0, speed=2 * math.pi * 1.0))
+
+
+def test_analyze_of_a_run_up_reads_sidebands_in_orders():
+    from geardyn.signals import analyze
+
+    f0, rate, fs, dur = 2.0, 0.5, 5000.0, 8.0
+    t = np.arange(int(dur * fs)) / fs
+    r = f0 * t + 0.5 * rate * t**2
+    x = (1 + 0.4 * np.cos(2 * math.pi * r)) * np.sin(2 * math.pi * 19 * r)
+    sig = Signal(x, fs, speed=2 * math.pi * 4.0, n_teeth=Z, tach=tach_pulses(np.sin(2 * math.pi * r), fs, threshold=0.0))
+    res = analyze(sig, samples_per_rev=256)
+    # AM index 0.4: sidebands 0.2 each, read in the angle domain (cubic interpolation, ~1 %)
+    assert res.sidebands.get("fm-1f1").amplitude == pytest.approx(0.2, rel=0.02)
+    assert res.sidebands.get("fm+1f1").amplitude == pytest.approx(0.2, rel=0.02)
+    assert not res.average.exact

@@ -8,6 +8,8 @@ frozen baseline's.
 Which samples each indicator uses:
 
 * ``rms``, ``peak``, ``p2p``, ``crest_factor``, ``kurtosis``: the record (mean removed);
+* the spectrum and the sideband table: the record, or with a tachometer the record
+  resampled in angle (lines at shaft orders × the mean shaft frequency);
 * ``fm0``: the TSA and its mesh-harmonic amplitudes; ``fm4``, ``m6a``, ``m8a``: the
   difference signal; ``na4``: the residual; ``nb4``: the mesh-band envelope;
   ``energy_ratio``: difference and regular; ``sideband_level_factor``, ``sideband_index``,
@@ -251,9 +253,18 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     }
     coherent = bool(signal.periodic and signal.period_samples)
     window = opts.window or ("boxcar" if coherent else "hann")
-    spectrum = amplitude_spectrum(signal.with_samples(x), window=window)
-    table = sideband_table(spectrum, mesh_frequency=signal.mesh_frequency,
-                           shaft_frequencies=(signal.shaft_frequency("pinion"), signal.shaft_frequency("gear")),
+    if signal.tach is not None:
+        # variable speed: the spectrum of the angle-resampled record (computed order
+        # tracking), whose lines are shaft orders at the mean speed; a time spectrum would
+        # smear every order over the speed range
+        from geardyn.signals.orders import angle_domain
+
+        spec_signal = angle_domain(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev).signal
+    else:
+        spec_signal = signal.with_samples(x)
+    spectrum = amplitude_spectrum(spec_signal, window=window)
+    table = sideband_table(spectrum, mesh_frequency=spec_signal.mesh_frequency,
+                           shaft_frequencies=(spec_signal.shaft_frequency("pinion"), spec_signal.shaft_frequency("gear")),
                            n_teeth=signal.n_teeth, harmonics=opts.harmonics, sidebands=opts.sidebands,
                            coherent=coherent and window == "boxcar")
     return AnalysisResult(indicators={k: float(v) for k, v in values.items()}, indicator_units=_units(signal.unit),

@@ -155,7 +155,10 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     if channel == HOUSING_CHANNEL:
         from geardyn.signals.transfer import housing_signal
 
-        sig = housing_signal(source, run_sensor(source))
+        data = _as_dataset(source) if isinstance(source, (str, Path)) else source
+        sig = housing_signal(data, run_sensor(data))
+        if isinstance(source, (str, Path)):
+            sig = sig.with_samples(sig.samples, source=str(source))
         return sig.one_period() if period else sig
     if isinstance(source, SimulationResult):
         return _signal_from_result(source, channel, period=period)

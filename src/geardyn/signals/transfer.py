@@ -263,6 +263,12 @@ def housing_signal(run, sensor: SensorModel | None = None, *, noise: bool = True
     """
     from geardyn.signals.readers import run_bearings, signal_from_run
 
+    from pathlib import Path
+
+    if isinstance(run, (str, Path)):  # read the file once for the four channels
+        from geardyn.dynamics.results import load_dataset
+
+        run = load_dataset(run)
     sensor = SensorModel() if sensor is None else sensor
     (k1, c1), (k2, c2) = run_bearings(run)
     parts = []
