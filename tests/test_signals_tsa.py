@@ -146,3 +146,21 @@ def test_analyze_of_a_run_up_reads_sidebands_in_orders():
     assert res.sidebands.get("fm-1f1").amplitude == pytest.approx(0.2, rel=0.02)
     assert res.sidebands.get("fm+1f1").amplitude == pytest.approx(0.2, rel=0.02)
     assert not res.average.exact
+
+
+def test_spectrogram_of_an_angle_resampled_run_up_holds_the_order_still():
+    from geardyn.signals.timefreq import spectrogram
+
+    f0, rate, fs, dur = 2.0, 0.5, 5000.0, 8.0
+    t = np.arange(int(dur * fs)) / fs
+    r = f0 * t + 0.5 * rate * t**2
+    sig = Signal(np.sin(2 * math.pi * 19 * r), fs, speed=2 * math.pi * 4.0, n_teeth=Z,
+                 tach=tach_pulses(np.sin(2 * math.pi * r), fs, threshold=0.0))
+    rec = angle_domain(sig, samples_per_rev=256)
+    m = spectrogram(rec.signal)  # "time" = angle / mean speed: order 19 at 19 × mean f1
+    ridge = m.freq[np.argmax(m.amplitude, axis=0)]
+    f_order = 19 * rec.signal.shaft_frequency()
+    # one line of the STFT (4 mesh periods: ±f_mesh/4 per line) in every column
+    assert np.all(np.abs(ridge - f_order) <= (m.freq[1] - m.freq[0]))
+    raw = spectrogram(sig, window_duration=4 / f_order)  # in time, the line sweeps 38 -> 114 Hz
+    assert np.ptp(raw.freq[np.argmax(raw.amplitude, axis=0)]) > 50
