@@ -227,7 +227,8 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     x = _whole_periods(signal)
     avg = synchronous_average(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev)
     z = avg.mesh_order
-    if avg.samples_per_rev // 2 < z + opts.ser_sidebands + 1:
+    # orders needed: the SER sidebands z ± 6 and the NB4 band z ± (z − 1)/2 below Nyquist
+    if avg.samples_per_rev // 2 < z + max(opts.ser_sidebands, (z - 1) // 2) + 1:
         raise SignalError(f"{avg.samples_per_rev} samples per revolution resolve orders up to "
                           f"{avg.samples_per_rev // 2}: too few for the mesh order {z} and its sidebands (fs too low)")
     amps = avg.order_amplitudes()
