@@ -97,3 +97,9 @@ def test_one_pass_record_statistics_equal_the_single_functions():
     for m in (2, 4, 6, 8, 10):  # moments by products against numpy's power
         c = x - x.mean()
         assert ind.normalised_moment(x, m) == pytest.approx(np.mean(c**m) / np.mean(c**2) ** (m / 2), rel=1e-12)
+
+
+def test_registry_names_units_and_cli_keys_agree():
+    from test_signals_cli import INDICATOR_KEYS
+
+    assert set(ind.INDICATORS) == set(ind.INDICATOR_UNITS) == set(INDICATOR_KEYS)

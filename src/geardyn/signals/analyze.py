@@ -238,20 +238,11 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     e = mesh_band_envelope(avg)
     # a noise-free healthy steady state has d, r (and a flat envelope) zero to round-off:
     # their moment ratios would be ratios of round-off, so they are undefined (nan, JSON null)
-    floor = _ROUND_OFF * ind.rms(avg.samples)
-    d_ok, r_ok, e_ok = (ind.rms(v) > floor for v in (d, r, e))
-    mesh_lines = [amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size]
-    values = {
-        **ind.record_statistics(x),  # rms, peak, p2p, crest_factor, kurtosis in one pass
-        "fm0": ind.fm0(avg.samples, mesh_lines),
-        "fm4": ind.fm4(d) if d_ok else _NAN, "m6a": ind.m6a(d) if d_ok else _NAN, "m8a": ind.m8a(d) if d_ok else _NAN,
-        "na4": ind.na4(r) if r_ok else _NAN, "nb4": ind.nb4(e) if e_ok else _NAN,
-        "na4_star": ind.na4(r) if r_ok else _NAN, "nb4_star": ind.nb4(e) if e_ok else _NAN,
-        "energy_ratio": ind.energy_ratio(d, y),
-        "sideband_level_factor": ind.sideband_level_factor(amps, z, avg.samples),
-        "sideband_index": ind.sideband_index(amps, z),
-        "sideband_energy_ratio": ind.sideband_energy_ratio(amps, z, n_sidebands=opts.ser_sidebands),
-    }
+    inputs = ind.IndicatorInputs(
+        record=x, tsa=avg.samples, difference=d, residual=r, regular=y, envelope=e, order_amplitudes=amps,
+        mesh_order=z, mesh_amplitudes=tuple(amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size),
+        ser_sidebands=opts.ser_sidebands, round_off=_ROUND_OFF)
+    values = {name: fn(inputs) for name, fn in ind.INDICATORS.items()}
     coherent = bool(signal.periodic and signal.period_samples)
     window = opts.window or ("boxcar" if coherent else "hann")
     if signal.tach is not None:

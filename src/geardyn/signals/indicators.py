@@ -19,14 +19,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from geardyn.errors import SignalError
 
 __all__ = [
+    "INDICATORS",
     "INDICATOR_UNITS",
     "EnsembleNormaliser",
+    "IndicatorInputs",
     "central_moment",
     "crest_factor",
     "energy_ratio",
@@ -468,3 +471,85 @@ class EnsembleNormaliser:
         if self.count == self.baseline:
             self.frozen = running
         return running, (running if self.frozen is None else self.frozen)
+
+
+@dataclass(frozen=True)
+class IndicatorInputs:
+    """The signals of one record that the indicators are computed from.
+
+    Parameters
+    ----------
+    record
+        (n,) the record (whole periods of a steady state).
+    tsa
+        (N,) its synchronous average over one revolution.
+    difference, residual, regular, envelope
+        (N,) the order-domain signals of :mod:`geardyn.signals.tsa`.
+    order_amplitudes
+        Amplitudes of the TSA's orders 0..N/2.
+    mesh_order
+        z of the averaged shaft.
+    mesh_amplitudes
+        A(n z) for the mesh harmonics n = 1..H of FM0.
+    ser_sidebands
+        Sidebands per side of the sideband energy ratio.
+    round_off
+        Relative RMS (to the TSA's) below which d, r or e are round-off: their moment ratios
+        are then undefined (nan).
+    """
+
+    record: np.ndarray = field(repr=False)
+    tsa: np.ndarray = field(repr=False)
+    difference: np.ndarray = field(repr=False)
+    residual: np.ndarray = field(repr=False)
+    regular: np.ndarray = field(repr=False)
+    envelope: np.ndarray = field(repr=False)
+    order_amplitudes: np.ndarray = field(repr=False)
+    mesh_order: int
+    mesh_amplitudes: tuple = ()
+    ser_sidebands: int = 6
+    round_off: float = 1e-9
+
+    @cached_property
+    def record_stats(self) -> dict:
+        """:func:`record_statistics` of the record (one pass, shared by five indicators)."""
+        return record_statistics(self.record)
+
+    def defined(self, name: str) -> bool:
+        """Whether signal ``name`` (``"difference"``, ``"residual"``, ``"envelope"``) is more
+        than round-off of the TSA.
+
+        Parameters
+        ----------
+        name
+            Field name.
+        """
+        return rms(getattr(self, name)) > self.round_off * rms(self.tsa)
+
+
+def _moment_of(name: str, fn):
+    return lambda i: fn(getattr(i, name)) if i.defined(name) else float("nan")
+
+
+# the registry: indicator name -> function of IndicatorInputs (the definitions are the
+# functions above); analyze() evaluates every entry, so a new indicator is one line here
+INDICATORS = {
+    "rms": lambda i: i.record_stats["rms"],
+    "peak": lambda i: i.record_stats["peak"],
+    "p2p": lambda i: i.record_stats["p2p"],
+    "crest_factor": lambda i: i.record_stats["crest_factor"],
+    "kurtosis": lambda i: i.record_stats["kurtosis"],
+    "fm0": lambda i: fm0(i.tsa, i.mesh_amplitudes),
+    "fm4": _moment_of("difference", fm4),
+    "m6a": _moment_of("difference", m6a),
+    "m8a": _moment_of("difference", m8a),
+    "na4": _moment_of("residual", na4),
+    "nb4": _moment_of("envelope", nb4),
+    "na4_star": _moment_of("residual", na4),  # = NA4 for one record; ensembles replace both
+    "nb4_star": _moment_of("envelope", nb4),
+    "energy_ratio": lambda i: energy_ratio(i.difference, i.regular),
+    "sideband_level_factor": lambda i: sideband_level_factor(i.order_amplitudes, i.mesh_order, i.tsa),
+    "sideband_index": lambda i: sideband_index(i.order_amplitudes, i.mesh_order),
+    "sideband_energy_ratio": lambda i: sideband_energy_ratio(i.order_amplitudes, i.mesh_order,
+                                                             n_sidebands=i.ser_sidebands),
+}
