@@ -14,9 +14,11 @@ steady state has d = r = 0 to round-off, so FM4, M6A, M8A, NA4 are undefined and
 sideband indicators are 0): FM4, NA4, NB4 and the first-order sideband indicators (SLF,
 SER). The 25 % layout fills the row of pits at the pitch line; the 50 % layout adds rows
 towards root and tip, so the stiffness loss covers the whole meshing window of the tooth
-more evenly. Its once-per-revolution pulse is then wider and smoother: more energy at low
-orders (ER, FM0, CF grow) but relatively less at the sideband orders z ± k near the mesh
-and a less peaked difference/residual signal (lower kurtosis-type indicators). This is the
+more evenly. Its once-per-revolution pulse changes shape: more energy at low orders (ER,
+FM0, CF grow) and around 2z and 3z (the sideband energy ratio of the 2nd and 3rd mesh
+harmonics grows: 0.18 → 0.25 and 0.46 → 0.98 at 100 rpm), less at the first-order
+sidebands z ± k of the fundamental, and a less peaked difference/residual signal (lower
+kurtosis-type indicators). This is the
 known behaviour of FM4 and NA4 (Zakrajsek et al. 1993: they flag localised damage, and
 fall back as damage spreads over the tooth).
 """
@@ -61,6 +63,15 @@ def test_fault_indicators_from_healthy_to_25_to_50_percent(runs, channel):
         assert p25[name] > 1.0 * (0 if math.isnan(h[name]) else h[name]), name
     # ... and they fall back from 25 % to 50 % (the module docstring says why)
     assert p50["fm4"] < p25["fm4"] and p50["sideband_energy_ratio"] < p25["sideband_energy_ratio"]
+
+
+def test_sideband_energy_ratio_of_higher_mesh_harmonics_grows(runs):
+    from geardyn.signals.indicators import sideband_energy_ratio
+
+    for harmonic in (2, 3):  # the loss moves from orders near z to near 2z and 3z
+        ser = [sideband_energy_ratio(analyze(signal_from_run(runs[s], "dte", period=True)).average.order_amplitudes(),
+                                     19, harmonic=harmonic) for s in (0.0, 0.25, 0.5)]
+        assert ser[0] < 1e-9 < ser[1] < ser[2], harmonic
 
 
 def test_stiffness_loss_moves_to_low_orders_as_pitting_spreads(runs):
