@@ -103,3 +103,17 @@ def test_analyze_json_keys_are_those_docs_json_md_lists(capsys, run_files, tmp_p
     for rec in data["records"]:  # healthy (nulls) and pitted: the same keys
         assert set(rec) == entry_keys("records") - optional
         assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
+
+
+def test_analyze_quantities_for_fs_and_rpm(capsys, tmp_path):
+    fs, f1 = 4000.0, 10.0
+    t = np.arange(int(4 * fs)) / fs
+    p = tmp_path / "rig.csv"
+    np.savetxt(p, np.sin(2 * math.pi * 19 * f1 * t)[:, None], delimiter=",")
+    a = cli_json(capsys, ["analyze", str(p), "--fs", "4 kHz", "--rpm", "600 rpm", "--teeth", "19,48", "--json"])
+    b = cli_json(capsys, ["analyze", str(p), "--fs", "4000", "--rpm", "62.8318530718 rad/s", "--teeth", "19,48",
+                          "--json"])
+    assert a["records"][0]["fs_Hz"] == pytest.approx(4000.0) and a["records"][0]["rpm"] == pytest.approx(600.0)
+    assert b["records"][0]["rpm"] == pytest.approx(600.0, rel=1e-10)
+    assert main(["analyze", str(p), "--fs", "4000", "--rpm", "10 Hz", "--teeth", "19,48"]) == 2
+    assert "without an angle" in capsys.readouterr().err

@@ -6,6 +6,7 @@ the running mean variance of the records so far, NA4*/NB4* the baseline's.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -25,8 +26,10 @@ def register(sub) -> None:
     p.add_argument("--channel", metavar="NAME", default=None,
                    help="channel: a run variable (dte, mesh_force, y1_ddot, housing_acc, ...), a CSV column "
                    "(name or 0-based index), a NetCDF variable, an HDF5 dataset or a WAV channel index")
-    p.add_argument("--fs", metavar="HZ", type=float, default=None, help="sampling frequency when the file does not give it")
-    p.add_argument("--rpm", metavar="RPM", type=float, default=None, help="speed of --shaft, rev/min")
+    p.add_argument("--fs", metavar="HZ", default=None,
+                   help='sampling frequency when the file does not give it: Hz, or a quantity such as "51.2 kHz"')
+    p.add_argument("--rpm", metavar="RPM", default=None,
+                   help='speed of --shaft: rev/min, or a quantity with an angle such as "157 rad/s"')
     p.add_argument("--teeth", metavar="Z1,Z2", default=None, help="teeth of the pinion and the gear, e.g. 19,48")
     p.add_argument("--shaft", choices=("pinion", "gear"), default="pinion",
                    help="shaft that --rpm refers to and that is averaged (default pinion)")
@@ -56,6 +59,27 @@ def _teeth(text):
     return z
 
 
+def _number(text, unit: str, plain: str, name: str):
+    """A plain number is in ``plain``; a string with a unit goes through pint (geardyn.units)."""
+    from geardyn.units import to_si
+
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        return to_si(text, unit, name=name)
+    return to_si(f"{value!r} {plain}", unit, name=name)
+
+
+def _is_plain(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _channel(text):
     return int(text) if text is not None and text.isdigit() else text
 
@@ -82,7 +106,14 @@ def run(args) -> int:
         check_writable(plot_dir / "analysis.png")
     # a digit-only channel is an index for CSV/WAV; a run or NetCDF variable is a name
     channel = _channel(args.channel)
-    signals, ens = analyze_files(args.files, channel=channel, fs=args.fs, rpm=args.rpm, teeth=teeth,
+    fs = _number(args.fs, "Hz", "Hz", "--fs")
+    if args.rpm is not None and not _is_plain(args.rpm):
+        from geardyn.cli.simulate_cmd import _speed  # the same rules as simulate --rpm (no bare Hz)
+
+        rpm = _speed(args.rpm) * 30 / math.pi
+    else:
+        rpm = _number(args.rpm, "", "", "--rpm")
+    signals, ens = analyze_files(args.files, channel=channel, fs=fs, rpm=rpm, teeth=teeth,
                                  shaft=args.shaft, tach=_channel(args.tach), baseline=args.baseline,
                                  window=args.window)
     out = ens.to_dict()

@@ -150,7 +150,7 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     SignalError
         An unknown channel, ``period`` for a run that is not periodic.
     """
-    from geardyn.dynamics.results import SimulationResult
+    from geardyn.dynamics.results import SimulationResult, load_dataset
 
     if channel == HOUSING_CHANNEL:
         from geardyn.signals.transfer import housing_signal
@@ -163,9 +163,15 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     if isinstance(source, SimulationResult):
         return _signal_from_result(source, channel, period=period)
     if isinstance(source, (str, Path)):
-        sig = _signal_from_file(source, channel)
-        return sig.one_period() if period else sig
-    ds = _as_dataset(source)
+        if _describes_itself(source):  # a self-describing run: geardyn.open_run
+            sig = _signal_from_file(source, channel)
+            return sig.one_period() if period else sig
+        # a run written before runs described themselves: its attributes and stored config
+        ds = load_dataset(source)  # a missing file or not a run: ConfigError
+        src = str(source)
+    else:
+        ds = _as_dataset(source)
+        src = "geardyn run"
     if ds.attrs.get("format") != _RUN_FORMAT:
         raise ConfigError(f"{source!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
     names = _dataset_channels(ds)
@@ -182,8 +188,22 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     sig = Signal(samples=np.asarray(ds[channel].values, dtype=float), fs=float(a["fs_Hz"]),
                  unit=str(ds[channel].attrs.get("units", "")), channel=channel, speed=float(a["speed_rad_per_s"]),
                  n_teeth=(z1, z2), periodic=periodic, period_samples=per if periodic and per <= ds.sizes["time"] else None,
-                 source=str(source) if isinstance(source, (str, Path)) else "geardyn run")
+                 source=src)
     return sig.one_period() if period else sig
+
+
+def _describes_itself(path) -> bool:
+    """Whether a file is a run that records both gears' teeth (attributes only, no data read)."""
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        return False  # load_dataset words the error
+    try:
+        with xr.open_dataset(p, engine="h5netcdf") as ds:
+            return ds.attrs.get("format") == _RUN_FORMAT and "n_teeth_gear" in ds.attrs
+    except Exception:  # not NetCDF: load_dataset words the error
+        return False
 
 
 def _signal_from_file(path, channel: str) -> Signal:
