@@ -1,7 +1,8 @@
 """Circular (cylindrical) pits on the loaded flank, and layouts of many pits.
 
-A pit is a shallow cylinder cut into the loaded flank of one tooth (physics.md §3.1; the
-seed's Eqs. 10–12 with erratum 8 corrected). Its mouth is a disc of radius r centred at
+A pit is a shallow cylinder cut into the loaded flank of one tooth (Liang, Zhang, Liu & Zuo
+2016, Mech. Mach. Theory 106, 1–15; the seed's Eqs. 10–12 with seed erratum 8 of
+docs/errata.md corrected). Its mouth is a disc of radius r centred at
 height u (distance along the tooth centreline from the root section, the project's height
 coordinate x) and at z across the face width (from one face); its depth δ is measured
 inwards from the loaded flank, normal to the tooth centreline. At height x the pit removes,
@@ -23,6 +24,11 @@ Overlap rule: pits on one tooth must not overlap (their mouths may touch). The s
 of separate pits add, which is what the stiffness code assumes; a union of overlapping
 cylinders would need the overlap subtracted, so overlapping pits are *rejected* by
 :func:`validate_pits` with a message naming both pits. Build a larger pit, or move one.
+
+References
+----------
+Liang, X., Zhang, H., Liu, L., Zuo, M. J. (2016). The influence of tooth pitting on the mesh
+stiffness of a pair of external spur gears. Mech. Mach. Theory 106, 1–15.
 """
 
 from __future__ import annotations
@@ -102,7 +108,7 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
 def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
     """Height (m) of the flank point of ``gear`` at the pitch point."""
     g = _side_gear(pair, gear)
-    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
+    roll = pair.roll(gear, pair.pitch_point)
     return float(g.height_of_param(g.param_of_roll(roll)))
 
 
@@ -114,7 +120,7 @@ def active_band(pair: GearPair, *, gear: GearSide = "pinion") -> tuple[float, fl
     gear from the radius where contact ends (:attr:`GearPair.gear_end_radius`) to the tip.
     """
     g = _side_gear(pair, gear)
-    lower_radius = pair.pinion_start_radius if gear == "pinion" else pair.gear_end_radius
+    lower_radius = pair.active_start_radius(gear)
     lower = float(_height_of_roll(g, g.roll_of_radius(lower_radius)))
     return lower, g.tip_height
 
@@ -130,11 +136,7 @@ def mesh_phase_of_height(pair: GearPair, height, *, gear: GearSide = "pinion"):
     profile.
     """
     g = _side_gear(pair, gear)
-    roll = _roll_of_height(g, np.asarray(height, dtype=float))
-    if gear == "pinion":
-        s = roll * g.base_radius
-    else:
-        s = pair.line_of_action_length - roll * g.base_radius
+    s = pair.position_of_roll(gear, _roll_of_height(g, np.asarray(height, dtype=float)))
     out = (s - pair.contact_start) / pair.contact_length
     return float(out) if np.ndim(out) == 0 else out
 
@@ -143,8 +145,7 @@ def height_of_mesh_phase(pair: GearPair, phase, *, gear: GearSide = "pinion"):
     """Inverse of :func:`mesh_phase_of_height`: flank height (m) touched at ``phase`` (0..1)."""
     g = _side_gear(pair, gear)
     s = pair.contact_start + np.asarray(phase, dtype=float) * pair.contact_length
-    roll = s / g.base_radius if gear == "pinion" else (pair.line_of_action_length - s) / g.base_radius
-    out = _height_of_roll(g, roll)
+    out = _height_of_roll(g, pair.roll(gear, s))
     return float(out) if np.ndim(out) == 0 else out
 
 
