@@ -232,7 +232,7 @@ class ElasticProblem:
         else:
             cols = b.reshape(b.shape[0], -1)
             sol = np.column_stack(
-                [self._ml.solve(c, tol=1e-10, accel="cg", maxiter=1000) for c in cols.T]
+                [self._ml.solve(c, tol=1e-9, accel="cg", maxiter=1000) for c in cols.T]
             )
             u[self.free] = sol.reshape(b.shape)
         self.solve_time_s += time.perf_counter() - t0

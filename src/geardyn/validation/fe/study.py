@@ -22,7 +22,16 @@ from geardyn.validation.fe.checks import observed_order
 from geardyn.validation.fe.mesh_stiffness import FEMeshComparison, fe_mesh_comparison
 from geardyn.validation.fe.tooth2d import hertz_half_width, tooth_compliance_fe
 
-__all__ = ["ConvergenceRow", "HealthyStudy", "convergence_study", "healthy_study", "study_pairs", "write_csv"]
+__all__ = [
+    "ConvergenceRow",
+    "FECrossCheck",
+    "HealthyStudy",
+    "convergence_study",
+    "fe_cross_check",
+    "healthy_study",
+    "study_pairs",
+    "write_csv",
+]
 
 
 def study_pairs() -> dict[str, GearPair]:
@@ -185,3 +194,125 @@ def write_csv(rows: list[dict], path) -> Path:
             for r in rows:
                 w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     return path
+
+
+@dataclass(frozen=True)
+class FECrossCheck:
+    """Everything ``geardyn fe`` reports for one pair: healthy comparisons per plane model
+    and, when a severity was given, the 3D pitted comparison.
+
+    Attributes
+    ----------
+    pair
+        The pair.
+    healthy
+        Plane model → :class:`~geardyn.validation.fe.mesh_stiffness.FEMeshComparison`.
+    severity
+        Pitting severity of the pitted case (0..1) or ``None``.
+    pitted
+        The :class:`~geardyn.validation.fe.pitted_study.PittedComparison` or ``None``.
+    wall_time_s
+        Total time, s.
+    """
+
+    pair: GearPair
+    healthy: dict = field(repr=False)
+    severity: float | None = None
+    pitted: object = field(default=None, repr=False)
+    wall_time_s: float = 0.0
+
+    def tables(self) -> dict[str, list[dict]]:
+        """CSV tables by file stem: ``healthy``, ``profile_error`` and (pitted) ``pitted``."""
+        study = HealthyStudy({("preset", p): c for p, c in self.healthy.items()})
+        out = {"healthy": study.table(), "profile_error": study.profile_table()}
+        if self.pitted is not None:
+            out["pitted"] = self.pitted.rows(f"severity {self.severity:g}")
+        return out
+
+    def summary(self) -> dict:
+        """Headline numbers (units in the keys); ``k_mean_N_per_m`` is the FE mean of the first
+        plane model."""
+        first = next(iter(self.healthy.values()))
+        out = {"pair": self.pair.describe(), "k_mean_N_per_m": float(first.k_fe.mean())}
+        for plane, c in self.healthy.items():
+            for k, v in c.summary().items():
+                if k not in ("pair", "plane", "k_mean_N_per_m", "wall_time_s"):
+                    out[f"{plane}_{k}"] = v
+        if self.pitted is not None:
+            out["severity"] = self.severity
+            out.update({f"pitted_{k}": v for k, v in self.pitted.summary().items()})
+        out["wall_time_s"] = self.wall_time_s
+        return out
+
+    def write_tables(self, out_dir) -> list[Path]:
+        """Write the CSV tables into ``out_dir`` (created if needed); returns the paths.
+
+        Parameters
+        ----------
+        out_dir
+            Output folder.
+        """
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        return [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+
+
+def fe_cross_check(
+    pair: GearPair,
+    *,
+    severity=None,
+    planes=("stress", "strain"),
+    elements_per_module: float = 8.0,
+    n_positions: int = 9,
+    pitted_elements_per_module: float = 2.0,
+    pitted_positions: int = 5,
+    progress=None,
+) -> FECrossCheck:
+    """FE cross-check of the PEM on ``pair``: healthy (2D, both planes) and optionally pitted (3D).
+
+    Parameters
+    ----------
+    pair
+        The pair (both gears need a bore radius).
+    severity
+        Pitting severity of pinion tooth 0 (number in [0, 1] or ``"25%"``), laid out by
+        :func:`~geardyn.stiffness.faults.severity.severity_layout`; ``None``: healthy only.
+    planes
+        Plane models of the 2D FE.
+    elements_per_module
+        2D mesh density in the teeth.
+    n_positions
+        2D contact positions per tooth.
+    pitted_elements_per_module
+        3D tooth mesh density.
+    pitted_positions
+        3D contact positions.
+    progress
+        Optional callable taking a one-line status string.
+
+    Raises
+    ------
+    PitGeometryError
+        A severity that cannot be laid out.
+    GeometryError
+        A gear without a bore radius.
+    """
+    from geardyn.stiffness.faults.severity import parse_severity, severity_layout
+    from geardyn.validation.fe.pitted_study import pitted_comparison
+
+    t0 = time.perf_counter()
+    sev = None if severity is None else parse_severity(severity)
+    pits = severity_layout(pair, sev) if sev else ()
+    healthy = {}
+    for plane in planes:
+        if progress is not None:
+            progress(f"2D FE, plane {plane}")
+        healthy[plane] = fe_mesh_comparison(pair, plane=plane, elements_per_module=elements_per_module,
+                                            n_positions=n_positions)
+    pitted = None
+    if pits:
+        if progress is not None:
+            progress(f"3D FE, {len(pits)} pits")
+        pitted = pitted_comparison(pair, pits, n_positions=pitted_positions,
+                                   elements_per_module=pitted_elements_per_module)
+    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0)

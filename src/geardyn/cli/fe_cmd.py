@@ -1,0 +1,94 @@
+"""``geardyn fe``: finite-element cross-check of the PEM mesh stiffness (needs ``geardyn[fe]``)."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from geardyn.cli import common
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "fe",
+        help="FE cross-check of the PEM tooth and mesh stiffness (healthy 2D; pitted 3D with --severity)",
+        description="Mesh stiffness from 2D finite-element tooth compliances (gmsh + scikit-fem, whole gears "
+        "clamped at the bore, plane stress and plane strain) set beside the PEM with and without the fillet "
+        "foundation and ISO 6336-1; with --severity, the 3D FE stiffness loss of the severity layout on "
+        "pinion tooth 0 against the PEM pit model. Needs the optional extra: pip install 'geardyn[fe]'.",
+    )
+    common.add_source_arguments(p)
+    p.add_argument("--severity", metavar="S", help="pitting severity of pinion tooth 0 for the 3D check "
+                   "(0..1 or e.g. 25%%); default: healthy only")
+    p.add_argument("--out", metavar="DIR", help="write healthy.csv, profile_error.csv[, pitted.csv] and the figures here")
+    p.add_argument("--plane", choices=("both", "stress", "strain"), default="both",
+                   help="2D plane model(s) (default both)")
+    p.add_argument("--elements-per-module", type=float, default=8.0, metavar="N",
+                   help="2D mesh density in the teeth (default 8; 4 is coarse, 16 fine)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    t0 = time.perf_counter()
+    from geardyn.errors import ConfigError
+
+    try:
+        import gmsh  # noqa: F401
+        import skfem  # noqa: F401
+    except ImportError as exc:
+        raise ConfigError(f"geardyn fe needs the optional extra: pip install 'geardyn[fe]' ({exc})") from None
+    from geardyn.io import check_writable
+    from geardyn.validation.fe.study import fe_cross_check
+
+    config, name = common.load_source(args)
+    out_dir = None
+    if args.out is not None:
+        from pathlib import Path
+
+        out_dir = Path(args.out)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        check_writable(out_dir / "healthy.csv")
+    planes = ("stress", "strain") if args.plane == "both" else (args.plane,)
+    progress = None
+    if sys.stderr.isatty() and not args.json:
+        def progress(msg):
+            print(f"geardyn fe: {msg} ...", file=sys.stderr)
+
+    res = fe_cross_check(config.pair, severity=args.severity, planes=planes,
+                         elements_per_module=args.elements_per_module, progress=progress)
+    written = []
+    if out_dir is not None:
+        from geardyn.io import atomic_path
+        from geardyn.report.plot_fe import plot_fe_profile_error, plot_fe_tvms, plot_pitted_loss
+
+        written += [str(p) for p in res.write_tables(out_dir)]
+        figures = {}
+        for plane, c in res.healthy.items():
+            figures[f"tvms_{plane}.png"] = plot_fe_tvms(c)
+            figures[f"profile_error_{plane}.png"] = plot_fe_profile_error(c)
+        if res.pitted is not None:
+            figures["pitted_loss.png"] = plot_pitted_loss({f"severity {res.severity:g}": res.pitted})
+        for fname, fig in figures.items():
+            with atomic_path(out_dir / fname) as tmp:
+                common.save_figure(fig, tmp, out_dir / fname)
+            written.append(str(out_dir / fname))
+    out = {"source": name, **res.summary(), "files": written, "wall_time_s": time.perf_counter() - t0}
+    if args.json:
+        common.print_json(out)
+        return 0
+    print(f"geardyn fe: {name}: {res.pair.describe()}")
+    print("  plane   k_mean FE    PEM (found.)  PEM (no found.)  ISO 6336-1   [N/m; error vs FE]")
+    for plane, c in res.healthy.items():
+        s = c.summary()
+        print(f"  {plane:<7} {s['fe_k_mean_N_per_m']:.4g}   {s['pem_k_mean_N_per_m']:.4g} ({s['pem_mean_error_percent']:+.1f} %)"
+              f"  {s['pem_no_foundation_k_mean_N_per_m']:.4g} ({s['pem_no_foundation_mean_error_percent']:+.1f} %)"
+              f"  {s['iso_k_mean_N_per_m']:.4g} ({s['iso_mean_error_percent']:+.1f} %)")
+    if res.pitted is not None:
+        s = res.pitted.summary()
+        print(f"  pitted (severity {res.severity:g}, {s['n_pits']} pits, {s['n_dofs']} dofs): largest pair stiffness "
+              f"loss FE {s['fe_max_pair_loss_percent']:.2f} %, PEM {s['pem_max_pair_loss_percent']:.2f} %")
+    for path in written:
+        print(f"  wrote {path}")
+    print(f"  wall time {out['wall_time_s']:.1f} s")
+    return 0
