@@ -221,6 +221,31 @@ def test_cli_json_is_one_object(tmp_path, tiny_registry, capsys):
     assert out["verdict_counts"][CONFIRMED] == 1 and out["claims"][0]["key"] == "tiny"
 
 
+def test_serial_executor_and_unknown_executor(tmp_path, tiny_registry):
+    from geardyn.errors import ParameterError
+
+    res = build_paper(tmp_path / "rep", executor="serial")
+    assert res.parts["tiny"].claims[0].verdict == CONFIRMED and (res.out / "figures" / "tiny.svg").is_file()
+    with pytest.raises(ParameterError, match="executor"):
+        build_paper(tmp_path / "other", executor="threads")
+    assert not (tmp_path / "other").exists()
+
+
+@pytest.mark.skipif(not module_available("geardyn.signals"), reason="geardyn.signals is not in this version")
+def test_response_part(quick_paper):
+    res = quick_paper.parts["response"]
+    assert [f.number for f in res.figures][:3] == ["4", "5", "6"]
+    s = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))
+    states = s["indicators"]
+    assert set(states) == {"0%", "25%", "50%"}
+    # a healthy steady state has no shaft sidebands (to round-off), a pitted one does
+    assert states["0%"]["sideband_energy_ratio"] < 1e-9 < states["25%"]["sideband_energy_ratio"]
+    rows = read_csv(quick_paper.out / "tables" / "indicators.csv")
+    assert len(rows) == 3 and float(rows[1]["p2p"]) > float(rows[0]["p2p"]) > 0
+    checks = [c for c in quick_paper.parts["validation"].tables[1].rows if "kurtosis" in c["check"]]
+    assert checks and checks[0]["passed"] == "pass"
+
+
 def test_cli_and_library_executors_agree():
     from geardyn.cli import paper_cmd
 

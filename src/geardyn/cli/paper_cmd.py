@@ -21,8 +21,9 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", default="paper", help="output folder (default: paper)")
     p.add_argument("--quick", action="store_true",
                    help="a coarser grid (3 speeds, 1 s records), stated in the report; for CI")
-    p.add_argument("--executor", choices=EXECUTORS, default="serial",
-                   help="how independent runs are executed (default: serial)")
+    p.add_argument("--executor", choices=EXECUTORS, default="processes",
+                   help="processes (default): the parts in parallel in worker processes; serial: one after "
+                   "the other in this process")
     p.add_argument("--json", action="store_true", help="print one JSON object (the summary) on stdout")
     p.set_defaults(func=run)
 

@@ -11,7 +11,7 @@ import shutil
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from geardyn.errors import ConfigError, ParameterError
@@ -138,6 +138,9 @@ def _write_part_files(res: PartResult, folder: Path, files: list[str]) -> None:
             path = folder / "figures" / f"{fig.key}.{ext}"
             fig.figure.savefig(path, format=ext, dpi=110, metadata={"Date": None} if ext == "svg" else None)
             files.append(f"figures/{fig.key}.{ext}")
+            # the layout is settled by the first save; re-solving it for the second format
+            # costs as much as drawing, and gives the same positions
+            fig.figure.set_layout_engine("none")
         if fig.data is not None:
             _netcdf_attrs(fig.data).to_netcdf(folder / "data" / f"{fig.key}.nc", engine="h5netcdf")
             files.append(f"data/{fig.key}.nc")
@@ -150,6 +153,76 @@ def _write_part_files(res: PartResult, folder: Path, files: list[str]) -> None:
             for row in table.rows:
                 writer.writerow({k: row.get(k, "") for k in keys})
         files.append(f"tables/{table.key}.csv")
+
+
+def _compute_and_write(part, ctx: PaperContext, folder: Path) -> tuple[PartResult, list[str]]:
+    """Run one part (or mark it unavailable) and write its files; the figures are freed, their
+    ``data`` replaced by the path of the written NetCDF file."""
+    missing = [m for m in part.requires if not module_available(m)]
+    written: list[str] = []
+    with Stopwatch() as watch:
+        res = _unavailable(part, missing) if missing else part.compute(ctx)
+        _write_part_files(res, folder, written)
+    res.wall_time, res.cpu_time = watch.seconds, watch.cpu_seconds
+    for fig in res.figures:
+        fig.figure.clf()
+    res.figures = [replace(f, figure=None, data=None if f.data is None else f"data/{f.key}.nc") for f in res.figures]
+    return res, written
+
+
+def _run_serial(parts, ctx: PaperContext, folder: Path, bar):
+    for part in parts:
+        bar.set_description_str(part.title[:34])
+        res, written = _compute_and_write(part, ctx, folder)
+        yield part, res, written
+
+
+def _part_in_worker(part, settings: PaperSettings, executor: str, folder: Path):
+    """One part in a worker process, with its own context (what the parts cache is recomputed
+    there); returns what the report needs and the configurations the part read."""
+    ctx = PaperContext(settings=settings, executor=executor)
+    res, written = _compute_and_write(part, ctx, folder)
+    res.extra["worker"] = True
+    return res, written, dict(ctx.configs)
+
+
+# heavy modules the parts import lazily: imported once here, forked workers start with them
+_PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "xarray", "scipy.signal", "scipy.integrate",
+            "geardyn.dynamics", "geardyn.stiffness.faults.seed_cases", "geardyn.signals", "geardyn.report.plot_signals",
+            "geardyn.report.plot_faults", "geardyn.units", "geardyn.sensitivity")
+
+
+def _preload() -> None:
+    import importlib
+
+    for name in _PRELOAD:
+        if module_available(name):
+            importlib.import_module(name)
+
+
+def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
+    """Parts in a pool of worker processes (fork where the platform has it, so the workers
+    start with the modules already imported); a part that runs its own executor
+    (``Part.own_executor``, the sensitivity study) runs in this process meanwhile."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+    if method == "fork":
+        _preload()
+    pooled = sorted((p for p in parts if not p.own_executor), key=lambda p: -p.cost)
+    local = [p for p in parts if p.own_executor]
+    workers = max(1, min(len(pooled), os.cpu_count() or 1, 2))
+    bar.set_description_str(f"{len(parts)} parts, {workers} processes")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method)) as pool:
+        futures = {pool.submit(_part_in_worker, p, ctx.settings, ctx.executor, folder): p for p in pooled}
+        for part in local:
+            res, written = _compute_and_write(part, ctx, folder)
+            yield part, res, written
+        for fut in as_completed(futures):
+            res, written, configs = fut.result()
+            ctx.configs.update(configs)
+            yield futures[fut], res, written
 
 
 def _unavailable(part, missing: list[str]) -> PartResult:
@@ -173,7 +246,7 @@ def _jsonable(value):
     return value
 
 
-def build_paper(out, *, quick: bool = False, executor: str = "serial", progress: bool = False) -> PaperResult:
+def build_paper(out, *, quick: bool = False, executor: str = "processes", progress: bool = False) -> PaperResult:
     """Reproduce the seed paper's figures and tables into the folder ``out``.
 
     Writes ``report.html``, ``figures/*.png`` and ``*.svg``, ``tables/*.csv``, ``data/*.nc`` (the
@@ -187,7 +260,9 @@ def build_paper(out, *, quick: bool = False, executor: str = "serial", progress:
     quick
         The coarser grid for CI (see :meth:`~geardyn.report.paper.core.PaperSettings.for_run`).
     executor
-        ``"serial"`` or ``"processes"``: how the parts' independent runs are executed.
+        ``"processes"`` (default): the parts run in parallel in up to two worker processes
+        (the sensitivity study in this process, with its own executor); ``"serial"``: one
+        after the other in this process, sharing what they compute.
     progress
         A tqdm bar across the parts on stderr.
 
@@ -210,7 +285,7 @@ def build_paper(out, *, quick: bool = False, executor: str = "serial", progress:
     from geardyn.report.paper.html import render_report
     from geardyn.report.paper.provenance import provenance
 
-    t_start = time.perf_counter()
+    t_start, c_start = time.perf_counter(), time.process_time()
     settings = PaperSettings.for_run(quick)
     ctx = PaperContext(settings=settings, executor=executor)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.absolute().parent))
@@ -224,17 +299,12 @@ def build_paper(out, *, quick: bool = False, executor: str = "serial", progress:
         bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
                    bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
         try:
-            for part in PARTS:
-                bar.set_description_str(part.title[:34])
-                missing = [m for m in part.requires if not module_available(m)]
-                with Stopwatch() as watch:
-                    res = _unavailable(part, missing) if missing else part.compute(ctx)
-                    _write_part_files(res, tmp, files)
-                res.wall_time = watch.seconds
-                for fig in res.figures:  # free the figures: only their files are kept
-                    fig.figure.clf()
+            run_parts = _run_serial if executor == "serial" else _run_processes
+            for part, res, written in run_parts(PARTS, ctx, tmp, bar):
                 ctx.results[part.key] = res
+                files.extend(written)
                 bar.update()
+            ctx.results = {p.key: ctx.results[p.key] for p in PARTS}  # registry order
             bar.set_description_str("RK45 cost estimate")
             with Stopwatch() as watch:
                 timing = _rk45(ctx)
@@ -244,7 +314,9 @@ def build_paper(out, *, quick: bool = False, executor: str = "serial", progress:
             bar.close()
         prov = provenance()
         wall = time.perf_counter() - t_start
-        summary = _summary(ctx, timing, prov, wall)
+        cpu = (time.process_time() - c_start) + sum(  # this process and the workers
+            r.cpu_time for r in ctx.results.values() if r.extra.get("worker"))
+        summary = _summary(ctx, timing, prov, wall, cpu)
         (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, allow_nan=False) + "\n",
                                           encoding="utf-8")
         files.append("summary.json")
@@ -275,15 +347,16 @@ def _rk45(ctx: PaperContext) -> dict:
     return rk45_estimate(model, runs)
 
 
-def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float) -> dict:
+def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: float) -> dict:
     claims = [c.to_dict() | {"part": key} for key, res in ctx.results.items() for c in res.claims]
     counts = {v: sum(c["verdict"] == v for c in claims) for v in VERDICTS}
     summary: dict = {"format": FORMAT, "geardyn_version": prov["geardyn_version"], "commit": prov["commit"],
                      "settings": ctx.settings.to_dict(), "executor": ctx.executor}
     for res in ctx.results.values():
         summary.update(res.summary)
-    summary["parts"] = {key: {"status": res.status, "wall_time_s": res.wall_time} for key, res in ctx.results.items()}
+    summary["parts"] = {key: {"status": res.status, "wall_time_s": res.wall_time, "cpu_time_s": res.cpu_time}
+                        for key, res in ctx.results.items()}
     summary["verdict_counts"] = counts
     summary["claims"] = [{k: c[k] for k in ("key", "ref", "verdict", "result")} for c in claims]
-    summary["timing"] = {"wall_time_s": wall, "rk45_estimate": {k: v for k, v in timing.items()}}
+    summary["timing"] = {"wall_time_s": wall, "cpu_time_s": cpu, "rk45_estimate": dict(timing)}
     return summary

@@ -187,8 +187,9 @@ class PartResult:
         Extra paragraphs (text) after the claims.
     runs
         The dynamic runs made (for the RK45 estimate).
-    wall_time
-        Wall-clock time of the part, s (set by the builder).
+    wall_time, cpu_time
+        Wall-clock and CPU time of the part (computing and writing its files), s (set by the
+        builder; on a busy machine the wall time includes waiting for a core).
     """
 
     status: str = "done"
@@ -201,6 +202,7 @@ class PartResult:
     runs: list[RunRecord] = field(default_factory=list)
     extra: dict = field(default_factory=dict)
     wall_time: float = 0.0
+    cpu_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -208,7 +210,9 @@ class Part:
     """A registered part: key, section title, the modules it needs and its function.
 
     ``requires`` names geardyn modules (``"geardyn.signals"``); when one is missing the part
-    renders as "not yet available in this version" instead of running.
+    renders as "not yet available in this version" instead of running. ``cost`` orders the
+    parts in a process pool (longest first); ``own_executor`` keeps a part that runs its own
+    parallel work in the main process.
     """
 
     key: str
@@ -216,6 +220,8 @@ class Part:
     compute: Callable[["PaperContext"], PartResult]
     requires: tuple[str, ...] = ()
     seed_items: str = ""
+    cost: float = 1.0  # relative run time, to start the longest parts first
+    own_executor: bool = False  # runs its own parallel work (then not inside a worker process)
 
 
 @dataclass(frozen=True)
@@ -288,7 +294,7 @@ class PaperContext:
     (so that parts share the Fig. 3 data or the models) and the input configurations used."""
 
     settings: PaperSettings
-    executor: str = "serial"
+    executor: str = "processes"
     cache: dict = field(default_factory=dict)
     configs: dict = field(default_factory=dict)  # name → TOML text (provenance)
     results: dict = field(default_factory=dict)  # part key → PartResult, filled in order
@@ -323,13 +329,15 @@ class PaperContext:
 
 
 class Stopwatch:
-    """``with Stopwatch() as w: ...``; ``w.seconds`` afterwards (wall clock, s)."""
+    """``with Stopwatch() as w: ...``; ``w.seconds`` (wall clock) and ``w.cpu_seconds`` (this
+    process's CPU time, all threads) afterwards, s."""
 
     def __enter__(self):
-        self._t0 = time.perf_counter()
-        self.seconds = 0.0
+        self._t0, self._c0 = time.perf_counter(), time.process_time()
+        self.seconds = self.cpu_seconds = 0.0
         return self
 
     def __exit__(self, *exc):
         self.seconds = time.perf_counter() - self._t0
+        self.cpu_seconds = time.process_time() - self._c0
         return False

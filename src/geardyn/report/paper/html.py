@@ -42,7 +42,7 @@ def _table_view(t, section: str):
 def _figure_view(f):
     return {"id": f"fig-{f.key}", "number": f.number, "title": f.title, "caption": f.caption, "alt": f.alt,
             "png": f"figures/{f.key}.png", "svg": f"figures/{f.key}.svg",
-            "nc": f"data/{f.key}.nc" if f.data is not None else None}
+            "nc": f"data/{f.key}.nc" if f.data is not None else None}  # data: the written file's path
 
 
 def render_report(ctx, parts, *, timing: dict, provenance: dict, summary: dict, files) -> str:
@@ -77,7 +77,7 @@ def render_report(ctx, parts, *, timing: dict, provenance: dict, summary: dict, 
         sections.append({
             "id": part.key, "number": i, "title": part.title, "status": res.status, "intro": res.intro,
             "figures": [_figure_view(f) for f in res.figures], "tables": [_table_view(t, part.key) for t in res.tables],
-            "claims": claims, "notes": res.notes, "wall_time": res.wall_time,
+            "claims": claims, "notes": res.notes, "wall_time": res.wall_time, "cpu_time": res.cpu_time,
         })
     counts = {v: sum(c["verdict"] == v for c in overview) for v in VERDICTS}
     template = env.get_template("report.html.j2")

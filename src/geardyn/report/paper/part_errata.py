@@ -99,11 +99,15 @@ def _evidence(ctx: PaperContext) -> dict[int, str]:
     ev[11] = _matrix_evidence(ctx)
     ev[12] = "M, K, C of the x direction are diagonal and carry no mesh term for a spur pair with isotropic bearings"
     ev[13] = "the seed's Figs. 7–12 and Section 4.3 name ε_α (the contact ratio) as the dominant parameter"
-    from geardyn.stiffness.faults.seed_cases import fig3_data, table2
+    from geardyn.stiffness.faults.pits import mesh_phase_of_height
+    from geardyn.stiffness.faults.seed_cases import POSITIONS, ROW_RADIUS, SEED_PIT_CENTRE_RAD, position_height
 
-    rows = table2(ctx.cached("fig3", lambda: fig3_data(classic.pair, samples_per_mesh=spm)))
-    ev[14] = "computed centres: " + "; ".join(
-        f"{r['position']} at {r['centre_height_mm']:.2f} mm (phase {r['centre_phase']:.2f})" for r in rows)
+    centres = []
+    for name in POSITIONS:
+        x = position_height(classic.pair, name, radius=ROW_RADIUS)
+        centres.append(f"'{SEED_PIT_CENTRE_RAD[name]:.2f} rad' → {name}, {x * 1e3:.2f} mm from the root "
+                       f"(phase {mesh_phase_of_height(classic.pair, x):.2f} of the meshing window)")
+    ev[14] = "; ".join(centres)
     parts = []
     for s in (0.25, 0.5):
         pits = severity_layout(classic.pair, s)

@@ -154,11 +154,13 @@ def compute_response(ctx: PaperContext) -> PartResult:
             "spectrum with the mesh frequency and harmonics marked, and a spectrogram.",
             fig, _dataset(state, sig, res, rev)))
     cases = [(STATE_TITLES.get(s, s), *analysed[s][:3]) for s in ctx.settings.severities]
-    figures.append(PaperFigure(
-        "fig4-6", "4–6", "The three states side by side on common scales",
-        "Figs. 4–6 in one figure, each column a damage state, with common axes: time record, spectrum, spectrogram.",
-        "A three-by-three grid comparing healthy, 25 % and 50 % pitting on common scales.",
-        plot_condition_comparison(cases, fmax=FMAX)))
+    if not ctx.settings.quick:  # a 3 × 3 grid costs as much to draw as the three figures; full report only
+        figures.append(PaperFigure(
+            "fig4-6", "4–6", "The three states side by side on common scales",
+            "Figs. 4–6 in one figure, each column a damage state, with common axes: time record, spectrum, "
+            "spectrogram.",
+            "A three-by-three grid comparing healthy, 25 % and 50 % pitting on common scales.",
+            plot_condition_comparison(cases, fmax=FMAX)))
 
     rows, indicators = [], {}
     for state in ctx.settings.severities:

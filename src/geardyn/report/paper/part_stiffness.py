@@ -221,8 +221,8 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
         "pair": data.pair.describe(),
         "k_mean_N_per_m": h.mean, "k_min_N_per_m": h.min, "k_max_N_per_m": h.max,
         "seed_model_k_mean_N_per_m": seed_k.mean, "seed_model_k_max_N_per_m": seed_k.max,
-        "severities": {k: {"k_mean_N_per_m": s["k_mean_damaged_N_per_m"], "mean_loss_percent": s["mean_loss_percent"],
-                           "max_loss_percent": s["max_loss_percent"], "k_min_N_per_m": s["k_min_damaged_N_per_m"]}
+        "severities": {k: {"k_mean_N_per_m": s["k_mean_N_per_m"], "mean_loss_percent": s["mean_loss_percent"],
+                           "max_loss_percent": s["max_loss_percent"], "k_min_N_per_m": s["k_min_N_per_m"]}
                        for k, s in sev.items()},
         "positions": {r["position"]: {"max_loss_percent": r["max_loss_percent"], "timing": r["timing"]} for r in t2},
     }
