@@ -6,7 +6,7 @@ import sys
 
 from geardyn.cli import common
 
-EXECUTORS = ("serial", "processes")  # kept equal to geardyn.report.paper.build.EXECUTORS (tested)
+EXECUTORS = ("serial", "processes", "dask")  # kept equal to geardyn.report.paper.build.EXECUTORS (tested)
 
 
 def register(sub) -> None:
@@ -22,8 +22,9 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true",
                    help="a coarser grid (3 speeds, 1 s records), stated in the report; for CI")
     p.add_argument("--executor", choices=EXECUTORS, default="processes",
-                   help="processes (default): the parts in parallel in worker processes; serial: one after "
-                   "the other in this process")
+                   help="processes (default): the parts in parallel in worker processes; dask: the same, with "
+                   "the sensitivity study's runs on a local Dask cluster; serial: one after the other in this "
+                   "process")
     p.add_argument("--json", action="store_true", help="print one JSON object (the summary) on stdout")
     p.set_defaults(func=run)
 

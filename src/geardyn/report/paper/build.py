@@ -22,7 +22,7 @@ __all__ = ["EXECUTORS", "FORMAT", "MARKER", "PaperResult", "build_paper", "check
 
 FORMAT = "geardyn.paper/1"
 MARKER = ".geardyn-paper"  # marks a folder this command wrote, so that only such folders are replaced
-EXECUTORS = ("serial", "processes")
+EXECUTORS = ("serial", "processes", "dask")
 
 
 @dataclass(frozen=True)
@@ -260,9 +260,11 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
     quick
         The coarser grid for CI (see :meth:`~geardyn.report.paper.core.PaperSettings.for_run`).
     executor
-        ``"processes"`` (default): the parts run in parallel in up to two worker processes
-        (the sensitivity study in this process, with its own executor); ``"serial"``: one
-        after the other in this process, sharing what they compute.
+        ``"processes"`` (default): the parts run in parallel in up to two worker processes,
+        the sensitivity study in this process with a process pool of its own; ``"dask"``: the
+        same, with the sensitivity study's tasks on a local Dask cluster
+        (:func:`geardyn.sweeps.run_sweep`); ``"serial"``: everything one after the other in
+        this process, sharing what the parts compute.
     progress
         A tqdm bar across the parts on stderr.
 
@@ -299,7 +301,7 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
         bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
                    bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
         try:
-            run_parts = _run_serial if executor == "serial" else _run_processes
+            run_parts = _run_serial if executor == "serial" else _run_processes  # dask: the study's tasks only
             for part, res, written in run_parts(PARTS, ctx, tmp, bar):
                 ctx.results[part.key] = res
                 files.extend(written)

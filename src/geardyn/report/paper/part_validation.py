@@ -160,6 +160,28 @@ def _signals_checks():
     return closed_form_checks()
 
 
+def _fe_check(ctx: PaperContext, check) -> dict:
+    """The 2D FE mesh stiffness of the classic pair against the PEM and ISO 6336-1
+    (geardyn.validation.fe; coarser mesh in the quick report)."""
+    from geardyn.validation.fe.mesh_stiffness import fe_mesh_comparison
+
+    density, positions = (4.0, 5) if ctx.settings.quick else (8.0, 9)
+    pair = ctx.preset("classic-19-48").pair
+    res = fe_mesh_comparison(pair, elements_per_module=density, n_positions=positions, samples_per_mesh=50)
+    s = res.summary()
+    fe, pem, four = s["fe_k_mean_N_per_m"], s["pem_k_mean_N_per_m"], s["pem_no_foundation_k_mean_N_per_m"]
+    check("FE mean lies between the PEM with and without the foundation", f"{pem:.3g} < {fe:.3g} < {four:.3g} N/m",
+          "PEM < FE < four-component PEM", pem < fe < four,
+          f"classic 19/48, 2D plane stress, {density:g} elements per module, {positions} contact positions "
+          "(tests/test_fe.py's criterion)")
+    check("PEM mean with foundation against FE", f"{s['pem_mean_error_percent']:+.1f} %", "within ±25 %",
+          abs(s["pem_mean_error_percent"]) < 25.0, "the band of the ISO comparison (erratum 9)")
+    check("ISO 6336-1 c_γα against FE", f"{s['iso_mean_error_percent']:+.1f} %", "within ±15 %",
+          abs(s["iso_mean_error_percent"]) < 15.0, "tests/test_fe.py's criterion")
+    return {"fe_k_mean_N_per_m": fe, "pem_mean_error_percent": s["pem_mean_error_percent"],
+            "iso_mean_error_percent": s["iso_mean_error_percent"], "elements_per_module": density}
+
+
 def compute_validation(ctx: PaperContext) -> PartResult:
     """The validation section's tables, figure and pass/fail lines.
 
@@ -201,9 +223,12 @@ def compute_validation(ctx: PaperContext) -> PartResult:
     else:
         notes.append("Signal indicators against closed forms: not yet available in this version "
                      "(geardyn.signals is not installed).")
-    if module_available("geardyn.validation.fe"):
-        notes.append("The finite-element cross-check (geardyn.validation.fe) exists; run `geardyn fe` for it: "
-                     "this report does not run it because meshing takes minutes.")
+    fe_summary = None
+    if module_available("geardyn.validation.fe") and module_available("gmsh") and module_available("skfem"):
+        fe_summary = _fe_check(ctx, check)
+    elif module_available("geardyn.validation.fe"):
+        notes.append("Finite-element cross-check: geardyn.validation.fe is here but its extra is not installed "
+                     "(pip install 'geardyn[fe]' for gmsh and scikit-fem).")
     else:
         notes.append("Finite-element cross-check: not yet available in this version (geardyn.validation.fe is not "
                      "installed).")
@@ -240,5 +265,6 @@ def compute_validation(ctx: PaperContext) -> PartResult:
         summary={"validation": {"checks_passed": passed, "checks_total": len(checks),
                                 "pem_vs_quad_max_rel": max(worst, pitted_err),
                                 "pem_over_iso": {r["pair"]: r["ratio_iso"] for r in stiff},
-                                "dynamics_rel_rms_dte": {f"{r['rpm']:g}_rpm": r["rel_rms_dte"] for r in dyn}}},
+                                "dynamics_rel_rms_dte": {f"{r['rpm']:g}_rpm": r["rel_rms_dte"] for r in dyn},
+                                "fe": fe_summary}},
     )
