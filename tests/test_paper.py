@@ -101,6 +101,15 @@ def read_csv(path: Path) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
+def test_json_keys_are_documented(quick_paper):
+    """summary.json plus what the CLI adds has exactly the keys docs/json.md lists for `geardyn paper`."""
+    from test_json_schema import command_keys
+
+    required, optional = command_keys("paper")
+    cli_only = {"out", "report", "files", "wall_time_s", "warnings"}
+    assert set(quick_paper.summary) | cli_only == required | optional
+
+
 def test_tables_as_csv(quick_paper):
     for res in quick_paper.parts.values():
         for t in res.tables:
@@ -218,6 +227,8 @@ def test_cli_json_is_one_object(tmp_path, tiny_registry, capsys):
 
     out = cli_json(capsys, ["paper", "--out", str(tmp_path / "rep"), "--json"])
     assert out["report"].endswith("report.html") and out["wall_time_s"] >= 0
+    summary = json.loads((tmp_path / "rep" / "summary.json").read_text(encoding="utf-8"))
+    assert set(out) == set(summary) | {"out", "report", "files", "wall_time_s", "warnings"}
     assert out["verdict_counts"][CONFIRMED] == 1 and out["claims"][0]["key"] == "tiny"
 
 

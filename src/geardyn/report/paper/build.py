@@ -354,8 +354,9 @@ def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: floa
     counts = {v: sum(c["verdict"] == v for c in claims) for v in VERDICTS}
     summary: dict = {"format": FORMAT, "geardyn_version": prov["geardyn_version"], "commit": prov["commit"],
                      "settings": ctx.settings.to_dict(), "executor": ctx.executor}
-    for res in ctx.results.values():
-        summary.update(res.summary)
+    for part in PARTS:  # every part's keys, null when it is unavailable: the same keys for every run
+        summary.update({k: None for k in part.summary_keys})
+        summary.update(ctx.results[part.key].summary)
     summary["parts"] = {key: {"status": res.status, "wall_time_s": res.wall_time, "cpu_time_s": res.cpu_time}
                         for key, res in ctx.results.items()}
     summary["verdict_counts"] = counts

@@ -222,6 +222,7 @@ class Part:
     seed_items: str = ""
     cost: float = 1.0  # relative run time, to start the longest parts first
     own_executor: bool = False  # runs its own parallel work (then not inside a worker process)
+    summary_keys: tuple[str, ...] = ()  # its keys in summary.json (null when it is unavailable)
 
 
 @dataclass(frozen=True)

@@ -17,15 +17,18 @@ from geardyn.report.paper.part_validation import compute_validation
 __all__ = ["PARTS", "part"]
 
 PARTS = (
-    Part("parameters", "Parameters (Table 1)", compute_parameters, seed_items="Table 1", cost=0.5),
+    Part("parameters", "Parameters (Table 1)", compute_parameters, seed_items="Table 1", cost=0.5,
+         summary_keys=("modes",)),
     Part("stiffness", "Mesh stiffness with pits (Fig. 3, Tables 2–3)", compute_stiffness,
-         seed_items="Fig. 3 and Tables 2–3", cost=2.0),
+         seed_items="Fig. 3 and Tables 2–3", cost=2.0, summary_keys=("stiffness",)),
     Part("response", "Vibration response (Figs. 4–6)", compute_response, requires=("geardyn.signals",),
-         seed_items="Figs. 4–6", cost=5.0),
+         seed_items="Figs. 4–6", cost=5.0, summary_keys=("indicators", "response_rpm")),
     Part("sensitivity", "Sensitivity over speed (Figs. 7–12)", compute_sensitivity,
-         requires=("geardyn.sensitivity",), seed_items="Figs. 7–12", cost=10.0, own_executor=True),
-    Part("validation", "Validation", compute_validation, seed_items="the validation checks", cost=3.0),
-    Part("errata", "Errata", compute_errata, seed_items="the errata", cost=0.3),
+         requires=("geardyn.sensitivity",), seed_items="Figs. 7–12", cost=10.0, own_executor=True,
+         summary_keys=("sensitivity",)),
+    Part("validation", "Validation", compute_validation, seed_items="the validation checks", cost=3.0,
+         summary_keys=("validation",)),
+    Part("errata", "Errata", compute_errata, seed_items="the errata", cost=0.3, summary_keys=("errata",)),
 )
 
 
