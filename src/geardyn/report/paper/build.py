@@ -29,7 +29,7 @@ EXECUTORS = ("serial", "processes", "dask")
 class PaperResult:
     """What :func:`build_paper` wrote.
 
-    Attributes
+    Parameters
     ----------
     out
         The output folder.

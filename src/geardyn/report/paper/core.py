@@ -70,7 +70,7 @@ def judge(holds: bool | None) -> str:
 class Claim:
     """One statement of the seed, what geardyn computes for it, and the verdict.
 
-    Attributes
+    Parameters
     ----------
     ref
         Where the seed says it ("Fig. 3(a)", "Table 2", "Abstract").
@@ -86,6 +86,11 @@ class Claim:
         Why the verdict is what it is (one sentence), especially for "not reproducible".
     key
         A short identifier for summary.json.
+
+    Raises
+    ------
+    ValueError
+        A verdict that is not one of :data:`VERDICTS`.
     """
 
     ref: str
@@ -110,7 +115,7 @@ class Claim:
 class PaperFigure:
     """A figure of the report: the matplotlib figure, its caption and the data behind it.
 
-    Attributes
+    Parameters
     ----------
     key
         File stem (``fig3`` → figures/fig3.png, figures/fig3.svg, data/fig3.nc).
@@ -137,7 +142,7 @@ class PaperFigure:
 class PaperTable:
     """A table of the report, written as CSV (keys carry units) and shown in HTML.
 
-    Attributes
+    Parameters
     ----------
     key
         File stem (tables/KEY.csv).
@@ -161,8 +166,17 @@ class PaperTable:
 
 @dataclass(frozen=True)
 class RunRecord:
-    """A dynamic run a part made, for the RK45 cost estimate: pinion speed (rad/s) and
-    simulated duration (s), with the wall time it took (s)."""
+    """A dynamic run a part made, for the RK45 cost estimate.
+
+    Parameters
+    ----------
+    speed
+        Pinion speed, rad/s.
+    duration
+        Simulated record length, s.
+    wall_time
+        Wall time geardyn took for it, s.
+    """
 
     speed: float
     duration: float
@@ -173,7 +187,7 @@ class RunRecord:
 class PartResult:
     """What one part produced.
 
-    Attributes
+    Parameters
     ----------
     status
         ``"done"`` or ``"unavailable"`` (its library is not in this version: no data).
@@ -187,6 +201,8 @@ class PartResult:
         Extra paragraphs (text) after the claims.
     runs
         The dynamic runs made (for the RK45 estimate).
+    extra
+        Bookkeeping of the builder (``worker``: computed in a worker process).
     wall_time, cpu_time
         Wall-clock and CPU time of the part (computing and writing its files), s (set by the
         builder; on a busy machine the wall time includes waiting for a core).
@@ -209,6 +225,27 @@ class PartResult:
 class Part:
     """A registered part: key, section title, the modules it needs and its function.
 
+    Parameters
+    ----------
+    key
+        Identifier (section anchor, summary.json key of its status).
+    title
+        Section title.
+    compute
+        ``compute(ctx) -> PartResult``.
+    requires
+        geardyn modules it needs.
+    seed_items
+        The seed's figures and tables it reproduces (for the "not yet available" text).
+    cost
+        Relative run time.
+    own_executor
+        Whether it runs parallel work of its own.
+    summary_keys
+        Its top-level keys in summary.json.
+
+    Notes
+    -----
     ``requires`` names geardyn modules (``"geardyn.signals"``); when one is missing the part
     renders as "not yet available in this version" instead of running. ``cost`` orders the
     parts in a process pool (longest first); ``own_executor`` keeps a part that runs its own
@@ -229,7 +266,7 @@ class Part:
 class PaperSettings:
     """The grid of a report run.
 
-    Attributes
+    Parameters
     ----------
     quick
         The coarser grid (for CI), stated in the report.
@@ -291,8 +328,21 @@ class PaperSettings:
 
 @dataclass
 class PaperContext:
-    """Shared state of one report run: settings, executor name, a cache of computed inputs
-    (so that parts share the Fig. 3 data or the models) and the input configurations used."""
+    """Shared state of one report run.
+
+    Parameters
+    ----------
+    settings
+        The grid.
+    executor
+        ``"serial"``, ``"processes"`` or ``"dask"``.
+    cache
+        Computed inputs the parts share (the Fig. 3 data, the models), by key.
+    configs
+        Name → TOML text of every configuration read (provenance).
+    results
+        Part key → :class:`PartResult`, filled as the parts finish.
+    """
 
     settings: PaperSettings
     executor: str = "processes"

@@ -118,6 +118,15 @@ def _dataset(state, signal, result, rev: float):
     return ds
 
 
+def _combined(data: dict):
+    """The three states' data along a ``state`` dimension (same sampling: same grids)."""
+    import xarray as xr
+
+    parts = [ds.drop_vars(["line", "sideband_amplitude", "sideband_freq"]).expand_dims(state=[state])
+             for state, ds in data.items()]
+    return xr.concat(parts, dim="state", combine_attrs="drop_conflicts", join="inner")
+
+
 def compute_response(ctx: PaperContext) -> PartResult:
     """Figs. 4–6 with the seed's claims judged (needs :mod:`geardyn.signals`).
 
@@ -140,7 +149,7 @@ def compute_response(ctx: PaperContext) -> PartResult:
         rev = 1.0 / sig.shaft_frequency("pinion")
         tfm = spectrogram(sig, t_stop=min(sig.duration, 4 * rev))
         analysed[state] = (sig, res, tfm, rev)
-    figures = []
+    figures, data = [], {}
     for number, state in zip(("4", "5", "6"), ctx.settings.severities):
         sig, res, tfm, rev = analysed[state]
         fig = plot_analysis(sig, res, tfm, fmax=FMAX)
@@ -152,7 +161,7 @@ def compute_response(ctx: PaperContext) -> PartResult:
             f"{FMAX:g} Hz with the mesh harmonics (dashed) and shaft sidebands marked, (c) spectrogram.",
             f"Three panels for the {title} state: a DTE time trace over one revolution, a logarithmic amplitude "
             "spectrum with the mesh frequency and harmonics marked, and a spectrogram.",
-            fig, _dataset(state, sig, res, rev)))
+            fig, data.setdefault(state, _dataset(state, sig, res, rev))))
     cases = [(STATE_TITLES.get(s, s), *analysed[s][:3]) for s in ctx.settings.severities]
     if not ctx.settings.quick:  # a 3 × 3 grid costs as much to draw as the three figures; full report only
         figures.append(PaperFigure(
@@ -160,7 +169,7 @@ def compute_response(ctx: PaperContext) -> PartResult:
             "Figs. 4–6 in one figure, each column a damage state, with common axes: time record, spectrum, "
             "spectrogram.",
             "A three-by-three grid comparing healthy, 25 % and 50 % pitting on common scales.",
-            plot_condition_comparison(cases, fmax=FMAX)))
+            plot_condition_comparison(cases, fmax=FMAX), _combined(data)))
 
     rows, indicators = [], {}
     for state in ctx.settings.severities:
