@@ -1,0 +1,402 @@
+"""One gear case of a study: parameters → model → one steady-state period → responses.
+
+A case is described by plain JSON values in SI units (so that it pickles cheaply, is keyed by
+its content and travels to Dask workers as a few kilobytes). :func:`normalise_case` turns the
+user-facing parameters into the canonical form the task key is taken from;
+:func:`evaluate_case` computes the responses (:func:`geardyn.sensitivity.responses.responses`).
+
+Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
+
+* ``config``: the configuration's TOML text (a preset's or a file's);
+* ``speed``: pinion speed, rad/s; ``input_torque``: N m (default the config's);
+* ``contact_ratio``: target ε_α, realised through the addendum coefficients
+  (:func:`pair_with_contact_ratio`);
+* pits, ``pit_layout`` = ``"row"`` (default), ``"grid"`` or ``"random"``:
+
+  - ``row``: ``n_pits`` (default 4) equal pits across the face (``pit_row``) on
+    ``damaged_gear``/``damaged_tooth`` (default pinion tooth 0), radius ``pit_radius`` (m),
+    depth ``pit_depth`` (m), centre at involute roll angle ``pit_roll`` (rad); the
+    defaults follow from ``severity`` (:func:`row_defaults`);
+  - ``grid``: the deterministic layout of the severity module (``severity_layout``) for
+    ``severity`` (pitted fraction of the active flank);
+  - ``random``: ``random_pits`` with ``pit_seed``, ``n_pits``, ``pit_radius_range`` and
+    ``pit_depth_range`` ((low, high), m).
+
+  ``severity`` 0 (``"healthy"``) means no pits, whatever the other pit parameters: they are
+  dropped by :func:`normalise_case`, so a healthy case with varied pit sizes has the same
+  key, is computed once and has exactly zero sensitivity to them.
+
+**The study's severity levels** (seed erratum 15). For the ``row`` layout, ``severity`` s is
+read as the fraction of the face width the row cuts from the contact line through the pit
+centres, 2 n r / L (the reading of the seed's Table 3 "width" in
+:mod:`geardyn.stiffness.faults.seed_cases`): r = s L / (2 n), depth r/2 (the depth rule of
+the severity module), centred at the pitch point. For the classic 19/48 pair (L = 16 mm,
+n = 4): 25 % is r = 0.5 mm, δ = 0.25 mm and 50 % is r = 1 mm, δ = 0.5 mm. A row leaves room
+to vary radius, depth and position by ±20 % with every variant still on the flank and free
+of overlaps, which the nested grid layout (fill 0.9 of its cells) does not.
+
+**How pits follow the tooth.** A pit is placed by the roll angle of its centre, i.e. on a
+material point of the involute, which an addendum change does not move; its height above the
+root section is recomputed on the varied gear, and every varied layout is validated
+(``validate_pits``: on the flank, inside the face, thinner than the tooth, no overlaps).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from functools import lru_cache
+from typing import Any, Mapping
+
+from geardyn.errors import ConfigError, GeometryError, ParameterError
+
+__all__ = [
+    "CASE_PARAMETERS",
+    "evaluate_case",
+    "case_model",
+    "case_period",
+    "contact_ratio_limits",
+    "normalise_case",
+    "pair_with_contact_ratio",
+    "row_defaults",
+]
+
+# parameter -> unit for unit strings at the boundary ("" dimensionless, None: not a quantity)
+CASE_PARAMETERS: dict[str, str | None] = {
+    "config": None,
+    "speed": "rad/s",
+    "input_torque": "N m",
+    "contact_ratio": "",
+    "severity": None,
+    "pit_layout": None,
+    "pit_depth": "m",
+    "pit_radius": "m",
+    "pit_roll": "rad",
+    "n_pits": None,
+    "damaged_gear": None,
+    "damaged_tooth": None,
+    "pit_seed": None,
+    "pit_radius_range": "m",
+    "pit_depth_range": "m",
+    "samples_per_mesh": None,
+}
+_PIT_KEYS = ("pit_depth", "pit_radius", "pit_roll", "n_pits", "damaged_gear", "damaged_tooth", "pit_seed",
+             "pit_radius_range", "pit_depth_range")
+_ROW_PITS = 4
+_DEPTH_RATIO = 0.5
+
+
+@lru_cache(maxsize=8)
+def _config(text: str):
+    from geardyn.presets import _parse
+
+    return _parse(text, "case config", "case")
+
+
+def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
+    """The canonical form of a case (the task key is taken from it).
+
+    Parameters
+    ----------
+    params
+        Case parameters (module docstring), SI floats.
+
+    Raises
+    ------
+    ConfigError
+        Unknown or missing parameters, or a bad layout name.
+    """
+    from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
+
+    if "pits" in params:  # already canonical (the form tasks carry)
+        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "pits"}
+        if set(params) - canonical:
+            raise ConfigError(f"unknown canonical case key(s) {', '.join(sorted(set(params) - canonical))}")
+        return dict(params)
+    unknown = sorted(set(params) - set(CASE_PARAMETERS))
+    if unknown:
+        raise ConfigError(f"unknown case parameter(s) {', '.join(unknown)}; allowed: {', '.join(CASE_PARAMETERS)}")
+    if "config" not in params or "speed" not in params:
+        raise ConfigError("a gear case needs 'config' (TOML text) and 'speed' (rad/s)")
+    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh")
+           if params.get(k) is not None}
+    for k in ("speed", "input_torque", "contact_ratio"):
+        if k in out:
+            out[k] = float(out[k])
+    layout = params.get("pit_layout", "row")
+    if layout not in ("row", "grid", "random"):
+        raise ConfigError(f"pit_layout={layout!r} must be 'row', 'grid' or 'random'")
+    severity = params.get("severity", 0.0)
+    severity = parse_severity(SEVERITY_LEVELS.get(severity, severity))
+    if layout == "random" or severity > 0.0:
+        pits = {"layout": layout, "severity": severity}
+        for k in _PIT_KEYS:
+            if params.get(k) is not None:
+                v = params[k]
+                pits[k] = [float(x) for x in v] if isinstance(v, (list, tuple)) else v
+        if layout == "grid":
+            pits = {k: v for k, v in pits.items() if k in ("layout", "severity", "damaged_gear", "damaged_tooth")}
+        out["pits"] = pits
+    return out
+
+
+def row_defaults(pair, severity: float, *, n_pits: int = _ROW_PITS, gear: str = "pinion") -> dict[str, float]:
+    """Radius, depth and roll angle of the study's row of pits at ``severity`` (module docstring).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    severity
+        Lost face-width fraction 2 n r / L of the row, 0 < s < 1.
+    n_pits
+        Pits in the row.
+    gear
+        ``"pinion"`` or ``"gear"``.
+
+    Returns
+    -------
+    dict
+        ``pit_radius`` (m), ``pit_depth`` (m), ``pit_roll`` (rad, the pitch point).
+    """
+    g = pair.pinion if gear == "pinion" else pair.gear
+    r = severity * g.face_width / (2 * n_pits)
+    roll = pair.pinion_roll(pair.pitch_point) if gear == "pinion" else pair.gear_roll(pair.pitch_point)
+    return {"pit_radius": r, "pit_depth": _DEPTH_RATIO * r, "pit_roll": float(roll)}
+
+
+def _scaled_pair(pair, c: float):
+    """Both addendum coefficients × c, each dedendum coefficient by the same amount (the tip
+    clearance kept); a :class:`GeometryError` when the result is not a valid pair."""
+    from geardyn.geometry import GearPair
+
+    gears = []
+    for g in (pair.pinion, pair.gear):
+        ha = g.addendum_coefficient * c
+        gears.append(dataclasses.replace(g, addendum_coefficient=ha,
+                                         dedendum_coefficient=g.dedendum_coefficient + ha - g.addendum_coefficient))
+    return GearPair(gears[0], gears[1], centre_distance=pair.centre_distance)
+
+
+def _valid_limit(pair, direction: int) -> tuple[float, str]:
+    """The largest (direction +1) or smallest (−1) valid addendum scale c, to 1e-9, and the
+    reason the next step fails."""
+    inside, step = 1.0, 0.05
+    reason = ""
+    while True:  # bracket: double the step until the geometry fails
+        c = inside + direction * step
+        step *= 2
+        if c <= 1e-3 or c > 10.0:
+            return inside, "no geometric limit found"
+        try:
+            _scaled_pair(pair, c)
+            inside = c
+        except GeometryError as exc:
+            reason = str(exc)
+            break
+    outside = c
+    while abs(outside - inside) > 1e-9:
+        mid = 0.5 * (inside + outside)
+        try:
+            _scaled_pair(pair, mid)
+            inside = mid
+        except GeometryError as exc:
+            outside, reason = mid, str(exc)
+    return inside, reason
+
+
+def contact_ratio_limits(pair) -> dict[str, Any]:
+    """The range of ε_α that :func:`pair_with_contact_ratio` can realise for ``pair``.
+
+    Parameters
+    ----------
+    pair
+        The base pair.
+
+    Returns
+    -------
+    dict
+        ``min``, ``max`` (ε_α), the addendum scales ``scale_min``, ``scale_max`` and the
+        geometry check that ends each side (``reason_min``, ``reason_max``).
+    """
+    c_lo, why_lo = _valid_limit(pair, -1)
+    c_hi, why_hi = _valid_limit(pair, +1)
+    return {"min": _scaled_pair(pair, c_lo).contact_ratio, "max": _scaled_pair(pair, c_hi).contact_ratio,
+            "scale_min": c_lo, "scale_max": c_hi, "reason_min": why_lo, "reason_max": why_hi}
+
+
+@lru_cache(maxsize=64)
+def _limits_cached(pair):
+    return contact_ratio_limits(pair)
+
+
+def pair_with_contact_ratio(pair, contact_ratio: float):
+    """The pair with both addendum coefficients scaled by one factor c so that ε_α = target.
+
+    The tip clearance c*·m is kept: each dedendum coefficient grows with its addendum
+    coefficient (h_f* + (c − 1) h_a*). ε_α(c) is monotone; c is found by Brent's method
+    to 1e-12 in ε_α inside the valid range (:func:`contact_ratio_limits`), and the result
+    is a validated :class:`GearPair` (pointed tip, undercut, interference and ε_α ≥ 1 are
+    checked by the constructors).
+
+    Parameters
+    ----------
+    pair
+        The base pair.
+    contact_ratio
+        Target transverse contact ratio ε_α (−).
+
+    Raises
+    ------
+    GeometryError
+        A target that no valid geometry of this family reaches (the message names the
+        range and the check that limits it).
+    """
+    from scipy.optimize import brentq
+
+    target = float(contact_ratio)
+    if not math.isfinite(target) or target < 1.0:
+        raise GeometryError(f"contact_ratio={contact_ratio!r} must be a finite number >= 1")
+    base = pair.contact_ratio
+    if abs(target - base) <= 1e-12 * base:
+        return pair
+    lim = _limits_cached(pair)
+    if not lim["min"] * (1 - 1e-12) <= target <= lim["max"] * (1 + 1e-12):
+        side = "max" if target > base else "min"
+        raise GeometryError(
+            f"contact_ratio={target:.6g} is outside the range {lim['min']:.6g}..{lim['max']:.6g} reachable by "
+            f"scaling the addendum coefficients (limit at scale {lim['scale_' + side]:.6g}: {lim['reason_' + side]})"
+        )
+    lo, hi = (1.0, lim["scale_max"]) if target > base else (lim["scale_min"], 1.0)
+    c_star = brentq(lambda x: _scaled_pair(pair, x).contact_ratio - target, lo, hi, xtol=1e-14)
+    return _scaled_pair(pair, c_star)
+
+
+def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
+    from geardyn.stiffness.faults.pits import Pit, _height_of_roll, pit_row, random_pits, validate_pits
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    if not pits:
+        return ()
+    gear = pits.get("damaged_gear", "pinion")
+    tooth = int(pits.get("damaged_tooth", 0))
+    layout = pits["layout"]
+    if layout == "grid":
+        # the layout of the base geometry, moved with the tooth (same roll angles)
+        base = severity_layout(base_pair, pits["severity"], gear=gear, tooth=tooth)
+        g0 = base_pair.pinion if gear == "pinion" else base_pair.gear
+        g1 = pair.pinion if gear == "pinion" else pair.gear
+        from geardyn.stiffness.faults.pits import _roll_of_height
+
+        return validate_pits(
+            [dataclasses.replace(p, height=float(_height_of_roll(g1, _roll_of_height(g0, p.height)))) for p in base],
+            pair)
+    if layout == "random":
+        for k in ("pit_seed", "n_pits", "pit_radius_range", "pit_depth_range"):
+            if k not in pits:
+                raise ConfigError(f"pit_layout='random' needs {k}")
+        return random_pits(pair, n_pits=int(pits["n_pits"]), radius=tuple(pits["pit_radius_range"]),
+                           depth=tuple(pits["pit_depth_range"]), gear=gear, teeth=(tooth,),
+                           seed=int(pits["pit_seed"]))
+    n = int(pits.get("n_pits", _ROW_PITS))
+    d = row_defaults(base_pair, pits["severity"], n_pits=n, gear=gear)
+    radius = float(pits.get("pit_radius", d["pit_radius"]))
+    depth = float(pits.get("pit_depth", d["pit_depth"]))
+    roll = float(pits.get("pit_roll", d["pit_roll"]))
+    centre = Pit.at_roll(pair, roll, gear=gear, tooth=tooth, radius=radius, depth=depth)
+    return pit_row(pair, height=centre.height, n_pits=n, radius=radius, depth=depth, gear=gear, tooth=tooth)
+
+
+@lru_cache(maxsize=16)
+def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None):
+    import json
+
+    from geardyn.dynamics.build import stiffness_options
+    from geardyn.stiffness import mesh_stiffness
+
+    cfg = _config(config_text)
+    pair = cfg.pair if contact_ratio is None else pair_with_contact_ratio(cfg.pair, contact_ratio)
+    pits = _pits(pair, json.loads(pits_json), cfg.pair)
+    table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh))
+    return pair, pits, table
+
+
+def case_model(params: Mapping[str, Any]):
+    """The 6-DOF model of a case and its (varied) pair; stiffness tables are cached per
+    process, so a study's speeds share one table.
+
+    Parameters
+    ----------
+    params
+        Case parameters (module docstring).
+
+    Returns
+    -------
+    tuple
+        (GearDynamicsModel, GearPair, pits).
+    """
+    import json
+
+    from geardyn.dynamics.model import GearDynamicsModel, from_mapping
+
+    case = normalise_case(params)
+    cfg = _config(case["config"])
+    pair, pits, table = _stiffness(case["config"], case.get("contact_ratio"),
+                                   json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"))
+    dyn = dict(cfg.table("dynamics"))
+    if "input_torque" in case:
+        dyn["input_torque"] = f"{case['input_torque']!r} N m"
+    dp = from_mapping(dyn, where="case [dynamics]")
+    return GearDynamicsModel.from_table(pair, dp, table, description=f"{len(pits)} pit(s)"), pair, pits
+
+
+def case_period(model, speed: float) -> float:
+    """Duration of one stiffness period at pinion ``speed`` (rad/s), s.
+
+    Parameters
+    ----------
+    model
+        The model.
+    speed
+        Pinion speed, rad/s.
+    """
+    return model.n_mesh_cycles * 2 * math.pi / (model.n_teeth_pinion * speed)
+
+
+def evaluate_case(params: Mapping[str, Any]) -> dict[str, float]:
+    """Responses of one case on one period of its periodic steady state.
+
+    Parameters
+    ----------
+    params
+        Case parameters (module docstring), SI floats.
+
+    Returns
+    -------
+    dict
+        :func:`geardyn.sensitivity.responses.responses` plus ``contact_ratio`` (the realised
+        ε_α) and ``k_mean_N_per_m``.
+
+    Raises
+    ------
+    GeardynError
+        Invalid geometry, pits or parameters; a solver failure.
+    """
+    import numpy as np
+
+    from geardyn.dynamics import simulate
+    from geardyn.sensitivity.responses import responses
+
+    speed = float(params.get("speed", float("nan")))
+    if not (math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
+    model, pair, _ = case_model(params)
+    result = simulate(model, speed=speed, duration=case_period(model, speed), solver="steady")
+    out = responses(result)
+    out["k_mean_N_per_m"] = float(np.mean(model.stiffness))
+    out["contact_ratio"] = float(pair.contact_ratio)
+    return out
+
+
+evaluate_case.parameters = CASE_PARAMETERS
+evaluate_case.normalise = normalise_case

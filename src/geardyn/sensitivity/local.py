@@ -1,0 +1,260 @@
+"""Local one-at-a-time sensitivity: the seed's ±20 % study (its §4.3, Figs. 7–12), defined.
+
+For each damage state (``healthy``, ``25%``, ``50%``; see :mod:`geardyn.sensitivity.cases`
+for what the levels are) and pinion speed, each parameter p of :data:`PARAMETERS` is moved to
+p(1 − h) and p(1 + h) with the others at their base values, and every response R
+(:mod:`geardyn.sensitivity.responses`) is computed on the periodic steady state. The
+normalised sensitivities (seed erratum 16: the seed never defines its |S|) are
+
+* central: S = (R(p(1+h)) − R(p(1−h))) / (2h R(p)),
+* one-sided (the seed's "+20 %" / "−20 %" curves): S⁺ = (R(p(1+h)) − R(p)) / (h R(p)) and
+  S⁻ = (R(p) − R(p(1−h))) / (h R(p)).
+
+S is a dimensionless elasticity: S = 1 means a 1 % change of p changes R by about 1 %.
+Where a varied run computes exactly the same case as the base run (same task key: a healthy
+gear's pit parameters do not exist), the sensitivity is exactly 0, not 0/0.
+
+Parameters (:data:`PARAMETERS`): the transverse contact ratio ε_α (realised through the
+addendum coefficients, :func:`~geardyn.sensitivity.cases.pair_with_contact_ratio`), the pit
+depth and radius (every pit of the row) and the pit centre position, as the involute roll
+angle of the centres (rad: the seed's "pit centre (rad)", erratum 14).
+
+Step. The default h is 0.2 (the seed's ±20 %). ±20 % of ε_α is not a valid geometry for
+every pair: for the classic 19/48 pair +20 % (ε_α = 1.975) would need addendum
+coefficients ≈ 1.3, which undercut the 19-tooth pinion (its limit h_a* = 1.111, ε_α = 1.803)
+and make the gear tip interfere. The study then uses for ε_α the largest step, rounded down
+to 0.01, that keeps both variants valid, and reports the steps it used (``steps``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from geardyn.errors import ParameterError
+
+__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "sensitivities"]
+
+PARAMETERS = ("contact_ratio", "pit_depth", "pit_radius", "pit_roll")
+SEVERITIES = ("healthy", "25%", "50%")
+PARAMETER_LABELS = {"contact_ratio": "ε_α", "pit_depth": "pit depth", "pit_radius": "pit radius (width)",
+                    "pit_roll": "pit centre position"}
+
+
+def _steps(pair, step: float, parameters: Sequence[str]) -> dict[str, float]:
+    from geardyn.sensitivity.cases import contact_ratio_limits
+
+    steps = {p: float(step) for p in parameters}
+    if "contact_ratio" in steps:
+        lim = contact_ratio_limits(pair)
+        eps = pair.contact_ratio
+        room = min(lim["max"] / eps - 1.0, 1.0 - lim["min"] / eps)
+        if room < step:
+            steps["contact_ratio"] = math.floor(room * 100 * (1 - 1e-9)) / 100
+            if steps["contact_ratio"] <= 0:
+                raise ParameterError(f"no valid ε_α step for this pair (room {room:.3g})")
+    return steps
+
+
+def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
+               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4):
+    """The sweep of a local study: base runs and ±h variants as samples.
+
+    Parameters
+    ----------
+    config
+        A :class:`geardyn.presets.Config`.
+    speeds
+        Pinion speeds, rad/s.
+    severities
+        Damage states (names of ``SEVERITY_LEVELS`` or fractions).
+    step
+        Relative step h (0 < h < 1).
+    parameters
+        Varied parameters (a subset of :data:`PARAMETERS`).
+    n_pits
+        Pits in the row of a damaged state.
+
+    Returns
+    -------
+    tuple
+        (:class:`~geardyn.sweeps.spec.SweepSpec`, steps per parameter).
+
+    Raises
+    ------
+    ParameterError
+        A bad step, speed or parameter name.
+    """
+    from geardyn.sensitivity.cases import row_defaults
+    from geardyn.sensitivity.responses import RESPONSE_UNITS
+    from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
+    from geardyn.sweeps.spec import SweepSpec
+
+    if not (isinstance(step, (int, float)) and 0 < step < 1):
+        raise ParameterError(f"step={step!r} must lie in (0, 1)")
+    bad = sorted(set(parameters) - set(PARAMETERS))
+    if bad:
+        raise ParameterError(f"unknown parameter(s) {', '.join(bad)}; allowed: {', '.join(PARAMETERS)}")
+    for s in speeds:
+        if not (math.isfinite(s) and s > 0):
+            raise ParameterError(f"speed={s!r} rad/s must be finite and > 0")
+    pair = config.pair
+    steps = _steps(pair, step, parameters)
+    samples = []
+    for sev in severities:
+        level = parse_severity(SEVERITY_LEVELS.get(sev, sev))
+        base: dict[str, Any] = {"severity": level, "n_pits": n_pits, "contact_ratio": pair.contact_ratio}
+        if level > 0:
+            base.update(row_defaults(pair, level, n_pits=n_pits))
+        variants = [("base", base)]
+        for p in parameters:
+            for sign, label in ((-1, "-"), (1, "+")):
+                v = dict(base)
+                if p in v:
+                    v[p] = v[p] * (1 + sign * steps[p])
+                variants.append((p + label, v))
+        for name, params in variants:
+            for speed in speeds:
+                samples.append({**params, "speed": float(speed), "_coords": {"severity": str(sev), "variant": name,
+                                                                          "speed": float(speed)}})
+    spec = SweepSpec(kind="gear", fixed={"config": config.text},
+                     samples=tuple({k: v for k, v in s.items()} for s in samples), source=f"local study of {config.name}",
+                     units={**RESPONSE_UNITS}, batch_size=1)
+    return spec, steps
+
+
+@dataclass(frozen=True)
+class LocalSensitivity:
+    """The result of a local study.
+
+    Attributes
+    ----------
+    responses
+        ``xarray.Dataset``: every response over (severity, variant, speed); ``variant`` is
+        ``base`` or ``<parameter>±``; ``error`` holds failures.
+    sensitivity
+        ``xarray.Dataset`` with ``central``, ``plus``, ``minus`` over (response, severity,
+        parameter, speed), dimensionless.
+    steps
+        The relative step used per parameter.
+    summary
+        The sweep's counts and times.
+    """
+
+    responses: Any = field(repr=False)
+    sensitivity: Any = field(repr=False)
+    steps: dict
+    summary: dict
+
+    def to_json(self) -> dict:
+        """JSON-ready nested dict: S per response, severity, parameter and speed (rpm)."""
+        s = self.sensitivity
+        rpm = [float(x) for x in s["rpm"].values]
+        out: dict[str, Any] = {"steps": self.steps, "rpm": rpm, "sensitivity": {}}
+        for kind in ("central", "plus", "minus"):
+            out["sensitivity"][kind] = {
+                str(r): {str(sev): {str(p): [None if not np.isfinite(v) else float(v)
+                                             for v in s[kind].sel(response=r, severity=sev, parameter=p).values]
+                                    for p in s["parameter"].values}
+                         for sev in s["severity"].values}
+                for r in s["response"].values}
+        return out
+
+
+def sensitivities(responses, steps: dict, response_names: Sequence[str]):
+    """Central and one-sided normalised sensitivities from a (severity, variant, speed) Dataset.
+
+    Parameters
+    ----------
+    responses
+        The study's responses with a ``key`` coordinate (the task fingerprints).
+    steps
+        Relative step per parameter.
+    response_names
+        The responses to differentiate.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``central``, ``plus``, ``minus`` over (response, severity, parameter, speed).
+    """
+    import xarray as xr
+
+    params = list(steps)
+    out = {k: np.full((len(response_names), responses.sizes["severity"], len(params), responses.sizes["speed"]),
+                      np.nan) for k in ("central", "plus", "minus")}
+    key = responses["key"]
+    for j, p in enumerate(params):
+        h = steps[p]
+        k0, km, kp = (key.sel(variant=v).values for v in ("base", p + "-", p + "+"))
+        for i, r in enumerate(response_names):
+            r0, rm, rp = (responses[r].sel(variant=v).values for v in ("base", p + "-", p + "+"))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                c = (rp - rm) / (2 * h * r0)
+                sp = (rp - r0) / (h * r0)
+                sm = (r0 - rm) / (h * r0)
+            # the same task as the base run: the parameter does not exist here (healthy pits)
+            out["central"][i, :, j] = np.where((kp == k0) & (km == k0), 0.0, c)
+            out["plus"][i, :, j] = np.where(kp == k0, 0.0, sp)
+            out["minus"][i, :, j] = np.where(km == k0, 0.0, sm)
+    dims = ("response", "severity", "parameter", "speed")
+    coords = {"response": list(response_names), "severity": responses["severity"].values, "parameter": params,
+              "speed": responses["speed"].values,
+              "rpm": ("speed", responses["speed"].values * 30 / math.pi)}
+    ds = xr.Dataset({k: (dims, v, {"units": "1"}) for k, v in out.items()}, coords=coords)
+    ds.attrs["steps_json"] = __import__("json").dumps(steps)
+    ds.attrs["definition"] = "central (R(p(1+h))-R(p(1-h)))/(2h R(p)); plus (R+ - R)/(h R); minus (R - R-)/(h R)"
+    return ds
+
+
+def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
+                      parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
+                      scheduler: str | None = None, out=None, resume: bool = False,
+                      progress: bool = False) -> LocalSensitivity:
+    """Run the local one-at-a-time study (module docstring) through the sweep machinery.
+
+    Parameters
+    ----------
+    config
+        A :class:`geardyn.presets.Config` (``load_preset("classic-19-48")``).
+    speeds
+        Pinion speeds, rad/s.
+    severities
+        Damage states.
+    step
+        Relative step h (default 0.2; ε_α may use less, see ``steps`` of the result).
+    parameters
+        Varied parameters.
+    executor, workers, scheduler
+        See :func:`geardyn.sweeps.run_sweep`.
+    out
+        Store folder of the sweep (resumable); None keeps it in memory.
+    resume
+        Continue the study in ``out``.
+    progress
+        A progress bar on stderr.
+
+    Returns
+    -------
+    LocalSensitivity
+
+    Raises
+    ------
+    ParameterError
+        Bad step, speeds or parameters.
+    """
+    from geardyn.sensitivity.responses import RESPONSE_UNITS
+    from geardyn.sweeps import run_sweep
+
+    spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters)
+    result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
+                       progress=progress)
+    flat = result.dataset
+    ds = flat.drop_vars("task").set_index(task=["severity", "variant", "speed"]).unstack("task")
+    ds = ds.reindex(severity=[str(s) for s in severities])
+    names = [r for r in RESPONSE_UNITS if r in ds]
+    return LocalSensitivity(responses=ds, sensitivity=sensitivities(ds, steps, names), steps=steps,
+                            summary=result.summary)

@@ -1,0 +1,338 @@
+"""Declarative sweep specifications (TOML) and the tasks they generate.
+
+A spec file::
+
+    [sweep]
+    kind = "gear"                  # evaluator: "gear", "ishigami" or "module:function"
+    preset = "classic-19-48"       # gear: the base configuration (or config = "file.toml")
+    batch_size = 1                 # optional: tasks per submission
+    flush_every = 256              # optional: tasks per shard of the store
+
+    [fixed]                        # parameters common to every task
+    input_torque = "20 N m"
+
+    [grid]                         # the Cartesian product: one dimension per key
+    speed = { start = "500 rpm", stop = "3000 rpm", step = "500 rpm" }
+    severity = ["healthy", "25%", "50%"]
+
+    [[linked]]                     # parameters that move together: one dimension
+    name = "pit_size"              # (default: the first parameter's name)
+    pit_radius = ["0.5 mm", "1 mm"]
+    pit_depth = ["0.25 mm", "0.5 mm"]
+
+    [random_pits]                  # a dimension pit_seed of random layouts (seeds seed, seed+1, ...)
+    n_layouts = 4
+    seed = 1
+    n_pits = 3
+    pit_radius_range = ["0.3 mm", "1 mm"]
+    pit_depth_range = ["0.1 mm", "0.3 mm"]
+
+Values with units are strings (``"500 rpm"``); each parameter's unit comes from the
+evaluator's ``parameters`` table (for ``gear``:
+:data:`geardyn.sensitivity.cases.CASE_PARAMETERS`). Ranges are ``{start, stop, step}``
+(stop included when it lies on the grid) or ``{start, stop, num}``. Every error names the
+file and the key.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator, Mapping, Sequence
+
+from geardyn.errors import ConfigError, GeardynError
+from geardyn.sweeps.tasks import Task, fingerprint, resolve_evaluator
+
+__all__ = ["Axis", "SweepSpec", "load_spec", "parse_spec"]
+
+_SWEEP_KEYS = {"kind", "preset", "config", "batch_size", "flush_every"}
+_TOP = {"sweep", "fixed", "grid", "linked", "random_pits"}
+_RANDOM_KEYS = {"n_layouts", "seed", "n_pits", "pit_radius_range", "pit_depth_range", "damaged_gear", "damaged_tooth"}
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One dimension of a sweep: ``values[name][i]`` for every linked parameter name.
+
+    Parameters
+    ----------
+    name
+        The dimension's name.
+    values
+        Parameter name -> list of values (SI floats, ints or strings), all of one length.
+    """
+
+    name: str
+    values: Mapping[str, Sequence[Any]]
+
+    def __len__(self) -> int:
+        return len(next(iter(self.values.values())))
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed sweep: an evaluator, fixed parameters and either axes (a grid) or samples.
+
+    Parameters
+    ----------
+    kind
+        Evaluator name (:data:`geardyn.sweeps.tasks.EVALUATORS`) or ``"module:function"``.
+    fixed
+        Parameters common to every task (SI values).
+    axes
+        The grid's dimensions, outermost first.
+    samples
+        Instead of axes: an explicit list of parameter mappings (a ``task`` dimension; used
+        by the studies). A sample's optional ``_coords`` mapping gives its store labels
+        (default: its parameters).
+    source
+        Where the spec came from (for messages).
+    batch_size, flush_every
+        Executor and store options (tasks per submission, tasks per shard).
+    units
+        Response name -> unit, kept in the store.
+    """
+
+    kind: str
+    fixed: Mapping[str, Any] = field(default_factory=dict)
+    axes: tuple[Axis, ...] = ()
+    samples: tuple[Mapping[str, Any], ...] | None = None
+    source: str = "spec"
+    batch_size: int = 1
+    flush_every: int = 256
+    units: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def dims(self) -> list[str]:
+        """The dimension names of a grid (empty for samples)."""
+        return [a.name for a in self.axes]
+
+    @property
+    def n_tasks(self) -> int:
+        """Number of tasks."""
+        if self.samples is not None:
+            return len(self.samples)
+        return math.prod(len(a) for a in self.axes)
+
+    @property
+    def fingerprint(self) -> str:
+        """Content fingerprint of what the sweep computes (not of its executor options)."""
+        return fingerprint({
+            "kind": self.kind, "fixed": self.fixed,
+            "axes": [[a.name, {k: list(v) for k, v in a.values.items()}] for a in self.axes],
+            "samples": None if self.samples is None else [dict(s) for s in self.samples],
+        })
+
+    def tasks(self) -> Iterator[tuple[int, Task]]:
+        """(index, task) pairs, lazily, in a fixed order (the last axis varies fastest)."""
+        normalise = getattr(resolve_evaluator(self.kind), "normalise", None)
+
+        def make(params: dict, coords: dict) -> Task:
+            return Task(self.kind, normalise(params) if normalise else params, coords)
+
+        if self.samples is not None:
+            for i, s in enumerate(self.samples):
+                s = dict(s)
+                coords = s.pop("_coords", None)  # labels given with the sample, else its parameters
+                yield i, make({**self.fixed, **s}, coords if coords is not None else dict(s))
+            return
+        sizes = [range(len(a)) for a in self.axes]
+        for i, idx in enumerate(itertools.product(*sizes)):
+            params, coords = dict(self.fixed), {}
+            for axis, j in zip(self.axes, idx):
+                for name, vals in axis.values.items():
+                    params[name] = vals[j]
+                coords[axis.name] = next(iter(axis.values.values()))[j] if len(axis.values) == 1 else j
+            yield i, make(params, coords)
+
+    def manifest(self) -> dict[str, Any]:
+        """What the store's manifest records about the spec."""
+        return {
+            "spec_fingerprint": self.fingerprint, "kind": self.kind, "source": self.source,
+            "dims": self.dims, "grid": self.samples is None, "n_tasks": self.n_tasks,
+            "axes": {a.name: {k: list(v) for k, v in a.values.items()} for a in self.axes},
+            "units": dict(self.units),
+        }
+
+
+def _err(source: str, key: str, msg: str) -> ConfigError:
+    return ConfigError(f"{source}: {key}: {msg}")
+
+
+def _value(v, unit, source: str, key: str):
+    from geardyn.units import to_si
+
+    if unit is None:
+        if isinstance(v, (str, int, float, bool)):
+            return v
+        raise _err(source, key, f"{v!r} must be a string or a number")
+    if isinstance(v, list):
+        return [_value(x, unit, source, key) for x in v]
+    try:
+        return to_si(v, unit, name=key)
+    except GeardynError as exc:
+        raise _err(source, key, str(exc)) from None
+
+
+def _values(v, unit, source: str, key: str) -> list:
+    if isinstance(v, dict):
+        if set(v) not in ({"start", "stop", "step"}, {"start", "stop", "num"}):
+            raise _err(source, key, "a range needs {start, stop, step} or {start, stop, num}")
+        a, b = _value(v["start"], unit, source, key), _value(v["stop"], unit, source, key)
+        if "num" in v:
+            n = v["num"]
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise _err(source, key, f"num={n!r} must be an integer >= 1")
+            return [a + (b - a) * i / (n - 1) if n > 1 else a for i in range(n)]
+        s = _value(v["step"], unit, source, key)
+        if not (isinstance(s, float) and s > 0 and b >= a):
+            raise _err(source, key, f"step must be > 0 and stop >= start (got {v!r})")
+        n = int(math.floor((b - a) / s + 1e-9)) + 1
+        return [a + i * s for i in range(n)]
+    if isinstance(v, list):
+        if not v:
+            raise _err(source, key, "an empty list of values")
+        return [_value(x, unit, source, key) for x in v]
+    raise _err(source, key, f"{v!r} must be a list of values or a range table")
+
+
+def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | None = None) -> SweepSpec:
+    """Build a :class:`SweepSpec` from a parsed TOML document.
+
+    Parameters
+    ----------
+    raw
+        The TOML document.
+    source
+        Its name in messages (the file).
+    base
+        Folder that relative ``config`` paths are read from.
+
+    Raises
+    ------
+    ConfigError
+        Unknown tables or keys, bad values or units, unknown parameters, an unknown
+        evaluator (each message names the file and the key).
+    """
+    unknown = sorted(set(raw) - _TOP)
+    if unknown:
+        raise _err(source, unknown[0], f"unknown table; allowed: {', '.join(sorted(_TOP))}")
+    sweep = raw.get("sweep")
+    if not isinstance(sweep, dict):
+        raise _err(source, "[sweep]", "missing table (it needs at least kind = ...)")
+    bad = sorted(set(sweep) - _SWEEP_KEYS)
+    if bad:
+        raise _err(source, f"[sweep] {bad[0]}", f"unknown key; allowed: {', '.join(sorted(_SWEEP_KEYS))}")
+    kind = sweep.get("kind")
+    if not isinstance(kind, str):
+        raise _err(source, "[sweep] kind", "missing or not a string")
+    try:
+        fn = resolve_evaluator(kind)
+    except ConfigError as exc:
+        raise _err(source, "[sweep] kind", str(exc)) from None
+    parameters: Mapping[str, str | None] = getattr(fn, "parameters", {})
+    opts = {}
+    for k in ("batch_size", "flush_every"):
+        if k in sweep:
+            v = sweep[k]
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise _err(source, f"[sweep] {k}", f"{v!r} must be an integer >= 1")
+            opts[k] = v
+
+    def unit_of(key: str, where: str):
+        if parameters and key not in parameters:
+            raise _err(source, f"{where} {key}", f"unknown parameter of kind {kind!r}; allowed: {', '.join(parameters)}")
+        return parameters.get(key, "")
+
+    fixed: dict[str, Any] = {}
+    if kind == "gear":
+        fixed["config"] = _config_text(sweep, source, base)
+    elif "preset" in sweep or "config" in sweep:
+        raise _err(source, "[sweep] preset", f"only kind 'gear' takes a configuration")
+    for key, v in (raw.get("fixed") or {}).items():
+        fixed[key] = _value(v, unit_of(key, "[fixed]"), source, f"[fixed] {key}")
+    axes: list[Axis] = []
+    for key, v in (raw.get("grid") or {}).items():
+        axes.append(Axis(key, {key: _values(v, unit_of(key, "[grid]"), source, f"[grid] {key}")}))
+    linked = raw.get("linked") or []
+    if not isinstance(linked, list):
+        raise _err(source, "linked", "must be an array of tables [[linked]]")
+    for n, table in enumerate(linked):
+        names = [k for k in table if k != "name"]
+        if len(names) < 2:
+            raise _err(source, f"[[linked]] #{n + 1}", "needs at least two parameters")
+        vals = {k: _values(table[k], unit_of(k, f"[[linked]] #{n + 1}"), source, f"[[linked]] {k}") for k in names}
+        lengths = {k: len(v) for k, v in vals.items()}
+        if len(set(lengths.values())) != 1:
+            raise _err(source, f"[[linked]] #{n + 1}", f"linked parameters need equal lengths, got {lengths}")
+        axes.append(Axis(str(table.get("name", names[0])), vals))
+    rp = raw.get("random_pits")
+    if rp is not None:
+        if kind != "gear":
+            raise _err(source, "[random_pits]", "only kind 'gear' has pits")
+        bad = sorted(set(rp) - _RANDOM_KEYS)
+        if bad:
+            raise _err(source, f"[random_pits] {bad[0]}", f"unknown key; allowed: {', '.join(sorted(_RANDOM_KEYS))}")
+        for k in ("n_layouts", "seed", "n_pits"):
+            if isinstance(rp.get(k), bool) or not isinstance(rp.get(k), int) or rp[k] < (0 if k == "seed" else 1):
+                raise _err(source, f"[random_pits] {k}", f"{rp.get(k)!r} must be an integer")
+        for k in ("pit_radius_range", "pit_depth_range"):
+            val = rp.get(k)
+            if not (isinstance(val, list) and len(val) == 2):
+                raise _err(source, f"[random_pits] {k}", "must be [low, high] with units")
+            fixed[k] = _value(val, "m", source, f"[random_pits] {k}")
+        fixed["pit_layout"] = "random"
+        fixed["n_pits"] = rp["n_pits"]
+        for k in ("damaged_gear", "damaged_tooth"):
+            if k in rp:
+                fixed[k] = rp[k]
+        axes.append(Axis("pit_seed", {"pit_seed": list(range(rp["seed"], rp["seed"] + rp["n_layouts"]))}))
+    names = [a.name for a in axes]
+    if len(set(names)) != len(names):
+        raise _err(source, "grid", f"a dimension appears twice: {names}")
+    units = {}
+    if kind == "gear":
+        from geardyn.sensitivity.responses import RESPONSE_UNITS
+
+        units = {**RESPONSE_UNITS, "k_mean_N_per_m": "N/m", "contact_ratio": "1"}
+    return SweepSpec(kind=kind, fixed=fixed, axes=tuple(axes), source=source, units=units, **opts)
+
+
+def _config_text(sweep: Mapping[str, Any], source: str, base: Path | None) -> str:
+    from geardyn.presets import load_config, load_preset
+
+    if ("preset" in sweep) == ("config" in sweep):
+        raise _err(source, "[sweep] preset", "kind 'gear' needs exactly one of preset = NAME or config = FILE")
+    try:
+        if "preset" in sweep:
+            return load_preset(str(sweep["preset"])).text
+        path = Path(str(sweep["config"]))
+        return load_config(path if path.is_absolute() or base is None else base / path).text
+    except GeardynError as exc:
+        raise _err(source, "[sweep] preset" if "preset" in sweep else "[sweep] config", str(exc)) from None
+
+
+def load_spec(path) -> SweepSpec:
+    """Read a spec file (TOML).
+
+    Parameters
+    ----------
+    path
+        The file.
+
+    Raises
+    ------
+    ConfigError
+        A missing or unreadable file, bad TOML or a bad spec (the message names the key).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"sweep spec {str(p)!r} does not exist or is not a file")
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    return parse_spec(raw, source=str(p), base=p.parent)

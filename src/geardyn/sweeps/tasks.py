@@ -1,0 +1,174 @@
+"""Tasks: picklable units of work, keyed by a content fingerprint.
+
+A :class:`Task` names an evaluator (``kind``) and carries its parameters as plain JSON
+values in SI units, plus ``coords``: the labels under which its result is stored (one per
+swept parameter). Its :attr:`Task.key` is the fingerprint of ``(kind, params)`` only, so two
+tasks that compute the same thing (e.g. a healthy gear with different, unused pit sizes,
+which the evaluator's ``normalise`` maps to one parameter set) share one key and are
+computed once.
+
+Evaluators are looked up by name in :data:`EVALUATORS` (``"module:function"`` strings,
+imported where the task runs, so a task pickles as a few strings and numbers). An evaluator
+takes the params mapping and returns a mapping of named float responses.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Callable, Mapping
+
+from geardyn.errors import ConfigError
+
+__all__ = ["EVALUATORS", "Outcome", "Task", "evaluate", "fingerprint", "ishigami", "resolve_evaluator"]
+
+# evaluator name -> "module:function"; a spec may also give a "module:function" directly
+EVALUATORS: dict[str, str] = {
+    "gear": "geardyn.sensitivity.cases:evaluate_case",
+    "ishigami": "geardyn.sweeps.tasks:ishigami",
+}
+
+
+def fingerprint(obj: Any) -> str:
+    """SHA-256 hex digest of the canonical JSON of ``obj`` (sorted keys, no spaces).
+
+    Floats are written by ``repr`` (round-trip exact), so equal inputs give equal keys and
+    any change of a parameter, however small, gives a new key.
+
+    Raises
+    ------
+    ConfigError
+        ``obj`` holds something that is not plain JSON (NaN, inf, objects).
+    """
+    try:
+        text = json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"task parameters are not plain JSON values: {exc}") from None
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def resolve_evaluator(kind: str) -> Callable[[Mapping[str, Any]], Mapping[str, float]]:
+    """The evaluator function for ``kind`` (a name of :data:`EVALUATORS` or ``"module:function"``).
+
+    Parameters
+    ----------
+    kind
+        Evaluator name.
+
+    Raises
+    ------
+    ConfigError
+        Unknown name, or a module/function that cannot be imported.
+    """
+    target = EVALUATORS.get(kind, kind)
+    if ":" not in target:
+        raise ConfigError(f"unknown task kind {kind!r}; known: {', '.join(EVALUATORS)} or 'module:function'")
+    module, _, name = target.partition(":")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError) as exc:
+        raise ConfigError(f"task kind {kind!r}: cannot import {target!r} ({exc})") from None
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work.
+
+    Parameters
+    ----------
+    kind
+        Evaluator name (:data:`EVALUATORS`) or ``"module:function"``.
+    params
+        The evaluator's parameters, plain JSON values in SI units.
+    coords
+        Labels of the result in the store: swept parameter name -> value (JSON values).
+    """
+
+    kind: str
+    params: Mapping[str, Any]
+    coords: Mapping[str, Any] = field(default_factory=dict)
+
+    @cached_property
+    def key(self) -> str:
+        """Content fingerprint of ``(kind, params)`` (:func:`fingerprint`)."""
+        return fingerprint({"kind": self.kind, "params": self.params})
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """The result of one task: named float ``values`` or an ``error`` (then values is empty).
+
+    Parameters
+    ----------
+    key
+        The task's key.
+    values
+        Response name -> float.
+    error
+        ``"ExceptionType: message"`` when the task failed, else None.
+    wall_time
+        Time spent in the evaluator, s.
+    """
+
+    key: str
+    values: Mapping[str, float]
+    error: str | None = None
+    wall_time: float = 0.0
+
+
+def evaluate(task: Task) -> Outcome:
+    """Run one task; an exception is recorded in the outcome, never raised (a sweep goes on).
+
+    Parameters
+    ----------
+    task
+        The task.
+    """
+    t0 = time.perf_counter()
+    try:
+        values = resolve_evaluator(task.kind)(task.params)
+        values = {str(k): float(v) for k, v in values.items()}
+        error = None
+    except Exception as exc:  # noqa: BLE001 - a sweep records every failure per task
+        values = {}
+        last = traceback.extract_tb(exc.__traceback__)[-1:] if exc.__traceback__ else []
+        where = f" (at {last[0].filename.rsplit('/', 1)[-1]}:{last[0].lineno})" if last else ""
+        error = f"{type(exc).__name__}: {exc}{where}"
+    return Outcome(task.key, values, error, time.perf_counter() - t0)
+
+
+def evaluate_batch(tasks: list[Task]) -> list[Outcome]:
+    """Run several tasks in order (one submission to a pool, to amortise its overhead)."""
+    return [evaluate(t) for t in tasks]
+
+
+def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
+    """The Ishigami test function (SALib's implementation), for end-to-end tests.
+
+    f = sin x1 + a sin² x2 + b x3⁴ sin x1, with x1..x3 in [−π, π].
+
+    Parameters
+    ----------
+    params
+        ``x1``, ``x2``, ``x3`` and optionally ``a`` (default 7) and ``b`` (default 0.1).
+
+    References
+    ----------
+    Ishigami, T., Homma, T. (1990). An importance quantification technique in uncertainty
+    analysis for computer models. Proc. ISUMA '90, 398–403. doi:10.1109/ISUMA.1990.151285
+    """
+    import numpy as np
+    from SALib.test_functions import Ishigami
+
+    x = np.array([[float(params["x1"]), float(params["x2"]), float(params["x3"])]])
+    a, b = float(params.get("a", 7.0)), float(params.get("b", 0.1))
+    y = float(Ishigami.evaluate(x, A=a, B=b)[0])
+    if not math.isfinite(y):
+        raise ValueError(f"ishigami returned {y!r}")
+    return {"y": y}
