@@ -20,7 +20,7 @@ from geardyn.cli import common
 from geardyn.errors import GeardynError
 
 # module names under geardyn.cli, in the order they appear in --help
-_COMMANDS = ("presets_cmd", "stiffness_cmd", "modes_cmd", "simulate_cmd")
+_COMMANDS = ("presets_cmd", "stiffness_cmd", "modes_cmd", "simulate_cmd", "sensitivity_cmd", "sweep_cmd")
 
 
 class UsageError(GeardynError, ValueError):

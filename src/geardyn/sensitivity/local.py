@@ -36,7 +36,7 @@ import numpy as np
 
 from geardyn.errors import ParameterError
 
-__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "sensitivities"]
+__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "save", "sensitivities"]
 
 PARAMETERS = ("contact_ratio", "pit_depth", "pit_radius", "pit_roll")
 SEVERITIES = ("healthy", "25%", "50%")
@@ -258,3 +258,34 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     names = [r for r in RESPONSE_UNITS if r in ds]
     return LocalSensitivity(responses=ds, sensitivity=sensitivities(ds, steps, names), steps=steps,
                             summary=result.summary)
+
+
+def save(result: LocalSensitivity, folder) -> list:
+    """Write ``sensitivity.nc`` and ``responses.nc`` (atomically) into ``folder``.
+
+    Parameters
+    ----------
+    result
+        A local study.
+    folder
+        An existing folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from pathlib import Path
+
+    from geardyn.io import atomic_path
+
+    paths = []
+    for name, ds in (("sensitivity.nc", result.sensitivity), ("responses.nc", result.responses)):
+        path = Path(folder) / name
+        ds = ds.copy()
+        for v in list(ds.variables):
+            if ds[v].dtype == object:
+                ds[v] = ds[v].astype(str)
+        with atomic_path(path) as tmp:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+        paths.append(path)
+    return paths

@@ -245,7 +245,7 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     def unit_of(key: str, where: str):
         if parameters and key not in parameters:
             raise _err(source, f"{where} {key}", f"unknown parameter of kind {kind!r}; allowed: {', '.join(parameters)}")
-        return parameters.get(key, "")
+        return parameters[key] if parameters else None  # no table: values pass as written
 
     fixed: dict[str, Any] = {}
     if kind == "gear":

@@ -172,3 +172,6 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
     if not math.isfinite(y):
         raise ValueError(f"ishigami returned {y!r}")
     return {"y": y}
+
+
+ishigami.parameters = {"x1": "", "x2": "", "x3": "", "a": "", "b": ""}

@@ -1,0 +1,98 @@
+"""``geardyn sensitivity``: the local one-at-a-time (±h) study over speed and damage."""
+
+from __future__ import annotations
+
+import sys
+
+from geardyn.cli import common
+
+
+def _rpm_range(text: str) -> list[float]:
+    from geardyn.errors import ConfigError
+
+    parts = text.split(":")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP in rpm, e.g. 500:3000:500") from None
+    if len(values) != 3 or values[2] <= 0 or values[0] <= 0 or values[1] < values[0]:
+        raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP with 0 < START <= STOP and STEP > 0")
+    a, b, s = values
+    n = int((b - a) / s + 1e-9) + 1
+    return [a + i * s for i in range(n)]
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "sensitivity",
+        help="local one-at-a-time sensitivity (the seed's +-20 %% study) over speed and damage",
+        description="Normalised sensitivities S = (R(p(1+h)) - R(p(1-h)))/(2h R(p)) (and the one-sided ones) of "
+        "the responses to eps_alpha, pit depth, pit radius and pit position, per speed and damage state. "
+        "See docs/sensitivity.md.",
+    )
+    common.add_source_arguments(p)
+    p.add_argument("--rpm-range", default="500:3000:500", metavar="A:B:STEP", help="pinion speeds in rpm (default 500:3000:500)")
+    p.add_argument("--extra-rpm", default="100", metavar="R[,R...]", help="further speeds in rpm (default 100, the seed's; '' for none)")
+    p.add_argument("--step", type=float, default=0.2, metavar="H", help="relative step h (default 0.2)")
+    p.add_argument("--severity", action="append", default=None, metavar="S",
+                   help="damage states (repeatable; default healthy, 25%%, 50%%)")
+    p.add_argument("--executor", choices=("serial", "processes", "dask"), default="processes")
+    p.add_argument("--workers", type=int, default=None, metavar="N")
+    p.add_argument("--scheduler", default=None, metavar="ADDR", help="a running Dask scheduler (implies dask)")
+    p.add_argument("--out", metavar="DIR", default=None, help="write sensitivity.nc, responses.nc and the sweep store here")
+    p.add_argument("--plot", metavar="DIR", default=None, help="write the figures (Figs. 7-12 analogues) here")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import math
+    from pathlib import Path
+
+    from geardyn.errors import ConfigError
+    from geardyn.io import check_writable
+
+    config, name = common.load_source(args)
+    rpms = _rpm_range(args.rpm_range)
+    if args.extra_rpm:
+        try:
+            rpms = sorted(set(rpms) | {float(x) for x in args.extra_rpm.split(",")})
+        except ValueError:
+            raise ConfigError(f"--extra-rpm {args.extra_rpm!r} must be rpm values separated by commas") from None
+    for folder in (args.out, args.plot):
+        if folder is not None:
+            if not Path(folder).is_dir():
+                raise ConfigError(f"folder {folder!r} does not exist")
+            check_writable(Path(folder) / "sensitivity.nc")
+    from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
+
+    executor = "dask" if args.scheduler else args.executor
+    res = local_sensitivity(config, speeds=[r * math.pi / 30 for r in rpms],
+                            severities=tuple(args.severity or SEVERITIES), step=args.step, executor=executor,
+                            workers=args.workers, scheduler=args.scheduler,
+                            out=None if args.out is None else Path(args.out) / "sweep",
+                            resume=args.out is not None and (Path(args.out) / "sweep").exists(),
+                            progress=sys.stderr.isatty() and not args.json)
+    files = []
+    if args.out is not None:
+        from geardyn.sensitivity.local import save
+
+        files += save(res, args.out)
+    if args.plot is not None:
+        from geardyn.sensitivity.figures import write_figures
+
+        files += write_figures(res, config, args.plot)
+    out = {"source": name, **res.to_json(), "summary": res.summary, "files": [str(f) for f in files]}
+    if args.json:
+        common.print_json(out)
+    else:
+        s = res.sensitivity["central"]
+        print(f"local sensitivity of {name}: steps {res.steps}, {len(rpms)} speeds, "
+              f"{res.summary['n_computed']} runs in {res.summary['wall_time_s']:.3g} s ({res.summary['n_failed']} failed)")
+        for sev in s["severity"].values:
+            row = s.sel(severity=sev, response="rms_acc_gear_m_per_s2")
+            cells = ", ".join(f"{p} {float(abs(row.sel(parameter=p)).max()):.3g}" for p in row["parameter"].values)
+            print(f"  {sev}: max |S| of RMS gear acceleration over speed: {cells}")
+        for f in files:
+            print(f"wrote {f}")
+    return 0
