@@ -8,11 +8,12 @@ import time as _time
 
 import numpy as np
 
+from geardyn.dynamics.integrals import average, channels
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
-from geardyn.dynamics.sampling import check_run_size, choose_sampling
-from geardyn.dynamics.solvers import SOLVER_OPTIONS, SOLVERS, resolve_solver
-from geardyn.errors import GeardynWarning, ParameterError
+from geardyn.dynamics.sampling import check_output_size, choose_sampling
+from geardyn.dynamics.solvers import resolve_solver
+from geardyn.errors import GeardynWarning, ParameterError, SolverError
 
 __all__ = ["simulate"]
 
@@ -34,6 +35,7 @@ def simulate(
     max_steps: float | None = None,
     max_step: float | None = None,
     stiffness_angle: str | None = None,
+    **options,
 ) -> SimulationResult:
     """Simulate the 6-DOF model at a constant pinion speed.
 
@@ -46,9 +48,10 @@ def simulate(
     duration
         Record length, s.
     solver
-        ``"auto"`` (steady state when ``initial`` is None, else march; ``scipy-radau`` from
-        the static deflection with ``stiffness_angle="simulated"``), ``"steady"``,
-        ``"march"``, ``"scipy-rk45"`` or ``"scipy-radau"``.
+        ``"auto"`` (:func:`~geardyn.dynamics.solvers.registry.resolve_solver`: steady state
+        when ``initial`` is None, else march; ``scipy-radau`` from the static deflection with
+        ``stiffness_angle="simulated"``) or a registered name (``"steady"``, ``"march"``,
+        ``"scipy-rk45"``, ``"scipy-radau"``, see ``geardyn.dynamics.solvers.SOLVERS``).
     initial
         None (steady state wanted; the time-marching solvers then start from ``"static"``),
         ``"static"``, ``"zero"`` or a pair (q̃0, q̃̇0) of 6-vectors in m/rad, m/s, rad/s.
@@ -61,6 +64,9 @@ def simulate(
     stiffness_angle
         ``"nominal"`` (default: k read at the nominal pinion angle Ω t, a linear periodic
         model) or ``"simulated"`` (k at Ω t + θ̃₁(t), nonlinear; scipy solvers only).
+    **options
+        Further options of the chosen solver (those in its ``SolverSpec.options``, e.g. of a
+        solver added through the registry); any other is refused.
 
     Returns
     -------
@@ -76,20 +82,28 @@ def simulate(
         A solver that cannot give a trustworthy result (a stiff set for RK45, no stable
         steady state, an integration failure).
     """
-    name = resolve_solver(solver, initial=initial, stiffness_angle=stiffness_angle)
+    if stiffness_angle not in (None, "nominal", "simulated"):
+        raise ParameterError(f"stiffness_angle={stiffness_angle!r} must be 'nominal' or 'simulated'")
+    spec = resolve_solver(solver, initial=initial, stiffness_angle=stiffness_angle)
+    name = spec.name
     extra = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_steps", max_steps),
                                               ("max_step", max_step), ("stiffness_angle", stiffness_angle))
              if v is not None}
-    if stiffness_angle not in (None, "nominal", "simulated"):
-        raise ParameterError(f"stiffness_angle={stiffness_angle!r} must be 'nominal' or 'simulated'")
+    extra.update(options)
     if stiffness_angle == "nominal":
         extra.pop("stiffness_angle")  # every solver reads k at the nominal angle
-    elif stiffness_angle == "simulated" and "stiffness_angle" not in SOLVER_OPTIONS[name]:
+    elif stiffness_angle == "simulated" and not spec.nonlinear:
+        from geardyn.dynamics.solvers import SOLVERS
+
+        able = ", ".join(s.name for s in SOLVERS.values() if s.nonlinear)
         raise ParameterError(
             f"stiffness_angle='simulated' makes the model nonlinear: solver {name!r} cannot take it; "
-            "use scipy-rk45 or scipy-radau"
+            f"use {able}"
         )
-    bad = sorted(set(extra) - SOLVER_OPTIONS[name])
+    if initial is not None and not spec.takes_initial:
+        raise SolverError(f"solver {name!r} computes the periodic steady state; it takes no initial state "
+                          "(use solver 'march' for a transient)")
+    bad = sorted(set(extra) - spec.options)
     if bad:
         raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
@@ -101,22 +115,23 @@ def simulate(
         max_natural_frequency=float(modal.natural_frequencies[-1]), fs_factor=fs_factor,
         min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh, substeps=substeps,
     )
-    check_run_size(sampling, name)  # before any large array or long loop
+    check_output_size(sampling)  # before any large array or long loop
+    if spec.check_size is not None:
+        spec.check_size(sampling)
     run_initial = initial
-    if name != "steady" and initial is None:
+    if spec.takes_initial and initial is None:
         run_initial = "static"
     t0 = _time.perf_counter()
-    q, qd, info = SOLVERS[name](model, sampling, initial=run_initial, progress=progress, **extra)
-    periodic = bool(info.pop("periodic", False))
+    q, qd, info = spec.solve(model, sampling, initial=run_initial, progress=progress, **extra)
+    info.pop("periodic", None)
+    sums = info.pop("sums", None)
+    periodic = spec.periodic
     time = np.arange(q.shape[0]) / sampling.fs
     angle = speed * time
     if stiffness_angle == "simulated":
         angle = model.simulated_angle(angle, q[:, 2])  # θ̃₁ less its static part
-    k = model.mesh_stiffness_at(angle)
-    c = model.mesh_damping_at(k)
-    p = model.mesh_vector
-    dte, dte_dot = q @ p, qd @ p
-    force = k * dte + c * dte_dot
+    ch = channels(model, angle, q, qd)
+    acc, dte, force, k = ch["qdd"], ch["dte"], ch["mesh_force"], ch["mesh_stiffness"]
     if force.size and float(np.min(force)) < 0.0:
         warnings.warn(
             f"the mesh force turns negative (min {float(np.min(force)):.4g} N): the teeth would separate, "
@@ -124,16 +139,16 @@ def simulate(
             GeardynWarning,
             stacklevel=2,
         )
-    # M q̈ = f − C_s q̇ − K_s q − p F   (exact, with the same k(t) the solvers used)
-    acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
-           - np.outer(force, p)) / np.diag(model.mass_matrix)
     n = sampling.n_samples
     if periodic:  # one period of a steady state: the record repeats it exactly
         q, qd, acc = (np.resize(x, (n, 6)) for x in (q, qd, acc))  # np.resize repeats cyclically
         dte, force, k = (np.resize(x, n) for x in (dte, force, k))
         time = np.arange(n) / sampling.fs
+    # time averages integrated over every step (Simpson per step, docs/dynamics.md), from
+    # solvers that provide them (not the scipy references, nor k at the simulated angle)
+    averages = average(sums) if sums and stiffness_angle != "simulated" else {}
     wall = _time.perf_counter() - t0
-    options = {
+    run_options = {
         "speed": float(speed), "duration": float(duration), "solver": name,
         "initial": _json_initial(initial), "fs_factor": float(fs_factor),
         "min_samples_per_mesh": int(min_samples_per_mesh), "samples_per_mesh": samples_per_mesh,
@@ -141,8 +156,8 @@ def simulate(
     }
     return SimulationResult(
         time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
-        mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=options, info=info,
-        wall_time=wall,
+        mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=run_options, info=info,
+        wall_time=wall, averages=averages,
     )
 
 
