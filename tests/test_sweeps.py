@@ -32,7 +32,7 @@ def test_fingerprint_is_canonical_and_sensitive():
     assert fingerprint({"a": 1.0, "b": [1, 2]}) == fingerprint({"b": [1, 2], "a": 1.0})
     assert fingerprint({"a": 1.0}) != fingerprint({"a": 1.0 + 1e-15})  # any change is a new key
     with pytest.raises(ConfigError):
-        fingerprint({"a": float("nan")})
+        fingerprint({"a": object()})
 
 
 def test_grid_sweep_serial_equals_processes_and_closed_form():

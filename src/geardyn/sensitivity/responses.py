@@ -28,9 +28,8 @@ The period of ÿ2 is its own time-synchronous average over the damaged gear's re
 A healthy steady state is mesh-periodic, so it has no sidebands (``ser`` = 0 exactly) and its
 difference and residual signals are zero: FM4 and NA4 are then undefined and reported as NaN.
 
-TEMPORARY: the indicator definitions (``ser``, ``kurtosis``, ``fm4``, ``na4``) are a minimal
-implementation following ../shared/reference/physics.md §7 until ``geardyn.signals`` lands;
-then they are taken from it.
+The indicators (``ser``, ``kurtosis``, ``fm4``, ``na4``) and the difference and residual
+signals are those of :mod:`geardyn.signals` (its ``indicators`` and ``tsa`` modules).
 
 References
 ----------
@@ -59,8 +58,6 @@ RESPONSE_UNITS: dict[str, str] = {
     "na4": "1",
 }
 
-_N_SIDEBANDS = 6
-_SHAFT_ORDERS = (1, 2)
 # relative energy below which a difference/residual signal is round-off of a zero signal
 _ZERO_ENERGY = 1e-20
 
@@ -103,24 +100,23 @@ def one_period(result) -> dict[str, np.ndarray]:
     }
 
 
-def _kurtosis(x: np.ndarray) -> float:
-    d = x - x.mean()
-    m2 = float(np.mean(d * d))
-    return float(np.mean(d**4) / (m2 * m2)) if m2 > 0 else float("nan")
-
-
-def _remove(spectrum: np.ndarray, bins) -> np.ndarray:
-    out = spectrum.copy()
-    idx = np.array(sorted({b for b in bins if 0 < b < out.size}), dtype=int)
-    out[idx] = 0.0
-    return out
+def _order_amplitudes(x: np.ndarray) -> np.ndarray:
+    """Amplitudes of the orders 0..N/2 of one revolution (DFT line k = order k)."""
+    a = np.abs(np.fft.rfft(x)) * (2.0 / x.size)
+    a[0] *= 0.5
+    if x.size % 2 == 0:
+        a[-1] *= 0.5
+    return a
 
 
 def indicators(x: np.ndarray, n_mesh_cycles: int) -> dict[str, float]:
-    """Spectral indicators of one period ``x`` holding ``n_mesh_cycles`` mesh cycles (one
-    revolution of the damaged gear: DFT bin k is shaft order k, bin n_mesh_cycles the mesh).
+    """Spectral indicators of one period ``x`` that holds ``n_mesh_cycles`` mesh cycles: one
+    revolution of the damaged gear, so DFT line k is its shaft order k and line
+    ``n_mesh_cycles`` the mesh (the indicator functions of :mod:`geardyn.signals`).
 
-    TEMPORARY minimal implementation until ``geardyn.signals`` lands (see module docstring).
+    A healthy period (one mesh cycle) is mesh-periodic: no sidebands (SER 0) and no
+    difference or residual signal (FM4, NA4 NaN), stated here rather than computed from
+    round-off.
 
     Parameters
     ----------
@@ -129,27 +125,21 @@ def indicators(x: np.ndarray, n_mesh_cycles: int) -> dict[str, float]:
     n_mesh_cycles
         Mesh cycles in the period (≥ 1).
     """
-    n = x.size
-    spec = np.fft.rfft(x)
-    amp = np.abs(spec) * 2.0 / n
-    zm = int(n_mesh_cycles)
-    mesh_bins = list(range(zm, spec.size, zm))
-    a_mesh = float(amp[zm]) if zm < amp.size else 0.0
-    side = [zm + s * k for k in range(1, _N_SIDEBANDS + 1) for s in (-1, 1)]
-    side = [b for b in side if 0 < b < amp.size and b % zm]  # bins between mesh harmonics only
-    ser = float(np.sum(amp[side]) / a_mesh) if a_mesh > 0 else float("nan")
-    first_side = [b + s for b in mesh_bins for s in (-1, 1)] if zm > 1 else []
-    regular = [*(_SHAFT_ORDERS if zm > 1 else ()), *mesh_bins]
-    spec0 = spec.copy()
-    spec0[0] = 0.0
-    energy = float(np.sum(np.abs(spec0) ** 2))
-    out = {"mesh_harmonic_1": a_mesh, "ser": ser}
-    for name, bins in (("fm4", regular + first_side), ("na4", regular)):
-        rest = _remove(spec0, bins)
-        if float(np.sum(np.abs(rest) ** 2)) <= _ZERO_ENERGY * energy:
-            out[name] = float("nan")  # nothing left: a mesh-periodic (healthy) signal
-        else:
-            out[name] = _kurtosis(np.fft.irfft(rest, n))
+    from geardyn.signals.indicators import fm4, na4, sideband_energy_ratio
+    from geardyn.signals.tsa import difference_signal, residual_signal
+
+    z = int(n_mesh_cycles)
+    amp = _order_amplitudes(x)
+    a_mesh = float(amp[z]) if z < amp.size else 0.0
+    out = {"mesh_harmonic_1": a_mesh}
+    if z == 1:
+        return {**out, "ser": 0.0, "fm4": float("nan"), "na4": float("nan")}
+    out["ser"] = sideband_energy_ratio(amp, z)
+    energy = float(np.sum((x - x.mean()) ** 2))
+    for name, part, indicator in (("fm4", difference_signal, fm4), ("na4", residual_signal, na4)):
+        rest = part(x, mesh_order=z)
+        # nothing off the mesh pattern: the indicator of round-off would be meaningless
+        out[name] = float("nan") if float(np.sum(rest**2)) <= _ZERO_ENERGY * energy else indicator(rest)
     return out
 
 
@@ -172,6 +162,8 @@ def responses(result) -> dict[str, float]:
     ParameterError
         A record shorter than one stiffness period.
     """
+    from geardyn.signals.indicators import kurtosis
+
     per = one_period(result)
     acc = per["acc_y2"]
     p = result.model.params
@@ -185,7 +177,7 @@ def responses(result) -> dict[str, float]:
         "dte_p2p_m": float(np.ptp(per["dte"])),
         "mesh_harmonic_1_m_per_s2": ind["mesh_harmonic_1"],
         "ser": ind["ser"],
-        "kurtosis": _kurtosis(acc),
+        "kurtosis": kurtosis(acc),
         "fm4": ind["fm4"],
         "na4": ind["na4"],
     }

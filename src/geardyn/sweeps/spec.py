@@ -251,7 +251,7 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     if kind == "gear":
         fixed["config"] = _config_text(sweep, source, base)
     elif "preset" in sweep or "config" in sweep:
-        raise _err(source, "[sweep] preset", f"only kind 'gear' takes a configuration")
+        raise _err(source, "[sweep] preset", "only kind 'gear' takes a configuration")
     for key, v in (raw.get("fixed") or {}).items():
         fixed[key] = _value(v, unit_of(key, "[fixed]"), source, f"[fixed] {key}")
     axes: list[Axis] = []

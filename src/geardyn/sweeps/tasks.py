@@ -14,9 +14,7 @@ takes the params mapping and returns a mapping of named float responses.
 
 from __future__ import annotations
 
-import hashlib
 import importlib
-import json
 import math
 import time
 import traceback
@@ -36,21 +34,25 @@ EVALUATORS: dict[str, str] = {
 
 
 def fingerprint(obj: Any) -> str:
-    """SHA-256 hex digest of the canonical JSON of ``obj`` (sorted keys, no spaces).
+    """The content fingerprint of ``obj`` (:func:`geardyn.fingerprint.fingerprint`: SHA-256 of
+    its canonical JSON; floats by their round-trip repr, so any change gives a new key).
 
-    Floats are written by ``repr`` (round-trip exact), so equal inputs give equal keys and
-    any change of a parameter, however small, gives a new key.
+    Parameters
+    ----------
+    obj
+        Task parameters (JSON values, arrays, dataclasses).
 
     Raises
     ------
     ConfigError
-        ``obj`` holds something that is not plain JSON (NaN, inf, objects).
+        A value without a canonical form.
     """
+    from geardyn.fingerprint import fingerprint as content_fingerprint
+
     try:
-        text = json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+        return content_fingerprint(obj)
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f"task parameters are not plain JSON values: {exc}") from None
-    return hashlib.sha256(text.encode()).hexdigest()
+        raise ConfigError(f"task parameters have no canonical form: {exc}") from None
 
 
 def resolve_evaluator(kind: str) -> Callable[[Mapping[str, Any]], Mapping[str, float]]:
