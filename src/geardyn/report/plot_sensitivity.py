@@ -1,0 +1,115 @@
+"""Figures of the local sensitivity study (the seed's Figs. 7–12, computed).
+
+* :func:`plot_sensitivity_vs_speed`: S of one response against pinion speed, one line per
+  parameter, with the one-sided S⁺ / S⁻ dashed (the seed's Figs. 7a, 11a, 12a);
+* :func:`plot_sensitivity_magnitudes`: |S| per parameter for four responses, grouped by
+  speed (the seed's Figs. 8–10, panels a–d);
+* :func:`plot_spectra`: amplitude spectra of the gear acceleration at the base and the
+  ε_α ± h geometries (the seed's Figs. 7b, 11b, 12b).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from geardyn.report._figure import new_axes, new_figure
+
+__all__ = ["plot_sensitivity_magnitudes", "plot_sensitivity_vs_speed", "plot_spectra"]
+
+_LABELS = {"contact_ratio": "ε_α", "pit_depth": "pit depth", "pit_radius": "pit radius", "pit_roll": "pit position"}
+
+
+def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rms_acc_gear_m_per_s2", ax=None):
+    """S (central, solid) and S⁺ / S⁻ (dashed / dotted) against speed, one colour per parameter.
+
+    Parameters
+    ----------
+    sensitivity
+        ``LocalSensitivity.sensitivity`` (Dataset).
+    severity
+        Damage state label.
+    response
+        Response name.
+    ax
+        Axes to draw into; a new figure when omitted.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    ax = new_axes(ax, (7.0, 4.5))
+    s = sensitivity.sel(severity=severity, response=response)
+    rpm = s["rpm"].values
+    for i, p in enumerate(s["parameter"].values):
+        colour = f"C{i}"
+        ax.plot(rpm, s["central"].sel(parameter=p).values, "-o", color=colour, ms=3, label=_LABELS.get(str(p), str(p)))
+        ax.plot(rpm, s["plus"].sel(parameter=p).values, "--", color=colour, lw=0.8)
+        ax.plot(rpm, s["minus"].sel(parameter=p).values, ":", color=colour, lw=0.8)
+    ax.axhline(0.0, color="0.6", lw=0.5)
+    ax.set_xlabel("pinion speed (rpm)")
+    ax.set_ylabel(f"S of {response} (−)")
+    ax.set_title(f"{severity}: central S (solid), S⁺ (dashed), S⁻ (dotted)")
+    ax.legend(fontsize="small")
+    return ax.figure
+
+
+def plot_sensitivity_magnitudes(sensitivity, *, severity: str,
+                                responses=("rms_acc_gear_m_per_s2", "dte_p2p_m", "mesh_harmonic_1_m_per_s2", "kurtosis")):
+    """|S| per parameter, bars grouped by speed, one panel per response (a)–(d).
+
+    Parameters
+    ----------
+    sensitivity
+        ``LocalSensitivity.sensitivity``.
+    severity
+        Damage state label.
+    responses
+        Four response names.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((10.0, 7.0))
+    axes = fig.subplots(2, 2)
+    s = sensitivity.sel(severity=severity)
+    params = [str(p) for p in s["parameter"].values]
+    rpm = s["rpm"].values
+    width = 0.8 / max(1, len(rpm))
+    for ax, r, tag in zip(axes.flat, responses, "abcd"):
+        vals = np.abs(s["central"].sel(response=r).values)  # (parameter, speed)
+        for j, speed in enumerate(rpm):
+            ax.bar(np.arange(len(params)) + (j - len(rpm) / 2 + 0.5) * width, vals[:, j], width,
+                   label=f"{speed:.0f} rpm")
+        ax.set_xticks(np.arange(len(params)), [_LABELS.get(p, p) for p in params])
+        ax.set_ylabel("|S| (−)")
+        ax.set_title(f"({tag}) {r}")
+    axes.flat[0].legend(fontsize="x-small", ncol=2)
+    fig.suptitle(f"{severity}: |S| per parameter and speed")
+    return fig
+
+
+def plot_spectra(spectra, *, title: str = "", ax=None):
+    """Amplitude spectra of the gear acceleration.
+
+    Parameters
+    ----------
+    spectra
+        Label -> (freq in Hz, amplitude in m/s²).
+    title
+        Axes title.
+    ax
+        Axes to draw into; a new figure when omitted.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    ax = new_axes(ax, (7.0, 4.5))
+    for label, (f, a) in spectra.items():
+        ax.semilogy(f, np.maximum(a, 1e-12), lw=0.8, label=label)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("amplitude of ÿ2 (m/s²)")
+    ax.set_title(title)
+    ax.legend(fontsize="small")
+    return ax.figure
