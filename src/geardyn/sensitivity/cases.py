@@ -398,5 +398,21 @@ def evaluate_case(params: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def prepare_case() -> None:
+    """Load the compiled solver kernels in this process (numba's on-disk cache), so that
+    forked pool workers inherit them instead of each loading them again (~1-5 s each)."""
+    from geardyn.dynamics import GearDynamicsModel, simulate
+    from geardyn.dynamics.synthetic import synthetic_stiffness
+    from geardyn.presets import load_preset
+
+    cfg = load_preset("classic-19-48")
+    from geardyn.dynamics.model import from_mapping
+
+    model = GearDynamicsModel.from_table(cfg.pair, from_mapping(cfg.table("dynamics")),
+                                         synthetic_stiffness(cfg.pair.pinion.n_teeth))
+    simulate(model, speed=300.0, duration=1e-3, solver="steady")
+
+
 evaluate_case.parameters = CASE_PARAMETERS
 evaluate_case.normalise = normalise_case
+evaluate_case.prepare = prepare_case

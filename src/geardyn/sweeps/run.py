@@ -92,6 +92,12 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
         else:
             rows[i] = (task, outcome)
 
+    if executor == "processes":  # warm the evaluator before the pool forks (see its prepare)
+        from geardyn.sweeps.tasks import resolve_evaluator
+
+        prepare = getattr(resolve_evaluator(spec.kind), "prepare", None)
+        if prepare is not None:
+            prepare()
     remaining = spec.n_tasks - (store.n_resumed if store else 0)
     stats = run_tasks(todo(), on_outcome, executor=executor, workers=workers, scheduler=scheduler,
                       batch_size=batch_size or spec.batch_size, progress=progress, total=remaining)
