@@ -82,7 +82,11 @@ def run(args) -> int:
         from geardyn.sensitivity.figures import write_figures
 
         files += write_figures(res, config, args.plot)
-    out = {"source": name, **res.to_json(), "summary": res.summary, "files": [str(f) for f in files]}
+    from geardyn.sensitivity.claims import seed_claims
+
+    claims = seed_claims(res) if {"healthy", "25%", "50%"} <= set(res.sensitivity["severity"].values.tolist()) else []
+    out = {"source": name, **res.to_json(), "summary": res.summary, "files": [str(f) for f in files],
+           "seed_claims": claims}
     if args.json:
         common.print_json(out)
     else:
@@ -93,6 +97,8 @@ def run(args) -> int:
             row = s.sel(severity=sev, response="rms_acc_gear_m_per_s2")
             cells = ", ".join(f"{p} {float(abs(row.sel(parameter=p)).max()):.3g}" for p in row["parameter"].values)
             print(f"  {sev}: max |S| of RMS gear acceleration over speed: {cells}")
+        for c in claims:
+            print(f"  Fig. {c['figure']}: {c['claim']}: {c['verdict'].upper()}")
         for f in files:
             print(f"wrote {f}")
     return 0

@@ -106,8 +106,10 @@ def plot_spectra(spectra, *, title: str = "", ax=None):
     matplotlib.figure.Figure
     """
     ax = new_axes(ax, (7.0, 4.5))
+    top = max(float(np.max(a)) for _, a in spectra.values())
     for label, (f, a) in spectra.items():
         ax.semilogy(f, np.maximum(a, 1e-12), lw=0.8, label=label)
+    ax.set_ylim(top * 1e-5, top * 3)  # five decades below the largest line
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("amplitude of ÿ2 (m/s²)")
     ax.set_title(title)
