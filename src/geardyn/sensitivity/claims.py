@@ -59,20 +59,25 @@ def seed_claims(result) -> list[dict]:
                 "evidence": "; ".join(ev) + (" (not monotone: it follows the resonances of the mesh harmonics)"
                                             if not steady else "")})
 
-    # 2. pit parameters flat and negligible over speed (Figs. 7a, 11a, 12a)
+    # 2. pit parameters flat and negligible over speed (Figs. 7a, 11a, 12a): per speed and
+    # response, the largest pit |S| over |S_eps|; the median of those ratios decides (< 0.1)
     ratios = {}
     for sev in pitted:
-        for group in (AMPLITUDE, INDICATORS):
-            pit = max(float(np.nanmax(_abs(s, sev, r, p)[0])) for r in group for p in _PITS)
-            eps = max(float(np.nanmax(_abs(s, sev, r, "contact_ratio")[0])) for r in group)
-            ratios[(sev, group is AMPLITUDE)] = pit / eps
+        for amp, group in ((True, AMPLITUDE), (False, INDICATORS)):
+            vals = []
+            for r in group:
+                eps = _abs(s, sev, r, "contact_ratio")[0]
+                pit = np.max([_abs(s, sev, r, p)[0] for p in _PITS], axis=0)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    vals.extend((pit / eps)[np.isfinite(pit / eps)])
+            ratios[(sev, amp)] = float(np.median(vals)) if vals else float("nan")
     amp_ok = all(v < 0.1 for (sev, amp), v in ratios.items() if amp)
     ind_ok = all(v < 0.1 for (sev, amp), v in ratios.items() if not amp)
     verdict = "confirmed" if amp_ok and ind_ok else ("confirmed for amplitude responses only" if amp_ok else "contradicted")
     out.append({"figure": "7a, 11a, 12a", "claim": "the pit parameters' sensitivities stay virtually flat and "
                 "negligible over the speed range", "verdict": verdict,
-                "evidence": "; ".join(f"{sev}, {'amplitudes' if amp else 'SER/FM4/NA4'}: max |S_pit| / max |S_eps| = {v:.2g}"
-                                      for (sev, amp), v in ratios.items())})
+                "evidence": "; ".join(f"{sev}, {'amplitudes' if amp else 'SER/FM4/NA4'}: median over speeds of "
+                                      f"max |S_pit| / |S_eps| = {v:.2g}" for (sev, amp), v in ratios.items())})
 
     # 3. healthy: all pit sensitivities zero (Figs. 7, 8)
     if "healthy" in states:
