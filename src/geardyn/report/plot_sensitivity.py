@@ -54,7 +54,7 @@ def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rm
 
 
 def plot_sensitivity_magnitudes(sensitivity, *, severity: str,
-                                responses=("rms_acc_gear_m_per_s2", "dte_p2p_m", "mesh_harmonic_1_m_per_s2", "kurtosis")):
+                                responses=("rms_acc_gear_m_per_s2", "dte_p2p_m", "mesh_harmonic_1_m_per_s2", "ser")):
     """|S| per parameter, bars grouped by speed, one panel per response (a)–(d).
 
     Parameters
