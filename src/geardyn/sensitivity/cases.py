@@ -22,6 +22,8 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
   - ``random``: ``random_pits`` with ``pit_seed``, ``n_pits``, ``pit_radius_range`` and
     ``pit_depth_range`` ((low, high), m).
 
+  The configuration's own faults (``[[pits]]``, ``[[faults]]``) are used when the case places
+  no pits and keeps the geometry; together with case pits or a varied ε_α they are refused.
   ``severity`` 0 (``"healthy"``) means no pits, whatever the other pit parameters: they are
   dropped by :func:`normalise_case`, so a healthy case with varied pit sizes has the same
   key, is computed once and has exactly zero sensitivity to them.
@@ -88,9 +90,16 @@ _DEPTH_RATIO = 0.5
 
 @lru_cache(maxsize=8)
 def _config(text: str):
-    from geardyn.presets import _parse
+    import tempfile
+    from pathlib import Path
 
-    return _parse(text, "case config", "case")
+    from geardyn.presets import load_config
+
+    # the public reader takes a file: the case's configuration travels as its text
+    with tempfile.TemporaryDirectory(prefix="geardyn-case-") as tmp:
+        path = Path(tmp) / "case.toml"
+        path.write_text(text, encoding="utf-8")
+        return load_config(path)
 
 
 def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
@@ -315,8 +324,15 @@ def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, sa
     from geardyn.stiffness import mesh_stiffness
 
     cfg = _config(config_text)
+    own = tuple(cfg.faults)
+    case_pits = json.loads(pits_json)
+    if own and (case_pits or contact_ratio is not None):
+        raise ConfigError(
+            f"the configuration has {len(own)} fault(s) of its own ([[pits]]/[[faults]]); a case that places pits or "
+            "varies the contact ratio needs a configuration without them"
+        )
     pair = cfg.pair if contact_ratio is None else pair_with_contact_ratio(cfg.pair, contact_ratio)
-    pits = _pits(pair, json.loads(pits_json), cfg.pair)
+    pits = own or _pits(pair, case_pits, cfg.pair)
     table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh))
     return pair, pits, table
 
