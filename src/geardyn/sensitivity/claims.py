@@ -118,7 +118,7 @@ def seed_claims(result) -> list[dict]:
                     "near 2500 rpm", "verdict": "not reproducible" if depth_max < 0.05 else
                     ("confirmed" if near == len(peaks) else "contradicted"),
                     "evidence": "argmax of |S_depth| over speed: " + "; ".join(peaks) +
-                    (f"; all |S_depth| < 0.05, so no peak is meaningful" if depth_max < 0.05 else "")})
+                    ("; all |S_depth| < 0.05, so no peak is meaningful" if depth_max < 0.05 else "")})
 
         # 6. position weaker than severity parameters (§5, §6)
         ev, weaker = [], True

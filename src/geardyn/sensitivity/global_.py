@@ -11,7 +11,7 @@ resumable store) and analysed by SALib:
   bootstrap confidence) and σ from r (D + 1) runs of r trajectories (Morris 1991,
   Campolongo et al. 2007).
 
-Parameters of the gear studies (:data:`GEAR_BOUNDS`): the local study's four (ε_α, pit depth,
+Parameters of the gear studies (:func:`gear_problem`): the local study's four (ε_α, pit depth,
 radius, roll angle of the centres) plus pinion speed and input torque, each over a range
 (SI units). The model is linear in the input torque (the forcing is proportional to it and
 nothing else depends on it), so amplitude responses are proportional to it and normalised
@@ -37,7 +37,7 @@ import numpy as np
 
 from geardyn.errors import ParameterError
 
-__all__ = ["GEAR_BOUNDS", "GlobalSensitivity", "gear_problem", "global_sensitivity", "ishigami_problem"]
+__all__ = ["GlobalSensitivity", "gear_problem", "global_sensitivity", "ishigami_problem"]
 
 
 def gear_problem(config, *, severity: float = 0.5, n_pits: int = 4, rpm=(500.0, 3000.0),
@@ -84,8 +84,6 @@ def gear_problem(config, *, severity: float = 0.5, n_pits: int = 4, rpm=(500.0, 
             "fixed": {"config": config.text, "severity": severity, "n_pits": n_pits}}
 
 
-GEAR_BOUNDS = "see gear_problem(config)"
-
 
 def ishigami_problem() -> dict[str, Any]:
     """The Ishigami function's problem (x1..x3 uniform on [−π, π]), for end-to-end tests."""
@@ -96,7 +94,7 @@ def ishigami_problem() -> dict[str, Any]:
 class GlobalSensitivity:
     """Indices of a global study.
 
-    Attributes
+    Parameters
     ----------
     method
         ``"sobol"`` or ``"morris"``.

@@ -130,7 +130,7 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
 class LocalSensitivity:
     """The result of a local study.
 
-    Attributes
+    Parameters
     ----------
     responses
         ``xarray.Dataset``: every response over (severity, variant, speed); ``variant`` is

@@ -151,7 +151,7 @@ def _make_pool(executor: str, workers: int, scheduler: str | None):
 class RunStats:
     """Counts of a :func:`run_tasks` call.
 
-    Attributes
+    Parameters
     ----------
     n_tasks
         Tasks read.

@@ -14,7 +14,7 @@ __all__ = ["SweepResult", "run_sweep"]
 class SweepResult:
     """What :func:`run_sweep` returns.
 
-    Attributes
+    Parameters
     ----------
     dataset
         The labelled results (:func:`geardyn.sweeps.store.load_results`).
