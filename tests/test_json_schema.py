@@ -111,7 +111,7 @@ def test_analyze(capsys, tmp_path):
                       "--severity", "10%", "--out", str(run), "--json"])
     out = cli_json(capsys, ["analyze", str(run), str(run), "--json"])
     check(out, "analyze")
-    rec_keys = _keys(DOC.split("`records` entries", 1)[1])[0]
+    rec_keys = entry_keys("records")
     for rec in out["records"]:
         assert set(rec) == rec_keys, set(rec) ^ rec_keys
         assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
