@@ -117,8 +117,17 @@ def test_analyze(capsys, tmp_path):
         assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
 
 
-@pytest.mark.slow  # geardyn paper --quick takes ~40 s
-def test_paper(capsys, tmp_path):
+def test_paper_summary(quick_paper):
+    """The keys of ``geardyn paper --json``: the command's own four, the report's summary and
+    ``warnings`` (from the session's quick report, which tests/test_paper.py builds anyway)."""
+    keys = {"out", "report", "wall_time_s", "files", "warnings"} | set(quick_paper.summary)
+    check(dict.fromkeys(keys), "paper")
+
+
+@pytest.mark.slow  # geardyn paper --quick takes ~40-60 s
+def test_paper(capsys, tmp_path, request):
+    if "slow" not in (request.config.getoption("markexpr") or ""):
+        pytest.skip("the whole command runs with -m slow; test_paper_summary checks its keys by default")
     check(cli_json(capsys, ["paper", "--quick", "--out", str(tmp_path / "paper"), "--json"]), "paper")
 
 
