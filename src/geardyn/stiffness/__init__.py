@@ -8,7 +8,7 @@ from geardyn.stiffness.compliance import (
     straight_root_compliance,
     tooth_compliance,
 )
-from geardyn.stiffness.mesh import MeshStiffness, mesh_stiffness, natural_period_cycles
+from geardyn.stiffness.mesh import MeshStiffness, mesh_stiffness, natural_period_cycles, stiffness_from_config
 
 __all__ = [
     "MeshStiffness",
@@ -18,6 +18,7 @@ __all__ = [
     "involute_compliance",
     "mesh_stiffness",
     "natural_period_cycles",
+    "stiffness_from_config",
     "straight_root_compliance",
     "tooth_compliance",
 ]
