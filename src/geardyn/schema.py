@@ -67,7 +67,7 @@ def _integer(value, name: str) -> int:
 def _convert(key: str, spec: Key, value, where: str):
     from geardyn.units import to_si
 
-    name = f"{where} {key}" if where else key
+    name = f"{where}: {key}" if where else key
     if spec.kind == "quantity":
         return to_si(value, spec.unit, name=name)
     if spec.kind == "int":
