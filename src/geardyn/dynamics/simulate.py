@@ -132,7 +132,13 @@ def simulate(
         angle = model.simulated_angle(angle, q[:, 2])  # θ̃₁ less its static part
     ch = channels(model, angle, q, qd)
     acc, dte, force, k = ch["qdd"], ch["dte"], ch["mesh_force"], ch["mesh_stiffness"]
-    if force.size and float(np.min(force)) < 0.0:
+    contact = info.pop("contact", None)  # a backlash solver (solvers/backlash.py): its contact law
+    if contact is not None:
+        force = contact.force(dte, qd @ model.mesh_vector, angle)
+        acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
+               - np.outer(force, model.mesh_vector)) / np.diag(model.mass_matrix)
+        sums = None  # the Simpson sums of the linear law do not apply
+    elif force.size and float(np.min(force)) < 0.0:
         warnings.warn(
             f"the mesh force turns negative (min {float(np.min(force)):.4g} N): the teeth would separate, "
             "which this linear model does not represent (contact loss is not modelled)",
@@ -141,8 +147,7 @@ def simulate(
         )
     n = sampling.n_samples
     if periodic:  # one period of a steady state: the record repeats it exactly
-        q, qd, acc = (np.resize(x, (n, 6)) for x in (q, qd, acc))  # np.resize repeats cyclically
-        dte, force, k = (np.resize(x, n) for x in (dte, force, k))
+        q, qd, acc, dte, force, k = (_tile(x, n) for x in (q, qd, acc, dte, force, k))
         time = np.arange(n) / sampling.fs
     # time averages integrated over every step (Simpson per step, docs/dynamics.md), from
     # solvers that provide them (not the scipy references, nor k at the simulated angle)
@@ -152,13 +157,24 @@ def simulate(
         "speed": float(speed), "duration": float(duration), "solver": name,
         "initial": _json_initial(initial), "fs_factor": float(fs_factor),
         "min_samples_per_mesh": int(min_samples_per_mesh), "samples_per_mesh": samples_per_mesh,
-        "substeps": int(substeps), **extra,
+        "substeps": int(substeps),
+        **{key: (v.tolist() if isinstance(v, np.ndarray) else v) for key, v in extra.items()},  # JSON-able
     }
     return SimulationResult(
         time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
         mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=run_options, info=info,
         wall_time=wall, averages=averages,
     )
+
+
+def _tile(period: np.ndarray, n: int) -> np.ndarray:
+    """The first n rows of ``period`` repeated cyclically (as ``np.resize``, ~3x faster)."""
+    m = period.shape[0]
+    out = np.empty((n,) + period.shape[1:])
+    whole = n // m
+    out[:whole * m].reshape((whole,) + period.shape)[:] = period
+    out[whole * m:] = period[:n - whole * m]
+    return out
 
 
 def _json_initial(initial):

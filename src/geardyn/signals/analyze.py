@@ -8,6 +8,8 @@ frozen baseline's.
 Which samples each indicator uses:
 
 * ``rms``, ``peak``, ``p2p``, ``crest_factor``, ``kurtosis``: the record (mean removed);
+* the spectrum and the sideband table: the record, or with a tachometer the record
+  resampled in angle (lines at shaft orders × the mean shaft frequency);
 * ``fm0``: the TSA and its mesh-harmonic amplitudes; ``fm4``, ``m6a``, ``m8a``: the
   difference signal; ``na4``: the residual; ``nb4``: the mesh-band envelope;
   ``energy_ratio``: difference and regular; ``sideband_level_factor``, ``sideband_index``,
@@ -225,7 +227,8 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     x = _whole_periods(signal)
     avg = synchronous_average(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev)
     z = avg.mesh_order
-    if avg.samples_per_rev // 2 < z + opts.ser_sidebands + 1:
+    # orders needed: the SER sidebands z ± 6 and the NB4 band z ± (z − 1)/2 below Nyquist
+    if avg.samples_per_rev // 2 < z + max(opts.ser_sidebands, (z - 1) // 2) + 1:
         raise SignalError(f"{avg.samples_per_rev} samples per revolution resolve orders up to "
                           f"{avg.samples_per_rev // 2}: too few for the mesh order {z} and its sidebands (fs too low)")
     amps = avg.order_amplitudes()
@@ -235,25 +238,25 @@ def analyze(signal: Signal, *, options: AnalysisOptions | None = None, **kwargs)
     e = mesh_band_envelope(avg)
     # a noise-free healthy steady state has d, r (and a flat envelope) zero to round-off:
     # their moment ratios would be ratios of round-off, so they are undefined (nan, JSON null)
-    floor = _ROUND_OFF * ind.rms(avg.samples)
-    d_ok, r_ok, e_ok = (ind.rms(v) > floor for v in (d, r, e))
-    mesh_lines = [amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size]
-    values = {
-        **ind.record_statistics(x),  # rms, peak, p2p, crest_factor, kurtosis in one pass
-        "fm0": ind.fm0(avg.samples, mesh_lines),
-        "fm4": ind.fm4(d) if d_ok else _NAN, "m6a": ind.m6a(d) if d_ok else _NAN, "m8a": ind.m8a(d) if d_ok else _NAN,
-        "na4": ind.na4(r) if r_ok else _NAN, "nb4": ind.nb4(e) if e_ok else _NAN,
-        "na4_star": ind.na4(r) if r_ok else _NAN, "nb4_star": ind.nb4(e) if e_ok else _NAN,
-        "energy_ratio": ind.energy_ratio(d, y),
-        "sideband_level_factor": ind.sideband_level_factor(amps, z, avg.samples),
-        "sideband_index": ind.sideband_index(amps, z),
-        "sideband_energy_ratio": ind.sideband_energy_ratio(amps, z, n_sidebands=opts.ser_sidebands),
-    }
+    inputs = ind.IndicatorInputs(
+        record=x, tsa=avg.samples, difference=d, residual=r, regular=y, envelope=e, order_amplitudes=amps,
+        mesh_order=z, mesh_amplitudes=tuple(amps[n * z] for n in range(1, opts.harmonics + 1) if n * z < amps.size),
+        ser_sidebands=opts.ser_sidebands, round_off=_ROUND_OFF)
+    values = {name: fn(inputs) for name, fn in ind.INDICATORS.items()}
     coherent = bool(signal.periodic and signal.period_samples)
     window = opts.window or ("boxcar" if coherent else "hann")
-    spectrum = amplitude_spectrum(signal.with_samples(x), window=window)
-    table = sideband_table(spectrum, mesh_frequency=signal.mesh_frequency,
-                           shaft_frequencies=(signal.shaft_frequency("pinion"), signal.shaft_frequency("gear")),
+    if signal.tach is not None:
+        # variable speed: the spectrum of the angle-resampled record (computed order
+        # tracking), whose lines are shaft orders at the mean speed; a time spectrum would
+        # smear every order over the speed range
+        from geardyn.signals.orders import angle_domain
+
+        spec_signal = angle_domain(signal, shaft=opts.shaft, samples_per_rev=opts.samples_per_rev).signal
+    else:
+        spec_signal = signal.with_samples(x)
+    spectrum = amplitude_spectrum(spec_signal, window=window)
+    table = sideband_table(spectrum, mesh_frequency=spec_signal.mesh_frequency,
+                           shaft_frequencies=(spec_signal.shaft_frequency("pinion"), spec_signal.shaft_frequency("gear")),
                            n_teeth=signal.n_teeth, harmonics=opts.harmonics, sidebands=opts.sidebands,
                            coherent=coherent and window == "boxcar")
     return AnalysisResult(indicators={k: float(v) for k, v in values.items()}, indicator_units=_units(signal.unit),
