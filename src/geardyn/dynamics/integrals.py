@@ -24,7 +24,7 @@ import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
 
-__all__ = ["average", "channels", "step_sums"]
+__all__ = ["average", "channels", "reduced_channels", "step_sums"]
 
 
 def channels(model: GearDynamicsModel, angle: np.ndarray, q: np.ndarray, qd: np.ndarray) -> dict:
@@ -56,49 +56,80 @@ def channels(model: GearDynamicsModel, angle: np.ndarray, q: np.ndarray, qd: np.
     return {"q": q, "qd": qd, "qdd": acc, "dte": dte, "mesh_force": force, "mesh_stiffness": k}
 
 
-_AVERAGED = ("q", "qd", "qdd", "dte", "mesh_force")
-
-
 _BOOLE = np.array([7.0, 32.0, 12.0, 32.0, 7.0]) / 90.0
 
 
-def step_sums(model: GearDynamicsModel, speed: float, t0: float, h: float, q: np.ndarray, qd: np.ndarray,
-              q_in: np.ndarray, qd_in: np.ndarray) -> dict:
+def reduced_channels(system, angle: np.ndarray, x: np.ndarray) -> dict:
+    """DTE, mesh force and accelerations straight from scaled reduced states (no 6-DOF join).
+
+    With x = [z, ż/ω0, 1] and ẋ = A(t) x (:class:`~geardyn.dynamics.solvers._system.ReducedSystem`),
+    z̈ = ω0 ẋ[5:10] and q̈ = T z̈ (the rigid amplitude has ä = 0); δ = p_rᵀ z, δ̇ = ω0 p_rᵀ x[5:10].
+    The same numbers as :func:`channels` on the joined states, to round-off, at a fraction of
+    the cost.
+
+    Parameters
+    ----------
+    system
+        The :class:`~geardyn.dynamics.solvers._system.ReducedSystem`.
+    angle
+        (n,) pinion angles at which k is read, rad.
+    x
+        (n, 11) scaled reduced states.
+
+    Returns
+    -------
+    dict
+        ``dte`` (m), ``mesh_force`` (N), (n,); ``qdd`` (n, 6) in m/s², rad/s².
+    """
+    model = system.model
+    k = model.mesh_stiffness_at(angle)
+    c = model.mesh_damping_at(k)
+    a_s, a_k, a_c = system.parts
+    w0, pr = system.omega0, system.mesh_vector
+    xd = x @ a_s[5:10].T + k[:, None] * (x @ a_k[5:10].T) + c[:, None] * (x @ a_c[5:10].T)
+    dte = x[:, :5] @ pr
+    force = k * dte + c * (w0 * (x[:, 5:10] @ pr))
+    return {"dte": dte, "mesh_force": force, "qdd": (w0 * xd) @ system.basis.T}
+
+
+_AVERAGED = ("qdd", "dte", "mesh_force")
+
+
+def step_sums(system, speed: float, t0: float, h: float, x: np.ndarray, x_in: np.ndarray) -> dict:
     """Integrals of each channel and of its square over consecutive steps (Boole per step).
 
     Parameters
     ----------
-    model
-        The model.
+    system
+        The :class:`~geardyn.dynamics.solvers._system.ReducedSystem`.
     speed
         Pinion speed Ω, rad/s.
     t0
         Time of the first node, s.
     h
         Step, s.
-    q, qd
-        (N + 1, 6) states at the nodes t0 + j h, j = 0..N.
-    q_in, qd_in
-        (N, 3, 6) states at t0 + (j + ¼) h, t0 + (j + ½) h, t0 + (j + ¾) h.
+    x
+        (N + 1, 11) scaled reduced states at the nodes t0 + j h, j = 0..N.
+    x_in
+        (N, 3, 11) states at t0 + (j + ¼) h, t0 + (j + ½) h, t0 + (j + ¾) h.
 
     Returns
     -------
     dict
-        ``{channel: (∫ g dt, ∫ g² dt)}`` for ``q``, ``qd``, ``qdd``, ``dte``, ``mesh_force``
-        (units of the channel times s, and squared times s), and ``span_s`` = N h.
+        ``{channel: (∫ g dt, ∫ g² dt)}`` for ``qdd``, ``dte``, ``mesh_force`` (units of the
+        channel times s, and squared times s), and ``span_s`` = N h.
     """
-    n = q_in.shape[0]
-    nodes = channels(model, speed * (t0 + h * np.arange(n + 1)), q, qd)
+    n = x_in.shape[0]
+    nodes = reduced_channels(system, speed * (t0 + h * np.arange(n + 1)), x)
     t_in = t0 + h * (np.arange(n)[:, None] + np.array([0.25, 0.5, 0.75])[None, :])
-    inner = channels(model, speed * t_in.reshape(-1), q_in.reshape(-1, 6), qd_in.reshape(-1, 6))
+    inner = reduced_channels(system, speed * t_in.reshape(-1), x_in.reshape(-1, 11))
     w_end = np.full(n + 1, 2.0 * _BOOLE[0])  # a node is the end of one step and the start of the next
     w_end[0] = w_end[-1] = _BOOLE[0]
     w_in = np.tile(_BOOLE[1:4], n)
     out: dict = {"span_s": n * h}
     for name in _AVERAGED:
         a, b = nodes[name], inner[name]
-        out[name] = tuple(h * (np.tensordot(w_end, f(a), axes=1) + np.tensordot(w_in, f(b), axes=1))
-                          for f in (lambda x: x, np.square))
+        out[name] = tuple(h * (w_end @ f(a) + w_in @ f(b)) for f in (lambda v: v, np.square))
     return out
 
 

@@ -82,7 +82,7 @@ class _Progress:
 
 
 def _sums(system: ReducedSystem, sampling: Sampling, inner: np.ndarray, index: np.ndarray, states: np.ndarray,
-          t0: float, a: float, ad: float) -> dict:
+          t0: float) -> dict:
     """Quadrature sums of the channels over the steps from states[0] (node states 0..N, the
     steps using P[index[0..N−1]]), with the states at each step's points 1/4, 1/2, 3/4 from
     the inner propagators (in chunks, so no (N, 3, 11, 11) gather is formed)."""
@@ -94,11 +94,7 @@ def _sums(system: ReducedSystem, sampling: Sampling, inner: np.ndarray, index: n
     for lo in range(0, n, _SUM_CHUNK):
         hi = min(n, lo + _SUM_CHUNK)
         pts[lo:hi] = np.einsum("nkij,nj->nki", inner[index[lo:hi]], states[lo:hi])
-    q, qd = system.join(states[:n + 1], t0 + h * np.arange(n + 1), a, ad)
-    frac = np.array([0.25, 0.5, 0.75])
-    t_in = (t0 + h * (np.arange(n)[:, None] + frac[None, :])).reshape(-1)
-    qi, qdi = system.join(pts.reshape(-1, 11), t_in, a, ad)
-    return step_sums(system.model, sampling.speed, t0, h, q, qd, qi.reshape(n, 3, 6), qdi.reshape(n, 3, 6))
+    return step_sums(system, sampling.speed, t0, h, states[:n + 1], pts)
 
 
 @register_solver("march", takes_initial=True, stiff_safe=True, auto_priority=20,
@@ -148,7 +144,7 @@ def solve_march(model: GearDynamicsModel, sampling: Sampling, *, initial="static
             nodes = prefix_states(p, index[:n_steps], x)
             out = nodes[::sps]
             if n_steps:
-                sums.append(_sums(system, sampling, inner, index[:n_steps], nodes, 0.0, a, ad))
+                sums.append(_sums(system, sampling, inner, index[:n_steps], nodes, 0.0))
         else:
             out = _march_periods(system, sampling, p, inner, index, x, n_steps, (a, ad), sums, bar)
         bar.fraction(1.0)
@@ -180,7 +176,6 @@ def _march_periods(system, sampling, p, inner, index, x, n_steps, rigid, sums, b
         cur = phi @ cur
     out = np.empty((sampling.n_samples, 11))
     group = max(1, _GROUP_BYTES // (8 * 11 * (period + 1)))
-    a, ad = rigid
     for g0 in range(0, n_periods, group):
         g1 = min(n_periods, g0 + group)
         block = prefix_states(p, index, starts[:, g0:g1])  # (period + 1, 11, g)
@@ -189,7 +184,7 @@ def _march_periods(system, sampling, p, inner, index, x, n_steps, rigid, sums, b
             hi = min(n_steps, lo + period)
             states = block[:hi - lo + 1, :, i - g0]
             out[lo // sps:hi // sps + 1] = states[::sps]  # period is a whole number of samples
-            sums.append(_sums(system, sampling, inner, index[:hi - lo], states, lo * sampling.step, a, ad))
+            sums.append(_sums(system, sampling, inner, index[:hi - lo], states, lo * sampling.step))
         bar.fraction(g1 / n_periods)
     return out
 
@@ -257,6 +252,6 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     time = np.arange(sp) / sampling.fs
     q, qd = system.join(out, time, 0.0, 0.0)
     # one period only: the caller tiles it (and what it derives from it) to the record
-    sums = [_sums(system, sampling, inner, index, nodes, 0.0, 0.0, 0.0)]
+    sums = [_sums(system, sampling, inner, index, nodes, 0.0)]
     return q, qd, {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
                    "steps": int(sampling.steps_per_period), **pinfo, "sums": sums}
