@@ -124,7 +124,7 @@ def test_simulate_durations_without_float_noise(capsys):
     # 12 significant digits, and the requested duration is reported as given
     data = run_json(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "157 rad/s",
                              "--duration", "500 ms", "--json"])
-    assert data["duration_s"] == 0.5
+    assert data["duration_s"] == 0.5  # exact: the JSON rounds to 12 digits, 0.5 is representable
     record = data["n_samples"] / data["fs_Hz"]
     assert data["record_length_s"] == float(f"{record:.12g}") and data["record_length_s"] != 0.5
     assert abs(data["record_length_s"] - 0.5) <= 0.5 / data["fs_Hz"]  # round(T fs) samples

@@ -85,7 +85,7 @@ def test_mesh_damping_from_ratio(classic):
     k = prop.stiffness[:5]
     np.testing.assert_allclose(prop.mesh_damping_at(k), prop.mean_mesh_damping * k / prop.mean_stiffness)
     direct = make(pair, dataclasses.replace(params, mesh_damping_ratio=None, mesh_damping=1234.0))
-    assert direct.mean_mesh_damping == 1234.0
+    assert direct.mean_mesh_damping == 1234.0  # exact: the given value is returned unchanged
 
 
 def test_torsional_mesh_mode_closed_form(classic):
@@ -126,7 +126,7 @@ def test_from_mapping_units_and_errors(classic):
     table = dict(cfg.table("dynamics"))
     params = from_mapping(table)
     assert params.pinion_inertia == pytest.approx(4.3659e-4, rel=1e-12)
-    assert params.input_coupling_damping == 2.0
+    assert params.input_coupling_damping == 2.0  # exact: "2 N m s/rad" is already SI, pint multiplies by 1
     assert from_mapping({**table, "pinion_mass": "960 g"}).pinion_mass == pytest.approx(0.96)
     with pytest.raises(ConfigError, match="unknown key"):
         from_mapping({**table, "pinion_mas": "1 kg"})
