@@ -185,6 +185,8 @@ SCHEMA: dict[str, Key] = {
     "input_torque": Key(unit="N*m"),
     "mesh_damping_ratio": Key(unit=""),
     "mesh_damping_proportional": Key(kind="bool"),
+    # read by the backlash model (geardyn.dynamics.nonlinear.backlash_from_mapping), not here
+    "backlash": Key(unit="m"),
 }
 # shorthands that set the pinion and gear (input and output) values together
 _SHORTHANDS = {
@@ -230,6 +232,7 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     if not isinstance(table, Mapping) or not table:
         raise ConfigError(f"[{where}] table is missing or empty; it needs the 6-DOF model's parameters")
     kwargs = parse_table(table, SCHEMA, where=f"[{where}]", required=_REQUIRED, shorthands=_SHORTHANDS)
+    kwargs.pop("backlash", None)  # total play along the line of action: the backlash model's input
     try:
         return DynamicsParameters(**kwargs)
     except GeardynError as exc:
