@@ -5,7 +5,8 @@ from a once-per-revolution tachometer: the pulse times t_k are revolutions k of 
 tachometer's shaft, interpolated by a cubic spline through (t_k, k) (exact for a linear
 run-up, whose angle is quadratic in time), and scaled by z1/z2 when the tachometer is on
 the other shaft. The samples are then interpolated by a cubic spline at the times of a
-uniform angle grid of N samples per revolution over the whole revolutions of the record.
+uniform angle grid of N samples per revolution over the whole revolutions of the record
+(``scipy.ndimage.map_coordinates``, order 3).
 The result is an ordinary :class:`~geardyn.signals.signal.Signal` whose "time" is angle
 divided by the mean shaft speed: its spectrum lines are shaft orders × the mean shaft
 frequency.
@@ -148,9 +149,12 @@ def angle_domain(signal: Signal, *, shaft: str = "pinion", samples_per_rev: int 
     n = int(samples_per_rev)
     grid = first + np.arange(n_rev * n) / n
     t_grid = np.interp(grid, r_in, t_in)  # the inverse of a smooth monotone r(t), sample-dense
-    from scipy.interpolate import make_interp_spline
+    # cubic B-spline interpolation of uniform samples at fractional sample positions
+    # (scipy.ndimage: an O(n) recursive prefilter in C; ~10x faster than a general
+    # make_interp_spline on 10^6 points, with the same interior accuracy; mirror ends)
+    from scipy.ndimage import map_coordinates
 
-    values = make_interp_spline(t, signal.samples, k=3)(t_grid)
+    values = map_coordinates(signal.samples, [t_grid * signal.fs], order=3, mode="mirror")
     duration = t_grid[-1] + (t_grid[-1] - t_grid[-2]) - t_grid[0] if t_grid.size > 1 else 1.0 / signal.fs
     f_shaft = n_rev / duration  # mean revolution rate, rev/s
     f1 = f_shaft
