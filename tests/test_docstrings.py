@@ -109,8 +109,6 @@ PENDING = frozenset({
     "geardyn.report.plot_faults.plot_tvms_cases",
     "geardyn.report.plot_faults.plot_window_cases",
     "geardyn.report.plot_stiffness.plot_tvms",
-    "geardyn.signals.sidebands.SidebandTable",
-    "geardyn.signals.spectrum.Spectrum",
     "geardyn.stiffness.compliance.ToothCompliance",
     "geardyn.stiffness.compliance.foundation_compliance",
     "geardyn.stiffness.compliance.involute_compliance",

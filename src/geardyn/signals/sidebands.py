@@ -81,6 +81,11 @@ class SidebandTable:
         f_mesh and (f1, f2), Hz.
     unit
         Unit of the amplitudes.
+
+    Raises
+    ------
+    KeyError
+        ``get`` of a label the table does not hold.
     """
 
     lines: tuple[SidebandLine, ...] = field(repr=False)

@@ -58,6 +58,11 @@ class Spectrum:
         Unit of the amplitudes.
     shaft_frequency
         Frequency of the reference shaft, Hz, when known (then ``order`` is defined).
+
+    Raises
+    ------
+    SignalError
+        ``order`` of a spectrum without a shaft frequency.
     """
 
     freq: np.ndarray = field(repr=False)
