@@ -473,7 +473,7 @@ class EnsembleNormaliser:
         return running, (running if self.frozen is None else self.frozen)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: identity, not the generated ==
 class IndicatorInputs:
     """The signals of one record that the indicators are computed from.
 
