@@ -381,3 +381,19 @@ def test_runup_orders_recovered_by_order_tracking(classic, tmp_path):
     # the harmonic stands clear of the orders between the mesh harmonics
     between = (order > 25) & (order < 33)
     assert np.max(amp[near]) > 5 * np.max(amp[between])
+
+
+def test_pitted_model_has_healthy_coast_flanks():
+    """Pits are on the drive flanks: the coast table of a pitted model is the reflected healthy
+    table (tiled over the revolution), not the pitted one."""
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    cfg = load_preset("classic-19-48")
+    faults = severity_layout(cfg.pair, "30%")
+    pitted = model_from_config(cfg, faults=faults, samples_per_mesh=50)
+    healthy = model_from_config(cfg, faults=(), samples_per_mesh=50)
+    contact = ContactModel.from_config(cfg, pitted, backlash=10e-6, faults=faults)
+    assert pitted.n_mesh_cycles > 1 and np.any(pitted.stiffness < np.tile(healthy.stiffness, pitted.n_mesh_cycles))
+    expect = coast_stiffness(np.tile(healthy.stiffness, pitted.n_mesh_cycles), pitted.stiffness_period,
+                             coast_shift(cfg.pair))
+    np.testing.assert_array_equal(contact.coast_table, expect)

@@ -242,8 +242,8 @@ class ContactModel:
         backlash
             Total play along the line of action, m; overrides the preset's value.
         faults
-            The model's tooth faults: when there are any, the healthy table is computed for
-            the coast flanks (pits are on the drive flanks).
+            The model's tooth faults: when there are any (or the configuration has some),
+            the healthy table is computed for the coast flanks (pits are on the drive flanks).
 
         Raises
         ------
@@ -254,12 +254,13 @@ class ContactModel:
             backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
         backlash = float(backlash) + geometric_backlash(config.pair)
         k = model.stiffness
-        if faults:
-            from geardyn.dynamics.build import stiffness_options
-            from geardyn.stiffness import mesh_stiffness
+        if faults or getattr(config, "faults", ()):
+            from geardyn.stiffness.mesh import stiffness_from_config
 
-            one = mesh_stiffness(config.pair, **stiffness_options(config, samples_per_mesh=model.samples_per_mesh))
-            k = np.tile(one.k, model.n_mesh_cycles // one.n_mesh_cycles)
+            one = stiffness_from_config(config, faults=(), samples_per_mesh=model.samples_per_mesh)
+            if model.stiffness.size % one.k.size:
+                raise ParameterError("the healthy table does not tile the model's table grid")
+            k = np.tile(one.k, model.stiffness.size // one.k.size)
         coast = coast_stiffness(k, model.stiffness_period, coast_shift(config.pair))
         return cls(model=model, backlash=backlash, coast_table=coast)
 
