@@ -255,10 +255,11 @@ def test_ks_orbit_matches_the_scalar_oscillator(ks):
         return [y[1], (f_m - k * g - damp) / m_e]
 
     period = model.stiffness_period / speed
-    t_eval = np.linspace(0, 30 * period, 30 * 400 + 1)
+    # from the orbit's own start only the models' small mismatch settles (|mu| 0.82 per period)
+    t_eval = np.linspace(0, 20 * period, 20 * 400 + 1)
     sol = solve_ivp(rhs, (0, t_eval[-1]), [d0, dd0], method="DOP853", rtol=1e-10, atol=1e-16,
-                    t_eval=t_eval, max_step=period / 400)
-    last = sol.y[0][-401:]  # the last period, after 29 periods of settling
+                    t_eval=t_eval, max_step=period / 200)
+    last = sol.y[0][-401:]  # the last period, after 19 periods of settling
     assert 0.5 * np.ptp(last) == pytest.approx(r.dte_amplitude_m, rel=5e-3)
     assert np.min(last) == pytest.approx(r.dte_min_m, abs=5e-3 * np.ptp(last))
 
