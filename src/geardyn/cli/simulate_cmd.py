@@ -35,7 +35,7 @@ class _SolverChoices:
 def register(sub) -> None:
     p = sub.add_parser(
         "simulate",
-        help="6-DOF torsional-lateral response at constant speed",
+        help="6-DOF torsional-lateral response at constant speed or on a ramp, with or without backlash",
         description="Simulate the 6-DOF torsional-lateral gearbox model at a constant pinion speed "
         "(healthy or pitted) and report DTE, mesh force and accelerations.",
     )
