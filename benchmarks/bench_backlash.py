@@ -96,6 +96,10 @@ def main() -> int:
           f"{t_ref:.4g} s{' (extrapolated from %g s)' % span if span < args.duration else ''} "
           f"({ir['events_s'].size} switches, nfev {ir['nfev']}); ratio x{t_ref / t_fast:.0f}; "
           f"records differ by {dev:.2e} of the DTE range")
+    # at the fast path's accuracy the reference needs the tight setting: its window cost, scaled
+    t_equal = t_tight * args.duration / window.duration
+    print(f"  at equal accuracy (the tight DOP853 setting, {t_tight:.3g} s per {window.duration:g} s window, "
+          f"extrapolated to {args.duration:g} s: {t_equal:.3g} s): ratio x{t_equal / t_fast:.0f}")
     if dev > 20 * max(err_ref, err_fast):  # phase errors grow along the record: allow a margin
         print("FAIL: the records disagree beyond the reference's accuracy")
         ok = False
