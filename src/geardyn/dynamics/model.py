@@ -215,6 +215,13 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     -------
     DynamicsParameters
 
+    Parameters
+    ----------
+    table
+        The table's keys and values (strings with units, or SI numbers).
+    where
+        Name of the table for messages.
+
     Raises
     ------
     ConfigError
@@ -256,6 +263,12 @@ class GearDynamicsModel:
         description of faults etc.; a JSON-ready record of the gear pair, the faults and
         how they were made, and the stiffness options, with units in its keys). They do not
         enter the computation, the fingerprint or ``==``.
+
+    Raises
+    ------
+    ParameterError
+        Parameters of the wrong type, non-positive radii or counts, or a stiffness table
+        that is not a positive uniform grid over the stated period.
 
     Notes
     -----
