@@ -204,6 +204,10 @@ class FrequencyResponse:
         grid speed) and the sweep down's (midway below its bottom speed), rpm.
     backlash_m
         Total play 2b, m.
+    wall_time_s
+        Time of the sweeps, s.
+    notes
+        One line per speed whose response is not a stable period-1 orbit.
     """
 
     up: tuple[SpeedResponse, ...]

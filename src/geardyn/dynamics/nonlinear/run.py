@@ -32,6 +32,9 @@ class NonlinearResult(SimulationResult):
 
     Attributes
     ----------
+    time, displacement, velocity, acceleration, dte, mesh_force, mesh_stiffness, model, sampling, solver, options, info, wall_time, averages
+        As in :class:`~geardyn.dynamics.results.SimulationResult` (``mesh_force`` by the
+        contact law, ``mesh_stiffness`` the drive-flank k_d at the nominal angle).
     contact
         The backlash model.
     contact_state
