@@ -30,12 +30,13 @@ def plot_frequency_response(fr, *, ax=None, quantity: str = "dte_amplitude_m"):
     matplotlib.figure.Figure
     """
     ax = new_axes(ax, (8.0, 4.5))
-    for rows, colour, label in ((fr.up, "C0", "sweep up"), (fr.down, "C3", "sweep down")):
+    # the sweep up wide and pale under the sweep down, so that both show where they agree
+    for rows, colour, label, lw, alpha in ((fr.up, "C0", "sweep up", 3.0, 0.5), (fr.down, "C3", "sweep down", 1.1, 1.0)):
         if not rows:
             continue
         rpm = np.array([r.rpm for r in rows])
         val = np.array([getattr(r, quantity) for r in rows]) * 1e6
-        ax.plot(rpm, val, "-", color=colour, lw=1.2, label=label)
+        ax.plot(rpm, val, "-", color=colour, lw=lw, alpha=alpha, label=label)
         for regime, marker in _MARKERS.items():
             sel = np.array([r.regime == regime for r in rows])
             if sel.any():
