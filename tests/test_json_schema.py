@@ -111,7 +111,7 @@ def test_analyze(capsys, tmp_path):
                       "--severity", "10%", "--out", str(run), "--json"])
     out = cli_json(capsys, ["analyze", str(run), str(run), "--json"])
     check(out, "analyze")
-    rec_keys = _keys(_sections()["`geardyn analyze --json`"].split("`records` entries", 1)[1])[0]
+    rec_keys = entry_keys("records")
     for rec in out["records"]:
         assert set(rec) == rec_keys, set(rec) ^ rec_keys
         assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
@@ -126,7 +126,7 @@ def test_every_command_is_documented():
     from geardyn.cli.main import _COMMANDS
 
     documented = {name.split()[1] for name in _sections() if name.startswith("`geardyn ")}
-    assert documented == {c.removesuffix("_cmd") for c in _COMMANDS}
+    assert documented == {c.removesuffix("_cmd").replace("_", "-") for c in _COMMANDS}
 
 
 def test_mean_stiffness_has_one_key_everywhere(capsys):

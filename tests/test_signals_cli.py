@@ -46,6 +46,9 @@ def test_analyze_runs_json_ensemble(capsys, run_files, tmp_path):
 def test_analyze_plot_dir(capsys, run_files, tmp_path):
     data = cli_json(capsys, ["analyze", run_files[2], "--channel", "housing_acc", "--json",
                              "--plot", str(tmp_path / "figs")])
+    from test_json_schema import check
+
+    check(data, "analyze", {"plots"})
     assert data["records"][0]["unit"] == "m/s^2"
     assert data["plots"] == [str(tmp_path / "figs" / "01_dip0.2.png")]
     assert (tmp_path / "figs" / "01_dip0.2.png").stat().st_size > 1000
@@ -89,3 +92,28 @@ def test_analyze_nan_samples_refused(capsys, tmp_path):
     np.savetxt(p, np.r_[np.ones(10), np.nan][:, None], delimiter=",")
     assert main(["analyze", str(p), "--fs", "100"]) == 2
     assert "NaN" in capsys.readouterr().err
+
+
+def test_analyze_json_keys_are_those_docs_json_md_lists(capsys, run_files, tmp_path):
+    from test_json_schema import check, entry_keys
+
+    data = cli_json(capsys, ["analyze", *run_files[:2], "--json"])
+    check(data, "analyze")
+    optional = {"tach_pulses", "tach_shaft"}
+    for rec in data["records"]:  # healthy (nulls) and pitted: the same keys
+        assert set(rec) == entry_keys("records") - optional
+        assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
+
+
+def test_analyze_quantities_for_fs_and_rpm(capsys, tmp_path):
+    fs, f1 = 4000.0, 10.0
+    t = np.arange(int(4 * fs)) / fs
+    p = tmp_path / "rig.csv"
+    np.savetxt(p, np.sin(2 * math.pi * 19 * f1 * t)[:, None], delimiter=",")
+    a = cli_json(capsys, ["analyze", str(p), "--fs", "4 kHz", "--rpm", "600 rpm", "--teeth", "19,48", "--json"])
+    b = cli_json(capsys, ["analyze", str(p), "--fs", "4000", "--rpm", "62.8318530718 rad/s", "--teeth", "19,48",
+                          "--json"])
+    assert a["records"][0]["fs_Hz"] == pytest.approx(4000.0) and a["records"][0]["rpm"] == pytest.approx(600.0)
+    assert b["records"][0]["rpm"] == pytest.approx(600.0, rel=1e-10)
+    assert main(["analyze", str(p), "--fs", "4000", "--rpm", "10 Hz", "--teeth", "19,48"]) == 2
+    assert "without an angle" in capsys.readouterr().err
