@@ -129,6 +129,19 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     )
     runs = _runs(study, settings.record_length)
     claims = _claims(s, rpm, study.steps)
+    tables = [table]
+    if set(SEVERITY_NAMES.values()) <= set(severities):
+        from geardyn.sensitivity.claims import seed_claims
+
+        tables.append(PaperTable(
+            "sensitivity_claims", "S2", "The sensitivity module's own judgement, across all eight responses",
+            "geardyn.sensitivity.claims.seed_claims judges the same claims by its rules over every response (amplitudes "
+            "and fault indicators), where the verdicts above read the RMS gear acceleration alone; where the two "
+            "differ, the response decides.",
+            (("figure", "seed (figure)", ""), ("claim", "claim", ""), ("verdict", "verdict", ""),
+             ("evidence", "evidence", "")),
+            tuple(seed_claims(study)),
+        ))
     intro = [
         "The seed's §4.3 varies the contact ratio ε_α and the pit's depth, width and position by ±20 % one at a "
         "time, at speeds from 500 to 3000 rpm, for the healthy gear and 25 % / 50 % pitting, but never defines "
@@ -142,7 +155,7 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
                                    response=RESPONSE, severity=sev, parameter=p).values] for p in params}
                                    for sev in severities},
                                "sweep": {k: v for k, v in study.summary.items() if k != "out"}}}
-    return PartResult(intro=intro, figures=figures, tables=[table], claims=claims, runs=runs, summary=summary)
+    return PartResult(intro=intro, figures=figures, tables=tables, claims=claims, runs=runs, summary=summary)
 
 
 def _fig_data(s, severity: str):
