@@ -8,17 +8,20 @@ two PEM variants (the finding documented in docs/fe.md).
 
 from __future__ import annotations
 
+import csv
+
 import numpy as np
 import pytest
 
 pytest.importorskip("skfem")
 pytest.importorskip("gmsh")
 
-from geardyn.presets import load_preset  # noqa: E402
+from conftest import cli_json  # noqa: E402
+from geardyn.cli.main import main  # noqa: E402
 from geardyn.stiffness import mesh_stiffness  # noqa: E402
 from geardyn.validation.fe.checks import cantilever_check, kirsch_check, observed_order  # noqa: E402
 from geardyn.validation.fe.elastic import lame  # noqa: E402
-from geardyn.validation.fe.mesh_stiffness import combine_pairs, fe_mesh_comparison  # noqa: E402
+from geardyn.validation.fe.mesh_stiffness import combine_pairs  # noqa: E402
 from geardyn.validation.fe.tooth2d import contact_point, hertz_half_width, tooth_compliance_fe  # noqa: E402
 
 
@@ -71,20 +74,22 @@ def test_combine_pairs_reproduces_the_pem_kinematics(classic_pair):
     np.testing.assert_allclose(combine_pairs(k_pair, 64), pem.k, rtol=1e-13)
 
 
-@pytest.fixture(scope="module")
-def coarse_comparison(classic_pair):
-    return fe_mesh_comparison(classic_pair, elements_per_module=4, n_positions=5, samples_per_mesh=32)
-
-
-def test_coarse_gear_comparison(coarse_comparison, classic_pair):
-    """One coarse FE (4 elements per module, ~8-12 k dofs per gear): the FE mean lies between the
-    PEM with and without the fillet foundation, and within 15 % of ISO 6336-1 (the full
-    study: docs/fe.md). Plane strain is stiffer than plane stress."""
-    s = coarse_comparison.summary()
-    assert s["pem_k_mean_N_per_m"] < s["fe_k_mean_N_per_m"] < s["pem_no_foundation_k_mean_N_per_m"]
-    assert abs(s["iso_mean_error_percent"]) < 15
-    shares = coarse_comparison.shares()
-    assert sum(v for k, v in shares.items() if k.startswith("fe_")) == pytest.approx(100)
+def test_coarse_gear_comparison_through_the_cli(capsys, tmp_path, classic_pair):
+    """One coarse FE (4 elements per module, ~8-12 k dofs per gear) through ``geardyn fe``: the
+    FE mean lies between the PEM with and without the fillet foundation, and within 15 % of
+    ISO 6336-1 (the full study: docs/fe.md); tables and figures are written. Plane strain is
+    stiffer than plane stress (at most by 1/(1 − ν²) on the compliance)."""
+    out = cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress", "--elements-per-module", "4",
+                            "--out", str(tmp_path), "--json"])
+    assert out["k_mean_N_per_m"] == out["stress_fe_k_mean_N_per_m"]
+    assert out["stress_pem_k_mean_N_per_m"] < out["k_mean_N_per_m"] < out["stress_pem_no_foundation_k_mean_N_per_m"]
+    assert abs(out["stress_iso_mean_error_percent"]) < 15
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["healthy.csv", "profile_error.csv", "profile_error_stress.png", "tvms_stress.png"]
+    with open(tmp_path / "healthy.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    shares = [float(v) for k, v in rows[0].items() if k.startswith("fe_") and k.endswith("_percent")]
+    assert sum(shares) == pytest.approx(100, rel=1e-5)
     # plane strain: stiffer by at most 1/(1 − ν²) = 1.099 on the compliance
     g = classic_pair.pinion
     s_mid = np.array([classic_pair.pitch_point])
@@ -105,3 +110,10 @@ def test_tooth_compliance_converges_under_refinement(classic_pair):
     c = [tooth_compliance_fe(g, xi, half_width=b, elements_per_module=e).compliance[0] for e in (3, 6, 12)]
     assert abs(c[2] - c[1]) < abs(c[1] - c[0])
     assert abs(c[2] / c[1] - 1) < 0.01
+
+
+def test_cli_errors_are_one_line(capsys):
+    assert main(["fe", "--preset", "classic-19-48", "--severity", "90%"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "severity" in err
+    assert main(["fe", "--preset", "no-such-preset"]) == 2

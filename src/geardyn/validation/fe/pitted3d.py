@@ -180,7 +180,7 @@ def pitted_tooth_compliance(
         Tooth mesh density (element size module / this).
     pit_size
         Element size at the pits, m (default: min(radius, 2·depth)/1.5 of the smallest pit,
-        at least module/20).
+        at least module/8; gmsh refines further where a pit's own edges need it).
     rim_depth
         Rim below the root circle, m (default one module).
     line_load
@@ -212,7 +212,7 @@ def pitted_tooth_compliance(
     depth = m if rim_depth is None else float(rim_depth)
     pits = tuple(pits)
     if pit_size is None:
-        pit_size = max(min(min(p.radius, 2 * p.depth) for p in pits) / 1.5, m / 20) if pits else m / elements_per_module
+        pit_size = max(min(min(p.radius, 2 * p.depth) for p in pits) / 1.5, m / 8) if pits else m / elements_per_module
     t0 = time.perf_counter()
     mesh, r_in = _tooth_mesh(gear, pits, elements_per_module=elements_per_module, pit_size=pit_size,
                              rim_depth=depth, cut=cut)

@@ -119,7 +119,15 @@ def convergence_study(pair: GearPair, *, densities=(4.0, 8.0, 16.0), plane="stre
 
 @dataclass(frozen=True)
 class HealthyStudy:
-    """The healthy comparison on several pairs: one :class:`FEMeshComparison` per pair and plane."""
+    """The healthy comparison on several pairs.
+
+    Attributes
+    ----------
+    comparisons
+        (pair name, plane) → :class:`~geardyn.validation.fe.mesh_stiffness.FEMeshComparison`.
+    wall_time_s
+        Total time, s.
+    """
 
     comparisons: dict = field(repr=False)
     wall_time_s: float = 0.0

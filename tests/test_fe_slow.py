@@ -1,0 +1,53 @@
+"""The full FE study (``-m slow``): five pairs, convergence, 3D pitted cases.
+
+Run time on a free 2-core machine: about 4 min for the healthy study (both planes, 8 elements
+per module), 1 min for the convergence study, and 2-4 min per pitted case (3D, two models of
+30-100 k dofs each); see docs/fe.md.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skfem")
+pytest.importorskip("gmsh")
+
+from geardyn.validation.fe.pitted_study import pitted_comparison, seed_pit_cases  # noqa: E402
+from geardyn.validation.fe.study import convergence_study, healthy_study, study_pairs  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+
+def test_healthy_study_on_five_pairs():
+    """On every pair the FE mean lies between the PEM with and without the foundation, ISO
+    6336-1 within 15 % of the FE (plane stress and strain bracket the 3D face), and plane
+    strain is the stiffer model."""
+    study = healthy_study(study_pairs(), samples_per_mesh=64)
+    rows = {(r["pair_name"], r["plane"]): r for r in study.table()}
+    assert len(rows) == 10
+    for (name, plane), r in rows.items():
+        assert r["pem_k_mean_N_per_m"] < r["fe_k_mean_N_per_m"] < r["pem_no_foundation_k_mean_N_per_m"], name
+        assert abs(r["iso_mean_error_percent"]) < 15, (name, plane)
+        if plane == "stress":
+            assert rows[(name, "strain")]["fe_k_mean_N_per_m"] > r["fe_k_mean_N_per_m"]
+
+
+def test_convergence_study():
+    """Three meshes (4, 8, 16 elements per module): the finest two agree to 0.2 %."""
+    res = convergence_study(study_pairs()["19/48 m3.2"])
+    for side in ("pinion", "gear"):
+        c = [r.compliance_m_per_N for r in res["rows"] if r.gear == side]
+        assert abs(c[2] / c[1] - 1) < 2e-3
+
+
+def test_pitted_row_and_depth_series(classic_pair):
+    """The seed's pitch-row pits soften the tooth in the FE too (never stiffer, beyond the
+    1e-4 noise of the AMG tolerance), and more with depth."""
+    cases = seed_pit_cases(classic_pair, include=("depth",))
+    losses = []
+    for name, pits in cases.items():
+        c = pitted_comparison(classic_pair, pits, n_positions=3)
+        assert np.all(c.fe_ratio > 1 - 1e-4), name
+        losses.append(np.max(c.fe_pair_loss_percent))
+    assert losses == sorted(losses)
