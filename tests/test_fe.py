@@ -17,6 +17,7 @@ pytest.importorskip("skfem")
 pytest.importorskip("gmsh")
 
 from conftest import cli_json  # noqa: E402
+from test_json_schema import check  # noqa: E402
 from geardyn.cli.main import main  # noqa: E402
 from geardyn.stiffness import mesh_stiffness  # noqa: E402
 from geardyn.validation.fe.checks import cantilever_check, kirsch_check, observed_order  # noqa: E402
@@ -74,6 +75,17 @@ def test_combine_pairs_reproduces_the_pem_kinematics(classic_pair):
     np.testing.assert_allclose(combine_pairs(k_pair, 64), pem.k, rtol=1e-13)
 
 
+def _expand_planes(obj: dict) -> dict:
+    """docs/json.md writes the per-plane keys once as ``{plane}_...``: fold them back."""
+    out = {}
+    for k, v in obj.items():
+        for plane in ("stress", "strain"):
+            if k.startswith(plane + "_"):
+                k = "{plane}_" + k[len(plane) + 1:]
+        out[k] = v
+    return out
+
+
 def test_coarse_gear_comparison_through_the_cli(capsys, tmp_path, classic_pair):
     """One coarse FE (4 elements per module, ~8-12 k dofs per gear) through ``geardyn fe``: the
     FE mean lies between the PEM with and without the fillet foundation, and within 15 % of
@@ -81,6 +93,8 @@ def test_coarse_gear_comparison_through_the_cli(capsys, tmp_path, classic_pair):
     stiffer than plane stress (at most by 1/(1 − ν²) on the compliance)."""
     out = cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress", "--elements-per-module", "4",
                             "--out", str(tmp_path), "--json"])
+    check(_expand_planes(out), "fe", present={"files"})
+    assert out["strain_fe_k_mean_N_per_m"] is None and out["pitted_n_pits"] is None  # not run
     assert out["k_mean_N_per_m"] == out["stress_fe_k_mean_N_per_m"]
     assert out["stress_pem_k_mean_N_per_m"] < out["k_mean_N_per_m"] < out["stress_pem_no_foundation_k_mean_N_per_m"]
     assert abs(out["stress_iso_mean_error_percent"]) < 15

@@ -204,6 +204,18 @@ def write_csv(rows: list[dict], path) -> Path:
     return path
 
 
+# keys of PittedComparison.summary(), listed so that a healthy run reports them as None
+PITTED_SUMMARY_KEYS = (
+    "n_pits",
+    "fe_max_pair_loss_percent",
+    "pem_max_pair_loss_percent",
+    "fe_max_tooth_compliance_increase_percent",
+    "pem_max_tooth_compliance_increase_percent",
+    "n_dofs",
+    "wall_time_s",
+)
+
+
 @dataclass(frozen=True)
 class FECrossCheck:
     """Everything ``geardyn fe`` reports for one pair: healthy comparisons per plane model
@@ -238,17 +250,24 @@ class FECrossCheck:
         return out
 
     def summary(self) -> dict:
-        """Headline numbers (units in the keys); ``k_mean_N_per_m`` is the FE mean of the first
-        plane model."""
+        """Headline numbers (units in the keys), the same keys whatever was run.
+
+        ``k_mean_N_per_m`` is the FE mean of the first plane model run; ``stress_*`` and
+        ``strain_*`` carry each plane model's :meth:`FEMeshComparison.summary` (``None`` for a
+        model not run), ``severity`` and ``pitted_*`` the 3D check (``None`` when healthy).
+        """
         first = next(iter(self.healthy.values()))
         out = {"pair": self.pair.describe(), "k_mean_N_per_m": float(first.k_fe.mean())}
-        for plane, c in self.healthy.items():
-            for k, v in c.summary().items():
-                if k not in ("pair", "plane", "k_mean_N_per_m", "wall_time_s"):
-                    out[f"{plane}_{k}"] = v
-        if self.pitted is not None:
-            out["severity"] = self.severity
-            out.update({f"pitted_{k}": v for k, v in self.pitted.summary().items()})
+        template = {k: v for k, v in first.summary().items() if k not in ("pair", "plane", "k_mean_N_per_m", "wall_time_s")}
+        for plane in ("stress", "strain"):
+            c = self.healthy.get(plane)
+            vals = c.summary() if c is not None else {}
+            for k in template:
+                out[f"{plane}_{k}"] = vals.get(k)
+        out["severity"] = self.severity
+        pitted = self.pitted.summary() if self.pitted is not None else {}
+        for k in PITTED_SUMMARY_KEYS:
+            out[f"pitted_{k}"] = pitted.get(k)
         out["wall_time_s"] = self.wall_time_s
         return out
 
