@@ -14,8 +14,10 @@ force, as in the PEM's reduced contact width). The deflection is read as in 2D
 through the contact line, averaged over the face width.
 
 What is compared is the *ratio* pitted / healthy of this tooth compliance at the same
-contact positions, with the same mesh settings: the rim, clamp and load model cancel to first
-order, and it is exactly what the PEM's pit model predicts (the loss of section area and
+contact positions. :func:`pitted_tooth_pair` computes both on one conformal mesh (the pits'
+material meshed as volumes of the healthy tooth, removed for the pitted one), so remeshing
+noise does not enter the ratio (with two separate meshes it was ±0.5 %, as large as the
+effect; on one mesh it is below 1e-4). The rim, clamp and load model cancel to first order, and it is exactly what the PEM's pit model predicts (the loss of section area and
 second moment), so the PEM's ratio (bending + shear + axial + foundation) is set beside it.
 """
 
@@ -35,7 +37,7 @@ from geardyn.stiffness.faults import Pit
 from geardyn.validation.fe.elastic import ElasticProblem, gmsh_session, mesh_from_gmsh
 from geardyn.validation.fe.tooth2d import DEFAULT_LINE_LOAD, contact_point
 
-__all__ = ["PittedToothFE", "pitted_tooth_compliance"]
+__all__ = ["PittedToothFE", "pitted_tooth_compliance", "pitted_tooth_pair"]
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,7 @@ def _flank_point(gear: SpurGear, height: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def _tooth_mesh(gear: SpurGear, pits: Sequence[Pit], *, elements_per_module: float, pit_size: float,
-                rim_depth: float, cut: bool = True):
+                rim_depth: float, cut: bool | str = True):
     prof = tooth_profile(gear)
     right = prof.right
     left = (right * np.array([-1.0, 1.0]))[::-1]
@@ -122,7 +124,14 @@ def _tooth_mesh(gear: SpurGear, pits: Sequence[Pit], *, elements_per_module: flo
             start = np.array([c[0], c[1], p.z]) + np.array([n[0], n[1], 0.0]) * p.radius
             length = p.radius + p.depth
             tools.append((3, occ.addCylinder(*start, -n[0] * length, -n[1] * length, 0.0, p.radius)))
-        if tools and cut:
+        pit_tags: set = set()
+        if tools and cut == "shared":
+            # the pits' material as separate volumes of one conformal mesh: the healthy tooth is
+            # the whole mesh, the pitted one the same mesh without the pit elements
+            inside, _ = occ.intersect(occ.copy(vol), tools)
+            _, pieces = occ.fragment(vol, inside)
+            pit_tags = {t for group in pieces[len(vol):] for _, t in group}
+        elif tools and cut:
             vol, _ = occ.cut(vol, tools)
         elif tools:  # the healthy twin: same refinement, nothing cut
             occ.remove(tools, recursive=True)
@@ -147,7 +156,41 @@ def _tooth_mesh(gear: SpurGear, pits: Sequence[Pit], *, elements_per_module: flo
         for opt in ("MeshSizeFromPoints", "MeshSizeFromCurvature", "MeshSizeExtendFromBoundary"):
             gmsh.option.setNumber(f"Mesh.{opt}", 0)
         gmsh.model.mesh.generate(3)
-        return mesh_from_gmsh(gmsh, 3), r_in
+        mesh = mesh_from_gmsh(gmsh, 3)
+        if cut != "shared":
+            return mesh, r_in
+        return mesh, _pit_element_mask(gmsh, mesh, pit_tags), r_in
+
+
+def _pit_element_mask(gmsh, mesh, pit_tags) -> np.ndarray:
+    """Boolean mask of the tetrahedra of ``mesh`` that lie in the gmsh volumes ``pit_tags``."""
+    from scipy.spatial import cKDTree
+
+    inside = np.zeros(mesh.t.shape[1], dtype=bool)
+    if not pit_tags:
+        return inside
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[tags.astype(np.int64)] = np.arange(tags.size)
+    xyz = coords.reshape(-1, 3)
+    # match the pit volumes' element centroids to the mesh's element centroids
+    tree = cKDTree(mesh.p[:, mesh.t].mean(axis=1).T)
+    for tag in pit_tags:
+        types, _, nodes = gmsh.model.mesh.getElements(3, tag)
+        for et, nd in zip(types, nodes):
+            if et == 4:
+                c = xyz[index[nd.astype(np.int64)].reshape(-1, 4)].mean(axis=1)
+                inside[tree.query(c)[1]] = True
+    return inside
+
+
+def _submesh(mesh, keep: np.ndarray):
+    """The tetrahedra ``keep`` of ``mesh`` as a new mesh (unused nodes dropped)."""
+    from skfem import MeshTet
+
+    t = mesh.t[:, keep]
+    used, inv = np.unique(t, return_inverse=True)
+    return MeshTet(np.ascontiguousarray(mesh.p[:, used]), np.ascontiguousarray(inv.reshape(t.shape)))
 
 
 def pitted_tooth_compliance(
@@ -204,8 +247,6 @@ def pitted_tooth_compliance(
     gear considering the effects of the extended tooth contact. Eng. Fail. Anal. 48:105–120
     (FE check of a PEM with local tooth damage).
     """
-    from skfem import FacetBasis, LinearForm, asm
-
     xi = np.atleast_1d(np.asarray(roll, dtype=float))
     b = np.broadcast_to(np.asarray(half_width, dtype=float), xi.shape)
     m = gear.module
@@ -217,6 +258,63 @@ def pitted_tooth_compliance(
     mesh, r_in = _tooth_mesh(gear, pits, elements_per_module=elements_per_module, pit_size=pit_size,
                              rim_depth=depth, cut=cut)
     mesh_time = time.perf_counter() - t0
+    return _solve(gear, mesh, r_in, xi, b, len(pits), mesh_time, elements_per_module=elements_per_module,
+                  line_load=line_load, solver=solver, n_section=n_section)
+
+
+def pitted_tooth_pair(
+    gear: SpurGear,
+    roll,
+    *,
+    pits: Sequence[Pit],
+    half_width,
+    elements_per_module: float = 2.0,
+    pit_size: float | None = None,
+    rim_depth: float | None = None,
+    line_load: float = DEFAULT_LINE_LOAD,
+    solver: str = "amg",
+    n_section: tuple[int, int] = (8, 9),
+) -> tuple[PittedToothFE, PittedToothFE]:
+    """Healthy and pitted tooth compliance on one conformal mesh: ``(healthy, pitted)``.
+
+    The pits are meshed as volumes inside the healthy tooth; the pitted tooth is the same
+    mesh without their elements, so the two models differ only by the pits and the ratio
+    carries no remeshing noise.
+
+    Parameters
+    ----------
+    gear, roll, pits, half_width, elements_per_module, pit_size, rim_depth, line_load, solver, n_section
+        As in :func:`pitted_tooth_compliance` (``pits`` must not be empty).
+
+    Raises
+    ------
+    GeometryError
+        As :func:`pitted_tooth_compliance`, or no pit.
+    """
+    pits = tuple(pits)
+    if not pits:
+        raise GeometryError("pitted_tooth_pair needs at least one pit")
+    xi = np.atleast_1d(np.asarray(roll, dtype=float))
+    b = np.broadcast_to(np.asarray(half_width, dtype=float), xi.shape)
+    m = gear.module
+    depth = m if rim_depth is None else float(rim_depth)
+    if pit_size is None:
+        pit_size = max(min(min(p.radius, 2 * p.depth) for p in pits) / 1.5, m / 8)
+    t0 = time.perf_counter()
+    mesh, in_pit, r_in = _tooth_mesh(gear, pits, elements_per_module=elements_per_module, pit_size=pit_size,
+                                     rim_depth=depth, cut="shared")
+    mesh_time = time.perf_counter() - t0
+    kw = dict(elements_per_module=elements_per_module, line_load=line_load, solver=solver, n_section=n_section)
+    healthy = _solve(gear, mesh, r_in, xi, b, 0, mesh_time, **kw)
+    pitted = _solve(gear, _submesh(mesh, ~in_pit), r_in, xi, b, len(pits), 0.0, **kw)
+    return healthy, pitted
+
+
+def _solve(gear, mesh, r_in, xi, b, n_pits, mesh_time, *, elements_per_module, line_load, solver, n_section):
+    """Load the contact lines on ``mesh``, solve, and read the section compliances."""
+    from skfem import FacetBasis, LinearForm, asm
+
+    m = gear.module
     half = 0.5 * gear.angular_pitch
 
     def clamped(x):
@@ -265,5 +363,5 @@ def pitted_tooth_compliance(
         theta, b0 = np.polyfit(q[0], uy, 1)
         u_c = np.array([ux.mean(), b0 + theta * pts[j, 0]])
         comp[j] = float(-normal[j] @ u_c) / (line_load * L)
-    return PittedToothFE(xi, comp, len(pits), prob.n_dofs, int(mesh.t.shape[1]), mesh_time,
+    return PittedToothFE(xi, comp, n_pits, prob.n_dofs, int(mesh.t.shape[1]), mesh_time,
                          prob.assembly_time_s, prob.factor_time_s, prob.solve_time_s)

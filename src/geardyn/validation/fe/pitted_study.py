@@ -4,8 +4,8 @@ For a layout of pits on pinion tooth 0, at ``n_positions`` contact positions spr
 path of contact:
 
 * the tooth compliance ratio pitted / healthy from the 3D FE
-  (:func:`~geardyn.validation.fe.pitted3d.pitted_tooth_compliance`, healthy twin with the same
-  mesh refinement) and from the PEM (bending + shear + axial + foundation with the pits'
+  (:func:`~geardyn.validation.fe.pitted3d.pitted_tooth_pair`: one conformal mesh, the pitted
+  tooth is the healthy mesh without the pits' elements) and from the PEM (bending + shear + axial + foundation with the pits'
   section losses, :func:`geardyn.stiffness.tooth_compliance`);
 * the resulting loss of the pair stiffness: the PEM's pair compliance (Hertz on the width
   the pits leave, both teeth) against the same with the pinion tooth's PEM compliance
@@ -30,7 +30,7 @@ from geardyn.stiffness import hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.pits import Pit, pit_row, pitch_height
 from geardyn.stiffness.faults.seed_cases import DEPTHS, ROW_DEPTH, ROW_PITS, ROW_RADIUS, SERIES_RADIUS, WIDTHS
 from geardyn.stiffness.faults.severity import severity_layout
-from geardyn.validation.fe.pitted3d import PittedToothFE, pitted_tooth_compliance
+from geardyn.validation.fe.pitted3d import PittedToothFE, pitted_tooth_pair
 from geardyn.validation.fe.tooth2d import hertz_half_width
 
 __all__ = ["PittedComparison", "pitted_comparison", "seed_pit_cases"]
@@ -156,9 +156,8 @@ def pitted_comparison(
     s = pair.contact_start + step * (np.arange(n_positions) + 0.5)
     roll = pair.pinion_roll(s)
     b = hertz_half_width(pair, s)
-    kw = dict(half_width=b, elements_per_module=elements_per_module, solver=solver)
-    healthy = pitted_tooth_compliance(pair.pinion, roll, pits=pits, cut=False, **kw)
-    pitted = pitted_tooth_compliance(pair.pinion, roll, pits=pits, **kw)
+    healthy, pitted = pitted_tooth_pair(pair.pinion, roll, pits=pits, half_width=b,
+                                        elements_per_module=elements_per_module, solver=solver)
     fe_ratio = pitted.compliance / healthy.compliance
     p, g = pair.pinion, pair.gear
     a1 = roll - p.base_half_angle
