@@ -162,8 +162,10 @@ def test_sensitivity(capsys, request):
 def test_fe(capsys, request):
     _slow_only(request)
     pytest.importorskip("skfem")
-    check(cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress", "--elements-per-module", "4",
-                            "--json"]), "fe")
+    from test_fe import _expand_planes  # json.md writes the per-plane keys once as {plane}_...
+
+    check(_expand_planes(cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress",
+                                           "--elements-per-module", "4", "--json"])), "fe")
 
 
 def test_every_command_is_documented():
