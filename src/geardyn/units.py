@@ -2,43 +2,122 @@
 
 Inside geardyn every number is an SI float (m, rad, s, N, Pa, kg). This module is the only
 place that converts; pint is imported lazily so that importing geardyn stays fast.
+
+A quantity is **parsed, never evaluated**: a decimal number (``3.2``, ``-1e-3``, ``.5``)
+followed by an optional unit made only of unit names, ``*``, ``·``, ``/``, spaces and small
+integer powers (``kg m^2``, ``N*m*s/rad``, ``1/min``). The number is read here with a strict
+pattern (no ``,`` decimal, no ``**`` or other arithmetic); pint only converts the unit part.
+So ``"3,2 mm"``, ``"mm"``, ``"🦷 mm"`` and ``"9**9**9 mm"`` are refused at once instead of
+being read as 32 mm, 1 mm, or hanging in pint's expression evaluator.
+
+Angles: pint treats the radian as dimensionless, so a frequency such as ``"25 Hz"`` would
+silently convert to 25 rad/s (rev/s or rad/s?). A target with an angle (``rad``, ``rad/s``)
+therefore needs an angle in the given unit too (``deg``, ``rad``, ``rpm``, ``rps``,
+``revolution``); without one it is refused.
+
+:data:`PLAUSIBLE_RANGES` holds, for every dimensional input of a spur-gear model, the range
+a real spur gear lies in; :func:`check_plausible` refuses values outside it and names the
+bound that was crossed.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 from numbers import Real
 
-from geardyn.errors import ConfigError
+from geardyn.errors import ConfigError, ParameterError
 
-__all__ = ["to_si"]
+__all__ = ["PLAUSIBLE_RANGES", "check_plausible", "parse_quantity", "to_si"]
+
+# the number: optional sign, digits with an optional '.' decimal part, optional exponent
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d{1,4})?"
+# a unit name (letters, µ, Ω, °, %) with an optional small integer power (^2, **-1, ², ³)
+_NAME = r"(?:[A-Za-zµμΩ°][A-Za-z_µμΩ°]*|%)(?:\s*(?:\^|\*\*)\s*-?[1-4]|[²³])?"
+_UNIT = rf"(?:1\s*/\s*)?{_NAME}(?:(?:\s*[*·/]\s*|\s+){_NAME})*"
+_QUANTITY = re.compile(rf"\s*({_NUMBER})\s*({_UNIT})?\s*")
+_MAX_LENGTH = 100  # characters: no real quantity is longer; bounds the work on hostile input
 
 
 @lru_cache(maxsize=1)
 def _registry():
+    """The one pint registry, built from pint's on-disk cache when possible (~0.1 s vs ~0.7 s)."""
     import pint
 
-    ureg = pint.UnitRegistry()
-    return ureg
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except OSError:  # no writable user cache folder (read-only home): build it in memory
+        return pint.UnitRegistry()
 
 
-def to_si(value: object, unit: str, *, name: str = "value") -> float:
+@lru_cache(maxsize=256)
+def _unit(text: str):
+    """(pint unit, its radian exponent in root units) of a unit string; cached."""
+    ureg = _registry()
+    units = ureg.parse_units(text)
+    root = ureg.Quantity(1.0, units).to_root_units()
+    return units, dict(root.unit_items()).get("radian", 0)
+
+
+def parse_quantity(text: str, *, name: str = "value") -> tuple[float, str]:
+    """Split a quantity string into its number and its unit text, without evaluating it.
+
+    Parameters
+    ----------
+    text
+        Such as ``"3.2 mm"``, ``"1500 rpm"``, ``"4.4e4 N m/rad"`` or ``"0.3"``.
+    name
+        The parameter's name, quoted in error messages.
+
+    Returns
+    -------
+    tuple of (float, str)
+        The number and the unit text (``""`` for a bare number).
+
+    Raises
+    ------
+    ConfigError
+        If ``text`` is not a decimal number followed by an optional plain unit.
+    """
+    if len(text) > _MAX_LENGTH:
+        raise ConfigError(f"{name}: {text[:20]!r}... is {len(text)} characters long; a quantity has at most {_MAX_LENGTH}")
+    m = _QUANTITY.fullmatch(text)
+    if m is None:
+        raise ConfigError(
+            f"{name}={text!r} is not a quantity: write a decimal number (with '.' as decimal point) "
+            'followed by a unit, e.g. "3.2 mm", "20 deg", "1500 rpm", "4.4e4 N m/rad"; '
+            "expressions are not evaluated"
+        )
+    return float(m.group(1)), (m.group(2) or "").strip()
+
+
+def to_si(value: object, unit: str, *, name: str = "value", default_unit: str | None = None) -> float:
     """Convert ``value`` to a float in the SI unit ``unit``.
 
     Parameters
     ----------
     value
-        A string with a unit, such as ``"3.2 mm"``, ``"20 deg"`` or ``"1500 rpm"``. A plain
-        number is accepted only where it is unambiguous: for dimensionless targets
-        (``unit`` ``""``), and zero for any target. A dimensional quantity written as a bare
-        number (``module = 3.2``: metres or millimetres?) is refused, and so is an angle
-        without an angle unit (``"20"`` is not 20 deg).
+        A string with a unit, such as ``"3.2 mm"``, ``"20 deg"`` or ``"1500 rpm"`` (see the
+        module docstring for what is accepted). A plain number is accepted only where it is
+        unambiguous: for dimensionless targets (``unit`` ``""``), with ``default_unit``, and
+        zero for any target. A dimensional quantity written as a bare number
+        (``module = 3.2``: metres or millimetres?) is refused, and so is an angle without an
+        angle unit (``"20"`` is not 20 deg) and a frequency where an angular speed is
+        expected (``"25 Hz"``: rev/s or rad/s?).
     unit
         The SI unit to convert to, in pint syntax (``"m"``, ``"rad"``, ``"rad/s"``, ``"Pa"``),
         or ``""`` for a plain number.
     name
         The parameter's name, quoted in error messages.
+    default_unit
+        The unit of a bare number (a CLI option such as ``--rpm 1500``), or ``None`` to
+        refuse bare numbers for dimensional targets.
+
+    Returns
+    -------
+    float
+        The value in ``unit``.
 
     Raises
     ------
@@ -46,30 +125,110 @@ def to_si(value: object, unit: str, *, name: str = "value") -> float:
         If the value has no unit where one is needed, cannot be parsed, has incompatible
         dimensions, or is not finite.
     """
+    dimensionless = unit in ("", "1", "dimensionless")
     if isinstance(value, bool):
         raise ConfigError(f"{name}={value!r} is not a number")
     if isinstance(value, Real):
-        out = float(value)
-        if unit not in ("", "1", "dimensionless") and out != 0.0 and math.isfinite(out):
-            raise ConfigError(f'{name}={value!r} needs a unit, e.g. "{value!r} {_EXAMPLE.get(unit, unit)}"')
+        number, given = float(value), ""
     elif isinstance(value, str):
-        ureg = _registry()
-        try:
-            q = ureg.Quantity(value.strip())
-        except Exception as exc:  # pint raises several unrelated types on bad strings
-            raise ConfigError(f"{name}={value!r} is not a quantity pint can read ({exc})") from None
-        if unit == "rad" and q.unitless and float(q.magnitude) != 0.0:
-            raise ConfigError(f'{name}={value!r} needs an angle unit, e.g. "{value.strip()} deg" or "{value.strip()} rad"')
-        try:
-            out = float(q.to(unit or "dimensionless").magnitude)
-        except Exception as exc:
-            raise ConfigError(f"{name}={value!r} cannot be converted to {unit or 'a plain number'} ({exc})") from None
+        number, given = parse_quantity(value, name=name)
     else:
         raise ConfigError(f"{name}={value!r} is neither a number nor a quantity string")
-    if not math.isfinite(out):
+    if not math.isfinite(number):
         raise ConfigError(f"{name}={value!r} is not finite")
+    if not given and default_unit is not None:
+        given = default_unit
+    if not given:
+        if dimensionless or number == 0.0:
+            return number
+        hint = _EXAMPLE.get(unit, unit)
+        what = "an angle unit" if unit == "rad" else "a unit"
+        raise ConfigError(f'{name}={value!r} needs {what}, e.g. "{number:g} {hint}"')
+    try:
+        units, angle = _unit(given)
+        target, target_angle = _unit(unit or "dimensionless")
+    except Exception as exc:  # pint raises several unrelated types on unknown names
+        raise ConfigError(f"{name}={value!r}: unknown unit {given!r} ({exc})") from None
+    try:
+        out = float(_registry().Quantity(number, units).to(target).magnitude)
+    except Exception as exc:  # DimensionalityError, or an offset unit pint cannot scale
+        raise ConfigError(f"{name}={value!r} cannot be converted to {unit or 'a plain number'} ({exc})") from None
+    if target_angle > 0 and angle < target_angle and number != 0.0:
+        if unit == "rad":
+            raise ConfigError(f'{name}={value!r} needs an angle unit, e.g. "{number:g} deg" or "{number:g} rad"')
+        raise ConfigError(
+            f"{name}={value!r} is a frequency without an angle (pint would read it as rad/s): "
+            '"25 Hz" is ambiguous (rev/s or rad/s?); use "1500 rpm" or "157 rad/s" ("25 rps" for rev/s)'
+        )
+    if not math.isfinite(out):
+        raise ConfigError(f"{name}={value!r} is not finite in {unit or 'plain numbers'}")
     return out
 
 
 # a unit to suggest for a bare number, by target unit
-_EXAMPLE = {"m": "mm", "rad": "deg", "rad/s": "rpm", "Pa": "GPa", "kg*m**2": "kg*m**2", "N*m": "N*m"}
+_EXAMPLE = {"m": "mm", "rad": "deg", "rad/s": "rpm", "Pa": "GPa", "kg*m**2": "kg*m**2", "N*m": "N*m", "s": "s"}
+
+
+# (lowest, highest, display unit, SI value of one display unit) of each dimensional input.
+# The bounds are generous: they let through any spur gear from watch gears to mill drives and
+# stop only typing slips (mm for m, a missing exponent) and values no solver can use.
+PLAUSIBLE_RANGES: dict[str, tuple[float, float, str, float]] = {
+    # geometry (SpurGear, GearPair): ISO 54 modules run 0.05-100 mm
+    "module": (0.05e-3, 100e-3, "mm", 1e-3),
+    "face_width": (0.1e-3, 2.0, "mm", 1e-3),
+    "bore_radius": (0.05e-3, 5.0, "mm", 1e-3),
+    "centre_distance": (1e-3, 20.0, "mm", 1e-3),
+    # materials: from engineering polymers (~1 GPa) to cemented carbide (~700 GPa)
+    "youngs_modulus": (0.5e9, 1200e9, "GPa", 1e9),
+    # 6-DOF model (DynamicsParameters)
+    "mass": (1e-6, 1e6, "kg", 1.0),
+    "inertia": (1e-12, 1e6, "kg m^2", 1.0),
+    "bearing_stiffness": (1e3, 1e15, "N/m", 1.0),  # up to a rigid support in limit studies
+    "bearing_damping": (0.0, 1e9, "N s/m", 1.0),
+    "coupling_stiffness": (1e-4, 1e10, "N m/rad", 1.0),  # down to a free shaft in limit studies
+    "coupling_damping": (0.0, 1e8, "N m s/rad", 1.0),
+    "mesh_damping": (0.0, 1e9, "N s/m", 1.0),
+    "mesh_damping_ratio": (0.0, 10.0, "", 1.0),
+    "torque": (0.0, 1e7, "N m", 1.0),
+    # operating point (simulate)
+    "speed": (2 * math.pi / 60 * 1e-3, 2 * math.pi / 60 * 2e5, "rpm", 2 * math.pi / 60),
+    "duration": (1e-6, 3600.0, "s", 1.0),
+    # faults
+    "pit_size": (1e-6, 0.1, "mm", 1e-3),
+}
+
+
+def check_plausible(kind: str, value: float, *, name: str, error: type[Exception] = ParameterError) -> float:
+    """Refuse ``value`` (SI) outside the plausible range of ``kind`` for a spur gear.
+
+    Parameters
+    ----------
+    kind
+        A key of :data:`PLAUSIBLE_RANGES` (``"module"``, ``"mass"``, ``"speed"``, ...).
+    value
+        The value in SI units (m, kg, kg m², N/m, N s/m, N m/rad, N m, rad/s, s, Pa).
+    name
+        The parameter's name, quoted in the message.
+    error
+        The exception class raised (a :class:`~geardyn.errors.GeardynError`).
+
+    Returns
+    -------
+    float
+        ``value``, unchanged.
+
+    Raises
+    ------
+    ParameterError
+        (or ``error``) If ``value`` lies below the lowest or above the highest plausible
+        value; the message names the bound that was crossed.
+    """
+    lo, hi, label, scale = PLAUSIBLE_RANGES[kind]
+    if lo <= value <= hi:
+        return value
+    bound, which = (lo, "below the plausible minimum") if value < lo else (hi, "above the plausible maximum")
+    shown = f"{value / scale:.6g} {label}".strip()
+    raise error(
+        f"{name}={shown} is {which} {bound / scale:.6g} {label} for a spur gear "
+        f"(plausible range {lo / scale:.6g} to {hi / scale:.6g} {label}; see docs/config.md)".replace("  ", " ")
+    )

@@ -47,53 +47,22 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _quantity(text: str, unit: str, plain_unit: str, name: str) -> float:
-    """A plain number is in ``plain_unit``; a string with a unit goes through pint."""
-    from geardyn.units import to_si
-
-    try:
-        value = float(text)
-    except ValueError:
-        return to_si(text, unit, name=name)
-    return to_si(f"{value!r} {plain_unit}", unit, name=name)
-
-
-def _speed(text: str) -> float:
-    """--rpm: a plain number is rpm; a quantity must carry an angle per time ("157 rad/s").
-
-    pint reads Hz (and 1/s) as 1/s, which ``to("rad/s")`` takes as rad/s: "25 Hz" would run
-    at 25 rad/s = 238.7 rpm, not 25 rev/s. A frequency without an angle is therefore refused.
-    """
-    from geardyn.units import _registry
-
-    try:
-        float(text)
-    except ValueError:
-        try:
-            q = _registry().Quantity(text.strip())
-        except Exception:  # pint raises several unrelated types; to_si below words the error
-            q = None
-        if q is not None and "radian" not in dict(q.to_root_units().unit_items()) \
-                and q.dimensionality == _registry().Quantity("1/s").dimensionality:
-            raise ConfigError(
-                f'--rpm {text!r} is a frequency without an angle (pint would read it as rad/s); '
-                'use "1500 rpm" or "157 rad/s"; "25 Hz" is ambiguous (rev/s or rad/s?)'
-            )
-    return _quantity(text, "rad/s", "rpm", "--rpm")
-
-
 def run(args) -> int:
     from geardyn.dynamics import simulate
     from geardyn.dynamics.build import model_from_config
     from geardyn.io import check_writable
 
+    from geardyn.units import check_plausible, to_si
+
     t0 = time.perf_counter()
-    speed = _speed(args.rpm)
-    duration = _quantity(args.duration, "s", "s", "--duration")
+    speed = to_si(args.rpm, "rad/s", name="--rpm", default_unit="rpm")
+    duration = to_si(args.duration, "s", name="--duration", default_unit="s")
     if not (speed > 0):
         raise ConfigError(f"--rpm {args.rpm!r} must be > 0")
     if not (duration > 0):
         raise ConfigError(f"--duration {args.duration!r} must be > 0")
+    check_plausible("speed", speed, name="--rpm", error=ConfigError)
+    check_plausible("duration", duration, name="--duration", error=ConfigError)
     if args.out is not None:
         check_writable(args.out)
         if not args.out.endswith(".nc"):

@@ -46,7 +46,7 @@ from typing import Any, Mapping, Protocol
 import numpy as np
 
 from geardyn.errors import ConfigError, GeardynError, ParameterError
-from geardyn.units import to_si
+from geardyn.units import check_plausible, to_si
 
 __all__ = [
     "DOF_NAMES",
@@ -121,7 +121,8 @@ class DynamicsParameters:
     ------
     ParameterError
         A non-finite or non-positive mass, inertia or stiffness, a negative damping, a
-        non-finite or negative torque, or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
+        non-finite or negative torque, any value outside its plausible range
+        (:data:`geardyn.units.PLAUSIBLE_RANGES`), or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
     """
 
     pinion_mass: float
@@ -163,6 +164,10 @@ class DynamicsParameters:
                 f"input_torque={t!r} N m must be >= 0: a reverse (negative) torque loads the coast flanks, "
                 "which this drive-flank model does not describe"
             )
+        for name in _FIELD_KINDS:
+            value = getattr(self, name)
+            if value is not None:
+                check_plausible(_FIELD_KINDS[name], value, name=name)
         if (self.mesh_damping is None) == (self.mesh_damping_ratio is None):
             raise ParameterError(
                 "give exactly one of mesh_damping (N s/m) and mesh_damping_ratio; got "
@@ -175,6 +180,18 @@ class DynamicsParameters:
         if not isinstance(self.mesh_damping_proportional, bool):
             raise ParameterError(f"mesh_damping_proportional={self.mesh_damping_proportional!r} must be true or false")
 
+
+# field -> its plausible range (geardyn.units.PLAUSIBLE_RANGES); a mass of 1e-30 kg or 1e300 kg
+# makes the eigen-analysis fail, long before it is physical
+_FIELD_KINDS = {
+    "pinion_mass": "mass", "gear_mass": "mass",
+    "pinion_inertia": "inertia", "gear_inertia": "inertia", "motor_inertia": "inertia", "load_inertia": "inertia",
+    "pinion_bearing_stiffness": "bearing_stiffness", "gear_bearing_stiffness": "bearing_stiffness",
+    "pinion_bearing_damping": "bearing_damping", "gear_bearing_damping": "bearing_damping",
+    "input_coupling_stiffness": "coupling_stiffness", "output_coupling_stiffness": "coupling_stiffness",
+    "input_coupling_damping": "coupling_damping", "output_coupling_damping": "coupling_damping",
+    "input_torque": "torque", "mesh_damping": "mesh_damping", "mesh_damping_ratio": "mesh_damping_ratio",
+}
 
 # TOML key -> SI unit for pint; None: a plain (unit-less) value
 _UNITS: dict[str, str | None] = {

@@ -19,6 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from geardyn.errors import GeometryError
+from geardyn.units import check_plausible
 
 __all__ = ["SpurGear", "involute"]
 
@@ -71,7 +72,8 @@ class SpurGear:
     Raises
     ------
     GeometryError
-        For non-finite or out-of-range inputs, an undercut tooth, a pointed tip, or a bore
+        For non-finite or out-of-range inputs (module, face width, bore radius and Young's
+        modulus outside :data:`geardyn.units.PLAUSIBLE_RANGES`), an undercut tooth, a pointed tip, or a bore
         that does not fit inside the root circle.
     """
 
@@ -102,6 +104,8 @@ class SpurGear:
         _require_positive("dedendum_coefficient", self.dedendum_coefficient)
         _require_finite("profile_shift", self.profile_shift)
         _require_positive("youngs_modulus", self.youngs_modulus)
+        for kind in ("module", "face_width", "youngs_modulus"):
+            check_plausible(kind, getattr(self, kind), name=kind, error=GeometryError)
         _require_finite("poisson_ratio", self.poisson_ratio)
         if not 0.0 < self.poisson_ratio < 0.5:
             raise GeometryError(f"poisson_ratio={self.poisson_ratio!r} must lie in (0, 0.5)")
@@ -112,6 +116,7 @@ class SpurGear:
             )
         if self.bore_radius is not None:
             _require_positive("bore_radius", self.bore_radius)
+            check_plausible("bore_radius", self.bore_radius, name="bore_radius", error=GeometryError)
             if self.bore_radius >= self.root_radius:
                 raise GeometryError(
                     f"bore_radius={self.bore_radius:.6g} m must be < root radius {self.root_radius:.6g} m"

@@ -11,13 +11,15 @@ rotation), so the contact ratio is ε_α = (s_end − s_start) / p_b.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from geardyn.errors import GeometryError
+from geardyn.errors import GeardynWarning, GeometryError
 from geardyn.geometry.gear import SpurGear, involute
+from geardyn.units import check_plausible
 
 __all__ = ["GearPair"]
 
@@ -54,6 +56,12 @@ class GearPair:
         Mismatched module or pressure angle, a centre distance below the tight-mesh distance,
         tip–root interference, contact beyond the interference point or below a form circle,
         or a transverse contact ratio ε_α < 1.
+
+    Warns
+    -----
+    GeardynWarning
+        When the two face widths differ: each tooth bends over its own width, but the
+        Hertzian contact and the contact line only span the narrower one.
     """
 
     pinion: SpurGear
@@ -73,10 +81,19 @@ class GearPair:
                 "pressure angles do not match: pinion "
                 f"{math.degrees(p.pressure_angle):.6g} deg, gear {math.degrees(g.pressure_angle):.6g} deg"
             )
+        if not math.isclose(p.face_width, g.face_width, rel_tol=1e-9):
+            warnings.warn(
+                f"face widths differ: pinion {p.face_width * 1e3:.6g} mm, gear {g.face_width * 1e3:.6g} mm; "
+                f"each tooth bends over its own width, the contact line spans the narrower "
+                f"{min(p.face_width, g.face_width) * 1e3:.6g} mm",
+                GeardynWarning,
+                stacklevel=3,
+            )
         if self.centre_distance is not None:
             a = self.centre_distance
             if not (isinstance(a, (int, float)) and math.isfinite(a) and a > 0):
                 raise GeometryError(f"centre_distance={a!r} must be a finite number > 0")
+            check_plausible("centre_distance", a, name="centre_distance", error=GeometryError)
             if a < self.tight_mesh_distance * (1.0 - 1e-9):
                 raise GeometryError(
                     f"centre_distance={a * 1e3:.6g} mm is below the tight-mesh distance "
