@@ -1,24 +1,63 @@
-"""File output that never leaves a half-written file behind."""
+"""Files in and out: never a half-written or clobbered file, never a traceback for a bad file.
+
+* Output: :func:`check_writable` before computing, :func:`atomic_path` (one file) and
+  :func:`atomic_paths` (several files that succeed or fail together) while writing.
+* Input: :func:`read_text` and :func:`load_toml` read a configuration or pits file and turn
+  every way it can be unreadable (missing, a folder or device, not UTF-8, nested too deeply,
+  unreadable) into a :class:`~geardyn.errors.ConfigError` naming the file;
+  :func:`open_netcdf` does the same for a result file.
+"""
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, Iterator
 
 from geardyn.errors import ConfigError
 
-__all__ = ["atomic_path", "check_writable"]
+__all__ = ["atomic_path", "atomic_paths", "check_writable", "load_toml", "open_netcdf", "read_text"]
+
+# a configuration or pits file is a few kB; this bounds what a mistaken path (a .nc record,
+# /dev/zero) can make us read
+MAX_TEXT_BYTES = 4 * 1024 * 1024
+
+
+def _why(exc: OSError) -> str:
+    """An OSError in words, without the Errno prefix."""
+    if exc.errno == errno.ENAMETOOLONG:
+        return "file name too long"
+    return exc.strerror or str(exc)
+
+
+def _kind(mode: int) -> str:
+    """What a non-regular file is, for messages."""
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISFIFO(mode):
+        return "a named pipe"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
 
 
 def _target(path: str | Path) -> Path:
     """The file a write to ``path`` lands in: symlinks followed, so a link stays a link."""
-    p = Path(path)
     if str(path) in ("", "-"):
         raise ConfigError(f"cannot write {str(path)!r}: give a file name (standard output is not supported)")
-    return p.resolve() if p.is_symlink() else p
+    p = Path(path)
+    try:
+        return p.resolve() if p.is_symlink() else p
+    except OSError as exc:  # a name too long, a symlink loop
+        raise ConfigError(f"cannot write {str(path)!r}: {_why(exc)}") from None
 
 
 def _temp_file(target: Path) -> str:
@@ -26,7 +65,7 @@ def _temp_file(target: Path) -> str:
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=parent)
     except OSError as exc:
-        raise ConfigError(f"cannot write {str(target)!r}: {exc.strerror or exc}") from None
+        raise ConfigError(f"cannot write {str(target)!r}: {_why(exc)}") from None
     os.close(fd)
     return tmp
 
@@ -36,40 +75,252 @@ def check_writable(path: str | Path) -> Path:
 
     Checks that the folder exists and accepts a new file (by creating and removing a trial
     file), and that ``path`` is not a folder, a device or another special file.
+
+    Parameters
+    ----------
+    path
+        The output file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file that will be written (a symlink's target).
+
+    Raises
+    ------
+    ConfigError
+        If the folder is missing or refuses new files, ``path`` is a folder or special file,
+        or its name is too long.
     """
     target = _target(path)
     parent = target.parent if str(target.parent) else Path(".")
-    if not parent.is_dir():
-        raise ConfigError(f"cannot write {str(path)!r}: folder {str(parent)!r} does not exist")
-    if target.is_dir():
-        raise ConfigError(f"cannot write {str(path)!r}: it is a folder")
-    if target.exists() and not stat.S_ISREG(target.stat().st_mode):
-        raise ConfigError(f"cannot write {str(path)!r}: it exists and is not a regular file")
+    try:
+        if not parent.is_dir():
+            raise ConfigError(f"cannot write {str(path)!r}: folder {str(parent)!r} does not exist")
+        if target.exists():
+            mode = target.stat().st_mode
+            if stat.S_ISDIR(mode):
+                raise ConfigError(f"cannot write {str(path)!r}: it is a folder")
+            if not stat.S_ISREG(mode):
+                raise ConfigError(f"cannot write {str(path)!r}: it exists and is not a regular file ({_kind(mode)})")
+    except OSError as exc:
+        raise ConfigError(f"cannot write {str(path)!r}: {_why(exc)}") from None
     os.unlink(_temp_file(target))
     return target
 
 
-@contextmanager
-def atomic_path(path: str | Path):
-    """Yield a temporary path beside ``path``; move it into place only on success.
-
-    Writers (matplotlib ``savefig``, xarray ``to_netcdf``, ``numpy.savetxt``) write to the
-    yielded path; if they raise, the temporary file is removed and ``path`` is untouched.
-    A symlink is written through (its target is replaced, the link kept); an existing file
-    is replaced.
-    """
-    target = check_writable(path)
+def _make_temp(target: Path) -> str:
     tmp = _temp_file(target)
     # mkstemp creates the file 0600; give the result the mode a plain open() would have
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, target)
-    except BaseException:
+    return tmp
+
+
+def _discard(tmps) -> None:
+    for tmp in tmps:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; move it into place only on success.
+
+    Writers (matplotlib ``savefig``, xarray ``to_netcdf``, ``numpy.savetxt``) write to the
+    yielded path; if they raise (or the process is interrupted by SIGINT, or by SIGTERM
+    under ``geardyn.cli.main``), the temporary file is removed and ``path`` is untouched.
+    A symlink is written through (its target is replaced, the link kept); an existing file
+    is replaced.
+
+    Parameters
+    ----------
+    path
+        The output file.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file to write.
+
+    Raises
+    ------
+    ConfigError
+        If ``path`` cannot be written (see :func:`check_writable`) or cannot be replaced.
+    """
+    with atomic_paths(path) as (tmp,):
+        yield tmp
+
+
+@contextmanager
+def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
+    """Several outputs that are written together: all replaced on success, none on failure.
+
+    Every target is checked (:func:`check_writable`) before any temporary file is made;
+    the temporaries are renamed into place only after the ``with`` block succeeds, one
+    ``os.replace`` each (atomic per file, and fast, so a failure between two renames needs
+    the file system itself to fail). On any exception every temporary file is removed and
+    no target has been touched.
+
+    Parameters
+    ----------
+    *paths
+        The output files (distinct).
+
+    Yields
+    ------
+    tuple of pathlib.Path
+        One temporary path per target, in the same order.
+
+    Raises
+    ------
+    ConfigError
+        If a target cannot be written, two targets are the same file, or a rename fails.
+    """
+    targets = [check_writable(p) for p in paths]
+    seen: dict[str, str] = {}
+    for p, t in zip(paths, targets):
+        key = os.path.abspath(t)
+        if key in seen:
+            raise ConfigError(f"{str(seen[key])!r} and {str(p)!r} are the same file; give each output its own name")
+        seen[key] = str(p)
+    tmps: list[str] = []
+    try:
+        for t in targets:
+            tmps.append(_make_temp(t))
+        yield tuple(Path(t) for t in tmps)
+        for i, (tmp, target) in enumerate(zip(tmps, targets)):
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                raise ConfigError(f"cannot replace {str(paths[i])!r}: {_why(exc)}") from None
+            tmps[i] = ""  # moved: nothing to remove
+    except BaseException:
+        _discard(t for t in tmps if t)
         raise
+
+
+def read_text(path: str | Path, *, what: str = "file") -> str:
+    """The UTF-8 text of a configuration or pits file, or a one-line reason why not.
+
+    Parameters
+    ----------
+    path
+        The file to read.
+    what
+        How the file is named in messages (``"config file"``, ``"--pits"``).
+
+    Returns
+    -------
+    str
+        The file's text.
+
+    Raises
+    ------
+    ConfigError
+        If ``path`` does not exist, is a folder, device or other special file, is larger
+        than a configuration can be (4 MiB), cannot be read (permissions, name too long),
+        or is not UTF-8 text (the byte offset is given).
+    """
+    p = Path(path)
+    label = f"{what} {str(p)!r}"
+    try:
+        if not p.exists():
+            raise ConfigError(f"{label} does not exist")
+        mode = p.stat().st_mode
+        if not stat.S_ISREG(mode):
+            raise ConfigError(f"{label} is {_kind(mode)}, not a TOML file")
+        with open(p, "rb") as f:
+            data = f.read(MAX_TEXT_BYTES + 1)
+    except OSError as exc:
+        raise ConfigError(f"{label}: cannot read it ({_why(exc)})") from None
+    if len(data) > MAX_TEXT_BYTES:
+        raise ConfigError(f"{label} is larger than {MAX_TEXT_BYTES // 2**20} MiB: not a configuration file")
+    if data.startswith(b"\x89HDF") or data.startswith(b"CDF"):
+        raise ConfigError(f"{label} is a NetCDF/HDF5 file, not a TOML text file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        bom = " (it looks like UTF-16: save it as UTF-8)" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else ""
+        raise ConfigError(
+            f"{label} is not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start}{bom}; "
+            "TOML files must be UTF-8"
+        ) from None
+    return text.removeprefix("\ufeff")  # a UTF-8 byte-order mark is harmless
+
+
+def load_toml(text: str, *, source: str) -> dict[str, Any]:
+    """Parse TOML text, turning every parser failure into a one-line error.
+
+    Parameters
+    ----------
+    text
+        The document.
+    source
+        Where it came from, quoted in messages (a file name or ``"preset NAME"``).
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
+    Raises
+    ------
+    ConfigError
+        Invalid TOML, or arrays/tables nested so deeply that the parser gives up.
+    """
+    import tomllib
+
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: arrays or tables nested too deeply to be a configuration") from None
+
+
+def open_netcdf(path: str | Path, *, what: str = "result file"):
+    """Open a NetCDF (HDF5) file with xarray and load it into memory, or say why not.
+
+    Parameters
+    ----------
+    path
+        The file.
+    what
+        How the file is named in messages.
+
+    Returns
+    -------
+    xarray.Dataset
+        The loaded dataset (the file is closed again).
+
+    Raises
+    ------
+    ConfigError
+        If the file does not exist, is not a regular file, or is empty, truncated or not
+        NetCDF/HDF5 at all.
+    """
+    import xarray as xr
+
+    p = Path(path)
+    label = f"{what} {str(p)!r}"
+    try:
+        if not p.exists():
+            raise ConfigError(f"{label} does not exist")
+        mode = p.stat().st_mode
+        if not stat.S_ISREG(mode):
+            raise ConfigError(f"{label} is {_kind(mode)}, not a NetCDF file")
+        if p.stat().st_size == 0:
+            raise ConfigError(f"{label} is empty")
+        with xr.open_dataset(p, engine="h5netcdf") as ds:
+            ds.load()
+    except ConfigError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        # h5py: OSError "file signature not found" / "truncated file"; xarray: ValueError
+        reason = _why(exc) if isinstance(exc, OSError) else str(exc)
+        raise ConfigError(f"{label} cannot be read as NetCDF (empty, truncated or another format): {reason}") from None
+    return ds

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -249,13 +248,10 @@ def _pit_tables(raw, source: str) -> list:
 
 def pits_from_toml(path: str | Path, pair: GearPair) -> tuple:
     """The pits of a TOML file's ``[[pits]]`` tables (``--pits FILE``)."""
+    from geardyn.io import load_toml, read_text
+
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"--pits {str(p)!r}: file does not exist")
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"--pits {str(p)!r}: not valid TOML ({exc})") from None
+    raw = load_toml(read_text(p, what="--pits file"), source=f"--pits {str(p)!r}")
     tables = _pit_tables(raw.get("pits"), f"--pits {str(p)!r}")
     if not tables:
         raise ConfigError(f"--pits {str(p)!r}: no [[pits]] tables")

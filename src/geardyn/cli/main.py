@@ -3,14 +3,18 @@
 Each sub-command lives in its own module of this package and exposes ``register(sub)``,
 which adds its parser and sets ``func``; adding a command means adding it to ``_COMMANDS``.
 Every :class:`~geardyn.errors.GeardynError` and every usage error becomes one line on
-stderr and exit code 2, never a traceback.
+stderr and exit code 2, never a traceback; an unforeseen ``OSError`` (a full disk) too.
+SIGINT and SIGTERM stop the command with exit codes 130 and 143; both unwind through the
+atomic writers of :mod:`geardyn.io`, so no hidden temporary file is left behind.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -25,6 +29,28 @@ _COMMANDS = ("presets_cmd", "stiffness_cmd", "modes_cmd", "simulate_cmd")
 
 class UsageError(GeardynError, ValueError):
     """Bad command-line usage."""
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised like KeyboardInterrupt so that the atomic writers remove their temporaries."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """SIGTERM raises :class:`Terminated` in the main thread while a command runs."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread (main() called from a worker): leave it alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -59,7 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "func", None) is None:
             parser.print_help(sys.stderr)
             return 2
-        with warnings.catch_warnings():
+        with _sigterm_raises(), warnings.catch_warnings():
             warnings.simplefilter("default")  # each distinct warning once
             warnings.showwarning = _show_warning
             common.WARNINGS.clear()
@@ -70,11 +96,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("geardyn: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("geardyn: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except BrokenPipeError:
         # the reader went away (``geardyn modes | head``): stop quietly, and keep Python from
         # complaining again when it flushes stdout at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except OSError as exc:
+        # the library names its files in ConfigErrors; this is the last net for a file
+        # operation it did not foresee (a full disk, an immutable target): still one line
+        name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"geardyn: error: {name}{exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

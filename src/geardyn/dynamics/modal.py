@@ -12,12 +12,14 @@ meaningful for an overdamped mode (two real eigenvalues, ζ > 1).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 
 from geardyn.dynamics.model import DOF_NAMES, GearDynamicsModel
+from geardyn.errors import GeardynWarning, SolverError
 
 __all__ = ["ModalResult", "modal_analysis", "state_matrix"]
 
@@ -104,6 +106,16 @@ def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) 
     stiffness
         Mesh stiffness to linearise at, N/m; default the table mean k̄. The mesh damping is
         the model's c for that stiffness.
+
+    Raises
+    ------
+    SolverError
+        If the eigen-solver fails (parameters spanning too many orders of magnitude).
+
+    Warns
+    -----
+    GeardynWarning
+        When a damping ratio overflows (infinite: the damping dominates the mode).
     """
     k = model.mean_stiffness if stiffness is None else float(stiffness)
     c = float(model.mesh_damping_at(k))
@@ -111,7 +123,14 @@ def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) 
     m_r = t.T @ model.mass_matrix @ t
     k_r = t.T @ model.stiffness_matrix(k) @ t
     c_r = t.T @ model.damping_matrix(c) @ t
-    w2, phi_r = scipy.linalg.eigh(k_r, m_r)  # phi_rᵀ m_r phi_r = I
+    try:
+        w2, phi_r = scipy.linalg.eigh(k_r, m_r)  # phi_rᵀ m_r phi_r = I
+        lam, vec = np.linalg.eig(state_matrix(m_r, c_r, k_r))
+    except (np.linalg.LinAlgError, ValueError) as exc:  # ValueError: non-finite matrices
+        raise SolverError(
+            f"modal analysis failed ({exc}): masses, inertias and stiffnesses span too many orders "
+            "of magnitude for the eigen-solver; check the [dynamics] values"
+        ) from None
     w2 = np.clip(w2, 0.0, None)
     freqs = np.sqrt(w2) / (2 * math.pi)
     shapes = t @ phi_r
@@ -119,7 +138,6 @@ def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) 
     idx = np.argmax(np.abs(shapes), axis=0)
     shapes = shapes * np.sign(shapes[idx, np.arange(shapes.shape[1])])
 
-    lam, vec = np.linalg.eig(state_matrix(m_r, c_r, k_r))
     order = np.argsort(np.abs(lam))
     lam, vec = lam[order], vec[:, order]
     # modal participation of each state eigenvector (displacement part) in each undamped mode
@@ -138,6 +156,16 @@ def modal_analysis(model: GearDynamicsModel, *, stiffness: float | None = None) 
         wn = math.sqrt(max(prod, 0.0))
         zeta[i] = -(la + lb).real / (2 * wn) if wn > 0 else math.inf
         wd[i] = wn / (2 * math.pi)
+    overflow = [i + 1 for i in range(5) if not math.isfinite(zeta[i])]
+    if overflow:
+        # wn = 0 to round-off: a mode of almost zero frequency, or two pure decays
+        warnings.warn(
+            f"damping ratio of mode(s) {', '.join(map(str, overflow))} overflows (the eigenvalue pair gives "
+            "a natural frequency of 0 to round-off: a nearly free mode, or damping that turns it into two "
+            "pure decays); reported as infinite (null in JSON)",
+            GeardynWarning,
+            stacklevel=2,
+        )
     return ModalResult(
         natural_frequencies=freqs,
         mode_shapes=shapes,

@@ -237,35 +237,37 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     ParameterError
         Values out of range (see :class:`DynamicsParameters`).
     """
+    # "dynamics" -> "[dynamics]"; a caller's "file.toml [dynamics]" is used as it is
+    label = where if where.endswith("]") else f"[{where}]"
     if not isinstance(table, Mapping) or not table:
-        raise ConfigError(f"[{where}] table is missing or empty; it needs the 6-DOF model's parameters")
+        raise ConfigError(f"{label} table is missing or empty; it needs the 6-DOF model's parameters")
     allowed = set(_UNITS) | set(_SHORTHANDS)
     unknown = sorted(set(table) - allowed)
     if unknown:
-        raise ConfigError(f"[{where}] has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
+        raise ConfigError(f"{label} has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
     expanded: dict[str, Any] = {}
     for key, value in table.items():
         for target in _SHORTHANDS.get(key, (key,)):
             if target in expanded:
-                raise ConfigError(f"[{where}] sets {target} twice (directly and through a shorthand)")
+                raise ConfigError(f"{label} sets {target} twice (directly and through a shorthand)")
             expanded[target] = value
     kwargs: dict[str, Any] = {}
     for key, value in expanded.items():
         unit = _UNITS[key]
         if unit is None:
             if not isinstance(value, bool):
-                raise ConfigError(f"[{where}] {key}={value!r} must be true or false")
+                raise ConfigError(f"{label} {key}={value!r} must be true or false")
             kwargs[key] = value
         else:
-            kwargs[key] = to_si(value, unit, name=f"[{where}] {key}")
+            kwargs[key] = to_si(value, unit, name=f"{label} {key}")
     required = [f.name for f in fields(DynamicsParameters) if f.default is not None and f.name not in kwargs
                 and f.name != "mesh_damping_proportional"]
     if required:
-        raise ConfigError(f"[{where}] is missing the required key(s) {', '.join(required)}")
+        raise ConfigError(f"{label} is missing the required key(s) {', '.join(required)}")
     try:
         return DynamicsParameters(**kwargs)
     except GeardynError as exc:
-        raise type(exc)(f"[{where}] {exc}") from None
+        raise type(exc)(f"{label} {exc}") from None
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ import numpy as np
 
 from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
-from geardyn.errors import ConfigError
+from geardyn.errors import ConfigError, GeardynError
 
 __all__ = ["SimulationResult", "load_dataset", "model_from_dataset", "recompute"]
 
@@ -155,13 +155,10 @@ class SimulationResult:
 
 def load_dataset(path: str | Path):
     """Open a result file written by :meth:`SimulationResult.save` (loaded into memory)."""
-    import xarray as xr
+    from geardyn.io import open_netcdf
 
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"result file {str(p)!r} does not exist")
-    with xr.open_dataset(p, engine="h5netcdf") as ds:
-        ds.load()
+    ds = open_netcdf(p, what="result file")
     if ds.attrs.get("format") != _FORMAT:
         raise ConfigError(f"{str(p)!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
     return ds
@@ -191,5 +188,12 @@ def recompute(source) -> SimulationResult:
     from geardyn.dynamics.simulate import simulate
 
     ds = load_dataset(source) if isinstance(source, (str, Path)) else source
-    options = json.loads(ds.attrs["options_json"])
-    return simulate(model_from_dataset(ds), **options)
+    try:
+        options = json.loads(ds.attrs["options_json"])
+        model = model_from_dataset(ds)
+    except (KeyError, TypeError, ValueError) as exc:  # a damaged or hand-edited file
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"{source if isinstance(source, (str, Path)) else 'dataset'}: "
+                          f"not a complete geardyn result ({type(exc).__name__}: {exc})") from None
+    return simulate(model, **options)

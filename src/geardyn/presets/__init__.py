@@ -8,7 +8,6 @@ model's parameters) and ``[[pits]]`` (faults). Each stage parses its own table.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from importlib import resources
@@ -104,10 +103,9 @@ TOP_LEVEL = {"name": str, "summary": str, "pinion": dict, "gear": dict, "pair": 
 
 
 def _parse(text: str, source: str, default_name: str) -> Config:
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: not valid TOML ({exc})") from None
+    from geardyn.io import load_toml
+
+    raw = load_toml(text, source=source)
     unknown = sorted(set(raw) - set(TOP_LEVEL))
     if unknown:  # a typo such as [stifness] would otherwise be silently ignored
         raise ConfigError(
@@ -138,18 +136,16 @@ def list_presets() -> dict[str, str]:
 
 def load_preset(name: str) -> Config:
     """Load a shipped preset by name (see :func:`list_presets`)."""
+    names = list_presets()
+    if name not in names:  # checked by name, so no path (``../x``, a NUL byte) reaches the file system
+        raise ConfigError(f"unknown preset {name!r}; available: {', '.join(names)}")
     entry = resources.files(__package__).joinpath(f"{name}.toml")
-    if not entry.is_file():
-        names = ", ".join(list_presets())
-        raise ConfigError(f"unknown preset {name!r}; available: {names}")
     return _parse(entry.read_text(encoding="utf-8"), f"preset {name}", name)
 
 
 def load_config(path: str | Path) -> Config:
     """Load a user configuration file in the preset format."""
+    from geardyn.io import read_text
+
     p = Path(path)
-    if p.is_dir():
-        raise ConfigError(f"config file {str(p)!r} is a folder, not a TOML file")
-    if not p.is_file():
-        raise ConfigError(f"config file {str(p)!r} does not exist")
-    return _parse(p.read_text(encoding="utf-8"), str(p), p.stem)
+    return _parse(read_text(p, what="config file"), str(p), p.stem)

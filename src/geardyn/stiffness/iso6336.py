@@ -62,7 +62,8 @@ def iso6336_stiffness(pair: GearPair, *, line_load: float | None = None) -> Iso6
     Raises
     ------
     GeometryError
-        Outside the regression's range (x1 ≥ x2 and −0.5 ≤ x1 + x2 ≤ 2 required).
+        Outside the regression's range (x1 ≥ x2 and −0.5 ≤ x1 + x2 ≤ 2 required), or a
+        basic rack whose factor C_B is not positive (dedendum h_fP/m ≥ 3.2).
     """
     p, g = pair.pinion, pair.gear
     x1, x2 = p.profile_shift, g.profile_shift
@@ -76,6 +77,11 @@ def iso6336_stiffness(pair: GearPair, *, line_load: float | None = None) -> Iso6
     c_th = 1.0 / q
     hfp = max(p.dedendum_coefficient, g.dedendum_coefficient)
     c_b = (1.0 + 0.5 * (1.2 - hfp)) * (1.0 - 0.02 * (20.0 - math.degrees(p.pressure_angle)))
+    if c_b <= 0.0:  # h_fP/m >= 3.2 (or a tiny pressure angle): the basic-rack factor is meaningless
+        raise GeometryError(
+            f"basic-rack factor C_B = {c_b:.4g} <= 0 for dedendum h_fP/m = {hfp:.4g} "
+            f"and {math.degrees(p.pressure_angle):.4g} deg (the correlation is for h_fP/m near 1.2-1.4)"
+        )
     e_eq = 2.0 * p.youngs_modulus * g.youngs_modulus / (p.youngs_modulus + g.youngs_modulus)
     e_ratio = e_eq / E_STANDARD
     load = 1.0
