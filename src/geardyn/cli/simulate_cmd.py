@@ -106,17 +106,27 @@ def run(args) -> int:
             raise RuntimeError(f"damage_summary keys clash with the simulate summary: {clash}")
         summary.update(damage)
     summary["wall_time_s"] = result.wall_time
-    if args.out is not None:
-        result.save(args.out)
-        summary["out"] = args.out
-    if args.plot is not None:
-        from geardyn.io import atomic_path
-        from geardyn.report.plot_dynamics import plot_simulation
+    outputs = [p for p in (args.out, args.plot) if p is not None]
+    if outputs:
+        # all files written to temporaries and renamed together at the end: a failure in any
+        # writer (an unwritable --plot) leaves every existing file as it was
+        from geardyn.io import atomic_paths
 
-        fig = plot_simulation(result)
-        with atomic_path(args.plot) as tmp:
-            common.save_figure(fig, tmp, args.plot)
-        summary["plot"] = str(args.plot)
+        fig = None
+        if args.plot is not None:
+            from geardyn.report.plot_dynamics import plot_simulation
+
+            fig = plot_simulation(result)
+        with atomic_paths(*outputs) as tmps:
+            tmp = dict(zip(outputs, tmps))
+            if args.out is not None:
+                result.save(tmp[args.out])
+            if fig is not None:
+                common.save_figure(fig, tmp[args.plot], args.plot)
+        if args.out is not None:
+            summary["out"] = args.out
+        if args.plot is not None:
+            summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
     if args.json:
         common.print_json(summary)

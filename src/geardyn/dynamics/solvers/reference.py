@@ -25,15 +25,32 @@ __all__ = ["estimate_explicit_steps", "solve_scipy"]
 # about 3.0-3.4 in the directions of lightly damped modes (Hairer, Nørsett & Wanner, Solving
 # ODEs I, Fig. II.4.2): a step count below duration·|λ|max/3.3 is impossible.
 _DOPRI_STABILITY = 3.3
-DEFAULT_MAX_EXPLICIT_STEPS = 20_000_000
+# A step of solve_ivp's RK45 here costs 6 right-hand sides of ~55 µs of Python each, ~0.33 ms
+# (measured: classic-19-48, 3000 rpm, 0.05 s: 67 870 evaluations in 3.7 s CPU); the limit
+# refuses what would take more than ~2 minutes (seed-table1 for 0.02 s needed >15 min).
+SECONDS_PER_EXPLICIT_STEP = 3.3e-4
+DEFAULT_MAX_EXPLICIT_STEPS = 300_000
 N_CHUNKS = 50  # successive solve_ivp calls per record (progress granularity)
 THETA1 = 2  # index of the pinion rotation in q = [y1, y2, θ1, θ2, θm, θL]
 
 
-def estimate_explicit_steps(model: GearDynamicsModel, duration: float) -> float:
-    """Lower bound on the RK45 steps for ``duration`` s from the largest |eigenvalue| (1/s)."""
-    lam = model.modal.max_abs_eigenvalue
-    return duration * lam / _DOPRI_STABILITY
+def estimate_explicit_steps(model: GearDynamicsModel, duration: float, speed: float | None = None) -> float:
+    """Lower bound on the RK45 steps for ``duration`` s (one step costs ~0.33 ms).
+
+    Two bounds, the larger is returned: stability, duration·|λ|max/3.3 with the largest
+    state eigenvalue at the table's largest mesh stiffness (k(t) reaches it every mesh
+    cycle); and, when the pinion ``speed`` (rad/s) is given, one step per stiffness-table
+    interval crossed, since the error control has to restart at every kink of k(t).
+    """
+    from geardyn.dynamics.modal import modal_analysis
+
+    lam = max(model.modal.max_abs_eigenvalue,
+              modal_analysis(model, stiffness=float(np.max(model.stiffness))).max_abs_eigenvalue)
+    steps = duration * lam / _DOPRI_STABILITY
+    if speed is not None:
+        spacing = model.stiffness_period / len(model.stiffness)
+        steps = max(steps, duration * abs(speed) / spacing)
+    return steps
 
 
 def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "RK45", initial="static",
@@ -78,12 +95,16 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     duration = sampling.duration
     modal = model.modal
     if method == "RK45":
-        need = estimate_explicit_steps(model, duration)
+        stable = estimate_explicit_steps(model, duration)
+        need = estimate_explicit_steps(model, duration, sampling.speed)
         if need > max_steps:
+            why = (f"the largest eigenvalue |lambda| = {stable * _DOPRI_STABILITY / duration:.3g} 1/s makes this "
+                   "parameter set stiff" if stable >= need else
+                   "the record crosses that many stiffness-table intervals (one step each at least)")
             raise SolverError(
-                f"scipy-rk45 would need at least {need:.3g} steps for {duration:.6g} s: the largest "
-                f"eigenvalue |lambda| = {modal.max_abs_eigenvalue:.3g} 1/s makes this parameter set stiff "
-                f"(limit {max_steps:.3g} steps); use --solver steady, march or scipy-radau"
+                f"scipy-rk45 would need at least {need:.3g} steps for {duration:.6g} s "
+                f"(~{need * SECONDS_PER_EXPLICIT_STEP / 60:.3g} min): {why} (limit {max_steps:.3g} steps); "
+                "use --solver steady, march or scipy-radau"
             )
     m_inv = 1.0 / np.diag(model.mass_matrix)
     ks, cs, p, f = model.structural_stiffness, model.structural_damping, model.mesh_vector, model.forcing
