@@ -34,7 +34,7 @@ from typing import Any, Mapping
 
 from geardyn.errors import ConfigError, GeardynError, PitGeometryError
 from geardyn.geometry import GearPair
-from geardyn.units import to_si
+from geardyn.units import PLAUSIBLE_RANGES, check_plausible, to_si
 
 __all__ = [
     "PLOT_FORMATS",
@@ -199,6 +199,11 @@ def pit_from_mapping(table: Mapping[str, Any], pair: GearPair, *, where: str) ->
     tooth = _integer(table.get("tooth", 0), f"{where}: tooth")
     radius = to_si(table["radius"], "m", name=f"{where}: radius")
     depth = to_si(table["depth"], "m", name=f"{where}: depth")
+    # plausible sizes at the boundary (the Pit dataclass itself allows limit studies)
+    check_plausible("pit_size", radius, name=f"{where}: radius", error=PitGeometryError)
+    if depth > 0:  # any shallow depth down to 0 is a valid pit
+        check_plausible("pit_size", max(depth, PLAUSIBLE_RANGES["pit_size"][0]), name=f"{where}: depth",
+                        error=PitGeometryError)
     position = given[0]
     unit = "m" if position in ("height", "centre_radius") else ""
     value = to_si(table[position], unit, name=f"{where}: {position}")

@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
 
-from geardyn.errors import ConfigError, GeometryError, ParameterError
+from geardyn.errors import ConfigError, GeardynWarning, GeometryError, ParameterError
 from geardyn.geometry import GearPair
 from geardyn.stiffness.compliance import ToothCompliance, hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.base import ToothFault
@@ -35,6 +36,8 @@ __all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffnes
 # memory guards: ~0.5 GB of table arrays, ~1 GB of quadrature temporaries at the most
 MAX_TABLE_ENTRIES = 20_000_000
 MAX_QUADRATURE_NODES = 10_000_000
+# warn when faults remove more than this fraction of the contact line at some angle
+CONTACT_LOSS_WARNING = 0.9
 
 # keys of a config's [stiffness] table: mesh_stiffness keyword options and their types
 OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
@@ -287,6 +290,11 @@ def mesh_stiffness(
     Returns
     -------
     MeshStiffness
+
+    Warns
+    -----
+    GeardynWarning
+        When the faults remove more than 90 % of the contact line at some angle.
     """
     t0 = time.perf_counter()
     if isinstance(samples_per_mesh, bool) or not isinstance(samples_per_mesh, (int, np.integer)):
@@ -389,6 +397,18 @@ def mesh_stiffness(
     contact_width = width - lost_width()
     if np.any(contact_width[active] <= 0):
         raise GeometryError("faults remove the whole contact line on some tooth pair")
+    if np.any(active):
+        narrowest = float(np.min(contact_width[active]))
+        if narrowest < (1.0 - CONTACT_LOSS_WARNING) * width:
+            # a line contact reduced to a sliver: the Hertzian and the fault model are far
+            # outside what they were made for, and k there is set by a strip of the face
+            warnings.warn(
+                f"the faults remove {100 * (1 - narrowest / width):.4g} % of the contact line at some angles "
+                f"(narrowest remaining contact {narrowest * 1e3:.4g} mm of {width * 1e3:.4g} mm); "
+                "pits that span the face leave the tooth pair almost without contact",
+                GeardynWarning,
+                stacklevel=2,
+            )
     c_hertz = 1.0 / hertz_stiffness(np.where(active, contact_width, width), *material)
     c_pair = c_hertz + tooth_total("pinion", tooth1) + tooth_total("gear", tooth2)
     k_pair = np.where(active, 1.0 / c_pair, 0.0)

@@ -41,6 +41,7 @@ from geardyn.errors import PitGeometryError
 from geardyn.geometry import GearPair
 from geardyn.stiffness.faults.base import GearSide
 from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, pitch_height, validate_pits
+from geardyn.units import PLAUSIBLE_RANGES
 
 __all__ = [
     "DEFAULT_EVOLUTION",
@@ -209,8 +210,9 @@ def severity_layout(
     Raises
     ------
     PitGeometryError
-        Severity beyond :func:`max_severity`, bad options, or a pit deeper than the tooth is
-        thick (a large ``depth_ratio`` on a thin tip).
+        Severity beyond :func:`max_severity`, a positive severity below the smallest
+        realisable layout (one pit of 1 µm radius), bad options, or a pit deeper than the
+        tooth is thick (a large ``depth_ratio`` on a thin tip).
     """
     s = parse_severity(severity)
     _check_options(n_rows, fill, depth_ratio)
@@ -221,13 +223,23 @@ def severity_layout(
             f"severity={s:.6g} exceeds the largest reachable {s_max:.6g} "
             f"({grid.order.shape[0]} cells of the {gear} active band, fill={fill})"
         )
+    # the smallest pit geardyn models (geardyn.units.PLAUSIBLE_RANGES["pit_size"], 1 µm)
+    r_min = PLAUSIBLE_RANGES["pit_size"][0]
+    s_min = math.pi * r_min**2 / grid.active_area
+    if 0.0 < s < s_min:
+        raise PitGeometryError(
+            f"severity={s:.3g} is below the smallest realisable layout: one pit of radius "
+            f"{r_min * 1e6:.3g} um already covers {s_min:.3g} of the {gear}'s active flank; "
+            f"give 0 for a healthy tooth or at least {s_min:.3g}"
+        )
     target = s * grid.active_area
     full = math.pi * grid.max_radius**2
     n_full = min(int(math.floor(target / full * (1 + 1e-12))), grid.order.shape[0])
     radii = [grid.max_radius] * n_full
     rest = target - n_full * full
-    # a remainder below round-off of the pit area would be a pit of radius ~1e-11 m: drop it
-    if rest > 1e-9 * full and n_full < grid.order.shape[0]:
+    # a remainder smaller than a 1 µm pit (less than s_min of severity; round-off of the pit
+    # area gives ~1e-11 m) is dropped rather than modelled as a sub-micrometre pit
+    if rest > 0 and n_full < grid.order.shape[0] and math.sqrt(rest / math.pi) >= r_min:
         radii.append(math.sqrt(rest / math.pi))
     pits = tuple(
         Pit(gear, tooth, float(grid.rows[i]), float(grid.cols[j]), r, depth_ratio * r)
