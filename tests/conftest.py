@@ -57,3 +57,13 @@ from hypothesis import settings
 # reproducible property tests: the same examples on every machine and in CI
 settings.register_profile("geardyn", derandomize=True, print_blob=True)
 settings.load_profile("geardyn")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``fuzz`` (long hypothesis campaigns) run only when ``-m`` names them."""
+    if "fuzz" in (config.getoption("markexpr") or ""):
+        return
+    skip = pytest.mark.skip(reason="fuzz campaign: run with -m fuzz")
+    for item in items:
+        if "fuzz" in item.keywords:
+            item.add_marker(skip)

@@ -149,7 +149,7 @@ def test_eigen_solver_failure_is_a_solver_error(monkeypatch, classic_dynamics):
     import scipy.linalg
 
     from geardyn.dynamics.modal import modal_analysis
-    from tests.conftest import make_synthetic_model
+    from conftest import make_synthetic_model
 
     model = make_synthetic_model(*classic_dynamics)
 
@@ -253,7 +253,7 @@ def test_contact_line_removed_warns(capsys, tmp_path):
 def test_damping_ratio_overflow_warns(classic_dynamics):
     from geardyn.dynamics.modal import modal_analysis
     from geardyn.errors import GeardynWarning
-    from tests.conftest import make_synthetic_model
+    from conftest import make_synthetic_model
 
     pair, params = classic_dynamics
     # a nearly free drive line: the pair of eigenvalues of the soft mode has λa λb = 0 to round-off

@@ -53,7 +53,21 @@ def _sigterm_raises():
         signal.signal(signal.SIGTERM, previous)
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Wraps help at spaces only: a long example ("tooth=0,height=4mm,...") is never split mid-word."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+
+        text = self._whitespace_matcher.sub(" ", text).strip()
+        return textwrap.wrap(text, width, break_long_words=False, break_on_hyphens=False)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # one line, exit code 2, as for every other bad input
         raise UsageError(f"{message} (see '{self.prog} --help')")
 

@@ -1,0 +1,135 @@
+"""Fuzz tests (hypothesis): hostile quantities, configs, pit specs and CLI calls.
+
+The contract for every input: ``to_si`` returns a finite float or raises ConfigError; the
+CLI exits 0, or 2 with one ``geardyn: error:`` line (after any ``geardyn: warning:`` lines),
+never a traceback (an exception escaping ``main`` fails the test), never a hang (a 60 s
+alarm per call), and leaves no file but the outputs it was asked for, never clobbering an
+existing file when it fails. The default run draws a few examples of each; ``-m fuzz``
+runs many more (``pytest -m fuzz tests/test_fuzz.py``). ``benchmarks/fuzz_cli.py`` is the
+1,000-call campaign with the same strategies.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from fuzz_strategies import cli_calls, pit_specs, quantity_strings, toml_values
+from geardyn.errors import ConfigError, GeardynError
+
+QUICK = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                        HealthCheck.too_slow])
+MANY = settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                        HealthCheck.too_slow])
+DECOY = b"an existing file the CLI must not clobber"
+HANG_S = 60
+
+
+@contextmanager
+def alarm(seconds: int):
+    """Fail (instead of hanging) when the body runs longer than ``seconds``."""
+    def hung(signum, frame):
+        raise TimeoutError(f"call still running after {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def check_to_si(value) -> None:
+    from geardyn.units import to_si
+
+    for unit in ("m", "rad", "rad/s", "s", "", "N*m/rad"):
+        try:
+            out = to_si(value, unit, name="x")
+        except ConfigError as exc:
+            assert str(exc).startswith("x") and "\n" not in str(exc)
+        else:
+            assert isinstance(out, float) and math.isfinite(out)
+
+
+def run_call(capsys, call) -> int:
+    """Run one generated CLI call in a fresh folder and check the contract; returns the code."""
+    from geardyn.cli.main import main
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for name, data in call.files.items():
+            (folder / name).write_bytes(data)
+        for decoy in ("existing.csv", "existing.nc", "existing.png"):
+            (folder / decoy).write_bytes(DECOY)
+        before = {p.name for p in folder.iterdir()}
+        argv = call.resolved(folder)
+        with alarm(HANG_S):
+            code = main(argv)
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err
+        assert code in (0, 2), (argv, code, err)
+        lines = err.strip().splitlines()
+        assert all(line.startswith("geardyn: ") for line in lines), (argv, err)
+        if code == 2:
+            assert lines and lines[-1].startswith("geardyn: error: "), (argv, err)
+            assert sum(line.startswith("geardyn: error: ") for line in lines) == 1
+        after = {p.name for p in folder.iterdir()}
+        asked = {Path(a).name for a in argv if a.startswith(str(folder))}
+        left = after - before - (asked if code == 0 else set())
+        assert not left, (argv, code, err, left)  # no temporaries, no output of a failed run
+        for decoy in ("existing.csv", "existing.nc", "existing.png"):
+            if code == 2 or decoy not in asked:
+                assert (folder / decoy).read_bytes() == DECOY, (argv, err)  # not clobbered
+    return code
+
+
+@QUICK
+@given(quantity_strings())
+def test_to_si_never_raises_anything_else(text):
+    check_to_si(text)
+
+
+@QUICK
+@given(toml_values())
+def test_to_si_on_any_toml_value(value):
+    check_to_si(value)
+
+
+@QUICK
+@given(pit_specs())
+def test_pit_specs(capsys, spec):
+    from fuzz_strategies import Call
+
+    run_call(capsys, Call(["stiffness", "--preset", "classic-19-48", "--pit", spec, "--json"]))
+
+
+@QUICK
+@given(cli_calls())
+def test_cli_calls(capsys, call):
+    run_call(capsys, call)
+
+
+@pytest.mark.fuzz
+@MANY
+@given(quantity_strings())
+def test_to_si_many(text):
+    check_to_si(text)
+
+
+@pytest.mark.fuzz
+@MANY
+@given(cli_calls())
+def test_cli_calls_many(capsys, call):
+    run_call(capsys, call)
+
+
+def test_library_errors_are_geardyn_errors():
+    # the contract the CLI relies on: what the readers raise for bad files is a GeardynError
+    assert issubclass(ConfigError, GeardynError) and issubclass(ConfigError, ValueError)
