@@ -104,6 +104,8 @@ def config_docs(draw) -> dict:
     for _ in range(draw(st.integers(1, 3))):
         section = draw(st.sampled_from(SECTIONS))
         table = doc.setdefault(section, {})
+        if not isinstance(table, dict):  # retyped by an earlier edit
+            continue
         keys = sorted(table) or ["centre_distance"]
         action = draw(st.sampled_from(["set", "set", "set", "delete", "unknown", "retype"]))
         key = draw(st.sampled_from(keys))

@@ -331,3 +331,22 @@ def test_sigterm_subprocess_leaves_no_hidden_file(tmp_path):
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_undercut_message_gives_the_fix():
+    from geardyn.geometry import SpurGear
+
+    with pytest.raises(GeometryError, match=r"17 teeth at 20 deg.*profile_shift >= 0\.006.*at least 18 teeth"):
+        SpurGear(17, 2e-3, 10e-3)
+    # the suggested shift is enough: x_min = 1 - 17 sin²20°/2 = 0.00569
+    assert SpurGear(17, 2e-3, 10e-3, profile_shift=0.006).min_profile_shift < 0.006
+    assert SpurGear(18, 2e-3, 10e-3).n_teeth == 18
+
+
+def test_help_never_splits_a_word(capsys):
+    # the --pit example was wrapped as "...,dep" / "th=0.5mm" before
+    for command in ("stiffness", "simulate"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        lines = capsys.readouterr().out.splitlines()
+        assert any('"tooth=0,height=4mm,z=8mm,radius=1mm,depth=0.5mm[,gear=pinion]";' in line for line in lines)

@@ -122,10 +122,12 @@ class SpurGear:
                     f"bore_radius={self.bore_radius:.6g} m must be < root radius {self.root_radius:.6g} m"
                 )
         if self.profile_shift < self.min_profile_shift - 1e-12:
+            z_min = math.ceil(2 * (self.addendum_coefficient - self.profile_shift) / math.sin(self.pressure_angle) ** 2 - 1e-9)
             raise GeometryError(
-                f"tooth is undercut: profile_shift={self.profile_shift:.6g} is below the limit "
-                f"{self.min_profile_shift:.6g} for n_teeth={self.n_teeth} "
-                f"(h_a* - z sin^2(alpha0)/2)"
+                f"tooth is undercut: {self.n_teeth} teeth at {math.degrees(self.pressure_angle):.6g} deg with "
+                f"profile_shift={self.profile_shift:.6g} is below the limit {self.min_profile_shift:.6g} "
+                f"(h_a* - z sin^2(alpha0)/2); set profile_shift >= {math.ceil(self.min_profile_shift * 1e3) / 1e3:.3f} "
+                f", or use at least {z_min} teeth"
             )
         if self.tip_thickness <= 0:
             raise GeometryError(
