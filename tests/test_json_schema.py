@@ -56,6 +56,7 @@ SPM = ["--samples-per-mesh", "24"]
 
 def test_presets(capsys):
     check(cli_json(capsys, ["presets", "--json"]), "presets")
+    check(cli_json(capsys, ["presets", "show", "seed-table1", "--json"]), "presets show")
 
 
 @pytest.mark.parametrize("faults", [[], ["--severity", "0"], ["--severity", "20%"],

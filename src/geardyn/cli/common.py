@@ -22,6 +22,8 @@ from geardyn.errors import ConfigError
 
 __all__ = [
     "PLOT_FORMATS",
+    "add_model_arguments",
+    "torque_from_args",
     "WARNINGS",
     "add_fault_arguments",
     "add_source_arguments",
@@ -90,6 +92,24 @@ def check_plot_path(path) -> None:
     fmt = Path(path).suffix.lower().lstrip(".")
     if fmt not in PLOT_FORMATS:
         raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(PLOT_FORMATS)}")
+
+def add_model_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--torque T`` and ``--foundation/--no-foundation`` (commands that build the 6-DOF model)."""
+    parser.add_argument("--torque", metavar="T", default=None,
+                        help='input torque: N m, or a quantity such as "50 N m" (default: the config\'s input_torque)')
+    parser.add_argument("--foundation", action=argparse.BooleanOptionalAction, default=None,
+                        help="include the fillet-foundation compliance in the mesh stiffness (default: the "
+                        "config's [stiffness] foundation, else on)")
+
+
+def torque_from_args(args: argparse.Namespace) -> float | None:
+    """``--torque`` in N m (a bare number is N m), or ``None`` when not given."""
+    from geardyn.units import to_si
+
+    if getattr(args, "torque", None) is None:
+        return None
+    return to_si(args.torque, "N*m", name="--torque", default_unit="N*m")
+
 
 def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the fault options to a sub-command's parser (see the module docstring)."""

@@ -6,6 +6,7 @@ import time
 
 from geardyn.cli import common
 
+
 def register(sub) -> None:
     p = sub.add_parser(
         "modes",
@@ -16,6 +17,7 @@ def register(sub) -> None:
     common.add_source_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--plot", metavar="FILE", help="write a Campbell diagram (.png, .pdf or .svg)")
+    common.add_model_arguments(p)
     common.add_fault_arguments(p)
     p.set_defaults(func=run)
 
@@ -28,7 +30,7 @@ def run(args) -> int:
     config, name = common.load_source(args)
     common.check_plot_path(args.plot)
     faults = common.faults_from_args(args, config)
-    model = model_from_config(config, faults=faults)
+    model = model_from_config(config, faults=faults, foundation=args.foundation, torque=common.torque_from_args(args))
     res = model.modal
     out = {**modes_summary(model, source=name), "wall_time_s": time.perf_counter() - t0}
     if args.plot is not None:

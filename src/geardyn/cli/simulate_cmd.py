@@ -56,6 +56,7 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg): DTE and mesh force "
                    "over a few mesh periods (a revolution for pitted runs) and the DTE spectrum")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    common.add_model_arguments(p)
     common.add_fault_arguments(p)
     p.set_defaults(func=run)
 
@@ -86,9 +87,10 @@ def run(args) -> int:
     from geardyn.dynamics.summary import simulation_summary
     from geardyn.stiffness.mesh import stiffness_from_config
 
-    table = stiffness_from_config(config, faults=faults, samples_per_mesh=args.samples_per_mesh)
-    healthy = stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh) if faults else table
-    model = model_from_config(config, stiffness=table)
+    options = dict(samples_per_mesh=args.samples_per_mesh, foundation=args.foundation)
+    table = stiffness_from_config(config, faults=faults, **options)
+    healthy = stiffness_from_config(config, faults=(), **options) if faults else table
+    model = model_from_config(config, stiffness=table, torque=common.torque_from_args(args))
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,

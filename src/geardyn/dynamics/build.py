@@ -14,7 +14,7 @@ from geardyn.dynamics.model import GearDynamicsModel
 __all__ = ["model_from_config", "stiffness_options"]
 
 
-def stiffness_options(config, *, samples_per_mesh: int | None = None) -> dict:
+def stiffness_options(config, *, samples_per_mesh: int | None = None, foundation: bool | None = None) -> dict:
     """Keyword options of :func:`geardyn.stiffness.mesh_stiffness` for a configuration.
 
     Parameters
@@ -23,6 +23,8 @@ def stiffness_options(config, *, samples_per_mesh: int | None = None) -> dict:
         A :class:`geardyn.presets.Config` (its ``[stiffness]`` table).
     samples_per_mesh
         Overrides the table's value; default the table's, else 200.
+    foundation
+        Overrides the table's fillet-foundation switch (``None``: the table's, else on).
 
     Returns
     -------
@@ -32,6 +34,8 @@ def stiffness_options(config, *, samples_per_mesh: int | None = None) -> dict:
     if samples_per_mesh is not None:
         options["samples_per_mesh"] = samples_per_mesh
     options.setdefault("samples_per_mesh", 200)
+    if foundation is not None:
+        options["foundation"] = bool(foundation)
     return options
 
 
@@ -42,7 +46,8 @@ def _describe(faults) -> str:
 
 
 def model_from_config(config, *, faults: Sequence | None = None, samples_per_mesh: int | None = None,
-                      stiffness=None, toml_text: str | None = None, description: str | None = None) -> GearDynamicsModel:
+                      stiffness=None, toml_text: str | None = None, description: str | None = None,
+                      foundation: bool | None = None, torque: float | None = None) -> GearDynamicsModel:
     """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
 
     Parameters
@@ -60,6 +65,10 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         The configuration's text, kept with results for provenance; default ``config.text``.
     description
         Free-form text kept with results; default a one-line list of the faults.
+    foundation
+        Overrides the ``[stiffness]`` fillet-foundation switch (unused with ``stiffness``).
+    torque
+        Input torque T_m, N m, instead of the ``[dynamics]`` ``input_torque``.
 
     Returns
     -------
@@ -73,10 +82,15 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         Faults that do not fit.
     """
     params = config.dynamics
+    if torque is not None:
+        import dataclasses
+
+        params = dataclasses.replace(params, input_torque=torque)  # validated again, range included
     if stiffness is None:
         from geardyn.stiffness.mesh import stiffness_from_config
 
-        stiffness = stiffness_from_config(config, faults=faults, **stiffness_options(config, samples_per_mesh=samples_per_mesh))
+        stiffness = stiffness_from_config(config, faults=faults, **stiffness_options(
+            config, samples_per_mesh=samples_per_mesh, foundation=foundation))
     if toml_text is None:
         toml_text = getattr(config, "text", None) or None
     if description is None:

@@ -102,9 +102,12 @@ class SimulationResult:
             "mesh_frequency_Hz": self.sampling.mesh_frequency,
             "fs_Hz": self.sampling.fs,
             "n_samples": int(self.time.size),
+            # rms_* includes the mean; rms_ac_* is the RMS about the mean (docs/json.md)
             "rms_dte_m": float(np.sqrt(np.mean(self.dte**2))),
+            "rms_ac_dte_m": float(np.sqrt(np.mean((self.dte - self.dte.mean()) ** 2))),
             "mean_dte_m": float(np.mean(self.dte)),
-            "rms_acc_y1_m_per_s2": float(np.sqrt(np.mean((self.acceleration[:, 0] - self.acceleration[:, 0].mean()) ** 2))),
+            "rms_acc_y1_m_per_s2": float(np.sqrt(np.mean(self.acceleration[:, 0] ** 2))),
+            "rms_ac_acc_y1_m_per_s2": float(np.sqrt(np.mean((self.acceleration[:, 0] - self.acceleration[:, 0].mean()) ** 2))),
             "max_mesh_force_N": float(np.max(self.mesh_force)),
             "min_mesh_force_N": float(np.min(self.mesh_force)),
             "solver": self.solver,

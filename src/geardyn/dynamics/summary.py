@@ -89,6 +89,7 @@ def simulation_summary(result, *, table=None, healthy=None, source: str | None =
     pinion_hz = s.speed / (2 * math.pi)
     out: dict[str, Any] = {
         "source": source,
+        "input_torque_N_m": m.params.input_torque,
         "rpm": _rounded(s.speed * 60 / (2 * math.pi)),
         "speed_rad_per_s": s.speed,
         "pinion_shaft_Hz": pinion_hz,
@@ -129,4 +130,5 @@ def modes_summary(model, *, source: str | None = None) -> dict[str, Any]:
         :meth:`ModalResult.to_dict <geardyn.dynamics.ModalResult.to_dict>` (energy shares
         included) and ``fingerprint`` (of the model).
     """
-    return {"source": source, **_faults(model), **model.modal.to_dict(), "fingerprint": model.fingerprint}
+    return {"source": source, "input_torque_N_m": model.params.input_torque, **_faults(model),
+            **model.modal.to_dict(), "fingerprint": model.fingerprint}
