@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from pathlib import Path
 
 from geardyn.cli import common
 from geardyn.errors import ConfigError
@@ -52,7 +53,9 @@ def register(sub) -> None:
                    "at the simulated one (nonlinear; scipy solvers only, auto picks scipy-radau)")
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
-    p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")
+    p.add_argument("--out", metavar="FILE", action="append", default=None,
+                   help="write the record: .nc (NetCDF with every input, for recompute), .csv (one column "
+                   "per channel, units in the header) or .mat (MATLAB, with a units struct); repeatable")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg): DTE and mesh force "
                    "over a few mesh periods (a revolution for pitted runs) and the DTE spectrum")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -77,10 +80,12 @@ def run(args) -> int:
         raise ConfigError(f"--duration {args.duration!r} must be > 0")
     check_plausible("speed", speed, name="--rpm", error=ConfigError)
     check_plausible("duration", duration, name="--duration", error=ConfigError)
-    if args.out is not None:
-        check_writable(args.out)
-        if not args.out.endswith(".nc"):
-            raise ConfigError(f"--out {args.out!r}: the record is written as NetCDF; use a .nc file name")
+    from geardyn.dynamics.results import SAVE_FORMATS
+
+    for out in args.out or ():
+        check_writable(out)
+        if Path(out).suffix.lower() not in SAVE_FORMATS:
+            raise ConfigError(f"--out {out!r}: write the record as {', '.join(SAVE_FORMATS)} (by the file name)")
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
@@ -97,7 +102,7 @@ def run(args) -> int:
                       stiffness_angle=args.stiffness_angle,
                       progress=progress)
     summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
-    outputs = [p for p in (args.out, args.plot) if p is not None]
+    outputs = [*(args.out or ()), *([args.plot] if args.plot is not None else [])]
     if outputs:
         # all files written to temporaries and renamed together at the end: a failure in any
         # writer (an unwritable --plot) leaves every existing file as it was
@@ -110,12 +115,12 @@ def run(args) -> int:
             fig = plot_simulation(result)
         with atomic_paths(*outputs) as tmps:
             tmp = dict(zip(outputs, tmps))
-            if args.out is not None:
-                result.save(tmp[args.out])
+            for out in args.out or ():
+                result.save(tmp[out])
             if fig is not None:
                 common.save_figure(fig, tmp[args.plot], args.plot)
-        if args.out is not None:
-            summary["out"] = args.out
+        if args.out:
+            summary["out"] = list(args.out)
         if args.plot is not None:
             summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
@@ -129,11 +134,18 @@ def run(args) -> int:
           f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
     print(f"  mesh frequency {summary['mesh_frequency_Hz']:.6g} Hz; natural frequencies "
           + ", ".join(f"{f:.0f}" for f in modal.natural_frequencies) + " Hz")
-    print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um (mean {summary['mean_dte_m'] * 1e6:.4g} um); "
+    k = "  mesh stiffness{}: min {:.4g}  mean {:.4g}  max {:.4g} N/m"
+    if faults:
+        print(k.format(" (healthy)", summary["healthy_k_min_N_per_m"], summary["healthy_k_mean_N_per_m"],
+                       summary["healthy_k_max_N_per_m"]))
+    print(k.format(" (damaged)" if faults else "", summary["k_min_N_per_m"], summary["k_mean_N_per_m"],
+                   summary["k_max_N_per_m"]))
+    print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um, about its mean {summary['rms_ac_dte_m'] * 1e6:.4g} um "
+          f"(mean {summary['mean_dte_m'] * 1e6:.4g} um); "
           f"mesh force max {summary['max_mesh_force_N']:.5g} N, min {summary['min_mesh_force_N']:.5g} N")
-    print(f"  pinion lateral acceleration rms {summary['rms_acc_y1_m_per_s2']:.4g} m/s^2")
-    if args.out is not None:
-        print(f"  wrote {args.out}")
+    print(f"  pinion lateral acceleration rms about its mean {summary['rms_ac_acc_y1_m_per_s2']:.4g} m/s^2")
+    for out in args.out or ():
+        print(f"  wrote {out}")
     if args.plot is not None:
         print(f"  wrote {args.plot}")
     return 0

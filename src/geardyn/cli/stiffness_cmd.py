@@ -74,6 +74,8 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
     if summary["n_faults"]:
         print(f"  damaged: {summary['n_faults']} pit(s); table over {summary['period_rad'] * 180 / math.pi:.4g} deg "
               f"of pinion rotation ({summary['n_mesh_cycles']} mesh cycles)")
+        print(f"  mesh stiffness (damaged): min {summary['k_min_N_per_m']:.4g}  mean "
+              f"{summary['k_mean_N_per_m']:.4g}  max {summary['k_max_N_per_m']:.4g} N/m")
         where = ""
         if summary.get("damaged_tooth") is not None:
             where = f" on {summary['damaged_gear']} tooth {summary['damaged_tooth']}"
@@ -81,7 +83,6 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
         print(
             f"  stiffness loss{where}: mean {summary['mean_loss_percent']:.3g} %, largest "
             f"{summary['max_loss_percent']:.3g} %" + (f" at {at:.4g} deg" if at is not None else "")
-            + f"; damaged min {summary['k_min_N_per_m']:.4g} N/m"
         )
         print(
             f"  computed in {summary['wall_time_s'] * 1e3:.1f} ms (damaged revolution; healthy mesh "

@@ -198,14 +198,76 @@ class SimulationResult:
                        samples_per_gear_rev=s.samples_per_mesh * int(z2))
         return out
 
+    def channels(self) -> dict[str, tuple[np.ndarray, str]]:
+        """Every recorded channel by name, with its unit: ``{"time": (t, "s"), "dte": (δ, "m"), ...}``."""
+        out: dict[str, tuple[np.ndarray, str]] = {"time": (self.time, "s")}
+        for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
+            out[name] = (self.displacement[:, i], unit)
+            out[f"{name}_dot"] = (self.velocity[:, i], f"{unit}/s")
+            out[f"{name}_ddot"] = (self.acceleration[:, i], f"{unit}/s^2")
+        out["dte"] = (self.dte, "m")
+        out["mesh_force"] = (self.mesh_force, "N")
+        out["mesh_stiffness"] = (self.mesh_stiffness, "N/m")
+        return out
+
     def save(self, path: str | Path) -> Path:
-        """Write a NetCDF file (engine h5netcdf), atomically: never a half-written file."""
+        """Write the record, atomically (never a half-written file), in the format of its suffix.
+
+        Parameters
+        ----------
+        path
+            ``.nc``: NetCDF (engine h5netcdf) with every input, readable by
+            :func:`load_dataset` and :func:`recompute`; ``.csv``: one column per channel
+            (:meth:`channels`), the unit in each header name (``dte_m``, ``mesh_force_N``,
+            ``theta1_dot_rad_per_s``); ``.mat``: MATLAB (``scipy.io.savemat``), one variable
+            per channel plus ``units`` (a struct of unit strings) and ``summary`` (the
+            figures of :meth:`summary`).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown suffix, or a target that cannot be written.
+        """
         from geardyn.io import atomic_path
 
-        ds = self.to_dataset()
-        with atomic_path(path) as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
+        suffix = Path(path).suffix.lower()
+        if suffix not in SAVE_FORMATS:
+            raise ConfigError(f"cannot write {str(path)!r}: use one of {', '.join(SAVE_FORMATS)} for a record")
+        if suffix == ".nc":
+            ds = self.to_dataset()
+            with atomic_path(path) as tmp:
+                ds.to_netcdf(tmp, engine="h5netcdf")
+        elif suffix == ".csv":
+            channels = self.channels()
+            header = ",".join(f"{name}_{_unit_label(unit)}" for name, (_, unit) in channels.items())
+            data = np.column_stack([v for v, _ in channels.values()])
+            with atomic_path(path) as tmp:
+                np.savetxt(tmp, data, delimiter=",", header=header, comments="", fmt="%.17g")
+        else:
+            import scipy.io
+
+            channels = self.channels()
+            summary = {k: ("" if v is None else v) for k, v in self.summary().items()}
+            variables = {name: v for name, (v, _) in channels.items()}
+            variables["units"] = {name: unit for name, (_, unit) in channels.items()}
+            variables["summary"] = summary
+            with atomic_path(path) as tmp:
+                scipy.io.savemat(tmp, variables, do_compression=True, oned_as="column")
         return Path(path)
+
+
+# suffixes SimulationResult.save writes
+SAVE_FORMATS = (".nc", ".csv", ".mat")
+
+
+def _unit_label(unit: str) -> str:
+    """A unit as a name suffix: "rad/s^2" -> "rad_per_s2", "N/m" -> "N_per_m"."""
+    return unit.replace("/", "_per_").replace("^", "")
 
 
 def load_dataset(path: str | Path):
