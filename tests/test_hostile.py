@@ -350,3 +350,9 @@ def test_help_never_splits_a_word(capsys):
             main([command, "--help"])
         lines = capsys.readouterr().out.splitlines()
         assert any('"tooth=0,height=4mm,z=8mm,radius=1mm,depth=0.5mm[,gear=pinion]";' in line for line in lines)
+
+
+def test_integer_of_5000_digits(capsys, tmp_path):
+    # found by the fuzz suite: tomllib raises a bare ValueError past 4300 digits
+    path = config(tmp_path, CLASSIC.replace("n_teeth = 19", "n_teeth = " + "9" * 5000, 1))
+    refused(capsys, ["stiffness", "--config", path], "cannot be read")

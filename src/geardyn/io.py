@@ -270,7 +270,8 @@ def load_toml(text: str, *, source: str) -> dict[str, Any]:
     Raises
     ------
     ConfigError
-        Invalid TOML, or arrays/tables nested so deeply that the parser gives up.
+        Invalid TOML, arrays/tables nested so deeply that the parser gives up, or a value
+        Python cannot hold (an integer of thousands of digits).
     """
     import tomllib
 
@@ -280,6 +281,8 @@ def load_toml(text: str, *, source: str) -> dict[str, Any]:
         raise ConfigError(f"{source}: not valid TOML ({exc})") from None
     except RecursionError:
         raise ConfigError(f"{source}: arrays or tables nested too deeply to be a configuration") from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits (sys.set_int_max_str_digits)
+        raise ConfigError(f"{source}: a value cannot be read ({exc})") from None
 
 
 def open_netcdf(path: str | Path, *, what: str = "result file"):
