@@ -182,7 +182,8 @@ def main() -> int:
     records = []
     for i, call in enumerate(calls):
         records.append(run_in_process(call, a.timeout))
-        if a.subprocess_every and i % a.subprocess_every == 0:
+        # a NUL byte cannot reach a real process's argv (execve), only the in-process call
+        if a.subprocess_every and i % a.subprocess_every == 0 and not any("\x00" in x for x in call.argv):
             records.append(run_subprocess(call, a.timeout))
         if sys.stderr.isatty():
             print(f"\r{i + 1}/{len(calls)}", end="", file=sys.stderr)
