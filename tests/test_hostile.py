@@ -356,3 +356,28 @@ def test_integer_of_5000_digits(capsys, tmp_path):
     # found by the fuzz suite: tomllib raises a bare ValueError past 4300 digits
     path = config(tmp_path, CLASSIC.replace("n_teeth = 19", "n_teeth = " + "9" * 5000, 1))
     refused(capsys, ["stiffness", "--config", path], "cannot be read")
+
+
+def test_sigterm_swallowed_by_a_finalizer_still_ends_the_command(capsys, tmp_path, monkeypatch):
+    # found by the campaign: a SIGTERM handled inside a weakref callback is printed and dropped
+    # by Python; the handler has already removed the temporaries, and main still exits 143
+    from geardyn.cli import main as cli_main
+    from geardyn.dynamics.results import SimulationResult
+
+    out = tmp_path / "big.nc"
+    out.write_bytes(b"precious")
+    real_save = SimulationResult.save
+
+    def save_then_swallowed(self, path):
+        real_save(self, path)
+        try:
+            cli_main._raise_terminated(signal.SIGTERM, None)
+        except cli_main.Terminated:
+            pass  # what a finalizer does with it
+
+    monkeypatch.setattr(SimulationResult, "save", save_then_swallowed)
+    code = main(["simulate", "--preset", "classic-19-48", "--rpm", "1000", "--duration", "0.05", "--out", str(out)])
+    assert code == 128 + signal.SIGTERM
+    assert "terminated" in capsys.readouterr().err
+    assert out.read_bytes() == b"precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.nc"]

@@ -120,10 +120,27 @@ def _make_temp(target: Path) -> str:
 
 def _discard(tmps) -> None:
     for tmp in tmps:
+        _LIVE.discard(tmp)
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+
+
+# temporary files being written, and whether writing was abandoned (SIGTERM, geardyn.cli.main)
+_LIVE: set[str] = set()
+_ABANDONED = [False]
+
+
+def _abandon_writes() -> None:
+    """Remove every temporary file being written and refuse to rename any more into place."""
+    _ABANDONED[0] = True
+    _discard(list(_LIVE))
+
+
+def _resume_writes() -> None:
+    """Allow writing again (a new command starts)."""
+    _ABANDONED[0] = False
 
 
 @contextmanager
@@ -191,12 +208,16 @@ def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
     try:
         for t in targets:
             tmps.append(_make_temp(t))
+            _LIVE.add(tmps[-1])
         yield tuple(Path(t) for t in tmps)
+        if _ABANDONED[0]:
+            raise ConfigError(f"writing {', '.join(repr(str(p)) for p in paths)} was abandoned (terminated)")
         for i, (tmp, target) in enumerate(zip(tmps, targets)):
             try:
                 os.replace(tmp, target)
             except OSError as exc:
                 raise ConfigError(f"cannot replace {str(paths[i])!r}: {_why(exc)}") from None
+            _LIVE.discard(tmp)
             tmps[i] = ""  # moved: nothing to remove
     except BaseException:
         _discard(t for t in tmps if t)

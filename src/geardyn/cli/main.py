@@ -35,22 +35,54 @@ class Terminated(BaseException):
     """SIGTERM, raised like KeyboardInterrupt so that the atomic writers remove their temporaries."""
 
 
+_TERMINATED = [False]  # set by the SIGTERM handler for the running command
+
+
 def _raise_terminated(signum, frame):
+    # First make sure nothing half-written survives, whatever happens to the exception: it
+    # may land in a finalizer (a weakref callback), where Python prints and drops it.
+    from geardyn import io
+
+    io._abandon_writes()
+    _TERMINATED[0] = True
     raise Terminated()
+
+
+def _unraisable(hook):
+    """An unraisable-exception hook that drops a swallowed Terminated silently."""
+    def quiet(info):
+        if isinstance(info.exc_value, Terminated):
+            return
+        hook(info)
+    return quiet
 
 
 @contextlib.contextmanager
 def _sigterm_raises():
-    """SIGTERM raises :class:`Terminated` in the main thread while a command runs."""
+    """SIGTERM raises :class:`Terminated` in the main thread while a command runs.
+
+    The handler also removes every temporary file of :mod:`geardyn.io` and refuses further
+    renames (``geardyn.io._abandon_writes``), so a SIGTERM that arrives inside a finalizer,
+    where the exception is swallowed, still leaves nothing behind and still ends the command
+    with exit code 143.
+    """
+    from geardyn import io
+
+    _TERMINATED[0] = False
+    io._resume_writes()
     try:
         previous = signal.signal(signal.SIGTERM, _raise_terminated)
     except ValueError:  # not the main thread (main() called from a worker): leave it alone
         yield
         return
+    hook = sys.unraisablehook
+    sys.unraisablehook = _unraisable(hook)
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        sys.unraisablehook = hook
+        io._resume_writes()  # the library outside a command writes as usual
 
 
 class _HelpFormatter(argparse.HelpFormatter):
@@ -103,7 +135,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("default")  # each distinct warning once
             warnings.showwarning = _show_warning
             common.WARNINGS.clear()
-            return int(args.func(args) or 0)
+            try:
+                code = int(args.func(args) or 0)
+            except GeardynError:
+                if _TERMINATED[0]:  # a swallowed SIGTERM made the final rename fail
+                    raise Terminated() from None
+                raise
+            if _TERMINATED[0]:
+                raise Terminated()
+            return code
     except GeardynError as exc:
         print(f"geardyn: error: {exc}", file=sys.stderr)
         return 2
