@@ -84,12 +84,41 @@ def _prepare(folder: Path, call) -> None:
         (folder / d).write_bytes(DECOY)
 
 
+def _complete(path: Path) -> bool:
+    """Whether ``path`` is a whole output file of its kind (a finished write, not a torn one)."""
+    data = path.read_bytes()
+    if path.suffix == ".png":
+        return data.startswith(b"\x89PNG\r\n\x1a\n") and data.endswith(b"IEND\xaeB`\x82")
+    if path.suffix == ".nc":
+        from geardyn.dynamics import load_dataset
+        from geardyn.errors import GeardynError
+
+        try:
+            load_dataset(path)
+        except GeardynError:
+            return False
+        return True
+    return bool(data)
+
+
 def _judge(folder: Path, argv: list[str], code: int, before) -> tuple[int, int]:
-    """(clobbered, left) for a finished call."""
+    """(clobbered, left) for a finished call.
+
+    A decoy the call did not name must be untouched. One it named may be replaced by a
+    successful call (exit 0), or by a call terminated by SIGTERM (143, or -15 when the signal
+    came after ``main`` returned) if the file is complete, since the rename is atomic; a failed
+    call (exit 2) must leave it untouched.
+    """
     asked = {Path(a).name for a in argv if a.startswith(str(folder))}
-    clobbered = sum(1 for d in DECOYS if (code != 0 or d not in asked) and (folder / d).read_bytes() != DECOY)
+    clobbered = 0
+    for d in DECOYS:
+        if (folder / d).read_bytes() == DECOY:
+            continue
+        named_ok = d in asked and (code == 0 or (code in (143, -15) and _complete(folder / d)))
+        clobbered += not named_ok
     new = {p.name for p in folder.iterdir()} - set(before)
-    left = len(new - (asked if code == 0 else set()))
+    allowed = asked if code == 0 else {n for n in asked if code in (143, -15) and _complete(folder / n)}
+    left = len(new - allowed)
     return clobbered, left
 
 
@@ -150,7 +179,7 @@ def run_subprocess(call, timeout: float, *, sigterm_after: float | None = None) 
             _, err = proc.communicate()
             hang = True
         code = proc.returncode
-        clobbered, left = _judge(folder, argv, 0 if code == 0 else 2, before)
+        clobbered, left = _judge(folder, argv, code, before)
         return {"argv": argv, "code": code, "traceback": "Traceback" in err, "hang": hang, "clobbered": clobbered,
                 "left": left, "wall_s": time.perf_counter() - t0, "err": err.strip()[-300:], "subprocess": True}
 
