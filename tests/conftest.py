@@ -59,6 +59,14 @@ settings.register_profile("geardyn", derandomize=True, print_blob=True)
 settings.load_profile("geardyn")
 
 
+@pytest.fixture(scope="session")
+def quick_paper(tmp_path_factory):
+    """The quick paper report (``build_paper(quick=True)``), built once per test session."""
+    from geardyn.report.paper import build_paper
+
+    return build_paper(tmp_path_factory.mktemp("paper") / "paper", quick=True)
+
+
 def pytest_collection_modifyitems(config, items):
     """Tests marked ``fuzz`` (long hypothesis campaigns) run only when ``-m`` names them."""
     if "fuzz" in (config.getoption("markexpr") or ""):

@@ -14,7 +14,6 @@ Where the tolerances come from (measured, see docs/dynamics.md):
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -43,10 +42,7 @@ def test_march_and_steady_agree_with_rk45(classic, speed_rpm, duration, dip):
     w = rpm(speed_rpm)
     ref = simulate(model, speed=w, duration=duration, solver="scipy-rk45", initial="static", rtol=1e-10)
     m1 = simulate(model, speed=w, duration=duration, solver="march", initial="static")
-    m2 = simulate(model, speed=w, duration=duration, solver="march", initial="static", substeps=2)
-    e1, e2 = rel_rms(m1.dte, ref.dte), rel_rms(m2.dte, ref.dte)
-    assert e1 < 1e-6
-    assert e2 < e1 / 4  # 4th order: ideally /16; RK45's own few 1e-8 limit the ratio
+    assert rel_rms(m1.dte, ref.dte) < 1e-6  # the step order is tested in test_magnus_fourth_order
     assert rel_rms(m1.mesh_force, ref.mesh_force) < 1e-6
     # the steady state is RK45 started on the periodic orbit
     st = simulate(model, speed=w, duration=duration, solver="steady")
@@ -101,9 +97,15 @@ def test_free_response_energy_never_grows(classic, solver):
     assert e[-1] < 0.5 * e[0]  # and it does decay
 
 
-def test_magnus_fourth_order(classic):
+def test_magnus_fourth_order(classic, monkeypatch):
     """Halving the step divides the march error by ~16 (4th order): measured against the
-    march at substeps=8 as reference, the ratio for substeps 1→2 must lie in [10, 22]."""
+    march at substeps=8 as reference, the ratio for substeps 1→2 must lie in [10, 22].
+    The automatic substeps are switched off (infinite tolerances of the substep rule), so that each
+    step is exactly two Magnus-4 substeps and the order of the method itself shows."""
+    from geardyn.dynamics.solvers import _system
+
+    monkeypatch.setattr(_system, "COMMUTATOR_TOL", float("inf"))
+    monkeypatch.setattr(_system, "DELTA_TOL", float("inf"))
     model = make(*classic, dip=0.3)
     w = rpm(3000)
     runs = {s: simulate(model, speed=w, duration=0.01, solver="march", initial="static", substeps=s)
@@ -112,16 +114,16 @@ def test_magnus_fourth_order(classic):
     assert 10 < e1 / e2 < 22
 
 
-def test_seed_table1_is_handled():
+def test_seed_table1_is_handled(monkeypatch):
     """Eigenvalues ~1e9 1/s: RK45 refuses at once with a clear message; steady, march and
     Radau agree (Radau rtol 1e-9; Magnus error bounded as above)."""
     cfg = load_preset("seed-table1")
     model = make(cfg.pair, from_mapping(cfg.table("dynamics")), dip=0.3)
     w = rpm(1000)
-    t0 = time.perf_counter()
-    with pytest.raises(SolverError, match=r"scipy-rk45 would need at least .* steps.*stiff.*scipy-radau"):
-        simulate(model, speed=w, duration=10.0, solver="scipy-rk45")
-    assert time.perf_counter() - t0 < 5.0  # decided before integrating, not by timing out
+    with monkeypatch.context() as patch:  # decided before integrating, not by timing out
+        patch.setattr("scipy.integrate.solve_ivp", lambda *a, **k: pytest.fail("RK45 was started"))
+        with pytest.raises(SolverError, match=r"scipy-rk45 would need at least .* steps.*stiff.*scipy-radau"):
+            simulate(model, speed=w, duration=10.0, solver="scipy-rk45")
     st = simulate(model, speed=w, duration=10.0)  # auto → steady, the full 10 s record
     assert st.solver == "steady" and np.all(np.isfinite(st.dte))
     dur = 0.004
@@ -203,7 +205,7 @@ def test_stiffness_at_simulated_angle(classic):
     # convention), so the mesh phase is the nominal one at static equilibrium
     theta_s = float(model.static_deflection()[2])
     assert model.static_pinion_rotation == theta_s != 0.0
-    assert model.simulated_angle(1.0, theta_s) == 1.0
+    assert model.simulated_angle(1.0, theta_s) == 1.0  # exact: 1.0 + (x − x) is 1.0 in floating point
     with pytest.raises(ParameterError, match="nonlinear"):
         simulate(model, speed=speed, duration=0.01, solver="steady", stiffness_angle="simulated")
     with pytest.raises(ParameterError, match="must be 'nominal' or 'simulated'"):

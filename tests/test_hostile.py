@@ -146,8 +146,7 @@ def test_absurd_masses_refused_before_the_eigen_solver(capsys, tmp_path, mass, b
 
 
 def test_eigen_solver_failure_is_a_solver_error(monkeypatch, classic_dynamics):
-    import scipy.linalg
-
+    from geardyn.dynamics import modal
     from geardyn.dynamics.modal import modal_analysis
     from conftest import make_synthetic_model
 
@@ -156,7 +155,7 @@ def test_eigen_solver_failure_is_a_solver_error(monkeypatch, classic_dynamics):
     def fails(*a, **k):
         raise np.linalg.LinAlgError("the leading minor of order 3 is not positive")
 
-    monkeypatch.setattr(scipy.linalg, "eigh", fails)
+    monkeypatch.setattr(modal, "eigh_generalized", fails)
     with pytest.raises(SolverError, match="modal analysis failed"):
         modal_analysis(model)
 

@@ -108,9 +108,14 @@ def test_result_arrays_are_read_only(classic_pair):
 
 
 def test_gear_pair_side(classic_pair):
-    assert classic_pair.side("pinion") is classic_pair.pinion and classic_pair.side("gear") is classic_pair.gear
+    p = classic_pair
+    assert p.side("pinion") is p.pinion and p.side("gear") is p.gear
     with pytest.raises(GeometryError, match="gear='wheel' must be 'pinion' or 'gear'"):
-        classic_pair.side("wheel")
+        p.side("wheel")
+    s = np.linspace(p.contact_start, p.contact_end, 5)
+    for side in ("pinion", "gear"):  # roll and position_of_roll are inverses (round-off)
+        np.testing.assert_allclose(p.position_of_roll(side, p.roll(side, s)), s, rtol=1e-14)
+    assert p.active_start_radius("pinion") == p.pinion_start_radius and p.active_start_radius("gear") == p.gear_end_radius
 
 
 @pytest.mark.parametrize(
@@ -123,3 +128,31 @@ def test_check_number(value, bound, match):
     with pytest.raises(ParameterError, match=match):
         check_number("x", value, bound=bound, unit="m")
     assert check_number("x", np.float32(0.5), bound="positive") == 0.5
+
+
+def test_no_generated_eq_on_arrays():
+    """No dataclass holding arrays keeps the generated ``==`` (it raises "truth value of an
+    array is ambiguous"): each uses eq=False (identity) or defines its own ``__eq__``."""
+    import dataclasses
+    import importlib
+    import inspect
+    import pkgutil
+
+    import geardyn
+
+    offenders = []
+    for info in pkgutil.walk_packages(geardyn.__path__, "geardyn."):
+        try:
+            mod = importlib.import_module(info.name)
+        except ImportError:  # an optional extra that is not installed
+            continue
+        for name, cls in vars(mod).items():
+            if not (inspect.isclass(cls) and dataclasses.is_dataclass(cls) and cls.__module__ == mod.__name__):
+                continue
+            holds_arrays = any("ndarray" in str(f.type) for f in dataclasses.fields(cls))
+            eq = cls.__dict__.get("__eq__")
+            # the generated __eq__ is not compiled from the class's own source file
+            generated = cls.__dataclass_params__.eq and eq is not None and eq.__code__.co_filename != inspect.getfile(cls)
+            if holds_arrays and generated:
+                offenders.append(f"{info.name}.{name}")
+    assert offenders == []

@@ -94,7 +94,13 @@ def check_plot_path(path) -> None:
         raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(PLOT_FORMATS)}")
 
 def add_model_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--torque T`` and ``--foundation/--no-foundation`` (commands that build the 6-DOF model)."""
+    """``--torque T`` and ``--foundation/--no-foundation`` (commands that build the 6-DOF model).
+
+    Parameters
+    ----------
+    parser
+        The sub-command's parser.
+    """
     parser.add_argument("--torque", metavar="T", default=None,
                         help='input torque: N m, or a quantity such as "50 N m" (default: the config\'s input_torque)')
     parser.add_argument("--foundation", action=argparse.BooleanOptionalAction, default=None,
@@ -103,7 +109,23 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def torque_from_args(args: argparse.Namespace) -> float | None:
-    """``--torque`` in N m (a bare number is N m), or ``None`` when not given."""
+    """``--torque`` in N m (a bare number is N m), or ``None`` when not given.
+
+    Parameters
+    ----------
+    args
+        The parsed options (``args.torque``: the text given, or ``None``).
+
+    Returns
+    -------
+    float or None
+        The torque, N m.
+
+    Raises
+    ------
+    ConfigError
+        A value that is not a torque (see :func:`geardyn.units.to_si`).
+    """
     from geardyn.units import to_si
 
     if getattr(args, "torque", None) is None:

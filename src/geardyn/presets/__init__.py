@@ -217,7 +217,13 @@ def _parse(text: str, source: str, default_name: str) -> Config:
 
 
 def list_presets() -> dict[str, str]:
-    """Names of the shipped presets with their one-line summaries."""
+    """Names of the shipped presets with their one-line summaries.
+
+    Returns
+    -------
+    dict
+        Name -> summary, sorted by name.
+    """
     out = {}
     for entry in sorted(resources.files(__package__).iterdir(), key=lambda p: p.name):
         if entry.name.endswith(".toml"):
@@ -227,7 +233,24 @@ def list_presets() -> dict[str, str]:
 
 
 def load_preset(name: str) -> Config:
-    """Load a shipped preset by name (see :func:`list_presets`)."""
+    """Load a shipped preset by name (see :func:`list_presets`).
+
+    Parameters
+    ----------
+    name
+        The preset's name, e.g. ``"classic-19-48"``.
+
+    Returns
+    -------
+    Config
+
+    Raises
+    ------
+    ConfigError
+        An unknown name, or a bad table in the preset.
+    GeometryError
+        A pair or fault that does not fit.
+    """
     names = list_presets()
     if name not in names:  # checked by name, so no path (``../x``, a NUL byte) reaches the file system
         raise ConfigError(f"unknown preset {name!r}; available: {', '.join(names)}")
@@ -236,7 +259,26 @@ def load_preset(name: str) -> Config:
 
 
 def load_config(path: str | Path) -> Config:
-    """Load a user configuration file in the preset format."""
+    """Load a user configuration file in the preset format.
+
+    Parameters
+    ----------
+    path
+        The TOML file.
+
+    Returns
+    -------
+    Config
+        With its pair, options and faults parsed and validated.
+
+    Raises
+    ------
+    ConfigError
+        A missing, unreadable or non-UTF-8 file, a folder or device, invalid or too deeply
+        nested TOML, unknown or bad tables and keys.
+    GeometryError
+        A pair or fault that does not fit (``PitGeometryError`` for faults).
+    """
     from geardyn.io import read_text
 
     p = Path(path)

@@ -19,14 +19,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from geardyn.errors import SignalError
 
 __all__ = [
+    "INDICATORS",
     "INDICATOR_UNITS",
     "EnsembleNormaliser",
+    "IndicatorInputs",
     "central_moment",
     "crest_factor",
     "energy_ratio",
@@ -40,6 +43,7 @@ __all__ = [
     "normalised_moment",
     "peak",
     "peak_to_peak",
+    "record_statistics",
     "rms",
     "sideband_energy_ratio",
     "sideband_index",
@@ -88,10 +92,51 @@ def normalised_moment(x, m: int) -> float:
     """
     a = _arr(x)
     c = a - a.mean()
-    v = float(np.dot(c, c)) / a.size
+    c2 = c * c
+    v = float(np.sum(c2)) / a.size
     if v == 0.0:
         return float("nan")
-    return float(np.mean(c**m)) / v ** (m / 2)
+    return _power_mean(c, c2, m) / v ** (m / 2)
+
+
+def _power_mean(c: np.ndarray, c2: np.ndarray, m: int) -> float:
+    """mean(c**m) for even m >= 2 by products (``c**m`` calls pow, several times slower on
+    10^6 samples): c^m = (c²)^a · (c²)^b with a + b = m/2."""
+    if m % 2 or m < 2:
+        return float(np.mean(c**m))
+    p = m // 2
+
+    def power(k):
+        out = c2
+        for _ in range(k - 1):
+            out = out * c2
+        return out
+
+    a = power(p // 2) if p >= 2 else None
+    b = power(p - p // 2)
+    return float(np.dot(a, b) if a is not None else np.sum(b)) / c.size
+
+
+def record_statistics(x) -> dict[str, float]:
+    """``rms``, ``peak``, ``p2p``, ``crest_factor`` and ``kurtosis`` of a record in one pass
+    over its samples (the same definitions as the single functions; a 10^6-sample record
+    costs ~10 ms).
+
+    Parameters
+    ----------
+    x
+        (N,) samples.
+    """
+    a = _arr(x)
+    lo, hi = float(a.min()), float(a.max())
+    mean = float(a.mean())
+    c = a - mean
+    c2 = c * c
+    v = float(np.sum(c2)) / a.size
+    r = math.sqrt(v)
+    pk = max(hi - mean, mean - lo)
+    k = float(np.dot(c2, c2)) / a.size / v**2 if v > 0 else float("nan")
+    return {"rms": r, "peak": pk, "p2p": hi - lo, "crest_factor": pk / r if r > 0 else float("nan"), "kurtosis": k}
 
 
 def rms(x) -> float:
@@ -404,9 +449,9 @@ class EnsembleNormaliser:
     """
 
     baseline: int = 1
-    count: int = 0
-    total: float = 0.0
-    frozen: float | None = field(default=None)
+    count: int = field(default=0, init=False)
+    total: float = field(default=0.0, init=False)
+    frozen: float | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:
         if isinstance(self.baseline, bool) or int(self.baseline) != self.baseline or self.baseline < 1:
@@ -426,3 +471,85 @@ class EnsembleNormaliser:
         if self.count == self.baseline:
             self.frozen = running
         return running, (running if self.frozen is None else self.frozen)
+
+
+@dataclass(frozen=True)
+class IndicatorInputs:
+    """The signals of one record that the indicators are computed from.
+
+    Parameters
+    ----------
+    record
+        (n,) the record (whole periods of a steady state).
+    tsa
+        (N,) its synchronous average over one revolution.
+    difference, residual, regular, envelope
+        (N,) the order-domain signals of :mod:`geardyn.signals.tsa`.
+    order_amplitudes
+        Amplitudes of the TSA's orders 0..N/2.
+    mesh_order
+        z of the averaged shaft.
+    mesh_amplitudes
+        A(n z) for the mesh harmonics n = 1..H of FM0.
+    ser_sidebands
+        Sidebands per side of the sideband energy ratio.
+    round_off
+        Relative RMS (to the TSA's) below which d, r or e are round-off: their moment ratios
+        are then undefined (nan).
+    """
+
+    record: np.ndarray = field(repr=False)
+    tsa: np.ndarray = field(repr=False)
+    difference: np.ndarray = field(repr=False)
+    residual: np.ndarray = field(repr=False)
+    regular: np.ndarray = field(repr=False)
+    envelope: np.ndarray = field(repr=False)
+    order_amplitudes: np.ndarray = field(repr=False)
+    mesh_order: int
+    mesh_amplitudes: tuple = ()
+    ser_sidebands: int = 6
+    round_off: float = 1e-9
+
+    @cached_property
+    def record_stats(self) -> dict:
+        """:func:`record_statistics` of the record (one pass, shared by five indicators)."""
+        return record_statistics(self.record)
+
+    def defined(self, name: str) -> bool:
+        """Whether signal ``name`` (``"difference"``, ``"residual"``, ``"envelope"``) is more
+        than round-off of the TSA.
+
+        Parameters
+        ----------
+        name
+            Field name.
+        """
+        return rms(getattr(self, name)) > self.round_off * rms(self.tsa)
+
+
+def _moment_of(name: str, fn):
+    return lambda i: fn(getattr(i, name)) if i.defined(name) else float("nan")
+
+
+# the registry: indicator name -> function of IndicatorInputs (the definitions are the
+# functions above); analyze() evaluates every entry, so a new indicator is one line here
+INDICATORS = {
+    "rms": lambda i: i.record_stats["rms"],
+    "peak": lambda i: i.record_stats["peak"],
+    "p2p": lambda i: i.record_stats["p2p"],
+    "crest_factor": lambda i: i.record_stats["crest_factor"],
+    "kurtosis": lambda i: i.record_stats["kurtosis"],
+    "fm0": lambda i: fm0(i.tsa, i.mesh_amplitudes),
+    "fm4": _moment_of("difference", fm4),
+    "m6a": _moment_of("difference", m6a),
+    "m8a": _moment_of("difference", m8a),
+    "na4": _moment_of("residual", na4),
+    "nb4": _moment_of("envelope", nb4),
+    "na4_star": _moment_of("residual", na4),  # = NA4 for one record; ensembles replace both
+    "nb4_star": _moment_of("envelope", nb4),
+    "energy_ratio": lambda i: energy_ratio(i.difference, i.regular),
+    "sideband_level_factor": lambda i: sideband_level_factor(i.order_amplitudes, i.mesh_order, i.tsa),
+    "sideband_index": lambda i: sideband_index(i.order_amplitudes, i.mesh_order),
+    "sideband_energy_ratio": lambda i: sideband_energy_ratio(i.order_amplitudes, i.mesh_order,
+                                                             n_sidebands=i.ser_sidebands),
+}

@@ -1,9 +1,10 @@
 """Signals from geardyn runs and from measured files (CSV, WAV, NetCDF, HDF5).
 
-* :func:`signal_from_run`: any channel of a geardyn run, from a result file (NetCDF), an
-  ``xarray.Dataset`` or a :class:`~geardyn.dynamics.SimulationResult` in memory (so studies
-  need no file). fs, speed and both gears' teeth come from the run; a ``steady`` run is
-  marked periodic with its period (one revolution of the damaged gear).
+* :func:`signal_from_run`: any channel of a geardyn run, from a result file (NetCDF, read by
+  :func:`geardyn.open_run`), an ``xarray.Dataset`` or a
+  :class:`~geardyn.dynamics.SimulationResult` in memory (so studies need no file). fs,
+  speed and both gears' teeth come from the run; a ``steady`` run is marked periodic with
+  its period (one revolution of the damaged gear).
 * :func:`read_signal`: a file by its extension — ``.csv``/``.txt`` (a column by name or
   index; fs from ``fs`` or from a ``time`` column), ``.wav`` (``scipy.io.wavfile``; integer
   PCM scaled to ±1 full scale), ``.nc`` (a geardyn run, or any NetCDF variable with fs from
@@ -149,16 +150,28 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     SignalError
         An unknown channel, ``period`` for a run that is not periodic.
     """
-    from geardyn.dynamics.results import SimulationResult
+    from geardyn.dynamics.results import SimulationResult, load_dataset
 
     if channel == HOUSING_CHANNEL:
         from geardyn.signals.transfer import housing_signal
 
-        sig = housing_signal(source, run_sensor(source))
+        data = _as_dataset(source) if isinstance(source, (str, Path)) else source
+        sig = housing_signal(data, run_sensor(data))
+        if isinstance(source, (str, Path)):
+            sig = sig.with_samples(sig.samples, source=str(source))
         return sig.one_period() if period else sig
     if isinstance(source, SimulationResult):
         return _signal_from_result(source, channel, period=period)
-    ds = _as_dataset(source)
+    if isinstance(source, (str, Path)):
+        if _describes_itself(source):  # a self-describing run: geardyn.open_run
+            sig = _signal_from_file(source, channel)
+            return sig.one_period() if period else sig
+        # a run written before runs described themselves: its attributes and stored config
+        ds = load_dataset(source)  # a missing file or not a run: ConfigError
+        src = str(source)
+    else:
+        ds = _as_dataset(source)
+        src = "geardyn run"
     if ds.attrs.get("format") != _RUN_FORMAT:
         raise ConfigError(f"{source!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
     names = _dataset_channels(ds)
@@ -175,8 +188,50 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     sig = Signal(samples=np.asarray(ds[channel].values, dtype=float), fs=float(a["fs_Hz"]),
                  unit=str(ds[channel].attrs.get("units", "")), channel=channel, speed=float(a["speed_rad_per_s"]),
                  n_teeth=(z1, z2), periodic=periodic, period_samples=per if periodic and per <= ds.sizes["time"] else None,
-                 source=str(source) if isinstance(source, (str, Path)) else "geardyn run")
+                 source=src)
     return sig.one_period() if period else sig
+
+
+def _describes_itself(path) -> bool:
+    """Whether a file is a run that records both gears' teeth (attributes only, no data read)."""
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        return False  # load_dataset words the error
+    try:
+        with xr.open_dataset(p, engine="h5netcdf") as ds:
+            return ds.attrs.get("format") == _RUN_FORMAT and "n_teeth_gear" in ds.attrs
+    except Exception:  # not NetCDF: load_dataset words the error
+        return False
+
+
+def _signal_from_file(path, channel: str) -> Signal:
+    """A channel of a run file through :func:`geardyn.open_run` (the self-describing run)."""
+    from geardyn import open_run
+
+    run = open_run(path)
+    if channel not in run.channels:
+        raise SignalError(f"channel {channel!r} does not exist; the run has {', '.join(run.channels)}")
+    ch = run.channels[channel]
+    x = np.array(ch.values, dtype=float)
+    per = _steady_period(x, run.samples_per_mesh, (run.n_teeth_pinion, run.n_teeth_gear)) \
+        if run.solver == "steady" else None
+    return Signal(samples=x, fs=run.fs, unit=ch.units, channel=channel, speed=run.pinion_speed,
+                  n_teeth=(run.n_teeth_pinion, run.n_teeth_gear), periodic=per is not None, period_samples=per,
+                  source=str(path))
+
+
+def _steady_period(x: np.ndarray, samples_per_mesh: int, teeth: tuple[int, int]) -> int | None:
+    """The period of a ``steady`` record, found on the data: the shortest of one mesh cycle,
+    one revolution of either gear or the hunting period after which the record repeats
+    itself exactly (a steady record is its period tiled, bit for bit)."""
+    z1, z2 = teeth
+    for cycles in sorted({1, z1, z2, math.lcm(z1, z2)}):
+        p = samples_per_mesh * cycles
+        if p < x.size and np.array_equal(x[p:], x[:-p]):
+            return p
+    return None
 
 
 def _signal_from_result(result, channel: str, *, period: bool) -> Signal:
@@ -378,7 +433,7 @@ def _read_netcdf(p: Path, channel, tach):
     except Exception as exc:  # h5netcdf/h5py raise several types on foreign files
         raise ConfigError(f"{str(p)!r}: not a NetCDF file xarray can read ({exc})") from None
     if ds.attrs.get("format") == _RUN_FORMAT:
-        sig = signal_from_run(ds, "dte" if channel is None else str(channel))
+        sig = signal_from_run(p, "dte" if channel is None else str(channel))
         meta = {"n_teeth": sig.n_teeth, "speed": sig.speed, "periodic": sig.periodic,
                 "period_samples": sig.period_samples}
         tach_samples = _variable(ds, tach, p)[0] if tach is not None else None

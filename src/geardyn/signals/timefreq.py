@@ -37,11 +37,11 @@ from geardyn.signals.signal import Signal
 __all__ = ["TimeFrequencyMap", "scalogram", "spectrogram"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TimeFrequencyMap:
     """An amplitude map over time and frequency.
 
-    Attributes
+    Parameters
     ----------
     time
         (nt,) centre times of the columns, s from the record's start.

@@ -58,11 +58,11 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SynchronousAverage:
     """The time-synchronous average over the whole revolutions of one shaft.
 
-    Attributes
+    Parameters
     ----------
     samples
         (N,) one revolution, sample j at angle 2π j/N rad, in ``unit``.

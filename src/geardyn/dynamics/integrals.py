@@ -1,0 +1,122 @@
+"""Time averages of a simulated record as integrals of the piecewise solution.
+
+The record's samples can skip table nodes (at 3000 rpm the output takes every second node),
+and the mesh stiffness changes by up to ~50 % inside one table interval, so sample means are
+biased (the sample mean of the mesh force misses T_m/r_b1 by 7.8e-4 there). The exponential
+solvers therefore hand over the states at every integration step and at its points 1/4,
+1/2, 3/4 (substep boundaries); each step lies inside one table interval, where every channel
+is smooth (the kinks of k(t) are at the step ends), and Boole's rule on each step,
+
+    ∫_step g dt = h/90 (7 g₀ + 32 g_¼ + 12 g_½ + 32 g_¾ + 7 g₁) − (2/945)(h/4)⁷ g⁽⁶⁾(ξ),
+
+integrates every channel to O(h⁶) overall with the kinks exactly at panel ends (Simpson's
+rule on the midpoints left 8e-7 of the mean mesh force at 1000 rpm, too close to the 1e-6
+asked). Summing the steps of one period gives the steady state's averages; sums over pieces
+of a record add up.
+
+Reference: Davis, P. J., Rabinowitz, P. (1984). Methods of Numerical Integration, 2nd ed.,
+Academic Press, §2.1 (the closed Newton–Cotes rules and their error terms).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from geardyn.dynamics.model import GearDynamicsModel
+
+__all__ = ["average", "channels", "step_sums"]
+
+
+def channels(model: GearDynamicsModel, angle: np.ndarray, q: np.ndarray, qd: np.ndarray) -> dict:
+    """The written channels from the states at given pinion angles.
+
+    Parameters
+    ----------
+    model
+        The model.
+    angle
+        (n,) pinion angles at which k is read (Ω t, or the simulated angle), rad.
+    q, qd
+        (n, 6) deviation displacements (m, rad) and velocities (m/s, rad/s).
+
+    Returns
+    -------
+    dict
+        ``q``, ``qd``, ``qdd`` (n, 6) in m, rad and their rates; ``dte`` (m),
+        ``mesh_force`` (N), ``mesh_stiffness`` (N/m), (n,).
+    """
+    k = model.mesh_stiffness_at(angle)
+    c = model.mesh_damping_at(k)
+    p = model.mesh_vector
+    dte, dte_dot = q @ p, qd @ p
+    force = k * dte + c * dte_dot
+    # M q̈ = f − C_s q̇ − K_s q − p F   (exact, with the same k(t) the solvers used)
+    acc = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
+           - np.outer(force, p)) / np.diag(model.mass_matrix)
+    return {"q": q, "qd": qd, "qdd": acc, "dte": dte, "mesh_force": force, "mesh_stiffness": k}
+
+
+_AVERAGED = ("q", "qd", "qdd", "dte", "mesh_force")
+
+
+_BOOLE = np.array([7.0, 32.0, 12.0, 32.0, 7.0]) / 90.0
+
+
+def step_sums(model: GearDynamicsModel, speed: float, t0: float, h: float, q: np.ndarray, qd: np.ndarray,
+              q_in: np.ndarray, qd_in: np.ndarray) -> dict:
+    """Integrals of each channel and of its square over consecutive steps (Boole per step).
+
+    Parameters
+    ----------
+    model
+        The model.
+    speed
+        Pinion speed Ω, rad/s.
+    t0
+        Time of the first node, s.
+    h
+        Step, s.
+    q, qd
+        (N + 1, 6) states at the nodes t0 + j h, j = 0..N.
+    q_in, qd_in
+        (N, 3, 6) states at t0 + (j + ¼) h, t0 + (j + ½) h, t0 + (j + ¾) h.
+
+    Returns
+    -------
+    dict
+        ``{channel: (∫ g dt, ∫ g² dt)}`` for ``q``, ``qd``, ``qdd``, ``dte``, ``mesh_force``
+        (units of the channel times s, and squared times s), and ``span_s`` = N h.
+    """
+    n = q_in.shape[0]
+    nodes = channels(model, speed * (t0 + h * np.arange(n + 1)), q, qd)
+    t_in = t0 + h * (np.arange(n)[:, None] + np.array([0.25, 0.5, 0.75])[None, :])
+    inner = channels(model, speed * t_in.reshape(-1), q_in.reshape(-1, 6), qd_in.reshape(-1, 6))
+    w_end = np.full(n + 1, 2.0 * _BOOLE[0])  # a node is the end of one step and the start of the next
+    w_end[0] = w_end[-1] = _BOOLE[0]
+    w_in = np.tile(_BOOLE[1:4], n)
+    out: dict = {"span_s": n * h}
+    for name in _AVERAGED:
+        a, b = nodes[name], inner[name]
+        out[name] = tuple(h * (np.tensordot(w_end, f(a), axes=1) + np.tensordot(w_in, f(b), axes=1))
+                          for f in (lambda x: x, np.square))
+    return out
+
+
+def average(sums: list[dict]) -> dict:
+    """Means and mean squares from the sums of consecutive pieces of a record.
+
+    Parameters
+    ----------
+    sums
+        Results of :func:`step_sums` for consecutive pieces.
+
+    Returns
+    -------
+    dict
+        ``{channel: (mean, mean_square)}`` and ``span_s``, the length averaged over, s.
+    """
+    span = float(sum(s["span_s"] for s in sums))
+    out: dict = {"span_s": span}
+    for name in _AVERAGED:
+        out[name] = tuple(sum(s[name][i] for s in sums) / span for i in (0, 1))
+    return out
