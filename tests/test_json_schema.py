@@ -50,9 +50,18 @@ def entry_keys(name: str) -> set[str]:
 
 
 def check(obj: dict, command: str, present: set[str] = frozenset()) -> None:
+    """``obj`` has every required key, the optional ones in ``present``, and nothing else; a
+    documented name with ``*`` (fe's per-plane keys) is a pattern that must match a key."""
+    import fnmatch
+
     required, optional = command_keys(command)
+    patterns = {k for k in required | optional if "*" in k}
+    required, optional = required - patterns, optional - patterns
     assert optional >= present
-    assert set(obj) == required | present, (set(obj) ^ (required | present))
+    keys = {k for k in obj if not any(fnmatch.fnmatchcase(k, p) for p in patterns)}
+    assert keys == required | present, (keys ^ (required | present))
+    for p in patterns & _keys(_sections()[f"`geardyn {command} --json`"])[0]:
+        assert any(fnmatch.fnmatchcase(k, p) for k in obj), p
 
 
 SPM = ["--samples-per-mesh", "24"]
@@ -112,15 +121,52 @@ def test_analyze(capsys, tmp_path):
                       "--severity", "10%", "--out", str(run), "--json"])
     out = cli_json(capsys, ["analyze", str(run), str(run), "--json"])
     check(out, "analyze")
-    rec_keys = _keys(DOC.split("`records` entries", 1)[1])[0]
+    rec_keys = entry_keys("records")
     for rec in out["records"]:
         assert set(rec) == rec_keys, set(rec) ^ rec_keys
         assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
 
 
-@pytest.mark.slow  # geardyn paper --quick takes ~40 s
-def test_paper(capsys, tmp_path):
+def test_paper_summary(quick_paper):
+    """The keys of ``geardyn paper --json``: the command's own four, the report's summary and
+    ``warnings`` (from the session's quick report, which tests/test_paper.py builds anyway)."""
+    keys = {"out", "report", "wall_time_s", "files", "warnings"} | set(quick_paper.summary)
+    check(dict.fromkeys(keys), "paper")
+
+
+@pytest.mark.slow  # geardyn paper --quick takes ~40-60 s
+def test_paper(capsys, tmp_path, request):
+    if "slow" not in (request.config.getoption("markexpr") or ""):
+        pytest.skip("the whole command runs with -m slow; test_paper_summary checks its keys by default")
     check(cli_json(capsys, ["paper", "--quick", "--out", str(tmp_path / "paper"), "--json"]), "paper")
+
+
+def test_sweep(capsys, tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[sweep]\nkind = "ishigami"\n[grid]\nx1 = [0.1, 0.2]\nx2 = [0.3]\nx3 = [0.5]\n', encoding="utf-8")
+    check(cli_json(capsys, ["sweep", str(spec), "--executor", "serial", "--json"]), "sweep")
+
+
+def _slow_only(request):
+    if "slow" not in (request.config.getoption("markexpr") or ""):
+        pytest.skip("runs with -m slow")
+
+
+@pytest.mark.slow  # ~15 s on the 2-core machine
+def test_sensitivity(capsys, request):
+    _slow_only(request)
+    check(cli_json(capsys, ["sensitivity", "--preset", "classic-19-48", "--rpm-range", "1000:1000:500",
+                            "--extra-rpm", "", "--severity", "0", "--executor", "serial", "--json"]), "sensitivity")
+
+
+@pytest.mark.slow  # ~15 s with a coarse 2D mesh; needs the fe extra
+def test_fe(capsys, request):
+    _slow_only(request)
+    pytest.importorskip("skfem")
+    from test_fe import _expand_planes  # json.md writes the per-plane keys once as {plane}_...
+
+    check(_expand_planes(cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress",
+                                           "--elements-per-module", "4", "--json"])), "fe")
 
 
 def test_every_command_is_documented():
