@@ -65,3 +65,13 @@ def quick_paper(tmp_path_factory):
     from geardyn.report.paper import build_paper
 
     return build_paper(tmp_path_factory.mktemp("paper") / "paper", quick=True)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``fuzz`` (long hypothesis campaigns) run only when ``-m`` names them."""
+    if "fuzz" in (config.getoption("markexpr") or ""):
+        return
+    skip = pytest.mark.skip(reason="fuzz campaign: run with -m fuzz")
+    for item in items:
+        if "fuzz" in item.keywords:
+            item.add_marker(skip)

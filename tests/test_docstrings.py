@@ -93,8 +93,6 @@ PENDING = frozenset({
     "geardyn.dynamics.results.model_from_dataset",
     "geardyn.dynamics.results.recompute",
     "geardyn.geometry.gear.involute",
-    "geardyn.io.atomic_path",
-    "geardyn.io.check_writable",
     "geardyn.report._figure.new_axes",
     "geardyn.report._figure.new_figure",
     "geardyn.report.plot_dynamics.plot_response",

@@ -108,9 +108,9 @@ def run(args) -> int:
     channel = _channel(args.channel)
     fs = _number(args.fs, "Hz", "Hz", "--fs")
     if args.rpm is not None and not _is_plain(args.rpm):
-        from geardyn.cli.simulate_cmd import _speed  # the same rules as simulate --rpm (no bare Hz)
+        from geardyn.units import to_si  # the same rules as simulate --rpm (no bare Hz)
 
-        rpm = _speed(args.rpm) * 30 / math.pi
+        rpm = to_si(args.rpm, "rad/s", name="--rpm") * 30 / math.pi
     else:
         rpm = _number(args.rpm, "", "", "--rpm")
     signals, ens = analyze_files(args.files, channel=channel, fs=fs, rpm=rpm, teeth=teeth,

@@ -3,14 +3,18 @@
 Each sub-command lives in its own module of this package and exposes ``register(sub)``,
 which adds its parser and sets ``func``; adding a command means adding it to ``_COMMANDS``.
 Every :class:`~geardyn.errors.GeardynError` and every usage error becomes one line on
-stderr and exit code 2, never a traceback.
+stderr and exit code 2, never a traceback; an unforeseen ``OSError`` (a full disk) too.
+SIGINT and SIGTERM stop the command with exit codes 130 and 143; both unwind through the
+atomic writers of :mod:`geardyn.io`, so no hidden temporary file is left behind.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -29,7 +33,75 @@ class UsageError(GeardynError, ValueError):
     """Bad command-line usage."""
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised like KeyboardInterrupt so that the atomic writers remove their temporaries."""
+
+
+_TERMINATED = [False]  # set by the SIGTERM handler for the running command
+
+
+def _raise_terminated(signum, frame):
+    # First make sure nothing half-written survives, whatever happens to the exception: it
+    # may land in a finalizer (a weakref callback), where Python prints and drops it.
+    from geardyn import io
+
+    io._abandon_writes()
+    _TERMINATED[0] = True
+    raise Terminated()
+
+
+def _unraisable(hook):
+    """An unraisable-exception hook that drops a swallowed Terminated silently."""
+    def quiet(info):
+        if isinstance(info.exc_value, Terminated):
+            return
+        hook(info)
+    return quiet
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """SIGTERM raises :class:`Terminated` in the main thread while a command runs.
+
+    The handler also removes every temporary file of :mod:`geardyn.io` and refuses further
+    renames (``geardyn.io._abandon_writes``), so a SIGTERM that arrives inside a finalizer,
+    where the exception is swallowed, still leaves nothing behind and still ends the command
+    with exit code 143.
+    """
+    from geardyn import io
+
+    _TERMINATED[0] = False
+    io._resume_writes()
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread (main() called from a worker): leave it alone
+        yield
+        return
+    hook = sys.unraisablehook
+    sys.unraisablehook = _unraisable(hook)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        sys.unraisablehook = hook
+        io._resume_writes()  # the library outside a command writes as usual
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    """Wraps help at spaces only: a long example ("tooth=0,height=4mm,...") is never split mid-word."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+
+        text = self._whitespace_matcher.sub(" ", text).strip()
+        return textwrap.wrap(text, width, break_long_words=False, break_on_hyphens=False)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # one line, exit code 2, as for every other bad input
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
@@ -61,22 +133,39 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "func", None) is None:
             parser.print_help(sys.stderr)
             return 2
-        with warnings.catch_warnings():
+        with _sigterm_raises(), warnings.catch_warnings():
             warnings.simplefilter("default")  # each distinct warning once
             warnings.showwarning = _show_warning
             common.WARNINGS.clear()
-            return int(args.func(args) or 0)
+            try:
+                code = int(args.func(args) or 0)
+            except GeardynError:
+                if _TERMINATED[0]:  # a swallowed SIGTERM made the final rename fail
+                    raise Terminated() from None
+                raise
+            if _TERMINATED[0]:
+                raise Terminated()
+            return code
     except GeardynError as exc:
         print(f"geardyn: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("geardyn: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("geardyn: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except BrokenPipeError:
         # the reader went away (``geardyn modes | head``): stop quietly, and keep Python from
         # complaining again when it flushes stdout at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except OSError as exc:
+        # the library names its files in ConfigErrors; this is the last net for a file
+        # operation it did not foresee (a full disk, an immutable target): still one line
+        name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"geardyn: error: {name}{exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -9,10 +9,10 @@ from __future__ import annotations
 import math
 import sys
 import time
+from pathlib import Path
 
 from geardyn.cli import common
 from geardyn.errors import ConfigError
-
 
 
 class _SolverChoices:
@@ -29,7 +29,6 @@ class _SolverChoices:
 
     def __iter__(self):
         return iter(self._names())
-
 
 
 def register(sub) -> None:
@@ -59,47 +58,15 @@ def register(sub) -> None:
                    "at the simulated one (nonlinear; scipy solvers only, auto picks scipy-radau)")
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
-    p.add_argument("--out", metavar="FILE", help="write the record as NetCDF (.nc)")
+    p.add_argument("--out", metavar="FILE", action="append", default=None,
+                   help="write the record: .nc (NetCDF with every input, for recompute), .csv (one column "
+                   "per channel, units in the header) or .mat (MATLAB, with a units struct); repeatable")
     p.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg): DTE and mesh force "
                    "over a few mesh periods (a revolution for pitted runs) and the DTE spectrum")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    common.add_model_arguments(p)
     common.add_fault_arguments(p)
     p.set_defaults(func=run)
-
-
-def _quantity(text: str, unit: str, plain_unit: str, name: str) -> float:
-    """A plain number is in ``plain_unit``; a string with a unit goes through pint."""
-    from geardyn.units import to_si
-
-    try:
-        value = float(text)
-    except ValueError:
-        return to_si(text, unit, name=name)
-    return to_si(f"{value!r} {plain_unit}", unit, name=name)
-
-
-def _speed(text: str) -> float:
-    """--rpm: a plain number is rpm; a quantity must carry an angle per time ("157 rad/s").
-
-    pint reads Hz (and 1/s) as 1/s, which ``to("rad/s")`` takes as rad/s: "25 Hz" would run
-    at 25 rad/s = 238.7 rpm, not 25 rev/s. A frequency without an angle is therefore refused.
-    """
-    from geardyn.units import _registry
-
-    try:
-        float(text)
-    except ValueError:
-        try:
-            q = _registry().Quantity(text.strip())
-        except Exception:  # pint raises several unrelated types; to_si below words the error
-            q = None
-        if q is not None and "radian" not in dict(q.to_root_units().unit_items()) \
-                and q.dimensionality == _registry().Quantity("1/s").dimensionality:
-            raise ConfigError(
-                f'--rpm {text!r} is a frequency without an angle (pint would read it as rad/s); '
-                'use "1500 rpm" or "157 rad/s"; "25 Hz" is ambiguous (rev/s or rad/s?)'
-            )
-    return _quantity(text, "rad/s", "rpm", "--rpm")
 
 
 _BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
@@ -147,25 +114,31 @@ def run(args) -> int:
         args.rpm, args.duration = repr(profile.max_speed * 30 / math.pi), repr(profile.duration)
     elif args.rpm is None or args.duration is None:
         raise ConfigError("give --rpm and --duration (or --ramp A:Brpm:T)")
-    speed = _speed(args.rpm)
-    duration = _quantity(args.duration, "s", "s", "--duration")
+    from geardyn.dynamics.results import SAVE_FORMATS
+    from geardyn.units import check_plausible, to_si
+
+    speed = to_si(args.rpm, "rad/s", name="--rpm", default_unit="rpm")
+    duration = to_si(args.duration, "s", name="--duration", default_unit="s")
     if not (speed > 0):
         raise ConfigError(f"--rpm {args.rpm!r} must be > 0")
     if not (duration > 0):
         raise ConfigError(f"--duration {args.duration!r} must be > 0")
-    if args.out is not None:
-        check_writable(args.out)
-        if not args.out.endswith(".nc"):
-            raise ConfigError(f"--out {args.out!r}: the record is written as NetCDF; use a .nc file name")
+    check_plausible("speed", speed, name="--rpm", error=ConfigError)
+    check_plausible("duration", duration, name="--duration", error=ConfigError)
+    for out in args.out or ():
+        check_writable(out)
+        if Path(out).suffix.lower() not in SAVE_FORMATS:
+            raise ConfigError(f"--out {out!r}: write the record as {', '.join(SAVE_FORMATS)} (by the file name)")
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
     from geardyn.dynamics.summary import simulation_summary
     from geardyn.stiffness.mesh import stiffness_from_config
 
-    table = stiffness_from_config(config, faults=faults, samples_per_mesh=args.samples_per_mesh)
-    healthy = stiffness_from_config(config, faults=(), samples_per_mesh=args.samples_per_mesh) if faults else table
-    model = model_from_config(config, stiffness=table)
+    options = dict(samples_per_mesh=args.samples_per_mesh, foundation=args.foundation)
+    table = stiffness_from_config(config, faults=faults, **options)
+    healthy = stiffness_from_config(config, faults=(), **options) if faults else table
+    model = model_from_config(config, stiffness=table, torque=common.torque_from_args(args))
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
     contact = _contact_model(args, config, model, faults)
@@ -188,22 +161,32 @@ def run(args) -> int:
     summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
     if profile is not None:
         summary.update(ramp=args.ramp, profile=profile.description)
-    if args.out is not None:
-        result.save(args.out)
-        summary["out"] = args.out
-    if args.plot is not None:
-        from geardyn.io import atomic_path
-        from geardyn.report.plot_dynamics import plot_simulation
+    outputs = [*(args.out or ()), *([args.plot] if args.plot is not None else [])]
+    if outputs:
+        # all files written to temporaries and renamed together at the end: a failure in any
+        # writer (an unwritable --plot) leaves every existing file as it was
+        from geardyn.io import atomic_paths
 
-        if profile is not None:  # a run-up: its spectrogram over the Campbell diagram
-            from geardyn.report.plot_nonlinear import plot_runup_campbell
+        fig = None
+        if args.plot is not None:
+            if profile is not None:  # a run-up: its spectrogram over the Campbell diagram
+                from geardyn.report.plot_nonlinear import plot_runup_campbell
 
-            fig = plot_runup_campbell(result)
-        else:
-            fig = plot_simulation(result)
-        with atomic_path(args.plot) as tmp:
-            common.save_figure(fig, tmp, args.plot)
-        summary["plot"] = str(args.plot)
+                fig = plot_runup_campbell(result)
+            else:
+                from geardyn.report.plot_dynamics import plot_simulation
+
+                fig = plot_simulation(result)
+        with atomic_paths(*outputs) as tmps:
+            tmp = dict(zip(outputs, tmps))
+            for out in args.out or ():
+                result.save(tmp[out])
+            if fig is not None:
+                common.save_figure(fig, tmp[args.plot], args.plot)
+        if args.out:
+            summary["out"] = list(args.out)
+        if args.plot is not None:
+            summary["plot"] = str(args.plot)
     summary["total_time_s"] = time.perf_counter() - t0
     if args.json:
         common.print_json(summary)
@@ -215,15 +198,22 @@ def run(args) -> int:
           f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
     print(f"  mesh frequency {summary['mesh_frequency_Hz']:.6g} Hz; natural frequencies "
           + ", ".join(f"{f:.0f}" for f in modal.natural_frequencies) + " Hz")
-    print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um (mean {summary['mean_dte_m'] * 1e6:.4g} um); "
+    k = "  mesh stiffness{}: min {:.4g}  mean {:.4g}  max {:.4g} N/m"
+    if faults:
+        print(k.format(" (healthy)", summary["healthy_k_min_N_per_m"], summary["healthy_k_mean_N_per_m"],
+                       summary["healthy_k_max_N_per_m"]))
+    print(k.format(" (damaged)" if faults else "", summary["k_min_N_per_m"], summary["k_mean_N_per_m"],
+                   summary["k_max_N_per_m"]))
+    print(f"  DTE rms {summary['rms_dte_m'] * 1e6:.4g} um, about its mean {summary['rms_ac_dte_m'] * 1e6:.4g} um "
+          f"(mean {summary['mean_dte_m'] * 1e6:.4g} um); "
           f"mesh force max {summary['max_mesh_force_N']:.5g} N, min {summary['min_mesh_force_N']:.5g} N")
-    print(f"  pinion lateral acceleration rms {summary['rms_acc_y1_m_per_s2']:.4g} m/s^2")
+    print(f"  pinion lateral acceleration rms about its mean {summary['rms_ac_acc_y1_m_per_s2']:.4g} m/s^2")
     if "backlash_m" in summary:
         print(f"  backlash {summary['backlash_m'] * 1e6:.4g} um: {summary['impact_regime']}, contact lost "
               f"{summary['contact_loss_fraction'] * 100:.3g} % of the time, {summary['impacts_per_rev']:.4g} "
               f"impacts/rev; static TE rms {summary['rms_static_te_m'] * 1e6:.4g} um")
-    if args.out is not None:
-        print(f"  wrote {args.out}")
+    for out in args.out or ():
+        print(f"  wrote {out}")
     if args.plot is not None:
         print(f"  wrote {args.plot}")
     return 0

@@ -48,6 +48,7 @@ import numpy as np
 from geardyn.checks import check_number
 from geardyn.errors import ConfigError, GeardynError, ParameterError
 from geardyn.schema import Key, parse_table
+from geardyn.units import check_plausible
 
 __all__ = [
     "DOF_NAMES",
@@ -120,7 +121,8 @@ class DynamicsParameters:
     ------
     ParameterError
         A non-finite or non-positive mass, inertia or stiffness, a negative damping, a
-        non-finite or negative torque, or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
+        non-finite or negative torque, any value outside its plausible range
+        (:data:`geardyn.units.PLAUSIBLE_RANGES`), or both or neither of ``mesh_damping`` / ``mesh_damping_ratio``.
     """
 
     pinion_mass: float
@@ -161,6 +163,10 @@ class DynamicsParameters:
                 f"input_torque={t!r} N m must be >= 0: a reverse (negative) torque loads the coast flanks, "
                 "which this drive-flank model does not describe"
             )
+        for name in _FIELD_KINDS:
+            value = getattr(self, name)
+            if value is not None:
+                check_plausible(_FIELD_KINDS[name], value, name=name)
         if (self.mesh_damping is None) == (self.mesh_damping_ratio is None):
             raise ParameterError(
                 "give exactly one of mesh_damping (N s/m) and mesh_damping_ratio; got "
@@ -173,6 +179,18 @@ class DynamicsParameters:
         if not isinstance(self.mesh_damping_proportional, bool):
             raise ParameterError(f"mesh_damping_proportional={self.mesh_damping_proportional!r} must be true or false")
 
+
+# field -> its plausible range (geardyn.units.PLAUSIBLE_RANGES); a mass of 1e-30 kg or 1e300 kg
+# makes the eigen-analysis fail, long before it is physical
+_FIELD_KINDS = {
+    "pinion_mass": "mass", "gear_mass": "mass",
+    "pinion_inertia": "inertia", "gear_inertia": "inertia", "motor_inertia": "inertia", "load_inertia": "inertia",
+    "pinion_bearing_stiffness": "bearing_stiffness", "gear_bearing_stiffness": "bearing_stiffness",
+    "pinion_bearing_damping": "bearing_damping", "gear_bearing_damping": "bearing_damping",
+    "input_coupling_stiffness": "coupling_stiffness", "output_coupling_stiffness": "coupling_stiffness",
+    "input_coupling_damping": "coupling_damping", "output_coupling_damping": "coupling_damping",
+    "input_torque": "torque", "mesh_damping": "mesh_damping", "mesh_damping_ratio": "mesh_damping_ratio",
+}
 
 # the [dynamics] table: TOML key -> kind and SI unit (geardyn.schema)
 SCHEMA: dict[str, Key] = {
@@ -229,14 +247,16 @@ def from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> Dynami
     ParameterError
         Values out of range (see :class:`DynamicsParameters`).
     """
+    # "dynamics" -> "[dynamics]"; a caller's "file.toml [dynamics]" is used as it is
+    label = where if where.endswith("]") else f"[{where}]"
     if not isinstance(table, Mapping) or not table:
-        raise ConfigError(f"[{where}] table is missing or empty; it needs the 6-DOF model's parameters")
-    kwargs = parse_table(table, SCHEMA, where=f"[{where}]", required=_REQUIRED, shorthands=_SHORTHANDS)
+        raise ConfigError(f"{label} table is missing or empty; it needs the 6-DOF model's parameters")
+    kwargs = parse_table(table, SCHEMA, where=label, required=_REQUIRED, shorthands=_SHORTHANDS)
     kwargs.pop("backlash", None)  # total play along the line of action: the backlash model's input
     try:
         return DynamicsParameters(**kwargs)
     except GeardynError as exc:
-        raise type(exc)(f"[{where}] {exc}") from None
+        raise type(exc)(f"{label} {exc}") from None
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,7 +18,7 @@ import numpy as np
 
 from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
-from geardyn.errors import ConfigError
+from geardyn.errors import ConfigError, GeardynError
 
 __all__ = ["SimulationResult", "load_dataset", "model_from_dataset", "recompute"]
 
@@ -57,6 +57,11 @@ class SimulationResult:
         (:func:`geardyn.dynamics.integrals.average`: ``{channel: (mean, mean_square)}``;
         one period for a steady state, the record for a march); empty when the solver gives
         no node states (the scipy references), then :meth:`summary` uses the samples.
+
+    Raises
+    ------
+    ConfigError
+        From :meth:`save`: an unknown file suffix or a target that cannot be written.
     """
 
     time: np.ndarray = field(repr=False)
@@ -113,8 +118,9 @@ class SimulationResult:
         Returns
         -------
         dict
-            ``rms_dte_m`` (mean included), ``mean_dte_m``, ``mean_mesh_force_N``,
-            ``rms_acc_y1_m_per_s2`` (mean removed), ``max_mesh_force_N``,
+            ``rms_dte_m`` (mean included), ``rms_ac_dte_m`` (mean removed), ``mean_dte_m``,
+            ``mean_mesh_force_N``, ``rms_acc_y1_m_per_s2`` (mean included),
+            ``rms_ac_acc_y1_m_per_s2`` (mean removed), ``max_mesh_force_N``,
             ``min_mesh_force_N`` (over the samples), ``mesh_frequency_Hz``, ``fs_Hz``,
             ``n_samples``, ``solver``, ``wall_time_s``.
         """
@@ -132,10 +138,13 @@ class SimulationResult:
             "mesh_frequency_Hz": self.sampling.mesh_frequency,
             "fs_Hz": self.sampling.fs,
             "n_samples": int(self.time.size),
+            # rms_* includes the mean; rms_ac_* is the RMS about the mean (docs/json.md)
             "rms_dte_m": float(np.sqrt(ms_dte)),
+            "rms_ac_dte_m": float(np.sqrt(max(ms_dte - mean_dte**2, 0.0))),
             "mean_dte_m": float(mean_dte),
             "mean_mesh_force_N": float(mean_force),
-            "rms_acc_y1_m_per_s2": float(np.sqrt(max(ms_a - mean_a**2, 0.0))),
+            "rms_acc_y1_m_per_s2": float(np.sqrt(ms_a)),
+            "rms_ac_acc_y1_m_per_s2": float(np.sqrt(max(ms_a - mean_a**2, 0.0))),
             "max_mesh_force_N": float(np.max(self.mesh_force)),
             "min_mesh_force_N": float(np.min(self.mesh_force)),
             "solver": self.solver,
@@ -226,25 +235,84 @@ class SimulationResult:
                        samples_per_gear_rev=s.samples_per_mesh * int(z2))
         return out
 
+    def channels(self) -> dict[str, tuple[np.ndarray, str]]:
+        """Every recorded channel by name, with its unit: ``{"time": (t, "s"), "dte": (δ, "m"), ...}``."""
+        out: dict[str, tuple[np.ndarray, str]] = {"time": (self.time, "s")}
+        for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
+            out[name] = (self.displacement[:, i], unit)
+            out[f"{name}_dot"] = (self.velocity[:, i], f"{unit}/s")
+            out[f"{name}_ddot"] = (self.acceleration[:, i], f"{unit}/s^2")
+        out["dte"] = (self.dte, "m")
+        out["mesh_force"] = (self.mesh_force, "N")
+        out["mesh_stiffness"] = (self.mesh_stiffness, "N/m")
+        return out
+
     def save(self, path: str | Path) -> Path:
-        """Write a NetCDF file (engine h5netcdf), atomically: never a half-written file."""
+        """Write the record, atomically (never a half-written file), in the format of its suffix.
+
+        Parameters
+        ----------
+        path
+            ``.nc``: NetCDF (engine h5netcdf) with every input, readable by
+            :func:`load_dataset` and :func:`recompute`; ``.csv``: one column per channel
+            (:meth:`channels`), the unit in each header name (``dte_m``, ``mesh_force_N``,
+            ``theta1_dot_rad_per_s``); ``.mat``: MATLAB (``scipy.io.savemat``), one variable
+            per channel plus ``units`` (a struct of unit strings) and ``summary`` (the
+            figures of :meth:`summary`).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown suffix, or a target that cannot be written.
+        """
         from geardyn.io import atomic_path
 
-        ds = self.to_dataset()
-        with atomic_path(path) as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
+        suffix = Path(path).suffix.lower()
+        if suffix not in SAVE_FORMATS:
+            raise ConfigError(f"cannot write {str(path)!r}: use one of {', '.join(SAVE_FORMATS)} for a record")
+        if suffix == ".nc":
+            ds = self.to_dataset()
+            with atomic_path(path) as tmp:
+                ds.to_netcdf(tmp, engine="h5netcdf")
+        elif suffix == ".csv":
+            channels = self.channels()
+            header = ",".join(f"{name}_{_unit_label(unit)}" for name, (_, unit) in channels.items())
+            data = np.column_stack([v for v, _ in channels.values()])
+            with atomic_path(path) as tmp:
+                np.savetxt(tmp, data, delimiter=",", header=header, comments="", fmt="%.17g")
+        else:
+            import scipy.io
+
+            channels = self.channels()
+            summary = {k: ("" if v is None else v) for k, v in self.summary().items()}
+            variables = {name: v for name, (v, _) in channels.items()}
+            variables["units"] = {name: unit for name, (_, unit) in channels.items()}
+            variables["summary"] = summary
+            with atomic_path(path) as tmp:
+                scipy.io.savemat(tmp, variables, do_compression=True, oned_as="column")
         return Path(path)
+
+
+# suffixes SimulationResult.save writes
+SAVE_FORMATS = (".nc", ".csv", ".mat")
+
+
+def _unit_label(unit: str) -> str:
+    """A unit as a name suffix: "rad/s^2" -> "rad_per_s2", "N/m" -> "N_per_m"."""
+    return unit.replace("/", "_per_").replace("^", "")
 
 
 def load_dataset(path: str | Path):
     """Open a result file written by :meth:`SimulationResult.save` (loaded into memory)."""
-    import xarray as xr
+    from geardyn.io import open_netcdf
 
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"result file {str(p)!r} does not exist")
-    with xr.open_dataset(p, engine="h5netcdf") as ds:
-        ds.load()
+    ds = open_netcdf(p, what="result file")
     if ds.attrs.get("format") != _FORMAT:
         raise ConfigError(f"{str(p)!r} is not a geardyn dynamics result (format {ds.attrs.get('format')!r})")
     return ds
@@ -275,5 +343,12 @@ def recompute(source) -> SimulationResult:
     from geardyn.dynamics.simulate import simulate
 
     ds = load_dataset(source) if isinstance(source, (str, Path)) else source
-    options = json.loads(ds.attrs["options_json"])
-    return simulate(model_from_dataset(ds), **options)
+    try:
+        options = json.loads(ds.attrs["options_json"])
+        model = model_from_dataset(ds)
+    except (KeyError, TypeError, ValueError) as exc:  # a damaged or hand-edited file
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"{source if isinstance(source, (str, Path)) else 'dataset'}: "
+                          f"not a complete geardyn result ({type(exc).__name__}: {exc})") from None
+    return simulate(model, **options)

@@ -20,6 +20,7 @@ import numpy as np
 
 from geardyn.checks import check_number
 from geardyn.errors import GeometryError
+from geardyn.units import check_plausible
 
 __all__ = ["SpurGear", "involute"]
 
@@ -68,7 +69,8 @@ class SpurGear:
     Raises
     ------
     GeometryError
-        For non-finite or out-of-range inputs, an undercut tooth, a pointed tip, or a bore
+        For non-finite or out-of-range inputs (module, face width, bore radius and Young's
+        modulus outside :data:`geardyn.units.PLAUSIBLE_RANGES`), an undercut tooth, a pointed tip, or a bore
         that does not fit inside the root circle.
     """
 
@@ -99,6 +101,8 @@ class SpurGear:
         _require_positive("dedendum_coefficient", self.dedendum_coefficient)
         _require_finite("profile_shift", self.profile_shift)
         _require_positive("youngs_modulus", self.youngs_modulus)
+        for kind in ("module", "face_width", "youngs_modulus"):
+            check_plausible(kind, getattr(self, kind), name=kind, error=GeometryError)
         _require_finite("poisson_ratio", self.poisson_ratio)
         if not 0.0 < self.poisson_ratio < 0.5:
             raise GeometryError(f"poisson_ratio={self.poisson_ratio!r} must lie in (0, 0.5)")
@@ -109,15 +113,18 @@ class SpurGear:
             )
         if self.bore_radius is not None:
             _require_positive("bore_radius", self.bore_radius)
+            check_plausible("bore_radius", self.bore_radius, name="bore_radius", error=GeometryError)
             if self.bore_radius >= self.root_radius:
                 raise GeometryError(
                     f"bore_radius={self.bore_radius:.6g} m must be < root radius {self.root_radius:.6g} m"
                 )
         if self.profile_shift < self.min_profile_shift - 1e-12:
+            z_min = math.ceil(2 * (self.addendum_coefficient - self.profile_shift) / math.sin(self.pressure_angle) ** 2 - 1e-9)
             raise GeometryError(
-                f"tooth is undercut: profile_shift={self.profile_shift:.6g} is below the limit "
-                f"{self.min_profile_shift:.6g} for n_teeth={self.n_teeth} "
-                f"(h_a* - z sin^2(alpha0)/2)"
+                f"tooth is undercut: {self.n_teeth} teeth at {math.degrees(self.pressure_angle):.6g} deg with "
+                f"profile_shift={self.profile_shift:.6g} is below the limit {self.min_profile_shift:.6g} "
+                f"(h_a* - z sin^2(alpha0)/2); set profile_shift >= {math.ceil(self.min_profile_shift * 1e3) / 1e3:.3f} "
+                f", or use at least {z_min} teeth"
             )
         if self.tip_thickness <= 0:
             raise GeometryError(

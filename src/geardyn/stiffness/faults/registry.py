@@ -29,7 +29,6 @@ builder; nothing else changes.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -37,6 +36,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 from geardyn.errors import ConfigError, GeardynError, PitGeometryError
 from geardyn.geometry import GearPair
 from geardyn.schema import Key, parse_table
+from geardyn.units import PLAUSIBLE_RANGES, check_plausible
 
 __all__ = [
     "FAULT_CLASSES",
@@ -299,13 +299,10 @@ def fault_sources_from_file(path: str | Path, pair: GearPair) -> tuple[FaultSour
     PitGeometryError
         A fault that does not fit.
     """
+    from geardyn.io import load_toml, read_text
+
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"--pits {str(p)!r}: file does not exist")
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"--pits {str(p)!r}: not valid TOML ({exc})") from None
+    raw = load_toml(read_text(p, what="--pits file"), source=f"--pits {str(p)!r}")
     out = fault_sources_from_document(raw, pair, source=p.name)
     if not out:
         raise ConfigError(f"--pits {str(p)!r}: no [[pits]] tables")
@@ -468,6 +465,11 @@ def _build_pits(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]:
     gear = values.get("gear", "pinion")
     tooth = values.get("tooth", 0)
     radius, depth = values["radius"], values["depth"]
+    # plausible sizes at the boundary (the Pit dataclass itself allows limit studies)
+    check_plausible("pit_size", radius, name=f"{where}: radius", error=PitGeometryError)
+    if depth > 0:  # any shallow depth down to 0 is a valid pit
+        check_plausible("pit_size", max(depth, PLAUSIBLE_RANGES["pit_size"][0]), name=f"{where}: depth",
+                        error=PitGeometryError)
     position = given[0]
     value = values[position]
     params = {"gear": gear, "tooth": tooth}
