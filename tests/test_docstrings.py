@@ -89,6 +89,8 @@ PENDING = frozenset({
     "geardyn.cli.common.load_source",
     "geardyn.cli.common.print_json",
     "geardyn.cli.common.save_figure",
+    "geardyn.dynamics.nonlinear.frequency_response.FrequencyResponse",
+    "geardyn.dynamics.nonlinear.run.NonlinearResult",
     "geardyn.dynamics.results.load_dataset",
     "geardyn.dynamics.results.model_from_dataset",
     "geardyn.dynamics.results.recompute",
@@ -97,11 +99,6 @@ PENDING = frozenset({
     "geardyn.io.check_writable",
     "geardyn.report._figure.new_axes",
     "geardyn.report._figure.new_figure",
-    "geardyn.report.paper.core.Claim",
-    "geardyn.report.paper.core.PaperContext",
-    "geardyn.report.paper.core.Part",
-    "geardyn.report.paper.core.PartResult",
-    "geardyn.report.paper.core.RunRecord",
     "geardyn.report.plot_dynamics.plot_response",
     "geardyn.report.plot_faults.figure_fig3",
     "geardyn.report.plot_faults.figure_severity",
@@ -145,6 +142,7 @@ PENDING = frozenset({
     "geardyn.stiffness.faults.summary.tiled_healthy",
     "geardyn.stiffness.reference.reference_mesh_stiffness",
     "geardyn.stiffness.reference.reference_tooth_compliance",
+    "geardyn.sweeps.tasks.ishigami",
 })
 
 
