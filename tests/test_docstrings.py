@@ -89,8 +89,6 @@ PENDING = frozenset({
     "geardyn.cli.common.load_source",
     "geardyn.cli.common.print_json",
     "geardyn.cli.common.save_figure",
-    "geardyn.dynamics.nonlinear.frequency_response.FrequencyResponse",
-    "geardyn.dynamics.nonlinear.run.NonlinearResult",
     "geardyn.dynamics.results.load_dataset",
     "geardyn.dynamics.results.model_from_dataset",
     "geardyn.dynamics.results.recompute",
