@@ -61,7 +61,7 @@ def test_power_towers_refused_at_once(capsys, argv):
 
 def test_power_tower_in_config_refused(capsys, tmp_path):
     path = config(tmp_path, replaced("module", '"9**9**9 mm"'))
-    refused(capsys, ["stiffness", "--config", path], "[pinion] module", "not evaluated")
+    refused(capsys, ["stiffness", "--config", path], "[pinion]", "module=", "not evaluated")
 
 
 def test_rk45_cost_bound_refuses_stiff_set_at_once(capsys):
@@ -217,7 +217,7 @@ def test_special_paths_named_as_what_they_are(capsys, argv, needle):
 @pytest.mark.parametrize("value", ['"3,2 mm"', '"mm"', '"\N{TOOTH} mm"'])
 def test_misreadable_face_widths_refused(capsys, tmp_path, value):
     path = config(tmp_path, replaced("face_width", value))
-    refused(capsys, ["stiffness", "--config", path], "[pinion] face_width", "not a quantity")
+    refused(capsys, ["stiffness", "--config", path], "[pinion]", "face_width=", "not a quantity")
 
 
 @pytest.mark.parametrize("value, bound", [('"3.2 Mm"', "above the plausible maximum 2000 mm"),
