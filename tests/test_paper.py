@@ -257,6 +257,22 @@ def test_response_part(quick_paper):
     assert checks and checks[0]["passed"] == "pass"
 
 
+@pytest.mark.skipif(not module_available("geardyn.sensitivity"), reason="geardyn.sensitivity is not in this version")
+def test_sensitivity_part(quick_paper):
+    res = quick_paper.parts["sensitivity"]
+    assert [f.number for f in res.figures] == ["7", "8", "9", "10", "11", "12"]
+    s = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))["sensitivity"]
+    assert s["rpm"] == pytest.approx(quick_paper.summary["settings"]["sweep_rpm"])
+    assert set(s["rankings"]) == {"healthy", "25%", "50%"}
+    # the verdict on "pit parameters flat for a healthy gear" follows from the written S values
+    healthy = s["central"]["healthy"]
+    pits_zero = all(v == 0.0 for p in ("pit_depth", "pit_radius", "pit_roll") for v in healthy[p])
+    verdict = {c.key: c.verdict for c in res.claims}
+    assert verdict["fig7a_pits_flat"] == judge(pits_zero)
+    ranking = s["rankings"]["25%"][f"{s['rpm'][0]:g}"]
+    assert verdict["fig9a_eps_low_speed"] == judge(ranking[0] == "contact_ratio")
+
+
 def test_cli_and_library_executors_agree():
     from geardyn.cli import paper_cmd
 
