@@ -136,7 +136,6 @@ PENDING = frozenset({
     "geardyn.stiffness.faults.summary.tiled_healthy",
     "geardyn.stiffness.reference.reference_mesh_stiffness",
     "geardyn.stiffness.reference.reference_tooth_compliance",
-    "geardyn.sweeps.tasks.ishigami",
 })
 
 
