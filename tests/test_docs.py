@@ -32,3 +32,15 @@ def test_output_comparison_can_fail():
     for printed in ("k 4.15e+08 N/m, 19 teeth", "k 4.12e+08 N/m, 18 teeth", "k 4.12e+08 N/mm, 19 teeth", ""):
         with pytest.raises(AssertionError):
             compare_output(printed, "k 4.13e+08 N/m, 19 teeth", "must fail")
+
+
+def test_no_pointers_outside_the_repository():
+    """Docs and docstrings cite papers and standards, never files outside the repository."""
+    import re
+
+    root = DOCS.parent
+    files = [root / "README.md", *DOCS.glob("*.md"), *(root / "src").rglob("*.py"), *(root / "src").rglob("*.toml")]
+    pattern = re.compile(r"shared/|physics\.md|seed-errata|DESIGN\.md|STYLE\.md")
+    hits = [f"{p.relative_to(root)}:{i + 1}" for p in files
+            for i, line in enumerate(p.read_text(encoding="utf-8").splitlines()) if pattern.search(line)]
+    assert hits == []

@@ -1,4 +1,6 @@
-"""Gear condition indicators (physics.md §7), each a plain function of arrays.
+"""Gear condition indicators (Zakrajsek, Townsend & Decker 1993, NASA TM-105950; Zakrajsek,
+Handschuh & Decker 1994, NASA TM-106553; Lebold, McClintic, Campbell, Byington & Maynard
+2000, Proc. 54th MFPT, 623–634), each a plain function of arrays.
 
 Notation: x a record, t its TSA (one revolution), d the difference, r the residual and y_r
 the regular signal (:mod:`geardyn.signals.tsa`), e the mesh-band envelope, N the number of

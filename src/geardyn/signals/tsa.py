@@ -1,6 +1,6 @@
 """Time-synchronous averaging and the regular, difference and residual signals.
 
-**TSA** (physics.md §7): x̄(θ) = (1/N_r) Σ_{n<N_r} x(θ + 2πn) over the N_r whole revolutions
+**TSA** (McFadden 1987; Braun 1975): x̄(θ) = (1/N_r) Σ_{n<N_r} x(θ + 2πn) over the N_r whole revolutions
 of one shaft, on samples uniform in that shaft's angle: the record itself when the samples
 per revolution are an integer and the speed constant (exact), else the record resampled in
 angle (:func:`geardyn.signals.orders.angle_domain`, from the tachometer when there is one).
@@ -20,7 +20,8 @@ with z the teeth of the averaged shaft (the mesh order) and H_s = ``shaft_harmon
 * difference d = TSA − mean − y_r: DC, shaft orders 1..H_s, the mesh harmonics and their
   first-order sidebands removed (FM4, M6A, M8A).
 * residual r = TSA with DC, shaft orders 1..H_s and the mesh harmonics removed, first-order
-  sidebands kept (NA4). Shaft orders are removed in r (implementations differ; physics.md §7).
+  sidebands kept (NA4). Shaft orders are removed in r (implementations differ; Zakrajsek, Townsend
+  & Decker 1993; Lebold et al. 2000).
 
 Hence TSA = mean + y_r + d exactly, and r = d + (first-order sidebands not in {1..H_s}).
 

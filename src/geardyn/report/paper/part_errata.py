@@ -1,4 +1,4 @@
-"""The seed's errata (shared/reference/seed-errata.md, docs/errata.md), each with evidence
+"""The seed's errata (docs/errata.md), each with evidence
 computed in this run where a number can show it, and the code and test that carry it."""
 
 from __future__ import annotations
