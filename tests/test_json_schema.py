@@ -120,7 +120,7 @@ def test_analyze(capsys, tmp_path):
                       "--severity", "10%", "--out", str(run), "--json"])
     out = cli_json(capsys, ["analyze", str(run), str(run), "--json"])
     check(out, "analyze")
-    rec_keys = _keys(DOC.split("`records` entries", 1)[1])[0]
+    rec_keys = entry_keys("records")
     for rec in out["records"]:
         assert set(rec) == rec_keys, set(rec) ^ rec_keys
         assert all(set(e) == entry_keys("sidebands") for e in rec["sidebands"])
@@ -162,8 +162,10 @@ def test_sensitivity(capsys, request):
 def test_fe(capsys, request):
     _slow_only(request)
     pytest.importorskip("skfem")
-    check(cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress", "--elements-per-module", "4",
-                            "--json"]), "fe")
+    from test_fe import _expand_planes  # json.md writes the per-plane keys once as {plane}_...
+
+    check(_expand_planes(cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress",
+                                           "--elements-per-module", "4", "--json"])), "fe")
 
 
 def test_every_command_is_documented():

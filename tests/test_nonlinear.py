@@ -255,10 +255,11 @@ def test_ks_orbit_matches_the_scalar_oscillator(ks):
         return [y[1], (f_m - k * g - damp) / m_e]
 
     period = model.stiffness_period / speed
-    t_eval = np.linspace(0, 30 * period, 30 * 400 + 1)
+    # from the orbit's own start only the models' small mismatch settles (|mu| 0.82 per period)
+    t_eval = np.linspace(0, 20 * period, 20 * 400 + 1)
     sol = solve_ivp(rhs, (0, t_eval[-1]), [d0, dd0], method="DOP853", rtol=1e-10, atol=1e-16,
-                    t_eval=t_eval, max_step=period / 400)
-    last = sol.y[0][-401:]  # the last period, after 29 periods of settling
+                    t_eval=t_eval, max_step=period / 200)
+    last = sol.y[0][-401:]  # the last period, after 19 periods of settling
     assert 0.5 * np.ptp(last) == pytest.approx(r.dte_amplitude_m, rel=5e-3)
     assert np.min(last) == pytest.approx(r.dte_min_m, abs=5e-3 * np.ptp(last))
 
@@ -381,3 +382,19 @@ def test_runup_orders_recovered_by_order_tracking(classic, tmp_path):
     # the harmonic stands clear of the orders between the mesh harmonics
     between = (order > 25) & (order < 33)
     assert np.max(amp[near]) > 5 * np.max(amp[between])
+
+
+def test_pitted_model_has_healthy_coast_flanks():
+    """Pits are on the drive flanks: the coast table of a pitted model is the reflected healthy
+    table (tiled over the revolution), not the pitted one."""
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    cfg = load_preset("classic-19-48")
+    faults = severity_layout(cfg.pair, "30%")
+    pitted = model_from_config(cfg, faults=faults, samples_per_mesh=50)
+    healthy = model_from_config(cfg, faults=(), samples_per_mesh=50)
+    contact = ContactModel.from_config(cfg, pitted, backlash=10e-6, faults=faults)
+    assert pitted.n_mesh_cycles > 1 and np.any(pitted.stiffness < np.tile(healthy.stiffness, pitted.n_mesh_cycles))
+    expect = coast_stiffness(np.tile(healthy.stiffness, pitted.n_mesh_cycles), pitted.stiffness_period,
+                             coast_shift(cfg.pair))
+    np.testing.assert_array_equal(contact.coast_table, expect)
