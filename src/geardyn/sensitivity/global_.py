@@ -90,7 +90,7 @@ def ishigami_problem() -> dict[str, Any]:
     return {"names": ["x1", "x2", "x3"], "bounds": [[-math.pi, math.pi]] * 3, "fixed": {}}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GlobalSensitivity:
     """Indices of a global study.
 

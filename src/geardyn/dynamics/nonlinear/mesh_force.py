@@ -186,7 +186,7 @@ def mesh_force(delta, delta_dot, k_drive, k_coast, c, backlash: float) -> np.nda
     return np.where(state == DRIVE, drive, np.where(state == COAST, coast, 0.0))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ContactModel:
     """The 6-DOF model with backlash: the linear model plus the contact law.
 

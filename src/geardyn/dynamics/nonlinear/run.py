@@ -26,7 +26,7 @@ __all__ = ["NonlinearResult", "contact_summary", "simulate_backlash"]
 SOLVERS = ("piecewise", "scipy-events")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class NonlinearResult(SimulationResult):
     """A record of the backlash model (see :class:`~geardyn.dynamics.results.SimulationResult`).
 

@@ -51,7 +51,7 @@ def state_of(system: PiecewiseSystem, x: np.ndarray) -> int:
     return initial_contact_state(float(pr @ x[:5]), float(w0 * pr @ x[5:10]), system.contact.backlash)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PeriodicSearch:
     """The outcome of :func:`find_periodic` at one speed.
 

@@ -22,7 +22,7 @@ from geardyn.errors import ConfigError, ParameterError
 __all__ = ["SpeedProfile", "parse_ramp"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SpeedProfile:
     """Pinion speed over time, piecewise linear.
 

@@ -49,7 +49,7 @@ def combine_pairs(k_pair_local: np.ndarray, samples_per_mesh: int) -> np.ndarray
     return padded.reshape(n_pairs, spm).sum(axis=0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FEMeshComparison:
     """FE, PEM and ISO 6336-1 mesh stiffness of one pair over a mesh period.
 

@@ -40,7 +40,7 @@ from geardyn.validation.fe.tooth2d import DEFAULT_LINE_LOAD, contact_point
 __all__ = ["PittedToothFE", "pitted_tooth_compliance", "pitted_tooth_pair"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PittedToothFE:
     """3D FE compliance of one tooth at contact roll angles ξ.
 

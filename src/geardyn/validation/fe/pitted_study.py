@@ -64,7 +64,7 @@ def seed_pit_cases(pair: GearPair, *, include=("row", "25%", "50%", "depth", "wi
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PittedComparison:
     """FE vs PEM for one pit layout on pinion tooth 0.
 

@@ -200,7 +200,7 @@ def sector_mesh(
         return mesh_from_gmsh(gmsh, 2)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ToothFECompliance:
     """FE compliance of one tooth at a set of contact positions.
 
