@@ -160,6 +160,16 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
     params
         ``x1``, ``x2``, ``x3`` and optionally ``a`` (default 7) and ``b`` (default 0.1).
 
+    Returns
+    -------
+    dict
+        ``{"y": f}``.
+
+    Raises
+    ------
+    ValueError
+        A non-finite result.
+
     References
     ----------
     Ishigami, T., Homma, T. (1990). An importance quantification technique in uncertainty
