@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel
 from geardyn.dynamics.sampling import Sampling
 from geardyn.dynamics.solvers._system import initial_state
-from geardyn.dynamics.solvers.reference import N_CHUNKS
+from geardyn.dynamics.solvers.reference import N_CHUNKS, state_scale
 from geardyn.errors import ParameterError, SolverError
 
 __all__ = ["initial_contact_state", "solve_events"]
@@ -95,16 +95,12 @@ def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DO
         raise ParameterError(f"rtol={rtol!r} must lie in (0, 1)")
     model = contact.model
     backlash = contact.backlash
-    modal = model.modal
     m_inv = 1.0 / np.diag(model.mass_matrix)
     ks, cs, p, f = model.structural_stiffness, model.structural_damping, model.mesh_vector, model.forcing
     speed = sampling.speed
     q0, qd0 = initial_state(model, initial)
     # the same tolerance scale as solve_scipy, so that the linear limit repeats its arithmetic
-    scale_q = np.maximum(np.abs(model.static_deflection()), np.abs(q0))
-    scale_q = np.maximum(scale_q, max(1e-3 * scale_q.max(), 1e-9 if scale_q.max() == 0 else 0.0))
-    w_max = 2 * math.pi * float(modal.natural_frequencies[-1])
-    atol_v = rtol * np.concatenate([scale_q, w_max * scale_q]) if atol is None else np.full(12, float(atol))
+    atol_v = rtol * state_scale(model, q0) if atol is None else np.full(12, float(atol))
     time = np.arange(sampling.n_samples) / sampling.fs
     t_end = time[-1] if time.size > 1 else sampling.dt
     c_bar, k_bar = model.mean_mesh_damping, model.mean_stiffness

@@ -20,7 +20,7 @@ from geardyn.dynamics.solvers.registry import register_solver
 from geardyn.dynamics.solvers._system import initial_state
 from geardyn.errors import ParameterError, SolverError
 
-__all__ = ["estimate_explicit_steps", "reference_states", "solve_scipy"]
+__all__ = ["estimate_explicit_steps", "reference_states", "solve_scipy", "state_scale"]
 
 # Dormand–Prince 5(4) is stable for h|λ| up to about 3.3 along the negative real axis and
 # about 3.0-3.4 in the directions of lightly damped modes (Hairer, Nørsett & Wanner, Solving
@@ -65,6 +65,31 @@ def estimate_explicit_steps(model: GearDynamicsModel, duration: float, speed: fl
         steps = max(steps, duration * abs(speed) / spacing)
     return steps
 
+
+
+def state_scale(model: GearDynamicsModel, q0: np.ndarray) -> np.ndarray:
+    """Per-component scale of the 12-state [q, q̇] for absolute tolerances.
+
+    The static deflection (or the initial state, if larger) for the displacements, floored at
+    1e-3 of its largest entry (1 nm / 1 nrad when unloaded and at rest), and ω_max times that
+    for the velocities, so that tiny rotations are not drowned by a tolerance meant for metres.
+
+    Parameters
+    ----------
+    model
+        The model (its static deflection and highest natural frequency are used).
+    q0
+        (6,) initial deviation displacements, m and rad.
+
+    Returns
+    -------
+    numpy.ndarray
+        (12,) scales in m, rad, m/s, rad/s.
+    """
+    scale_q = np.maximum(np.abs(model.static_deflection()), np.abs(q0))
+    scale_q = np.maximum(scale_q, max(1e-3 * scale_q.max(), 1e-9 if scale_q.max() == 0 else 0.0))
+    w_max = 2 * math.pi * float(model.modal.natural_frequencies[-1])
+    return np.concatenate([scale_q, w_max * scale_q])
 
 def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "RK45", initial="static",
                 progress: bool = False, rtol: float = 1e-8, atol: float | None = None,
@@ -112,7 +137,6 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     if not (math.isfinite(rtol) and 0 < rtol < 1):
         raise ParameterError(f"rtol={rtol!r} must lie in (0, 1)")
     duration = sampling.duration
-    modal = model.modal
     if method == "RK45":
         stable = estimate_explicit_steps(model, duration)
         need = estimate_explicit_steps(model, duration, sampling.speed)
@@ -129,12 +153,7 @@ def solve_scipy(model: GearDynamicsModel, sampling: Sampling, *, method: str = "
     ks, cs, p, f = model.structural_stiffness, model.structural_damping, model.mesh_vector, model.forcing
     speed = sampling.speed
     q0, qd0 = initial_state(model, initial)
-    scale_q = np.maximum(np.abs(model.static_deflection()), np.abs(q0))
-    # unloaded and at rest: no natural scale, take 1 nm / 1 nrad
-    scale_q = np.maximum(scale_q, max(1e-3 * scale_q.max(), 1e-9 if scale_q.max() == 0 else 0.0))
-    w_max = 2 * math.pi * float(modal.natural_frequencies[-1])
-    scale = np.concatenate([scale_q, w_max * scale_q])
-    atol_v = rtol * scale if atol is None else np.full(12, float(atol))
+    atol_v = rtol * state_scale(model, q0) if atol is None else np.full(12, float(atol))
     time = np.arange(sampling.n_samples) / sampling.fs
     t_end = time[-1] if time.size > 1 else sampling.dt
     from tqdm import tqdm
