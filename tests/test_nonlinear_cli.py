@@ -75,3 +75,15 @@ def test_bad_input_is_one_line(capsys, argv, words):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0]
+
+
+def test_frequency_response_takes_the_model_options(capsys):
+    """--foundation/--no-foundation and --torque reach the model (the shared options of every
+    command that builds the 6-DOF model): without the fillet foundation the mesh is ~2.8x
+    stiffer (6.96e8 vs 2.49e8 N/m, docs/stiffness.md), and a bare torque is in N m."""
+    argv = ["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3050:50", "--backlash", "50um",
+            "--direction", "up", "--json"]
+    on = cli_json(capsys, [*argv, "--torque", "5"])
+    off = cli_json(capsys, [*argv, "--torque", "5", "--no-foundation"])
+    assert on["input_torque_N_m"] == off["input_torque_N_m"] == 5.0
+    assert off["k_mean_N_per_m"] / on["k_mean_N_per_m"] == pytest.approx(6.960e8 / 2.487e8, rel=1e-3)

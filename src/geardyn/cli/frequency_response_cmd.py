@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("--backlash", metavar="L", default=None,
                    help='total play along the line of action, e.g. "50um" (default: the preset\'s [dynamics] '
                    "backlash, else 0), plus any geometric play")
-    p.add_argument("--torque", metavar="T", default=None, help='input torque, e.g. "5 N m" (default: the preset\'s)')
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
     p.add_argument("--out", metavar="DIR", help="write up.csv, down.csv and summary.json into DIR")
@@ -51,7 +51,6 @@ def parse_rpm_range(text: str):
 
 
 def run(args) -> int:
-    import dataclasses
     import math
     import sys
 
@@ -68,7 +67,7 @@ def run(args) -> int:
     backlash = None if args.backlash is None else to_si(args.backlash, "m", name="--backlash")
     if backlash is not None and not (backlash >= 0):
         raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
-    torque = None if args.torque is None else to_si(args.torque, "N*m", name="--torque")
+    torque = common.torque_from_args(args)
     if args.out is not None:
         from pathlib import Path
 
@@ -81,9 +80,7 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
-    model = model_from_config(config, faults=faults)
-    if torque is not None:
-        model = dataclasses.replace(model, params=dataclasses.replace(model.params, input_torque=torque))
+    model = model_from_config(config, faults=faults, foundation=args.foundation, torque=torque)
     contact = ContactModel.from_config(config, model, backlash=backlash, faults=faults)
     progress = (not args.json) and sys.stderr.isatty()
     fr = frequency_response(contact, np.asarray(rpm) * math.pi / 30, direction=args.direction,
