@@ -74,9 +74,9 @@ _BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geard
 
 def _contact_model(args, config, model, faults):
     """The backlash model when --backlash is given or the config has [dynamics] backlash, else None
-    (a --ramp run then uses the linear law: ContactModel(model, 0) with k_c = k_d)."""
-    from geardyn.dynamics.nonlinear import ContactModel, backlash_from_mapping
-
+    (a --ramp run then uses the linear law: ContactModel(model, 0) with k_c = k_d).
+    geardyn.dynamics.nonlinear (numba, scipy.integrate) is imported only for a backlash run,
+    so that a linear simulate does not pay for it at start-up."""
     if args.backlash is not None:
         from geardyn.units import to_si
 
@@ -84,6 +84,8 @@ def _contact_model(args, config, model, faults):
         if not (backlash >= 0):
             raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
     elif "backlash" in (config.table("dynamics") or {}):
+        from geardyn.dynamics.nonlinear import backlash_from_mapping
+
         backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
     else:
         if args.solver in _BACKLASH_SOLVERS and args.ramp is None:
@@ -93,6 +95,8 @@ def _contact_model(args, config, model, faults):
         raise ConfigError(f"--solver {args.solver} is linear; with backlash use auto, piecewise or scipy-events")
     if args.stiffness_angle != "nominal":
         raise ConfigError("--stiffness-angle simulated is not available with backlash (k is read at the nominal angle)")
+    from geardyn.dynamics.nonlinear import ContactModel
+
     return ContactModel.from_config(config, model, backlash=backlash, faults=faults)
 
 
