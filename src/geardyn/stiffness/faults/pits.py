@@ -113,7 +113,25 @@ def _half_thickness_at(gear: SpurGear, height: float) -> float:
 
 
 def pitch_height(pair: GearPair, *, gear: GearSide = "pinion") -> float:
-    """Height (m) of the flank point of ``gear`` at the pitch point."""
+    """Height (m) of the flank point of ``gear`` at the pitch point.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: whose flank.
+
+    Returns
+    -------
+    float
+        Height along the tooth centreline from the root section, m.
+
+    Raises
+    ------
+    PitGeometryError
+        ``gear`` is not ``"pinion"`` or ``"gear"``.
+    """
     g = _side_gear(pair, gear)
     roll = pair.roll(gear, pair.pitch_point)
     return float(g.height_of_param(g.param_of_roll(roll)))
@@ -125,6 +143,24 @@ def active_band(pair: GearPair, *, gear: GearSide = "pinion") -> tuple[float, fl
     The active profile is the part of the flank the mate's tooth touches: on the pinion from
     the radius where contact starts (:attr:`GearPair.pinion_start_radius`) to the tip, on the
     gear from the radius where contact ends (:attr:`GearPair.gear_end_radius`) to the tip.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: whose flank.
+
+    Returns
+    -------
+    tuple of float
+        (lower, upper) heights along the tooth centreline from the root section, m; the upper
+        one is the tip height.
+
+    Raises
+    ------
+    PitGeometryError
+        ``gear`` is not ``"pinion"`` or ``"gear"``.
     """
     g = _side_gear(pair, gear)
     lower_radius = pair.active_start_radius(gear)
@@ -141,6 +177,25 @@ def mesh_phase_of_height(pair: GearPair, height, *, gear: GearSide = "pinion"):
     phase is linear in pinion rotation: it is (s − s_start)/(s_end − s_start) for the
     line-of-action position s of the flank point. Values outside [0, 1] lie off the active
     profile.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    height
+        Flank height(s) along the tooth centreline from the root section, m (scalar or array).
+    gear
+        ``"pinion"`` or ``"gear"``: whose flank.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The phase(s), dimensionless; a float for a scalar ``height``.
+
+    Raises
+    ------
+    PitGeometryError
+        ``gear`` is not ``"pinion"`` or ``"gear"``.
     """
     g = _side_gear(pair, gear)
     s = pair.position_of_roll(gear, _roll_of_height(g, np.asarray(height, dtype=float)))
@@ -149,7 +204,28 @@ def mesh_phase_of_height(pair: GearPair, height, *, gear: GearSide = "pinion"):
 
 
 def height_of_mesh_phase(pair: GearPair, phase, *, gear: GearSide = "pinion"):
-    """Inverse of :func:`mesh_phase_of_height`: flank height (m) touched at ``phase`` (0..1)."""
+    """Inverse of :func:`mesh_phase_of_height`: flank height (m) touched at ``phase`` (0..1).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    phase
+        Fraction(s) of the tooth's meshing window, dimensionless (scalar or array).
+    gear
+        ``"pinion"`` or ``"gear"``: whose flank.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Height(s) along the tooth centreline from the root section, m; a float for a scalar
+        ``phase``.
+
+    Raises
+    ------
+    PitGeometryError
+        ``gear`` is not ``"pinion"`` or ``"gear"``.
+    """
     g = _side_gear(pair, gear)
     s = pair.contact_start + np.asarray(phase, dtype=float) * pair.contact_length
     out = _height_of_roll(g, pair.roll(gear, s))
@@ -430,6 +506,13 @@ def validate_pits(pits: Iterable[Pit], pair: GearPair) -> tuple[Pit, ...]:
     (height, z) plane is less than the sum of their radii (by more than round-off); touching
     is allowed.
 
+    Parameters
+    ----------
+    pits
+        The pits (any iterable of :class:`Pit`).
+    pair
+        The gear pair whose pinion and gear the pits are checked against.
+
     Returns
     -------
     tuple of Pit
@@ -438,7 +521,7 @@ def validate_pits(pits: Iterable[Pit], pair: GearPair) -> tuple[Pit, ...]:
     Raises
     ------
     PitGeometryError
-        The first invalid pit or overlapping pair found.
+        An item that is not a :class:`Pit`, or the first invalid pit or overlapping pair found.
     """
     pits = tuple(pits)
     by_tooth: dict[tuple[str, int], list[Pit]] = {}
@@ -461,6 +544,28 @@ def pit_row(
 
     Pit k (k = 0..n−1) is centred at z = L (k + ½)/n: each sits in the middle of its 1/n
     share of the face, so the row is symmetric about the mid-face plane.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    height
+        Centre height of the row along the tooth centreline from the root section, m.
+    n_pits
+        Number of pits in the row (integer ≥ 1).
+    radius
+        Mouth radius of each pit, m.
+    depth
+        Depth of each pit, m.
+    gear
+        ``"pinion"`` or ``"gear"``: the pitted gear.
+    tooth
+        Index of the pitted tooth.
+
+    Returns
+    -------
+    tuple of Pit
+        The validated pits, ordered by z.
 
     Raises
     ------
@@ -488,6 +593,34 @@ def pit_grid(
     """Several rows of pits (:func:`pit_row`) at the given heights (m) on one tooth.
 
     ``n_pits``, ``radius`` and ``depth`` are one value for all rows or one per row.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    heights
+        Centre heights of the rows along the tooth centreline from the root section, m.
+    n_pits
+        Pits per row: one integer for all rows or one per row.
+    radius
+        Mouth radius, m: one value or one per row.
+    depth
+        Pit depth, m: one value or one per row.
+    gear
+        ``"pinion"`` or ``"gear"``: the pitted gear.
+    tooth
+        Index of the pitted tooth.
+
+    Returns
+    -------
+    tuple of Pit
+        The validated pits, row by row.
+
+    Raises
+    ------
+    PitGeometryError
+        A per-row sequence whose length differs from the number of rows, a bad row (see
+        :func:`pit_row`) or pits of different rows that overlap.
     """
     heights = list(heights)
     n = len(heights)
@@ -509,6 +642,25 @@ def on_teeth(pits: Iterable[Pit], teeth: Iterable[int], pair: GearPair | None = 
     """The same pit layout copied onto each tooth in ``teeth`` (e.g. adjacent teeth 0, 1, 2).
 
     The tooth index of every pit is replaced; pass ``pair`` to validate the result.
+
+    Parameters
+    ----------
+    pits
+        The layout (the tooth index of its pits is ignored).
+    teeth
+        Tooth indices to copy the layout onto.
+    pair
+        If given, the result is checked with :func:`validate_pits`; if None, it is not validated.
+
+    Returns
+    -------
+    tuple of Pit
+        The copies, tooth by tooth in the order of ``teeth``.
+
+    Raises
+    ------
+    PitGeometryError
+        Only with ``pair``: a copied pit that does not fit or overlaps (see :func:`validate_pits`).
     """
     pits = tuple(pits)
     out = tuple(replace(p, tooth=int(t)) for t in teeth for p in pits)
@@ -528,10 +680,40 @@ def random_pits(
     fits; a draw that overlaps an earlier pit or cuts through the tooth is rejected and
     redrawn. The same ``seed`` (or generator state) gives the same layout.
 
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    n_pits
+        Number of pits to place.
+    radius
+        (low, high) range of the mouth radius, m (0 < low ≤ high).
+    depth
+        (low, high) range of the depth, m (0 ≤ low ≤ high).
+    gear
+        ``"pinion"`` or ``"gear"``: the pitted gear.
+    teeth
+        Tooth indices to draw from.
+    band
+        (low, high) heights, m, the pit centres' band; default the active profile.
+    rng
+        A numpy Generator to draw from (exactly one of ``rng`` and ``seed``).
+    seed
+        Seed for a new ``numpy.random.default_rng`` (exactly one of ``rng`` and ``seed``).
+    max_tries
+        Number of draws (accepted or rejected) before giving up.
+
+    Returns
+    -------
+    tuple of Pit
+        The placed pits, in the order drawn.
+
     Raises
     ------
     PitGeometryError
-        Bad ranges, or ``max_tries`` draws without placing all pits (the band is too full).
+        Both or neither of ``rng`` and ``seed``, an unknown ``gear``, bad ranges, a smallest
+        radius that does not fit the band or face, or ``max_tries`` draws without placing all
+        pits (the band is too full).
     """
     if (rng is None) == (seed is None):
         raise PitGeometryError("random_pits needs exactly one of rng= (numpy Generator) or seed=")

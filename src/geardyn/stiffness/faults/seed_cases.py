@@ -69,7 +69,32 @@ SERIES_RADIUS = 1.0e-3  # radius of the depth series (pits at the pitch point)
 
 
 def position_height(pair: GearPair, position: str, *, radius: float, gear: GearSide = "pinion") -> float:
-    """Centre height (m) of a pit of ``radius`` at ``position`` (root / pitch / tip), erratum 14."""
+    """Centre height (m) of a pit of ``radius`` at ``position`` (root / pitch / tip), erratum 14.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    position
+        ``"root"`` (lowest centre wholly on the active profile, x_act + r), ``"pitch"`` (the
+        pitch-point height) or ``"tip"`` (highest centre below the tip, x_tip − r).
+    radius
+        Pit mouth radius, m.
+    gear
+        ``"pinion"`` or ``"gear"``: whose flank.
+
+    Returns
+    -------
+    float
+        Height along the tooth centreline from the root section, m.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``position``.
+    PitGeometryError
+        ``gear`` is not ``"pinion"`` or ``"gear"``.
+    """
     lo, hi = active_band(pair, gear=gear)
     if position == "root":
         return lo + radius
@@ -81,7 +106,18 @@ def position_height(pair: GearPair, position: str, *, radius: float, gear: GearS
 
 
 def timing_class(phase: float | None) -> str:
-    """``early`` / ``middle`` / ``late`` for a phase in the meshing window (thirds)."""
+    """``early`` / ``middle`` / ``late`` for a phase in the meshing window (thirds).
+
+    Parameters
+    ----------
+    phase
+        Phase in the meshing window, 0 (engagement) .. 1 (release), or None.
+
+    Returns
+    -------
+    str
+        ``"early"`` (< 1/3), ``"middle"`` (< 2/3), ``"late"``, or ``"none"`` for None.
+    """
     if phase is None:
         return "none"
     return "early" if phase < 1 / 3 else ("middle" if phase < 2 / 3 else "late")
@@ -89,7 +125,20 @@ def timing_class(phase: float | None) -> str:
 
 @dataclass(frozen=True, eq=False)
 class SeedCase:
-    """One pitted case: its layout, full-revolution table and damage summary."""
+    """One pitted case: its layout, full-revolution table and damage summary.
+
+    Parameters
+    ----------
+    label
+        Name of the case (e.g. ``"root"``, ``"25%"``, ``"depth 0.25 mm"``).
+    pits
+        The pit layout.
+    table
+        Its mesh-stiffness table with the pits (stiffness in N/m).
+    summary
+        :func:`~geardyn.stiffness.faults.summary.damage_summary` of ``table`` against the
+        healthy table.
+    """
 
     label: str
     pits: tuple[Pit, ...]
@@ -134,6 +183,27 @@ def fig3_data(
     foundation: bool = True, depths=DEPTHS, widths=WIDTHS,
 ) -> Fig3Data:
     """Compute the seed's Fig. 3 cases (default pair: the ``classic-19-48`` preset).
+
+    Parameters
+    ----------
+    pair
+        The gear pair; None loads the ``classic-19-48`` preset's pair.
+    gear
+        ``"pinion"`` or ``"gear"``: the damaged gear of every case.
+    tooth
+        Index of the damaged tooth.
+    samples_per_mesh
+        Samples per meshing cycle of every stiffness table.
+    foundation
+        Include the fillet-foundation compliance.
+    depths
+        Pit depths of the depth series, m.
+    widths
+        Lost face-width fractions ΔL/L of the width series, dimensionless.
+
+    Returns
+    -------
+    Fig3Data
 
     Raises
     ------
@@ -191,6 +261,17 @@ def table2(data: Fig3Data) -> list[dict[str, Any]]:
     axis, phase of the centre in the window), the phases (0..1) of the loss's onset, peak,
     loss-weighted centroid and release, the timing class of the peak, and the largest and the
     window-mean local loss (%).
+
+    Parameters
+    ----------
+    data
+        The output of :func:`fig3_data`.
+
+    Returns
+    -------
+    list of dict
+        One dict per position; lengths in mm (``centre_height_mm``, ``centre_radius_mm``),
+        phases dimensionless, losses in %.
     """
     rows = []
     for name, c in data.positions.items():
@@ -221,6 +302,17 @@ def table3(data: Fig3Data) -> list[dict[str, Any]]:
     Rows: the healthy reference, then the depth series and the width series, each with the
     largest local loss, the mean local loss over the damaged tooth's window, the loss of the
     revolution mean (all %), and the minimum stiffness (N/m).
+
+    Parameters
+    ----------
+    data
+        The output of :func:`fig3_data`.
+
+    Returns
+    -------
+    list of dict
+        Keys ``series``, ``value`` (depth in mm or ΔL/L), ``unit``, ``max_loss_percent``,
+        ``window_mean_loss_percent``, ``mean_loss_percent``, ``k_min_N_per_m``.
     """
     rows = [
         {

@@ -65,10 +65,20 @@ DEFAULT_EVOLUTION = (0.01, 0.03, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
 def parse_severity(value) -> float:
     """A severity from a number in [0, 1] or a string such as ``"0.25"`` or ``"25%"``.
 
+    Parameters
+    ----------
+    value
+        A number in [0, 1], or a string holding one or a percentage (``"25%"`` is 0.25).
+
+    Returns
+    -------
+    float
+        The severity, dimensionless, in [0, 1].
+
     Raises
     ------
     PitGeometryError
-        Unreadable, non-finite, or outside [0, 1].
+        Unreadable, not a number (a bool counts as not a number), non-finite, or outside [0, 1].
     """
     text = value
     if isinstance(value, str):
@@ -97,6 +107,27 @@ def pitting_severity(pits, pair: GearPair, *, gear: GearSide = "pinion", tooth: 
 
     Only pits on ``gear``/``tooth`` count, and only the part of each mouth inside the active
     band. Pits are assumed not to overlap (:func:`validate_pits` rejects overlaps).
+
+    Parameters
+    ----------
+    pits
+        The pits (any iterable of :class:`Pit`); pits on other teeth are ignored.
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: the tooth's gear.
+    tooth
+        Index of the tooth.
+
+    Returns
+    -------
+    float
+        The severity, dimensionless (0 for no pits on that tooth).
+
+    Raises
+    ------
+    PitGeometryError
+        ``gear`` is not ``"pinion"`` or ``"gear"`` (from :func:`active_band`).
     """
     lo, hi = active_band(pair, gear=gear)
     width = pair.side(gear).face_width
@@ -168,7 +199,28 @@ def _grid(pair: GearPair, gear: str, n_rows: int, fill: float) -> SeverityGrid:
 
 
 def severity_grid(pair: GearPair, *, gear: GearSide = "pinion", n_rows: int = 3, fill: float = 0.9) -> SeverityGrid:
-    """The cell grid and fill order used by :func:`severity_layout`."""
+    """The cell grid and fill order used by :func:`severity_layout`.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: whose active band.
+    n_rows
+        Rows of cells over the active band (integer ≥ 1).
+    fill
+        Diameter of a full-grown pit as a fraction of the smaller cell side, in (0, 1].
+
+    Returns
+    -------
+    SeverityGrid
+
+    Raises
+    ------
+    PitGeometryError
+        Bad ``n_rows`` or ``fill``, or an unknown ``gear``.
+    """
     _check_options(n_rows, fill, 0.5)
     if gear not in ("pinion", "gear"):
         raise PitGeometryError(f"gear={gear!r} must be 'pinion' or 'gear'")
@@ -176,7 +228,29 @@ def severity_grid(pair: GearPair, *, gear: GearSide = "pinion", n_rows: int = 3,
 
 
 def max_severity(pair: GearPair, *, gear: GearSide = "pinion", n_rows: int = 3, fill: float = 0.9) -> float:
-    """Largest severity the deterministic layout can reach (every cell holds a full pit)."""
+    """Largest severity the deterministic layout can reach (every cell holds a full pit).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: whose active band.
+    n_rows
+        Rows of cells over the active band (integer ≥ 1).
+    fill
+        Diameter of a full-grown pit as a fraction of the smaller cell side, in (0, 1].
+
+    Returns
+    -------
+    float
+        N·π·r_max²/(L·(x_tip − x_act)), dimensionless.
+
+    Raises
+    ------
+    PitGeometryError
+        Bad options or an unknown ``gear`` (see :func:`severity_grid`).
+    """
     grid = severity_grid(pair, gear=gear, n_rows=n_rows, fill=fill)
     return grid.order.shape[0] * math.pi * grid.max_radius**2 / grid.active_area
 
@@ -249,7 +323,30 @@ def severity_layout(
 
 
 def severity_levels(pair: GearPair, *, gear: GearSide = "pinion", tooth: int = 0) -> dict[str, tuple[Pit, ...]]:
-    """Layouts of the named levels of :data:`SEVERITY_LEVELS` (``healthy``, ``25%``, ``50%``)."""
+    """Layouts of the named levels of :data:`SEVERITY_LEVELS` (``healthy``, ``25%``, ``50%``).
+
+    Uses :func:`severity_layout` with its default options.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: the damaged gear.
+    tooth
+        Index of the damaged tooth.
+
+    Returns
+    -------
+    dict of str to tuple of Pit
+        Level name to layout (empty for ``healthy``).
+
+    Raises
+    ------
+    PitGeometryError
+        A level beyond what the pair's active band can hold (see :func:`severity_layout`) or an
+        unknown ``gear``.
+    """
     return {name: severity_layout(pair, s, gear=gear, tooth=tooth) for name, s in SEVERITY_LEVELS.items()}
 
 
@@ -283,10 +380,33 @@ def pitting_evolution(
     nested, so every stage contains the pits of the one before (grown where the last pit was
     partial).
 
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    severities
+        Strictly increasing severities (numbers in [0, 1] or strings such as ``"25%"``).
+    gear
+        ``"pinion"`` or ``"gear"``: the damaged gear.
+    tooth
+        Index of the damaged tooth.
+    n_rows
+        Rows of cells over the active band.
+    fill
+        Diameter of a full-grown pit as a fraction of the smaller cell side.
+    depth_ratio
+        Depth rule δ = depth_ratio · r.
+
+    Returns
+    -------
+    tuple of PittingStage
+        One stage per severity, in order.
+
     Raises
     ------
     PitGeometryError
-        Severities not strictly increasing or out of range.
+        Severities not strictly increasing or out of range, or a stage that
+        :func:`severity_layout` rejects.
     """
     values = [parse_severity(s) for s in severities]
     if any(b <= a for a, b in zip(values[:-1], values[1:])):
@@ -304,5 +424,23 @@ def pitting_evolution(
 
 def layout_phases(pair: GearPair, pits) -> np.ndarray:
     """Meshing-cycle phase (0..1) of each pit centre (see
-    :func:`~geardyn.stiffness.faults.pits.mesh_phase_of_height`)."""
+    :func:`~geardyn.stiffness.faults.pits.mesh_phase_of_height`).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    pits
+        The pits; each is placed on its own gear's flank.
+
+    Returns
+    -------
+    numpy.ndarray
+        One phase per pit, dimensionless, in the order given.
+
+    Raises
+    ------
+    PitGeometryError
+        A pit whose ``gear`` is not ``"pinion"`` or ``"gear"``.
+    """
     return np.array([mesh_phase_of_height(pair, p.height, gear=p.gear) for p in pits])

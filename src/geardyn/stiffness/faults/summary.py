@@ -23,11 +23,23 @@ __all__ = ["damage_summary", "damaged_windows", "local_loss", "tiled_healthy"]
 def tiled_healthy(damaged: MeshStiffness, healthy: MeshStiffness) -> np.ndarray:
     """The healthy stiffness (N/m) on the damaged table's grid (repeated over its period).
 
+    Parameters
+    ----------
+    damaged
+        The damaged table.
+    healthy
+        The healthy table (no faults) of the same pair, ``samples_per_mesh`` and options.
+
+    Returns
+    -------
+    numpy.ndarray
+        Healthy stiffness, N/m, one value per sample of ``damaged``.
+
     Raises
     ------
     ParameterError
-        Different pairs, sample densities or model options, or a healthy period that does not
-        divide the damaged one.
+        Different pairs, sample densities or model options, a ``healthy`` table with faults, or a
+        healthy period that does not divide the damaged one.
     """
     if damaged.pair != healthy.pair:
         raise ParameterError("damage_summary: the damaged and healthy tables are for different gear pairs")
@@ -53,7 +65,25 @@ def tiled_healthy(damaged: MeshStiffness, healthy: MeshStiffness) -> np.ndarray:
 
 
 def local_loss(damaged: MeshStiffness, healthy: MeshStiffness) -> np.ndarray:
-    """Local stiffness loss (k_healthy − k_damaged)/k_healthy at each sample, as a fraction."""
+    """Local stiffness loss (k_healthy − k_damaged)/k_healthy at each sample, as a fraction.
+
+    Parameters
+    ----------
+    damaged
+        The damaged table.
+    healthy
+        The healthy table of the same pair and options.
+
+    Returns
+    -------
+    numpy.ndarray
+        The loss at each sample of ``damaged``, dimensionless (negative where stiffer).
+
+    Raises
+    ------
+    ParameterError
+        Tables that cannot be compared (see :func:`tiled_healthy`).
+    """
     k0 = tiled_healthy(damaged, healthy)
     return (k0 - damaged.k) / k0
 
@@ -65,6 +95,11 @@ def damaged_windows(damaged: MeshStiffness) -> list[dict[str, Any]]:
     gear tooth i mod z₂; the first window of a damaged tooth is that of the smallest i ≥ 0
     that carries it. Its end may pass the end of the table; the table is periodic, so those
     samples are read from its start.
+
+    Parameters
+    ----------
+    damaged
+        The table; its ``faults`` name the damaged teeth (none: an empty list).
 
     Returns
     -------
