@@ -102,15 +102,6 @@ PENDING = frozenset({
     "geardyn.report.plot_faults.plot_tvms_cases",
     "geardyn.report.plot_faults.plot_window_cases",
     "geardyn.report.plot_stiffness.plot_tvms",
-    "geardyn.stiffness.compliance.ToothCompliance",
-    "geardyn.stiffness.compliance.foundation_compliance",
-    "geardyn.stiffness.compliance.involute_compliance",
-    "geardyn.stiffness.compliance.straight_root_compliance",
-    "geardyn.stiffness.compliance.tooth_compliance",
-    "geardyn.stiffness.faults.base.section_properties",
-    "geardyn.stiffness.faults.registry.FaultSet",
-    "geardyn.stiffness.reference.reference_mesh_stiffness",
-    "geardyn.stiffness.reference.reference_tooth_compliance",
 })
 
 

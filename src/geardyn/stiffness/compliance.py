@@ -106,8 +106,8 @@ def straight_root_compliance(gear: SpurGear, load_angle) -> tuple[np.ndarray, np
 
     Closed forms for a constant section of half thickness r_b sin α₂ from the root circle up
     to the base circle (length d₁ = r_b cos α₂ − r_f cos α₃), as in Liang, Zuo & Pandey (2014),
-Mech. Mach. Theory 76, 20–38, with the 1/r_b factor of the shear and axial terms (seed
-erratum 7 in docs/errata.md):
+    Mech. Mach. Theory 76, 20–38, with the 1/r_b factor of the shear and axial terms (seed
+    erratum 7 in docs/errata.md):
 
         Δ(1/k_b) = [(1 − (r_f/r_b) cos α₁ cos α₃)³ − (1 − cos α₁ cos α₂)³] / (2EL cos α₁ sin³α₂)
         Δ(1/k_s) = 1.2(1 + ν) cos²α₁ d₁ / (E L r_b sin α₂)
@@ -115,6 +115,18 @@ erratum 7 in docs/errata.md):
 
     The 1/r_b factor of the last two is missing in the seed (erratum 7). All three are zero
     when the root circle lies above the base circle.
+
+    Parameters
+    ----------
+    gear
+        The gear whose tooth is loaded.
+    load_angle
+        Load angle(s) α₁ of the contact force, rad (scalar or array).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (bending, shear, axial) compliance, m/N, each of the shape of ``load_angle``.
     """
     a1 = np.asarray(load_angle, dtype=float)
     if not gear.root_straight:
@@ -189,6 +201,23 @@ def involute_compliance(
     root circle above the base circle), with dx = r_b(α₂ − α) cos α dα. The interval is split
     at every fault edge and each piece gets an ``order``-point sine-mapped Gauss–Legendre rule.
 
+    Parameters
+    ----------
+    gear
+        The gear whose tooth is loaded.
+    load_angle
+        Load angle(s) α₁ of the contact force, rad (scalar or array).
+    faults
+        Faults on this tooth (:class:`~geardyn.stiffness.faults.ToothFault`); their section
+        losses reduce the area and second moment. Empty for a healthy tooth.
+    order
+        Gauss–Legendre points per integration sub-interval.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (bending, shear, axial) compliance, m/N, each of the shape of ``load_angle``.
+
     Raises
     ------
     GeometryError
@@ -242,6 +271,20 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     point where the line of action crosses it, S_f = 2 r_f θ_f the root thickness arc,
     h_f = r_f / r_int and θ_f the root half angle (:attr:`SpurGear.root_half_angle`).
 
+    Parameters
+    ----------
+    gear
+        The gear; it needs a ``bore_radius`` (r_int).
+    load_angle
+        Load angle(s) α₁ of the contact force, rad (scalar or array).
+    warn
+        Warn when h_f or θ_f lies outside the fitted range (but within the tolerated one).
+
+    Returns
+    -------
+    numpy.ndarray
+        Foundation compliance, m/N, of the shape of ``load_angle``.
+
     Raises
     ------
     GeometryError
@@ -251,7 +294,8 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     Warns
     -----
     GeardynWarning
-        If h_f or θ_f lies outside the range the coefficients were fitted on.
+        If h_f or θ_f lies outside the range the coefficients were fitted on (only with
+        ``warn``).
     """
     if gear.bore_radius is None:
         raise GeometryError(
@@ -297,7 +341,19 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
 
 @dataclass(frozen=True, eq=False)
 class ToothCompliance:
-    """Compliance components of one tooth along its contact path, m/N (arrays)."""
+    """Compliance components of one tooth along its contact path, m/N (arrays).
+
+    Parameters
+    ----------
+    bending
+        Bending compliance (involute and straight root part), m/N.
+    shear
+        Shear compliance, m/N.
+    axial
+        Axial compressive compliance, m/N.
+    foundation
+        Fillet-foundation compliance, m/N (zeros when the foundation is off).
+    """
 
     bending: np.ndarray
     shear: np.ndarray
@@ -321,7 +377,37 @@ def tooth_compliance(
     order: int = 24,
     warn: bool = True,
 ) -> ToothCompliance:
-    """All compliance components of one tooth at the given load angles (m/N)."""
+    """All compliance components of one tooth at the given load angles (m/N).
+
+    The involute and straight-root parts (:func:`involute_compliance`,
+    :func:`straight_root_compliance`) are added per component; the foundation term is
+    :func:`foundation_compliance`.
+
+    Parameters
+    ----------
+    gear
+        The gear whose tooth is loaded.
+    load_angle
+        Load angle(s) α₁ of the contact force, rad (scalar or array).
+    faults
+        Faults on this tooth; empty for a healthy tooth.
+    foundation
+        Include the fillet-foundation compliance (zeros otherwise).
+    order
+        Gauss–Legendre points per integration sub-interval.
+    warn
+        Passed to :func:`foundation_compliance`.
+
+    Returns
+    -------
+    ToothCompliance
+
+    Raises
+    ------
+    GeometryError
+        A contact below the involute, or a foundation term that cannot be evaluated (no
+        ``bore_radius``, or outside the Sainsot fit).
+    """
     bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order)
     bs, ss, as_ = straight_root_compliance(gear, load_angle)
     found = foundation_compliance(gear, load_angle, warn=warn) if foundation else np.zeros_like(bi)

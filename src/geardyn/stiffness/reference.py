@@ -37,7 +37,33 @@ def _section(gear: SpurGear, faults, height: float, half_thickness: float):
 def reference_tooth_compliance(
     gear: SpurGear, load_angle: float, *, faults: Sequence[ToothFault] = (), foundation: bool = True
 ) -> float:
-    """Total compliance (bending + shear + axial [+ foundation]) of one tooth, m/N."""
+    """Total compliance (bending + shear + axial [+ foundation]) of one tooth, m/N.
+
+    Adaptive :func:`scipy.integrate.quad` over the involute (split at the fault edges) and,
+    for a root circle below the base circle, over the straight root part in x.
+
+    Parameters
+    ----------
+    gear
+        The gear whose tooth is loaded.
+    load_angle
+        Load angle α₁ of the contact force, rad (a scalar).
+    faults
+        Faults on this tooth; empty for a healthy tooth.
+    foundation
+        Add the fillet-foundation compliance (:func:`foundation_compliance`, without warnings).
+
+    Returns
+    -------
+    float
+        The tooth's compliance, m/N.
+
+    Raises
+    ------
+    GeometryError
+        From :func:`foundation_compliance` (no ``bore_radius``, or outside the Sainsot fit),
+        with ``foundation``.
+    """
     a1 = float(load_angle)
     c1, s1 = math.cos(a1), math.sin(a1)
     rb, a2 = gear.base_radius, gear.base_half_angle
@@ -90,7 +116,37 @@ def reference_mesh_stiffness(
     foundation: bool = True,
     n_mesh_cycles: int | None = None,
 ) -> np.ndarray:
-    """Mesh stiffness (N/m) on the grid of :func:`geardyn.stiffness.mesh_stiffness`."""
+    """Mesh stiffness (N/m) on the grid of :func:`geardyn.stiffness.mesh_stiffness`.
+
+    Each sample sums, over the tooth pairs in contact, the series combination of the Hertzian
+    stiffness (over the contact-line width left by the faults) and both teeth's
+    :func:`reference_tooth_compliance`.
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    faults
+        Faults on any teeth of the pair; empty for the healthy pair.
+    samples_per_mesh
+        Samples per meshing cycle.
+    foundation
+        Include the fillet-foundation compliance.
+    n_mesh_cycles
+        Number of meshing cycles of the table; None gives the natural period of the faults
+        (:func:`~geardyn.stiffness.mesh.natural_period_cycles`).
+
+    Returns
+    -------
+    numpy.ndarray
+        Mesh stiffness, N/m, ``n_mesh_cycles * samples_per_mesh`` samples at pinion-rotation
+        steps of ``mesh_angle / samples_per_mesh``.
+
+    Raises
+    ------
+    GeometryError
+        A foundation term that cannot be evaluated (see :func:`reference_tooth_compliance`).
+    """
     from geardyn.stiffness.mesh import natural_period_cycles
 
     cycles = natural_period_cycles(pair, faults) if n_mesh_cycles is None else int(n_mesh_cycles)

@@ -107,6 +107,20 @@ def section_properties(
     (ΔA, ΔS, ΔJ about the centreline), the remaining section has A = A⁰ − ΔA, centroid
     ȳ = −ΔS/A and I = J⁰ − ΔJ − Aȳ². For one pit of width ΔL and depth δ this is the seed's
     Eq. 12 corrected (seed erratum 8): ΔI = ΔLδ³/12 + ΔA·A⁰·e²/(A⁰ − ΔA), e = h_x − δ/2.
+
+    Parameters
+    ----------
+    half_thickness
+        Intact half thickness h_x of the section, m (array).
+    face_width
+        Face width L, m.
+    loss
+        Section loss of the faults (about the centreline), or None for the intact section.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (A_x in m², I_x in m⁴), of the shape of ``half_thickness``.
     """
     h = half_thickness
     area0 = 2.0 * h * face_width

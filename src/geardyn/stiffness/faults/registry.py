@@ -89,6 +89,18 @@ class FaultSet(tuple):
     A tuple of faults (so it compares equal to a plain tuple of the same faults and goes
     wherever a fault sequence goes), with :attr:`sources` for provenance. Build one with
     :meth:`combine`.
+
+    Parameters
+    ----------
+    faults
+        The faults (not validated here; :meth:`combine` validates them).
+    sources
+        Where each group of faults came from.
+
+    Raises
+    ------
+    AttributeError
+        On any attribute assignment: a FaultSet is immutable.
     """
 
     def __new__(cls, faults: Iterable = (), sources: Sequence[FaultSource] = ()):
