@@ -82,19 +82,6 @@ OBJECTS = dict(_public_objects())
 # rewriting (issue 7): strict xfail, so that each one that gets fixed turns this test red until
 # it is taken off the list. Do not add names here; fix the docstring.
 PENDING = frozenset({
-    "geardyn.cli.common.add_fault_arguments",
-    "geardyn.cli.common.add_source_arguments",
-    "geardyn.cli.common.check_plot_path",
-    "geardyn.cli.common.faults_from_args",
-    "geardyn.cli.common.load_source",
-    "geardyn.cli.common.print_json",
-    "geardyn.cli.common.save_figure",
-    "geardyn.dynamics.results.load_dataset",
-    "geardyn.dynamics.results.model_from_dataset",
-    "geardyn.dynamics.results.recompute",
-    "geardyn.geometry.gear.involute",
-    "geardyn.report._figure.new_axes",
-    "geardyn.report._figure.new_figure",
     "geardyn.report.plot_dynamics.plot_response",
     "geardyn.report.plot_faults.figure_fig3",
     "geardyn.report.plot_faults.figure_severity",

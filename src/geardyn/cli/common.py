@@ -55,26 +55,69 @@ def _jsonable(value):
 
 
 def print_json(obj: Mapping[str, Any]) -> None:
-    """Print ``obj`` as one strict JSON object on stdout, with the command's ``warnings``."""
+    """Print ``obj`` as one strict JSON object on stdout, with the command's ``warnings``.
+
+    numpy scalars and arrays become plain values, NaN and inf become ``null``, and the
+    warnings collected in :data:`WARNINGS` are added under the key ``warnings``.
+
+    Parameters
+    ----------
+    obj
+        The command's result (a mapping; a ``warnings`` key in it is replaced).
+    """
     import json
 
     print(json.dumps(_jsonable({**obj, "warnings": list(WARNINGS)}), allow_nan=False))
 
 
 def save_figure(fig, tmp, path) -> None:
-    """Write ``fig`` to the temporary file ``tmp`` in the format of ``path``'s extension."""
+    """Write ``fig`` to the temporary file ``tmp`` in the format of ``path``'s extension.
+
+    Parameters
+    ----------
+    fig
+        The matplotlib figure.
+    tmp
+        The temporary file (path or file object) written now, at 150 dpi.
+    path
+        The final figure path; only its extension (e.g. ``.png``) is used, for the format.
+    """
     fig.savefig(tmp, format=Path(path).suffix.lower().lstrip("."), dpi=150)
 
 
 def add_source_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--preset NAME | --config FILE`` (one of them required)."""
+    """``--preset NAME | --config FILE`` (one of them required).
+
+    Parameters
+    ----------
+    parser
+        The sub-command's parser; a required mutually exclusive group is added to it.
+    """
     src = parser.add_mutually_exclusive_group(required=True)
     src.add_argument("--preset", metavar="NAME", help="a shipped preset (see `geardyn presets`)")
     src.add_argument("--config", metavar="FILE", help="a TOML file in the preset format")
 
 
 def load_source(args: argparse.Namespace):
-    """The :class:`~geardyn.presets.Config` named by ``--preset`` or ``--config``, and a label."""
+    """The :class:`~geardyn.presets.Config` named by ``--preset`` or ``--config``, and a label.
+
+    Parameters
+    ----------
+    args
+        The parsed options (``args.preset`` or ``args.config``).
+
+    Returns
+    -------
+    tuple
+        (Config, label): the label is the preset name or the config path.
+
+    Raises
+    ------
+    ConfigError
+        An unknown preset, or a config file that cannot be read or is invalid.
+    GeometryError
+        A configured pair or fault that does not fit (``PitGeometryError`` for faults).
+    """
     from geardyn.presets import load_config, load_preset
 
     if args.preset is not None:
@@ -83,7 +126,19 @@ def load_source(args: argparse.Namespace):
 
 
 def check_plot_path(path) -> None:
-    """Fail before computing if a figure cannot be written to ``path`` (folder, format)."""
+    """Fail before computing if a figure cannot be written to ``path`` (folder, format).
+
+    Parameters
+    ----------
+    path
+        The ``--plot`` path, or None (nothing is checked).
+
+    Raises
+    ------
+    ConfigError
+        A path that cannot be written (see :func:`geardyn.io.check_writable`), or an extension
+        that is not one of :data:`PLOT_FORMATS`.
+    """
     from geardyn.io import check_writable
 
     if path is None:
@@ -134,7 +189,13 @@ def torque_from_args(args: argparse.Namespace) -> float | None:
 
 
 def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the fault options to a sub-command's parser (see the module docstring)."""
+    """Add the fault options to a sub-command's parser (see the module docstring).
+
+    Parameters
+    ----------
+    parser
+        The sub-command's parser; the options go into a "pitting" argument group.
+    """
     g = parser.add_argument_group("pitting (faults on one or more teeth)")
     g.add_argument(
         "--severity",
@@ -162,10 +223,18 @@ def faults_from_args(args: argparse.Namespace, config):
     Sources, in this order: the config's ``[[pits]]``/``[[faults]]``, ``--pits FILE``, each
     ``--pit``, then the ``--severity`` layout on ``--damaged-gear``/``--damaged-tooth``.
 
+    Parameters
+    ----------
+    args
+        The parsed options (of :func:`add_fault_arguments`; missing ones count as not given).
+    config
+        The loaded configuration; its ``pair`` carries the faults and its ``faults`` come first.
+
     Returns
     -------
     FaultSet
-        Empty when no fault is requested (the healthy pair).
+        The configuration's own faults when no fault option is given (empty for the healthy
+        pair).
 
     Raises
     ------

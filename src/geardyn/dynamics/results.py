@@ -308,7 +308,23 @@ def _unit_label(unit: str) -> str:
 
 
 def load_dataset(path: str | Path):
-    """Open a result file written by :meth:`SimulationResult.save` (loaded into memory)."""
+    """Open a result file written by :meth:`SimulationResult.save` (loaded into memory).
+
+    Parameters
+    ----------
+    path
+        The result file (NetCDF).
+
+    Returns
+    -------
+    xarray.Dataset
+
+    Raises
+    ------
+    ConfigError
+        A missing, empty or unreadable file (see :func:`geardyn.io.open_netcdf`), or one whose
+        ``format`` attribute is not that of a geardyn dynamics result.
+    """
     from geardyn.io import open_netcdf
 
     p = Path(path)
@@ -319,7 +335,27 @@ def load_dataset(path: str | Path):
 
 
 def model_from_dataset(ds) -> GearDynamicsModel:
-    """Rebuild the exact model of a result from its attributes and stored stiffness table."""
+    """Rebuild the exact model of a result from its attributes and stored stiffness table.
+
+    Parameters
+    ----------
+    ds
+        A Dataset of :meth:`SimulationResult.save` (e.g. from :func:`load_dataset`).
+
+    Returns
+    -------
+    GearDynamicsModel
+        With the stored dynamics parameters, base radii (m), tooth count and stiffness table
+        (pinion angle in rad, stiffness in N/m).
+
+    Raises
+    ------
+    KeyError
+        A required attribute or variable is missing (:func:`recompute` turns this into a
+        ``ConfigError``).
+    ParameterError
+        Stored values that the model rejects.
+    """
     a = ds.attrs
     params = DynamicsParameters(**json.loads(a["dynamics_parameters_json"]))
     return GearDynamicsModel(
@@ -339,7 +375,30 @@ def model_from_dataset(ds) -> GearDynamicsModel:
 
 
 def recompute(source) -> SimulationResult:
-    """Run again the simulation stored in a result file (path) or Dataset, from it alone."""
+    """Run again the simulation stored in a result file (path) or Dataset, from it alone.
+
+    The model comes from :func:`model_from_dataset` and the options of the stored run (its
+    ``options_json`` attribute) are passed to :func:`~geardyn.dynamics.simulate.simulate`.
+
+    Parameters
+    ----------
+    source
+        A result file (str or path, opened with :func:`load_dataset`) or an open Dataset.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ConfigError
+        A file that cannot be opened or is not a geardyn result, or a damaged or incomplete
+        result (missing or unreadable attributes).
+    ParameterError
+        Stored model parameters or options that are rejected.
+    SolverError
+        A run that the solver cannot complete (see :func:`~geardyn.dynamics.simulate.simulate`).
+    """
     from geardyn.dynamics.simulate import simulate
 
     ds = load_dataset(source) if isinstance(source, (str, Path)) else source

@@ -26,7 +26,18 @@ __all__ = ["SpurGear", "involute"]
 
 
 def involute(angle):
-    """The involute function inv(α) = tan α − α (α in rad)."""
+    """The involute function inv(α) = tan α − α (α in rad).
+
+    Parameters
+    ----------
+    angle
+        Pressure angle(s) α, rad (scalar or array).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        inv(α), rad.
+    """
     return np.tan(angle) - angle
 
 
