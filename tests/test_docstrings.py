@@ -82,13 +82,6 @@ OBJECTS = dict(_public_objects())
 # rewriting (issue 7): strict xfail, so that each one that gets fixed turns this test red until
 # it is taken off the list. Do not add names here; fix the docstring.
 PENDING = frozenset({
-    "geardyn.report.plot_dynamics.plot_response",
-    "geardyn.report.plot_faults.figure_fig3",
-    "geardyn.report.plot_faults.figure_severity",
-    "geardyn.report.plot_faults.plot_tooth_face",
-    "geardyn.report.plot_faults.plot_tvms_cases",
-    "geardyn.report.plot_faults.plot_window_cases",
-    "geardyn.report.plot_stiffness.plot_tvms",
 })
 
 

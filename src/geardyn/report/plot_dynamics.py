@@ -79,8 +79,24 @@ def plot_campbell(modal, *, rpm_max: float | None = None, harmonics=(1, 2, 3, 4)
 def plot_response(result, *, quantity: str = "dte", ax=None):
     """A time record of a :class:`~geardyn.dynamics.results.SimulationResult`.
 
-    ``quantity`` is ``"dte"`` (µm), ``"mesh_force"`` (N), ``"mesh_stiffness"`` (N/m) or
-    ``"acc_y1"`` (m/s²).
+    Parameters
+    ----------
+    result
+        The simulation result.
+    quantity
+        ``"dte"`` (plotted in µm), ``"mesh_force"`` (N), ``"mesh_stiffness"`` (N/m) or
+        ``"acc_y1"`` (pinion lateral acceleration, m/s²), against time in s.
+    ax
+        Axes to draw on; default: a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ParameterError
+        An unknown ``quantity``.
     """
     ax = _new_axes(ax, (9.0, 3.5))
     data = {

@@ -36,7 +36,16 @@ def plot_tvms_cases(cases, *, healthy=None, ax=None, title: str | None = None):
         Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase` or
         :class:`~geardyn.stiffness.MeshStiffness`.
     healthy
-        Healthy table, drawn in grey (tiled to each case's period when shorter).
+        Healthy table, drawn in grey (tiled to the period of the last case when shorter).
+    ax
+        Axes to draw on; default: a new figure.
+    title
+        Axes title; none when None or empty.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure of ``ax``; stiffness in 1e8 N/m.
     """
     ax = _axes(ax)
     period = None
@@ -62,6 +71,27 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     The window of tooth pair ``tooth`` (on the pinion or gear) spans pinion rotation
     [tooth·2π/z₁, tooth·2π/z₁ + ε_α·2π/z₁]; the axis is the phase in that window, so
     root / pitch / tip pits can be compared with Table 2's early / middle / late.
+
+    Parameters
+    ----------
+    cases
+        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase` or
+        :class:`~geardyn.stiffness.MeshStiffness`.
+    healthy
+        Healthy table (its ``pair`` sets the window), drawn in grey over the window.
+    gear
+        ``"pinion"`` or ``"gear"``: the damaged gear (used in the axis label).
+    tooth
+        Index of the tooth pair whose window is shown.
+    ax
+        Axes to draw on; default: a new figure.
+    title
+        Axes title; none when None or empty.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure of ``ax``; stiffness in 1e8 N/m, dashed lines at the phase thirds.
     """
     ax = _axes(ax)
     pair = healthy.pair
@@ -94,7 +124,17 @@ def figure_fig3(data):
 
     (a) healthy, one revolution; (b) pits near the root, at the pitch point and near the tip,
     one revolution; (c) the same and the 25 % / 50 % severity layouts over the damaged tooth's
-    window; (d) depth series and width series over the window.
+    window; (d) depth series and (e) width series over the window.
+
+    Parameters
+    ----------
+    data
+        The :class:`~geardyn.stiffness.faults.seed_cases.Fig3Data` to plot.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        A new figure of five panels.
     """
     fig = _new_figure((11.0, 9.0))
     grid = fig.add_gridspec(3, 2)
@@ -142,6 +182,25 @@ def plot_tooth_face(pits, pair, *, gear: str = "pinion", tooth: int = 0, ax=None
     Draws the involute flank from its lowest point to the tip, the active profile band
     (shaded), the pitch line (dashed) and the pits of ``gear``/``tooth`` as circles (shade by
     depth).
+
+    Parameters
+    ----------
+    pits
+        Pit layout; only the pits on ``gear``/``tooth`` are drawn.
+    pair
+        The gear pair.
+    gear
+        ``"pinion"`` or ``"gear"``: the tooth's gear.
+    tooth
+        Index of the tooth.
+    ax
+        Axes to draw on; default: a new figure.
+    title
+        Axes title; default the tooth and its number of pits.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     from geardyn.stiffness.faults.pits import active_band
     from geardyn.stiffness.faults.seed_cases import pitch_height
@@ -177,6 +236,8 @@ def figure_severity(pair, levels, *, healthy, tables, gear: str = "pinion", toot
 
     Parameters
     ----------
+    pair
+        The gear pair.
     levels
         Mapping label → pit layout (e.g. :func:`~geardyn.stiffness.faults.severity.severity_levels`
         without ``healthy``).
@@ -184,6 +245,16 @@ def figure_severity(pair, levels, *, healthy, tables, gear: str = "pinion", toot
         Healthy table (one mesh period or more).
     tables
         Mapping label → pitted :class:`~geardyn.stiffness.MeshStiffness` (same labels).
+    gear
+        ``"pinion"`` or ``"gear"``: the damaged gear.
+    tooth
+        Index of the damaged tooth.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        A new figure: one tooth-face panel per level (:func:`plot_tooth_face`) and one window
+        panel (:func:`plot_window_cases`).
     """
     n = len(levels)
     fig = _new_figure((11.0, 3.0 * math.ceil((n + 1) / 2)))

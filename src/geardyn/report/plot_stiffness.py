@@ -89,6 +89,11 @@ def plot_tvms(ms, *, ax=None, periods: int = 3, damaged=None):
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        ``periods`` is not an integer ≥ 1 (checked in both views).
     """
     if isinstance(periods, bool) or not isinstance(periods, int) or periods < 1:
         raise ValueError(f"{periods=} is not an integer >= 1")
