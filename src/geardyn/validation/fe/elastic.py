@@ -19,7 +19,7 @@ from typing import Literal
 
 import numpy as np
 
-from geardyn.errors import ParameterError
+from geardyn.errors import GeometryError, ParameterError
 
 __all__ = ["ElasticProblem", "PLANE", "gmsh_session", "lame", "mesh_from_gmsh"]
 
@@ -248,6 +248,59 @@ class ElasticProblem:
         """
         x = self.basis.doflocs
         return np.asarray(field(x))[self._component(), np.arange(self.basis.N)]
+
+    def hertz_load(self, facets, centre, normal, half_width: float, force: float, *, intorder: int,
+                   where: str) -> np.ndarray:
+        """Load vector of a Hertzian (semi-elliptic) pressure p ∝ √(1 − (s/b)²) along −``normal``.
+
+        s is the in-plane distance (x, y) from ``centre``, so in 3D the pressure is a strip
+        along z. The vector is scaled so that its resultant along −``normal`` is ``force``.
+
+        Parameters
+        ----------
+        facets
+            Boundary facets that carry the pressure.
+        centre
+            Contact point (x, y), m.
+        normal
+            Outward unit normal of the flank at the contact (x, y).
+        half_width
+            Hertzian contact half-width b, m.
+        force
+            Resultant along −normal, N (per unit face width in 2D).
+        intorder
+            Quadrature order on the facets.
+        where
+            Names the contact in the error message.
+
+        Returns
+        -------
+        numpy.ndarray
+            (N,) load vector.
+
+        Raises
+        ------
+        GeometryError
+            If the pressure has no positive resultant (it missed the flank).
+        """
+        from skfem import FacetBasis, LinearForm, asm
+
+        c, n, b = centre, normal, half_width
+        fb = FacetBasis(self.mesh, self.basis.elem, facets=facets, intorder=intorder)
+
+        @LinearForm
+        def pressure(v, w):
+            s = np.hypot(w.x[0] - c[0], w.x[1] - c[1])
+            p = np.sqrt(np.clip(1.0 - (s / b) ** 2, 0.0, None))
+            return -p * (n[0] * v[0] + n[1] * v[1])
+
+        f = asm(pressure, fb)
+        direction = np.zeros(self.mesh.p.shape[0])
+        direction[0], direction[1] = -n[0], -n[1]
+        total = self.translation(direction) @ f
+        if not total > 0:
+            raise GeometryError(f"the Hertz pressure at {where} missed the flank")
+        return f * (force / total)
 
     def translation(self, direction) -> np.ndarray:
         """Dof vector of a uniform unit translation along ``direction`` (work-conjugate to

@@ -312,8 +312,6 @@ def pitted_tooth_pair(
 
 def _solve(gear, mesh, r_in, xi, b, n_pits, mesh_time, *, elements_per_module, line_load, solver, n_section):
     """Load the contact lines on ``mesh``, solve, and read the section compliances."""
-    from skfem import FacetBasis, LinearForm, asm
-
     m = gear.module
     half = 0.5 * gear.angular_pitch
 
@@ -336,19 +334,7 @@ def _solve(gear, mesh, r_in, xi, b, n_pits, mesh_time, *, elements_per_module, l
         facets = mesh.facets_satisfying(on_line, boundaries_only=True)
         if facets.size == 0:
             raise GeometryError(f"no flank facet under the contact line at roll {xi[j]:.4g}")
-        fb = FacetBasis(mesh, prob.basis.elem, facets=facets, intorder=12)
-
-        @LinearForm
-        def pressure(v, w, c=c, n=n, bj=bj):
-            s = np.hypot(w.x[0] - c[0], w.x[1] - c[1])
-            p = np.sqrt(np.clip(1.0 - (s / bj) ** 2, 0.0, None))
-            return -p * (n[0] * v[0] + n[1] * v[1])
-
-        f = asm(pressure, fb)
-        total = prob.translation(np.array([-n[0], -n[1], 0.0])) @ f
-        if not total > 0:
-            raise GeometryError(f"the Hertz pressure at roll {xi[j]:.4g} missed the flank")
-        loads[:, j] = f * (line_load * L / total)
+        loads[:, j] = prob.hertz_load(facets, c, n, bj, line_load * L, intorder=12, where=f"roll {xi[j]:.4g}")
     u = prob.solve(loads)
     nx, nz = n_section
     fx = np.linspace(-0.95, 0.0, nx)

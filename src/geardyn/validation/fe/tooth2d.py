@@ -246,8 +246,6 @@ class ToothFECompliance:
 
 def _hertz_loads(prob: ElasticProblem, pts, normal, half_width, line_load, h):
     """Load vectors (N, n) of Hertzian pressures along −normal at the contact points."""
-    from skfem import FacetBasis, LinearForm, asm
-
     mesh = prob.mesh
     loads = np.zeros((prob.n_dofs, pts.shape[0]))
     for j, (c, n, b) in enumerate(zip(pts, normal, half_width)):
@@ -259,19 +257,7 @@ def _hertz_loads(prob: ElasticProblem, pts, normal, half_width, line_load, h):
         facets = mesh.facets_satisfying(near, boundaries_only=True)
         if facets.size == 0:
             raise GeometryError(f"no boundary facet near the contact point {c}")
-        fb = FacetBasis(mesh, prob.basis.elem, facets=facets, intorder=24)
-
-        @LinearForm
-        def pressure(v, w, c=c, n=n, b=b):
-            s = np.hypot(w.x[0] - c[0], w.x[1] - c[1])
-            p = np.sqrt(np.clip(1.0 - (s / b) ** 2, 0.0, None))
-            return -p * (n[0] * v[0] + n[1] * v[1])
-
-        f = asm(pressure, fb)
-        total = prob.translation(-n) @ f
-        if not total > 0:
-            raise GeometryError(f"the Hertz pressure at {c} missed the flank")
-        loads[:, j] = f * (line_load / total)
+        loads[:, j] = prob.hertz_load(facets, c, n, b, line_load, intorder=24, where=str(c))
     return loads
 
 
