@@ -94,3 +94,98 @@ def test_plausible_ranges_name_the_bound(kind):
     if lo > 0:
         with pytest.raises(ParameterError, match="below the plausible minimum"):
             check_plausible(kind, lo / 10, name=kind)
+
+
+# --- the fast path (a table of exact factors) against pint, the reference path ---------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+import geardyn.units as units  # noqa: E402
+
+# every (spelling, target) the table answers, and every pair it hands to pint
+FAST_PAIRS = [(g, t) for g, (dim, _) in units.FAST_UNITS.items() for t, tdim in units.FAST_TARGETS.items() if dim == tdim]
+OTHER_PAIRS = [(g, t) for g in units.FAST_UNITS for t in units.FAST_TARGETS if (g, t) not in FAST_PAIRS]
+
+
+def _reference(value, unit, monkeypatch, **kwargs):
+    """to_si through pint only (the fast table switched off): the value, or the error text."""
+    with monkeypatch.context() as m:
+        m.setattr(units, "_fast_factor", lambda given, unit: None)
+        try:
+            return to_si(value, unit, **kwargs)
+        except ConfigError as exc:
+            return f"ConfigError: {exc}"
+
+
+def _fast(value, unit, **kwargs):
+    try:
+        return to_si(value, unit, **kwargs)
+    except ConfigError as exc:
+        return f"ConfigError: {exc}"
+
+
+@pytest.mark.parametrize("given_unit, target", FAST_PAIRS)
+def test_fast_factor_is_pints_to_the_last_bit(given_unit, target):
+    # pint converts by one multiplication with its factor, so 1.0 * factor is that factor
+    ureg = units._registry()
+    pint_factor = float(ureg.Quantity(1.0, ureg.parse_units(given_unit)).to(target or "dimensionless").magnitude)
+    assert units._fast_factor(given_unit, target) == pint_factor
+    assert units._fast_factor(given_unit, target).hex() == pint_factor.hex()
+
+
+@settings(max_examples=60, deadline=None)
+@given(x=st.floats(allow_nan=False, allow_infinity=False))
+def test_fast_path_gives_pints_float_for_any_magnitude(x, monkeypatch_module):
+    # the number is written with repr (round-trips exactly), as a user or a script would
+    for given_unit, target in FAST_PAIRS:
+        text = f"{x!r} {given_unit}"
+        fast, ref = _fast(text, target), _reference(text, target, monkeypatch_module)
+        if isinstance(ref, float):
+            assert isinstance(fast, float) and fast.hex() == ref.hex(), (text, target, fast, ref)
+        else:  # overflow to inf: the same refusal
+            assert fast == ref, (text, target)
+
+
+@pytest.fixture(scope="module")
+def monkeypatch_module():
+    with pytest.MonkeyPatch.context() as m:
+        yield m
+
+
+@pytest.mark.parametrize("target", sorted(units.FAST_TARGETS))
+def test_dimension_mismatches_go_to_pint_with_its_result_and_message(target, monkeypatch):
+    # e.g. "2.5 Hz" for rad/s (refused: no angle), "2.5 N m" for N*m/rad (accepted by pint:
+    # the radian is dimensionless), "2.5 kg" for m (refused): exactly what pint decides
+    others = [g for g, t in OTHER_PAIRS if t == target]
+    assert others
+    for given_unit in others:
+        text = f"2.5 {given_unit}"
+        assert _fast(text, target) == _reference(text, target, monkeypatch), text
+
+
+@pytest.mark.parametrize("value, unit, kwargs", [
+    ("25 Hz", "rad/s", {}), ("1500 1/min", "rad/s", {}), ("20", "rad", {}), ("3000", "rad/s", {"default_unit": "rpm"}),
+    ("10", "s", {"default_unit": "s"}), ("20", "N*m", {"default_unit": "N*m"}), ("1e999 mm", "m", {}),
+    ("1e308 GPa", "Pa", {}), ("3 furlong", "m", {}), ("25%", "", {}), ("0 Hz", "rad/s", {}),
+])
+def test_cli_style_values_agree_with_pint(value, unit, kwargs, monkeypatch):
+    assert _fast(value, unit, **kwargs) == _reference(value, unit, monkeypatch, **kwargs)
+
+
+def test_every_unit_in_the_presets_is_in_the_fast_table():
+    # a preset spelling missing from the table would silently put pint back on the default path
+    import tomllib
+    from importlib import resources
+
+    seen = set()
+    for entry in resources.files("geardyn.presets").iterdir():
+        if entry.name.endswith(".toml"):
+            doc = tomllib.loads(entry.read_text(encoding="utf-8"))
+            for table in doc.values():
+                if isinstance(table, dict):
+                    for v in table.values():
+                        if isinstance(v, str):
+                            number, unit_text = parse_quantity(v)
+                            seen.add(unit_text)
+    assert seen and seen <= set(units.FAST_UNITS), seen - set(units.FAST_UNITS)

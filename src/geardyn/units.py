@@ -10,6 +10,18 @@ pattern (no ``,`` decimal, no ``**`` or other arithmetic); pint only converts th
 So ``"3,2 mm"``, ``"mm"``, ``"🦷 mm"`` and ``"9**9**9 mm"`` are refused at once instead of
 being read as 32 mm, 1 mm, or hanging in pint's expression evaluator.
 
+Fast path: pint is the general converter, but building its registry costs ~0.7-1 s of every
+process (pint's own disk cache is keyed by the absolute path of its definition files and
+does not always help), so the few unit spellings that geardyn's presets, documentation and
+command line use (:data:`FAST_UNITS`: ``mm``, ``deg``, ``rpm``, ``GPa``, ``kg m^2``,
+``N m/rad``, ...) are looked up in a table of their exact factors to the SI target units of
+:data:`FAST_TARGETS`. The number is the one read above, and the result is ``number *
+factor``, the same float pint returns (pint also multiplies by one factor; the tests check
+every entry against pint bit for bit). Any other spelling, or a spelling whose dimension
+differs from the target's (``"3 kg"`` for metres, ``"25 Hz"`` for rad/s), goes to pint and
+its checks, with the same results and messages as before. No expression is parsed here:
+only an exact match of the unit text.
+
 Angles: pint treats the radian as dimensionless, so a frequency such as ``"25 Hz"`` would
 silently convert to 25 rad/s (rev/s or rad/s?). A target with an angle (``rad``, ``rad/s``)
 therefore needs an angle in the given unit too (``deg``, ``rad``, ``rpm``, ``rps``,
@@ -29,7 +41,7 @@ from numbers import Real
 
 from geardyn.errors import ConfigError, ParameterError
 
-__all__ = ["PLAUSIBLE_RANGES", "check_plausible", "parse_quantity", "to_si"]
+__all__ = ["FAST_TARGETS", "FAST_UNITS", "PLAUSIBLE_RANGES", "check_plausible", "parse_quantity", "to_si"]
 
 # the number: optional sign, digits with an optional '.' decimal part, optional exponent
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d{1,4})?"
@@ -38,6 +50,57 @@ _NAME = r"(?:[A-Za-zµμΩ°][A-Za-z_µμΩ°]*|%)(?:\s*(?:\^|\*\*)\s*-?[1-4]|[�
 _UNIT = rf"(?:1\s*/\s*)?{_NAME}(?:(?:\s*[*·/]\s*|\s+){_NAME})*"
 _QUANTITY = re.compile(rf"\s*({_NUMBER})\s*({_UNIT})?\s*")
 _MAX_LENGTH = 100  # characters: no real quantity is longer; bounds the work on hostile input
+
+
+# The fast path's tables. A dimension is written as its coherent SI unit, with the radian
+# kept as a dimension of its own (unlike pint), so that a table hit never needs pint's angle
+# check: "20 deg" matches "rad" and "1500 rpm" matches "rad/s", but "25 Hz" matches only
+# "Hz" and goes to pint (which refuses it) for "rad/s".
+FAST_TARGETS: dict[str, str] = {
+    "": "", "1": "", "dimensionless": "",
+    "m": "m", "rad": "rad", "rad/s": "rad/s", "Hz": "1/s", "s": "s", "kg": "kg", "kg*m**2": "kg*m**2",
+    "N": "N", "Pa": "Pa", "N*m": "N*m", "N/m": "N/m", "N*s/m": "N*s/m", "N*m/rad": "N*m/rad",
+    "N*m*s/rad": "N*m*s/rad",
+}
+# unit spelling -> (its dimension, its factor to the coherent SI unit of that dimension).
+# The factors are pint's (default registry): decimal prefixes as 10**n floats, 1 deg = pi/180 rad,
+# 1 rpm = 2 pi rad / 60 s, 1 rps = 2 pi rad/s, 1 % = 0.01; tests/test_units.py compares each one
+# with pint's conversion factor to the last bit.
+FAST_UNITS: dict[str, tuple[str, float]] = {
+    "%": ("", 0.01),
+    # lengths
+    "m": ("m", 1.0), "cm": ("m", 1e-2), "mm": ("m", 1e-3), "um": ("m", 1e-6), "µm": ("m", 1e-6),
+    "μm": ("m", 1e-6),
+    # angles and angular speeds
+    "rad": ("rad", 1.0), "deg": ("rad", math.pi / 180), "degree": ("rad", math.pi / 180),
+    "rad/s": ("rad/s", 1.0), "rpm": ("rad/s", 2 * math.pi / 60), "rps": ("rad/s", 2 * math.pi),
+    # frequencies and times
+    "Hz": ("1/s", 1.0), "kHz": ("1/s", 1e3), "1/s": ("1/s", 1.0),
+    "s": ("s", 1.0), "ms": ("s", 1e-3), "us": ("s", 1e-6), "µs": ("s", 1e-6), "min": ("s", 60.0),
+    # masses and inertias
+    "kg": ("kg", 1.0), "g": ("kg", 1e-3),
+    "kg m^2": ("kg*m**2", 1.0), "kg*m^2": ("kg*m**2", 1.0), "kg*m**2": ("kg*m**2", 1.0),
+    "kg m**2": ("kg*m**2", 1.0), "kg·m^2": ("kg*m**2", 1.0), "kg m²": ("kg*m**2", 1.0),
+    "kg*m²": ("kg*m**2", 1.0), "kg·m²": ("kg*m**2", 1.0),
+    # forces, moduli, torques
+    "N": ("N", 1.0), "kN": ("N", 1e3),
+    "Pa": ("Pa", 1.0), "kPa": ("Pa", 1e3), "MPa": ("Pa", 1e6), "GPa": ("Pa", 1e9),
+    "N m": ("N*m", 1.0), "N*m": ("N*m", 1.0), "N·m": ("N*m", 1.0),
+    # stiffnesses and dampings of the 6-DOF model
+    "N/m": ("N/m", 1.0), "N/mm": ("N/m", 1e3), "N/um": ("N/m", 1e6), "N/µm": ("N/m", 1e6),
+    "N s/m": ("N*s/m", 1.0), "N*s/m": ("N*s/m", 1.0), "N·s/m": ("N*s/m", 1.0),
+    "N m/rad": ("N*m/rad", 1.0), "N*m/rad": ("N*m/rad", 1.0), "N·m/rad": ("N*m/rad", 1.0),
+    "N m s/rad": ("N*m*s/rad", 1.0), "N*m*s/rad": ("N*m*s/rad", 1.0), "N·m·s/rad": ("N*m*s/rad", 1.0),
+}
+
+
+def _fast_factor(given: str, unit: str) -> float | None:
+    """The factor from ``given`` to ``unit`` when both are in the fast tables with the same
+    dimension, else None (pint decides)."""
+    hit = FAST_UNITS.get(given)
+    if hit is None or FAST_TARGETS.get(unit) != hit[0]:
+        return None
+    return hit[1]
 
 
 @lru_cache(maxsize=1)
@@ -144,6 +207,16 @@ def to_si(value: object, unit: str, *, name: str = "value", default_unit: str | 
         hint = _EXAMPLE.get(unit, unit)
         what = "an angle unit" if unit == "rad" else "a unit"
         raise ConfigError(f'{name}={value!r} needs {what}, e.g. "{number:g} {hint}"')
+    factor = _fast_factor(given, unit)
+    out = _convert_pint(number, given, unit, value=value, name=name) if factor is None else number * factor
+    if not math.isfinite(out):
+        raise ConfigError(f"{name}={value!r} is not finite in {unit or 'plain numbers'}")
+    return out
+
+
+def _convert_pint(number: float, given: str, unit: str, *, value: object, name: str) -> float:
+    """``number`` in the unit ``given`` converted to ``unit`` by pint, with the angle check
+    (see :func:`to_si`); the general path, and the reference of the fast one."""
     try:
         units, angle = _unit(given)
         target, target_angle = _unit(unit or "dimensionless")
@@ -160,8 +233,6 @@ def to_si(value: object, unit: str, *, name: str = "value", default_unit: str | 
             f"{name}={value!r} is a frequency without an angle (pint would read it as rad/s): "
             '"25 Hz" is ambiguous (rev/s or rad/s?); use "1500 rpm" or "157 rad/s" ("25 rps" for rev/s)'
         )
-    if not math.isfinite(out):
-        raise ConfigError(f"{name}={value!r} is not finite in {unit or 'plain numbers'}")
     return out
 
 

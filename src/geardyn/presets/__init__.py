@@ -216,20 +216,23 @@ def _parse(text: str, source: str, default_name: str) -> Config:
     )
 
 
+def _preset_names() -> list[str]:
+    """The shipped presets' names (the ``.toml`` files of this package), sorted; nothing parsed."""
+    return sorted(e.name[: -len(".toml")] for e in resources.files(__package__).iterdir() if e.name.endswith(".toml"))
+
+
 def list_presets() -> dict[str, str]:
     """Names of the shipped presets with their one-line summaries.
+
+    Every preset is parsed and validated (this is what ``geardyn presets`` shows);
+    :func:`load_preset` parses only the one it is asked for.
 
     Returns
     -------
     dict
         Name -> summary, sorted by name.
     """
-    out = {}
-    for entry in sorted(resources.files(__package__).iterdir(), key=lambda p: p.name):
-        if entry.name.endswith(".toml"):
-            name = entry.name[: -len(".toml")]
-            out[name] = _parse(entry.read_text(encoding="utf-8"), entry.name, name).summary
-    return out
+    return {name: load_preset(name).summary for name in _preset_names()}
 
 
 def load_preset(name: str) -> Config:
@@ -251,7 +254,7 @@ def load_preset(name: str) -> Config:
     GeometryError
         A pair or fault that does not fit.
     """
-    names = list_presets()
+    names = _preset_names()
     if name not in names:  # checked by name, so no path (``../x``, a NUL byte) reaches the file system
         raise ConfigError(f"unknown preset {name!r}; available: {', '.join(names)}")
     entry = resources.files(__package__).joinpath(f"{name}.toml")
