@@ -116,3 +116,57 @@ def test_git_commit_is_not_read_at_import():
 
     code = "import geardyn, geardyn.provenance as p; print(p.git_commit.cache_info().currsize)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "0"
+
+
+def _hdf5_tree(path):
+    """Every object's shape, dtype, fill value and attributes (object references, which
+    point at file offsets, and the library-version stamp _NCProperties left out)."""
+    import h5py
+
+    out = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            attrs = {}
+            for key, value in obj.attrs.items():
+                if key in ("DIMENSION_LIST", "REFERENCE_LIST", "_NCProperties"):
+                    attrs[key] = "present"
+                    continue
+                value = np.asarray(value)
+                # numbers compared by their bytes (a NaN fill value equals itself)
+                stored = obj.attrs.get_id(key)  # the HDF5 type and shape as written (vlen str, f8, ...)
+                attrs[key] = (str(stored.dtype), stored.shape,
+                              value.tolist() if value.dtype.kind in "OU" else value.tobytes())
+            item = {"attrs": attrs}
+            if isinstance(obj, h5py.Dataset):
+                item.update(shape=obj.shape, dtype=obj.dtype.str, chunks=obj.chunks, compression=obj.compression,
+                            fill=np.asarray(obj.fillvalue).tobytes(), data=obj[()].tobytes())
+            out[name] = item
+        visit("/", f)
+        f.visititems(visit)
+    return out
+
+
+@pytest.mark.parametrize("solver", ["steady", "march"])
+def test_netcdf_written_without_xarray_is_xarrays_file(pitted, tmp_path, solver):
+    # the reference: the same dataset written by xarray's own NetCDF writer (engine h5netcdf)
+    import xarray as xr
+
+    _, _, _, model = pitted
+    res = simulate(model, speed=2 * math.pi * 25, duration=0.02, solver=solver)
+    ours = res.save(tmp_path / "ours.nc")
+    ref = tmp_path / "xarray.nc"
+    res.to_dataset().to_netcdf(ref, engine="h5netcdf")
+    a, b = _hdf5_tree(ours), _hdf5_tree(ref)
+    assert a.keys() == b.keys()
+    for name in a:  # same objects, attributes (types included), fill values and bytes of data
+        assert a[name] == b[name], name
+    xr.testing.assert_identical(xr.load_dataset(ours, engine="h5netcdf"), res.to_dataset())
+
+
+def test_write_netcdf_refuses_inconsistent_dimensions(tmp_path):
+    from geardyn.io import write_netcdf
+
+    with pytest.raises(ValueError, match="dimension 'time' has lengths 3 and 4"):
+        write_netcdf(tmp_path / "x.nc", {"a": ("time", np.zeros(3), {}), "b": ("time", np.zeros(4), {})}, {})
+    with pytest.raises(ValueError, match="dimensions"):
+        write_netcdf(tmp_path / "x.nc", {"a": (("time", "slot"), np.zeros(3), {})}, {})

@@ -6,6 +6,9 @@
   every way it can be unreadable (missing, a folder or device, not UTF-8, nested too deeply,
   unreadable) into a :class:`~geardyn.errors.ConfigError` naming the file;
   :func:`open_netcdf` does the same for a result file.
+* NetCDF output without xarray: :func:`write_netcdf` writes dimension coordinates, variables
+  and attributes with h5netcdf directly, the same file ``xarray.Dataset.to_netcdf(engine=
+  "h5netcdf")`` writes, without importing xarray, pandas and dask (~2 s of a command).
 """
 
 from __future__ import annotations
@@ -16,11 +19,11 @@ import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Mapping
 
 from geardyn.errors import ConfigError
 
-__all__ = ["atomic_path", "atomic_paths", "check_writable", "load_toml", "open_netcdf", "read_text"]
+__all__ = ["atomic_path", "atomic_paths", "check_writable", "load_toml", "open_netcdf", "read_text", "write_netcdf"]
 
 # a configuration or pits file is a few kB; this bounds what a mistaken path (a .nc record,
 # /dev/zero) can make us read
@@ -348,3 +351,65 @@ def open_netcdf(path: str | Path, *, what: str = "result file"):
         reason = _why(exc) if isinstance(exc, OSError) else str(exc)
         raise ConfigError(f"{label} cannot be read as NetCDF (empty, truncated or another format): {reason}") from None
     return ds
+
+
+def write_netcdf(path: str | Path, variables: Mapping[str, tuple], attrs: Mapping[str, Any]) -> Path:
+    """Write variables and attributes to a NetCDF-4 file with h5netcdf, as xarray would.
+
+    The file is the one ``xarray.Dataset(variables, attrs=attrs).to_netcdf(path,
+    engine="h5netcdf")`` writes (tests/test_io.py compares every dataset, attribute and
+    value of the two): a float variable gets xarray's default ``_FillValue`` NaN, a variable
+    named like its one dimension is that dimension's coordinate, and attribute values are
+    stored as h5netcdf stores them for xarray (strings as strings, numbers as 1-element
+    arrays). Writing this way needs h5netcdf and h5py only: importing xarray (which imports
+    pandas, and dask and distributed when installed) costs more than writing a 10 s record.
+
+    Parameters
+    ----------
+    path
+        The file (written directly: wrap the call in :func:`atomic_path`).
+    variables
+        Name -> ``(dims, data, attrs)``: ``dims`` a dimension name or a tuple of them, one
+        per axis of ``data`` (an array; its dtype is kept), ``attrs`` a mapping of the
+        variable's attributes (``units``, ``long_name``).
+    attrs
+        The file's global attributes (strings, numbers, or 1-D arrays of numbers).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        A variable whose dimensions do not match its data's shape, or a dimension given two
+        lengths (a programming error, not bad input).
+    """
+    import h5netcdf
+    import numpy as np
+
+    dims: dict[str, int] = {}
+    prepared = []
+    for name, (var_dims, data, var_attrs) in variables.items():
+        var_dims = (var_dims,) if isinstance(var_dims, str) else tuple(var_dims)
+        data = np.asarray(data)
+        if data.ndim != len(var_dims):
+            raise ValueError(f"variable {name!r}: dimensions {var_dims} for data of shape {data.shape}")
+        for dim, n in zip(var_dims, data.shape):
+            if dims.setdefault(dim, n) != n:
+                raise ValueError(f"dimension {dim!r} has lengths {dims[dim]} and {n}")
+        prepared.append((name, var_dims, data, var_attrs))
+    with h5netcdf.File(path, "w", invalid_netcdf=None, decode_vlen_strings=True, format="NETCDF4") as f:
+        for dim, n in dims.items():
+            f.dimensions[dim] = n
+        for key, value in attrs.items():
+            f.attrs[key] = value
+        for name, var_dims, data, var_attrs in prepared:
+            # xarray's CF encoding gives every float variable the fill value NaN
+            fill = np.nan if data.dtype.kind == "f" else None
+            var = f.create_variable(name, dimensions=var_dims, dtype=data.dtype, fillvalue=fill)
+            for key, value in var_attrs.items():
+                var.attrs[key] = value
+            var[...] = data
+    return Path(path)

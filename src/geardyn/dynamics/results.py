@@ -156,6 +156,12 @@ class SimulationResult:
         table), ``attrs["units"]`` on every variable, and every input in the attributes."""
         import xarray as xr
 
+        data, coords, attrs = self._dataset_parts()
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def _dataset_parts(self) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+        """(data variables, coordinates, attributes) of :meth:`to_dataset`, as
+        ``name -> (dims, array, attrs)``: what :meth:`save` writes without xarray."""
         m = self.model
         data: dict[str, Any] = {}
         for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
@@ -197,7 +203,7 @@ class SimulationResult:
             "rotation_convention": "theta* are deviations from the nominal rigid rotation Omega*t*v",
             **self._self_description(),
         }
-        return xr.Dataset(data, coords=coords, attrs=attrs)
+        return data, coords, attrs
 
     def _self_description(self) -> dict[str, Any]:
         """Structured attributes (numbers with units in their names, JSON with units in its
@@ -276,9 +282,13 @@ class SimulationResult:
         if suffix not in SAVE_FORMATS:
             raise ConfigError(f"cannot write {str(path)!r}: use one of {', '.join(SAVE_FORMATS)} for a record")
         if suffix == ".nc":
-            ds = self.to_dataset()
+            # the file of to_dataset().to_netcdf(engine="h5netcdf"), written without xarray
+            # (geardyn.io.write_netcdf; tests/test_run_files.py compares the two)
+            from geardyn.io import write_netcdf
+
+            data, coords, attrs = self._dataset_parts()
             with atomic_path(path) as tmp:
-                ds.to_netcdf(tmp, engine="h5netcdf")
+                write_netcdf(tmp, {**coords, **data}, attrs)
         elif suffix == ".csv":
             channels = self.channels()
             header = ",".join(f"{name}_{_unit_label(unit)}" for name, (_, unit) in channels.items())

@@ -1,0 +1,74 @@
+"""What the everyday commands import (issue 7, item 8: fast start-up).
+
+Structural, not timed: each command runs in a fresh interpreter through a tiny wrapper that
+prints the top-level packages in ``sys.modules`` when the command is done. The heavy
+libraries stay off the default paths: ``--json`` without ``--out`` needs no pint (the unit
+table of geardyn.units answers the presets' spellings), no xarray/pandas/dask (nothing is
+written), no h5py/h5netcdf, no matplotlib (no figure), no numba and no scipy (the default
+solver is numpy). ``--out run.nc`` writes with h5netcdf directly, so it needs h5py but not
+xarray, pandas or dask. The wall-clock targets are checked by benchmarks/bench_startup.py.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+_WRAPPER = """
+import contextlib, io, json, sys
+from geardyn.cli.main import main
+out = io.StringIO()
+with contextlib.redirect_stdout(out):
+    code = main(sys.argv[1:])
+print(json.dumps({"code": code, "stdout": out.getvalue(),
+                  "modules": sorted({m.split('.')[0] for m in sys.modules})}))
+"""
+
+HEAVY = {"pint", "xarray", "pandas", "dask", "distributed", "h5py", "h5netcdf", "matplotlib", "numba", "scipy"}
+SIMULATE = ["simulate", "--preset", "classic-19-48", "--severity", "0.5", "--rpm", "3000", "--duration", "0.2"]
+
+
+def _run(args, cwd) -> tuple[dict, set[str]]:
+    done = subprocess.run([sys.executable, "-c", _WRAPPER, *args], capture_output=True, text=True, cwd=cwd)
+    assert done.returncode == 0, done.stderr[-2000:]
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    assert report["code"] == 0, done.stderr[-2000:]
+    return report, set(report["modules"])
+
+
+def test_help_imports_no_numpy(tmp_path):
+    # --help leaves through argparse's SystemExit; what it needs is the parser with every
+    # command's options and help text
+    code = ("import sys\nfrom geardyn.cli.main import build_parser\nbuild_parser().format_help()\n"
+            "print(sorted({m.split('.')[0] for m in sys.modules}))")
+    mods = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                          cwd=tmp_path).stdout
+    assert "'numpy'" not in mods and not any(f"'{h}'" in mods for h in HEAVY), mods
+
+
+@pytest.mark.parametrize("args", [
+    ["stiffness", "--preset", "classic-19-48", "--json"],
+    ["stiffness", "--preset", "seed-table1", "--severity", "0.3", "--json"],
+    [*SIMULATE, "--json"],
+])
+def test_json_commands_import_no_heavy_library(args, tmp_path):
+    report, modules = _run(args, tmp_path)
+    assert json.loads(report["stdout"])  # the command did its work: one JSON object
+    assert not modules & HEAVY, sorted(modules & HEAVY)
+
+
+def test_simulate_json_is_the_steady_numpy_path(tmp_path):
+    # the import check above is only meaningful on the default solver path
+    report, _ = _run([*SIMULATE, "--json"], tmp_path)
+    assert json.loads(report["stdout"])["solver"] == "steady"
+
+
+def test_netcdf_output_imports_h5netcdf_but_not_xarray(tmp_path):
+    report, modules = _run([*SIMULATE, "--json", "--out", "run.nc"], tmp_path)
+    assert (tmp_path / "run.nc").is_file()
+    assert "h5netcdf" in modules
+    assert not modules & {"xarray", "pandas", "dask", "distributed", "pint", "matplotlib", "numba", "scipy"}, \
+        sorted(modules & HEAVY)
