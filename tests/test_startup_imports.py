@@ -27,7 +27,8 @@ print(json.dumps({"code": code, "stdout": out.getvalue(),
                   "modules": sorted({m.split('.')[0] for m in sys.modules})}))
 """
 
-HEAVY = {"pint", "xarray", "pandas", "dask", "distributed", "h5py", "h5netcdf", "matplotlib", "numba", "scipy"}
+HEAVY = {"pint", "xarray", "pandas", "dask", "distributed", "h5py", "h5netcdf", "matplotlib", "numba", "scipy",
+         "tqdm"}  # tqdm: no progress bar with --json
 SIMULATE = ["simulate", "--preset", "classic-19-48", "--severity", "0.5", "--rpm", "3000", "--duration", "0.2"]
 
 

@@ -51,13 +51,16 @@ class _Progress:
     """
 
     def __init__(self, enabled: bool, name: str, n_phases: int):
+        self.name, self.n_phases, self.phase = name, n_phases, 0
+        self.span = 1.0
+        if not enabled:  # no bar: not even tqdm's import (~40 ms of a short command)
+            self.bar = _NoBar()
+            return
         from tqdm import tqdm
 
-        self.name, self.n_phases, self.phase = name, n_phases, 0
-        self.bar = tqdm(total=1.0, disable=not enabled, file=sys.stderr, leave=False, unit="s",
+        self.bar = tqdm(total=1.0, file=sys.stderr, leave=False, unit="s",
                         bar_format="{desc}{percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} s "
                         "simulated [{elapsed}<{remaining}]")
-        self.span = 1.0
 
     def start(self, label: str, span: float) -> None:
         """Begin the next phase, which covers ``span`` s of simulated time."""
@@ -79,6 +82,24 @@ class _Progress:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class _NoBar:
+    """The part of tqdm's interface that :class:`_Progress` uses, doing nothing."""
+
+    n = 0.0
+
+    def set_description(self, desc, refresh=True) -> None:
+        pass
+
+    def reset(self, total=None) -> None:
+        pass
+
+    def refresh(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
 
 
 def _sums(system: ReducedSystem, sampling: Sampling, inner: np.ndarray, index: np.ndarray, states: np.ndarray,
