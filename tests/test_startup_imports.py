@@ -73,3 +73,27 @@ def test_netcdf_output_imports_h5netcdf_but_not_xarray(tmp_path):
     assert "h5netcdf" in modules
     assert not modules & {"xarray", "pandas", "dask", "distributed", "pint", "matplotlib", "numba", "scipy"}, \
         sorted(modules & HEAVY)
+
+
+_BLAS_REPORT = """
+import os
+{before}
+import geardyn.cli.main as m  # imports no numpy (see test_help_imports_no_numpy)
+m._single_threaded_blas()  # what main() does first
+print(os.environ.get("OPENBLAS_NUM_THREADS"), os.environ.get("OMP_NUM_THREADS"))
+"""
+
+
+@pytest.mark.parametrize("before, env, expected", [
+    ("", {}, "1 1"),  # a fresh geardyn process: one BLAS thread
+    ("", {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "3"}, "2 3"),  # the user's choice stays
+    ("import numpy", {}, "None None"),  # numpy already loaded: the caller's process is left alone
+])
+def test_blas_threads_set_only_for_a_fresh_command_process(before, env, expected, tmp_path):
+    import os
+
+    base = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    done = subprocess.run([sys.executable, "-c", _BLAS_REPORT.format(before=before)], capture_output=True, text=True,
+                          env={**base, **env}, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == expected.split()

@@ -125,8 +125,30 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"geardyn: warning: {text}", file=sys.stderr)
 
 
+# BLAS thread counts for a geardyn process (see _single_threaded_blas)
+_BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _single_threaded_blas() -> None:
+    """One BLAS thread for this command, unless the user chose otherwise or numpy is loaded.
+
+    geardyn's numerics are batches of small (<= 12 x 12) matrices and tall, thin products
+    ((n, 11) @ (11, 5) over every step of a period), where BLAS threads only add overhead:
+    on a busy 2-core machine one such product at 100 rpm took 58 ms of CPU with OpenBLAS's
+    default threads and 2 ms with one, and a 100 rpm pitted ``simulate`` ~0.3 s more CPU in
+    all. Parallel work (sweeps) runs in processes, which inherit this. The variables are read
+    when numpy loads, so this only acts when ``main`` starts a fresh process (the
+    ``geardyn`` command), never on a caller that has numpy already.
+    """
+    if "numpy" in sys.modules:
+        return
+    for name in _BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    _single_threaded_blas()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
