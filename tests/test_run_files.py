@@ -146,13 +146,22 @@ def _hdf5_tree(path):
     return out
 
 
-@pytest.mark.parametrize("solver", ["steady", "march"])
-def test_netcdf_written_without_xarray_is_xarrays_file(pitted, tmp_path, solver):
+def _run_of_kind(model, kind):
+    if kind == "backlash":  # NonlinearResult: int8 channels, a 'switch' dimension without coordinate
+        from geardyn.dynamics.nonlinear import ContactModel
+        from geardyn.dynamics.nonlinear.run import simulate_backlash
+
+        return simulate_backlash(ContactModel(model, 2e-6), speed=2 * math.pi * 25, duration=0.02)
+    return simulate(model, speed=2 * math.pi * 25, duration=0.02, solver=kind)
+
+
+@pytest.mark.parametrize("kind", ["steady", "march", "backlash"])
+def test_netcdf_written_without_xarray_is_xarrays_file(pitted, tmp_path, kind):
     # the reference: the same dataset written by xarray's own NetCDF writer (engine h5netcdf)
     import xarray as xr
 
     _, _, _, model = pitted
-    res = simulate(model, speed=2 * math.pi * 25, duration=0.02, solver=solver)
+    res = _run_of_kind(model, kind)
     ours = res.save(tmp_path / "ours.nc")
     ref = tmp_path / "xarray.nc"
     res.to_dataset().to_netcdf(ref, engine="h5netcdf")

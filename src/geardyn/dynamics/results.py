@@ -161,7 +161,8 @@ class SimulationResult:
 
     def _dataset_parts(self) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
         """(data variables, coordinates, attributes) of :meth:`to_dataset`, as
-        ``name -> (dims, array, attrs)``: what :meth:`save` writes without xarray."""
+        ``name -> (dims, array, attrs)``: what :meth:`save` writes without xarray. A subclass
+        with more channels extends this (not :meth:`to_dataset`), so both see them."""
         m = self.model
         data: dict[str, Any] = {}
         for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):

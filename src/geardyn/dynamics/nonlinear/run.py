@@ -68,22 +68,23 @@ class NonlinearResult(SimulationResult):
         out.update(contact_summary(self))
         return out
 
-    def to_dataset(self):
-        """The linear record's Dataset plus the contact channels and attributes."""
-        ds = super().to_dataset()
-        ds["contact_state"] = ("time", self.contact_state.astype(np.int8),
-                               {"long_name": "contact state", "flag_values": "0 1 2",
-                                "flag_meanings": "drive_flank separated coast_flank"})
-        ds["coast_stiffness"] = ("time", self.coast_stiffness, {"units": "N/m", "long_name": "coast-flank k_c(t)"})
-        ds["static_te"] = ("time", self.static_te, {"units": "m", "long_name": "loaded static transmission error"})
-        ds["nominal_angle"] = ("time", self.nominal_angle, {"units": "rad", "long_name": "nominal pinion angle"})
-        ds["tacho"] = ("time", self.tacho.astype(np.int8), {"long_name": "once-per-revolution tachometer pulse"})
-        ds["switch_time"] = ("switch", self.switch_times, {"units": "s", "long_name": "contact switch instants"})
-        ds["switch_to"] = ("switch", self.switch_to.astype(np.int8), {"long_name": "contact state entered"})
-        ds["coast_table"] = ("table_angle", np.asarray(self.contact.coast_table), {"units": "N/m"})
-        ds.attrs["backlash_m"] = self.contact.backlash
-        ds.attrs["contact_summary_json"] = json.dumps(contact_summary(self), sort_keys=True)
-        return ds
+    def _dataset_parts(self):
+        """The linear record's variables and attributes plus the contact channels and
+        attributes (what :meth:`to_dataset` holds and :meth:`save` writes)."""
+        data, coords, attrs = super()._dataset_parts()
+        data["contact_state"] = ("time", self.contact_state.astype(np.int8),
+                                 {"long_name": "contact state", "flag_values": "0 1 2",
+                                  "flag_meanings": "drive_flank separated coast_flank"})
+        data["coast_stiffness"] = ("time", self.coast_stiffness, {"units": "N/m", "long_name": "coast-flank k_c(t)"})
+        data["static_te"] = ("time", self.static_te, {"units": "m", "long_name": "loaded static transmission error"})
+        data["nominal_angle"] = ("time", self.nominal_angle, {"units": "rad", "long_name": "nominal pinion angle"})
+        data["tacho"] = ("time", self.tacho.astype(np.int8), {"long_name": "once-per-revolution tachometer pulse"})
+        data["switch_time"] = ("switch", self.switch_times, {"units": "s", "long_name": "contact switch instants"})
+        data["switch_to"] = ("switch", self.switch_to.astype(np.int8), {"long_name": "contact state entered"})
+        data["coast_table"] = ("table_angle", np.asarray(self.contact.coast_table), {"units": "N/m"})
+        attrs["backlash_m"] = self.contact.backlash
+        attrs["contact_summary_json"] = json.dumps(contact_summary(self), sort_keys=True)
+        return data, coords, attrs
 
 
 def contact_summary(result: NonlinearResult) -> dict:
