@@ -19,8 +19,9 @@ in a fresh working folder, in this order:
 Each figure is compared with its target (issue 7: 3 s, 0.3 s, 0.6 s, 0.8 s, 2 s on a 2-core
 machine) and each output is checked (one JSON object; the mean mesh force equals T_m/r_b1
 to 1e-6; the NetCDF file opens and holds the record). The script exits with status 1 if a
-target is missed or an output is wrong. The pint registry's share of a start-up is reported
-separately (``geardyn.units._registry()`` in its own process).
+target is missed or an output is wrong. The cost of building the pint registry is reported
+separately (``geardyn.units._registry()`` in its own process): the commands above do not pay
+it (their units are in ``geardyn.units.FAST_UNITS``), a unit outside that table does.
 """
 
 from __future__ import annotations
@@ -158,7 +159,8 @@ def main() -> int:
         if t > target:
             problems.append(f"{label}: {t:.3f} s > {target:g} s")
     print(f"  pint registry build in its own process: {t_pint - t_bare:.3f} s wall, "
-          f"{CPU['pint'] - CPU['bare']:.3f} s CPU (part of every command that parses a unit)")
+          f"{CPU['pint'] - CPU['bare']:.3f} s CPU (paid only by a command with a unit outside "
+          "geardyn.units.FAST_UNITS)")
     if problems:
         print("\nFAILED:\n  " + "\n  ".join(problems))
         return 1
