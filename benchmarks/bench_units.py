@@ -7,8 +7,9 @@ way in fresh processes and reports the median wall time, plus the registry const
 alone. The registry alone is timed with a cache folder of its own; the command uses
 geardyn.units' ``cache_folder=":auto:"``, the user-wide cache, which pint cannot use when an
 entry names the definition files of a removed environment (seen with several venvs on one
-machine): the command then shows no saving, since geardyn builds the registry in memory. The accuracy check: both registries convert the preset's
-quantities to the same SI floats; the script exits non-zero otherwise.
+machine): the command then shows no saving, since geardyn builds the registry in memory.
+The accuracy check: both registries convert the preset's quantities to the same SI floats;
+the script exits non-zero otherwise.
 
     .venv/bin/python benchmarks/bench_units.py [--repeat 5] [--json]
 """
