@@ -70,6 +70,7 @@ def test_json_keys_and_values(capsys):
         "foundation",
         "samples_per_mesh",
         "quad_order",
+        "root",
     ):
         assert key in res, key
     # the closed form and the library share no code; only round-off separates them
@@ -93,7 +94,20 @@ def test_json_keys_and_values(capsys):
     assert res["foundation"] is True
     assert res["samples_per_mesh"] == ms.options["samples_per_mesh"]
     assert res["quad_order"] == ms.options["quad_order"]
+    assert res["root"] == "straight"
     assert 0 < res["wall_time_s"] < 60
+
+
+def test_root_flag_and_config_key(tmp_path, capsys):
+    """--root trochoid reaches the model (the same table as the library's root="trochoid"),
+    and the [stiffness] root key sets it from a file."""
+    res = run_json(capsys, "--preset", "classic-19-48", "--root", "trochoid")
+    assert res["root"] == "trochoid"
+    ms = mesh_stiffness(load_preset("classic-19-48").pair, root="trochoid")
+    assert res["k_mean_N_per_m"] == pytest.approx(ms.mean, rel=1e-12)  # same computation
+    cfg = tmp_path / "pair.toml"
+    cfg.write_text(CONFIG.format(z1=19, foundation="true") + 'root = "trochoid"\n')
+    assert run_json(capsys, "--config", str(cfg))["k_mean_N_per_m"] == pytest.approx(ms.mean, rel=1e-12)
 
 
 def test_foundation_flag_and_config_default(capsys):

@@ -188,3 +188,69 @@ def test_contact_below_involute_rejected(classic_pair):
     g = classic_pair.gear  # root circle above the base circle: the involute ends at alpha5
     with pytest.raises(GeometryError, match="below the involute"):
         involute_compliance(g, -g.root_param - 0.05)
+
+
+# --- the trochoid root (root="trochoid") ---------------------------------------------------
+
+
+@pytest.mark.parametrize("side", ["pinion", "gear"])
+def test_trochoid_root_against_reference(classic_pair, side):
+    """Both root cases of the 19/48 pair: the pinion's root circle lies below its base circle
+    (the trochoid replaces the straight extension), the gear's above it (the trochoid replaces
+    the involute between the root and the true form circle). The fast path (fixed rule in
+    the cutting rotation φ, analytic curve derivative) against the reference (adaptive quad
+    in the height y, φ(y) by root-finding): measured agreement ~6e-12, asserted at 1e-10."""
+    from geardyn.stiffness.reference import reference_tooth_compliance
+
+    gear = getattr(classic_pair, side)
+    assert gear.root_straight == (side == "pinion")
+    a1 = load_angles(classic_pair, side, 5)
+    fast = tooth_compliance(gear, a1, foundation=False, root="trochoid").total
+    ref = [reference_tooth_compliance(gear, a, foundation=False, root="trochoid") for a in a1]
+    np.testing.assert_allclose(fast, ref, rtol=1e-10)
+
+
+@pytest.mark.parametrize("side", ["pinion", "gear"])
+def test_trochoid_fillet_joins_root_and_involute(classic_pair, side):
+    """The fillet section starts on the root circle and ends on the involute's section at the
+    true form circle (same height and half thickness: round-off), rising monotonically; the
+    form circle lies above both the base and the root circle."""
+    from geardyn.geometry.profile import rack_fillet
+    from geardyn.stiffness.compliance import trochoid_form_param
+
+    gear = getattr(classic_pair, side)
+    cut = rack_fillet(gear)
+    pts, _ = cut.points(np.linspace(cut.phi_root, cut.phi_form, 200))
+    assert math.hypot(*pts[0]) == pytest.approx(gear.root_radius, rel=1e-13)
+    assert np.all(np.diff(pts[:, 1]) > 0)
+    alpha = trochoid_form_param(gear)
+    form = gear.base_radius * math.hypot(1.0, gear.base_half_angle - alpha)
+    assert form > max(gear.base_radius, gear.root_radius)
+    assert pts[-1, 0] == pytest.approx(float(gear.half_thickness_of_param(alpha)), rel=1e-12)
+    assert pts[-1, 1] == pytest.approx(float(gear.height_of_param(alpha)) + gear.root_projection, rel=1e-12)
+
+
+def test_trochoid_root_quadrature_converges(classic_pair):
+    """The fillet integrand is smooth in φ, so the rule converges exponentially: against 64
+    points, measured 7e-7 (16 points), 1e-10 (24, the default), 5e-15 (32); asserted: the
+    default within 1e-9 and each step at least 100x better than the last."""
+    from geardyn.stiffness.compliance import trochoid_root_compliance
+
+    for gear in (classic_pair.pinion, classic_pair.gear):
+        a1 = load_angles(classic_pair, "pinion" if gear is classic_pair.pinion else "gear", 5)
+        fine = np.array(trochoid_root_compliance(gear, a1, order=64))
+        err = [np.max(np.abs(np.array(trochoid_root_compliance(gear, a1, order=n)) / fine - 1)) for n in (16, 24, 32)]
+        assert err[1] < 1e-9
+        assert err[1] < err[0] / 100 and err[2] < err[1] / 100
+
+
+def test_trochoid_root_default_unchanged_and_bad_name(classic_pair):
+    """root="straight" is the default (the same numbers, bit for bit); an unknown name is a
+    ParameterError."""
+    from geardyn.errors import ParameterError
+
+    g = classic_pair.pinion
+    a1 = load_angles(classic_pair, "pinion", 5)
+    assert np.array_equal(tooth_compliance(g, a1).total, tooth_compliance(g, a1, root="straight").total)
+    with pytest.raises(ParameterError, match="root"):
+        tooth_compliance(g, a1, root="fillet")

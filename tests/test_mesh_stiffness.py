@@ -99,12 +99,14 @@ def test_identical_gears_symmetric_pair_stiffness():
     np.testing.assert_allclose(k1[1:-1], k1_rev[1:-1], rtol=2e-3)  # grid offset: one sample
 
 
-@pytest.mark.parametrize("foundation", [True, False])
-def test_fast_path_equals_quad_reference(classic_pair, foundation):
-    # the reference (adaptive quad at epsrel 1e-12, scalar assembly) and the vectorised path
-    # compute the same model; measured agreement ~1e-12, asserted at 1e-10
-    fast = mesh_stiffness(classic_pair, samples_per_mesh=24, foundation=foundation).k
-    ref = reference_mesh_stiffness(classic_pair, samples_per_mesh=24, foundation=foundation)
+@pytest.mark.parametrize("foundation, root", [(True, "straight"), (False, "straight"), (False, "trochoid")])
+def test_fast_path_equals_quad_reference(classic_pair, foundation, root):
+    # the reference (adaptive quad at epsrel 1e-12, scalar assembly; the trochoid root in the
+    # height y by root-finding on the fillet) and the vectorised path (fixed rule in the
+    # cutting rotation with the curve's analytic derivative) compute the same model; measured
+    # agreement ~1e-12 (trochoid: ~5e-12, quad's sqrt end at the root circle), asserted at 1e-10
+    fast = mesh_stiffness(classic_pair, samples_per_mesh=24, foundation=foundation, root=root).k
+    ref = reference_mesh_stiffness(classic_pair, samples_per_mesh=24, foundation=foundation, root=root)
     np.testing.assert_allclose(fast, ref, rtol=1e-10)
 
 
@@ -122,7 +124,7 @@ def test_mean_within_iso6336(z1, z2):
 
 def test_options_recorded(classic_pair):
     ms = mesh_stiffness(classic_pair, foundation=False, quad_order=16, samples_per_mesh=50)
-    assert ms.options == {"foundation": False, "quad_order": 16, "samples_per_mesh": 50}
+    assert ms.options == {"foundation": False, "quad_order": 16, "root": "straight", "samples_per_mesh": 50}
     ds = ms.to_dataset()
     assert ds["k"].attrs["units"] == "N/m" and ds.attrs["option_foundation"] == 0
 
@@ -134,6 +136,7 @@ def test_options_recorded(classic_pair):
         (dict(samples_per_mesh=20.5), "samples_per_mesh"),
         (dict(quad_order=1), "quad_order"),
         (dict(n_mesh_cycles=0), "n_mesh_cycles"),
+        (dict(root="fillet"), "root"),
     ],
 )
 def test_bad_options(classic_pair, kwargs, match):

@@ -130,3 +130,17 @@ def test_default_tip_radius_and_errors():
         sector_outline(g, 2)
     with pytest.raises(GeometryError, match="bore"):
         sector_outline(SpurGear(19, 3.2e-3, 16e-3), 3)
+
+
+def test_rack_fillet_derivative_against_central_differences(classic_pair):
+    """dF/dφ of the closed-form fillet against central differences at step 1e-6 rad:
+    truncation ~1e-12·|F'''|, round-off ~eps·|F|/1e-6 ~ 1e-11 m/rad, i.e. < 1e-7 relative."""
+    from geardyn.geometry.profile import rack_fillet
+
+    for gear in (classic_pair.pinion, classic_pair.gear):
+        cut = rack_fillet(gear)
+        phi = np.linspace(cut.phi_root, cut.phi_form, 11)
+        _, d = cut.points(phi)
+        step = 1e-6
+        fd = (cut.points(phi + step)[0] - cut.points(phi - step)[0]) / (2 * step)
+        np.testing.assert_allclose(d, fd, rtol=0, atol=1e-7 * np.abs(d).max())

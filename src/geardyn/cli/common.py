@@ -23,6 +23,7 @@ from geardyn.errors import ConfigError
 __all__ = [
     "PLOT_FORMATS",
     "add_model_arguments",
+    "add_root_argument",
     "torque_from_args",
     "WARNINGS",
     "add_fault_arguments",
@@ -161,6 +162,21 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--foundation", action=argparse.BooleanOptionalAction, default=None,
                         help="include the fillet-foundation compliance in the mesh stiffness (default: the "
                         "config's [stiffness] foundation, else on)")
+    add_root_argument(parser)
+
+
+def add_root_argument(parser: argparse.ArgumentParser) -> None:
+    """``--root straight|trochoid``: the tooth geometry below the involute in the PEM.
+
+    Parameters
+    ----------
+    parser
+        The sub-command's parser.
+    """
+    parser.add_argument("--root", choices=("straight", "trochoid"), default=None,
+                        help="tooth below the involute in the mesh stiffness: straight extension below the "
+                        "base circle, or the rack-cut trochoidal fillet (default: the config's [stiffness] "
+                        "root, else straight)")
 
 
 def torque_from_args(args: argparse.Namespace) -> float | None:

@@ -80,7 +80,7 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
-    model = model_from_config(config, faults=faults, foundation=args.foundation, torque=torque)
+    model = model_from_config(config, faults=faults, foundation=args.foundation, root=args.root, torque=torque)
     contact = ContactModel.from_config(config, model, backlash=backlash, faults=faults)
     progress = (not args.json) and sys.stderr.isatty()
     fr = frequency_response(contact, np.asarray(rpm) * math.pi / 30, direction=args.direction,

@@ -30,7 +30,7 @@ def run(args) -> int:
     config, name = common.load_source(args)
     common.check_plot_path(args.plot)
     faults = common.faults_from_args(args, config)
-    model = model_from_config(config, faults=faults, foundation=args.foundation, torque=common.torque_from_args(args))
+    model = model_from_config(config, faults=faults, foundation=args.foundation, root=args.root, torque=common.torque_from_args(args))
     res = model.modal
     out = {**modes_summary(model, source=name), "wall_time_s": time.perf_counter() - t0}
     if args.plot is not None:

@@ -139,7 +139,7 @@ def run(args) -> int:
     from geardyn.dynamics.summary import simulation_summary
     from geardyn.stiffness.mesh import stiffness_from_config
 
-    options = dict(samples_per_mesh=args.samples_per_mesh, foundation=args.foundation)
+    options = dict(samples_per_mesh=args.samples_per_mesh, foundation=args.foundation, root=args.root)
     table = stiffness_from_config(config, faults=faults, **options)
     healthy = stiffness_from_config(config, faults=(), **options) if faults else table
     model = model_from_config(config, stiffness=table, torque=common.torque_from_args(args))

@@ -35,6 +35,7 @@ def register(sub) -> None:
         help="include the fillet-foundation compliance (default: the config's [stiffness] "
         "foundation, else on)",
     )
+    common.add_root_argument(p)
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None, help="samples per mesh period (>= 8; default: the config's [stiffness], else 200)")
     p.add_argument("--quad-order", type=int, metavar="N", default=None, help="Gauss-Legendre points per sub-interval (>= 2; default: the config's, else 24)")
     p.add_argument("--out", metavar="FILE", help="write the stiffness table: .csv (text) or .nc (NetCDF)")
@@ -59,6 +60,7 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
     print(f"geardyn stiffness: {summary['source']}: {summary['pair']}")
     print(
         f"  model: potential energy method, foundation {'on' if summary['foundation'] else 'off'}, "
+        f"{summary['root']} root, "
         f"{summary['samples_per_mesh']} samples per mesh, quadrature order {summary['quad_order']}"
     )
     print(
@@ -102,7 +104,8 @@ def run(args) -> int:
     config, name = common.load_source(args)
     _check_outputs(args)
     faults = common.faults_from_args(args, config)
-    flags = {"foundation": args.foundation, "samples_per_mesh": args.samples_per_mesh, "quad_order": args.quad_order}
+    flags = {"foundation": args.foundation, "samples_per_mesh": args.samples_per_mesh, "quad_order": args.quad_order,
+             "root": args.root}
     healthy = stiffness_from_config(config, faults=(), **flags)
     damaged = stiffness_from_config(config, faults=faults, **flags) if faults else None
     table = healthy if damaged is None else damaged

@@ -14,7 +14,8 @@ from geardyn.dynamics.model import GearDynamicsModel
 __all__ = ["model_from_config", "stiffness_options"]
 
 
-def stiffness_options(config, *, samples_per_mesh: int | None = None, foundation: bool | None = None) -> dict:
+def stiffness_options(config, *, samples_per_mesh: int | None = None, foundation: bool | None = None,
+                      root: str | None = None) -> dict:
     """Keyword options of :func:`geardyn.stiffness.mesh_stiffness` for a configuration.
 
     Parameters
@@ -25,6 +26,8 @@ def stiffness_options(config, *, samples_per_mesh: int | None = None, foundation
         Overrides the table's value; default the table's, else 200.
     foundation
         Overrides the table's fillet-foundation switch (``None``: the table's, else on).
+    root
+        Overrides the table's root geometry (``None``: the table's, else ``"straight"``).
 
     Returns
     -------
@@ -36,6 +39,8 @@ def stiffness_options(config, *, samples_per_mesh: int | None = None, foundation
     options.setdefault("samples_per_mesh", 200)
     if foundation is not None:
         options["foundation"] = bool(foundation)
+    if root is not None:
+        options["root"] = root
     return options
 
 
@@ -47,7 +52,8 @@ def _describe(faults) -> str:
 
 def model_from_config(config, *, faults: Sequence | None = None, samples_per_mesh: int | None = None,
                       stiffness=None, toml_text: str | None = None, description: str | None = None,
-                      foundation: bool | None = None, torque: float | None = None) -> GearDynamicsModel:
+                      foundation: bool | None = None, torque: float | None = None,
+                      root: str | None = None) -> GearDynamicsModel:
     """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
 
     Parameters
@@ -69,6 +75,9 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         Overrides the ``[stiffness]`` fillet-foundation switch (unused with ``stiffness``).
     torque
         Input torque T_m, N m, instead of the ``[dynamics]`` ``input_torque``.
+    root
+        Overrides the ``[stiffness]`` root geometry, ``"straight"`` or ``"trochoid"`` (unused
+        with ``stiffness``).
 
     Returns
     -------
@@ -90,7 +99,7 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         from geardyn.stiffness.mesh import stiffness_from_config
 
         stiffness = stiffness_from_config(config, faults=faults, **stiffness_options(
-            config, samples_per_mesh=samples_per_mesh, foundation=foundation))
+            config, samples_per_mesh=samples_per_mesh, foundation=foundation, root=root))
     if toml_text is None:
         toml_text = getattr(config, "text", None) or None
     if description is None:

@@ -34,7 +34,15 @@ import numpy as np
 from geardyn.errors import GeometryError
 from geardyn.geometry.gear import SpurGear
 
-__all__ = ["ISO53_TIP_RADIUS", "ToothProfile", "gear_outline", "sector_outline", "tooth_profile"]
+__all__ = [
+    "ISO53_TIP_RADIUS",
+    "RackFillet",
+    "ToothProfile",
+    "gear_outline",
+    "rack_fillet",
+    "sector_outline",
+    "tooth_profile",
+]
 
 ISO53_TIP_RADIUS = 0.38  # ρ_fP* of ISO 53 basic rack profile A (h_fP* = 1.25)
 
@@ -108,6 +116,125 @@ def _max_tip_radius(gear: SpurGear) -> float:
     return half_tip * math.cos(a0) / (1.0 - math.sin(a0))
 
 
+@dataclass(frozen=True)
+class RackFillet:
+    """The trochoidal fillet as a closed-form curve of the gear rotation φ during the cut.
+
+    In the rack frame the tip round of radius ρ has its centre at (u_c, v_c); at gear rotation
+    φ the fillet point is the round's point on the line from the pitch point through the
+    centre, beyond the centre. With w = u_c + r φ and n = sqrt(w² + v_c²) this is, in the
+    tooth frame,
+
+        F(φ) = R(φ) · q(φ),   q = (w (1 + ρ/n),  r + v_c + ρ v_c / n),
+
+    and dF/dφ = R(φ) · (J q + dq/dφ) with J the rotation by +90°. φ runs from
+    ``phi_root`` (w = 0: the round's lowest point, on the root circle) to ``phi_form`` (the
+    rack flank's tangent point: the fillet meets the involute).
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    tip_radius
+        Tip radius ρ of the rack, m.
+    centre_u, centre_v
+        Centre (u_c, v_c) of the tip round in the rack frame, m.
+    phi_root, phi_form
+        Gear rotation at the fillet's root point and at its form point, rad.
+    """
+
+    gear: SpurGear
+    tip_radius: float
+    centre_u: float
+    centre_v: float
+    phi_root: float
+    phi_form: float
+
+    def points(self, phi) -> tuple[np.ndarray, np.ndarray]:
+        """Fillet points and their derivatives with respect to φ.
+
+        Parameters
+        ----------
+        phi
+            Gear rotation(s) φ in [phi_root, phi_form], rad (any shape).
+
+        Returns
+        -------
+        points, derivative
+            Arrays ``phi.shape + (2,)``: F(φ) in the tooth frame (m; x = half thickness,
+            y = distance from the gear centre along the centreline) and dF/dφ (m/rad).
+        """
+        phi = np.asarray(phi, dtype=float)
+        r, rho, vc = self.gear.pitch_radius, self.tip_radius, self.centre_v
+        w = self.centre_u + r * phi
+        n = np.hypot(w, vc)
+        q = np.stack([w * (1.0 + rho / n), r + vc + rho * vc / n], axis=-1)
+        dn = w * r / n  # dn/dφ
+        dq = np.stack([r * (1.0 + rho / n) - w * rho * dn / n**2, -rho * vc * dn / n**2], axis=-1)
+        turned = np.stack([-q[..., 1], q[..., 0]], axis=-1)  # J q
+        return _rot(phi, q), _rot(phi, turned + dq)
+
+
+def rack_fillet(gear: SpurGear, *, cutter_tip_radius: float | None = None) -> RackFillet:
+    """The fillet that the basic rack's tip round cuts on ``gear`` (closed form in φ).
+
+    Parameters
+    ----------
+    gear
+        The gear (module, pressure angle, dedendum coefficient and profile shift define the
+        rack and the cut).
+    cutter_tip_radius
+        Tip radius ρ of the rack, m. Default: ISO 53 profile A's 0.38 m, reduced to the largest
+        radius that fits on the rack tooth when the dedendum makes that too big.
+
+    Returns
+    -------
+    RackFillet
+
+    Raises
+    ------
+    GeometryError
+        A tip radius ≤ 0 or too large for the rack tooth, or a fillet that undercuts the
+        involute (the round's tangent point lies below the interference limit −r sin²α₀).
+
+    References
+    ----------
+    Litvin, F. L. & Fuentes, A. (2004). Gear Geometry and Applied Theory, 2nd ed., Cambridge
+    University Press, ch. 10 (generation by a rack cutter).
+    """
+    m, a0, x = gear.module, gear.pressure_angle, gear.profile_shift
+    r = gear.pitch_radius
+    rho_max = _max_tip_radius(gear)
+    if cutter_tip_radius is None:
+        rho = min(ISO53_TIP_RADIUS * m, rho_max)
+    else:
+        rho = float(cutter_tip_radius)
+        if not math.isfinite(rho) or rho <= 0:
+            raise GeometryError(f"cutter_tip_radius={cutter_tip_radius!r} must be a finite number > 0")
+        if rho > rho_max * (1 + 1e-12):
+            raise GeometryError(
+                f"cutter_tip_radius={rho * 1e3:.6g} mm exceeds the largest round that fits on the rack "
+                f"tooth, {rho_max * 1e3:.6g} mm"
+            )
+    sa, ca, ta = math.sin(a0), math.cos(a0), math.tan(a0)
+    v_tip = (x - gear.dedendum_coefficient) * m  # rack tip line
+    v_c = v_tip + rho  # centre of the tip round
+    # tangent point of the round on the rack flank, and the round's centre
+    v_t = v_c - rho * sa
+    u_t = 0.25 * math.pi * m - (v_t - x * m) * ta
+    u_c = u_t + rho * ca
+    if v_t < -r * sa * sa - 1e-12 * m:
+        raise GeometryError(
+            f"the rack tip round undercuts the involute (tangent point {v_t / m:.4g} m below the pitch "
+            f"line, limit {-r * sa * sa / m:.4g} m): increase profile_shift or the cutter tip radius"
+        )
+    # gear rotation at which the rack flank's tangent point is generated (its normal, the
+    # flank normal (cos α₀, sin α₀), passes through the pitch point (−r φ, 0))
+    phi_form = -(u_t - v_t * ca / sa) / r
+    phi_root = -u_c / r  # the round's lowest point on the root circle
+    return RackFillet(gear, rho, u_c, v_c, phi_root, phi_form)
+
+
 def tooth_profile(
     gear: SpurGear,
     *,
@@ -144,46 +271,12 @@ def tooth_profile(
     Litvin, F. L. & Fuentes, A. (2004). Gear Geometry and Applied Theory, 2nd ed., Cambridge
     University Press, ch. 10 (generation by a rack cutter). ISO 53:1998, basic rack profiles.
     """
-    m, a0, x = gear.module, gear.pressure_angle, gear.profile_shift
-    r, rb = gear.pitch_radius, gear.base_radius
-    rho_max = _max_tip_radius(gear)
-    if cutter_tip_radius is None:
-        rho = min(ISO53_TIP_RADIUS * m, rho_max)
-    else:
-        rho = float(cutter_tip_radius)
-        if not math.isfinite(rho) or rho <= 0:
-            raise GeometryError(f"cutter_tip_radius={cutter_tip_radius!r} must be a finite number > 0")
-        if rho > rho_max * (1 + 1e-12):
-            raise GeometryError(
-                f"cutter_tip_radius={rho * 1e3:.6g} mm exceeds the largest round that fits on the rack "
-                f"tooth, {rho_max * 1e3:.6g} mm"
-            )
     for name, n, lo in (("n_involute", n_involute, 2), ("n_fillet", n_fillet, 2)):
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < lo:
             raise GeometryError(f"{name}={n!r} must be an integer >= {lo}")
-    sa, ca, ta = math.sin(a0), math.cos(a0), math.tan(a0)
-    v_tip = (x - gear.dedendum_coefficient) * m  # rack tip line
-    v_c = v_tip + rho  # centre of the tip round
-    # tangent point of the round on the rack flank, and the round's centre
-    v_t = v_c - rho * sa
-    u_t = 0.25 * math.pi * m - (v_t - x * m) * ta
-    u_c = u_t + rho * ca
-    if v_t < -r * sa * sa - 1e-12 * m:
-        raise GeometryError(
-            f"the rack tip round undercuts the involute (tangent point {v_t / m:.4g} m below the pitch "
-            f"line, limit {-r * sa * sa / m:.4g} m): increase profile_shift or the cutter tip radius"
-        )
-    # gear rotation at which the rack flank's tangent point is generated (its normal, the
-    # flank normal (cos α₀, sin α₀), passes through the pitch point (−r φ, 0))
-    phi_form = -(u_t - v_t * ca / sa) / r
-    phi_root = -u_c / r  # the round's lowest point on the root circle
-    phi = np.linspace(phi_root, phi_form, n_fillet)
-    centre = _rot(phi, np.stack([u_c + r * phi, np.full_like(phi, r + v_c)], axis=-1))
-    pitch_pt = _rot(phi, np.stack([np.zeros_like(phi), np.full_like(phi, r)], axis=-1))
-    d = pitch_pt - centre
-    # the generating point is the round's point on the contact normal through the pitch
-    # point, on the side away from it (the centre lies between it and the pitch point)
-    fillet = centre - rho * d / np.linalg.norm(d, axis=1)[:, None]
+    cut = rack_fillet(gear, cutter_tip_radius=cutter_tip_radius)
+    rho, rb = cut.tip_radius, gear.base_radius
+    fillet, _ = cut.points(np.linspace(cut.phi_root, cut.phi_form, n_fillet))
 
     form_radius = float(np.hypot(*fillet[-1]))
     xi_form = math.sqrt(max((form_radius / rb) ** 2 - 1.0, 0.0))

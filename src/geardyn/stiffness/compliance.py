@@ -18,6 +18,12 @@ Wu, Zuo & Parey 2008, J. Sound Vib. 317, 608–624); written this way, the same
 code takes the reduced A_x, I_x of a faulted section (:mod:`geardyn.stiffness.faults`).
 The seed's printed Eqs. 13–16 contain errors corrected here (docs/errata.md, seed errata 5–7).
 
+Optionally (``root="trochoid"``, :func:`trochoid_root_compliance`) the tooth below the true
+form circle follows the trochoidal fillet the rack's tip round cuts
+(:func:`geardyn.geometry.profile.rack_fillet`) instead: the involute part then ends at the
+form circle and the beam is clamped where the fillet meets the root circle, as in the
+transition-curve models of Chen & Shao (2011) and Ma, Pang, Feng, Song & Wen (2015).
+
 References
 ----------
 Tian, X. (2004). Dynamic simulation for system response of gearbox including localized gear
@@ -28,6 +34,10 @@ Liang, X., Zuo, M. J., Pandey, M. (2014). Analytically evaluating the influence 
 mesh stiffness of a planetary gear set. Mech. Mach. Theory 76, 20–38.
 Sainsot, P., Velex, P., Duverger, O. (2004). Contribution of gear body to tooth deflections — a
 new bidimensional analytical formula. J. Mech. Des. 126(4), 748–752. doi:10.1115/1.1758252
+Chen, Z., Shao, Y. (2011). Dynamic simulation of spur gear with tooth root crack propagating
+along tooth width and crack depth. Eng. Fail. Anal. 18(8), 2149–2164.
+Ma, H., Pang, X., Feng, R., Song, R., Wen, B. (2015). Improved time-varying mesh stiffness model
+of cracked spur gears. Eng. Fail. Anal. 55, 271–287.
 Yang, D. C. H., Lin, J. Y. (1987). Hertzian damping, tooth friction and bending elasticity in
 gear impact dynamics. ASME J. Mech. Transm. Autom. Des. 109, 189–196.
 """
@@ -41,23 +51,31 @@ from typing import Sequence
 
 import numpy as np
 
-from geardyn.errors import GeardynWarning, GeometryError
+from geardyn.errors import GeardynWarning, GeometryError, ParameterError
 from geardyn.geometry import SpurGear
+from geardyn.geometry.profile import rack_fillet
 from geardyn.stiffness.faults.base import SectionLoss, ToothFault, section_properties
 from geardyn.stiffness.quadrature import mapped_nodes
 
 __all__ = [
     "SAINSOT_COEFFICIENTS",
     "SAINSOT_RANGE",
+    "ROOT_MODELS",
     "ToothCompliance",
     "foundation_compliance",
     "hertz_stiffness",
     "involute_compliance",
     "straight_root_compliance",
     "tooth_compliance",
+    "trochoid_form_param",
+    "trochoid_root_compliance",
 ]
 
 SHEAR_FACTOR = 1.2  # shear correction factor of a rectangular section
+
+# geometry of the tooth below the involute: the straight extension (default, Tian 2004) or
+# the rack-cut trochoidal fillet (Chen & Shao 2011; Ma et al. 2015)
+ROOT_MODELS = ("straight", "trochoid")
 
 # Sainsot, Velex & Duverger 2004, J. Mech. Des. 126(4):748-752, doi:10.1115/1.1758252:
 # X* = A/θf² + B hf² + C hf/θf + D/θf + E hf + F, columns A..F (the paper's coefficient table).
@@ -146,6 +164,92 @@ def straight_root_compliance(gear: SpurGear, load_angle) -> tuple[np.ndarray, np
     return bending, shear, axial
 
 
+def trochoid_form_param(gear: SpurGear) -> float:
+    """Tian parameter α of the true form circle, where the rack-cut fillet meets the involute.
+
+    Parameters
+    ----------
+    gear
+        The gear (cut by its basic rack with the ISO 53 tip round,
+        :func:`geardyn.geometry.profile.rack_fillet`).
+
+    Returns
+    -------
+    float
+        α = α₂ − ξ_form, rad, with ξ_form the roll angle at the form radius.
+
+    Raises
+    ------
+    GeometryError
+        From :func:`~geardyn.geometry.profile.rack_fillet` (a rack round that undercuts the
+        involute).
+    """
+    cut = rack_fillet(gear)
+    point, _ = cut.points(cut.phi_form)
+    return gear.base_half_angle - float(gear.roll_of_radius(math.hypot(*point)))
+
+
+def trochoid_root_compliance(
+    gear: SpurGear, load_angle, *, order: int = 24
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bending, shear and axial compliance of the trochoidal fillet below the form circle, m/N.
+
+    The same beam integrals as :func:`involute_compliance`, over the fillet the rack's tip
+    round cuts (:func:`geardyn.geometry.profile.rack_fillet`, closed form in the gear
+    rotation φ of the cut): the section at the fillet point F(φ) = (h, y) has half thickness
+    h and lies y from the gear centre along the centreline, so with dy = |dF_y/dφ| dφ
+
+        1/k_b = ∫ (r_b − y cos α₁)²/(E I) dy,  1/k_s = ∫ 1.2 cos²α₁/(G A) dy,
+        1/k_a = ∫ sin²α₁/(E A) dy,   A = 2hL, I = 2h³L/3,
+
+    from the root point on the root circle (where the beam is clamped) up to the form point.
+    This replaces the straight extension below the base circle and the involute below the
+    form circle (Chen & Shao 2011; Ma, Pang, Feng, Song & Wen 2015, whose transition curve
+    is the same rack-cutter fillet). The integrand is smooth in φ; ``order`` Gauss–Legendre
+    points (sine-mapped) on [φ_root, φ_form] converge exponentially.
+
+    Parameters
+    ----------
+    gear
+        The gear whose tooth is loaded.
+    load_angle
+        Load angle(s) α₁ of the contact force, rad (scalar or array).
+    order
+        Gauss–Legendre points on the fillet.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (bending, shear, axial) compliance, m/N, each of the shape of ``load_angle``.
+
+    Raises
+    ------
+    GeometryError
+        From :func:`~geardyn.geometry.profile.rack_fillet`.
+
+    References
+    ----------
+    Chen, Z., Shao, Y. (2011). Eng. Fail. Anal. 18(8), 2149–2164.
+    Ma, H., Pang, X., Feng, R., Song, R., Wen, B. (2015). Eng. Fail. Anal. 55, 271–287.
+    """
+    a1 = np.asarray(load_angle, dtype=float)
+    cut = rack_fillet(gear)
+    lo, hi = sorted((cut.phi_root, cut.phi_form))
+    phi, w = mapped_nodes(np.array([lo, hi]), order)
+    point, slope = cut.points(phi[0])
+    h, y = point[:, 0], point[:, 1]
+    dy = np.abs(slope[:, 1]) * w[0]  # y rises monotonically from the root to the form point
+    e, b, g = gear.youngs_modulus, gear.face_width, gear.shear_modulus
+    area, inertia = section_properties(h, b, None)
+    c1 = np.cos(a1)[..., None]
+    s1 = np.sin(a1)[..., None]
+    moment = gear.base_radius - y * c1
+    bending = np.sum(dy * moment**2 / (e * inertia), axis=-1)
+    shear = np.sum(dy * SHEAR_FACTOR * c1**2 / (g * area), axis=-1)
+    axial = np.sum(dy * s1**2 / (e * area), axis=-1)
+    return bending, shear, axial
+
+
 def _fault_breakpoints(gear: SpurGear, faults: Sequence[ToothFault]) -> tuple[np.ndarray, list[slice]]:
     """Sorted Tian parameters α of all fault edges on this tooth, and for each fault the
     slice of integration sub-intervals that lie inside its support.
@@ -193,6 +297,7 @@ def involute_compliance(
     *,
     faults: Sequence[ToothFault] = (),
     order: int = 24,
+    lower_param: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Bending, shear and axial compliance of the involute part, m/N.
 
@@ -212,6 +317,10 @@ def involute_compliance(
         losses reduce the area and second moment. Empty for a healthy tooth.
     order
         Gauss–Legendre points per integration sub-interval.
+    lower_param
+        Tian parameter α of the lower end of the involute part, rad; default
+        :attr:`SpurGear.root_param` (base or root circle). The trochoid-root model ends it at
+        the true form circle (:func:`trochoid_form_param`).
 
     Returns
     -------
@@ -227,7 +336,7 @@ def involute_compliance(
     shape = a1.shape
     a1 = a1.reshape(-1)
     lo = -a1
-    hi = gear.root_param
+    hi = gear.root_param if lower_param is None else float(lower_param)
     if np.any(lo > hi + 1e-12):
         raise GeometryError(
             f"contact below the involute: load angle {float(np.min(a1)):.6g} rad < {-hi:.6g} rad"
@@ -376,6 +485,7 @@ def tooth_compliance(
     foundation: bool = True,
     order: int = 24,
     warn: bool = True,
+    root: str = "straight",
 ) -> ToothCompliance:
     """All compliance components of one tooth at the given load angles (m/N).
 
@@ -397,6 +507,12 @@ def tooth_compliance(
         Gauss–Legendre points per integration sub-interval.
     warn
         Passed to :func:`foundation_compliance`.
+    root
+        Geometry below the involute (:data:`ROOT_MODELS`): ``"straight"`` (default; the
+        involute down to the base or root circle, continued by straight flanks of the
+        base-circle thickness) or ``"trochoid"`` (the involute down to the true form circle,
+        then the rack-cut fillet to the root circle, :func:`trochoid_root_compliance`). The
+        foundation term is the same in both.
 
     Returns
     -------
@@ -405,10 +521,28 @@ def tooth_compliance(
     Raises
     ------
     GeometryError
-        A contact below the involute, or a foundation term that cannot be evaluated (no
+        A contact below the involute, a fault reaching below the true form circle with
+        ``root="trochoid"``, or a foundation term that cannot be evaluated (no
         ``bore_radius``, or outside the Sainsot fit).
+    ParameterError
+        An unknown ``root``.
     """
-    bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order)
-    bs, ss, as_ = straight_root_compliance(gear, load_angle)
+    if root == "straight":
+        bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order)
+        bs, ss, as_ = straight_root_compliance(gear, load_angle)
+    elif root == "trochoid":
+        lower = trochoid_form_param(gear)
+        form_height = float(gear.height_of_param(lower))
+        for f in faults:
+            low = float(np.min(f.breakpoints(gear)))
+            if low < form_height - 1e-12 * gear.module:
+                raise GeometryError(
+                    f"{f.describe() if hasattr(f, 'describe') else f!r} reaches {low * 1e3:.4g} mm, below the "
+                    f"true form circle of the trochoid root (height {form_height * 1e3:.4g} mm): use root='straight'"
+                )
+        bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order, lower_param=lower)
+        bs, ss, as_ = trochoid_root_compliance(gear, load_angle, order=order)
+    else:
+        raise ParameterError(f"root={root!r} must be one of {', '.join(map(repr, ROOT_MODELS))}")
     found = foundation_compliance(gear, load_angle, warn=warn) if foundation else np.zeros_like(bi)
     return ToothCompliance(bending=bi + bs, shear=si + ss, axial=ai + as_, foundation=found)

@@ -29,7 +29,7 @@ import numpy as np
 from geardyn.errors import ConfigError, GeardynWarning, GeometryError, ParameterError
 from geardyn.geometry import GearPair
 from geardyn.schema import Key, parse_table
-from geardyn.stiffness.compliance import ToothCompliance, hertz_stiffness, tooth_compliance
+from geardyn.stiffness.compliance import ROOT_MODELS, ToothCompliance, hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.base import ToothFault
 
 __all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffness_from_config", "stiffness_options"]
@@ -41,8 +41,9 @@ MAX_QUADRATURE_NODES = 10_000_000
 CONTACT_LOSS_WARNING = 0.9
 
 # keys of a config's [stiffness] table: mesh_stiffness keyword options (geardyn.schema)
-SCHEMA = {"foundation": Key(kind="bool"), "samples_per_mesh": Key(kind="int"), "quad_order": Key(kind="int")}
-OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int}
+SCHEMA = {"foundation": Key(kind="bool"), "samples_per_mesh": Key(kind="int"), "quad_order": Key(kind="int"),
+          "root": Key(kind="str", choices=ROOT_MODELS)}
+OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int, "root": str}
 
 
 def stiffness_options(table: dict, *, source: str = "config") -> dict[str, Any]:
@@ -350,6 +351,7 @@ def mesh_stiffness(
     foundation: bool = True,
     quad_order: int = 24,
     n_mesh_cycles: int | None = None,
+    root: str = "straight",
 ) -> MeshStiffness:
     """Tabulate the mesh stiffness of ``pair`` over one period of pinion rotation.
 
@@ -371,6 +373,10 @@ def mesh_stiffness(
         Mesh periods to tabulate; default: the natural period
         (:func:`natural_period_cycles`): 1 when healthy, a revolution of the faulted gear
         otherwise. Must be a multiple of the natural period.
+    root
+        Tooth geometry below the involute: ``"straight"`` (default, Tian's straight extension
+        below the base circle) or ``"trochoid"`` (the rack-cut fillet from the true form
+        circle to the root circle); see :func:`~geardyn.stiffness.tooth_compliance`.
 
     Returns
     -------
@@ -379,7 +385,7 @@ def mesh_stiffness(
     Raises
     ------
     ParameterError
-        A bad ``samples_per_mesh``, ``quad_order`` or ``n_mesh_cycles``, or a table beyond
+        A bad ``samples_per_mesh``, ``quad_order``, ``n_mesh_cycles`` or ``root``, or a table beyond
         the memory limits (:data:`MAX_TABLE_ENTRIES`, :data:`MAX_QUADRATURE_NODES`).
     GeometryError
         A fault on an unknown gear or tooth, a fault that does not fit, or faults that remove
@@ -397,6 +403,8 @@ def mesh_stiffness(
         raise ParameterError(f"samples_per_mesh={samples_per_mesh} must be >= 8")
     if isinstance(quad_order, bool) or not isinstance(quad_order, (int, np.integer)) or quad_order < 2:
         raise ParameterError(f"quad_order={quad_order!r} is not an integer >= 2")
+    if root not in ROOT_MODELS:
+        raise ParameterError(f"root={root!r} must be one of {', '.join(map(repr, ROOT_MODELS))}")
     faults = faults if isinstance(faults, tuple) else tuple(faults)  # a FaultSet keeps its provenance
     z = {"pinion": pair.pinion.n_teeth, "gear": pair.gear.n_teeth}
     gears = {"pinion": pair.pinion, "gear": pair.gear}
@@ -434,7 +442,7 @@ def mesh_stiffness(
 
     def compliance(side: str, tooth_faults) -> ToothCompliance:
         return tooth_compliance(
-            gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order
+            gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order, root=root
         )
 
     healthy = {side: compliance(side, ()) for side in gears}
@@ -514,7 +522,7 @@ def mesh_stiffness(
             healthy_components[f"{name}_{side}"] = arr
 
     angle = np.arange(n_total) * (pair.mesh_angle / spm)
-    options = {"foundation": bool(foundation), "quad_order": int(quad_order), "samples_per_mesh": int(spm)}
+    options = {"foundation": bool(foundation), "quad_order": int(quad_order), "root": root, "samples_per_mesh": int(spm)}
     return MeshStiffness(
         pair=pair,
         angle=angle,

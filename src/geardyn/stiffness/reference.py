@@ -5,7 +5,9 @@ the simple way: adaptive :func:`scipy.integrate.quad` for every integral at ever
 position, the straight root part integrated numerically in x instead of in closed form, and
 the tooth pairs in contact found by a scalar loop over samples. It is slow on purpose and
 shares no quadrature or assembly code with the fast path, so agreement between the two
-checks both.
+checks both. The trochoid root (``root="trochoid"``) is integrated in the height y along the
+centreline, the fillet point at each y found by root-finding on the fillet curve, instead of
+the fast path's fixed rule in the cutting rotation φ with the curve's analytic derivative.
 """
 
 from __future__ import annotations
@@ -15,8 +17,10 @@ from typing import Sequence
 
 import numpy as np
 from scipy.integrate import quad
+from scipy.optimize import brentq
 
 from geardyn.geometry import GearPair, SpurGear
+from geardyn.geometry.profile import rack_fillet
 from geardyn.stiffness.compliance import SHEAR_FACTOR, foundation_compliance, hertz_stiffness
 from geardyn.stiffness.faults.base import ToothFault, section_properties
 
@@ -35,7 +39,12 @@ def _section(gear: SpurGear, faults, height: float, half_thickness: float):
 
 
 def reference_tooth_compliance(
-    gear: SpurGear, load_angle: float, *, faults: Sequence[ToothFault] = (), foundation: bool = True
+    gear: SpurGear,
+    load_angle: float,
+    *,
+    faults: Sequence[ToothFault] = (),
+    foundation: bool = True,
+    root: str = "straight",
 ) -> float:
     """Total compliance (bending + shear + axial [+ foundation]) of one tooth, m/N.
 
@@ -52,6 +61,8 @@ def reference_tooth_compliance(
         Faults on this tooth; empty for a healthy tooth.
     foundation
         Add the fillet-foundation compliance (:func:`foundation_compliance`, without warnings).
+    root
+        ``"straight"`` or ``"trochoid"`` (see :func:`geardyn.stiffness.tooth_compliance`).
 
     Returns
     -------
@@ -85,13 +96,32 @@ def reference_tooth_compliance(
         moment = rb - proj * c1
         return dx * (moment**2 / (e * inertia) + SHEAR_FACTOR * c1**2 / (g * area) + s1**2 / (e * area))
 
-    lo, hi = -a1, gear.root_param
+    cut = rack_fillet(gear) if root == "trochoid" else None
+    if cut is None:
+        hi = gear.root_param
+    else:
+        form = cut.points(cut.phi_form)[0]
+        hi = a2 - math.sqrt((math.hypot(*form) / rb) ** 2 - 1.0)
+    lo = -a1
     inside = [p for p in points if lo < p < hi]
     total = 0.0
     edges = [lo, *inside, hi]
     for a, b in zip(edges[:-1], edges[1:]):
         total += quad(integrand, a, b, **_QUAD)[0]
-    if gear.root_straight:
+    if cut is not None:
+        # the fillet, integrated in the height y: the fillet point at y by root-finding in φ
+        y_root = float(cut.points(cut.phi_root)[0][1])
+        y_form = float(cut.points(cut.phi_form)[0][1])
+
+        def fillet(y: float) -> float:
+            phi = brentq(lambda p: float(cut.points(p)[0][1]) - y, cut.phi_form, cut.phi_root, xtol=1e-15, rtol=1e-15)
+            h = float(cut.points(phi)[0][0])
+            area, inertia = 2.0 * h * gear.face_width, (2.0 / 3.0) * h**3 * gear.face_width
+            moment = rb - y * c1
+            return moment**2 / (e * inertia) + SHEAR_FACTOR * c1**2 / (g * area) + s1**2 / (e * area)
+
+        total += quad(fillet, y_root, y_form, **_QUAD)[0]
+    elif gear.root_straight:
         # constant section of the base-circle half thickness from the root circle up
         h_b = rb * math.sin(a2)
         area0 = 2.0 * h_b * gear.face_width
@@ -115,6 +145,7 @@ def reference_mesh_stiffness(
     samples_per_mesh: int = 200,
     foundation: bool = True,
     n_mesh_cycles: int | None = None,
+    root: str = "straight",
 ) -> np.ndarray:
     """Mesh stiffness (N/m) on the grid of :func:`geardyn.stiffness.mesh_stiffness`.
 
@@ -135,6 +166,8 @@ def reference_mesh_stiffness(
     n_mesh_cycles
         Number of meshing cycles of the table; None gives the natural period of the faults
         (:func:`~geardyn.stiffness.mesh.natural_period_cycles`).
+    root
+        ``"straight"`` or ``"trochoid"`` (see :func:`geardyn.stiffness.tooth_compliance`).
 
     Returns
     -------
@@ -162,7 +195,7 @@ def reference_mesh_stiffness(
             s = pair.contact_start + pair.pinion.base_radius * m * step
             gear, roll = pair.side(side), float(pair.roll(side, s))
             cache[key] = reference_tooth_compliance(
-                gear, roll - gear.base_half_angle, faults=faults_here, foundation=foundation
+                gear, roll - gear.base_half_angle, faults=faults_here, foundation=foundation, root=root
             )
         return cache[key]
 
