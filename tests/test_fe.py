@@ -97,6 +97,10 @@ def test_coarse_gear_comparison_through_the_cli(capsys, tmp_path, classic_pair):
     assert out["strain_fe_k_mean_N_per_m"] is None and out["pitted_n_pits"] is None  # not run
     assert out["k_mean_N_per_m"] == out["stress_fe_k_mean_N_per_m"]
     assert out["stress_pem_k_mean_N_per_m"] < out["k_mean_N_per_m"] < out["stress_pem_no_foundation_k_mean_N_per_m"]
+    # the trochoid root stiffens the PEM beam (wider fillet than the straight extension), so
+    # it moves the PEM with foundation towards the FE, without the foundation away from it
+    assert out["stress_pem_k_mean_N_per_m"] < out["stress_pem_trochoid_k_mean_N_per_m"] < out["k_mean_N_per_m"]
+    assert out["stress_pem_trochoid_no_foundation_k_mean_N_per_m"] > out["stress_pem_no_foundation_k_mean_N_per_m"]
     assert abs(out["stress_iso_mean_error_percent"]) < 15
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["healthy.csv", "profile_error.csv", "profile_error_stress.png", "tvms_stress.png"]

@@ -22,12 +22,14 @@ pytestmark = pytest.mark.slow
 def test_healthy_study_on_five_pairs():
     """On every pair the FE mean lies between the PEM with and without the foundation, ISO
     6336-1 within 15 % of the FE (plane stress and strain bracket the 3D face), and plane
-    strain is the stiffer model."""
+    strain is the stiffer model. The trochoid root narrows the gap with the foundation but by
+    less than 2 points (measured 0.5-1.2, docs/fe.md): the error is in the foundation term."""
     study = healthy_study(study_pairs(), samples_per_mesh=64)
     rows = {(r["pair_name"], r["plane"]): r for r in study.table()}
     assert len(rows) == 10
     for (name, plane), r in rows.items():
         assert r["pem_k_mean_N_per_m"] < r["fe_k_mean_N_per_m"] < r["pem_no_foundation_k_mean_N_per_m"], name
+        assert r["pem_mean_error_percent"] < r["pem_trochoid_mean_error_percent"] < r["pem_mean_error_percent"] + 2, name
         assert abs(r["iso_mean_error_percent"]) < 15, (name, plane)
         if plane == "stress":
             assert rows[(name, "strain")]["fe_k_mean_N_per_m"] > r["fe_k_mean_N_per_m"]

@@ -84,6 +84,9 @@ def run(args) -> int:
         print(f"  {plane:<7} {s['fe_k_mean_N_per_m']:.4g}   {s['pem_k_mean_N_per_m']:.4g} ({s['pem_mean_error_percent']:+.1f} %)"
               f"  {s['pem_no_foundation_k_mean_N_per_m']:.4g} ({s['pem_no_foundation_mean_error_percent']:+.1f} %)"
               f"  {s['iso_k_mean_N_per_m']:.4g} ({s['iso_mean_error_percent']:+.1f} %)")
+        print(f"          trochoid root: {s['pem_trochoid_k_mean_N_per_m']:.4g} ({s['pem_trochoid_mean_error_percent']:+.1f} %)"
+              f"  {s['pem_trochoid_no_foundation_k_mean_N_per_m']:.4g} "
+              f"({s['pem_trochoid_no_foundation_mean_error_percent']:+.1f} %)")
     if res.pitted is not None:
         s = res.pitted.summary()
         print(f"  pitted (severity {res.severity:g}, {s['n_pits']} pits, {s['n_dofs']} dofs): largest pair stiffness "

@@ -62,7 +62,7 @@ class FEMeshComparison:
     angle
         Pinion rotation over one mesh period, rad.
     k_fe, k_pem, k_pem_no_foundation
-        Mesh stiffness, N/m.
+        Mesh stiffness, N/m (the PEM with its default straight root).
     k_iso
         ISO 6336-1 method B c_γα times the face width, N/m.
     local_s
@@ -74,6 +74,10 @@ class FEMeshComparison:
         The FE results at the computed positions.
     wall_time_s
         Total time, s.
+    k_pem_trochoid, k_pem_trochoid_no_foundation
+        The PEM with the trochoid root (``root="trochoid"``), with / without foundation, N/m.
+    compliance_trochoid
+        The trochoid-root PEM's components on the local grid, m/N (keys as ``compliance``).
     """
 
     pair: GearPair
@@ -88,20 +92,29 @@ class FEMeshComparison:
     fe_pinion: ToothFECompliance = field(repr=False)
     fe_gear: ToothFECompliance = field(repr=False)
     wall_time_s: float = 0.0
+    k_pem_trochoid: np.ndarray | None = None
+    k_pem_trochoid_no_foundation: np.ndarray | None = None
+    compliance_trochoid: dict = field(default_factory=dict, repr=False)
+
+    def _pem_tables(self) -> tuple[tuple[str, np.ndarray], ...]:
+        tables = (("pem", self.k_pem), ("pem_no_foundation", self.k_pem_no_foundation),
+                  ("pem_trochoid", self.k_pem_trochoid), ("pem_trochoid_no_foundation", self.k_pem_trochoid_no_foundation))
+        return tuple((n, k) for n, k in tables if k is not None)
 
     def summary(self) -> dict:
-        """k_min, k_max, k_mean (N/m) of FE, PEM (with / without foundation) and ISO, the
-        PEM's errors against the FE (%) and the FE model sizes."""
+        """k_min, k_max, k_mean (N/m) of FE, PEM (with / without foundation; straight and
+        trochoid root) and ISO, the PEM's errors against the FE (%) and the FE model sizes."""
         out: dict = {"pair": self.pair.describe(), "plane": self.plane}
-        for name, k in (("fe", self.k_fe), ("pem", self.k_pem), ("pem_no_foundation", self.k_pem_no_foundation)):
+        pems = self._pem_tables()
+        for name, k in (("fe", self.k_fe), *pems):
             out[f"{name}_k_min_N_per_m"] = float(k.min())
             out[f"{name}_k_max_N_per_m"] = float(k.max())
             out[f"{name}_k_mean_N_per_m"] = float(k.mean())
         out["iso_k_mean_N_per_m"] = self.k_iso
         out["k_mean_N_per_m"] = out["fe_k_mean_N_per_m"]
-        for name in ("pem", "pem_no_foundation", "iso"):
+        for name in (*(n for n, _ in pems), "iso"):
             out[f"{name}_mean_error_percent"] = 100.0 * (out[f"{name}_k_mean_N_per_m"] / out["fe_k_mean_N_per_m"] - 1)
-        for name in ("pem", "pem_no_foundation"):
+        for name, _ in pems:
             for stat in ("min", "max"):
                 out[f"{name}_{stat}_error_percent"] = 100.0 * (
                     out[f"{name}_k_{stat}_N_per_m"] / out[f"fe_k_{stat}_N_per_m"] - 1)
@@ -125,7 +138,8 @@ class FEMeshComparison:
         """PEM tooth compliance error against the FE along the path (%), per gear and option.
 
         Keys ``s_m`` (line-of-action position), ``pinion_radius_m``, ``gear_radius_m`` and
-        ``{pinion,gear}_{foundation,no_foundation}_percent`` = 100 (c_PEM / c_FE − 1).
+        ``{pinion,gear}_{foundation,no_foundation}_percent`` = 100 (c_PEM / c_FE − 1), and
+        with the trochoid-root PEM ``{pinion,gear}_trochoid_{foundation,no_foundation}_percent``.
         """
         c = self.compliance
         pair = self.pair
@@ -134,10 +148,12 @@ class FEMeshComparison:
             "pinion_radius_m": pair.pinion.radius_of_roll(pair.pinion_roll(self.local_s)),
             "gear_radius_m": pair.gear.radius_of_roll(pair.gear_roll(self.local_s)),
         }
-        for side in ("pinion", "gear"):
-            beam = c[f"bending_{side}"] + c[f"shear_{side}"] + c[f"axial_{side}"]
-            out[f"{side}_foundation_percent"] = 100 * ((beam + c[f"foundation_{side}"]) / c[f"fe_{side}"] - 1)
-            out[f"{side}_no_foundation_percent"] = 100 * (beam / c[f"fe_{side}"] - 1)
+        variants = (("", c), ("trochoid_", self.compliance_trochoid)) if self.compliance_trochoid else (("", c),)
+        for tag, pem in variants:
+            for side in ("pinion", "gear"):
+                beam = pem[f"bending_{side}"] + pem[f"shear_{side}"] + pem[f"axial_{side}"]
+                out[f"{side}_{tag}foundation_percent"] = 100 * ((beam + pem[f"foundation_{side}"]) / c[f"fe_{side}"] - 1)
+                out[f"{side}_{tag}no_foundation_percent"] = 100 * (beam / c[f"fe_{side}"] - 1)
         return out
 
 
@@ -181,6 +197,8 @@ def fe_mesh_comparison(
     t0 = time.perf_counter()
     pem = mesh_stiffness(pair, samples_per_mesh=samples_per_mesh)
     pem_nf = mesh_stiffness(pair, samples_per_mesh=samples_per_mesh, foundation=False)
+    pem_t = mesh_stiffness(pair, samples_per_mesh=samples_per_mesh, root="trochoid")
+    pem_t_nf = mesh_stiffness(pair, samples_per_mesh=samples_per_mesh, foundation=False, root="trochoid")
     local_s = pair.contact_position(pem.local_angle)
     s = np.linspace(pair.contact_start, pair.contact_end, n_positions)
     b = hertz_half_width(pair, s, line_load)
@@ -196,5 +214,6 @@ def fe_mesh_comparison(
     return FEMeshComparison(
         pair=pair, plane=plane, angle=pem.angle, k_fe=k_fe, k_pem=pem.k, k_pem_no_foundation=pem_nf.k,
         k_iso=k_iso, local_s=local_s, compliance=comp, fe_pinion=fe1, fe_gear=fe2,
-        wall_time_s=time.perf_counter() - t0,
+        wall_time_s=time.perf_counter() - t0, k_pem_trochoid=pem_t.k, k_pem_trochoid_no_foundation=pem_t_nf.k,
+        compliance_trochoid=dict(pem_t.healthy_compliance),
     )
