@@ -7,6 +7,7 @@ from geardyn.stiffness.compliance import (
     involute_compliance,
     straight_root_compliance,
     tooth_compliance,
+    trochoid_root_compliance,
 )
 from geardyn.stiffness.mesh import MeshStiffness, mesh_stiffness, natural_period_cycles, stiffness_from_config
 
@@ -21,4 +22,5 @@ __all__ = [
     "stiffness_from_config",
     "straight_root_compliance",
     "tooth_compliance",
+    "trochoid_root_compliance",
 ]
