@@ -44,16 +44,26 @@ def test_convergence_study():
 
 
 def test_pitted_row_and_depth_series(classic_pair):
-    """The seed's pitch-row pits soften the tooth in the FE too, and more with depth. Never
-    stiffer beyond 1e-3: healthy and pitted share one mesh, but the section fit is not an
-    energy measure, and pits above the load move it by up to −3e-4 (depth 0.5 mm, docs/fe.md)."""
+    """Table 3's depth series (4 pits, r 1 mm, δ 0.10/0.25/0.50 mm) in 3D.
+
+    * Never stiffer beyond 1e-3: healthy and pitted share one mesh, but the section fit is not
+      an energy measure, and pits above the load move it by up to −3e-4 (docs/fe.md).
+    * With the contact above the pits (the last position, towards the tip) the pits lie in
+      the loaded beam: the FE compliance increase grows with depth (measured 0.10, 0.32,
+      0.74 %).
+    * Where the contact line crosses the pits the pair loss is the contact width lost (the
+      same for every depth) plus a tooth part within the section fit's ±0.05 % resolution
+      there (measured FE 5.50, 5.49, 5.52 % against PEM 5.47, 5.49, 5.54 %: not monotone in
+      depth, so not asserted so); FE and PEM agree within 0.1 points (measured ≤ 0.04)."""
     from geardyn.validation.fe.study import PITTED_SUMMARY_KEYS
 
     cases = seed_pit_cases(classic_pair, include=("depth",))
-    losses = []
+    above = []
     for name, pits in cases.items():
         c = pitted_comparison(classic_pair, pits, n_positions=3, elements_per_module=1.5)
         assert np.all(c.fe_ratio > 1 - 1e-3), name
         assert set(c.summary()) == set(PITTED_SUMMARY_KEYS)
-        losses.append(np.max(c.fe_pair_loss_percent))
-    assert losses == sorted(losses)
+        above.append(c.fe_ratio[-1])
+        crossing = int(np.argmax(c.pem_pair_loss_percent))
+        assert abs(c.fe_pair_loss_percent[crossing] - c.pem_pair_loss_percent[crossing]) < 0.1, name
+    assert above[0] < above[1] < above[2]

@@ -7,12 +7,15 @@ the tooth pairs in contact found by a scalar loop over samples. It is slow on pu
 shares no quadrature or assembly code with the fast path, so agreement between the two
 checks both. The trochoid root (``root="trochoid"``) is integrated in the height y along the
 centreline, the fillet point at each y found by root-finding on the fillet curve, instead of
-the fast path's fixed rule in the cutting rotation φ with the curve's analytic derivative.
+the fast path's fixed rule in the cutting rotation φ with the curve's analytic derivative; the
+moment (r_b − y cos α₁)² is expanded in powers of y so that four integrals per gear serve
+every load angle.
 """
 
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Sequence
 
 import numpy as np
@@ -36,6 +39,27 @@ def _section(gear: SpurGear, faults, height: float, half_thickness: float):
         loss = part if loss is None else loss + part
     area, inertia = section_properties(np.array([half_thickness]), gear.face_width, loss)
     return float(area[0]), float(inertia[0])
+
+
+@lru_cache(maxsize=64)
+def _fillet_integrals(gear: SpurGear) -> tuple[float, float, float, float]:
+    """∫ y^k / I dy (k = 0, 1, 2) and ∫ 1/A dy over the trochoidal fillet, in the height y
+    along the centreline; the fillet point at each y by root-finding in the cutting rotation."""
+    cut = rack_fillet(gear)
+    y_root = float(cut.points(cut.phi_root)[0][1])
+    y_form = float(cut.points(cut.phi_form)[0][1])
+    b = gear.face_width
+
+    def half_thickness(y: float) -> float:
+        phi = brentq(lambda p: float(cut.points(p)[0][1]) - y, cut.phi_form, cut.phi_root, xtol=1e-15, rtol=1e-15)
+        return float(cut.points(phi)[0][0])
+
+    def moment(k: int):
+        return lambda y: y**k / ((2.0 / 3.0) * half_thickness(y) ** 3 * b)
+
+    out = [quad(moment(k), y_root, y_form, **_QUAD)[0] for k in (0, 1, 2)]
+    out.append(quad(lambda y: 1.0 / (2.0 * half_thickness(y) * b), y_root, y_form, **_QUAD)[0])
+    return tuple(out)
 
 
 def reference_tooth_compliance(
@@ -109,18 +133,10 @@ def reference_tooth_compliance(
     for a, b in zip(edges[:-1], edges[1:]):
         total += quad(integrand, a, b, **_QUAD)[0]
     if cut is not None:
-        # the fillet, integrated in the height y: the fillet point at y by root-finding in φ
-        y_root = float(cut.points(cut.phi_root)[0][1])
-        y_form = float(cut.points(cut.phi_form)[0][1])
-
-        def fillet(y: float) -> float:
-            phi = brentq(lambda p: float(cut.points(p)[0][1]) - y, cut.phi_form, cut.phi_root, xtol=1e-15, rtol=1e-15)
-            h = float(cut.points(phi)[0][0])
-            area, inertia = 2.0 * h * gear.face_width, (2.0 / 3.0) * h**3 * gear.face_width
-            moment = rb - y * c1
-            return moment**2 / (e * inertia) + SHEAR_FACTOR * c1**2 / (g * area) + s1**2 / (e * area)
-
-        total += quad(fillet, y_root, y_form, **_QUAD)[0]
+        # the fillet: M² = r_b² − 2 r_b cos α₁ y + cos²α₁ y², so four integrals in y per gear
+        m0, m1, m2, inv_area = _fillet_integrals(gear)
+        total += (rb * rb * m0 - 2.0 * rb * c1 * m1 + c1 * c1 * m2) / e
+        total += (SHEAR_FACTOR * c1**2 / g + s1**2 / e) * inv_area
     elif gear.root_straight:
         # constant section of the base-circle half thickness from the root circle up
         h_b = rb * math.sin(a2)
