@@ -1,8 +1,8 @@
 """The full FE study (``-m slow``): five pairs, convergence, 3D pitted cases.
 
-Run time on a free 2-core machine: about 4 min for the healthy study (both planes, 8 elements
-per module), 1 min for the convergence study, and 2-4 min per pitted case (3D, two models of
-30-100 k dofs each); see docs/fe.md.
+Run time on the shared 2-core machine at load average 7-9: 86 s for the healthy study (both
+planes, 8 elements per module), 15 s for the convergence study, and 66-496 s for the three
+pitted cases of the depth series (3D, one mesh of 15-28 k dofs per case); see docs/fe.md.
 """
 
 from __future__ import annotations
