@@ -11,6 +11,7 @@ import shutil
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -177,19 +178,52 @@ def _run_serial(parts, ctx: PaperContext, folder: Path, bar):
         yield part, res, written
 
 
-def _part_in_worker(part, settings: PaperSettings, executor: str, folder: Path):
+def _part_in_worker(part, settings: PaperSettings, folder: Path):
     """One part in a worker process, with its own context (what the parts cache is recomputed
-    there); returns what the report needs and the configurations the part read."""
-    ctx = PaperContext(settings=settings, executor=executor)
+    there); returns what the report needs and the configurations the part read. A study in
+    the part runs its tasks in this worker (executor ``"serial"``): the pool already keeps
+    the cores busy with the other parts."""
+    ctx = PaperContext(settings=settings, executor="serial")
     res, written = _compute_and_write(part, ctx, folder)
     res.extra["worker"] = True
     return res, written, dict(ctx.configs)
 
 
-# heavy modules the parts import lazily: imported once here, forked workers start with them
-_PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "xarray", "scipy.signal", "scipy.integrate",
-            "geardyn.dynamics", "geardyn.stiffness.faults.seed_cases", "geardyn.signals", "geardyn.report.plot_signals",
-            "geardyn.report.plot_faults", "geardyn.units", "geardyn.sensitivity")
+def _rk45_model(ctx: PaperContext):
+    """The model the RK45 timing runs use: the 50 % pitted classic pair (shared with the
+    validation part through the cache)."""
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    cfg = ctx.preset("classic-19-48")
+    return ctx.cached("model:classic:50%", lambda: model_from_config(
+        cfg, faults=severity_layout(cfg.pair, 0.5), samples_per_mesh=ctx.settings.samples_per_mesh))
+
+
+def _rk45_costs_in_worker(settings: PaperSettings, speeds: tuple[float, ...]):
+    """RK45's cost per simulated second at the parts' run speeds (rad/s), timed in a worker
+    while the parts run; returns (costs, wall s, CPU s)."""
+    from geardyn.report.paper.timing import rk45_costs
+
+    with Stopwatch() as watch:
+        costs = rk45_costs(_rk45_model(PaperContext(settings=settings, executor="serial")), speeds)
+    return costs, watch.seconds, watch.cpu_seconds
+
+
+def _run_speeds(parts, settings: PaperSettings) -> tuple[float, ...]:
+    """Pinion speeds (rad/s) of the dynamic runs the available parts declare."""
+    rpm = {float(r) for p in parts if p.run_rpm is not None and all(map(module_available, p.requires))
+           for r in p.run_rpm(settings)}
+    return tuple(r * math.pi / 30 for r in sorted(rpm))
+
+
+# Modules the parts import lazily and that more than one worker needs: imported once here,
+# before the pool forks, so the workers start with them. h5netcdf and dask.distributed are
+# what xarray's first to_netcdf imports (~1-2 s per process otherwise).
+_PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.backends.backend_svg", "xarray",
+            "h5netcdf", "dask.distributed", "scipy.signal", "scipy.integrate", "geardyn.dynamics",
+            "geardyn.stiffness.faults.seed_cases", "geardyn.signals", "geardyn.report.plot_signals",
+            "geardyn.report.plot_faults", "geardyn.units", "geardyn.presets")
 
 
 def _preload() -> None:
@@ -200,29 +234,68 @@ def _preload() -> None:
             importlib.import_module(name)
 
 
+def _usable_cpus() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
 def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
-    """Parts in a pool of worker processes (fork where the platform has it, so the workers
-    start with the modules already imported); a part that runs its own executor
-    (``Part.own_executor``, the sensitivity study) runs in this process meanwhile."""
+    """Parts in a pool of worker processes, one per usable CPU at most (fork where the
+    platform has it, so the workers start with the modules already imported), longest
+    first; the RK45 timing runs as one more job meanwhile. With ``executor="dask"`` a part
+    that sends its runs to an executor of its own (``Part.own_executor``, the sensitivity
+    study) runs in this process, its runs on the cluster."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     if method == "fork":
         _preload()
-    pooled = sorted((p for p in parts if not p.own_executor), key=lambda p: -p.cost)
-    local = [p for p in parts if p.own_executor]
-    workers = max(1, min(len(pooled), os.cpu_count() or 1, 2))
+    local = [p for p in parts if p.own_executor and ctx.executor == "dask"]
+    pooled = sorted((p for p in parts if p not in local), key=lambda p: -p.cost)
+    speeds = _run_speeds(parts, ctx.settings)
+    workers = max(1, min(len(pooled) + bool(speeds), _usable_cpus()))
     bar.set_description_str(f"{len(parts)} parts, {workers} processes")
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method)) as pool:
-        futures = {pool.submit(_part_in_worker, p, ctx.settings, ctx.executor, folder): p for p in pooled}
+        futures, timed = {}, not speeds
+        for p in pooled:
+            if not timed and p.cost < RK45_JOB_COST:
+                futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)], timed = "rk45", True
+            futures[pool.submit(_part_in_worker, p, ctx.settings, folder)] = p
+        if not timed:
+            futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)] = "rk45"
         for part in local:
             res, written = _compute_and_write(part, ctx, folder)
             yield part, res, written
         for fut in as_completed(futures):
+            job = futures[fut]
+            if job == "rk45":
+                costs, wall, cpu = fut.result()
+                ctx.cache["rk45_costs"] = {"costs": costs, "wall_time_s": wall, "cpu_time_s": cpu}
+                continue
             res, written, configs = fut.result()
             ctx.configs.update(configs)
-            yield futures[fut], res, written
+            yield job, res, written
+
+
+RK45_JOB_COST = 1.5  # relative cost of the RK45 timing job, where it goes in the longest-first order
+
+
+@contextmanager
+def _one_blas_thread():
+    """Single-threaded BLAS for the build (threadpoolctl). The report's matrix products are
+    small (11 × 11 propagators, n × 11 states), where a BLAS thread pool costs more than it
+    saves, and with a worker process per core the pools' threads only fight for the cores:
+    a (11400 × 11) @ (11 × 5) product took 12.5 ms with two OpenBLAS threads next to busy
+    processes against 0.46 ms with one. Forked workers inherit the setting; scipy's own
+    BLAS is loaded first so that the limit reaches it too."""
+    import scipy.linalg  # noqa: F401 - loads scipy's BLAS, so that the limit applies to it
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 
 def _unavailable(part, missing: list[str]) -> PartResult:
@@ -301,23 +374,26 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
         bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
                    bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
         try:
-            run_parts = _run_serial if executor == "serial" else _run_processes  # dask: the study's tasks only
-            for part, res, written in run_parts(PARTS, ctx, tmp, bar):
-                ctx.results[part.key] = res
-                files.extend(written)
-                bar.update()
-            ctx.results = {p.key: ctx.results[p.key] for p in PARTS}  # registry order
-            bar.set_description_str("RK45 cost estimate")
-            with Stopwatch() as watch:
-                timing = _rk45(ctx)
-            timing["wall_time_s"] = watch.seconds
+            with _one_blas_thread():
+                run_parts = _run_serial if executor == "serial" else _run_processes  # dask: the study's tasks only
+                for part, res, written in run_parts(PARTS, ctx, tmp, bar):
+                    ctx.results[part.key] = res
+                    files.extend(written)
+                    bar.update()
+                ctx.results = {p.key: ctx.results[p.key] for p in PARTS}  # registry order
+                bar.set_description_str("RK45 cost estimate")
+                with Stopwatch() as watch:
+                    timing = _rk45(ctx)
+            timed = ctx.cache.get("rk45_costs", {})
+            timing["wall_time_s"] = watch.seconds + timed.get("wall_time_s", 0.0)
+            timing["cpu_time_s"] = watch.cpu_seconds + timed.get("cpu_time_s", 0.0)
             bar.update()
         finally:
             bar.close()
         prov = provenance()
         wall = time.perf_counter() - t_start
         cpu = (time.process_time() - c_start) + sum(  # this process and the workers
-            r.cpu_time for r in ctx.results.values() if r.extra.get("worker"))
+            r.cpu_time for r in ctx.results.values() if r.extra.get("worker")) + timed.get("cpu_time_s", 0.0)
         summary = _summary(ctx, timing, prov, wall, cpu)
         (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, allow_nan=False) + "\n",
                                           encoding="utf-8")
@@ -335,18 +411,14 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
 
 
 def _rk45(ctx: PaperContext) -> dict:
-    from geardyn.dynamics.build import model_from_config
     from geardyn.report.paper.timing import rk45_estimate
-    from geardyn.stiffness.faults.severity import severity_layout
 
     runs = [r for res in ctx.results.values() for r in res.runs]
     if not runs:
         return {"runs": 0, "simulated_s": 0.0, "geardyn_wall_s": 0.0, "rk45_estimated_s": 0.0, "ratio": None,
                 "speeds": []}
-    cfg = ctx.preset("classic-19-48")
-    model = ctx.cached("model:classic:50%", lambda: model_from_config(
-        cfg, faults=severity_layout(cfg.pair, 0.5), samples_per_mesh=ctx.settings.samples_per_mesh))
-    return rk45_estimate(model, runs)
+    timed = ctx.cache.get("rk45_costs", {})  # timed in a worker while the parts ran (processes executor)
+    return rk45_estimate(_rk45_model(ctx), runs, costs=timed.get("costs"))
 
 
 def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: float) -> dict:

@@ -240,16 +240,20 @@ class Part:
     cost
         Relative run time.
     own_executor
-        Whether it runs parallel work of its own.
+        Whether it can hand parallel work to an executor of its own (the sensitivity study's
+        runs, on a Dask cluster with ``executor="dask"``).
     summary_keys
         Its top-level keys in summary.json.
+    run_rpm
+        ``run_rpm(settings)``: the pinion speeds (rpm) of the dynamic runs it makes, so that
+        the RK45 comparison can be timed at them while the parts run; None: it makes none.
 
     Notes
     -----
     ``requires`` names geardyn modules (``"geardyn.signals"``); when one is missing the part
     renders as "not yet available in this version" instead of running. ``cost`` orders the
-    parts in a process pool (longest first); ``own_executor`` keeps a part that runs its own
-    parallel work in the main process.
+    parts in a process pool (longest first); with ``executor="dask"`` a part with
+    ``own_executor`` runs in the main process and sends its runs to the cluster.
     """
 
     key: str
@@ -258,8 +262,9 @@ class Part:
     requires: tuple[str, ...] = ()
     seed_items: str = ""
     cost: float = 1.0  # relative run time, to start the longest parts first
-    own_executor: bool = False  # runs its own parallel work (then not inside a worker process)
+    own_executor: bool = False  # can send its runs to an executor of its own (dask)
     summary_keys: tuple[str, ...] = ()  # its keys in summary.json (null when it is unavailable)
+    run_rpm: Callable[["PaperSettings"], tuple[float, ...]] | None = None  # speeds of its dynamic runs, rpm
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ import numpy as np
 
 from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord, judge
 
-__all__ = ["CHANNEL", "FMAX", "closed_form_checks", "compute_response", "simulate_states"]
+__all__ = ["CHANNEL", "FMAX", "closed_form_checks", "compute_response", "response_speeds", "simulate_states"]
 
 CHANNEL = "dte"  # the dynamic transmission error: the seed's "vibration response" is not defined
 FMAX = 500.0  # Hz, the seed's "low frequencies (< 500 Hz)"
@@ -24,6 +24,17 @@ STATE_TITLES = {"0%": "healthy", "25%": "25 % pitting", "50%": "50 % pitting"}
 INDICATORS = (("rms", "RMS", "m"), ("p2p", "peak-to-peak", "m"), ("kurtosis", "kurtosis", ""),
               ("crest_factor", "crest factor", ""), ("fm0", "FM0", ""), ("fm4", "FM4", ""), ("na4", "NA4", ""),
               ("sideband_energy_ratio", "SER", ""), ("sideband_index", "sideband index", "m"))
+
+
+def response_speeds(settings) -> tuple[float, ...]:
+    """The pinion speed of this part's dynamic runs, rpm (for the RK45 comparison).
+
+    Parameters
+    ----------
+    settings
+        The report run's :class:`~geardyn.report.paper.core.PaperSettings`.
+    """
+    return (float(settings.response_rpm),)
 
 
 def simulate_states(ctx: PaperContext, rpm: float, duration: float, runs: list) -> dict:

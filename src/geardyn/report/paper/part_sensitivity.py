@@ -13,7 +13,7 @@ import numpy as np
 
 from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord, judge
 
-__all__ = ["RESPONSE", "compute_sensitivity", "rankings"]
+__all__ = ["RESPONSE", "compute_sensitivity", "rankings", "sweep_speeds"]
 
 RESPONSE = "rms_acc_gear_m_per_s2"
 PIT_PARAMETERS = ("pit_depth", "pit_radius", "pit_roll")
@@ -21,6 +21,17 @@ SEVERITY_NAMES = {"0%": "healthy", "25%": "25%", "50%": "50%"}
 STEADY_SHARE = 0.8  # "increases steadily": |S| rises on at least this share of the speed steps
 NEGLIGIBLE = 0.1  # "virtually flat and negligible": |S| below this fraction of ε_α's at every speed
 PEAK_RPM = 2500.0  # Fig. 12(b): "depth related sensitivity peaks around 2500 rpm"
+
+
+def sweep_speeds(settings) -> tuple[float, ...]:
+    """The pinion speeds of the study's dynamic runs, rpm (for the RK45 comparison).
+
+    Parameters
+    ----------
+    settings
+        The report run's :class:`~geardyn.report.paper.core.PaperSettings`.
+    """
+    return tuple(float(r) for r in settings.sweep_rpm)
 
 
 def rankings(sensitivity, response: str = RESPONSE) -> dict:

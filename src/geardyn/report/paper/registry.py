@@ -9,8 +9,8 @@ from __future__ import annotations
 from geardyn.report.paper.core import Part
 from geardyn.report.paper.part_errata import compute_errata
 from geardyn.report.paper.part_parameters import compute_parameters
-from geardyn.report.paper.part_response import compute_response
-from geardyn.report.paper.part_sensitivity import compute_sensitivity
+from geardyn.report.paper.part_response import compute_response, response_speeds
+from geardyn.report.paper.part_sensitivity import compute_sensitivity, sweep_speeds
 from geardyn.report.paper.part_stiffness import compute_stiffness
 from geardyn.report.paper.part_validation import compute_validation
 
@@ -22,10 +22,10 @@ PARTS = (
     Part("stiffness", "Mesh stiffness with pits (Fig. 3, Tables 2–3)", compute_stiffness,
          seed_items="Fig. 3 and Tables 2–3", cost=2.0, summary_keys=("stiffness",)),
     Part("response", "Vibration response (Figs. 4–6)", compute_response, requires=("geardyn.signals",),
-         seed_items="Figs. 4–6", cost=5.0, summary_keys=("indicators", "response_rpm")),
+         seed_items="Figs. 4–6", cost=5.0, summary_keys=("indicators", "response_rpm"), run_rpm=response_speeds),
     Part("sensitivity", "Sensitivity over speed (Figs. 7–12)", compute_sensitivity,
          requires=("geardyn.sensitivity",), seed_items="Figs. 7–12", cost=10.0, own_executor=True,
-         summary_keys=("sensitivity",)),
+         summary_keys=("sensitivity",), run_rpm=sweep_speeds),
     Part("validation", "Validation", compute_validation, seed_items="the validation checks", cost=3.0,
          summary_keys=("validation",)),
     Part("errata", "Errata", compute_errata, seed_items="the errata", cost=0.3, summary_keys=("errata",)),

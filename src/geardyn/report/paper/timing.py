@@ -12,13 +12,50 @@ import math
 import time
 from collections import defaultdict
 
-__all__ = ["rk45_estimate", "RK45_RTOL"]
+__all__ = ["rk45_costs", "rk45_estimate", "RK45_RTOL"]
 
 RK45_RTOL = 1e-6
 MIN_SPAN = 5e-3  # s; at least two mesh periods, and at least this long
 
 
-def rk45_estimate(model, runs) -> dict:
+def _speed_key(speed: float) -> float:
+    return round(float(speed), 9)
+
+
+def rk45_costs(model, speeds) -> dict:
+    """RK45's wall time per simulated second at each pinion speed, timed on a short span.
+
+    Parameters
+    ----------
+    model
+        The model the short RK45 runs use (see :func:`rk45_estimate`).
+    speeds
+        Pinion speeds, rad/s (duplicates are timed once).
+
+    Returns
+    -------
+    dict
+        Speed (rad/s, rounded to 1e-9) → ``rk45_span_s`` (span timed, s), ``rk45_wall_s``
+        (RK45's wall time over it, s), ``rk45_s_per_simulated_s`` and ``cost_s`` (the wall
+        time of the timing, the orbit run included, s).
+    """
+    from geardyn.dynamics import simulate
+
+    out = {}
+    for speed in sorted({_speed_key(s) for s in speeds}):
+        mesh_period = 2 * math.pi / speed / model.n_teeth_pinion
+        span = max(2 * mesh_period, MIN_SPAN)
+        orbit = simulate(model, speed=speed, duration=span)
+        t0 = time.perf_counter()
+        simulate(model, speed=speed, duration=span, solver="scipy-rk45", rtol=RK45_RTOL,
+                 initial=(orbit.displacement[0], orbit.velocity[0]))
+        t_ref = time.perf_counter() - t0
+        out[speed] = {"rk45_span_s": span, "rk45_wall_s": t_ref, "rk45_s_per_simulated_s": t_ref / span,
+                      "cost_s": t_ref + orbit.wall_time}
+    return out
+
+
+def rk45_estimate(model, runs, costs: dict | None = None) -> dict:
     """Estimated RK45 wall time of ``runs`` and the ratio to the time geardyn took.
 
     Parameters
@@ -30,6 +67,9 @@ def rk45_estimate(model, runs) -> dict:
     runs
         Sequence of :class:`~geardyn.report.paper.core.RunRecord` (speed rad/s, duration s,
         wall time s).
+    costs
+        :func:`rk45_costs` already timed (e.g. in a worker process while the parts ran);
+        speeds of ``runs`` missing from it are timed here.
 
     Returns
     -------
@@ -38,29 +78,25 @@ def rk45_estimate(model, runs) -> dict:
         per-speed ``speeds`` rows (``rpm``, ``simulated_s``, ``rk45_span_s``,
         ``rk45_wall_s``, ``rk45_s_per_simulated_s``).
     """
-    from geardyn.dynamics import simulate
-
     by_speed = defaultdict(lambda: [0.0, 0.0, 0])
     for r in runs:
-        acc = by_speed[round(r.speed, 9)]
+        acc = by_speed[_speed_key(r.speed)]
         acc[0] += r.duration
         acc[1] += r.wall_time
         acc[2] += 1
+    costs = dict(costs or {})
+    missing = [s for s in by_speed if s not in costs]
+    if missing:
+        costs.update(rk45_costs(model, missing))
     rows, total_est, t_spent = [], 0.0, 0.0
     for speed, (sim, wall, count) in sorted(by_speed.items()):
-        mesh_period = 2 * math.pi / speed / model.n_teeth_pinion
-        span = max(2 * mesh_period, MIN_SPAN)
-        orbit = simulate(model, speed=speed, duration=span)
-        t0 = time.perf_counter()
-        simulate(model, speed=speed, duration=span, solver="scipy-rk45", rtol=RK45_RTOL,
-                 initial=(orbit.displacement[0], orbit.velocity[0]))
-        t_ref = time.perf_counter() - t0
-        t_spent += t_ref + orbit.wall_time
-        per_s = t_ref / span
+        c = costs[speed]
+        t_spent += c["cost_s"]
+        per_s = c["rk45_s_per_simulated_s"]
         total_est += per_s * sim
         rows.append({"rpm": speed * 30 / math.pi, "runs": count, "simulated_s": sim, "geardyn_wall_s": wall,
-                     "rk45_span_s": span, "rk45_wall_s": t_ref, "rk45_s_per_simulated_s": per_s,
-                     "rk45_estimated_s": per_s * sim})
+                     "rk45_span_s": c["rk45_span_s"], "rk45_wall_s": c["rk45_wall_s"],
+                     "rk45_s_per_simulated_s": per_s, "rk45_estimated_s": per_s * sim})
     wall = sum(r.wall_time for r in runs)
     return {"runs": len(runs), "simulated_s": sum(r.duration for r in runs), "geardyn_wall_s": wall,
             "rk45_estimated_s": total_est, "ratio": (total_est / wall) if wall > 0 else float("nan"),
