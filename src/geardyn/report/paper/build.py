@@ -232,6 +232,12 @@ def _preload() -> None:
     for name in _PRELOAD:
         if module_available(name):
             importlib.import_module(name)
+    # matplotlib builds its mathtext grammar at the first parse (~0.85 s); every worker draws
+    # log-axis labels (10^n, mathtext), so build it once here for all of them
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.mathtext import MathTextParser
+
+    MathTextParser("path").parse(r"$\mathdefault{10^{0}}$", 72, FontProperties())
 
 
 def _usable_cpus() -> int:

@@ -1,0 +1,157 @@
+"""Benchmark: whole-process wall and CPU time of ``geardyn paper`` (quick and full).
+
+Plain script, outside the test run:
+
+    python benchmarks/bench_paper.py                # quick, then full
+    python benchmarks/bench_paper.py --skip-full    # quick only
+    python benchmarks/bench_paper.py --json         # one JSON object on stdout
+
+Each report is built by a whole ``geardyn paper ... --json`` process (the command a user or CI
+runs) into a fresh temporary folder; wall time is measured around the process and CPU time is
+its user + system time with the worker processes it waited for (``RUSAGE_CHILDREN``). The
+machine's load average is printed before and after each run: on a shared machine the wall
+time includes waiting for a core, the CPU time does not. The per-part wall and CPU times the
+report records (summary.json) are printed too, and the report's own reference ratio (the
+dynamic runs against scipy RK45, timed in the same run).
+
+Targets (issue 11, a 2-core machine, idle): quick <= 15 s, full <= 60 s (aim 20 s). A missed
+target is reported; the exit status is 1 only when an output check fails (or, with
+``--strict``, also when a target is missed). The checks: exit status 0 and one JSON object;
+summary.json, report.html and every listed file exist; every validation check passes; the
+verdict counts add up to the claims; and, when both reports are built, every quick verdict
+equals the full one or is "not reproducible as stated" (the quick grid cannot decide, e.g. a
+speed it does not have); a confirmed/contradicted flip fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGETS = {"quick": 15.0, "full": 60.0}  # s, whole process, 2 idle cores
+AIMS = {"quick": 10.0, "full": 20.0}
+
+
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _load() -> str:
+    return "/".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def run_report(kind: str, geardyn: str, folder: Path, executor: str) -> dict:
+    """Build one report in a whole process; returns its times, summary and problems found."""
+    out = folder / f"paper-{kind}"
+    cmd = [geardyn, "paper", "--out", str(out), "--executor", executor, "--json"]
+    if kind == "quick":
+        cmd.append("--quick")
+    load_before = _load()
+    c0, t0 = _cpu(), time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True, cwd=folder)
+    wall, cpu = time.perf_counter() - t0, _cpu() - c0
+    rec = {"kind": kind, "wall_time_s": wall, "cpu_time_s": cpu, "load_before": load_before, "load_after": _load(),
+           "problems": []}
+    problems = rec["problems"]
+    if done.returncode != 0:
+        problems.append(f"{kind}: exit {done.returncode}: {done.stderr.strip()[-400:]}")
+        return rec
+    lines = [line for line in done.stdout.splitlines() if line.strip()]
+    if len(lines) != 1:
+        problems.append(f"{kind}: {len(lines)} lines on stdout, expected one JSON object")
+        return rec
+    printed = json.loads(lines[0])
+    summary_path = out / "summary.json"
+    if not summary_path.is_file() or not (out / "report.html").is_file():
+        problems.append(f"{kind}: summary.json or report.html missing")
+        return rec
+    summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    rec["summary"] = summary
+    missing = [f for f in printed.get("files", []) if not (out / f).is_file()]
+    if missing:
+        problems.append(f"{kind}: listed files missing: {missing[:5]}")
+    v = summary.get("validation") or {}
+    if v.get("checks_passed") != v.get("checks_total"):
+        problems.append(f"{kind}: validation {v.get('checks_passed')}/{v.get('checks_total')} checks pass")
+    if sum(summary["verdict_counts"].values()) != len(summary["claims"]):
+        problems.append(f"{kind}: verdict counts do not add up to the claims")
+    return rec
+
+
+def compare_verdicts(quick: dict, full: dict) -> list[str]:
+    """Quick verdicts that differ from the full report's other than by the quick grid not
+    deciding (a quick "not reproducible as stated" where the full grid decides is allowed; a
+    confirmed/contradicted flip is not)."""
+    full_v = {c["key"]: c["verdict"] for c in full["summary"]["claims"]}
+    problems = []
+    for c in quick["summary"]["claims"]:
+        if c["key"] not in full_v:
+            problems.append(f"claim {c['key']} is in the quick report only")
+        elif c["verdict"] != full_v[c["key"]] and c["verdict"] != "not reproducible as stated":
+            problems.append(f"claim {c['key']}: quick {c['verdict']!r}, full {full_v[c['key']]!r}")
+    return problems
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--skip-full", action="store_true", help="build the quick report only")
+    ap.add_argument("--executor", default="processes", choices=("processes", "serial", "dask"))
+    ap.add_argument("--geardyn", default=str(Path(sys.executable).with_name("geardyn")),
+                    help="the geardyn executable (default: beside this Python)")
+    ap.add_argument("--strict", action="store_true", help="exit 1 when a time target is missed too")
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    args = ap.parse_args(argv)
+    records, problems = {}, []
+    with tempfile.TemporaryDirectory(prefix="bench-paper-") as tmp:
+        for kind in ("quick",) + (() if args.skip_full else ("full",)):
+            rec = run_report(kind, args.geardyn, Path(tmp), args.executor)
+            rec["report_dir"] = str(Path(tmp) / f"paper-{kind}")
+            records[kind] = rec
+            problems += rec["problems"]
+        if "full" in records and all("summary" in r for r in records.values()):
+            problems += compare_verdicts(records["quick"], records["full"])
+    missed = []
+    rows = {}
+    for kind, rec in records.items():
+        s = rec.get("summary", {})
+        rk45 = s.get("timing", {}).get("rk45_estimate", {})
+        rows[kind] = {
+            "wall_time_s": rec["wall_time_s"], "cpu_time_s": rec["cpu_time_s"], "target_s": TARGETS[kind],
+            "aim_s": AIMS[kind], "target_met": rec["wall_time_s"] <= TARGETS[kind],
+            "load_before": rec["load_before"], "load_after": rec["load_after"], "n_cpus": os.cpu_count(),
+            "build_wall_time_s": s.get("timing", {}).get("wall_time_s"),
+            "build_cpu_time_s": s.get("timing", {}).get("cpu_time_s"),
+            "parts": s.get("parts", {}), "verdict_counts": s.get("verdict_counts"),
+            "rk45_ratio": rk45.get("ratio"),
+        }
+        if not rows[kind]["target_met"]:
+            missed.append(f"{kind}: {rec['wall_time_s']:.1f} s > target {TARGETS[kind]:g} s")
+    if args.json:
+        print(json.dumps({"reports": rows, "problems": problems, "missed_targets": missed}))
+    else:
+        for kind, r in rows.items():
+            print(f"{kind}: {r['wall_time_s']:.2f} s wall, {r['cpu_time_s']:.2f} s CPU (whole process; target "
+                  f"{r['target_s']:g} s, aim {r['aim_s']:g} s: {'met' if r['target_met'] else 'MISSED'}); load "
+                  f"{r['load_before']} -> {r['load_after']} on {r['n_cpus']} CPUs")
+            for key, p in r["parts"].items():
+                print(f"    {key:12s} {p['wall_time_s']:7.2f} s wall {p['cpu_time_s']:7.2f} s CPU")
+            if r["rk45_ratio"]:
+                print(f"    dynamic runs vs scipy RK45 (estimated in the same run): {r['rk45_ratio']:.0f}x")
+            print(f"    verdicts: {r['verdict_counts']}")
+        for p in problems:
+            print("PROBLEM:", p)
+        for m in missed:
+            print("target missed:", m)
+    return 1 if problems or (args.strict and missed) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
