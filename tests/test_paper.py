@@ -277,3 +277,59 @@ def test_cli_and_library_executors_agree():
     from geardyn.cli import paper_cmd
 
     assert paper_cmd.EXECUTORS == build_mod.EXECUTORS
+
+
+# --- the process executor's early worker and the RK45 timing ----------------------------------
+
+def _prepare_pid(settings):
+    import os
+
+    return {"pid": os.getpid(), "quick": settings.quick}
+
+
+def _prepared_part(ctx) -> PartResult:
+    import os
+
+    got = ctx.cache.get("prepared:ahead")
+    made_here = got is None
+    if made_here:  # what compute does without the builder's early step (serial executor)
+        got = _prepare_pid(ctx.settings)
+    claim = Claim("Fig. 0", "prepared ahead", "prepared in another process", str(got),
+                  judge(got["pid"] != os.getpid()), key="ahead")
+    return PartResult(claims=[claim], extra={"made_here": made_here})
+
+
+@pytest.mark.parametrize("executor", ["processes", "serial"])
+def test_prepare_step_runs_ahead_in_another_process(tmp_path, monkeypatch, executor):
+    """With the processes executor a part's prepare step runs in the early worker and its result
+    reaches compute; with serial, compute makes it itself. Either way the same result."""
+    monkeypatch.setattr(build_mod, "PARTS", (Part("ahead", "Ahead part", _prepared_part, prepare=_prepare_pid),))
+    monkeypatch.setattr(build_mod, "_rk45", lambda ctx: {"runs": 0, "wall_time_s": 0.0, "speeds": []})
+    res = build_paper(tmp_path / "rep", executor=executor, quick=True)
+    part = res.parts["ahead"]
+    ahead = executor == "processes" and "fork" in __import__("multiprocessing").get_all_start_methods()
+    assert part.claims[0].verdict == (CONFIRMED if ahead else CONTRADICTED)
+    assert part.extra["made_here"] is not ahead
+
+
+def test_run_speeds_and_rk45_estimate_from_timed_costs():
+    """The RK45 estimate from costs timed ahead is the cost per simulated second times the
+    simulated time at each speed (no model needed when every speed is timed)."""
+    import math
+
+    from geardyn.report.paper.core import PaperSettings, RunRecord
+    from geardyn.report.paper.timing import rk45_estimate
+
+    settings = PaperSettings.for_run(True)
+    rpm = sorted(r * 30 / math.pi for r in build_mod._run_speeds(PARTS, settings))
+    expect = sorted({settings.response_rpm, *settings.sweep_rpm}) if module_available("geardyn.sensitivity") \
+        else [settings.response_rpm]
+    assert rpm == pytest.approx(expect)
+    w1, w2 = 10.0, 20.0
+    runs = [RunRecord(w1, 1.0, 0.5), RunRecord(w1, 2.0, 0.5), RunRecord(w2, 1.0, 1.0)]
+    costs = {w: {"rk45_span_s": 0.01, "rk45_wall_s": 0.01 * c, "rk45_s_per_simulated_s": c, "cost_s": 0.2}
+             for w, c in ((w1, 3.0), (w2, 7.0))}
+    est = rk45_estimate(None, runs, costs=costs)
+    assert est["rk45_estimated_s"] == pytest.approx(3.0 * 3.0 + 7.0 * 1.0)
+    assert est["ratio"] == pytest.approx(16.0 / 2.0) and est["runs"] == 3 and est["simulated_s"] == 4.0
+    assert [r["runs"] for r in est["speeds"]] == [2, 1] and est["estimate_cost_s"] == pytest.approx(0.4)

@@ -125,3 +125,24 @@ def test_responses_need_a_whole_period(config):
     short = simulate(model, speed=rpm(3000), duration=1e-3, solver="steady")
     with pytest.raises(ParameterError, match="whole period"):
         responses(short)
+
+
+def test_samples_per_mesh_reaches_every_case(config):
+    """A study's stiffness resolution is that of its cases: the default (the configuration's,
+    200) given explicitly computes the same responses exactly (same table), and a coarser
+    table is what every task of the spec carries."""
+    from geardyn.sensitivity.local import local_spec
+
+    spec, _ = local_spec(config, speeds=[rpm(1500)], severities=["50%"], parameters=["pit_depth"],
+                         samples_per_mesh=100)
+    assert all(s["samples_per_mesh"] == 100 for s in spec.samples)
+    default, _ = local_spec(config, speeds=[rpm(1500)], severities=["50%"], parameters=["pit_depth"])
+    assert all("samples_per_mesh" not in s for s in default.samples)
+    case = {k: v for k, v in default.samples[0].items() if k != "_coords"} | {"config": config.text}
+    r_default = evaluate_case(case)
+    assert evaluate_case({**case, "samples_per_mesh": 200}) == r_default  # exactly: the same table and run
+    coarse = evaluate_case({**case, "samples_per_mesh": 100})
+    # the same pair on a coarser table: the mean moves only by how the contact-change kinks
+    # fall on the samples (4.5e-5 measured), so 1e-3 says it is the same table, resampled
+    assert coarse["k_mean_N_per_m"] == pytest.approx(r_default["k_mean_N_per_m"], rel=1e-3)
+    assert coarse != r_default

@@ -20,7 +20,7 @@ FIGURES = {
 }
 
 
-def spectra(config, result, severity: str, rpm: float) -> dict:
+def spectra(config, result, severity: str, rpm: float, *, samples_per_mesh: int | None = None) -> dict:
     """Spectra of ÿ2 over one period at ``rpm`` for the base geometry and ε_α ± h.
 
     Parameters
@@ -33,6 +33,8 @@ def spectra(config, result, severity: str, rpm: float) -> dict:
         Damage state label.
     rpm
         Pinion speed, rpm.
+    samples_per_mesh
+        Stiffness-table samples per mesh cycle (the study's; None: the configuration's).
 
     Returns
     -------
@@ -50,6 +52,8 @@ def spectra(config, result, severity: str, rpm: float) -> dict:
     out = {}
     for label, factor in (("base", 1.0), (f"ε_α +{h:.0%}", 1 + h), (f"ε_α −{h:.0%}", 1 - h)):
         params = {"config": config.text, "speed": speed, "severity": level, "contact_ratio": eps * factor}
+        if samples_per_mesh is not None:
+            params["samples_per_mesh"] = int(samples_per_mesh)
         if level > 0:
             params.update(row_defaults(config.pair, level))
         model, _, _ = case_model(params)

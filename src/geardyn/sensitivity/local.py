@@ -60,7 +60,7 @@ def _steps(pair, step: float, parameters: Sequence[str]) -> dict[str, float]:
 
 
 def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
-               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4):
+               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4, samples_per_mesh: int | None = None):
     """The sweep of a local study: base runs and ±h variants as samples.
 
     Parameters
@@ -77,6 +77,9 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         Varied parameters (a subset of :data:`PARAMETERS`).
     n_pits
         Pits in the row of a damaged state.
+    samples_per_mesh
+        Stiffness-table samples per mesh cycle of every case (None: the configuration's,
+        else 200).
 
     Returns
     -------
@@ -107,6 +110,8 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     for sev in severities:
         level = parse_severity(SEVERITY_LEVELS.get(sev, sev))
         base: dict[str, Any] = {"severity": level, "n_pits": n_pits, "contact_ratio": pair.contact_ratio}
+        if samples_per_mesh is not None:
+            base["samples_per_mesh"] = int(samples_per_mesh)
         if level > 0:
             base.update(row_defaults(pair, level, n_pits=n_pits))
         variants = [("base", base)]
@@ -213,7 +218,7 @@ def sensitivities(responses, steps: dict, response_names: Sequence[str]):
 def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
                       parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
                       scheduler: str | None = None, out=None, resume: bool = False,
-                      progress: bool = False) -> LocalSensitivity:
+                      progress: bool = False, samples_per_mesh: int | None = None) -> LocalSensitivity:
     """Run the local one-at-a-time study (module docstring) through the sweep machinery.
 
     Parameters
@@ -236,6 +241,9 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
         Continue the study in ``out``.
     progress
         A progress bar on stderr.
+    samples_per_mesh
+        Stiffness-table samples per mesh cycle of every case (None: the configuration's,
+        else 200).
 
     Returns
     -------
@@ -249,7 +257,8 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     from geardyn.sensitivity.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
 
-    spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters)
+    spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters,
+                             samples_per_mesh=samples_per_mesh)
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
                        progress=progress)
     flat = result.dataset

@@ -178,15 +178,28 @@ def _run_serial(parts, ctx: PaperContext, folder: Path, bar):
         yield part, res, written
 
 
-def _part_in_worker(part, settings: PaperSettings, folder: Path):
+def _part_in_worker(part, settings: PaperSettings, folder: Path, prepared=None):
     """One part in a worker process, with its own context (what the parts cache is recomputed
     there); returns what the report needs and the configurations the part read. A study in
     the part runs its tasks in this worker (executor ``"serial"``): the pool already keeps
-    the cores busy with the other parts."""
+    the cores busy with the other parts. ``prepared``: (value, wall s, CPU s) of the part's
+    ``prepare`` step, run ahead; its times are added to the part's."""
     ctx = PaperContext(settings=settings, executor="serial")
+    if prepared is not None:
+        ctx.cache[f"prepared:{part.key}"] = prepared[0]
     res, written = _compute_and_write(part, ctx, folder)
+    if prepared is not None:
+        res.wall_time += prepared[1]
+        res.cpu_time += prepared[2]
     res.extra["worker"] = True
     return res, written, dict(ctx.configs)
+
+
+def _prepare_in_worker(part, settings: PaperSettings):
+    """A part's ``prepare`` step (plotting-free) in the early worker; returns (value, wall s, CPU s)."""
+    with Stopwatch() as watch:
+        value = part.prepare(settings)
+    return value, watch.seconds, watch.cpu_seconds
 
 
 def _rk45_model(ctx: PaperContext):
@@ -248,42 +261,69 @@ def _usable_cpus() -> int:
 
 
 def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
-    """Parts in a pool of worker processes, one per usable CPU at most (fork where the
-    platform has it, so the workers start with the modules already imported), longest
-    first; the RK45 timing runs as one more job meanwhile. With ``executor="dask"`` a part
+    """Parts in a pool of worker processes, one per usable CPU at most, longest first.
+
+    With fork (where the platform has it) the pool's workers start with the heavy modules
+    already imported (:data:`_PRELOAD`). While this process imports them (seconds, on one
+    core), an early worker forked before uses the other core: it runs the parts'
+    plotting-free ``prepare`` steps (the sensitivity study) and times RK45 for the
+    comparison; a prepared result goes to its part's job. With ``executor="dask"`` a part
     that sends its runs to an executor of its own (``Part.own_executor``, the sensitivity
     study) runs in this process, its runs on the cluster."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-    if method == "fork":
-        _preload()
+    context = mp.get_context(method)
     local = [p for p in parts if p.own_executor and ctx.executor == "dask"]
     pooled = sorted((p for p in parts if p not in local), key=lambda p: -p.cost)
     speeds = _run_speeds(parts, ctx.settings)
+    ahead = [p for p in pooled if p.prepare is not None and all(map(module_available, p.requires))]
     workers = max(1, min(len(pooled) + bool(speeds), _usable_cpus()))
     bar.set_description_str(f"{len(parts)} parts, {workers} processes")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method)) as pool:
-        futures, timed = {}, not speeds
-        for p in pooled:
-            if not timed and p.cost < RK45_JOB_COST:
-                futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)], timed = "rk45", True
-            futures[pool.submit(_part_in_worker, p, ctx.settings, folder)] = p
-        if not timed:
-            futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)] = "rk45"
-        for part in local:
-            res, written = _compute_and_write(part, ctx, folder)
-            yield part, res, written
-        for fut in as_completed(futures):
-            job = futures[fut]
-            if job == "rk45":
-                costs, wall, cpu = fut.result()
-                ctx.cache["rk45_costs"] = {"costs": costs, "wall_time_s": wall, "cpu_time_s": cpu}
-                continue
-            res, written, configs = fut.result()
-            ctx.configs.update(configs)
-            yield job, res, written
+    futures: dict = {}
+    # spawn: an early worker would import everything itself, so the parts prepare in place
+    with ProcessPoolExecutor(max_workers=1, mp_context=context) if method == "fork" and (ahead or speeds) \
+            else _NoPool() as early:
+        prepared = {p.key: early.submit(_prepare_in_worker, p, ctx.settings) for p in ahead} if early else {}
+        if early and speeds:
+            futures[early.submit(_rk45_costs_in_worker, ctx.settings, speeds)] = "rk45"
+        if method == "fork":
+            _preload()
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            timed = not speeds or bool(futures)
+            for p in pooled:
+                if not timed and p.cost < RK45_JOB_COST:
+                    futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)], timed = "rk45", True
+                ready = prepared[p.key].result() if p.key in prepared else None
+                futures[pool.submit(_part_in_worker, p, ctx.settings, folder, ready)] = p
+            if not timed:
+                futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)] = "rk45"
+            for part in local:
+                res, written = _compute_and_write(part, ctx, folder)
+                yield part, res, written
+            for fut in as_completed(futures):
+                job = futures[fut]
+                if job == "rk45":
+                    costs, wall, cpu = fut.result()
+                    ctx.cache["rk45_costs"] = {"costs": costs, "wall_time_s": wall, "cpu_time_s": cpu}
+                    continue
+                res, written, configs = fut.result()
+                ctx.configs.update(configs)
+                yield job, res, written
+
+
+class _NoPool:
+    """Stands in for the early worker where there is none (falsy)."""
+
+    def __bool__(self):
+        return False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
 
 
 RK45_JOB_COST = 1.5  # relative cost of the RK45 timing job, where it goes in the longest-first order
@@ -339,11 +379,12 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
     quick
         The coarser grid for CI (see :meth:`~geardyn.report.paper.core.PaperSettings.for_run`).
     executor
-        ``"processes"`` (default): the parts run in parallel in up to two worker processes,
-        the sensitivity study in this process with a process pool of its own; ``"dask"``: the
-        same, with the sensitivity study's tasks on a local Dask cluster
+        ``"processes"`` (default): the parts run in parallel in a pool of worker processes
+        (one per usable CPU), the sensitivity study run ahead by an early worker while the
+        pool's modules are imported; ``"dask"``: the same, with the sensitivity part in this
+        process and its study's tasks on a local Dask cluster
         (:func:`geardyn.sweeps.run_sweep`); ``"serial"``: everything one after the other in
-        this process, sharing what the parts compute.
+        this process, sharing what the parts compute. Every process uses one BLAS thread.
     progress
         A tqdm bar across the parts on stderr.
 

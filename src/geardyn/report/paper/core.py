@@ -247,6 +247,11 @@ class Part:
     run_rpm
         ``run_rpm(settings)``: the pinion speeds (rpm) of the dynamic runs it makes, so that
         the RK45 comparison can be timed at them while the parts run; None: it makes none.
+    prepare
+        ``prepare(settings)``: an expensive step that needs no plotting, which the builder
+        may run ahead in another process while this one imports the plotting modules; its
+        result reaches ``compute`` as ``ctx.cache["prepared:<key>"]`` (``compute`` computes
+        it itself when it is absent). None: no such step.
 
     Notes
     -----
@@ -265,6 +270,7 @@ class Part:
     own_executor: bool = False  # can send its runs to an executor of its own (dask)
     summary_keys: tuple[str, ...] = ()  # its keys in summary.json (null when it is unavailable)
     run_rpm: Callable[["PaperSettings"], tuple[float, ...]] | None = None  # speeds of its dynamic runs, rpm
+    prepare: Callable[["PaperSettings"], Any] | None = None  # a plotting-free step the builder may run ahead
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ import numpy as np
 
 from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord, judge
 
-__all__ = ["RESPONSE", "compute_sensitivity", "rankings", "sweep_speeds"]
+__all__ = ["RESPONSE", "compute_sensitivity", "rankings", "run_study", "sweep_speeds"]
 
 RESPONSE = "rms_acc_gear_m_per_s2"
 PIT_PARAMETERS = ("pit_depth", "pit_radius", "pit_roll")
@@ -32,6 +32,30 @@ def sweep_speeds(settings) -> tuple[float, ...]:
         The report run's :class:`~geardyn.report.paper.core.PaperSettings`.
     """
     return tuple(float(r) for r in settings.sweep_rpm)
+
+
+def run_study(settings, executor: str = "serial"):
+    """The local study of Figs. 7–12 on the report's grid (the part's expensive step, which
+    needs no plotting: the builder can run it ahead in another process).
+
+    Parameters
+    ----------
+    settings
+        The report run's :class:`~geardyn.report.paper.core.PaperSettings`.
+    executor
+        Executor of the study's runs (:func:`geardyn.sweeps.run_sweep`).
+
+    Returns
+    -------
+    geardyn.sensitivity.local.LocalSensitivity
+    """
+    from geardyn.presets import load_preset
+    from geardyn.sensitivity.local import local_sensitivity
+
+    speeds = [r * math.pi / 30 for r in settings.sweep_rpm]
+    severities = [SEVERITY_NAMES.get(s, s) for s in settings.severities]
+    return local_sensitivity(load_preset("classic-19-48"), speeds=speeds, severities=severities, step=settings.step,
+                             executor=executor, samples_per_mesh=settings.samples_per_mesh)
 
 
 def rankings(sensitivity, response: str = RESPONSE) -> dict:
@@ -82,14 +106,12 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     from geardyn.report._figure import new_figure
     from geardyn.report.plot_sensitivity import plot_sensitivity_magnitudes, plot_sensitivity_vs_speed, plot_spectra
     from geardyn.sensitivity.figures import spectra
-    from geardyn.sensitivity.local import local_sensitivity
 
     cfg = ctx.preset("classic-19-48")
     settings = ctx.settings
-    speeds = [r * math.pi / 30 for r in settings.sweep_rpm]
     severities = [SEVERITY_NAMES.get(s, s) for s in settings.severities]
-    study = local_sensitivity(cfg, speeds=speeds, severities=severities, step=settings.step,
-                              executor=ctx.executor)
+    # the study may have been run ahead (the builder's prepare step, in another process)
+    study = ctx.cached("prepared:sensitivity", lambda: run_study(settings, executor=ctx.executor))
     s = study.sensitivity
     rpm = [float(r) for r in s["rpm"].values]
     top = max(rpm)
@@ -99,7 +121,7 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
         fig = new_figure((13.0, 4.5))
         ax1, ax2 = fig.subplots(1, 2)
         plot_sensitivity_vs_speed(s, severity=sev, ax=ax1)
-        spec = spectra(cfg, study, sev, top)
+        spec = spectra(cfg, study, sev, top, samples_per_mesh=settings.samples_per_mesh)
         spec_data[sev] = spec
         plot_spectra(spec, title=f"{sev}, {top:.0f} rpm", ax=ax2)
         ax2.set_xlim(0, 12 * top / 60 * cfg.pair.pinion.n_teeth)
