@@ -70,3 +70,15 @@ def test_rms_converges_with_the_step(models):
     b = simulate(model, speed=rpm(3000), duration=0.05, substeps=2).summary()
     for key, rel in (("rms_dte_m", 1e-7), ("mean_mesh_force_N", 1e-7), ("rms_acc_y1_m_per_s2", 1e-5)):
         assert b[key] == pytest.approx(a[key], rel=rel), key
+
+
+def test_steady_without_summaries_has_the_same_states(models):
+    """summaries=False (the sweeps' responses read samples only) skips the step integrals:
+    the same states bit for bit (the sums are computed after them, from them), and no
+    integrated averages (the summary falls back to sample means)."""
+    model = models[0.5]
+    full = simulate(model, speed=rpm(1000), duration=0.05, solver="steady")
+    bare = simulate(model, speed=rpm(1000), duration=0.05, solver="steady", summaries=False)
+    np.testing.assert_array_equal(bare.displacement, full.displacement)
+    np.testing.assert_array_equal(bare.acceleration, full.acceleration)
+    assert full.averages and not bare.averages

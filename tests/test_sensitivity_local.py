@@ -125,3 +125,18 @@ def test_responses_need_a_whole_period(config):
     short = simulate(model, speed=rpm(3000), duration=1e-3, solver="steady")
     with pytest.raises(ParameterError, match="whole period"):
         responses(short)
+
+
+def test_rpm_coordinate_is_the_given_numbers(config):
+    """local_sensitivity(rpm=...) keeps the rpm exactly (speeds derived once); speeds and rpm
+    together are refused."""
+    import math
+
+    from geardyn.errors import ParameterError
+
+    res = local_sensitivity(config, rpm=[1000, 3000], severities=("healthy",), parameters=("pit_depth",),
+                            executor="serial")
+    assert res.to_json()["rpm"] == [1000.0, 3000.0]
+    np.testing.assert_array_equal(res.sensitivity["speed"].values, [1000 * math.pi / 30, 3000 * math.pi / 30])
+    with pytest.raises(ParameterError, match="not both"):
+        local_sensitivity(config, speeds=[100.0], rpm=[1000], executor="serial")

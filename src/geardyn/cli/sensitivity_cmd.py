@@ -8,18 +8,22 @@ from geardyn.cli import common
 
 
 def _rpm_range(text: str) -> list[float]:
+    from decimal import Decimal, InvalidOperation
+
     from geardyn.errors import ConfigError
 
     parts = text.split(":")
     try:
-        values = [float(p) for p in parts]
-    except ValueError:
+        # decimal arithmetic: 0.1:0.3:0.1 gives 0.1, 0.2, 0.3, not 0.30000000000000004
+        values = [Decimal(p.strip()) for p in parts]
+    except InvalidOperation:
         raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP in rpm, e.g. 500:3000:500") from None
-    if len(values) != 3 or values[2] <= 0 or values[0] <= 0 or values[1] < values[0]:
+    if len(values) != 3 or not all(v.is_finite() for v in values) or values[2] <= 0 or values[0] <= 0 \
+            or values[1] < values[0]:
         raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP with 0 < START <= STOP and STEP > 0")
     a, b, s = values
-    n = int((b - a) / s + 1e-9) + 1
-    return [a + i * s for i in range(n)]
+    n = int((b - a) // s) + 1
+    return [float(a + i * s) for i in range(n)]
 
 
 def register(sub) -> None:
@@ -46,7 +50,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    import math
     from pathlib import Path
 
     from geardyn.errors import ConfigError
@@ -67,7 +70,7 @@ def run(args) -> int:
     from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
 
     executor = "dask" if args.scheduler else args.executor
-    res = local_sensitivity(config, speeds=[r * math.pi / 30 for r in rpms],
+    res = local_sensitivity(config, rpm=rpms,
                             severities=tuple(args.severity or SEVERITIES), step=args.step, executor=executor,
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",

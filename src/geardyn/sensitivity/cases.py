@@ -316,6 +316,12 @@ def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
     return pit_row(pair, height=centre.height, n_pits=n, radius=radius, depth=depth, gear=gear, tooth=tooth)
 
 
+@lru_cache(maxsize=64)
+def _varied_pair(config_text: str, contact_ratio: float):
+    # a Sobol group's runs share ε_α in all but one column, with different pits (Brent: ~5 ms)
+    return pair_with_contact_ratio(_config(config_text).pair, contact_ratio)
+
+
 @lru_cache(maxsize=16)
 def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None):
     import json
@@ -331,7 +337,7 @@ def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, sa
             f"the configuration has {len(own)} fault(s) of its own ([[pits]]/[[faults]]); a case that places pits or "
             "varies the contact ratio needs a configuration without them"
         )
-    pair = cfg.pair if contact_ratio is None else pair_with_contact_ratio(cfg.pair, contact_ratio)
+    pair = cfg.pair if contact_ratio is None else _varied_pair(config_text, contact_ratio)
     pits = own or _pits(pair, case_pits, cfg.pair)
     table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh))
     return pair, pits, table
@@ -407,7 +413,8 @@ def evaluate_case(params: Mapping[str, Any]) -> dict[str, float]:
     if not (math.isfinite(speed) and speed > 0):
         raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
     model, pair, _ = case_model(params)
-    result = simulate(model, speed=speed, duration=case_period(model, speed), solver="steady")
+    # the responses read the samples only: no step integrals (half the solver's work)
+    result = simulate(model, speed=speed, duration=case_period(model, speed), solver="steady", summaries=False)
     out = responses(result)
     out["k_mean_N_per_m"] = float(np.mean(model.stiffness))
     out["contact_ratio"] = float(pair.contact_ratio)

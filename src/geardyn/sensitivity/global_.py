@@ -178,8 +178,12 @@ def global_sensitivity(problem: Mapping[str, Any], *, kind: str = "gear", method
     else:
         raise ParameterError(f"method={method!r} must be 'sobol' or 'morris'")
     samples = tuple({**{k: float(v) for k, v in zip(names, row)}, "_coords": {"sample": i}} for i, row in enumerate(X))
+    # One submission per Sobol group (A, AB_i, BA_i, B: consecutive rows of SALib's sample)
+    # or Morris trajectory: its runs differ in one parameter at a time, so those that change
+    # only speed or torque reuse the worker's cached stiffness table (and the ε_α geometry).
+    group = (2 * len(names) + 2 if second_order else len(names) + 2) if method == "sobol" else len(names) + 1
     spec = SweepSpec(kind=kind, fixed=dict(problem.get("fixed", {})), samples=samples,
-                     source=f"{method} study", batch_size=1 if kind == "gear" else 64, flush_every=1024)
+                     source=f"{method} study", batch_size=group if kind == "gear" else 64, flush_every=1024)
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
                        progress=progress)
     ds = result.dataset

@@ -122,7 +122,7 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
                                                                           "speed": float(speed)}})
     spec = SweepSpec(kind="gear", fixed={"config": config.text},
                      samples=tuple({k: v for k, v in s.items()} for s in samples), source=f"local study of {config.name}",
-                     units={**RESPONSE_UNITS}, batch_size=1)
+                     units={**RESPONSE_UNITS}, batch_size=len(speeds))  # one table, every speed: one submission
     return spec, steps
 
 
@@ -203,14 +203,17 @@ def sensitivities(responses, steps: dict, response_names: Sequence[str]):
     dims = ("response", "severity", "parameter", "speed")
     coords = {"response": list(response_names), "severity": responses["severity"].values, "parameter": params,
               "speed": responses["speed"].values,
-              "rpm": ("speed", responses["speed"].values * 30 / math.pi)}
+              # the speeds' rpm as given (local_sensitivity(rpm=...)); else converted from rad/s
+              "rpm": ("speed", responses["rpm"].values if "rpm" in responses.coords
+                      else responses["speed"].values * 30 / math.pi)}
     ds = xr.Dataset({k: (dims, v, {"units": "1"}) for k, v in out.items()}, coords=coords)
     ds.attrs["steps_json"] = __import__("json").dumps(steps)
     ds.attrs["definition"] = "central (R(p(1+h))-R(p(1-h)))/(2h R(p)); plus (R+ - R)/(h R); minus (R - R-)/(h R)"
     return ds
 
 
-def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
+def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Sequence[float] | None = None,
+                      severities: Sequence[str] = SEVERITIES, step: float = 0.2,
                       parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
                       scheduler: str | None = None, out=None, resume: bool = False,
                       progress: bool = False) -> LocalSensitivity:
@@ -222,6 +225,9 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
         A :class:`geardyn.presets.Config` (``load_preset("classic-19-48")``).
     speeds
         Pinion speeds, rad/s.
+    rpm
+        Instead of ``speeds``: pinion speeds in rpm (converted once to rad/s; the ``rpm``
+        coordinate of the result holds these numbers exactly, not a round trip through rad/s).
     severities
         Damage states.
     step
@@ -244,10 +250,17 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     Raises
     ------
     ParameterError
-        Bad step, speeds or parameters.
+        Bad step, speeds or parameters; both or neither of ``speeds`` and ``rpm``.
     """
     from geardyn.sensitivity.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
+
+    if (speeds is None) == (rpm is None):
+        raise ParameterError("give the speeds either in rad/s (speeds=...) or in rpm (rpm=...), not both")
+    rpm_of = None
+    if rpm is not None:
+        rpm_of = {float(r) * math.pi / 30: float(r) for r in rpm}
+        speeds = list(rpm_of)
 
     spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters)
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
@@ -255,6 +268,8 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     flat = result.dataset
     ds = flat.drop_vars("task").set_index(task=["severity", "variant", "speed"]).unstack("task")
     ds = ds.reindex(severity=[str(s) for s in severities])
+    if rpm_of is not None:
+        ds = ds.assign_coords(rpm=("speed", [rpm_of[float(v)] for v in ds["speed"].values]))
     names = [r for r in RESPONSE_UNITS if r in ds]
     return LocalSensitivity(responses=ds, sensitivity=sensitivities(ds, steps, names), steps=steps,
                             summary=result.summary)

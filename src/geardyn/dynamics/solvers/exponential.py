@@ -189,10 +189,11 @@ def _march_periods(system, sampling, p, inner, index, x, n_steps, rigid, sums, b
     return out
 
 
-@register_solver("steady", periodic=True, takes_initial=False, stiff_safe=True, auto_priority=30,
-                 check_size=check_period_propagators,
+@register_solver("steady", options=frozenset({"summaries"}), periodic=True, takes_initial=False, stiff_safe=True,
+                 auto_priority=30, check_size=check_period_propagators,
                  description="the periodic steady state, one stiffness period tiled to the record")
-def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, progress: bool = False):
+def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, progress: bool = False,
+                 summaries: bool = True):
     """The periodic steady state (one stiffness period; ``simulate`` tiles it).
 
     The one-period map of the reduced state is x ↦ Φ x + g, with the monodromy matrix Φ and g
@@ -211,6 +212,11 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
         Must be None (a steady state has no initial state).
     progress
         Show a tqdm bar on stderr.
+    summaries
+        Integrate the channels over every step of the period (the ``averages`` of the
+        result; about half of this solver's work). ``False`` skips them when only the
+        samples are wanted (a sweep's responses): the states are the same, ``averages``
+        is then empty.
 
     Returns
     -------
@@ -252,6 +258,8 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     time = np.arange(sp) / sampling.fs
     q, qd = system.join(out, time, 0.0, 0.0)
     # one period only: the caller tiles it (and what it derives from it) to the record
-    sums = [_sums(system, sampling, inner, index, nodes, 0.0)]
-    return q, qd, {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
-                   "steps": int(sampling.steps_per_period), **pinfo, "sums": sums}
+    info = {"n_propagators": int(p.shape[0]), "floquet_radius": rho, "closure_residual": closure,
+            "steps": int(sampling.steps_per_period), **pinfo}
+    if summaries:
+        info["sums"] = [_sums(system, sampling, inner, index, nodes, 0.0)]
+    return q, qd, info
