@@ -24,3 +24,33 @@ def logged(params):
 def noop(params):
     """A constant, for overhead and memory tests."""
     return {"y": 1.0}
+
+
+def wave(params):
+    """y = x and two channels: a = x sin(2π j / n) (m), b = j (1), n = ``n`` samples; with
+    ``short`` the record stops at n - 3 samples (the store pads it)."""
+    return {"y": float(params["x"])}
+
+
+def _wave_layout(params):
+    return {"a": "m", "b": "1"}, int(params["n"])
+
+
+def _wave_records(params):
+    import numpy as np
+
+    n = int(params["n"]) - (3 if params.get("short") else 0)
+    time.sleep(float(params.get("sleep", 0.0)))
+    if params.get("log"):
+        fd = os.open(params["log"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, f"{params['x']!r}\n".encode())
+        finally:
+            os.close(fd)
+    j = np.arange(n)
+    return wave(params), {"a": float(params["x"]) * np.sin(2 * np.pi * j / int(params["n"])), "b": j.astype(float)}
+
+
+wave.record_layout = _wave_layout
+wave.with_records = _wave_records
+wave.record_time = "sample index j"

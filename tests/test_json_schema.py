@@ -147,6 +147,19 @@ def test_sweep(capsys, tmp_path):
     check(cli_json(capsys, ["sweep", str(spec), "--executor", "serial", "--json"]), "sweep")
 
 
+def test_sweep_with_records_and_store(capsys, tmp_path):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))  # sweep_helpers
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[sweep]\nkind = "sweep_helpers:wave"\n[fixed]\nn = 10\n[grid]\nx = [0.1, 0.2]\n', encoding="utf-8")
+    out = cli_json(capsys, ["sweep", str(spec), "--executor", "serial", "--records", "--out", str(tmp_path / "o"),
+                            "--json"])
+    check(out, "sweep", present={"n_failed_total"})
+    assert out["record_bytes"] == 2 * 2 * 10 * 8
+
+
 def _slow_only(request):
     if "slow" not in (request.config.getoption("markexpr") or ""):
         pytest.skip("runs with -m slow")

@@ -11,6 +11,10 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 * ``speed``: pinion speed, rad/s; ``input_torque``: N m (default the config's);
 * ``contact_ratio``: target ε_α, realised through the addendum coefficients
   (:func:`pair_with_contact_ratio`);
+* ``samples_per_mesh``: samples per mesh cycle of the stiffness table (default the
+  config's); ``output_samples_per_mesh``: a fixed output time grid (default: chosen per
+  speed by :func:`geardyn.dynamics.sampling.choose_sampling`; whole records need it,
+  :func:`case_record_layout`);
 * pits, ``pit_layout`` = ``"row"`` (default), ``"grid"`` or ``"random"``:
 
   - ``row``: ``n_pits`` (default 4) equal pits across the face (``pit_row``) on
@@ -57,6 +61,8 @@ __all__ = [
     "evaluate_case",
     "case_model",
     "case_period",
+    "case_record_layout",
+    "case_with_records",
     "contact_ratio_limits",
     "normalise_case",
     "pair_with_contact_ratio",
@@ -81,6 +87,7 @@ CASE_PARAMETERS: dict[str, str | None] = {
     "pit_radius_range": "m",
     "pit_depth_range": "m",
     "samples_per_mesh": None,
+    "output_samples_per_mesh": None,
 }
 _PIT_KEYS = ("pit_depth", "pit_radius", "pit_roll", "n_pits", "damaged_gear", "damaged_tooth", "pit_seed",
              "pit_radius_range", "pit_depth_range")
@@ -118,7 +125,8 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
     if "pits" in params:  # already canonical (the form tasks carry)
-        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "pits"}
+        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "output_samples_per_mesh",
+                     "pits"}
         if set(params) - canonical:
             raise ConfigError(f"unknown canonical case key(s) {', '.join(sorted(set(params) - canonical))}")
         return dict(params)
@@ -127,8 +135,8 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"unknown case parameter(s) {', '.join(unknown)}; allowed: {', '.join(CASE_PARAMETERS)}")
     if "config" not in params or "speed" not in params:
         raise ConfigError("a gear case needs 'config' (TOML text) and 'speed' (rad/s)")
-    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh")
-           if params.get(k) is not None}
+    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh",
+                                  "output_samples_per_mesh") if params.get(k) is not None}
     for k in ("speed", "input_torque", "contact_ratio"):
         if k in out:
             out[k] = float(out[k])
@@ -406,19 +414,115 @@ def evaluate_case(params: Mapping[str, Any]) -> dict[str, float]:
     """
     import numpy as np
 
-    from geardyn.dynamics import simulate
     from geardyn.sensitivity.responses import responses
+
+    result, model, pair = _run_case(params)
+    out = responses(result)
+    out["k_mean_N_per_m"] = float(np.mean(model.stiffness))
+    out["contact_ratio"] = float(pair.contact_ratio)
+    return out
+
+
+def _run_case(params: Mapping[str, Any]):
+    from geardyn.dynamics import simulate
 
     speed = float(params.get("speed", float("nan")))
     if not (math.isfinite(speed) and speed > 0):
         raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
     model, pair, _ = case_model(params)
     # the responses read the samples only: no step integrals (half the solver's work)
-    result = simulate(model, speed=speed, duration=case_period(model, speed), solver="steady", summaries=False)
+    result = simulate(model, speed=speed, duration=case_period(model, speed), solver="steady", summaries=False,
+                      samples_per_mesh=normalise_case(params).get("output_samples_per_mesh"))
+    return result, model, pair
+
+
+def _record_channels() -> dict[str, str]:
+    from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS
+
+    ch = {}
+    for kind, suffix in (("disp", ""), ("vel", "/s"), ("acc", "/s^2")):
+        ch.update({f"{kind}_{d}": u + suffix for d, u in zip(DOF_NAMES, DOF_UNITS)})
+    return {**ch, "dte": "m", "mesh_force": "N", "mesh_stiffness": "N/m"}
+
+
+def case_record_layout(params: Mapping[str, Any]) -> tuple[dict[str, str], int]:
+    """Channels and length of a case's whole record: one revolution of the damaged gear (a
+    steady state repeats it; a healthy case's mesh period is tiled to a pinion revolution).
+
+    The 21 channels: displacement, velocity and acceleration of the six degrees of freedom,
+    DTE, mesh force and mesh stiffness. The length is z × ``output_samples_per_mesh``
+    (z the teeth of the damaged gear), so records need that parameter: the time grid
+    otherwise follows the speed (fs ≥ 10 × the highest natural frequency) and is not known
+    before the run.
+
+    Parameters
+    ----------
+    params
+        Case parameters (module docstring).
+
+    Returns
+    -------
+    tuple
+        (channel name -> unit, samples per channel).
+
+    Raises
+    ------
+    ConfigError
+        No ``output_samples_per_mesh`` in the case.
+    """
+    case = normalise_case(params)
+    n_s = case.get("output_samples_per_mesh")
+    if isinstance(n_s, bool) or not isinstance(n_s, int) or n_s < 1:
+        raise ConfigError("whole records of gear cases need a fixed time grid: set output_samples_per_mesh = N "
+                          "(an integer; a divisor or multiple of the stiffness table's samples per mesh) in [fixed]")
+    cfg = _config(case["config"])
+    pits = case.get("pits")
+    if pits:
+        g = cfg.pair.gear if pits.get("damaged_gear", "pinion") == "gear" else cfg.pair.pinion
+        cycles = g.n_teeth
+    elif cfg.faults:
+        cycles = case_model(params)[0].n_mesh_cycles  # the configuration's own faults set the period
+    else:
+        cycles = cfg.pair.pinion.n_teeth
+    return _record_channels(), cycles * n_s
+
+
+def case_with_records(params: Mapping[str, Any]) -> tuple[dict[str, float], dict[str, Any]]:
+    """:func:`evaluate_case` and the case's whole record (:func:`case_record_layout`), from one run.
+
+    Parameters
+    ----------
+    params
+        Case parameters (module docstring), with ``output_samples_per_mesh``.
+
+    Returns
+    -------
+    tuple
+        (responses, channel name -> (n,) float array).
+
+    Raises
+    ------
+    GeardynError
+        As :func:`evaluate_case`; a missing ``output_samples_per_mesh``.
+    """
+    import numpy as np
+
+    from geardyn.dynamics.model import DOF_NAMES
+    from geardyn.sensitivity.responses import responses
+
+    _, n = case_record_layout(params)
+    result, model, pair = _run_case(params)
     out = responses(result)
     out["k_mean_N_per_m"] = float(np.mean(model.stiffness))
     out["contact_ratio"] = float(pair.contact_ratio)
-    return out
+    m = result.sampling.samples_per_period
+    rec: dict[str, Any] = {}
+    for kind, arr in (("disp", result.displacement), ("vel", result.velocity), ("acc", result.acceleration)):
+        for j, d in enumerate(DOF_NAMES):
+            rec[f"{kind}_{d}"] = arr[:m, j]
+    rec.update(dte=result.dte[:m], mesh_force=result.mesh_force[:m], mesh_stiffness=result.mesh_stiffness[:m])
+    # the steady state repeats its period exactly: tile it to the record (healthy: 1 mesh -> z)
+    return out, {k: np.resize(v, n) for k, v in rec.items()}
 
 
 def prepare_case() -> None:
@@ -439,3 +543,6 @@ def prepare_case() -> None:
 evaluate_case.parameters = CASE_PARAMETERS
 evaluate_case.normalise = normalise_case
 evaluate_case.prepare = prepare_case
+evaluate_case.record_layout = case_record_layout
+evaluate_case.with_records = case_with_records
+evaluate_case.record_time = "sample index over one revolution of the damaged gear (output_samples_per_mesh per mesh cycle)"

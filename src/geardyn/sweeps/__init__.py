@@ -1,16 +1,17 @@
 """Sweeps: a declarative spec → picklable tasks keyed by content → an executor (serial,
-processes, Dask) → a resumable store (NetCDF shards + manifest) → one labelled Dataset.
+processes, Dask) → a resumable store (NetCDF or Zarr shards + manifest) → one labelled Dataset.
 
 See docs/sweeps.md.
 """
 
 from geardyn.sweeps.executors import EXECUTORS, RunStats, run_tasks
 from geardyn.sweeps.run import SweepResult, run_sweep
-from geardyn.sweeps.spec import Axis, SweepSpec, load_spec, parse_spec
+from geardyn.sweeps.spec import Axis, SweepSpec, load_spec, parse_size, parse_spec, record_size
 from geardyn.sweeps.store import SweepStore, load_results
 from geardyn.sweeps.tasks import Outcome, Task, evaluate, fingerprint
 
 __all__ = [
     "EXECUTORS", "Axis", "Outcome", "RunStats", "SweepResult", "SweepSpec", "SweepStore", "Task",
-    "evaluate", "fingerprint", "load_results", "load_spec", "parse_spec", "run_sweep", "run_tasks",
+    "evaluate", "fingerprint", "load_results", "load_spec", "parse_size", "parse_spec", "record_size", "run_sweep",
+    "run_tasks",
 ]

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Mapping
 
 from geardyn.sweeps.executors import run_tasks
 from geardyn.sweeps.spec import SweepSpec
 from geardyn.sweeps.store import SweepStore, load_results
 
-__all__ = ["SweepResult", "run_sweep"]
+__all__ = ["SweepResult", "check_store_size", "describe_store_size", "run_sweep"]
 
 
 class SweepResult:
@@ -20,7 +20,8 @@ class SweepResult:
         The labelled results (:func:`geardyn.sweeps.store.load_results`).
     summary
         Counts and times (JSON keys with units): ``n_tasks``, ``n_computed``, ``n_resumed``,
-        ``n_failed``, ``n_duplicates``, ``wall_time_s``, ``executor``, ``out``.
+        ``n_failed``, ``n_duplicates``, ``wall_time_s``, ``executor``, ``out``,
+        ``store_format``, ``record_bytes`` (the stated whole-record size, B; None without).
     """
 
     def __init__(self, dataset, summary: dict[str, Any]):
@@ -28,12 +29,83 @@ class SweepResult:
         self.summary = summary
 
 
-def _memory_dataset(spec: SweepSpec, rows: dict):
+def check_store_size(spec: SweepSpec, max_store_bytes: float | None = None) -> dict[str, Any] | None:
+    """The whole-record size of ``spec`` (:func:`~geardyn.sweeps.spec.record_size`), refused
+    above the limit; None when the sweep stores no records.
+
+    Parameters
+    ----------
+    spec
+        The sweep.
+    max_store_bytes
+        The limit, bytes (default: the spec's ``[store] max_size``, else 1 GB).
+
+    Raises
+    ------
+    ConfigError
+        Records larger than the limit (the message states both and how to confirm).
+    """
+    from geardyn.errors import ConfigError
+    from geardyn.sweeps.spec import DEFAULT_MAX_STORE_BYTES, record_size
+
+    if not spec.records:
+        return None
+    size = record_size(spec)
+    limit = max_store_bytes or spec.max_store_bytes or DEFAULT_MAX_STORE_BYTES
+    size["max_store_bytes"] = float(limit)
+    if size["record_bytes"] > limit:
+        raise ConfigError(
+            f"whole records would take {_human(size['record_bytes'])} ({size['n_tasks']} tasks x "
+            f"{len(size['record_channels'])} channels x {size['record_samples']} samples x 8 B), above the limit "
+            f"{_human(limit)}; confirm with --max-store-size {_human_ceil(size['record_bytes'])} "
+            "(or [store] max_size), or store fewer records"
+        )
+    return size
+
+
+def _human(n: float) -> str:
+    for unit, f in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= f:
+            return f"{n / f:.3g} {unit}"
+    return f"{n:.0f} B"
+
+
+def _human_ceil(n: float) -> str:
+    import math
+
+    for unit, f in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= f:
+            return f"{math.ceil(n / f)}{unit}"
+    return f"{math.ceil(n)}B"
+
+
+def describe_store_size(size: Mapping[str, Any]) -> str:
+    """One line stating a whole-record size (:func:`check_store_size`), for stderr.
+
+    Parameters
+    ----------
+    size
+        What :func:`check_store_size` returned.
+    """
+    return (f"whole records: {size['n_tasks']} tasks x {len(size['record_channels'])} channels x "
+            f"{size['record_samples']} samples x 8 B = {_human(size['record_bytes'])} "
+            f"(limit {_human(size['max_store_bytes'])})")
+
+
+def _manifest(spec: SweepSpec, size) -> dict[str, Any]:
+    m = spec.manifest()
+    if size is not None:
+        m.update(record_channels=size["record_channels"], record_samples=size["record_samples"],
+                 record_bytes=size["record_bytes"], record_time=size.get("record_time", "sample index of the record"))
+    return m
+
+
+def _memory_dataset(spec: SweepSpec, rows: dict, size=None):
     """The results of an in-memory run, in the store's layout (through a temporary folder)."""
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="geardyn-sweep-") as tmp:
-        store = SweepStore(tmp, spec.manifest(), flush_every=max(1, len(rows)))
+        store = SweepStore(tmp, _manifest(spec, size), flush_every=max(1, len(rows)))
         for i in sorted(rows):
             task, out = rows[i]
             store.add(i, task, out)
@@ -44,7 +116,7 @@ def _memory_dataset(spec: SweepSpec, rows: dict):
 
 def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, progress: bool = False,
-              batch_size: int | None = None) -> SweepResult:
+              batch_size: int | None = None, max_store_bytes: float | None = None) -> SweepResult:
     """Run every task of ``spec``; with ``out`` into a resumable store folder.
 
     Parameters
@@ -62,6 +134,9 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
         A progress bar on stderr.
     batch_size
         Tasks per submission (default the spec's).
+    max_store_bytes
+        Largest whole-record size accepted (``spec.records``), bytes; default the spec's
+        ``max_store_bytes``, else 1 GB. Checked before any work.
 
     Returns
     -------
@@ -70,11 +145,14 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
     Raises
     ------
     ConfigError
-        An ``out`` folder that holds another sweep (or one, without ``resume``).
+        An ``out`` folder that holds another sweep (or one, without ``resume``); whole
+        records above the size limit, or an evaluator that cannot store them.
     ParameterError
         Bad executor options.
     """
-    store = SweepStore(out, spec.manifest(), resume=resume, flush_every=spec.flush_every) if out is not None else None
+    size = check_store_size(spec, max_store_bytes)  # before any work
+    store = (SweepStore(out, _manifest(spec, size), resume=resume, flush_every=spec.flush_every)
+             if out is not None else None)
     rows: dict[int, tuple] = {}
     index_of: dict[int, int] = {}  # id(task) -> index, for the callback
 
@@ -104,12 +182,13 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
     summary = {
         "n_tasks": spec.n_tasks, "n_computed": stats.n_computed, "n_resumed": store.n_resumed if store else 0,
         "n_failed": stats.n_failed, "n_duplicates": stats.n_duplicates, "wall_time_s": stats.wall_time,
-        "executor": executor, "out": None if out is None else str(out),
+        "executor": executor, "out": None if out is None else str(out), "store_format": spec.store_format,
+        "record_bytes": None if size is None else size["record_bytes"],
     }
     if store is not None:
         store.finish(summary)
         ds = load_results(out)
         summary["n_failed_total"] = int((ds["error"] != "").sum())
     else:
-        ds = _memory_dataset(spec, rows)
+        ds = _memory_dataset(spec, rows, size)
     return SweepResult(ds, summary)

@@ -20,6 +20,11 @@ A spec file::
     pit_radius = ["0.5 mm", "1 mm"]
     pit_depth = ["0.25 mm", "0.5 mm"]
 
+    [store]                        # optional: how --out stores the results
+    format = "netcdf"              # or "zarr" (the optional extra geardyn[zarr])
+    records = false                # true: also every task's whole records (size stated first)
+    max_size = "1 GB"              # records above this are refused unless raised here / --max-store-size
+
     [random_pits]                  # a dimension pit_seed of random layouts (seeds seed, seed+1, ...)
     n_layouts = 4
     seed = 1
@@ -46,10 +51,47 @@ from typing import Any, Iterator, Mapping, Sequence
 from geardyn.errors import ConfigError, GeardynError
 from geardyn.sweeps.tasks import Task, fingerprint, resolve_evaluator
 
-__all__ = ["Axis", "SweepSpec", "load_spec", "parse_spec"]
+__all__ = ["DEFAULT_MAX_STORE_BYTES", "STORE_FORMATS", "Axis", "SweepSpec", "load_spec", "parse_size", "parse_spec",
+           "record_size"]
 
 _SWEEP_KEYS = {"kind", "preset", "config", "batch_size", "flush_every"}
-_TOP = {"sweep", "fixed", "grid", "linked", "random_pits"}
+_TOP = {"sweep", "fixed", "grid", "linked", "random_pits", "store"}
+_STORE_KEYS = {"format", "records", "max_size"}
+STORE_FORMATS = ("netcdf", "zarr")
+DEFAULT_MAX_STORE_BYTES = 1e9  # whole records above 1 GB need a confirmation (max_size / --max-store-size)
+_SIZE_UNITS = {"B": 1, "kB": 1e3, "KB": 1e3, "MB": 1e6, "GB": 1e9, "TB": 1e12,
+               "KiB": 2**10, "MiB": 2**20, "GiB": 2**30, "TiB": 2**40}
+
+
+def parse_size(text: str | int | float, *, name: str = "max_size") -> float:
+    """A storage size such as ``"10 GB"``, ``"512MiB"`` or a number of bytes, in bytes.
+
+    Parameters
+    ----------
+    text
+        Number and unit (B, kB, MB, GB, TB: powers of 1000; KiB, MiB, GiB, TiB: of 1024).
+    name
+        The option's name, for the message.
+
+    Raises
+    ------
+    ConfigError
+        Not a positive size with a known unit.
+    """
+    import re
+
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        value, unit = float(text), "B"
+    else:
+        m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]*)\s*", str(text))
+        if m is None or (m.group(2) or "B") not in _SIZE_UNITS:
+            raise ConfigError(f"{name}={text!r} must be a size such as '10 GB' or '512 MiB' "
+                              f"(units {', '.join(_SIZE_UNITS)})")
+        value, unit = float(m.group(1)), m.group(2) or "B"
+    size = value * _SIZE_UNITS[unit]
+    if not (math.isfinite(size) and size > 0):
+        raise ConfigError(f"{name}={text!r} must be a positive size")
+    return size
 _RANDOM_KEYS = {"n_layouts", "seed", "n_pits", "pit_radius_range", "pit_depth_range", "damaged_gear", "damaged_tooth"}
 
 
@@ -94,6 +136,12 @@ class SweepSpec:
         Executor and store options (tasks per submission, tasks per shard).
     units
         Response name -> unit, kept in the store.
+    store_format
+        ``"netcdf"`` (default) or ``"zarr"``: the store's file format.
+    records
+        Also store every task's whole records (the evaluator's channels over time).
+    max_store_bytes
+        Largest whole-record size accepted without confirmation, bytes (None: 1 GB).
     """
 
     kind: str
@@ -104,6 +152,9 @@ class SweepSpec:
     batch_size: int = 1
     flush_every: int = 256
     units: Mapping[str, str] = field(default_factory=dict)
+    store_format: str = "netcdf"
+    records: bool = False
+    max_store_bytes: float | None = None
 
     @property
     def dims(self) -> list[str]:
@@ -131,7 +182,7 @@ class SweepSpec:
         normalise = getattr(resolve_evaluator(self.kind), "normalise", None)
 
         def make(params: dict, coords: dict) -> Task:
-            return Task(self.kind, normalise(params) if normalise else params, coords)
+            return Task(self.kind, normalise(params) if normalise else params, coords, records=self.records)
 
         if self.samples is not None:
             for i, s in enumerate(self.samples):
@@ -154,8 +205,49 @@ class SweepSpec:
             "spec_fingerprint": self.fingerprint, "kind": self.kind, "source": self.source,
             "dims": self.dims, "grid": self.samples is None, "n_tasks": self.n_tasks,
             "axes": {a.name: {k: list(v) for k, v in a.values.items()} for a in self.axes},
-            "units": dict(self.units),
+            "units": dict(self.units), "store_format": self.store_format, "records": self.records,
         }
+
+
+def record_size(spec: SweepSpec) -> dict[str, Any]:
+    """The size of a sweep's whole records, before any work: tasks × channels × samples × 8 B.
+
+    Every task's layout is asked of the evaluator (cheap: no simulation); records shorter
+    than the longest are stored padded with NaN, so the dense size is what the store holds
+    (less when tasks share a key: a key's records are stored once).
+
+    Parameters
+    ----------
+    spec
+        The sweep.
+
+    Returns
+    -------
+    dict
+        ``record_bytes`` (float, B), ``record_channels`` (channel name -> unit),
+        ``record_samples`` (samples per channel), ``n_tasks``, ``record_time`` (what the
+        ``time`` index means, from the evaluator).
+
+    Raises
+    ------
+    ConfigError
+        An evaluator that cannot store records, or tasks whose channels differ.
+    """
+    from geardyn.sweeps.tasks import record_layout
+
+    channels: dict[str, str] | None = None
+    n_samples = 0
+    for _, task in spec.tasks():
+        ch, n = record_layout(task.kind, task.params)
+        if channels is None:
+            channels = ch
+        elif ch != channels:
+            raise ConfigError(f"{spec.source}: tasks record different channels ({sorted(ch)} vs {sorted(channels)})")
+        n_samples = max(n_samples, n)
+    channels = channels or {}
+    time_note = getattr(resolve_evaluator(spec.kind), "record_time", "sample index of the record")
+    return {"record_bytes": float(spec.n_tasks * len(channels) * n_samples * 8), "record_channels": channels,
+            "record_samples": n_samples, "n_tasks": spec.n_tasks, "record_time": time_note}
 
 
 def _err(source: str, key: str, msg: str) -> ConfigError:
@@ -293,6 +385,23 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
         raise _err(source, "grid", f"a dimension appears twice: {names}")
+    store = raw.get("store") or {}
+    if not isinstance(store, dict):
+        raise _err(source, "[store]", "must be a table")
+    bad = sorted(set(store) - _STORE_KEYS)
+    if bad:
+        raise _err(source, f"[store] {bad[0]}", f"unknown key; allowed: {', '.join(sorted(_STORE_KEYS))}")
+    if store.get("format", "netcdf") not in STORE_FORMATS:
+        raise _err(source, "[store] format", f"{store['format']!r} must be one of {', '.join(STORE_FORMATS)}")
+    opts["store_format"] = store.get("format", "netcdf")
+    if not isinstance(store.get("records", False), bool):
+        raise _err(source, "[store] records", f"{store['records']!r} must be true or false")
+    opts["records"] = store.get("records", False)
+    if "max_size" in store:
+        try:
+            opts["max_store_bytes"] = parse_size(store["max_size"])
+        except ConfigError as exc:
+            raise _err(source, "[store] max_size", str(exc)) from None
     units = {}
     if kind == "gear":
         from geardyn.sensitivity.responses import RESPONSE_UNITS

@@ -1,26 +1,47 @@
-"""The result store of a sweep: a folder of NetCDF shards and a manifest.
+"""The result store of a sweep: a folder of shards (NetCDF or Zarr) and a manifest.
 
-Layout of ``OUT/``::
+Layout of ``OUT/`` (``format = "netcdf"``, the default)::
 
     manifest.json      the spec, its fingerprint, the dimensions, counts (written atomically)
     shard-000001.nc    a batch of finished tasks (written atomically, never changed)
     ...
     results.nc         the assembled Dataset, written when the sweep completes
 
+and with ``format = "zarr"`` (the optional extra ``geardyn[zarr]``)::
+
+    manifest.json
+    shards.zarr/             one Zarr hierarchy that grows by one group per batch:
+        zarr.json            its root group (written once, atomically)
+        shard-000001/        a batch of finished tasks: a whole Zarr group
+        ...
+    results.zarr/            the assembled Dataset, when the sweep completes
+
 A shard holds two tables: ``result`` (one row per computed key: every response, ``error``,
-``wall_time_s``) and ``row`` (one row per task: its index in the spec's task order, its
-key and its coordinates). Shards appear by an atomic rename, so after a crash (even SIGKILL)
-every shard present is whole; leftover temporaries (``.shard-*``) are removed when the
-sweep is resumed. A resumed sweep skips every task whose row is stored and computes no key
+``wall_time_s`` and, with whole records, ``rec_<channel>`` over (``result``, ``time``))
+and ``row`` (one row per task: its index in the spec's task order, its key and its
+coordinates). A resumed sweep skips every task whose row is stored and computes no key
 whose result is stored.
 
+No partial or corrupt shard after a crash (even SIGKILL): a NetCDF shard is written to a
+temporary file and renamed into place; a Zarr shard is written as a complete Zarr group in
+a temporary folder (``.shard-NNNNNN.zarr.tmp``, where Zarr's per-chunk and per-array
+metadata writes happen) and then renamed into ``shards.zarr/`` with one ``rename(2)``, so the
+group appears whole or not at all. Leftover temporaries are removed when the sweep is
+resumed. (Appending every batch to the same Zarr arrays instead would change several
+chunks and the arrays' shapes in separate writes: a kill between them leaves arrays longer
+than their data, and the set of response variables can grow between batches, which an
+append cannot add. Whole groups avoid both.)
+
 :func:`load_results` joins the shards into one labelled Dataset: for a grid sweep a
-dimension per swept parameter (``set_index`` + ``unstack``), otherwise the ``task`` index.
+dimension per swept parameter (``set_index`` + ``unstack``), otherwise the ``task`` index;
+whole records add the ``time`` dimension.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import time
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -34,6 +55,48 @@ __all__ = ["MANIFEST", "SweepStore", "load_results"]
 
 MANIFEST = "manifest.json"
 _FORMAT = "geardyn.sweep/1"
+_ZARR_ROOT = "shards.zarr"
+
+
+def _need_zarr():
+    try:
+        import zarr  # noqa: F401
+    except ImportError:
+        raise ConfigError("store format 'zarr' needs the zarr package: pip install 'geardyn[zarr]'") from None
+
+
+def _shards(folder: Path, fmt: str) -> list[Path]:
+    """The finished shards of a store, in order."""
+    if fmt == "zarr":
+        return sorted((folder / _ZARR_ROOT).glob("shard-*"))
+    return sorted(folder.glob("shard-*.nc"))
+
+
+def _open_shard(path: Path, fmt: str):
+    import xarray as xr
+
+    if fmt == "zarr":
+        return xr.open_zarr(path, consolidated=False, chunks=None)
+    return xr.open_dataset(path, engine="h5netcdf")
+
+
+def _write_dataset(ds, path: Path, fmt: str, folder: Path) -> None:
+    """Write ``ds`` whole to ``path`` (a .nc file or a Zarr folder) so that it appears at
+    once: a temporary file beside it (a temporary Zarr folder in the store's ``folder``,
+    outside the Zarr hierarchy), then one rename."""
+    if fmt == "zarr":
+        tmp = folder / f".{path.name}.zarr.tmp"
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        ds.to_zarr(tmp, mode="w-", consolidated=False)
+        if path.exists():  # results.zarr of an earlier finish (a resumed sweep finishes again)
+            shutil.rmtree(path)
+        os.rename(tmp, path)
+        return
+    from geardyn.io import atomic_path
+
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")
 
 
 def _write_json(path: Path, obj: Mapping[str, Any]) -> None:
@@ -64,12 +127,18 @@ class SweepStore:
     Raises
     ------
     ConfigError
-        A folder that holds another sweep (or any sweep, without ``resume``), or one that
-        cannot be written.
+        A folder that holds another sweep (or any sweep, without ``resume``), one stored
+        with another format or records option, or one that cannot be written; ``zarr``
+        without the zarr package.
     """
 
     def __init__(self, folder, manifest: Mapping[str, Any], *, resume: bool = False, flush_every: int = 256,
                  flush_seconds: float = 30.0):
+        self.format = str(manifest.get("store_format", "netcdf"))
+        self.records = bool(manifest.get("records", False))
+        self.record_samples = int(manifest.get("record_samples", 0))
+        if self.format == "zarr":
+            _need_zarr()
         self.folder = Path(folder)
         if self.folder.exists() and not self.folder.is_dir():
             raise ConfigError(f"--out {str(self.folder)!r} is a file, not a folder")
@@ -88,25 +157,41 @@ class SweepStore:
             if old.get("spec_fingerprint") != manifest.get("spec_fingerprint"):
                 raise ConfigError(f"{str(self.folder)!r} holds a different sweep (its spec changed); "
                                   "use a new --out folder")
-            for tmp in self.folder.glob(".shard-*"):  # temporaries of an interrupted write
-                tmp.unlink()
-            for shard in self.shards():
-                rows, keys = _read_index(shard)
+            for key, flag in (("store_format", "--store-format"), ("records", "--records")):
+                was, now = old.get(key, {"store_format": "netcdf", "records": False}[key]), manifest.get(key)
+                if now is not None and was != now:
+                    raise ConfigError(f"{str(self.folder)!r} holds a sweep stored with {key}={was!r}, not {now!r}; "
+                                      f"resume it with the same {flag} or use a new --out folder")
+            for tmp in [*self.folder.glob(".shard-*"), *self.folder.glob(".results.*")]:  # interrupted writes
+                shutil.rmtree(tmp) if tmp.is_dir() else tmp.unlink()
+            for shard in _shards(self.folder, self.format):
+                rows, keys = _read_index(shard, self.format)
                 self.done_rows.update(rows)
                 self.done_keys.update(keys)
-                self._next_shard = max(self._next_shard, int(shard.stem.split("-")[1]) + 1)
+                self._next_shard = max(self._next_shard, int(shard.name.split("-")[1].split(".")[0]) + 1)
         elif any(self.folder.iterdir()) and not resume:
             raise ConfigError(f"--out folder {str(self.folder)!r} is not empty and holds no sweep")
         self.manifest = {"format": _FORMAT, **manifest}
         _write_json(path, self.manifest)
+        if self.format == "zarr" and not (self.folder / _ZARR_ROOT / "zarr.json").exists():
+            import zarr
+
+            # the root group, created in a temporary folder and renamed (whole or absent)
+            tmp = self.folder / f".shard-root.zarr.tmp"
+            if tmp.exists():
+                shutil.rmtree(tmp)
+            zarr.open_group(str(tmp), mode="w-")
+            if (self.folder / _ZARR_ROOT).exists():  # a root folder without its zarr.json
+                shutil.rmtree(self.folder / _ZARR_ROOT)
+            os.rename(tmp, self.folder / _ZARR_ROOT)
         self._rows: list[tuple[int, Task, str]] = []
         self._results: dict[str, Outcome] = {}
         self._last = time.monotonic()
         self.n_resumed = len(self.done_rows)
 
     def shards(self) -> list[Path]:
-        """The finished shard files, in order."""
-        return sorted(self.folder.glob("shard-*.nc"))
+        """The finished shards (NetCDF files or Zarr groups), in order."""
+        return _shards(self.folder, self.format)
 
     def add(self, index: int, task: Task, outcome: Outcome) -> None:
         """Record the outcome of task number ``index`` (written with the next shard).
@@ -132,8 +217,6 @@ class SweepStore:
             return
         import xarray as xr
 
-        from geardyn.io import atomic_path
-
         results = list(self._results.values())
         names = sorted({k for r in results for k in r.values})
         data: dict[str, Any] = {
@@ -147,10 +230,23 @@ class SweepStore:
         }
         for name in names:
             data[f"r_{name}"] = ("result", np.array([r.values.get(name, np.nan) for r in results], dtype=float))
+        if self.records:
+            for name, unit in self.manifest.get("record_channels", {}).items():
+                block = np.full((len(results), self.record_samples), np.nan)
+                for j, r in enumerate(results):
+                    if r.records is not None and name in r.records:
+                        x = r.records[name]
+                        block[j, :x.size] = x  # shorter records are padded with NaN
+                data[f"rec_{name}"] = (("result", "time"), block, {"units": unit})
         ds = xr.Dataset(data)
-        path = self.folder / f"shard-{self._next_shard:06d}.nc"
-        with atomic_path(path) as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
+        if self.format == "zarr":  # records uncompressed, as in the NetCDF shards: the stated size is what is written
+            for v in ds.data_vars:
+                if v.startswith("rec_"):
+                    ds[v].encoding["compressors"] = None
+        if self.format == "zarr":
+            _write_dataset(ds, self.folder / _ZARR_ROOT / f"shard-{self._next_shard:06d}", "zarr", self.folder)
+        else:
+            _write_dataset(ds, self.folder / f"shard-{self._next_shard:06d}.nc", "netcdf", self.folder)
         self._next_shard += 1
         self.done_rows.update(i for i, _, _ in self._rows)
         self.done_keys.update(self._results)
@@ -158,49 +254,51 @@ class SweepStore:
         self._last = time.monotonic()
 
     def finish(self, summary: Mapping[str, Any]) -> Path:
-        """Flush, assemble ``results.nc`` and add ``summary`` to the manifest.
+        """Flush, assemble ``results.nc`` (``results.zarr``) and add ``summary`` to the manifest.
 
         Parameters
         ----------
         summary
             Counts and times of the run (JSON values).
         """
-        from geardyn.io import atomic_path
-
         self.flush()
         ds = load_results(self.folder)
-        path = self.folder / "results.nc"
-        with atomic_path(path) as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
+        path = self.folder / ("results.zarr" if self.format == "zarr" else "results.nc")
+        _write_dataset(ds, path, self.format, self.folder)
         self.manifest = {**self.manifest, "summary": dict(summary)}
         _write_json(self.folder / MANIFEST, self.manifest)
         return path
 
 
-def _read_index(shard: Path) -> tuple[list[int], list[str]]:
-    import xarray as xr
-
-    with xr.open_dataset(shard, engine="h5netcdf") as ds:
+def _read_index(shard: Path, fmt: str) -> tuple[list[int], list[str]]:
+    with _open_shard(shard, fmt) as ds:
         return [int(i) for i in ds["row_index"].values], [str(k) for k in ds["result_key"].values]
 
 
-def _tables(folder: Path):
-    import xarray as xr
-
+def _tables(folder: Path, fmt: str):
     results: dict[str, dict[str, Any]] = {}
     rows: dict[int, tuple[str, dict]] = {}
-    for shard in sorted(folder.glob("shard-*.nc")):
-        with xr.open_dataset(shard, engine="h5netcdf") as ds:
+    records: dict[str, list] = {}  # channel -> blocks (result, time), in shard order
+    record_pos: dict[str, int] = {}  # key -> row in the concatenated blocks
+    n_record_rows = 0
+    for shard in _shards(folder, fmt):
+        with _open_shard(shard, fmt) as ds:
             ds = ds.load()
         names = [v for v in ds.data_vars if v.startswith("r_")]
-        for j, key in enumerate(ds["result_key"].values):
+        keys = [str(k) for k in ds["result_key"].values]
+        for j, key in enumerate(keys):
             rec = {n[2:]: float(ds[n].values[j]) for n in names}
             rec["error"] = str(ds["error"].values[j])
             rec["wall_time_s"] = float(ds["wall_time_s"].values[j])
-            results.setdefault(str(key), rec)
+            results.setdefault(key, rec)
+            record_pos.setdefault(key, n_record_rows + j)
+        for v in ds.data_vars:
+            if v.startswith("rec_"):
+                records.setdefault(v[4:], []).append(ds[v].values)
+        n_record_rows += len(keys)
         for i, key, coords in zip(ds["row_index"].values, ds["row_key"].values, ds["row_coords"].values):
             rows[int(i)] = (str(key), json.loads(str(coords)))
-    return results, rows
+    return results, rows, records, record_pos
 
 
 def load_results(folder, *, dims: Iterable[str] | None = None):
@@ -218,12 +316,14 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
     -------
     xarray.Dataset
         Every response as a float variable (NaN where a task failed), ``error`` (empty
-        string when it did not), ``wall_time_s``, ``key``; attrs: the manifest.
+        string when it did not), ``wall_time_s``, ``key``; with whole records also
+        ``record_<channel>`` over the sweep's dimensions and ``time`` (NaN-padded); attrs:
+        the manifest.
 
     Raises
     ------
     ConfigError
-        A folder without a sweep manifest.
+        A folder without a sweep manifest; a Zarr store without the zarr package.
     """
     import xarray as xr
 
@@ -232,7 +332,10 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
     if not path.is_file():
         raise ConfigError(f"{str(folder)!r} holds no sweep ({MANIFEST} missing)")
     manifest = json.loads(path.read_text())
-    results, rows = _tables(folder)
+    fmt = manifest.get("store_format", "netcdf")
+    if fmt == "zarr":
+        _need_zarr()
+    results, rows, records, record_pos = _tables(folder, fmt)
     order = sorted(rows)
     names = sorted({k for r in results.values() for k in r if k not in ("error", "wall_time_s")})
     coord_names = sorted({k for i in order for k in rows[i][1]})
@@ -246,13 +349,26 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
     for c in coord_names:
         vals = [rows[i][1].get(c) for i in order]
         coords[c] = ("task", np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else float))
+    if records:
+        where = np.array([record_pos[rows[i][0]] for i in order], dtype=np.int64)
+        units = manifest.get("record_channels", {})
+        for name, blocks in records.items():
+            data[f"record_{name}"] = (("task", "time"), np.concatenate(blocks)[where], {"units": units.get(name, "")})
+        n_time = manifest.get("record_samples", next(iter(records.values()))[0].shape[1])
+        coords["time"] = ("time", np.arange(n_time, dtype=np.int64),
+                          {"long_name": manifest.get("record_time", "sample index of the record")})
     attrs = {"manifest_json": json.dumps(manifest, sort_keys=True)}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     for name, unit in manifest.get("units", {}).items():
         if name in ds:
             ds[name].attrs["units"] = unit
     want = list(manifest.get("dims", []) if dims is None and manifest.get("grid") else (dims or []))
-    complete = len(order) == manifest.get("n_tasks")
+    ds = _labelled(ds, want, manifest, complete=len(order) == manifest.get("n_tasks"))
+    return ds.transpose(..., "time") if "time" in ds.dims else ds
+
+
+def _labelled(ds, want: list, manifest: Mapping[str, Any], *, complete: bool):
+    """The flat ``task`` table with a dimension per swept parameter (a complete grid)."""
     if len(want) == 1 and complete:
         ds = ds.drop_vars(["task"]).swap_dims(task=want[0])
     elif want and complete:

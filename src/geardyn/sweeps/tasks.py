@@ -10,6 +10,12 @@ computed once.
 Evaluators are looked up by name in :data:`EVALUATORS` (``"module:function"`` strings,
 imported where the task runs, so a task pickles as a few strings and numbers). An evaluator
 takes the params mapping and returns a mapping of named float responses.
+
+Whole records (a sweep's ``[store] records = true``) need two more attributes on the
+evaluator: ``record_layout(params) -> (channels, n_samples)`` (channel name -> unit, and
+the samples per channel, known before any work so that the size can be stated first) and
+``with_records(params) -> (responses, records)`` (records: channel name -> 1-D float array
+of at most ``n_samples`` values). A task with ``records=True`` calls the latter.
 """
 
 from __future__ import annotations
@@ -24,7 +30,8 @@ from typing import Any, Callable, Mapping
 
 from geardyn.errors import ConfigError
 
-__all__ = ["EVALUATORS", "Outcome", "Task", "evaluate", "fingerprint", "ishigami", "resolve_evaluator"]
+__all__ = ["EVALUATORS", "Outcome", "Task", "evaluate", "fingerprint", "ishigami", "record_layout",
+           "resolve_evaluator"]
 
 # evaluator name -> "module:function"; a spec may also give a "module:function" directly
 EVALUATORS: dict[str, str] = {
@@ -90,11 +97,15 @@ class Task:
         The evaluator's parameters, plain JSON values in SI units.
     coords
         Labels of the result in the store: swept parameter name -> value (JSON values).
+    records
+        Also return the whole records (the evaluator's ``with_records``); not part of the
+        key (the same computation).
     """
 
     kind: str
     params: Mapping[str, Any]
     coords: Mapping[str, Any] = field(default_factory=dict)
+    records: bool = False
 
     @cached_property
     def key(self) -> str:
@@ -116,12 +127,15 @@ class Outcome:
         ``"ExceptionType: message"`` when the task failed, else None.
     wall_time
         Time spent in the evaluator, s.
+    records
+        Channel name -> 1-D float array (whole records; None unless the task asked).
     """
 
     key: str
     values: Mapping[str, float]
     error: str | None = None
     wall_time: float = 0.0
+    records: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
 
 
 def evaluate(task: Task) -> Outcome:
@@ -133,16 +147,47 @@ def evaluate(task: Task) -> Outcome:
         The task.
     """
     t0 = time.perf_counter()
+    records = None
     try:
-        values = resolve_evaluator(task.kind)(task.params)
+        fn = resolve_evaluator(task.kind)
+        if task.records:
+            values, raw = fn.with_records(task.params)
+            import numpy as np
+
+            records = {str(k): np.asarray(v, dtype=float) for k, v in raw.items()}
+        else:
+            values = fn(task.params)
         values = {str(k): float(v) for k, v in values.items()}
         error = None
     except Exception as exc:  # noqa: BLE001 - a sweep records every failure per task
-        values = {}
+        values, records = {}, None
         last = traceback.extract_tb(exc.__traceback__)[-1:] if exc.__traceback__ else []
         where = f" (at {last[0].filename.rsplit('/', 1)[-1]}:{last[0].lineno})" if last else ""
         error = f"{type(exc).__name__}: {exc}{where}"
-    return Outcome(task.key, values, error, time.perf_counter() - t0)
+    return Outcome(task.key, values, error, time.perf_counter() - t0, records)
+
+
+def record_layout(kind: str, params: Mapping[str, Any]) -> tuple[dict[str, str], int]:
+    """The whole-record layout of one task: channel name -> unit, and samples per channel.
+
+    Parameters
+    ----------
+    kind
+        Evaluator name.
+    params
+        The task's parameters.
+
+    Raises
+    ------
+    ConfigError
+        An evaluator that cannot store whole records, or parameters it needs for them.
+    """
+    fn = resolve_evaluator(kind)
+    layout = getattr(fn, "record_layout", None)
+    if layout is None or not hasattr(fn, "with_records"):
+        raise ConfigError(f"task kind {kind!r} cannot store whole records (its evaluator has no record_layout)")
+    channels, n = layout(params)
+    return dict(channels), int(n)
 
 
 def evaluate_batch(tasks: list[Task]) -> list[Outcome]:
