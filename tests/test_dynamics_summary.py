@@ -72,13 +72,21 @@ def test_rms_converges_with_the_step(models):
         assert b[key] == pytest.approx(a[key], rel=rel), key
 
 
-def test_steady_without_summaries_has_the_same_states(models):
-    """summaries=False (the sweeps' responses read samples only) skips the step integrals:
-    the same states bit for bit (the sums are computed after them, from them), and no
-    integrated averages (the summary falls back to sample means)."""
+@pytest.mark.parametrize("speed_rpm", [1000, 3000])
+def test_steady_without_summaries_agrees_to_the_integrators_accuracy(models, speed_rpm):
+    """summaries=False (a sweep's responses read samples only) skips the step integrals and
+    the substeps kept only to make the quarter points substep boundaries (m >= 4): the
+    accuracy rule alone sets the substeps, ~4x fewer exponentials. The states agree with the
+    default to 1e-5 of each channel's peak: the requirement against the Radau reference is
+    1e-4 (docs/dynamics.md, tests/test_dynamics_accuracy.py); measured 5e-8..2.2e-6 for
+    classic-19-48 healthy and 50 % pitted at 100..3000 rpm. No integrated averages then
+    (the summary falls back to sample means)."""
     model = models[0.5]
-    full = simulate(model, speed=rpm(1000), duration=0.05, solver="steady")
-    bare = simulate(model, speed=rpm(1000), duration=0.05, solver="steady", summaries=False)
-    np.testing.assert_array_equal(bare.displacement, full.displacement)
-    np.testing.assert_array_equal(bare.acceleration, full.acceleration)
+    full = simulate(model, speed=rpm(speed_rpm), duration=0.05, solver="steady")
+    bare = simulate(model, speed=rpm(speed_rpm), duration=0.05, solver="steady", summaries=False)
+    assert bare.info["n_exponentials"] < 0.4 * full.info["n_exponentials"]
+    for name in ("displacement", "velocity", "acceleration", "dte", "mesh_force"):
+        a, b = getattr(full, name), getattr(bare, name)
+        scale = np.max(np.abs(a - np.mean(a, axis=0)), axis=0)
+        assert np.all(np.max(np.abs(a - b), axis=0) <= 1e-5 * scale), name
     assert full.averages and not bare.averages

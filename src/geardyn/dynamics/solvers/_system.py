@@ -152,7 +152,7 @@ MAX_SUBSTEPS = 256
 
 
 def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int | None = None,
-                     progress=None) -> tuple[np.ndarray, np.ndarray, dict]:
+                     progress=None, quadrature: bool = True) -> tuple[np.ndarray, np.ndarray, dict]:
     """Step propagators of one stiffness period (or of the first ``n_steps`` steps).
 
     Each step [t_j, t_j + h] lies inside one stiffness-table interval, where k (and c) are
@@ -175,12 +175,11 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
         fewer than a period, only their propagators are built and ``index`` has that length.
     progress
         Optional callable taking the fraction (0..1] of the exponentials done so far.
-
-    Returns
-    -------
-    P : (n_unique, 11, 11) propagators in the scaled state.
-    inner : (n_unique, 3, 11, 11) propagators from each step's start to its points 1/4, 1/2
-        and 3/4 (for the summaries' quadrature).
+    quadrature
+        Make the points 1/4, 1/2, 3/4 of every step substep boundaries (at least 4
+        substeps, a stiff tail at each quarter) and return ``inner``, for the summaries'
+        quadrature. ``False`` keeps only what the accuracy rule asks (often 1 substep,
+        the stiff tail at the step's end), ~4x fewer exponentials; ``inner`` is then None.
     index : (steps_per_period,) int64, step j of a period uses P[index[j]] (or (n_steps,)).
     info : dict with ``n_exponentials`` and ``max_substeps``.
     """
@@ -194,7 +193,7 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
         # a record shorter than one period: just its own steps (no cycle reuse needed)
         k0, k1 = _end_point_stiffness(model, np.arange(n_steps, dtype=float), dphi)
         first, index = _unique_steps(model, k0, k1)
-        p, inner, info = _propagators(system, k0[first], k1[first], h, progress)
+        p, inner, info = _propagators(system, k0[first], k1[first], h, progress, quadrature)
         return p, inner, np.ascontiguousarray(index, dtype=np.int64), info
     # representative of each mesh cycle: the first earlier cycle with the same table segment
     # (including the next node, which the interpolation in the segment's last interval uses)
@@ -216,7 +215,7 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
     inverse = inverse.reshape(len(reps), per_cycle)
     slot = {r: i for i, r in enumerate(reps)}
     index = inverse[[slot[int(r)] for r in rep]].reshape(-1)
-    p, inner, info = _propagators(system, k0[first], k1[first], h, progress)
+    p, inner, info = _propagators(system, k0[first], k1[first], h, progress, quadrature)
     return p, inner, np.ascontiguousarray(index, dtype=np.int64), info
 
 
@@ -260,7 +259,8 @@ def _matrices(system: ReducedSystem, k: np.ndarray) -> np.ndarray:
     return a_s + k[..., None, None] * a_k + c[..., None, None] * a_c
 
 
-def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float, *,
+                   min_substeps: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """(m, g) per step by the substep rule: m ≥ 4 equal substeps, the last one of each quarter
     cut into g + 1 geometric pieces (g = 0: not cut). Powers of two keep the number of
     distinct schedules small.
@@ -273,6 +273,9 @@ def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: flo
         (n,) mesh stiffness at the start and the end of each step, N/m.
     h
         Step, s.
+    min_substeps
+        Least m: 4 makes the quarter points substep boundaries (the summaries' quadrature);
+        1 leaves m to the accuracy rule alone.
 
     Returns
     -------
@@ -285,10 +288,18 @@ def substep_counts(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: flo
     need = np.maximum(np.sqrt(np.maximum(delta / DELTA_TOL, 1.0)),
                       np.maximum(comm / COMMUTATOR_TOL, 1.0) ** (1.0 / 3.0))
     m = np.minimum(2 ** np.ceil(np.log2(need - 1e-9)).astype(np.int64), MAX_SUBSTEPS)
-    m = np.maximum(m, 4)  # ≥ 4: the quarter points are substep boundaries (Boole's rule)
+    m = np.maximum(m, min_substeps)  # 4: the quarter points are substep boundaries (Boole's rule)
     lam = system.model.modal.max_abs_eigenvalue
     g = np.ceil(np.log2(np.maximum(lam * h / m, 1.0))).astype(np.int64)
     return m, g
+
+
+def _end_schedule(m: int, g: int) -> np.ndarray:
+    """Substep boundaries without quadrature points: m equal substeps, the last one cut in
+    halves g times (a stiff set: the end state from exponentials of A near the end)."""
+    last = 1.0 / m
+    edges = [i / m for i in range(m)] + [1.0 - last + last * (1.0 - 0.5**i) for i in range(1, g + 1)]
+    return np.asarray(edges + [1.0])
 
 
 def _schedule(m: int, g: int) -> tuple[np.ndarray, tuple[int, int, int]]:
@@ -313,22 +324,23 @@ def _schedule(m: int, g: int) -> tuple[np.ndarray, tuple[int, int, int]]:
 
 
 def _propagators(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float,
-                 progress) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Propagators of steps with end-point stiffness k0 → k1 (linear in between), and to
-    their points 1/4, 1/2, 3/4."""
+                 progress, quadrature: bool = True) -> tuple[np.ndarray, np.ndarray | None, dict]:
+    """Propagators of steps with end-point stiffness k0 → k1 (linear in between), and (with
+    ``quadrature``) to their points 1/4, 1/2, 3/4."""
     from geardyn.dynamics.solvers._linalg import expm_batch
 
-    m, g = substep_counts(system, k0, k1, h)
+    m, g = substep_counts(system, k0, k1, h, min_substeps=4 if quadrature else 1)
     w = math.sqrt(3.0) / 12.0
     out = np.empty((k0.size, 11, 11))
-    inner = np.empty((k0.size, 3, 11, 11))
+    inner = np.empty((k0.size, 3, 11, 11)) if quadrature else None
     pairs = np.stack([m, g], axis=1)
     groups = {tuple(int(v) for v in row) for row in pairs} if k0.size else set()
-    total = int(np.sum([(mm + 4 * gg) * int(np.sum((m == mm) & (g == gg))) for mm, gg in groups]))
+    tails = 4 if quadrature else 1
+    total = int(np.sum([(mm + tails * gg) * int(np.sum((m == mm) & (g == gg))) for mm, gg in groups]))
     done = 0
     for mm, gg in sorted(groups):
         sel = np.flatnonzero((m == mm) & (g == gg))
-        edges, where = _schedule(mm, gg)
+        edges, where = _schedule(mm, gg) if quadrature else (_end_schedule(mm, gg), ())
         per = edges.size - 1
         for start in range(0, sel.size, max(1, _EXPM_CHUNK // per)):
             part = sel[start:start + max(1, _EXPM_CHUNK // per)]
@@ -347,5 +359,5 @@ def _propagators(system: ReducedSystem, k0: np.ndarray, k1: np.ndarray, h: float
             done += part.size * per
             if progress is not None:
                 progress(done / max(total, 1))
-    info = {"n_exponentials": total, "max_substeps": int(np.max(m + 4 * g)) if k0.size else 0}
+    info = {"n_exponentials": total, "max_substeps": int(np.max(m + tails * g)) if k0.size else 0}
     return out, inner, info

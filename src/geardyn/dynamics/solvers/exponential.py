@@ -214,9 +214,11 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
         Show a tqdm bar on stderr.
     summaries
         Integrate the channels over every step of the period (the ``averages`` of the
-        result; about half of this solver's work). ``False`` skips them when only the
-        samples are wanted (a sweep's responses): the states are the same, ``averages``
-        is then empty.
+        result). ``False`` skips them when only the samples are wanted (a sweep's
+        responses): no quadrature sums and no substeps kept for the quadrature points
+        alone (the substep rule's accuracy target still holds), ~3x less work;
+        ``averages`` is then empty and the states agree with the default to the
+        integrator's accuracy (tests/test_dynamics_summary.py).
 
     Returns
     -------
@@ -237,7 +239,7 @@ def solve_steady(model: GearDynamicsModel, sampling: Sampling, *, initial=None, 
     period = sampling.period_time
     with _Progress(progress, "steady", 3) as bar:
         bar.start("propagators", period)
-        p, inner, index, pinfo = step_propagators(system, sampling, progress=bar.fraction)
+        p, inner, index, pinfo = step_propagators(system, sampling, progress=bar.fraction, quadrature=summaries)
         bar.start("monodromy", period)
         phi = chain_product(p, index)
         mono, g = phi[:10, :10], phi[:10, 10]
