@@ -7,8 +7,15 @@
    10 s per run; its DTE is checked against the fast path (accuracy check, exit 1 if off).
 2. A Sobol study, N base samples over 6 parameters (N (2D + 2) runs; N = 512: 7,168).
 3. The Dask executor's overhead per task against ``processes`` (no-op tasks).
+4. Memory of task generation + executor + store for 1e4 and 1e5 no-op tasks (a grid spec,
+   serial, NetCDF store in a temporary folder): peak traced memory (tracemalloc) and the
+   process's peak RSS, and the bytes per task between the two sizes (bounded: a constant
+   window of batches plus the store's sets of finished rows and keys, ~100 B per task each).
 
-Run: ``python benchmarks/bench_sweeps.py [--sobol-n 512] [--json]``.
+Every timed part reports wall time, the CPU time of this process and its workers, and the
+load average before and after (the machine is shared).
+
+Run: ``python benchmarks/bench_sweeps.py [--sobol-n 512] [--skip grid,sobol,morris,dask,memory] [--json]``.
 """
 
 from __future__ import annotations
@@ -64,6 +71,52 @@ def rk45_estimate(cfg, res):
     est = sum(a + (b - a) * (r - 500) / 2500 for r in speeds)
     n_runs = 3 * 9  # per speed
     return est * n_runs, per_speed, worst
+
+
+def _cpu() -> float:
+    """CPU time of this process and its finished children (pool workers), s."""
+    import resource
+
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def timed(fn, *args):
+    """(result, {wall_time_s, cpu_time_s, load_before, load_after}) of fn(*args)."""
+    import os
+
+    load0, c0, t0 = os.getloadavg(), _cpu(), time.perf_counter()
+    out = fn(*args)
+    return out, {"wall_time_s": time.perf_counter() - t0, "cpu_time_s": _cpu() - c0,
+                 "load_before": list(load0), "load_after": list(os.getloadavg())}
+
+
+def memory(sizes=(10_000, 100_000)):
+    """Peak traced memory and RSS of run_sweep over n no-op tasks into a NetCDF store."""
+    import resource
+    import tempfile
+    import tracemalloc
+
+    from geardyn.sweeps import parse_spec, run_sweep
+
+    out = {}
+    run_sweep(parse_spec({"sweep": {"kind": "sweep_helpers:noop"}, "grid": {"i": [0, 1]}}), executor="serial")  # imports
+    for n in sizes:
+        spec = parse_spec({"sweep": {"kind": "sweep_helpers:noop", "batch_size": 64, "flush_every": 4096},
+                           "grid": {"i": list(range(n))}})
+        with tempfile.TemporaryDirectory(prefix="bench-sweeps-") as tmp:
+            tracemalloc.start()
+            t0 = time.perf_counter()
+            res = run_sweep(spec, out=Path(tmp) / "s", executor="serial")
+            _, peak = tracemalloc.get_traced_memory()
+            tracemalloc.stop()
+            assert res.summary["n_computed"] == n
+            out[n] = {"peak_traced_MB": peak / 1e6, "wall_time_s_traced": time.perf_counter() - t0,
+                      "max_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3,
+                      "dataset_MB": res.dataset.nbytes / 1e6}
+    a, b = sizes
+    out["bytes_per_task"] = (out[b]["peak_traced_MB"] - out[a]["peak_traced_MB"]) * 1e6 / (b - a)
+    return out
 
 
 def sobol(n, workers):
@@ -129,8 +182,9 @@ def main() -> int:
                                "dte_rel_rms_rk45_vs_steady": err, "steps": res.steps}
         ok &= err < 1e-3  # RK45 at rtol 1e-6 and the Magnus grid: ~1e-5 (docs/dynamics.md)
     if "sobol" not in skip:
-        res, wall = sobol(args.sobol_n, args.workers)
-        report["sobol"] = {"N": args.sobol_n, "n_runs": int(res.samples.shape[0]), "wall_time_s": wall,
+        (res, wall), t = timed(sobol, args.sobol_n, args.workers)
+        report["sobol"] = {"N": args.sobol_n, "n_runs": int(res.samples.shape[0]), "wall_time_s": wall, **t,
+                           "cpu_per_run_s": t["cpu_time_s"] / res.samples.shape[0],
                            "indices": res.indices, "names": res.names}
     if "morris" not in skip:
         res, wall = morris(args.morris_r, args.workers)
@@ -141,6 +195,8 @@ def main() -> int:
         report["dask_overhead"] = {"n_tasks": 400, **{f"{k}_wall_s": v for k, v in d.items()},
                                    "per_task_ms_processes": d["processes"] / 400 * 1e3,
                                    "per_task_ms_dask": d["dask"] / 400 * 1e3}
+    if "memory" not in skip:
+        report["memory"] = memory()
     print(json.dumps(report, indent=None if args.json else 1, default=float))
     return 0 if ok else 1
 

@@ -135,7 +135,7 @@ def test_gear_records_are_the_steady_state_tiled(tmp_path):
     for i, (_, task) in enumerate(spec.tasks()):
         model, _, _ = case_model(task.params)
         w = 3000 * math.pi / 30
-        ref = simulate(model, speed=w, duration=2 * math.pi / w, solver="steady", samples_per_mesh=40)
+        ref = simulate(model, speed=w, duration=2 * math.pi / w, solver="steady", samples_per_mesh=40, summaries=False)
         got = ds["record_dte"].isel(speed=0, severity=i).values
         np.testing.assert_allclose(got, ref.dte[:760], rtol=0, atol=1e-12 * np.max(np.abs(ref.dte)))
     bad = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"}, "grid": {"speed": ["3000 rpm"]},

@@ -284,12 +284,14 @@ def _tables(folder: Path, fmt: str):
     for shard in _shards(folder, fmt):
         with _open_shard(shard, fmt) as ds:
             ds = ds.load()
-        names = [v for v in ds.data_vars if v.startswith("r_")]
+        # whole columns once per shard (indexing a Dataset per element builds a DataArray each time)
+        cols = {v[2:]: ds[v].values.tolist() for v in ds.data_vars if v.startswith("r_")}
+        errors, walls = ds["error"].values.tolist(), ds["wall_time_s"].values.tolist()
         keys = [str(k) for k in ds["result_key"].values]
         for j, key in enumerate(keys):
-            rec = {n[2:]: float(ds[n].values[j]) for n in names}
-            rec["error"] = str(ds["error"].values[j])
-            rec["wall_time_s"] = float(ds["wall_time_s"].values[j])
+            rec = {n: col[j] for n, col in cols.items()}
+            rec["error"] = str(errors[j])
+            rec["wall_time_s"] = walls[j]
             results.setdefault(key, rec)
             record_pos.setdefault(key, n_record_rows + j)
         for v in ds.data_vars:
