@@ -199,15 +199,16 @@ def step_propagators(system: ReducedSystem, sampling: Sampling, *, n_steps: int 
     # (including the next node, which the interpolation in the segment's last interval uses)
     seg = model.stiffness.reshape(n_cycles, -1)
     seg = np.concatenate([seg, np.roll(seg, -1, axis=0)[:, :1]], axis=1)
-    rep = np.arange(n_cycles)
+    # each cycle not yet matched becomes a representative and claims every later cycle that
+    # agrees with it (np.allclose(seg[c], seg[r], rtol=1e-12, atol=0), all cycles at once)
+    rep = np.full(n_cycles, -1)
     reps: list[int] = []
     for cyc in range(n_cycles):
-        for r in reps:
-            if np.allclose(seg[cyc], seg[r], rtol=1e-12, atol=0.0):
-                rep[cyc] = r
-                break
-        else:
-            reps.append(cyc)
+        if rep[cyc] >= 0:
+            continue
+        reps.append(cyc)
+        close = np.all(np.abs(seg - seg[cyc]) <= 1e-12 * np.abs(seg[cyc]), axis=1)
+        rep[(rep < 0) & close] = cyc
     # steps of the representative cycles (pinion angle Ω t_j = j·dphi exactly)
     j = (np.asarray(reps)[:, None] * per_cycle + np.arange(per_cycle)[None, :]).ravel().astype(float)
     k0, k1 = _end_point_stiffness(model, j, dphi)
