@@ -47,3 +47,11 @@ def test_unknown_method_is_refused():
 
     with pytest.raises(ParameterError, match="method"):
         global_sensitivity(ishigami_problem(), kind="ishigami", method="fast", n=8, executor="serial")
+
+
+def test_confidence_intervals_are_reproducible_with_seed_zero():
+    """seed=0 fixes the bootstrap intervals too (SALib skips seeding for a falsy seed, so
+    the study passes it a nonzero one derived from the seed)."""
+    a, b = (global_sensitivity(ishigami_problem(), kind="ishigami", method="sobol", n=64, seed=0,
+                               executor="serial").indices["y"] for _ in range(2))
+    assert a["S1_conf"] == b["S1_conf"] and a["ST_conf"] == b["ST_conf"]

@@ -204,7 +204,10 @@ def global_sensitivity(problem: Mapping[str, Any], *, kind: str = "gear", method
         if method == "sobol":
             from SALib.analyze import sobol
 
-            res = sobol.analyze(salib_problem, Y, calc_second_order=second_order, seed=seed)
+            # SALib seeds its bootstrap only for a truthy seed (`if seed:`): seed 0 would give
+            # intervals that change from run to run, so pass a nonzero seed derived from it
+            boot = int(np.random.SeedSequence(seed).generate_state(1)[0]) or 1
+            res = sobol.analyze(salib_problem, Y, calc_second_order=second_order, seed=boot)
             keys = ("S1", "S1_conf", "ST", "ST_conf")
         else:
             from SALib.analyze import morris
