@@ -92,12 +92,14 @@ def timed(fn, *args):
 
 
 def memory(sizes=(10_000, 100_000)):
-    """Peak traced memory and RSS of run_sweep over n no-op tasks into a NetCDF store."""
+    """Peak traced memory of a sweep of n no-op tasks into a NetCDF store: the run (task
+    generation, executor, shards; what run_sweep does before assembling) and the assembly
+    of the labelled Dataset (load_results) separately; and the process's peak RSS."""
     import resource
     import tempfile
     import tracemalloc
 
-    from geardyn.sweeps import parse_spec, run_sweep
+    from geardyn.sweeps import SweepStore, load_results, parse_spec, run_sweep, run_tasks
 
     out = {}
     run_sweep(parse_spec({"sweep": {"kind": "sweep_helpers:noop"}, "grid": {"i": [0, 1]}}), executor="serial")  # imports
@@ -107,15 +109,31 @@ def memory(sizes=(10_000, 100_000)):
         with tempfile.TemporaryDirectory(prefix="bench-sweeps-") as tmp:
             tracemalloc.start()
             t0 = time.perf_counter()
-            res = run_sweep(spec, out=Path(tmp) / "s", executor="serial")
-            _, peak = tracemalloc.get_traced_memory()
+            store = SweepStore(Path(tmp) / "s", spec.manifest(), flush_every=spec.flush_every)
+            index_of = {}
+
+            def todo():
+                for i, task in spec.tasks():
+                    index_of[id(task)] = i
+                    yield task
+
+            stats = run_tasks(todo(), lambda t, o: store.add(index_of.pop(id(t)), t, o), executor="serial",
+                              batch_size=spec.batch_size)
+            store.flush()
+            _, run_peak = tracemalloc.get_traced_memory()
+            tracemalloc.reset_peak()
+            base, _ = tracemalloc.get_traced_memory()
+            ds = load_results(Path(tmp) / "s")
+            _, load_peak = tracemalloc.get_traced_memory()
             tracemalloc.stop()
-            assert res.summary["n_computed"] == n
-            out[n] = {"peak_traced_MB": peak / 1e6, "wall_time_s_traced": time.perf_counter() - t0,
+            assert stats.n_computed == n and ds.sizes["i"] == n
+            out[n] = {"run_peak_traced_MB": run_peak / 1e6, "assembly_peak_traced_MB": (load_peak - base) / 1e6,
+                      "wall_time_s_traced": time.perf_counter() - t0,
                       "max_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3,
-                      "dataset_MB": res.dataset.nbytes / 1e6}
+                      "dataset_MB": ds.nbytes / 1e6}
     a, b = sizes
-    out["bytes_per_task"] = (out[b]["peak_traced_MB"] - out[a]["peak_traced_MB"]) * 1e6 / (b - a)
+    for part in ("run", "assembly"):
+        out[f"{part}_bytes_per_task"] = (out[b][f"{part}_peak_traced_MB"] - out[a][f"{part}_peak_traced_MB"]) * 1e6 / (b - a)
     return out
 
 

@@ -275,32 +275,48 @@ def _read_index(shard: Path, fmt: str) -> tuple[list[int], list[str]]:
         return [int(i) for i in ds["row_index"].values], [str(k) for k in ds["result_key"].values]
 
 
-def _tables(folder: Path, fmt: str):
-    results: dict[str, dict[str, Any]] = {}
-    rows: dict[int, tuple[str, dict]] = {}
-    records: dict[str, list] = {}  # channel -> blocks (result, time), in shard order
-    record_pos: dict[str, int] = {}  # key -> row in the concatenated blocks
-    n_record_rows = 0
+def _tables(folder: Path, fmt: str) -> dict[str, Any]:
+    """The shards' tables as whole columns (no per-task Python objects but the key map):
+    ``keys``, ``values`` (response -> float column), ``error``, ``wall``, ``records``
+    (channel -> (n_results, n_time)) over the stored results, ``first`` (key -> its first
+    result), and ``row_index``, ``row_key``, ``row_coords`` over the stored rows."""
+    keys, errors, walls, values, records = [], [], [], {}, {}
+    row_index, row_key, row_coords = [], [], []
+    n = 0
     for shard in _shards(folder, fmt):
         with _open_shard(shard, fmt) as ds:
             ds = ds.load()
-        # whole columns once per shard (indexing a Dataset per element builds a DataArray each time)
-        cols = {v[2:]: ds[v].values.tolist() for v in ds.data_vars if v.startswith("r_")}
-        errors, walls = ds["error"].values.tolist(), ds["wall_time_s"].values.tolist()
-        keys = [str(k) for k in ds["result_key"].values]
-        for j, key in enumerate(keys):
-            rec = {n: col[j] for n, col in cols.items()}
-            rec["error"] = str(errors[j])
-            rec["wall_time_s"] = walls[j]
-            results.setdefault(key, rec)
-            record_pos.setdefault(key, n_record_rows + j)
+        m = ds.sizes.get("result", 0)
+        keys.append(ds["result_key"].values.astype(object))
+        errors.append(ds["error"].values.astype(object))
+        walls.append(ds["wall_time_s"].values.astype(float))
         for v in ds.data_vars:
-            if v.startswith("rec_"):
+            if v.startswith("r_"):
+                values.setdefault(v[2:], []).append((n, ds[v].values.astype(float)))
+            elif v.startswith("rec_"):
                 records.setdefault(v[4:], []).append(ds[v].values)
-        n_record_rows += len(keys)
-        for i, key, coords in zip(ds["row_index"].values, ds["row_key"].values, ds["row_coords"].values):
-            rows[int(i)] = (str(key), json.loads(str(coords)))
-    return results, rows, records, record_pos
+        row_index.append(ds["row_index"].values.astype(np.int64))
+        row_key.append(ds["row_key"].values.astype(object))
+        row_coords.append(ds["row_coords"].values.astype(object))
+        n += m
+
+    def cat(parts, dtype):
+        return np.concatenate(parts) if parts else np.empty(0, dtype=dtype)
+
+    columns = {}
+    for name, parts in values.items():  # a shard without this response: NaN there
+        col = np.full(n, np.nan)
+        for start, x in parts:
+            col[start:start + x.size] = x
+        columns[name] = col
+    all_keys = cat(keys, object)
+    first: dict[str, int] = {}
+    for j, k in enumerate(all_keys):
+        first.setdefault(str(k), j)
+    return {"keys": all_keys, "values": columns, "error": cat(errors, object), "wall": cat(walls, float),
+            "records": {k: np.concatenate(v) for k, v in records.items()}, "first": first,
+            "row_index": cat(row_index, np.int64), "row_key": cat(row_key, object),
+            "row_coords": cat(row_coords, object)}
 
 
 def load_results(folder, *, dims: Iterable[str] | None = None):
@@ -337,26 +353,31 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
     fmt = manifest.get("store_format", "netcdf")
     if fmt == "zarr":
         _need_zarr()
-    results, rows, records, record_pos = _tables(folder, fmt)
-    order = sorted(rows)
-    names = sorted({k for r in results.values() for k in r if k not in ("error", "wall_time_s")})
-    coord_names = sorted({k for i in order for k in rows[i][1]})
-    data: dict[str, Any] = {}
-    for n in names:
-        data[n] = ("task", np.array([results[rows[i][0]].get(n, np.nan) for i in order], dtype=float))
-    data["error"] = ("task", np.array([results[rows[i][0]]["error"] for i in order], dtype=object))
-    data["wall_time_s"] = ("task", np.array([results[rows[i][0]]["wall_time_s"] for i in order]), {"units": "s"})
-    coords: dict[str, Any] = {"task": ("task", np.array(order, dtype=np.int64)),
-                              "key": ("task", np.array([rows[i][0] for i in order], dtype=object))}
-    for c in coord_names:
-        vals = [rows[i][1].get(c) for i in order]
+    t = _tables(folder, fmt)
+    # the stored rows in task order (a row stored twice: the later shard's)
+    sort = np.argsort(t["row_index"], kind="stable")
+    ri = t["row_index"][sort]
+    last = np.r_[ri[1:] != ri[:-1], True] if ri.size else np.zeros(0, dtype=bool)
+    sort = sort[last]
+    order = t["row_index"][sort]
+    row_keys = t["row_key"][sort]
+    where = np.fromiter((t["first"][str(k)] for k in row_keys), dtype=np.int64, count=row_keys.size)
+    data: dict[str, Any] = {name: ("task", col[where]) for name, col in sorted(t["values"].items())}
+    data["error"] = ("task", t["error"][where])
+    data["wall_time_s"] = ("task", t["wall"][where], {"units": "s"})
+    coords: dict[str, Any] = {"task": ("task", order.astype(np.int64)), "key": ("task", row_keys)}
+    columns: dict[str, list] = {}
+    for j, text in enumerate(t["row_coords"][sort]):  # one small dict at a time
+        for c, v in json.loads(str(text)).items():
+            columns.setdefault(c, [None] * sort.size)[j] = v
+    for c in sorted(columns):
+        vals = columns.pop(c)
         coords[c] = ("task", np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else float))
-    if records:
-        where = np.array([record_pos[rows[i][0]] for i in order], dtype=np.int64)
+    if t["records"]:
         units = manifest.get("record_channels", {})
-        for name, blocks in records.items():
-            data[f"record_{name}"] = (("task", "time"), np.concatenate(blocks)[where], {"units": units.get(name, "")})
-        n_time = manifest.get("record_samples", next(iter(records.values()))[0].shape[1])
+        for name, block in t["records"].items():
+            data[f"record_{name}"] = (("task", "time"), block[where], {"units": units.get(name, "")})
+        n_time = manifest.get("record_samples", next(iter(t["records"].values())).shape[1])
         coords["time"] = ("time", np.arange(n_time, dtype=np.int64),
                           {"long_name": manifest.get("record_time", "sample index of the record")})
     attrs = {"manifest_json": json.dumps(manifest, sort_keys=True)}
@@ -365,7 +386,7 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
         if name in ds:
             ds[name].attrs["units"] = unit
     want = list(manifest.get("dims", []) if dims is None and manifest.get("grid") else (dims or []))
-    ds = _labelled(ds, want, manifest, complete=len(order) == manifest.get("n_tasks"))
+    ds = _labelled(ds, want, manifest, complete=order.size == manifest.get("n_tasks"))
     return ds.transpose(..., "time") if "time" in ds.dims else ds
 
 
