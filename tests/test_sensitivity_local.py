@@ -146,3 +146,16 @@ def test_samples_per_mesh_reaches_every_case(config):
     # fall on the samples (4.5e-5 measured), so 1e-3 says it is the same table, resampled
     assert coarse["k_mean_N_per_m"] == pytest.approx(r_default["k_mean_N_per_m"], rel=1e-3)
     assert coarse != r_default
+
+
+def test_rpm_coordinate_is_the_given_numbers(config):
+    """local_sensitivity(rpm=...) keeps the rpm exactly (speeds derived once); speeds and rpm
+    together are refused."""
+    from geardyn.errors import ParameterError
+
+    res = local_sensitivity(config, rpm=[1000, 3000], severities=("healthy",), parameters=("pit_depth",),
+                            executor="serial")
+    assert res.to_json()["rpm"] == [1000.0, 3000.0]
+    np.testing.assert_array_equal(res.sensitivity["speed"].values, [1000 * math.pi / 30, 3000 * math.pi / 30])
+    with pytest.raises(ParameterError, match="not both"):
+        local_sensitivity(config, speeds=[100.0], rpm=[1000], executor="serial")
