@@ -81,7 +81,10 @@ class _ProcessPool:
         # tqdm's monitor thread only sleeps and is harmless to fork.
         busy = [t for t in threading.enumerate() if t is not threading.main_thread() and t.name != "tqdm_monitor"]
         method = "forkserver" if busy else "fork"
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method))
+        from geardyn._blas import limit_worker_blas
+
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method),
+                                         initializer=limit_worker_blas)
 
     def submit(self, fn, arg):
         return self._pool.submit(fn, arg)

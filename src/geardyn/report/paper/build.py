@@ -11,10 +11,10 @@ import shutil
 import sys
 import tempfile
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from geardyn._blas import one_blas_thread
 from geardyn.errors import ConfigError, ParameterError
 from geardyn.report.paper.core import VERDICTS, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
 from geardyn.report.paper.registry import PARTS
@@ -329,21 +329,6 @@ class _NoPool:
 RK45_JOB_COST = 1.5  # relative cost of the RK45 timing job, where it goes in the longest-first order
 
 
-@contextmanager
-def _one_blas_thread():
-    """Single-threaded BLAS for the build (threadpoolctl). The report's matrix products are
-    small (11 × 11 propagators, n × 11 states), where a BLAS thread pool costs more than it
-    saves, and with a worker process per core the pools' threads only fight for the cores:
-    a (11400 × 11) @ (11 × 5) product took 12.5 ms with two OpenBLAS threads next to busy
-    processes against 0.46 ms with one. Forked workers inherit the setting; scipy's own
-    BLAS is loaded first so that the limit reaches it too."""
-    import scipy.linalg  # noqa: F401 - loads scipy's BLAS, so that the limit applies to it
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1, user_api="blas"):
-        yield
-
-
 def _unavailable(part, missing: list[str]) -> PartResult:
     return PartResult(
         status="unavailable",
@@ -421,7 +406,7 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
         bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
                    bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
         try:
-            with _one_blas_thread():
+            with one_blas_thread():
                 run_parts = _run_serial if executor == "serial" else _run_processes  # dask: the study's tasks only
                 for part, res, written in run_parts(PARTS, ctx, tmp, bar):
                     ctx.results[part.key] = res
