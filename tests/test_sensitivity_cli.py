@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from conftest import cli_json
 
 
@@ -22,3 +23,40 @@ def test_bad_rpm_range_is_one_line(capsys):
     assert main(["sensitivity", "--preset", "classic-19-48", "--rpm-range", "3000:500"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--rpm-range" in err[0]
+
+
+def test_sensitivity_takes_the_model_options(capsys, tmp_path):
+    """--foundation/--no-foundation and --torque reach every run of the study (the shared options
+    of the commands that build the 6-DOF model): without the fillet foundation the classic mesh
+    is ~2.8x stiffer (6.96e8 vs 2.49e8 N/m, docs/stiffness.md); the model is linear in the
+    torque, so a response scales with it (to round-off of the steady-state solve)."""
+    import xarray as xr
+
+    runs = {}
+    for label, extra in (("default", []), ("off", ["--no-foundation"]), ("5Nm", ["--torque", "5"])):
+        folder = tmp_path / label
+        folder.mkdir()
+        cli_json(capsys, ["sensitivity", "--preset", "classic-19-48", "--rpm-range", "3000:3000:500", "--extra-rpm", "",
+                          "--severity", "healthy", "--executor", "serial", "--out", str(folder), "--json", *extra])
+        with xr.open_dataset(folder / "responses.nc", engine="h5netcdf") as ds:
+            runs[label] = {k: float(ds[k].sel(severity="healthy", variant="base").values[0])
+                           for k in ("k_mean_N_per_m", "dte_p2p_m")}
+    assert runs["off"]["k_mean_N_per_m"] / runs["default"]["k_mean_N_per_m"] == pytest.approx(6.960e8 / 2.487e8, rel=1e-3)
+    assert runs["5Nm"]["k_mean_N_per_m"] == runs["default"]["k_mean_N_per_m"]
+    # 5 N m against the preset's 20 N m: linear, so the DTE scales exactly (up to the solve's round-off)
+    assert runs["5Nm"]["dte_p2p_m"] / runs["default"]["dte_p2p_m"] == pytest.approx(0.25, rel=1e-9)
+
+
+def test_library_study_takes_the_model_options():
+    """local_sensitivity(..., foundation=, torque=) puts them in every task (the CLI's path)."""
+    import math
+
+    from geardyn.presets import load_preset
+    from geardyn.sensitivity.local import local_spec
+
+    spec, _ = local_spec(load_preset("classic-19-48"), speeds=[300 * math.pi / 30], severities=("healthy",),
+                         foundation=False, torque=5.0)
+    tasks = [t for _, t in spec.tasks()]
+    assert tasks and all(t.params["foundation"] is False and t.params["input_torque"] == 5.0 for t in tasks)
+    default, _ = local_spec(load_preset("classic-19-48"), speeds=[300 * math.pi / 30], severities=("healthy",))
+    assert all("foundation" not in t.params and "input_torque" not in t.params for _, t in default.tasks())

@@ -200,3 +200,48 @@ def test_gear_grid_with_random_pits_runs(tmp_path):
     assert (ds["error"] == "").all()
     assert ds["speed"].values[0] == pytest.approx(3000 * math.pi / 30, rel=1e-15)
     assert ds["ser"].values[0, 0] != ds["ser"].values[0, 1]  # two different layouts
+
+
+def _gear_results(tmp_path, name, spec_text, extra=()):
+    import xarray as xr
+
+    from geardyn.cli.main import main
+
+    spec = tmp_path / f"{name}.toml"
+    spec.write_text('[sweep]\nkind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\n' + spec_text)
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(tmp_path / name), "--json", *extra]) == 0
+    with xr.open_dataset(tmp_path / name / "results.nc", engine="h5netcdf") as ds:
+        return {k: float(ds[k].values[0]) for k in ("k_mean_N_per_m", "dte_p2p_m")}
+
+
+def test_gear_sweep_takes_the_model_options(tmp_path, capsys):
+    """--foundation/--no-foundation and --torque reach every task, as do the spec's [fixed]
+    foundation / input_torque: without the fillet foundation the classic mesh is ~2.8x stiffer
+    (6.96e8 vs 2.49e8 N/m, docs/stiffness.md); the model is linear in the torque, so the DTE
+    scales with it (5 N m against the preset's 20 N m) to the steady-state solve's round-off."""
+    default = _gear_results(tmp_path, "default", "")
+    in_spec = _gear_results(tmp_path, "spec", '[fixed]\nfoundation = false\ninput_torque = "5 N m"\n')
+    option = _gear_results(tmp_path, "option", "", ["--no-foundation", "--torque", "5"])
+    capsys.readouterr()
+    assert option == in_spec
+    assert option["k_mean_N_per_m"] / default["k_mean_N_per_m"] == pytest.approx(6.960e8 / 2.487e8, rel=1e-3)
+    torque_only = _gear_results(tmp_path, "torque", "", ["--torque", "5"])
+    assert torque_only["dte_p2p_m"] / default["dte_p2p_m"] == pytest.approx(0.25, rel=1e-9)
+
+
+@pytest.mark.parametrize("text, argv, words", [
+    ('[sweep]\nkind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\nfoundation = [true, false]\n',
+     ["--no-foundation"], "already sweeps 'foundation'"),
+    ('[sweep]\nkind = "ishigami"\n[grid]\nx1 = [0.5]\n[fixed]\nx2 = 1.0\nx3 = 1.0\n', ["--torque", "5"],
+     "no parameter 'input_torque'"),
+    ('[sweep]\nkind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\n[fixed]\nfoundation = 1\n',
+     [], "spec.toml: foundation=1 must be true or false"),
+])
+def test_model_option_conflicts_are_one_line(tmp_path, capsys, text, argv, words):
+    from geardyn.cli.main import main
+
+    path = tmp_path / "spec.toml"
+    path.write_text(text)
+    assert main(["sweep", str(path), "--executor", "serial", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0]

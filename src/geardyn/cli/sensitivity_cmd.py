@@ -41,6 +41,7 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDR", help="a running Dask scheduler (implies dask)")
     p.add_argument("--out", metavar="DIR", default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
     p.add_argument("--plot", metavar="DIR", default=None, help="write the figures (Figs. 7-12 analogues) here")
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -52,6 +53,7 @@ def run(args) -> int:
     from geardyn.errors import ConfigError
     from geardyn.io import check_writable
 
+    torque = common.torque_from_args(args)
     config, name = common.load_source(args)
     rpms = _rpm_range(args.rpm_range)
     if args.extra_rpm:
@@ -72,7 +74,7 @@ def run(args) -> int:
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",
                             resume=args.out is not None and (Path(args.out) / "sweep").exists(),
-                            progress=sys.stderr.isatty() and not args.json)
+                            progress=sys.stderr.isatty() and not args.json, foundation=args.foundation, torque=torque)
     files = []
     if args.out is not None:
         from geardyn.sensitivity.local import save

@@ -23,6 +23,7 @@ def register(sub) -> None:
                    help="worker processes (default: the usable CPUs; ignored with --scheduler)")
     p.add_argument("--out", metavar="DIR", default=None, help="store folder (default: in memory, summary only)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in --out; finished tasks are skipped")
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation: fixed in every task of a gear sweep
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -32,6 +33,8 @@ def run(args) -> int:
     from geardyn.sweeps import load_spec, run_sweep
 
     spec = load_spec(args.spec)
+    spec = spec.with_fixed({"input_torque": common.torque_from_args(args)}, where="--torque")
+    spec = spec.with_fixed({"foundation": args.foundation}, where="--foundation")
     executor = args.executor or ("dask" if args.scheduler else "processes")
     if args.resume and args.out is None:
         raise ConfigError("--resume needs --out DIR (the folder of the sweep to continue)")

@@ -9,6 +9,8 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 
 * ``config``: the configuration's TOML text (a preset's or a file's);
 * ``speed``: pinion speed, rad/s; ``input_torque``: N m (default the config's);
+* ``foundation``: true/false, the fillet-foundation term of the mesh stiffness (default the
+  config's ``[stiffness] foundation``, else on; the ``--foundation/--no-foundation`` option);
 * ``contact_ratio``: target ε_α, realised through the addendum coefficients
   (:func:`pair_with_contact_ratio`);
 * pits, ``pit_layout`` = ``"row"`` (default), ``"grid"`` or ``"random"``:
@@ -81,6 +83,7 @@ CASE_PARAMETERS: dict[str, str | None] = {
     "pit_radius_range": "m",
     "pit_depth_range": "m",
     "samples_per_mesh": None,
+    "foundation": None,
 }
 _PIT_KEYS = ("pit_depth", "pit_radius", "pit_roll", "n_pits", "damaged_gear", "damaged_tooth", "pit_seed",
              "pit_radius_range", "pit_depth_range")
@@ -113,12 +116,13 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
     Raises
     ------
     ConfigError
-        Unknown or missing parameters, or a bad layout name.
+        Unknown or missing parameters, a bad layout name, or a ``foundation`` that is not
+        a boolean.
     """
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
     if "pits" in params:  # already canonical (the form tasks carry)
-        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "pits"}
+        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "foundation", "pits"}
         if set(params) - canonical:
             raise ConfigError(f"unknown canonical case key(s) {', '.join(sorted(set(params) - canonical))}")
         return dict(params)
@@ -127,8 +131,10 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"unknown case parameter(s) {', '.join(unknown)}; allowed: {', '.join(CASE_PARAMETERS)}")
     if "config" not in params or "speed" not in params:
         raise ConfigError("a gear case needs 'config' (TOML text) and 'speed' (rad/s)")
-    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh")
+    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "foundation")
            if params.get(k) is not None}
+    if "foundation" in out and not isinstance(out["foundation"], bool):
+        raise ConfigError(f"foundation={out['foundation']!r} must be true or false")
     for k in ("speed", "input_torque", "contact_ratio"):
         if k in out:
             out[k] = float(out[k])
@@ -317,7 +323,8 @@ def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
 
 
 @lru_cache(maxsize=16)
-def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None):
+def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None,
+               foundation: bool | None = None):
     import json
 
     from geardyn.dynamics.build import stiffness_options
@@ -333,7 +340,8 @@ def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, sa
         )
     pair = cfg.pair if contact_ratio is None else pair_with_contact_ratio(cfg.pair, contact_ratio)
     pits = own or _pits(pair, case_pits, cfg.pair)
-    table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh))
+    table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh,
+                                                                  foundation=foundation))
     return pair, pits, table
 
 
@@ -358,7 +366,8 @@ def case_model(params: Mapping[str, Any]):
     case = normalise_case(params)
     cfg = _config(case["config"])
     pair, pits, table = _stiffness(case["config"], case.get("contact_ratio"),
-                                   json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"))
+                                   json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"),
+                                   case.get("foundation"))
     dyn = dict(cfg.table("dynamics"))
     if "input_torque" in case:
         dyn["input_torque"] = f"{case['input_torque']!r} N m"

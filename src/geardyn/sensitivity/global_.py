@@ -41,7 +41,7 @@ __all__ = ["GlobalSensitivity", "gear_problem", "global_sensitivity", "ishigami_
 
 
 def gear_problem(config, *, severity: float = 0.5, n_pits: int = 4, rpm=(500.0, 3000.0),
-                 torque=(10.0, 30.0), spread: float = 0.2) -> dict[str, Any]:
+                 torque=(10.0, 30.0), spread: float = 0.2, foundation: bool | None = None) -> dict[str, Any]:
     """Parameter ranges of a gear study around the base values of ``config``.
 
     Parameters
@@ -59,6 +59,9 @@ def gear_problem(config, *, severity: float = 0.5, n_pits: int = 4, rpm=(500.0, 
     spread
         Relative half-width of the geometric parameters' ranges around their base values
         (ε_α is limited to its valid range).
+    foundation
+        The fillet-foundation term on or off in every run; None (default): the
+        configuration's ``[stiffness] foundation``, else on.
 
     Returns
     -------
@@ -80,8 +83,10 @@ def gear_problem(config, *, severity: float = 0.5, n_pits: int = 4, rpm=(500.0, 
         "speed": [rpm[0] * math.pi / 30, rpm[1] * math.pi / 30],
         "input_torque": [float(torque[0]), float(torque[1])],
     }
-    return {"names": list(bounds), "bounds": list(bounds.values()),
-            "fixed": {"config": config.text, "severity": severity, "n_pits": n_pits}}
+    fixed = {"config": config.text, "severity": severity, "n_pits": n_pits}
+    if foundation is not None:
+        fixed["foundation"] = bool(foundation)
+    return {"names": list(bounds), "bounds": list(bounds.values()), "fixed": fixed}
 
 
 

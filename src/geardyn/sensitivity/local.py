@@ -60,7 +60,8 @@ def _steps(pair, step: float, parameters: Sequence[str]) -> dict[str, float]:
 
 
 def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
-               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4):
+               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4, foundation: bool | None = None,
+               torque: float | None = None):
     """The sweep of a local study: base runs and ±h variants as samples.
 
     Parameters
@@ -77,6 +78,12 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         Varied parameters (a subset of :data:`PARAMETERS`).
     n_pits
         Pits in the row of a damaged state.
+    foundation
+        The fillet-foundation term of the mesh stiffness on (True) or off (False) in every
+        run; None (default): the configuration's ``[stiffness] foundation``, else on.
+    torque
+        Input torque T_m of every run, N m; None (default): the configuration's
+        ``[dynamics] input_torque``.
 
     Returns
     -------
@@ -86,7 +93,8 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     Raises
     ------
     ParameterError
-        A bad step, speed or parameter name.
+        A bad step, speed or parameter name, a ``foundation`` that is not a boolean, or a
+        torque outside its plausible range (:data:`geardyn.units.PLAUSIBLE_RANGES`).
     """
     from geardyn.sensitivity.cases import row_defaults
     from geardyn.sensitivity.responses import RESPONSE_UNITS
@@ -95,6 +103,13 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
 
     if not (isinstance(step, (int, float)) and 0 < step < 1):
         raise ParameterError(f"step={step!r} must lie in (0, 1)")
+    if foundation is not None and not isinstance(foundation, bool):
+        raise ParameterError(f"foundation={foundation!r} must be True, False or None")
+    if torque is not None:
+        from geardyn.checks import check_number
+        from geardyn.units import check_plausible
+
+        torque = check_plausible("torque", check_number("torque", torque, unit="N m"), name="torque")
     bad = sorted(set(parameters) - set(PARAMETERS))
     if bad:
         raise ParameterError(f"unknown parameter(s) {', '.join(bad)}; allowed: {', '.join(PARAMETERS)}")
@@ -120,7 +135,12 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
             for speed in speeds:
                 samples.append({**params, "speed": float(speed), "_coords": {"severity": str(sev), "variant": name,
                                                                           "speed": float(speed)}})
-    spec = SweepSpec(kind="gear", fixed={"config": config.text},
+    fixed: dict[str, Any] = {"config": config.text}
+    if foundation is not None:  # absent by default: the task keys of earlier stores stay valid
+        fixed["foundation"] = foundation
+    if torque is not None:
+        fixed["input_torque"] = float(torque)
+    spec = SweepSpec(kind="gear", fixed=fixed,
                      samples=tuple({k: v for k, v in s.items()} for s in samples), source=f"local study of {config.name}",
                      units={**RESPONSE_UNITS}, batch_size=1)
     return spec, steps
@@ -213,7 +233,8 @@ def sensitivities(responses, steps: dict, response_names: Sequence[str]):
 def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
                       parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
                       scheduler: str | None = None, out=None, resume: bool = False,
-                      progress: bool = False) -> LocalSensitivity:
+                      progress: bool = False, foundation: bool | None = None,
+                      torque: float | None = None) -> LocalSensitivity:
     """Run the local one-at-a-time study (module docstring) through the sweep machinery.
 
     Parameters
@@ -236,6 +257,11 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
         Continue the study in ``out``.
     progress
         A progress bar on stderr.
+    foundation
+        The fillet-foundation term on or off in every run (None: the configuration's
+        ``[stiffness] foundation``, else on); see :func:`local_spec`.
+    torque
+        Input torque of every run, N m (None: the configuration's).
 
     Returns
     -------
@@ -244,12 +270,14 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     Raises
     ------
     ParameterError
-        Bad step, speeds or parameters.
+        Bad step, speeds or parameters, a ``foundation`` that is not a boolean, or an
+        implausible torque.
     """
     from geardyn.sensitivity.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
 
-    spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters)
+    spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters,
+                             foundation=foundation, torque=torque)
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
                        progress=progress)
     flat = result.dataset

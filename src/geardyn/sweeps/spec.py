@@ -10,6 +10,7 @@ A spec file::
 
     [fixed]                        # parameters common to every task
     input_torque = "20 N m"
+    foundation = false             # gear: fillet-foundation term off (default: the config's)
 
     [grid]                         # the Cartesian product: one dimension per key
     speed = { start = "500 rpm", stop = "3000 rpm", step = "500 rpm" }
@@ -127,11 +128,22 @@ class SweepSpec:
         })
 
     def tasks(self) -> Iterator[tuple[int, Task]]:
-        """(index, task) pairs, lazily, in a fixed order (the last axis varies fastest)."""
+        """(index, task) pairs, lazily, in a fixed order (the last axis varies fastest).
+
+        Raises
+        ------
+        ConfigError
+            A parameter value the evaluator refuses (the message names the spec's source).
+        """
         normalise = getattr(resolve_evaluator(self.kind), "normalise", None)
 
         def make(params: dict, coords: dict) -> Task:
-            return Task(self.kind, normalise(params) if normalise else params, coords)
+            if normalise is None:
+                return Task(self.kind, params, coords)
+            try:
+                return Task(self.kind, normalise(params), coords)
+            except ConfigError as exc:  # a bad value of the spec's: name the file (the message names the key)
+                raise ConfigError(f"{self.source}: {exc}") from None
 
         if self.samples is not None:
             for i, s in enumerate(self.samples):
@@ -147,6 +159,41 @@ class SweepSpec:
                     params[name] = vals[j]
                 coords[axis.name] = next(iter(axis.values.values()))[j] if len(axis.values) == 1 else j
             yield i, make(params, coords)
+
+    def with_fixed(self, params: Mapping[str, Any], *, where: str = "option") -> "SweepSpec":
+        """The same sweep with more fixed parameters (e.g. the CLI's ``--no-foundation``).
+
+        Parameters
+        ----------
+        params
+            Parameter name -> value (SI, as in ``[fixed]``); ``None`` values are skipped.
+        where
+            How the values were given, for messages (``"--foundation"``).
+
+        Returns
+        -------
+        SweepSpec
+            ``self`` when nothing is added.
+
+        Raises
+        ------
+        ConfigError
+            A parameter the evaluator does not take, or one the spec already sweeps (a
+            ``[grid]``/``[[linked]]`` dimension or a sample's own value).
+        """
+        import dataclasses
+
+        params = {k: v for k, v in params.items() if v is not None}
+        if not params:
+            return self
+        known = getattr(resolve_evaluator(self.kind), "parameters", {})
+        swept = {k for a in self.axes for k in a.values} | {k for s in self.samples or () for k in s}
+        for key in params:
+            if known and key not in known:
+                raise ConfigError(f"{where}: kind {self.kind!r} of {self.source} has no parameter {key!r}")
+            if key in swept:
+                raise ConfigError(f"{where}: {self.source} already sweeps {key!r}")
+        return dataclasses.replace(self, fixed={**self.fixed, **params})
 
     def manifest(self) -> dict[str, Any]:
         """What the store's manifest records about the spec."""
