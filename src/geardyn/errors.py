@@ -7,6 +7,8 @@ geardyn. The CLI turns any :class:`GeardynError` into one line on stderr and exi
 
 from __future__ import annotations
 
+import dataclasses
+
 
 class GeardynError(Exception):
     """Base class of all geardyn errors."""
@@ -30,6 +32,12 @@ class ParameterError(GeardynError, ValueError):
 
 class SolverError(GeardynError, RuntimeError):
     """A solver that cannot or did not produce a trustworthy result."""
+
+
+class FrozenError(GeardynError, dataclasses.FrozenInstanceError):
+    """An assignment to an immutable geardyn value (such as a
+    :class:`~geardyn.stiffness.faults.registry.FaultSet`); an ``AttributeError``, like the
+    frozen dataclasses' own :class:`dataclasses.FrozenInstanceError`."""
 
 
 class GeardynWarning(UserWarning):

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from geardyn.report._figure import new_axes, new_figure
 
-from geardyn.errors import GeometryError
+from geardyn.errors import GeometryError, ParameterError
 
 __all__ = ["figure_tvms", "plot_components", "plot_tvms"]
 
@@ -92,11 +92,11 @@ def plot_tvms(ms, *, ax=None, periods: int = 3, damaged=None):
 
     Raises
     ------
-    ValueError
+    ParameterError
         ``periods`` is not an integer ≥ 1 (checked in both views).
     """
     if isinstance(periods, bool) or not isinstance(periods, int) or periods < 1:
-        raise ValueError(f"{periods=} is not an integer >= 1")
+        raise ParameterError(f"periods={periods!r} must be an integer >= 1")
     ax = _new_axes(ax)
     step = ms.pair.mesh_angle / ms.samples_per_mesh
     if damaged is None:

@@ -95,6 +95,12 @@ class SweepSpec:
         Executor and store options (tasks per submission, tasks per shard).
     units
         Response name -> unit, kept in the store.
+
+    Raises
+    ------
+    ConfigError
+        From :meth:`tasks` (a value the evaluator refuses) and :meth:`with_fixed` (a
+        parameter the evaluator does not take, or one already swept).
     """
 
     kind: str

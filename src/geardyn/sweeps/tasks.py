@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Callable, Mapping
 
-from geardyn.errors import ConfigError
+from geardyn.errors import ConfigError, ParameterError
 
 __all__ = ["EVALUATORS", "Outcome", "Task", "evaluate", "fingerprint", "ishigami", "resolve_evaluator"]
 
@@ -162,7 +162,7 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
 
     Raises
     ------
-    ValueError
+    ParameterError
         A non-finite result (non-finite inputs).
 
     References
@@ -177,7 +177,7 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
     a, b = float(params.get("a", 7.0)), float(params.get("b", 0.1))
     y = float(Ishigami.evaluate(x, A=a, B=b)[0])
     if not math.isfinite(y):
-        raise ValueError(f"ishigami returned {y!r}")
+        raise ParameterError(f"ishigami returned {y!r} for x = {x[0].tolist()}")
     return {"y": y}
 
 

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from geardyn.errors import ConfigError, GeardynError, PitGeometryError
+from geardyn.errors import ConfigError, FrozenError, GeardynError, ParameterError, PitGeometryError
 from geardyn.geometry import GearPair
 from geardyn.schema import Key, parse_table
 from geardyn.units import PLAUSIBLE_RANGES, check_plausible
@@ -99,8 +99,8 @@ class FaultSet(tuple):
 
     Raises
     ------
-    AttributeError
-        On any attribute assignment: a FaultSet is immutable.
+    FrozenError
+        On any attribute assignment: a FaultSet is immutable (an ``AttributeError``).
     """
 
     def __new__(cls, faults: Iterable = (), sources: Sequence[FaultSource] = ()):
@@ -109,7 +109,7 @@ class FaultSet(tuple):
         return out
 
     def __setattr__(self, name, value):  # frozen, like the dataclasses around it
-        raise AttributeError("FaultSet is immutable")
+        raise FrozenError(f"FaultSet is immutable: cannot set {name!r}")
 
     def __reduce__(self):  # pickled for Dask workers: faults and sources
         return (type(self), (tuple(self), self._sources))
@@ -199,11 +199,11 @@ def register_fault_kind(kind: FaultKind) -> None:
 
     Raises
     ------
-    ValueError
+    ParameterError
         A name already registered (two modules would fight over it).
     """
     if kind.name in FAULT_KINDS:
-        raise ValueError(f"fault kind {kind.name!r} is already registered")
+        raise ParameterError(f"fault kind {kind.name!r} is already registered")
     FAULT_KINDS[kind.name] = kind
 
 

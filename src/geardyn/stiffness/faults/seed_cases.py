@@ -33,6 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from geardyn.errors import ParameterError
 from geardyn.geometry import GearPair
 from geardyn.stiffness.faults.base import GearSide
 from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, pit_row, pitch_height
@@ -90,7 +91,7 @@ def position_height(pair: GearPair, position: str, *, radius: float, gear: GearS
 
     Raises
     ------
-    ValueError
+    ParameterError
         An unknown ``position``.
     PitGeometryError
         ``gear`` is not ``"pinion"`` or ``"gear"``.
@@ -102,7 +103,7 @@ def position_height(pair: GearPair, position: str, *, radius: float, gear: GearS
         return pitch_height(pair, gear=gear)
     if position == "tip":
         return hi - radius
-    raise ValueError(f"position={position!r} must be one of {', '.join(POSITIONS)}")
+    raise ParameterError(f"position={position!r} must be one of {', '.join(POSITIONS)}")
 
 
 def timing_class(phase: float | None) -> str:
