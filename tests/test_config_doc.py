@@ -62,6 +62,7 @@ def test_every_key_is_documented():
     ("speed", "0.001 to 200000 rpm", "0.001 rpm", "200000 rpm", "rad/s"),
     ("duration", "1 µs to 3600 s", "1 us", "3600 s", "s"),
     ("pit_size", "0.001 mm to 100 mm", "0.001 mm", "100 mm", "m"),
+    ("backlash", "0 mm to 10 mm", "0 mm", "10 mm", "m"),
 ])
 def test_documented_ranges_are_the_code_ranges(kind, text, lo, hi, unit):
     from geardyn.units import to_si

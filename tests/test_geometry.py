@@ -137,7 +137,10 @@ def test_gear_validation(kwargs, match):
         ),
         (lambda: GearPair(gear(20, dedendum_coefficient=0.9), gear(20)), "reaches the pinion root"),
         (lambda: GearPair(gear(18), gear(100, addendum_coefficient=1.2)), "interference point T1"),
-        (lambda: GearPair(gear(20), gear(30), centre_distance=40e-3), "contact ratio"),
+        # beyond r_a1 + r_a2 = 27 mm the tips never meet; at 26 mm eps_alpha = 0.73, blamed on the distance
+        (lambda: GearPair(gear(20), gear(30), centre_distance=40e-3), "keeps the tip circles apart"),
+        (lambda: GearPair(gear(20), gear(30), centre_distance=26e-3),
+         r"centre_distance=26 mm \(tight mesh 25 mm\): contact ratio"),
     ],
 )
 def test_pair_validation(make, match):

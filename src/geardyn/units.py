@@ -195,6 +195,12 @@ PLAUSIBLE_RANGES: dict[str, tuple[float, float, str, float]] = {
     "duration": (1e-6, 3600.0, "s", 1.0),
     # faults
     "pit_size": (1e-6, 0.1, "mm", 1e-3),
+    # backlash model: total play along the line of action. ANSI/AGMA 2002-B88's minimum
+    # backlash is 0.06 mm + 0.0005 a + 0.03 m (ISO/TR 10064-2: 2/3 of it), typically
+    # 0.03-0.1 m for spur gears: 0 (anti-backlash) up to ~2x that minimum for the largest
+    # ISO 54 module (100 mm, a ~ 5 m: 5.6 mm). Relative to the pair's own module see
+    # geardyn.dynamics.nonlinear.check_backlash.
+    "backlash": (0.0, 10e-3, "mm", 1e-3),
 }
 
 

@@ -24,6 +24,7 @@ __all__ = [
     "PLOT_FORMATS",
     "add_model_arguments",
     "torque_from_args",
+    "backlash_from_args",
     "WARNINGS",
     "add_fault_arguments",
     "add_source_arguments",
@@ -186,6 +187,38 @@ def torque_from_args(args: argparse.Namespace) -> float | None:
     if getattr(args, "torque", None) is None:
         return None
     return to_si(args.torque, "N*m", name="--torque", default_unit="N*m")
+
+
+def backlash_from_args(args: argparse.Namespace, config) -> float | None:
+    """``--backlash`` in m, checked against the configuration's pair, or ``None`` when not given.
+
+    Called before anything is computed, so that an implausible play is one line and exit 2.
+
+    Parameters
+    ----------
+    args
+        The parsed options (``args.backlash``: the text given, or ``None``).
+    config
+        The loaded configuration (its pair's module bounds the play).
+
+    Returns
+    -------
+    float or None
+        The total play along the line of action, m.
+
+    Raises
+    ------
+    ConfigError
+        A value that is not a length, negative, or implausible
+        (:func:`geardyn.dynamics.nonlinear.check_backlash`).
+    """
+    if getattr(args, "backlash", None) is None:
+        return None
+    from geardyn.dynamics.nonlinear.mesh_force import check_backlash
+    from geardyn.units import to_si
+
+    return check_backlash(to_si(args.backlash, "m", name="--backlash"), name="--backlash", pair=config.pair,
+                          error=ConfigError)
 
 
 def add_fault_arguments(parser: argparse.ArgumentParser) -> None:

@@ -60,13 +60,9 @@ def run(args) -> int:
     from geardyn.dynamics.nonlinear import ContactModel
     from geardyn.dynamics.nonlinear.frequency_response import frequency_response, save_frequency_response
     from geardyn.io import check_writable
-    from geardyn.units import to_si
 
     t0 = time.perf_counter()
     rpm = parse_rpm_range(args.rpm_range)
-    backlash = None if args.backlash is None else to_si(args.backlash, "m", name="--backlash")
-    if backlash is not None and not (backlash >= 0):
-        raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
     torque = common.torque_from_args(args)
     if args.out is not None:
         from pathlib import Path
@@ -80,6 +76,7 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
+    backlash = common.backlash_from_args(args, config)  # checked against the pair before the stiffness is computed
     model = model_from_config(config, faults=faults, foundation=args.foundation, torque=torque)
     contact = ContactModel.from_config(config, model, backlash=backlash, faults=faults)
     progress = (not args.json) and sys.stderr.isatty()

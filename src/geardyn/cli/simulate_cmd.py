@@ -72,21 +72,17 @@ def register(sub) -> None:
 _BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
 
 
-def _contact_model(args, config, model, faults):
-    """The backlash model when --backlash is given or the config has [dynamics] backlash, else None
-    (a --ramp run then uses the linear law: ContactModel(model, 0) with k_c = k_d).
-    geardyn.dynamics.nonlinear (numba, scipy.integrate) is imported only for a backlash run,
-    so that a linear simulate does not pay for it at start-up."""
-    if args.backlash is not None:
-        from geardyn.units import to_si
-
-        backlash = to_si(args.backlash, "m", name="--backlash")
-        if not (backlash >= 0):
-            raise ConfigError(f"--backlash {args.backlash!r} must be >= 0")
+def _contact_model(args, config, model, faults, backlash):
+    """The backlash model when --backlash is given (``backlash``, m) or the config has
+    [dynamics] backlash, else None (a --ramp run then uses the linear law: ContactModel(model, 0)
+    with k_c = k_d). geardyn.dynamics.nonlinear (numba, scipy.integrate) is imported only for a
+    backlash run, so that a linear simulate does not pay for it at start-up."""
+    if backlash is not None:
+        pass
     elif "backlash" in (config.table("dynamics") or {}):
         from geardyn.dynamics.nonlinear import backlash_from_mapping
 
-        backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
+        backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")  # fail early
     else:
         if args.solver in _BACKLASH_SOLVERS and args.ramp is None:
             raise ConfigError(f"--solver {args.solver} is a solver of the backlash model: give --backlash")
@@ -97,6 +93,7 @@ def _contact_model(args, config, model, faults):
         raise ConfigError("--stiffness-angle simulated is not available with backlash (k is read at the nominal angle)")
     from geardyn.dynamics.nonlinear import ContactModel
 
+    # backlash None: from_config reads and checks [dynamics] backlash against the pair, naming the key
     return ContactModel.from_config(config, model, backlash=backlash, faults=faults)
 
 
@@ -136,6 +133,7 @@ def run(args) -> int:
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
+    backlash = common.backlash_from_args(args, config)
     from geardyn.dynamics.summary import simulation_summary
     from geardyn.stiffness.mesh import stiffness_from_config
 
@@ -145,7 +143,7 @@ def run(args) -> int:
     model = model_from_config(config, stiffness=table, torque=common.torque_from_args(args))
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
-    contact = _contact_model(args, config, model, faults)
+    contact = _contact_model(args, config, model, faults, backlash)
     if profile is not None:
         from geardyn.dynamics.nonlinear import ContactModel
         from geardyn.dynamics.nonlinear.runup import simulate_runup

@@ -39,6 +39,17 @@ def _inverse_involute(value: float) -> float:
     return a
 
 
+def _meshes_tight(pinion: SpurGear, gear: SpurGear) -> bool:
+    """Whether the two gears form a valid pair at their tight-mesh centre distance."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            GearPair(pinion, gear)
+    except GeometryError:
+        return False
+    return True
+
+
 @dataclass(frozen=True)
 class GearPair:
     """A pinion driving a gear.
@@ -98,6 +109,26 @@ class GearPair:
                     f"centre_distance={a * 1e3:.6g} mm is below the tight-mesh distance "
                     f"{self.tight_mesh_distance * 1e3:.6g} mm (the teeth would jam)"
                 )
+            if a >= p.tip_radius + g.tip_radius:
+                raise GeometryError(
+                    f"centre_distance={a * 1e3:.6g} mm keeps the tip circles apart (r_a1 + r_a2 = "
+                    f"{(p.tip_radius + g.tip_radius) * 1e3:.6g} mm): the teeth never meet; the tight-mesh "
+                    f"distance is {self.tight_mesh_distance * 1e3:.6g} mm"
+                )
+        try:
+            self._check_mesh()
+        except GeometryError as exc:
+            if self.centre_distance is None or not _meshes_tight(p, g):
+                raise
+            # the gears mesh at the tight-mesh distance: the given centre distance is the cause
+            raise GeometryError(
+                f"centre_distance={self.centre_distance * 1e3:.6g} mm (tight mesh "
+                f"{self.tight_mesh_distance * 1e3:.6g} mm): {exc}"
+            ) from None
+
+    def _check_mesh(self) -> None:
+        """Interference, contact on the flanks and ε_α ≥ 1 at the operating centre distance."""
+        p, g = self.pinion, self.gear
         a = self.operating_centre_distance
         if a - p.tip_radius - g.root_radius <= 0:
             raise GeometryError(

@@ -16,7 +16,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
-from geardyn.errors import ConfigError, GeardynError
+from geardyn.errors import ConfigError, GeardynError, GeometryError
 from geardyn.geometry import GearPair, SpurGear
 from geardyn.schema import Key, parse_table
 
@@ -111,10 +111,17 @@ class Config:
         for section in ("pinion", "gear"):
             if not isinstance(self.raw.get(section), dict):
                 raise ConfigError(f"{self.source}: missing table [{section}]")
-        pinion = gear_from_mapping(self.raw["pinion"], where="pinion")
-        gear = gear_from_mapping(self.raw["gear"], where="gear")
-        a = parse_table(self.table("pair"), PAIR_SCHEMA, where="[pair]").get("centre_distance")
-        return GearPair(pinion, gear, centre_distance=a)
+        try:  # every message names the file and the table (and the key where one is to blame)
+            pinion = gear_from_mapping(self.raw["pinion"], where="pinion")
+            gear = gear_from_mapping(self.raw["gear"], where="gear")
+            a = parse_table(self.table("pair"), PAIR_SCHEMA, where="[pair]").get("centre_distance")
+            try:
+                return GearPair(pinion, gear, centre_distance=a)
+            except GeometryError as exc:
+                blame = "[pair]" if str(exc).startswith("centre_distance=") else "[pinion] + [gear]:"
+                raise GeometryError(f"{blame} {exc}") from None
+        except GeardynError as exc:
+            raise type(exc)(f"{self.source} {exc}") from None
 
     @cached_property
     def stiffness_options(self) -> dict[str, Any]:

@@ -6,13 +6,13 @@ stiffness, :mod:`~geardyn.dynamics.nonlinear.reference` (event-located scipy) an
 """
 
 from geardyn.dynamics.nonlinear.mesh_force import (
-    COAST, DRIVE, SEPARATED, ContactModel, backlash_from_mapping, coast_shift, coast_stiffness, contact_state,
+    COAST, DRIVE, SEPARATED, ContactModel, backlash_from_mapping, check_backlash, coast_shift, coast_stiffness, contact_state,
     geometric_backlash, mesh_force,
 )
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem, solve_piecewise
 from geardyn.dynamics.nonlinear.reference import solve_events
 
 __all__ = [
-    "COAST", "DRIVE", "SEPARATED", "ContactModel", "PiecewiseSystem", "backlash_from_mapping", "coast_shift",
+    "COAST", "DRIVE", "SEPARATED", "ContactModel", "PiecewiseSystem", "backlash_from_mapping", "check_backlash", "coast_shift",
     "coast_stiffness", "contact_state", "geometric_backlash", "mesh_force", "solve_events", "solve_piecewise",
 ]

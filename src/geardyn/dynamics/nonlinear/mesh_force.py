@@ -77,6 +77,7 @@ __all__ = [
     "SEPARATED",
     "ContactModel",
     "backlash_from_mapping",
+    "check_backlash",
     "coast_shift",
     "coast_stiffness",
     "contact_state",
@@ -248,11 +249,16 @@ class ContactModel:
         Raises
         ------
         ConfigError, ParameterError
-            A bad ``[dynamics] backlash``.
+            A bad ``[dynamics] backlash``, or a play that is not plausible for the pair
+            (:func:`check_backlash`).
         """
         if backlash is None:
-            backlash = backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")
-        backlash = float(backlash) + geometric_backlash(config.pair)
+            where = f"{config.source} [dynamics]"
+            name = f"{where} backlash"
+            backlash = backlash_from_mapping(config.table("dynamics"), where=where)
+        else:
+            name = "backlash"
+        backlash = check_backlash(backlash, name=name, pair=config.pair) + geometric_backlash(config.pair)
         k = model.stiffness
         if faults or getattr(config, "faults", ()):
             from geardyn.stiffness.mesh import stiffness_from_config
@@ -297,6 +303,54 @@ class ContactModel:
         return mesh_force(delta, delta_dot, kd, kc, c, self.backlash)
 
 
+# the largest play relative to the module: about 10x the typical 0.03-0.1 m (AGMA 2002-B88,
+# ISO/TR 10064-2); one module along the line of action thins the two teeth together by
+# m / cos(20 deg) = 1.06 m on the pitch circle, 68 % of one tooth's thickness pi m / 2
+MAX_BACKLASH_MODULES = 1.0
+
+
+def check_backlash(value, *, name: str = "backlash", pair=None, error: type[Exception] = ParameterError) -> float:
+    """``value`` (total play along the line of action, m) if it is a plausible backlash.
+
+    Finite and ≥ 0, inside :data:`geardyn.units.PLAUSIBLE_RANGES` ``"backlash"`` (0 to
+    10 mm), and, with ``pair``, at most :data:`MAX_BACKLASH_MODULES` × its module (typical
+    spur-gear backlash is 0.03–0.1 × module: ANSI/AGMA 2002-B88, ISO/TR 10064-2).
+
+    Parameters
+    ----------
+    value
+        The play, m.
+    name
+        The option or key, quoted in the message (``"--backlash"``).
+    pair
+        The :class:`~geardyn.geometry.GearPair` it is for, or None (absolute range only).
+    error
+        The exception class raised (a :class:`~geardyn.errors.GeardynError`).
+
+    Returns
+    -------
+    float
+        The play, m.
+
+    Raises
+    ------
+    ParameterError
+        (or ``error``) A negative, non-finite or implausibly large play.
+    """
+    from geardyn.checks import check_number
+    from geardyn.units import check_plausible
+
+    b = check_plausible("backlash", check_number(name, value, bound="non_negative", unit="m", error=error),
+                        name=name, error=error)
+    if pair is not None and b > MAX_BACKLASH_MODULES * pair.pinion.module:
+        raise error(
+            f"{name}={b * 1e3:.6g} mm is above {MAX_BACKLASH_MODULES:g} x the module {pair.pinion.module * 1e3:.6g} mm "
+            "(typical spur-gear backlash is 0.03-0.1 x module, AGMA 2002-B88 / ISO/TR 10064-2; a larger play "
+            "leaves teeth too thin to carry load)"
+        )
+    return b
+
+
 def backlash_from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") -> float:
     """The ``backlash`` key of a ``[dynamics]`` table (total play along the line of action),
     m; 0 when absent.
@@ -313,13 +367,14 @@ def backlash_from_mapping(table: Mapping[str, Any], *, where: str = "dynamics") 
     ConfigError
         A value that is not a length.
     ParameterError
-        A negative or non-finite value.
+        A negative, non-finite or implausible value (:func:`check_backlash`).
     """
     from geardyn.units import to_si
 
     if table is None or "backlash" not in table:
         return 0.0
-    value = to_si(table["backlash"], "m", name=f"[{where}] backlash")
-    if not (math.isfinite(value) and value >= 0):
-        raise ParameterError(f"[{where}] backlash={table['backlash']!r} must be >= 0")
-    return float(value)
+    name = f"{where if '[' in where else f'[{where}]'} backlash"  # "[dynamics]" or "file [dynamics]"
+    value = to_si(table["backlash"], "m", name=name)
+    if value < 0:
+        raise ParameterError(f"{name}={table['backlash']!r} must be >= 0")
+    return check_backlash(value, name=name)
