@@ -47,8 +47,10 @@ def run(args) -> int:
         from pathlib import Path
 
         out_dir = Path(args.out)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        check_writable(out_dir / "healthy.csv")
+        if out_dir.is_dir():
+            check_writable(out_dir / "healthy.csv")
+        else:  # a new folder: made once the results exist, so that a failed run leaves nothing
+            check_writable(out_dir)
     planes = ("stress", "strain") if args.plane == "both" else (args.plane,)
     progress = None
     if sys.stderr.isatty() and not args.json:
@@ -62,6 +64,7 @@ def run(args) -> int:
         from geardyn.io import atomic_path
         from geardyn.report.plot_fe import plot_fe_profile_error, plot_fe_tvms, plot_pitted_loss
 
+        out_dir.mkdir(exist_ok=True)
         written += [str(p) for p in res.write_tables(out_dir)]
         figures = {}
         for plane, c in res.healthy.items():

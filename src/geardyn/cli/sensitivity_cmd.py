@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import math
 import sys
 
 from geardyn.cli import common
+
+MAX_SPEEDS = 10_000  # each speed is 9 runs per damage state: more is a mistyped range, not a study
 
 
 def _rpm_range(text: str) -> list[float]:
@@ -15,9 +18,12 @@ def _rpm_range(text: str) -> list[float]:
         values = [float(p) for p in parts]
     except ValueError:
         raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP in rpm, e.g. 500:3000:500") from None
-    if len(values) != 3 or values[2] <= 0 or values[0] <= 0 or values[1] < values[0]:
+    if len(values) != 3 or not all(math.isfinite(v) for v in values) or values[2] <= 0 or values[0] <= 0 \
+            or values[1] < values[0]:
         raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP with 0 < START <= STOP and STEP > 0")
     a, b, s = values
+    if (b - a) / s > MAX_SPEEDS:
+        raise ConfigError(f"--rpm-range {text!r} gives more than {MAX_SPEEDS} speeds")
     n = int((b - a) / s + 1e-9) + 1
     return [a + i * s for i in range(n)]
 

@@ -113,9 +113,12 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     bad = sorted(set(parameters) - set(PARAMETERS))
     if bad:
         raise ParameterError(f"unknown parameter(s) {', '.join(bad)}; allowed: {', '.join(PARAMETERS)}")
+    from geardyn.units import check_plausible
+
     for s in speeds:
         if not (math.isfinite(s) and s > 0):
             raise ParameterError(f"speed={s!r} rad/s must be finite and > 0")
+        check_plausible("speed", s, name="speed")
     pair = config.pair
     steps = _steps(pair, step, parameters)
     samples = []
@@ -270,8 +273,8 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     Raises
     ------
     ParameterError
-        Bad step, speeds or parameters, a ``foundation`` that is not a boolean, or an
-        implausible torque.
+        Bad step, speeds or parameters, a ``foundation`` that is not a boolean, an
+        implausible torque, or a study whose every run failed (nothing to differentiate).
     """
     from geardyn.sensitivity.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
@@ -281,6 +284,9 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
                        progress=progress)
     flat = result.dataset
+    errors = flat["error"].values
+    if errors.size and (errors != "").all():
+        raise ParameterError(f"all {errors.size} runs of the study failed (first: {errors[0]})")
     ds = flat.drop_vars("task").set_index(task=["severity", "variant", "speed"]).unstack("task")
     ds = ds.reindex(severity=[str(s) for s in severities])
     names = [r for r in RESPONSE_UNITS if r in ds]

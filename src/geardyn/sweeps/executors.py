@@ -26,10 +26,15 @@ from typing import Callable, Iterable, Iterator, Literal
 from geardyn.errors import ConfigError, ParameterError
 from geardyn.sweeps.tasks import Outcome, Task, evaluate_batch
 
-__all__ = ["EXECUTORS", "ExecutorName", "RunStats", "default_workers", "run_tasks"]
+__all__ = ["EXECUTORS", "ExecutorName", "RunStats", "default_workers", "max_workers", "run_tasks"]
 
 ExecutorName = Literal["serial", "processes", "dask"]
 EXECUTORS = ("serial", "processes", "dask")
+
+
+def max_workers() -> int:
+    """The most worker processes a local executor starts: 4 per usable CPU, at least 8."""
+    return max(8, 4 * default_workers())
 
 
 def default_workers() -> int:
@@ -113,7 +118,7 @@ class _DaskPool:
             address = scheduler
         try:
             self.client = Client(address, timeout="20s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address (no port, scheme)
             self._close_cluster()
             raise ConfigError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
 
@@ -244,13 +249,17 @@ def run_tasks(
     Raises
     ------
     ParameterError
-        Unknown executor, bad counts, or a scheduler address without ``executor="dask"``.
+        Unknown executor, bad counts (``workers`` above :func:`max_workers` without a
+        scheduler), or a scheduler address without ``executor="dask"``.
     ConfigError
-        A Dask scheduler that cannot be reached.
+        A Dask scheduler address that is malformed or cannot be reached.
     """
     for name, value in (("batch_size", batch_size), ("workers", workers), ("max_in_flight", max_in_flight)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
             raise ParameterError(f"{name}={value!r} must be an integer >= 1")
+    if workers is not None and scheduler is None and workers > max_workers():
+        raise ParameterError(f"workers={workers} is more than {max_workers()} (4 per usable CPU, at least 8): "
+                             "more processes than that only compete for the CPUs and the memory")
     n_workers = workers or default_workers()
     stats = RunStats(executor=executor)
     t0 = time.perf_counter()

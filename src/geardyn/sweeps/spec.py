@@ -51,6 +51,9 @@ __all__ = ["Axis", "SweepSpec", "load_spec", "parse_spec"]
 
 _SWEEP_KEYS = {"kind", "preset", "config", "batch_size", "flush_every"}
 _TOP = {"sweep", "fixed", "grid", "linked", "random_pits"}
+# a spec beyond these is a mistyped range (a step of 1e-300), refused before any list is built
+MAX_AXIS_VALUES = 1_000_000
+MAX_TASKS = 10_000_000
 _RANDOM_KEYS = {"n_layouts", "seed", "n_pits", "pit_radius_range", "pit_depth_range", "damaged_gear", "damaged_tooth"}
 
 
@@ -237,12 +240,14 @@ def _values(v, unit, source: str, key: str) -> list:
         a, b = _value(v["start"], unit, source, key), _value(v["stop"], unit, source, key)
         if "num" in v:
             n = v["num"]
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise _err(source, key, f"num={n!r} must be an integer >= 1")
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_AXIS_VALUES:
+                raise _err(source, key, f"num={n!r} must be an integer from 1 to {MAX_AXIS_VALUES}")
             return [a + (b - a) * i / (n - 1) if n > 1 else a for i in range(n)]
         s = _value(v["step"], unit, source, key)
         if not (isinstance(s, float) and s > 0 and b >= a):
             raise _err(source, key, f"step must be > 0 and stop >= start (got {v!r})")
+        if not (b - a) / s < MAX_AXIS_VALUES:
+            raise _err(source, key, f"the range gives more than {MAX_AXIS_VALUES} values (got {v!r})")
         n = int(math.floor((b - a) / s + 1e-9)) + 1
         return [a + i * s for i in range(n)]
     if isinstance(v, list):
@@ -268,7 +273,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     ------
     ConfigError
         Unknown tables or keys, bad values or units, unknown parameters, an unknown
-        evaluator (each message names the file and the key).
+        evaluator, more than :data:`MAX_AXIS_VALUES` values on an axis or :data:`MAX_TASKS`
+        tasks (each message names the file and the key).
     """
     unknown = sorted(set(raw) - _TOP)
     if unknown:
@@ -332,6 +338,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         for k in ("n_layouts", "seed", "n_pits"):
             if isinstance(rp.get(k), bool) or not isinstance(rp.get(k), int) or rp[k] < (0 if k == "seed" else 1):
                 raise _err(source, f"[random_pits] {k}", f"{rp.get(k)!r} must be an integer")
+        if rp["n_layouts"] > MAX_AXIS_VALUES:
+            raise _err(source, "[random_pits] n_layouts", f"{rp['n_layouts']!r} is more than {MAX_AXIS_VALUES}")
         for k in ("pit_radius_range", "pit_depth_range"):
             val = rp.get(k)
             if not (isinstance(val, list) and len(val) == 2):
@@ -346,6 +354,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
         raise _err(source, "grid", f"a dimension appears twice: {names}")
+    if math.prod(len(a) for a in axes) > MAX_TASKS:
+        raise _err(source, "grid", f"{' x '.join(str(len(a)) for a in axes)} tasks is more than {MAX_TASKS}")
     units = {}
     if kind == "gear":
         from geardyn.sensitivity.responses import RESPONSE_UNITS

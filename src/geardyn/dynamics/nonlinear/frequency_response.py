@@ -270,6 +270,28 @@ def _bands(up, down, tol):
     return tuple(bands), tuple(jumps_up), tuple(jumps_down)
 
 
+def _check_sweep_size(model, w, *, fs_factor, substeps, transient_time) -> None:
+    """Refuse implausible speeds and speeds whose transient record would not fit in memory.
+
+    The marched record per speed is (transient + analysed) periods at the usual sampling: at low
+    speed the samples per period grow as 1/speed^2 and the periods as speed, at high speed the
+    periods grow with speed; so the two ends of the sweep are the largest.
+    """
+    from geardyn.dynamics.sampling import check_output_size
+    from geardyn.units import check_plausible
+
+    for speed in (w[0], w[-1]):
+        check_plausible("speed", float(speed), name="speed")
+        period = model.stiffness_period / speed
+        trans = 6.0 * _slowest_decay_time(model) if transient_time is None else transient_time
+        n_periods = max(40, math.ceil(trans / period)) + 8  # response_at's defaults
+        try:
+            check_output_size(speed_sampling(model, float(speed), n_periods, fs_factor=fs_factor, substeps=substeps))
+        except ParameterError as exc:
+            raise ParameterError(f"at {speed * 30 / math.pi:.6g} rpm ({n_periods} periods of transient and "
+                                 f"analysis): {exc}") from None
+
+
 def frequency_response(contact: ContactModel, speeds, *, direction: str = "both", hysteresis_tol: float = 0.05,
                        fs_factor: float = 10.0, substeps: int = 1, progress: bool = False,
                        transient_time: float | None = None) -> FrequencyResponse:
@@ -299,7 +321,10 @@ def frequency_response(contact: ContactModel, speeds, *, direction: str = "both"
     Raises
     ------
     ParameterError
-        Fewer than 2 speeds, speeds not increasing and > 0, or an unknown direction.
+        Fewer than 2 speeds, speeds not increasing and > 0 or outside the plausible range
+        (:data:`geardyn.units.PLAUSIBLE_RANGES`), an unknown direction, or a transient record
+        at the lowest or highest speed above the output limit
+        (:func:`geardyn.dynamics.sampling.check_output_size`), checked before any run.
     """
     import time as _time
 
@@ -310,6 +335,7 @@ def frequency_response(contact: ContactModel, speeds, *, direction: str = "both"
         raise ParameterError("speeds must be >= 2 increasing finite values > 0 (rad/s)")
     if direction not in ("up", "down", "both"):
         raise ParameterError(f"direction={direction!r} must be 'up', 'down' or 'both'")
+    _check_sweep_size(contact.model, w, fs_factor=fs_factor, substeps=substeps, transient_time=transient_time)
     t0 = _time.perf_counter()
     n_total = w.size * (2 if direction == "both" else 1)
     bar = tqdm(total=n_total, disable=not progress, file=sys.stderr, desc="frequency response", unit="speed",

@@ -323,11 +323,16 @@ def fe_cross_check(
         A severity that cannot be laid out.
     GeometryError
         A gear without a bore radius.
+    ParameterError
+        A mesh density outside [1, 32] (checked before any meshing).
     """
     from geardyn.stiffness.faults.severity import parse_severity, severity_layout
     from geardyn.validation.fe.pitted_study import pitted_comparison
+    from geardyn.validation.fe.tooth2d import check_elements_per_module
 
     t0 = time.perf_counter()
+    check_elements_per_module(elements_per_module)
+    check_elements_per_module(pitted_elements_per_module)
     sev = None if severity is None else parse_severity(severity)
     pits = severity_layout(pair, sev) if sev else ()
     healthy = {}

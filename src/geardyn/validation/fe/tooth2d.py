@@ -42,6 +42,8 @@ from geardyn.validation.fe.elastic import ElasticProblem, Plane, gmsh_session, m
 
 __all__ = [
     "DEFAULT_LINE_LOAD",
+    "MAX_ELEMENTS_PER_MODULE",
+    "check_elements_per_module",
     "ToothFECompliance",
     "contact_point",
     "hertz_half_width",
@@ -50,6 +52,33 @@ __all__ = [
 ]
 
 DEFAULT_LINE_LOAD = 2.0e5  # N/m (200 N/mm): sets only the Hertz width, the model is linear
+# the 2D element count grows with the square of the density: 32 has 16x the default 8's elements
+# in the refined teeth (minutes, a few GB); 1e9 was killed for memory after 2.7 min (the fuzz campaign)
+MAX_ELEMENTS_PER_MODULE = 32.0
+
+
+def check_elements_per_module(elements_per_module) -> float:
+    """``elements_per_module`` as a float, if it is a number in [1, :data:`MAX_ELEMENTS_PER_MODULE`].
+
+    Parameters
+    ----------
+    elements_per_module
+        2D mesh density in the refined teeth (element size = module / this).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ParameterError
+        Not a finite number in that range.
+    """
+    if not (isinstance(elements_per_module, (int, float)) and not isinstance(elements_per_module, bool)
+            and math.isfinite(elements_per_module) and 1 <= elements_per_module <= MAX_ELEMENTS_PER_MODULE):
+        raise ParameterError(f"elements_per_module={elements_per_module!r} must be a number in "
+                             f"[1, {MAX_ELEMENTS_PER_MODULE:g}] (default 8; 4 is coarse, 16 fine)")
+    return float(elements_per_module)
 
 
 def contact_point(gear: SpurGear, roll) -> tuple[np.ndarray, np.ndarray]:
@@ -132,13 +161,11 @@ def sector_mesh(
     Raises
     ------
     ParameterError
-        ``elements_per_module`` not a number ≥ 1.
+        ``elements_per_module`` not a number in [1, :data:`MAX_ELEMENTS_PER_MODULE`].
     GeometryError
         From :func:`~geardyn.geometry.profile.sector_outline`, or no bore radius.
     """
-    if not (isinstance(elements_per_module, (int, float)) and math.isfinite(elements_per_module)
-            and elements_per_module >= 1):
-        raise ParameterError(f"elements_per_module={elements_per_module!r} must be a number >= 1")
+    check_elements_per_module(elements_per_module)
     r_in = gear.bore_radius if bore_radius is None else float(bore_radius)
     if r_in is None or not 0 < r_in < gear.root_radius:
         raise GeometryError(f"the FE model needs a bore radius inside the root circle (got {r_in!r})")

@@ -1,0 +1,91 @@
+"""One regression test per failure class the extended fuzz campaign found (analyze,
+sensitivity, sweep, fe, paper, frequency-response): each is now one line on stderr and exit
+code 2, at once, with nothing written."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+from geardyn.cli.main import main
+
+HAS_FE = all(importlib.util.find_spec(m) is not None for m in ("gmsh", "skfem"))
+SPEC = '[sweep]\nkind = "ishigami"\n[fixed]\nx2 = 1.0\nx3 = 1.0\n[grid]\n'
+
+
+def _one_line(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0], err
+
+
+@pytest.mark.parametrize("rpm_range, words", [
+    ("1e9:2e9:5e8", "speed=1e+09 rpm is above the plausible maximum"),  # was a 51 GiB MemoryError traceback
+    ("1e-9:2e-9:1e-9", "speed=1e-09 rpm is below the plausible minimum"),  # was a 1.29 PiB one
+    ("0.01:0.02:0.01", "at 0.01 rpm"),  # plausible, but its transient record is 143 GiB
+])
+def test_frequency_response_speeds_are_checked_before_any_run(capsys, tmp_path, rpm_range, words):
+    _one_line(capsys, ["frequency-response", "--preset", "classic-19-48", "--rpm-range", rpm_range, "--backlash",
+                       "50um", "--out", str(tmp_path / "fr")], words)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--rpm-range", "1:1e9:1"], "more than 10000 speeds"),  # was a hang building 1e9 speeds
+    (["--rpm-range", "1e-6:1e-6:1", "--extra-rpm", ""], "speed=1e-06 rpm is below"),
+    (["--rpm-range", "100:100:1", "--extra-rpm", "inf"], "must be finite"),
+    (["--workers", "100000"], "workers=100000 is more than"),  # was a fork of 100000 processes
+])
+def test_sensitivity_bad_ranges(capsys, extra, words):
+    _one_line(capsys, ["sensitivity", "--preset", "classic-19-48", "--severity", "healthy", "--executor", "serial",
+                       *extra], words)
+
+
+def test_sensitivity_whose_every_run_fails_is_one_line(capsys):
+    """0.001 rpm is plausible, but every run is too large: was a ValueError traceback in the
+    printing of an empty result."""
+    _one_line(capsys, ["sensitivity", "--preset", "classic-19-48", "--rpm-range", "0.001:0.001:1", "--extra-rpm", "",
+                       "--severity", "healthy", "--executor", "serial"], "all 9 runs of the study failed")
+
+
+@pytest.mark.parametrize("grid, words", [
+    ("x1 = {start = 0.0, stop = 1.0, step = 1e-300}\n", "more than 1000000 values"),  # hung
+    ("x1 = {start = 0.0, stop = 1.0, num = 100000000000}\n", "num=100000000000"),  # hung
+    ("x1 = [1.0, 2.0]\nx2 = {start = 0.0, stop = 1.0, num = 100000}\nx3 = {start = 0.0, stop = 1.0, num = 100000}\n",
+     "2 x 100000 x 100000 tasks is more than"),  # hung
+])
+def test_sweep_sizes_are_bounded(capsys, tmp_path, grid, words):
+    spec = tmp_path / "s.toml"
+    spec.write_text(SPEC.replace("x2 = 1.0\nx3 = 1.0\n", "x2 = 1.0\nx3 = 1.0\n" if "x2 =" not in grid else "") + grid)
+    _one_line(capsys, ["sweep", str(spec), "--executor", "serial"], words)
+
+
+def test_sweep_random_layout_count_is_bounded(capsys, tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('[sweep]\nkind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\n'
+                    '[random_pits]\nn_layouts = 100000000000\nseed = 1\nn_pits = 2\n'
+                    'pit_radius_range = ["0.3 mm", "0.8 mm"]\npit_depth_range = ["0.1 mm", "0.3 mm"]\n')
+    _one_line(capsys, ["sweep", str(spec), "--executor", "serial"], "[random_pits] n_layouts")  # was a MemoryError
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--scheduler", "nope"], "missing port number"),  # distributed's ValueError was a traceback
+    (["--scheduler", "http://x:y"], "unknown address scheme"),
+    (["--executor", "processes", "--workers", "100000"], "workers=100000 is more than"),
+])
+def test_sweep_executor_options(capsys, tmp_path, argv, words):
+    spec = tmp_path / "s.toml"
+    spec.write_text(SPEC + "x1 = [0.5]\n")
+    _one_line(capsys, ["sweep", str(spec), *argv], words)
+
+
+@pytest.mark.skipif(not HAS_FE, reason="needs the fe extra (gmsh, scikit-fem)")
+def test_fe_mesh_density_is_bounded_and_a_failed_run_leaves_no_folder(capsys, tmp_path):
+    """--elements-per-module 1e9 was killed for memory after 2.7 min; the --out folder was made
+    before the input was checked, and stayed behind after the failure."""
+    _one_line(capsys, ["fe", "--preset", "classic-19-48", "--elements-per-module", "1e9", "--out",
+                       str(tmp_path / "new")], "must be a number in [1, 32]")
+    _one_line(capsys, ["fe", "--preset", "classic-19-48", "--severity", "2", "--out", str(tmp_path / "new")],
+              "severity")
+    assert list(tmp_path.iterdir()) == []
