@@ -55,17 +55,26 @@ REPORTED = [
 ]
 
 
-def generate(n: int) -> list:
-    """``n`` calls from the strategies, reproducibly (derandomised hypothesis)."""
+def generate(n: int, commands: list[str] | None = None) -> list:
+    """``n`` calls from the strategies, reproducibly (derandomised hypothesis); only of
+    ``commands`` when given (then without the reported calls)."""
     from hypothesis import HealthCheck, Phase, given, settings
+    from hypothesis import strategies as st
 
-    from fuzz_strategies import Call, cli_calls
+    from fuzz_strategies import NEWER, Call, cli_calls, newer_command_calls
 
-    calls: list = [Call(list(a)) for a in REPORTED]
+    calls: list = [Call(list(a)) for a in REPORTED] if not commands else []
+    strategy = cli_calls()
+    if commands:
+        parts = [newer_command_calls(c) for c in commands if c in NEWER]
+        old = [c for c in commands if c not in NEWER]
+        if old:
+            parts.append(cli_calls().filter(lambda call: call.argv[0] in old))
+        strategy = st.one_of(parts)
 
     @settings(max_examples=n, deadline=None, database=None, derandomize=True, phases=[Phase.generate],
               suppress_health_check=list(HealthCheck))
-    @given(cli_calls())
+    @given(strategy)
     def collect(call):
         calls.append(call)
 
@@ -73,13 +82,14 @@ def generate(n: int) -> list:
     return calls[:n] if len(calls) >= n else calls
 
 
-def _snapshot(folder: Path) -> dict[str, bytes | None]:
-    return {p.name: (p.read_bytes() if p.is_file() and p.name in DECOYS else None) for p in folder.iterdir()}
+def _snapshot(folder: Path) -> set[str]:
+    from fuzz_strategies import listing
+
+    return listing(folder)
 
 
 def _prepare(folder: Path, call) -> None:
-    for name, data in call.files.items():
-        (folder / name).write_bytes(data)
+    call.prepare(folder)
     for d in DECOYS:
         (folder / d).write_bytes(DECOY)
 
@@ -109,16 +119,19 @@ def _judge(folder: Path, argv: list[str], code: int, before) -> tuple[int, int]:
     came after ``main`` returned) if the file is complete, since the rename is atomic; a failed
     call (exit 2) must leave it untouched.
     """
-    asked = {Path(a).name for a in argv if a.startswith(str(folder))}
+    from fuzz_strategies import allowed_outputs, listing, unexpected
+
+    asked = allowed_outputs(folder, argv)
     clobbered = 0
     for d in DECOYS:
         if (folder / d).read_bytes() == DECOY:
             continue
         named_ok = d in asked and (code == 0 or (code in (143, -15) and _complete(folder / d)))
         clobbered += not named_ok
-    new = {p.name for p in folder.iterdir()} - set(before)
-    allowed = asked if code == 0 else {n for n in asked if code in (143, -15) and _complete(folder / n)}
-    left = len(new - allowed)
+    new = listing(folder) - before
+    allowed = asked if code == 0 else {n for n in asked if code in (143, -15) and (folder / n).is_file()
+                                       and _complete(folder / n)}
+    left = len(unexpected(new, allowed))
     return clobbered, left
 
 
@@ -204,10 +217,12 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=60.0, help="per-call limit, s")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--log", type=Path, default=None, help="write every call's record as JSON lines")
+    ap.add_argument("--command", action="append", default=None, metavar="NAME",
+                    help="only calls of this command (repeatable; default every command)")
     a = ap.parse_args()
 
     t0 = time.perf_counter()
-    calls = generate(a.calls)
+    calls = generate(a.calls, a.command)
     records = []
     for i, call in enumerate(calls):
         records.append(run_in_process(call, a.timeout))
@@ -219,11 +234,15 @@ def main() -> int:
     for j, call in enumerate(sigterm_calls(a.sigterm)):
         records.append(run_subprocess(call, a.timeout, sigterm_after=2.0 + 1.5 * j))
     codes = collections.Counter(r["code"] for r in records)
+    per_command = collections.defaultdict(collections.Counter)
+    for r in records:
+        per_command[r["argv"][0] if r["argv"] else ""][str(r["code"])] += 1
     summary = {
         "calls": len(records),
         "in_process": sum(not r.get("subprocess") for r in records),
         "subprocess": sum(bool(r.get("subprocess")) for r in records),
         "exit_codes": {str(k): v for k, v in sorted(codes.items())},
+        "per_command": {k: dict(v) for k, v in sorted(per_command.items())},
         "tracebacks": sum(r["traceback"] for r in records),
         "hangs": sum(r["hang"] for r in records),
         "files_clobbered": sum(r["clobbered"] for r in records),

@@ -13,6 +13,7 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 from hypothesis import strategies as st
@@ -176,10 +177,23 @@ def pits_bytes():
 # --- CLI calls -------------------------------------------------------------------------------
 @dataclass
 class Call:
-    """One CLI call: ``argv`` (with ``{dir}`` for the work folder) and the files it needs."""
+    """One CLI call: ``argv`` (with ``{dir}`` for the work folder), the files it needs and the
+    (empty) folders to make first."""
 
     argv: list[str]
     files: dict[str, bytes] = field(default_factory=dict)
+    dirs: list[str] = field(default_factory=list)
+
+    def __repr__(self) -> str:  # file contents as sizes: a run file's bytes would fill the report
+        sizes = {k: f"{len(v)} bytes" for k, v in self.files.items()}
+        return f"Call(argv={self.argv!r}, files={sizes}, dirs={self.dirs!r})"
+
+    def prepare(self, folder: Path) -> None:
+        """Make the folders and write the files of the call in ``folder``."""
+        for name in self.dirs:
+            (folder / name).mkdir(parents=True, exist_ok=True)
+        for name, data in self.files.items():
+            (folder / name).write_bytes(data)
 
     def resolved(self, folder: Path) -> list[str]:
         return [a.replace("{dir}", str(folder)) for a in self.argv]
@@ -193,15 +207,30 @@ def out_paths():
     return st.sampled_from(OUT_NAMES).map(lambda n: n if n in ("", "-", "/dev/null", ".") else "{dir}/" + n)
 
 
+def _has_fe() -> bool:
+    import importlib.util
+
+    return all(importlib.util.find_spec(m) is not None for m in ("gmsh", "skfem"))
+
+
+COMMANDS = ["stiffness", "stiffness", "modes", "simulate", "simulate", "presets", "bogus",
+            "analyze", "sensitivity", "sweep", "sweep", "paper", "frequency-response"] + (["fe"] if _has_fe() else [])
+
+
 @st.composite
 def cli_calls(draw, *, allow_long: bool = False) -> Call:
-    """A call of stiffness, modes, simulate or presets with hostile options and files.
+    """A call of any command (``fe`` only when its extra is installed) with hostile options
+    and files.
 
     ``allow_long=False`` keeps accepted simulations short (<= 0.05 s records at <= 3000 rpm)
-    so that the default test run stays quick; the campaign lets any length through.
+    so that the default test run stays quick; the campaign lets any length through. The
+    newer commands are drawn by :func:`newer_command_calls`, whose accepted calls stay short
+    in both modes.
     """
     files: dict[str, bytes] = {}
-    command = draw(st.sampled_from(["stiffness", "stiffness", "modes", "simulate", "simulate", "presets", "bogus"]))
+    command = draw(st.sampled_from(COMMANDS))
+    if command in NEWER:
+        return draw(newer_command_calls(command))
     argv = [command]
     if command in ("presets", "bogus"):
         argv += draw(st.lists(st.sampled_from(["list", "show", "classic-19-48", "--json", "-x", "\x00", "🦷"]), max_size=3))
@@ -250,6 +279,28 @@ def cli_calls(draw, *, allow_long: bool = False) -> Call:
     return Call(argv, files)
 
 
+def listing(folder: Path) -> set[str]:
+    """Every path under ``folder``, relative, folders included (what a call may have left)."""
+    return {p.relative_to(folder).as_posix() for p in folder.rglob("*")}
+
+
+def allowed_outputs(folder: Path, argv: list[str]) -> set[str]:
+    """The relative paths the call named (files or folders) under ``folder``."""
+    out = set()
+    for a in argv:
+        if a.startswith(str(folder) + "/"):
+            out.add(Path(a).relative_to(folder).as_posix())
+    return out
+
+
+def unexpected(new: set[str], asked: set[str]) -> set[str]:
+    """The new paths that are neither a named output nor inside one (or a folder holding one)."""
+    def ok(path: str) -> bool:
+        return any(path == a or path.startswith(a + "/") or a.startswith(path + "/") for a in asked)
+
+    return {p for p in new if not ok(p)}
+
+
 def _long(text: str) -> bool:
     """True when ``text`` is a record length above 0.05 s (kept out of the quick default run)."""
     from geardyn.errors import GeardynError
@@ -259,3 +310,265 @@ def _long(text: str) -> bool:
         return to_si(text, "s", default_unit="s") > 0.05
     except GeardynError:
         return False
+
+
+# --- the newer commands: analyze, sensitivity, sweep, paper, frequency-response, fe ------------
+NEWER = ("analyze", "sensitivity", "sweep", "paper", "frequency-response", "fe")
+
+
+@lru_cache(maxsize=1)
+def run_files() -> dict[str, bytes]:
+    """A short healthy run of the classic pair as .nc and .csv (30 ms at 3000 rpm), made once."""
+    import tempfile
+
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.presets import load_preset
+
+    result = simulate(model_from_config(load_preset("classic-19-48")), speed=3000 * math.pi / 30, duration=0.03)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = {}
+        for name in ("run.nc", "run.csv"):
+            out[name] = Path(result.save(Path(tmp) / name)).read_bytes()
+    return out
+
+
+def signal_file_bytes():
+    """A signal file: the valid run (.nc, .csv), cut short, or any hostile config bytes."""
+    valid = st.sampled_from(["run.nc", "run.csv"]).map(lambda n: run_files()[n])
+    cut = st.builds(lambda n, f: run_files()[n][: int(len(run_files()[n]) * f)],
+                    st.sampled_from(["run.nc", "run.csv"]), st.floats(0.0, 0.99))
+    return st.one_of(valid, valid, cut, config_bytes(), st.binary(max_size=100))
+
+
+def _source(draw, argv, files) -> None:
+    """--preset / --config (hostile), as for the original commands."""
+    source = draw(st.sampled_from(["preset", "preset", "preset", "config", "none"]))
+    if source == "preset":
+        argv += ["--preset", draw(st.sampled_from(["classic-19-48", "classic-19-48", "seed-table1", "nope", ""]))]
+    elif source == "config":
+        files["c.toml"] = draw(config_bytes())
+        argv += ["--config", draw(st.sampled_from(["{dir}/c.toml", "{dir}/c.toml", "{dir}", "/dev/null"]))]
+
+
+# folders for --out/--plot DIR: an existing empty one, a new one, and every kind of bad one
+DIR_NAMES = ["outdir", "outdir", "newdir", "missing/deeper", "existing.csv", "/dev/null", "", "-", "d" * 300]
+
+
+def dir_paths():
+    return st.sampled_from(DIR_NAMES).map(lambda n: n if n in ("", "-", "/dev/null") else "{dir}/" + n)
+
+
+def _model_options(draw, argv) -> None:
+    for _ in range(draw(st.integers(0, 2))):
+        option = draw(st.sampled_from(["--torque", "--foundation", "--no-foundation"]))
+        if option == "--torque":
+            argv += [option, draw(st.one_of(quantity_strings(), st.sampled_from(["5", "20 N m", "0", "1e9"])))]
+        else:
+            argv.append(option)
+
+
+@st.composite
+def sweep_spec_bytes(draw) -> bytes:
+    """A sweep spec: small valid ishigami or gear grids with hostile edits, or hostile bytes.
+
+    Ranges are drawn from values that give a few tasks or are refused, and gear grids are
+    lists of at most two values, so that an accepted spec stays a few seconds of work.
+    """
+    if draw(st.integers(0, 7)) == 0:
+        return draw(config_bytes())
+    kind = draw(st.sampled_from(["ishigami", "ishigami", "gear", "gear", "nope", "os:getcwd", "geardyn.units:to_si"]))
+    if kind == "gear":
+        doc = {"sweep": {"kind": kind, "preset": "classic-19-48"}, "grid": {"speed": ["3000 rpm"]}, "fixed": {}}
+    else:
+        doc = {"sweep": {"kind": kind}, "grid": {"x1": [0.5, 1.0]}, "fixed": {"x2": 1.0, "x3": 1.0}}
+    small = st.sampled_from([0.0, 1.0, -3.0, 0.5, float("nan"), float("inf"), 1e300, "a", "1 rpm", True])
+    step = st.sampled_from([0.5, 1.0, 1e-300, 0.0, -1.0, float("nan"), float("inf"), "1", 2])
+    for _ in range(draw(st.sampled_from([0, 0, 1, 1, 2, 3]))):
+        table = draw(st.sampled_from(["sweep", "grid", "grid", "fixed", "linked", "random_pits", "colour"]))
+        key = draw(st.sampled_from(["kind", "preset", "config", "batch_size", "flush_every", "speed", "severity",
+                                    "x1", "x2", "foundation", "input_torque", "pit_layout", "n_pits", "colour"]))
+        if table == "linked":
+            doc["linked"] = [{"name": "pair", "x1": draw(st.lists(small, max_size=2)),
+                              "x2": draw(st.lists(small, max_size=3))}]
+        elif table == "random_pits":
+            doc["random_pits"] = {"n_layouts": draw(st.sampled_from([1, 2, 0, -1, 10**11, "2"])), "seed": 1,
+                                  "n_pits": draw(st.sampled_from([1, 2, 0, 1000])),
+                                  "pit_radius_range": ["0.3 mm", draw(st.sampled_from(["0.8 mm", "1 m", "x"]))],
+                                  "pit_depth_range": ["0.1 mm", "0.3 mm"]}
+        elif table == "grid" and kind != "gear" and draw(st.booleans()):
+            doc["grid"][key] = {"start": draw(small), "stop": draw(small),
+                                **({"step": draw(step)} if draw(st.booleans()) else
+                                   {"num": draw(st.sampled_from([1, 3, 0, -2, 10**11, 2.5]))})}
+        elif table == "grid":
+            doc["grid"][key] = draw(st.lists(st.one_of(small, quantity_strings()), min_size=0, max_size=2))
+        elif table == "colour":
+            doc["colour"] = {"x": 1}
+        else:
+            doc.setdefault(table, {})[key] = draw(toml_values())
+    return to_toml(doc).encode("utf-8")
+
+
+# per newer command: a valid base call (option -> value; None for a flag) and hostile values
+# per option; a drawn call is the base with 0-3 edits (hostile value, option dropped, flag added)
+def _hostile_options():
+    quantity = quantity_strings()
+    return {
+        "analyze": {
+            "--channel": st.sampled_from(["dte", "y1_ddot", "nope", "", "dte_m", "mesh_force"]),
+            "--fs": st.one_of(quantity, st.sampled_from(["95000", "1e300", "0", "10 kHz"])),
+            "--rpm": st.one_of(quantity, st.sampled_from(["3000", "0", "1e9", "-1"])),
+            "--teeth": st.sampled_from(["19,48", "0,5", "19", "a,b", "19,48,3", "1e9,1", ""]),
+            "--shaft": st.sampled_from(["pinion", "gear", "wheel"]),
+            "--tach": st.sampled_from(["tach", "nope", "dte"]),
+            "--window": st.sampled_from(["hann", "bogus", "boxcar", "", "kaiser"]),
+            "--baseline": st.sampled_from(["1", "0", "-1", "99999", "x"]),
+            "--plot": dir_paths(), "--json": None,
+        },
+        "sensitivity": {
+            "--rpm-range": st.sampled_from(["500:3000", "a:b:c", "3000:500:100", "0:1:1", "1:1e9:1", "nan:nan:1",
+                                            "3000:3000:0", "1e-6:1e-6:1", "1e9:1e9:1", "", "inf:inf:1"]),
+            "--extra-rpm": st.sampled_from(["x", "inf", "-5", "1e-300", "1e9", "3000,x"]),
+            "--severity": st.sampled_from(["50%", "2", "x", "1e-300", "-1", "0.5"]),
+            "--executor": st.sampled_from(["processes", "bogus", "dask"]),
+            "--step": st.sampled_from(["0", "1", "-0.1", "nan", "0.5", "x", "1e-300"]),
+            "--workers": st.sampled_from(["1", "0", "-1", "x", "100000"]),
+            "--out": dir_paths(), "--plot": dir_paths(), "--json": None,
+            "--scheduler": st.sampled_from(["nope", "", "http://x:y", "tcp://"]),
+            "--torque": st.one_of(quantity, st.sampled_from(["5", "0", "1e9"])), "--no-foundation": None,
+        },
+        "sweep": {
+            "--executor": st.sampled_from(["processes", "bogus"]),
+            "--out": st.sampled_from(DIR_NAMES + ["store"]).map(lambda n: n if n in ("", "-", "/dev/null")
+                                                               else "{dir}/" + n),
+            "--resume": None, "--json": None,
+            "--workers": st.sampled_from(["1", "0", "-1", "x", "100000"]),
+            "--scheduler": st.sampled_from(["nope", "", "http://x:y", "tcp://"]),
+            "--torque": st.one_of(quantity, st.sampled_from(["5", "0", "1e9"])), "--no-foundation": None,
+        },
+        "frequency-response": {
+            "--rpm-range": st.sampled_from(["3000:3000:50", "a:b", "0:100:10", "-5:5:1", "1e9:2e9:1e8", "nan:1:1",
+                                            "5000:1000:50", "1:1e12:1e-3", "0.01:0.02:0.01", "", "1e-9:2e-9:1e-9"]),
+            "--backlash": st.one_of(quantity, st.sampled_from(["0", "5mm", "2cm", "-1um"])),
+            "--direction": st.sampled_from(["down", "both", "sideways"]),
+            "--fs-factor": st.sampled_from(["0", "-1", "nan", "1e9", "x", "1", "1e-9"]),
+            "--out": dir_paths(), "--plot": out_paths(), "--json": None,
+            "--torque": st.one_of(quantity, st.sampled_from(["5", "0", "1e9"])), "--no-foundation": None,
+            "--severity": st.sampled_from(["0.25", "25%", "2", "1e-300", "x"]), "--pit": pit_specs(),
+        },
+    }
+
+
+BASES = {
+    "analyze": {"--json": None},
+    "sensitivity": {"--preset": "classic-19-48", "--rpm-range": "3000:3000:500", "--extra-rpm": "",
+                    "--severity": "healthy", "--executor": "serial"},
+    "sweep": {"--executor": "serial"},
+    "frequency-response": {"--preset": "classic-19-48", "--rpm-range": "3000:3050:50", "--backlash": "50um",
+                           "--direction": "up"},
+}
+
+
+def _edited(draw, command: str) -> list[str]:
+    """The base options of ``command`` with 0-3 hostile edits, as argv items."""
+    options = dict(BASES[command])
+    hostile = _hostile_options()[command]
+    for _ in range(draw(st.sampled_from([0, 0, 1, 1, 2, 3]))):
+        option = draw(st.sampled_from(sorted(hostile)))
+        action = draw(st.sampled_from(["value", "value", "value", "drop"]))
+        if action == "drop":
+            options.pop(option, None)
+        else:
+            options[option] = None if hostile[option] is None else draw(hostile[option])
+    argv = []
+    for option, value in options.items():
+        if value is None:
+            argv.append(option)
+        elif value.startswith("-"):  # a value that looks like an option: the = form
+            argv.append(f"{option}={value}")
+        else:
+            argv += [option, value]
+    return argv
+
+
+@st.composite
+def newer_command_calls(draw, command: str) -> Call:
+    """One call of ``command`` (one of :data:`NEWER`); accepted calls are a few seconds of work."""
+    files: dict[str, bytes] = {}
+    dirs = ["outdir"]
+    argv = [command]
+    if command == "analyze":
+        for i in range(draw(st.sampled_from([1, 1, 1, 2, 0, 3]))):
+            kind = draw(st.sampled_from(["nc", "nc", "csv", "cut", "hostile"]))
+            if kind in ("nc", "csv"):
+                name, data = f"{i}run.{kind}", run_files()[f"run.{kind}"]
+            else:
+                name = f"{i}x." + draw(st.sampled_from(["nc", "csv", "wav", "toml", "h5"]))
+                data = draw(signal_file_bytes())
+            files[name] = data
+            argv.append("{dir}/" + name)
+        if draw(st.integers(0, 5)) == 0:
+            argv.append(draw(st.sampled_from(["{dir}/missing.nc", "{dir}", "/dev/null", "-", ""])))
+        if any(a.endswith(".csv") for a in argv) and draw(st.integers(0, 3)):
+            argv += ["--rpm", "3000", "--teeth", "19,48"]  # a CSV carries no speed
+        argv += _edited(draw, command)
+    elif command == "sensitivity" or command == "frequency-response":
+        argv += _edited(draw, command)
+        if draw(st.integers(0, 4)) == 0:  # the source replaced by a hostile one
+            argv = [a for a in argv if a not in ("--preset", "classic-19-48")]
+            _source(draw, argv, files)
+    elif command == "sweep":
+        files["s.toml"] = draw(sweep_spec_bytes())
+        argv.append(draw(st.sampled_from(["{dir}/s.toml"] * 5 + ["{dir}", "/dev/null", "{dir}/none.toml"])))
+        argv += _edited(draw, command)
+    elif command == "paper":
+        # only the argument checks: --out is always one that is refused before the build
+        bad = ["{dir}/existing.csv", "/dev/null", "{dir}/missing/deeper/x", "{dir}/" + "p" * 300, "", "-"]
+        argv += ["--out", draw(st.sampled_from(bad))]
+        for _ in range(draw(st.integers(0, 3))):
+            option = draw(st.sampled_from(["--quick", "--json", "--executor"]))
+            if option == "--executor":
+                argv += [option, draw(st.sampled_from(["serial", "processes", "dask", "bogus"]))]
+            else:
+                argv.append(option)
+    elif command == "frequency-response":
+        _source(draw, argv, files)
+        ranges = ["3000:3050:50", "1000:1100:50", "3000:3000:50", "a:b", "0:100:10", "-5:5:1", "1e9:2e9:1e8",
+                  "nan:1:1", "5000:1000:50", "1:1e12:1e-3", "0.01:0.02:0.01", "", "1e-9:2e-9:1e-9"]
+        if draw(st.integers(0, 4)):
+            argv += ["--rpm-range", draw(st.sampled_from(ranges))]
+        for _ in range(draw(st.integers(0, 3))):
+            option = draw(st.sampled_from(["--backlash", "--direction", "--fs-factor", "--out", "--plot", "--json",
+                                           "--model", "--severity", "--pit"]))
+            if option == "--backlash":
+                argv.append("--backlash=" + draw(st.one_of(quantity_strings(),
+                                                           st.sampled_from(["50um", "0", "5mm", "2cm", "-1um"]))))
+            elif option == "--direction":
+                argv += [option, draw(st.sampled_from(["up", "down", "both", "sideways"]))]
+            elif option == "--fs-factor":
+                argv += [option, draw(st.sampled_from(["10", "0", "-1", "nan", "1e9", "x", "1", "1e-9"]))]
+            elif option == "--out":
+                argv += [option, draw(dir_paths())]
+            elif option == "--plot":
+                argv += [option, draw(out_paths())]
+            elif option == "--model":
+                _model_options(draw, argv)
+            elif option == "--severity":
+                argv += [option, draw(st.sampled_from(["0.25", "25%", "2", "1e-300", "x"]))]
+            else:
+                argv += [option, draw(pit_specs())]
+    else:  # fe: only the checks before the FE solve; every call carries one refused value
+        _source(draw, argv, files)
+        poison = draw(st.sampled_from(["elements", "severity", "out", "plane"]))
+        if poison == "elements":
+            argv += ["--elements-per-module", draw(st.sampled_from(["nan", "0", "-1", "1e9", "33", "x", "inf", "0.5"]))]
+        elif poison == "severity":
+            argv += ["--severity", draw(st.sampled_from(["2", "-0.5", "abc", "nan", "150%", ""]))]
+        elif poison == "out":
+            argv += ["--out", draw(st.sampled_from(["{dir}/existing.csv", "/dev/null", "{dir}/missing/deeper",
+                                                   "{dir}/" + "f" * 300]))]
+        else:
+            argv += ["--plane", draw(st.sampled_from(["stresss", "", "both,stress"]))]
+        if draw(st.booleans()):
+            argv.append("--json")
+    return Call(argv, files, dirs)

@@ -1,4 +1,6 @@
-"""Fuzz tests (hypothesis): hostile quantities, configs, pit specs and CLI calls.
+"""Fuzz tests (hypothesis): hostile quantities, configs, pit specs and CLI calls of every
+command (stiffness, modes, simulate, presets, analyze, sensitivity, sweep, paper's argument
+checks, frequency-response, and fe's checks when the fe extra is installed).
 
 The contract for every input: ``to_si`` returns a finite float or raises ConfigError; the
 CLI exits 0, or 2 with one ``geardyn: error:`` line (after any ``geardyn: warning:`` lines),
@@ -20,13 +22,16 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from fuzz_strategies import cli_calls, pit_specs, quantity_strings, toml_values
+from fuzz_strategies import COMMANDS, NEWER, cli_calls, newer_command_calls, pit_specs, quantity_strings, toml_values
 from geardyn.errors import ConfigError, GeardynError
 
 QUICK = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                         HealthCheck.too_slow])
 MANY = settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                         HealthCheck.too_slow])
+EACH = settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                      HealthCheck.too_slow])
+NEWER_HERE = [c for c in NEWER if c in COMMANDS]  # fe only with its extra
 DECOY = b"an existing file the CLI must not clobber"
 HANG_S = 60
 
@@ -62,13 +67,14 @@ def run_call(capsys, call) -> int:
     """Run one generated CLI call in a fresh folder and check the contract; returns the code."""
     from geardyn.cli.main import main
 
+    from fuzz_strategies import allowed_outputs, listing, unexpected
+
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        for name, data in call.files.items():
-            (folder / name).write_bytes(data)
+        call.prepare(folder)
         for decoy in ("existing.csv", "existing.nc", "existing.png"):
             (folder / decoy).write_bytes(DECOY)
-        before = {p.name for p in folder.iterdir()}
+        before = listing(folder)
         argv = call.resolved(folder)
         with alarm(HANG_S):
             code = main(argv)
@@ -80,9 +86,9 @@ def run_call(capsys, call) -> int:
         if code == 2:
             assert lines and lines[-1].startswith("geardyn: error: "), (argv, err)
             assert sum(line.startswith("geardyn: error: ") for line in lines) == 1
-        after = {p.name for p in folder.iterdir()}
-        asked = {Path(a).name for a in argv if a.startswith(str(folder))}
-        left = after - before - (asked if code == 0 else set())
+        asked = allowed_outputs(folder, argv)
+        new = listing(folder) - before
+        left = unexpected(new, asked) if code == 0 else new
         assert not left, (argv, code, err, left)  # no temporaries, no output of a failed run
         for decoy in ("existing.csv", "existing.nc", "existing.png"):
             if code == 2 or decoy not in asked:
@@ -114,6 +120,17 @@ def test_pit_specs(capsys, spec):
 @given(cli_calls())
 def test_cli_calls(capsys, call):
     run_call(capsys, call)
+
+
+@pytest.mark.parametrize("command", NEWER_HERE)
+def test_each_newer_command(capsys, command):
+    """A few calls of each newer command in the default run (the mixed test may miss one)."""
+    @EACH
+    @given(newer_command_calls(command))
+    def check(call):
+        run_call(capsys, call)
+
+    check()
 
 
 @pytest.mark.fuzz

@@ -334,8 +334,11 @@ def read_signal(path: str | Path, *, channel: str | int | None = None, fs: float
 def _read_csv(p: Path, channel, tach):
     import csv
 
-    with open(p, newline="", encoding="utf-8") as fh:
-        first = fh.readline()
+    try:
+        with open(p, newline="", encoding="utf-8") as fh:
+            first = fh.readline()
+    except UnicodeDecodeError as exc:  # e.g. a NetCDF file named .csv (found by the fuzz campaign)
+        raise SignalError(f"{str(p)!r}: not a UTF-8 text table ({exc.reason} at byte {exc.start})") from None
     try:
         dialect = csv.Sniffer().sniff(first, delimiters=",;\t ")
         delim = dialect.delimiter
