@@ -75,9 +75,14 @@ def test_sweep_random_layout_count_is_bounded(capsys, tmp_path):
     (["--executor", "processes", "--workers", "100000"], "workers=100000 is more than"),
 ])
 def test_sweep_executor_options(capsys, tmp_path, argv, words):
+    import dask.config
+
     spec = tmp_path / "s.toml"
     spec.write_text(SPEC + "x1 = [0.5]\n")
     _one_line(capsys, ["sweep", str(spec), *argv], words)
+    # the failed Client must not leave its scheduler in the global dask config (later xarray
+    # writes in this process failed with "no Client active")
+    assert dask.config.get("scheduler", None) != "dask.distributed"
 
 
 @pytest.mark.skipif(not HAS_FE, reason="needs the fe extra (gmsh, scikit-fem)")
@@ -88,4 +93,20 @@ def test_fe_mesh_density_is_bounded_and_a_failed_run_leaves_no_folder(capsys, tm
                        str(tmp_path / "new")], "must be a number in [1, 32]")
     _one_line(capsys, ["fe", "--preset", "classic-19-48", "--severity", "2", "--out", str(tmp_path / "new")],
               "severity")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("data, words", [
+    (b"\xff\xfe[\x00s\x00", "not UTF-8 text"),  # a UTF-16 spec was a UnicodeDecodeError traceback
+    ("[sweep]\nkind = \"ishig\u00e4mi\"\n".encode("latin-1"), "not UTF-8 text"),
+])
+def test_sweep_spec_in_another_encoding_is_one_line(capsys, tmp_path, data, words):
+    spec = tmp_path / "s.toml"
+    spec.write_bytes(data)
+    _one_line(capsys, ["sweep", str(spec), "--executor", "serial"], words)
+
+
+def test_analyze_failure_leaves_no_new_plot_folder(capsys, tmp_path):
+    """The --plot folder was made before the signal files were read, and stayed after a failure."""
+    _one_line(capsys, ["analyze", str(tmp_path / "missing.nc"), "--plot", str(tmp_path / "newdir")], "does not exist")
     assert list(tmp_path.iterdir()) == []

@@ -99,11 +99,12 @@ def run(args) -> int:
         plot_dir = Path(args.plot)
         if plot_dir.exists() and not plot_dir.is_dir():
             raise ConfigError(f"--plot {args.plot!r} must be a folder")
-        if not plot_dir.exists():
-            if not plot_dir.parent.is_dir():
-                raise ConfigError(f"--plot {args.plot!r}: folder {str(plot_dir.parent)!r} does not exist")
-            plot_dir.mkdir()
-        check_writable(plot_dir / "analysis.png")
+        if plot_dir.is_dir():
+            check_writable(plot_dir / "analysis.png")
+        elif not plot_dir.parent.is_dir():
+            raise ConfigError(f"--plot {args.plot!r}: folder {str(plot_dir.parent)!r} does not exist")
+        else:  # a new folder: made once the analysis succeeded, so that a failure leaves nothing
+            check_writable(plot_dir)
     # a digit-only channel is an index for CSV/WAV; a run or NetCDF variable is a name
     channel = _channel(args.channel)
     fs = _number(args.fs, "Hz", "Hz", "--fs")
@@ -125,6 +126,7 @@ def run(args) -> int:
         from geardyn.signals.timefreq import spectrogram
 
         written = []
+        plot_dir.mkdir(exist_ok=True)
         for i, (sig, res, path) in enumerate(zip(signals, ens.records, args.files)):
             fig = plot_analysis(sig, res, spectrogram(sig))
             target = plot_dir / f"{i + 1:02d}_{Path(path).stem}.png"

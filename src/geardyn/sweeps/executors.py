@@ -116,9 +116,18 @@ class _DaskPool:
             address = self._cluster.scheduler_address
         else:
             address = scheduler
+        import copy
+
+        import dask.config
+
+        saved = copy.deepcopy(dask.config.config)
         try:
             self.client = Client(address, timeout="20s")
         except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address (no port, scheme)
+            # a Client that failed to start leaves scheduler="dask.distributed" in the global dask
+            # config: every later xarray write in this process would then fail ("no Client active")
+            dask.config.config.clear()
+            dask.config.config.update(saved)
             self._close_cluster()
             raise ConfigError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
 

@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
@@ -391,11 +390,9 @@ def load_spec(path) -> SweepSpec:
     ConfigError
         A missing or unreadable file, bad TOML or a bad spec (the message names the key).
     """
+    from geardyn.io import load_toml, read_text
+
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"sweep spec {str(p)!r} does not exist or is not a file")
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    # the readers of every input file: encodings, special files, nesting, huge integers -> one line
+    raw = load_toml(read_text(p, what="sweep spec"), source=str(p))
     return parse_spec(raw, source=str(p), base=p.parent)
