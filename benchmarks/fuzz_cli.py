@@ -30,7 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from contextlib import redirect_stderr, redirect_stdout
+from contextlib import chdir, redirect_stderr, redirect_stdout
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -152,7 +152,7 @@ def run_in_process(call, timeout: float) -> dict:
         signal.setitimer(signal.ITIMER_REAL, timeout)
         t0 = time.perf_counter()
         try:
-            with redirect_stdout(out), redirect_stderr(err):
+            with redirect_stdout(out), redirect_stderr(err), chdir(folder):  # relative paths land in folder
                 code = main(argv)
         except TimeoutError:
             code, hang = -1, True

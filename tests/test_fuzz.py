@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import signal
 import tempfile
-from contextlib import contextmanager
+from contextlib import chdir, contextmanager
 from pathlib import Path
 
 import pytest
@@ -76,7 +76,7 @@ def run_call(capsys, call) -> int:
             (folder / decoy).write_bytes(DECOY)
         before = listing(folder)
         argv = call.resolved(folder)
-        with alarm(HANG_S):
+        with alarm(HANG_S), chdir(folder):  # a relative or empty path lands here, where it is checked
             code = main(argv)
         out, err = capsys.readouterr()
         assert "Traceback" not in err

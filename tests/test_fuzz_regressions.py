@@ -110,3 +110,19 @@ def test_analyze_failure_leaves_no_new_plot_folder(capsys, tmp_path):
     """The --plot folder was made before the signal files were read, and stayed after a failure."""
     _one_line(capsys, ["analyze", str(tmp_path / "missing.nc"), "--plot", str(tmp_path / "newdir")], "does not exist")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3050:50", "--out", ""],
+    ["sensitivity", "--preset", "classic-19-48", "--out", ""],
+    ["sensitivity", "--preset", "classic-19-48", "--plot", "-"],
+    ["sweep", "s.toml", "--out", "-"],
+    ["analyze", "run.nc", "--plot", ""],
+    ["fe", "--preset", "classic-19-48", "--out", ""],
+])
+def test_empty_or_dash_folder_is_refused(capsys, tmp_path, monkeypatch, argv):
+    """'' is the working folder to pathlib: frequency-response and sensitivity wrote their files
+    there, sweep made a folder '-' (found in the repository's root after a fuzz run)."""
+    monkeypatch.chdir(tmp_path)
+    _one_line(capsys, argv, "is not a folder name")
+    assert list(tmp_path.iterdir()) == []

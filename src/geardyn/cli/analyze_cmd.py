@@ -38,7 +38,7 @@ def register(sub) -> None:
     p.add_argument("--window", metavar="NAME", default=None,
                    help="spectrum window (hann, flattop, ...; default boxcar for steady runs, else hann)")
     p.add_argument("--baseline", metavar="N", type=int, default=1, help="records in the NA4*/NB4* baseline (default 1)")
-    p.add_argument("--plot", metavar="DIR", default=None,
+    p.add_argument("--plot", metavar="DIR", type=common.folder_name, default=None,
                    help="write one figure per file (time, spectrum with sidebands, spectrogram) into DIR")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)

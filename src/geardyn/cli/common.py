@@ -29,6 +29,7 @@ __all__ = [
     "add_fault_arguments",
     "add_source_arguments",
     "check_plot_path",
+    "folder_name",
     "faults_from_args",
     "load_source",
     "print_json",
@@ -148,6 +149,32 @@ def check_plot_path(path) -> None:
     fmt = Path(path).suffix.lower().lstrip(".")
     if fmt not in PLOT_FORMATS:
         raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(PLOT_FORMATS)}")
+
+def folder_name(text: str) -> str:
+    """argparse ``type`` of a folder option (``--out DIR``): refuses ``""`` and ``"-"``.
+
+    ``Path("")`` is the working folder, so an empty value would silently write there; ``-``
+    means stdout by convention, which a folder cannot be.
+
+    Parameters
+    ----------
+    text
+        The value given.
+
+    Returns
+    -------
+    str
+        ``text``, unchanged.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        An empty value or ``-`` (argparse turns it into one usage line, exit code 2).
+    """
+    if text.strip() in ("", "-"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a folder name (give a folder, e.g. out/ or .)")
+    return text
+
 
 def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     """``--torque T`` and ``--foundation/--no-foundation`` (commands that build the 6-DOF model).

@@ -28,7 +28,7 @@ def register(sub) -> None:
     common.add_model_arguments(p)  # --torque, --foundation/--no-foundation
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
-    p.add_argument("--out", metavar="DIR", help="write up.csv, down.csv and summary.json into DIR")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write up.csv, down.csv and summary.json into DIR")
     p.add_argument("--plot", metavar="FILE", help="write the response figure (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     common.add_fault_arguments(p)

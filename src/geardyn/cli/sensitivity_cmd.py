@@ -45,8 +45,8 @@ def register(sub) -> None:
     p.add_argument("--executor", choices=("serial", "processes", "dask"), default="processes")
     p.add_argument("--workers", type=int, default=None, metavar="N")
     p.add_argument("--scheduler", default=None, metavar="ADDR", help="a running Dask scheduler (implies dask)")
-    p.add_argument("--out", metavar="DIR", default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
-    p.add_argument("--plot", metavar="DIR", default=None, help="write the figures (Figs. 7-12 analogues) here")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
+    p.add_argument("--plot", metavar="DIR", type=common.folder_name, default=None, help="write the figures (Figs. 7-12 analogues) here")
     common.add_model_arguments(p)  # --torque, --foundation/--no-foundation
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)

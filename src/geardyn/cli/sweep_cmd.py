@@ -21,7 +21,7 @@ def register(sub) -> None:
                    help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (implies --executor dask)")
     p.add_argument("--workers", type=int, metavar="N", default=None,
                    help="worker processes (default: the usable CPUs; ignored with --scheduler)")
-    p.add_argument("--out", metavar="DIR", default=None, help="store folder (default: in memory, summary only)")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="store folder (default: in memory, summary only)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in --out; finished tasks are skipped")
     common.add_model_arguments(p)  # --torque, --foundation/--no-foundation: fixed in every task of a gear sweep
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
