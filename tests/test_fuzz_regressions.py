@@ -126,3 +126,19 @@ def test_empty_or_dash_folder_is_refused(capsys, tmp_path, monkeypatch, argv):
     monkeypatch.chdir(tmp_path)
     _one_line(capsys, argv, "is not a folder name")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("body, words", [
+    ('kind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\nconfig = [nan, nan]\n',
+     "[grid] config: the configuration is set by [sweep]"),  # duplicate labels were an xarray traceback
+    ('kind = "ishigami"\n[grid]\nx1 = [0.5, 0.5]\n[fixed]\nx2 = 1.0\nx3 = 1.0\n', "a value appears twice"),
+    ('kind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\npit_layout = ["row", "zigzag"]\n',
+     "[grid] pit_layout: pit_layout='zigzag'"),  # refused when the spec is read, before the store exists
+    ('kind = "gear"\npreset = "classic-19-48"\n[grid]\nspeed = ["3000 rpm"]\n[fixed]\nfoundation = "1 kHz"\n',
+     "foundation='1 kHz' must be true or false"),
+])
+def test_bad_spec_values_leave_no_store(capsys, tmp_path, body, words):
+    spec = tmp_path / "s.toml"
+    spec.write_text("[sweep]\n" + body)
+    _one_line(capsys, ["sweep", str(spec), "--executor", "serial", "--out", str(tmp_path / "store")], words)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]

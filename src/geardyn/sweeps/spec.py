@@ -310,11 +310,18 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         fixed["config"] = _config_text(sweep, source, base)
     elif "preset" in sweep or "config" in sweep:
         raise _err(source, "[sweep] preset", "only kind 'gear' takes a configuration")
+    for where in ("fixed", "grid"):
+        if kind == "gear" and "config" in (raw.get(where) or {}):
+            raise _err(source, f"[{where}] config", "the configuration is set by [sweep] preset = or config =")
     for key, v in (raw.get("fixed") or {}).items():
         fixed[key] = _value(v, unit_of(key, "[fixed]"), source, f"[fixed] {key}")
     axes: list[Axis] = []
     for key, v in (raw.get("grid") or {}).items():
-        axes.append(Axis(key, {key: _values(v, unit_of(key, "[grid]"), source, f"[grid] {key}")}))
+        values = _values(v, unit_of(key, "[grid]"), source, f"[grid] {key}")
+        labels = [repr(x) for x in values]  # the store's coordinate labels must be unique (nan included)
+        if len(set(labels)) != len(labels):
+            raise _err(source, f"[grid] {key}", f"a value appears twice in {values!r}")
+        axes.append(Axis(key, {key: values}))
     linked = raw.get("linked") or []
     if not isinstance(linked, list):
         raise _err(source, "linked", "must be an array of tables [[linked]]")
@@ -360,7 +367,29 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         from geardyn.sensitivity.responses import RESPONSE_UNITS
 
         units = {**RESPONSE_UNITS, "k_mean_N_per_m": "N/m", "contact_ratio": "1"}
-    return SweepSpec(kind=kind, fixed=fixed, axes=tuple(axes), source=source, units=units, **opts)
+    spec = SweepSpec(kind=kind, fixed=fixed, axes=tuple(axes), source=source, units=units, **opts)
+    _check_values(spec)
+    return spec
+
+
+def _check_values(spec: SweepSpec) -> None:
+    """Normalise one task per value of every axis (the others at their first value), so that a
+    value the evaluator refuses is a ConfigError when the spec is read, before a store exists."""
+    normalise = getattr(resolve_evaluator(spec.kind), "normalise", None)
+    if normalise is None or not spec.axes:
+        return
+    first = {name: vals[0] for a in spec.axes for name, vals in a.values.items()}
+    try:
+        normalise({**spec.fixed, **first})
+    except ConfigError as exc:  # a [fixed] value or the first of each axis: the message names the key
+        raise ConfigError(f"{spec.source}: {exc}") from None
+    for axis in spec.axes:
+        for j in range(1, len(axis)):
+            params = {**spec.fixed, **first, **{name: vals[j] for name, vals in axis.values.items()}}
+            try:
+                normalise(params)
+            except ConfigError as exc:
+                raise _err(spec.source, f"[grid] {axis.name}", str(exc)) from None
 
 
 def _config_text(sweep: Mapping[str, Any], source: str, base: Path | None) -> str:
