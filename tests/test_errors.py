@@ -18,6 +18,8 @@ BUILTINS = {"ValueError", "TypeError", "RuntimeError", "KeyError", "IndexError",
 JUSTIFIED = {
     ("fingerprint.py", "TypeError"): "a Python object without a canonical form; the sweep tasks, the only path "
                                      "from a spec, turn it into a ConfigError naming the parameters",
+    ("io.py", "ValueError"): "write_netcdf: variables whose dimensions do not match their data, a programming "
+                             "error of geardyn's own writers (documented there)",
     ("schema.py", "ValueError"): "an unknown schema kind: a programming error in a schema table, not input",
     ("signals/sidebands.py", "KeyError"): "SidebandTable.get(label): a mapping lookup, as dict.get's [] would",
     ("report/paper/core.py", "ValueError"): "a Claim's verdict is computed by the paper's parts, not given by a user",

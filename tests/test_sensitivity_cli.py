@@ -55,8 +55,9 @@ def test_library_study_takes_the_model_options():
     from geardyn.sensitivity.local import local_spec
 
     spec, _ = local_spec(load_preset("classic-19-48"), speeds=[300 * math.pi / 30], severities=("healthy",),
-                         foundation=False, torque=5.0)
+                         foundation=False, torque=5.0, root="trochoid")
     tasks = [t for _, t in spec.tasks()]
-    assert tasks and all(t.params["foundation"] is False and t.params["input_torque"] == 5.0 for t in tasks)
+    assert tasks and all(t.params["foundation"] is False and t.params["input_torque"] == 5.0
+                         and t.params["root"] == "trochoid" for t in tasks)
     default, _ = local_spec(load_preset("classic-19-48"), speeds=[300 * math.pi / 30], severities=("healthy",))
     assert all("foundation" not in t.params and "input_torque" not in t.params for _, t in default.tasks())

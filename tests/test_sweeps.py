@@ -227,6 +227,10 @@ def test_gear_sweep_takes_the_model_options(tmp_path, capsys):
     assert option["k_mean_N_per_m"] / default["k_mean_N_per_m"] == pytest.approx(6.960e8 / 2.487e8, rel=1e-3)
     torque_only = _gear_results(tmp_path, "torque", "", ["--torque", "5"])
     assert torque_only["dte_p2p_m"] / default["dte_p2p_m"] == pytest.approx(0.25, rel=1e-9)
+    # --root reaches the tasks too: the trochoidal fillet changes the stiffness, as [fixed] root does
+    trochoid = _gear_results(tmp_path, "trochoid", "", ["--root", "trochoid"])
+    assert trochoid == _gear_results(tmp_path, "trochoid_spec", '[fixed]\nroot = "trochoid"\n')
+    assert trochoid["k_mean_N_per_m"] != default["k_mean_N_per_m"]
 
 
 @pytest.mark.parametrize("text, argv, words", [

@@ -47,7 +47,7 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDR", help="a running Dask scheduler (implies dask)")
     p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
     p.add_argument("--plot", metavar="DIR", type=common.folder_name, default=None, help="write the figures (Figs. 7-12 analogues) here")
-    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation, --root
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -80,7 +80,8 @@ def run(args) -> int:
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",
                             resume=args.out is not None and (Path(args.out) / "sweep").exists(),
-                            progress=sys.stderr.isatty() and not args.json, foundation=args.foundation, torque=torque)
+                            progress=sys.stderr.isatty() and not args.json, foundation=args.foundation, torque=torque,
+                            root=args.root)
     files = []
     if args.out is not None:
         from geardyn.sensitivity.local import save

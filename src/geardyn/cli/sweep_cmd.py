@@ -23,7 +23,7 @@ def register(sub) -> None:
                    help="worker processes (default: the usable CPUs; ignored with --scheduler)")
     p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="store folder (default: in memory, summary only)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in --out; finished tasks are skipped")
-    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation: fixed in every task of a gear sweep
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation, --root: fixed in every gear task
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -35,6 +35,7 @@ def run(args) -> int:
     spec = load_spec(args.spec)
     spec = spec.with_fixed({"input_torque": common.torque_from_args(args)}, where="--torque")
     spec = spec.with_fixed({"foundation": args.foundation}, where="--foundation")
+    spec = spec.with_fixed({"root": args.root}, where="--root")
     executor = args.executor or ("dask" if args.scheduler else "processes")
     if args.resume and args.out is None:
         raise ConfigError("--resume needs --out DIR (the folder of the sweep to continue)")

@@ -11,6 +11,8 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 * ``speed``: pinion speed, rad/s; ``input_torque``: N m (default the config's);
 * ``foundation``: true/false, the fillet-foundation term of the mesh stiffness (default the
   config's ``[stiffness] foundation``, else on; the ``--foundation/--no-foundation`` option);
+  ``root``: ``"straight"`` or ``"trochoid"``, the tooth below the involute (default the
+  config's ``[stiffness] root``, else straight; the ``--root`` option);
 * ``contact_ratio``: target ε_α, realised through the addendum coefficients
   (:func:`pair_with_contact_ratio`);
 * pits, ``pit_layout`` = ``"row"`` (default), ``"grid"`` or ``"random"``:
@@ -84,6 +86,7 @@ CASE_PARAMETERS: dict[str, str | None] = {
     "pit_depth_range": "m",
     "samples_per_mesh": None,
     "foundation": None,
+    "root": None,
 }
 _PIT_KEYS = ("pit_depth", "pit_radius", "pit_roll", "n_pits", "damaged_gear", "damaged_tooth", "pit_seed",
              "pit_radius_range", "pit_depth_range")
@@ -116,13 +119,13 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
     Raises
     ------
     ConfigError
-        Unknown or missing parameters, a bad layout name, or a ``foundation`` that is not
-        a boolean.
+        Unknown or missing parameters, a bad layout name, a ``foundation`` that is not a
+        boolean, or a ``root`` that is not ``"straight"`` or ``"trochoid"``.
     """
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
     if "pits" in params:  # already canonical (the form tasks carry)
-        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "foundation", "pits"}
+        canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "foundation", "root", "pits"}
         if set(params) - canonical:
             raise ConfigError(f"unknown canonical case key(s) {', '.join(sorted(set(params) - canonical))}")
         return dict(params)
@@ -131,10 +134,12 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"unknown case parameter(s) {', '.join(unknown)}; allowed: {', '.join(CASE_PARAMETERS)}")
     if "config" not in params or "speed" not in params:
         raise ConfigError("a gear case needs 'config' (TOML text) and 'speed' (rad/s)")
-    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "foundation")
-           if params.get(k) is not None}
+    out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "foundation",
+                                    "root") if params.get(k) is not None}
     if "foundation" in out and not isinstance(out["foundation"], bool):
         raise ConfigError(f"foundation={out['foundation']!r} must be true or false")
+    if "root" in out and out["root"] not in ("straight", "trochoid"):
+        raise ConfigError(f"root={out['root']!r} must be 'straight' or 'trochoid'")
     for k in ("speed", "input_torque", "contact_ratio"):
         if k in out:
             out[k] = float(out[k])
@@ -324,7 +329,7 @@ def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
 
 @lru_cache(maxsize=16)
 def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None,
-               foundation: bool | None = None):
+               foundation: bool | None = None, root: str | None = None):
     import json
 
     from geardyn.dynamics.build import stiffness_options
@@ -341,7 +346,7 @@ def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, sa
     pair = cfg.pair if contact_ratio is None else pair_with_contact_ratio(cfg.pair, contact_ratio)
     pits = own or _pits(pair, case_pits, cfg.pair)
     table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh,
-                                                                  foundation=foundation))
+                                                                  foundation=foundation, root=root))
     return pair, pits, table
 
 
@@ -367,7 +372,7 @@ def case_model(params: Mapping[str, Any]):
     cfg = _config(case["config"])
     pair, pits, table = _stiffness(case["config"], case.get("contact_ratio"),
                                    json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"),
-                                   case.get("foundation"))
+                                   case.get("foundation"), case.get("root"))
     dyn = dict(cfg.table("dynamics"))
     if "input_torque" in case:
         dyn["input_torque"] = f"{case['input_torque']!r} N m"

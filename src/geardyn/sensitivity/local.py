@@ -60,8 +60,8 @@ def _steps(pair, step: float, parameters: Sequence[str]) -> dict[str, float]:
 
 
 def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
-               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4, foundation: bool | None = None,
-               torque: float | None = None):
+               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4, samples_per_mesh: int | None = None,
+               foundation: bool | None = None, torque: float | None = None, root: str | None = None):
     """The sweep of a local study: base runs and ±h variants as samples.
 
     Parameters
@@ -78,12 +78,18 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         Varied parameters (a subset of :data:`PARAMETERS`).
     n_pits
         Pits in the row of a damaged state.
+    samples_per_mesh
+        Stiffness-table samples per mesh cycle of every case (None: the configuration's,
+        else 200).
     foundation
         The fillet-foundation term of the mesh stiffness on (True) or off (False) in every
         run; None (default): the configuration's ``[stiffness] foundation``, else on.
     torque
         Input torque T_m of every run, N m; None (default): the configuration's
         ``[dynamics] input_torque``.
+    root
+        ``"straight"`` or ``"trochoid"``: the tooth below the involute in every run; None
+        (default): the configuration's ``[stiffness] root``, else straight.
 
     Returns
     -------
@@ -125,6 +131,8 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     for sev in severities:
         level = parse_severity(SEVERITY_LEVELS.get(sev, sev))
         base: dict[str, Any] = {"severity": level, "n_pits": n_pits, "contact_ratio": pair.contact_ratio}
+        if samples_per_mesh is not None:
+            base["samples_per_mesh"] = int(samples_per_mesh)
         if level > 0:
             base.update(row_defaults(pair, level, n_pits=n_pits))
         variants = [("base", base)]
@@ -143,6 +151,10 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         fixed["foundation"] = foundation
     if torque is not None:
         fixed["input_torque"] = float(torque)
+    if root is not None:
+        if root not in ("straight", "trochoid"):
+            raise ParameterError(f"root={root!r} must be 'straight', 'trochoid' or None")
+        fixed["root"] = root
     spec = SweepSpec(kind="gear", fixed=fixed,
                      samples=tuple({k: v for k, v in s.items()} for s in samples), source=f"local study of {config.name}",
                      units={**RESPONSE_UNITS}, batch_size=1)
@@ -236,8 +248,8 @@ def sensitivities(responses, steps: dict, response_names: Sequence[str]):
 def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
                       parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
                       scheduler: str | None = None, out=None, resume: bool = False,
-                      progress: bool = False, foundation: bool | None = None,
-                      torque: float | None = None) -> LocalSensitivity:
+                      progress: bool = False, samples_per_mesh: int | None = None, foundation: bool | None = None,
+                      torque: float | None = None, root: str | None = None) -> LocalSensitivity:
     """Run the local one-at-a-time study (module docstring) through the sweep machinery.
 
     Parameters
@@ -260,11 +272,17 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
         Continue the study in ``out``.
     progress
         A progress bar on stderr.
+    samples_per_mesh
+        Stiffness-table samples per mesh cycle of every case (None: the configuration's,
+        else 200).
     foundation
         The fillet-foundation term on or off in every run (None: the configuration's
         ``[stiffness] foundation``, else on); see :func:`local_spec`.
     torque
         Input torque of every run, N m (None: the configuration's).
+    root
+        The tooth below the involute in every run (None: the configuration's); see
+        :func:`local_spec`.
 
     Returns
     -------
@@ -280,7 +298,8 @@ def local_sensitivity(config, *, speeds: Sequence[float], severities: Sequence[s
     from geardyn.sweeps import run_sweep
 
     spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters,
-                             foundation=foundation, torque=torque)
+                             samples_per_mesh=samples_per_mesh, foundation=foundation, torque=torque,
+                             root=root)
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
                        progress=progress)
     flat = result.dataset
