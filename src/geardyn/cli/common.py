@@ -25,10 +25,12 @@ __all__ = [
     "add_model_arguments",
     "add_root_argument",
     "torque_from_args",
+    "backlash_from_args",
     "WARNINGS",
     "add_fault_arguments",
     "add_source_arguments",
     "check_plot_path",
+    "folder_name",
     "faults_from_args",
     "load_source",
     "print_json",
@@ -149,6 +151,32 @@ def check_plot_path(path) -> None:
     if fmt not in PLOT_FORMATS:
         raise ConfigError(f"--plot {str(path)!r}: unknown figure format {fmt!r}; use one of {', '.join(PLOT_FORMATS)}")
 
+def folder_name(text: str) -> str:
+    """argparse ``type`` of a folder option (``--out DIR``): refuses ``""`` and ``"-"``.
+
+    ``Path("")`` is the working folder, so an empty value would silently write there; ``-``
+    means stdout by convention, which a folder cannot be.
+
+    Parameters
+    ----------
+    text
+        The value given.
+
+    Returns
+    -------
+    str
+        ``text``, unchanged.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        An empty value or ``-`` (argparse turns it into one usage line, exit code 2).
+    """
+    if text.strip() in ("", "-"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a folder name (give a folder, e.g. out/ or .)")
+    return text
+
+
 def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     """``--torque T`` and ``--foundation/--no-foundation`` (commands that build the 6-DOF model).
 
@@ -202,6 +230,38 @@ def torque_from_args(args: argparse.Namespace) -> float | None:
     if getattr(args, "torque", None) is None:
         return None
     return to_si(args.torque, "N*m", name="--torque", default_unit="N*m")
+
+
+def backlash_from_args(args: argparse.Namespace, config) -> float | None:
+    """``--backlash`` in m, checked against the configuration's pair, or ``None`` when not given.
+
+    Called before anything is computed, so that an implausible play is one line and exit 2.
+
+    Parameters
+    ----------
+    args
+        The parsed options (``args.backlash``: the text given, or ``None``).
+    config
+        The loaded configuration (its pair's module bounds the play).
+
+    Returns
+    -------
+    float or None
+        The total play along the line of action, m.
+
+    Raises
+    ------
+    ConfigError
+        A value that is not a length, negative, or implausible
+        (:func:`geardyn.dynamics.nonlinear.check_backlash`).
+    """
+    if getattr(args, "backlash", None) is None:
+        return None
+    from geardyn.dynamics.nonlinear.mesh_force import check_backlash
+    from geardyn.units import to_si
+
+    return check_backlash(to_si(args.backlash, "m", name="--backlash"), name="--backlash", pair=config.pair,
+                          error=ConfigError)
 
 
 def add_fault_arguments(parser: argparse.ArgumentParser) -> None:

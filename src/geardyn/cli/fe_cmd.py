@@ -20,7 +20,7 @@ def register(sub) -> None:
     common.add_source_arguments(p)
     p.add_argument("--severity", metavar="S", help="pitting severity of pinion tooth 0 for the 3D check "
                    "(0..1 or e.g. 25%%); default: healthy only")
-    p.add_argument("--out", metavar="DIR", help="write healthy.csv, profile_error.csv[, pitted.csv] and the figures here")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv] and the figures here")
     p.add_argument("--plane", choices=("both", "stress", "strain"), default="both",
                    help="2D plane model(s) (default both)")
     p.add_argument("--elements-per-module", type=float, default=8.0, metavar="N",
@@ -47,8 +47,10 @@ def run(args) -> int:
         from pathlib import Path
 
         out_dir = Path(args.out)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        check_writable(out_dir / "healthy.csv")
+        if out_dir.is_dir():
+            check_writable(out_dir / "healthy.csv")
+        else:  # a new folder: made once the results exist, so that a failed run leaves nothing
+            check_writable(out_dir)
     planes = ("stress", "strain") if args.plane == "both" else (args.plane,)
     progress = None
     if sys.stderr.isatty() and not args.json:
@@ -62,6 +64,7 @@ def run(args) -> int:
         from geardyn.io import atomic_path
         from geardyn.report.plot_fe import plot_fe_profile_error, plot_fe_tvms, plot_pitted_loss
 
+        out_dir.mkdir(exist_ok=True)
         written += [str(p) for p in res.write_tables(out_dir)]
         figures = {}
         for plane, c in res.healthy.items():

@@ -6,6 +6,8 @@ import sys
 
 from geardyn.cli import common
 
+MAX_SPEEDS = 10_000  # each speed is 9 runs per damage state: more is a mistyped range, not a study
+
 
 def _rpm_range(text: str) -> list[float]:
     from decimal import Decimal, InvalidOperation
@@ -22,6 +24,8 @@ def _rpm_range(text: str) -> list[float]:
             or values[1] < values[0]:
         raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP with 0 < START <= STOP and STEP > 0")
     a, b, s = values
+    if (b - a) / s > MAX_SPEEDS:
+        raise ConfigError(f"--rpm-range {text!r} gives more than {MAX_SPEEDS} speeds")
     n = int((b - a) // s) + 1
     return [float(a + i * s) for i in range(n)]
 
@@ -43,8 +47,9 @@ def register(sub) -> None:
     p.add_argument("--executor", choices=("serial", "processes", "dask"), default="processes")
     p.add_argument("--workers", type=int, default=None, metavar="N")
     p.add_argument("--scheduler", default=None, metavar="ADDR", help="a running Dask scheduler (implies dask)")
-    p.add_argument("--out", metavar="DIR", default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
-    p.add_argument("--plot", metavar="DIR", default=None, help="write the figures (Figs. 7-12 analogues) here")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
+    p.add_argument("--plot", metavar="DIR", type=common.folder_name, default=None, help="write the figures (Figs. 7-12 analogues) here")
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation, --root
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -55,6 +60,7 @@ def run(args) -> int:
     from geardyn.errors import ConfigError
     from geardyn.io import check_writable
 
+    torque = common.torque_from_args(args)
     config, name = common.load_source(args)
     rpms = _rpm_range(args.rpm_range)
     if args.extra_rpm:
@@ -75,7 +81,8 @@ def run(args) -> int:
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",
                             resume=args.out is not None and (Path(args.out) / "sweep").exists(),
-                            progress=sys.stderr.isatty() and not args.json)
+                            progress=sys.stderr.isatty() and not args.json, foundation=args.foundation, torque=torque,
+                            root=args.root)
     files = []
     if args.out is not None:
         from geardyn.sensitivity.local import save

@@ -21,7 +21,7 @@ def register(sub) -> None:
                    help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (implies --executor dask)")
     p.add_argument("--workers", type=int, metavar="N", default=None,
                    help="worker processes (default: the usable CPUs; ignored with --scheduler)")
-    p.add_argument("--out", metavar="DIR", default=None, help="store folder (default: in memory, summary only)")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="store folder (default: in memory, summary only)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in --out; finished tasks are skipped")
     p.add_argument("--store-format", choices=("netcdf", "zarr"), default=None,
                    help="file format of the --out store (default: the spec's [store] format, else netcdf; "
@@ -31,6 +31,7 @@ def register(sub) -> None:
     p.add_argument("--max-store-size", metavar="SIZE", default=None,
                    help="largest whole-record size accepted, e.g. 10GB (default: the spec's [store] max_size, "
                    "else 1GB); a larger sweep is refused before it starts")
+    common.add_model_arguments(p)  # --torque, --foundation/--no-foundation, --root: fixed in every gear task
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -45,6 +46,9 @@ def run(args) -> int:
     from geardyn.sweeps.run import check_store_size, describe_store_size
 
     spec = load_spec(args.spec)
+    spec = spec.with_fixed({"input_torque": common.torque_from_args(args)}, where="--torque")
+    spec = spec.with_fixed({"foundation": args.foundation}, where="--foundation")
+    spec = spec.with_fixed({"root": args.root}, where="--root")
     executor = args.executor or ("dask" if args.scheduler else "processes")
     if args.resume and args.out is None:
         raise ConfigError("--resume needs --out DIR (the folder of the sweep to continue)")

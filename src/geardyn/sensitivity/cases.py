@@ -9,6 +9,10 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 
 * ``config``: the configuration's TOML text (a preset's or a file's);
 * ``speed``: pinion speed, rad/s; ``input_torque``: N m (default the config's);
+* ``foundation``: true/false, the fillet-foundation term of the mesh stiffness (default the
+  config's ``[stiffness] foundation``, else on; the ``--foundation/--no-foundation`` option);
+  ``root``: ``"straight"`` or ``"trochoid"``, the tooth below the involute (default the
+  config's ``[stiffness] root``, else straight; the ``--root`` option);
 * ``contact_ratio``: target ε_α, realised through the addendum coefficients
   (:func:`pair_with_contact_ratio`);
 * ``samples_per_mesh``: samples per mesh cycle of the stiffness table (default the
@@ -88,6 +92,8 @@ CASE_PARAMETERS: dict[str, str | None] = {
     "pit_depth_range": "m",
     "samples_per_mesh": None,
     "output_samples_per_mesh": None,
+    "foundation": None,
+    "root": None,
 }
 _PIT_KEYS = ("pit_depth", "pit_radius", "pit_roll", "n_pits", "damaged_gear", "damaged_tooth", "pit_seed",
              "pit_radius_range", "pit_depth_range")
@@ -120,13 +126,14 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
     Raises
     ------
     ConfigError
-        Unknown or missing parameters, or a bad layout name.
+        Unknown or missing parameters, a bad layout name, a ``foundation`` that is not a
+        boolean, or a ``root`` that is not ``"straight"`` or ``"trochoid"``.
     """
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
     if "pits" in params:  # already canonical (the form tasks carry)
         canonical = {"config", "speed", "input_torque", "contact_ratio", "samples_per_mesh", "output_samples_per_mesh",
-                     "pits"}
+                     "foundation", "root", "pits"}
         if set(params) - canonical:
             raise ConfigError(f"unknown canonical case key(s) {', '.join(sorted(set(params) - canonical))}")
         return dict(params)
@@ -136,7 +143,11 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
     if "config" not in params or "speed" not in params:
         raise ConfigError("a gear case needs 'config' (TOML text) and 'speed' (rad/s)")
     out = {k: params[k] for k in ("config", "speed", "input_torque", "contact_ratio", "samples_per_mesh",
-                                  "output_samples_per_mesh") if params.get(k) is not None}
+                                  "output_samples_per_mesh", "foundation", "root") if params.get(k) is not None}
+    if "foundation" in out and not isinstance(out["foundation"], bool):
+        raise ConfigError(f"foundation={out['foundation']!r} must be true or false")
+    if "root" in out and out["root"] not in ("straight", "trochoid"):
+        raise ConfigError(f"root={out['root']!r} must be 'straight' or 'trochoid'")
     for k in ("speed", "input_torque", "contact_ratio"):
         if k in out:
             out[k] = float(out[k])
@@ -331,7 +342,8 @@ def _varied_pair(config_text: str, contact_ratio: float):
 
 
 @lru_cache(maxsize=16)
-def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None):
+def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None,
+               foundation: bool | None = None, root: str | None = None):
     import json
 
     from geardyn.dynamics.build import stiffness_options
@@ -347,7 +359,8 @@ def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, sa
         )
     pair = cfg.pair if contact_ratio is None else _varied_pair(config_text, contact_ratio)
     pits = own or _pits(pair, case_pits, cfg.pair)
-    table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh))
+    table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh,
+                                                                  foundation=foundation, root=root))
     return pair, pits, table
 
 
@@ -372,7 +385,8 @@ def case_model(params: Mapping[str, Any]):
     case = normalise_case(params)
     cfg = _config(case["config"])
     pair, pits, table = _stiffness(case["config"], case.get("contact_ratio"),
-                                   json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"))
+                                   json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"),
+                                   case.get("foundation"), case.get("root"))
     dyn = dict(cfg.table("dynamics"))
     if "input_torque" in case:
         dyn["input_torque"] = f"{case['input_torque']!r} N m"

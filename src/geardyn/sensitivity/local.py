@@ -60,7 +60,8 @@ def _steps(pair, step: float, parameters: Sequence[str]) -> dict[str, float]:
 
 
 def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = SEVERITIES, step: float = 0.2,
-               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4, samples_per_mesh: int | None = None):
+               parameters: Sequence[str] = PARAMETERS, n_pits: int = 4, samples_per_mesh: int | None = None,
+               foundation: bool | None = None, torque: float | None = None, root: str | None = None):
     """The sweep of a local study: base runs and ±h variants as samples.
 
     Parameters
@@ -80,6 +81,15 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     samples_per_mesh
         Stiffness-table samples per mesh cycle of every case (None: the configuration's,
         else 200).
+    foundation
+        The fillet-foundation term of the mesh stiffness on (True) or off (False) in every
+        run; None (default): the configuration's ``[stiffness] foundation``, else on.
+    torque
+        Input torque T_m of every run, N m; None (default): the configuration's
+        ``[dynamics] input_torque``.
+    root
+        ``"straight"`` or ``"trochoid"``: the tooth below the involute in every run; None
+        (default): the configuration's ``[stiffness] root``, else straight.
 
     Returns
     -------
@@ -89,7 +99,8 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     Raises
     ------
     ParameterError
-        A bad step, speed or parameter name.
+        A bad step, speed or parameter name, a ``foundation`` that is not a boolean, or a
+        torque outside its plausible range (:data:`geardyn.units.PLAUSIBLE_RANGES`).
     """
     from geardyn.sensitivity.cases import row_defaults
     from geardyn.sensitivity.responses import RESPONSE_UNITS
@@ -98,12 +109,22 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
 
     if not (isinstance(step, (int, float)) and 0 < step < 1):
         raise ParameterError(f"step={step!r} must lie in (0, 1)")
+    if foundation is not None and not isinstance(foundation, bool):
+        raise ParameterError(f"foundation={foundation!r} must be True, False or None")
+    if torque is not None:
+        from geardyn.checks import check_number
+        from geardyn.units import check_plausible
+
+        torque = check_plausible("torque", check_number("torque", torque, unit="N m"), name="torque")
     bad = sorted(set(parameters) - set(PARAMETERS))
     if bad:
         raise ParameterError(f"unknown parameter(s) {', '.join(bad)}; allowed: {', '.join(PARAMETERS)}")
+    from geardyn.units import check_plausible
+
     for s in speeds:
         if not (math.isfinite(s) and s > 0):
             raise ParameterError(f"speed={s!r} rad/s must be finite and > 0")
+        check_plausible("speed", s, name="speed")
     pair = config.pair
     steps = _steps(pair, step, parameters)
     samples = []
@@ -125,7 +146,16 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
             for speed in speeds:
                 samples.append({**params, "speed": float(speed), "_coords": {"severity": str(sev), "variant": name,
                                                                           "speed": float(speed)}})
-    spec = SweepSpec(kind="gear", fixed={"config": config.text},
+    fixed: dict[str, Any] = {"config": config.text}
+    if foundation is not None:  # absent by default: the task keys of earlier stores stay valid
+        fixed["foundation"] = foundation
+    if torque is not None:
+        fixed["input_torque"] = float(torque)
+    if root is not None:
+        if root not in ("straight", "trochoid"):
+            raise ParameterError(f"root={root!r} must be 'straight', 'trochoid' or None")
+        fixed["root"] = root
+    spec = SweepSpec(kind="gear", fixed=fixed,
                      samples=tuple({k: v for k, v in s.items()} for s in samples), source=f"local study of {config.name}",
                      units={**RESPONSE_UNITS}, batch_size=len(speeds))  # one table, every speed: one submission
     return spec, steps
@@ -221,7 +251,8 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
                       severities: Sequence[str] = SEVERITIES, step: float = 0.2,
                       parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
                       scheduler: str | None = None, out=None, resume: bool = False,
-                      progress: bool = False, samples_per_mesh: int | None = None) -> LocalSensitivity:
+                      progress: bool = False, samples_per_mesh: int | None = None, foundation: bool | None = None,
+                      torque: float | None = None, root: str | None = None) -> LocalSensitivity:
     """Run the local one-at-a-time study (module docstring) through the sweep machinery.
 
     Parameters
@@ -250,6 +281,14 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
     samples_per_mesh
         Stiffness-table samples per mesh cycle of every case (None: the configuration's,
         else 200).
+    foundation
+        The fillet-foundation term on or off in every run (None: the configuration's
+        ``[stiffness] foundation``, else on); see :func:`local_spec`.
+    torque
+        Input torque of every run, N m (None: the configuration's).
+    root
+        The tooth below the involute in every run (None: the configuration's); see
+        :func:`local_spec`.
 
     Returns
     -------
@@ -258,7 +297,9 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
     Raises
     ------
     ParameterError
-        Bad step, speeds or parameters; both or neither of ``speeds`` and ``rpm``.
+        Bad step, speeds or parameters; both or neither of ``speeds`` and ``rpm``; a
+        ``foundation`` that is not a boolean, an implausible torque, or a study whose every
+        run failed (nothing to differentiate).
     """
     from geardyn.sensitivity.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
@@ -271,10 +312,14 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
         speeds = list(rpm_of)
 
     spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters,
-                             samples_per_mesh=samples_per_mesh)
+                             samples_per_mesh=samples_per_mesh, foundation=foundation, torque=torque,
+                             root=root)
     result = run_sweep(spec, out=out, executor=executor, workers=workers, scheduler=scheduler, resume=resume,
                        progress=progress)
     flat = result.dataset
+    errors = flat["error"].values
+    if errors.size and (errors != "").all():
+        raise ParameterError(f"all {errors.size} runs of the study failed (first: {errors[0]})")
     ds = flat.drop_vars("task").set_index(task=["severity", "variant", "speed"]).unstack("task")
     ds = ds.reindex(severity=[str(s) for s in severities])
     if rpm_of is not None:

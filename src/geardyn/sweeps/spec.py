@@ -10,6 +10,7 @@ A spec file::
 
     [fixed]                        # parameters common to every task
     input_torque = "20 N m"
+    foundation = false             # gear: fillet-foundation term off (default: the config's)
 
     [grid]                         # the Cartesian product: one dimension per key
     speed = { start = "500 rpm", stop = "3000 rpm", step = "500 rpm" }
@@ -43,7 +44,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
@@ -56,6 +56,9 @@ __all__ = ["DEFAULT_MAX_STORE_BYTES", "STORE_FORMATS", "Axis", "SweepSpec", "loa
 
 _SWEEP_KEYS = {"kind", "preset", "config", "batch_size", "flush_every"}
 _TOP = {"sweep", "fixed", "grid", "linked", "random_pits", "store"}
+# a spec beyond these is a mistyped range (a step of 1e-300), refused before any list is built
+MAX_AXIS_VALUES = 1_000_000
+MAX_TASKS = 10_000_000
 _STORE_KEYS = {"format", "records", "max_size"}
 STORE_FORMATS = ("netcdf", "zarr")
 DEFAULT_MAX_STORE_BYTES = 1e9  # whole records above 1 GB need a confirmation (max_size / --max-store-size)
@@ -142,6 +145,12 @@ class SweepSpec:
         Also store every task's whole records (the evaluator's channels over time).
     max_store_bytes
         Largest whole-record size accepted without confirmation, bytes (None: 1 GB).
+
+    Raises
+    ------
+    ConfigError
+        From :meth:`tasks` (a value the evaluator refuses) and :meth:`with_fixed` (a
+        parameter the evaluator does not take, or one already swept).
     """
 
     kind: str
@@ -178,11 +187,22 @@ class SweepSpec:
         })
 
     def tasks(self) -> Iterator[tuple[int, Task]]:
-        """(index, task) pairs, lazily, in a fixed order (the last axis varies fastest)."""
+        """(index, task) pairs, lazily, in a fixed order (the last axis varies fastest).
+
+        Raises
+        ------
+        ConfigError
+            A parameter value the evaluator refuses (the message names the spec's source).
+        """
         normalise = getattr(resolve_evaluator(self.kind), "normalise", None)
 
         def make(params: dict, coords: dict) -> Task:
-            return Task(self.kind, normalise(params) if normalise else params, coords, records=self.records)
+            if normalise is None:
+                return Task(self.kind, params, coords, records=self.records)
+            try:
+                return Task(self.kind, normalise(params), coords, records=self.records)
+            except ConfigError as exc:  # a bad value of the spec's: name the file (the message names the key)
+                raise ConfigError(f"{self.source}: {exc}") from None
 
         if self.samples is not None:
             for i, s in enumerate(self.samples):
@@ -198,6 +218,41 @@ class SweepSpec:
                     params[name] = vals[j]
                 coords[axis.name] = next(iter(axis.values.values()))[j] if len(axis.values) == 1 else j
             yield i, make(params, coords)
+
+    def with_fixed(self, params: Mapping[str, Any], *, where: str = "option") -> "SweepSpec":
+        """The same sweep with more fixed parameters (e.g. the CLI's ``--no-foundation``).
+
+        Parameters
+        ----------
+        params
+            Parameter name -> value (SI, as in ``[fixed]``); ``None`` values are skipped.
+        where
+            How the values were given, for messages (``"--foundation"``).
+
+        Returns
+        -------
+        SweepSpec
+            ``self`` when nothing is added.
+
+        Raises
+        ------
+        ConfigError
+            A parameter the evaluator does not take, or one the spec already sweeps (a
+            ``[grid]``/``[[linked]]`` dimension or a sample's own value).
+        """
+        import dataclasses
+
+        params = {k: v for k, v in params.items() if v is not None}
+        if not params:
+            return self
+        known = getattr(resolve_evaluator(self.kind), "parameters", {})
+        swept = {k for a in self.axes for k in a.values} | {k for s in self.samples or () for k in s}
+        for key in params:
+            if known and key not in known:
+                raise ConfigError(f"{where}: kind {self.kind!r} of {self.source} has no parameter {key!r}")
+            if key in swept:
+                raise ConfigError(f"{where}: {self.source} already sweeps {key!r}")
+        return dataclasses.replace(self, fixed={**self.fixed, **params})
 
     def manifest(self) -> dict[str, Any]:
         """What the store's manifest records about the spec."""
@@ -276,12 +331,14 @@ def _values(v, unit, source: str, key: str) -> list:
         a, b = _value(v["start"], unit, source, key), _value(v["stop"], unit, source, key)
         if "num" in v:
             n = v["num"]
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise _err(source, key, f"num={n!r} must be an integer >= 1")
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_AXIS_VALUES:
+                raise _err(source, key, f"num={n!r} must be an integer from 1 to {MAX_AXIS_VALUES}")
             return [a + (b - a) * i / (n - 1) if n > 1 else a for i in range(n)]
         s = _value(v["step"], unit, source, key)
         if not (isinstance(s, float) and s > 0 and b >= a):
             raise _err(source, key, f"step must be > 0 and stop >= start (got {v!r})")
+        if not (b - a) / s < MAX_AXIS_VALUES:
+            raise _err(source, key, f"the range gives more than {MAX_AXIS_VALUES} values (got {v!r})")
         n = int(math.floor((b - a) / s + 1e-9)) + 1
         return [a + i * s for i in range(n)]
     if isinstance(v, list):
@@ -307,7 +364,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     ------
     ConfigError
         Unknown tables or keys, bad values or units, unknown parameters, an unknown
-        evaluator (each message names the file and the key).
+        evaluator, more than :data:`MAX_AXIS_VALUES` values on an axis or :data:`MAX_TASKS`
+        tasks (each message names the file and the key).
     """
     unknown = sorted(set(raw) - _TOP)
     if unknown:
@@ -344,11 +402,18 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         fixed["config"] = _config_text(sweep, source, base)
     elif "preset" in sweep or "config" in sweep:
         raise _err(source, "[sweep] preset", "only kind 'gear' takes a configuration")
+    for where in ("fixed", "grid"):
+        if kind == "gear" and "config" in (raw.get(where) or {}):
+            raise _err(source, f"[{where}] config", "the configuration is set by [sweep] preset = or config =")
     for key, v in (raw.get("fixed") or {}).items():
         fixed[key] = _value(v, unit_of(key, "[fixed]"), source, f"[fixed] {key}")
     axes: list[Axis] = []
     for key, v in (raw.get("grid") or {}).items():
-        axes.append(Axis(key, {key: _values(v, unit_of(key, "[grid]"), source, f"[grid] {key}")}))
+        values = _values(v, unit_of(key, "[grid]"), source, f"[grid] {key}")
+        labels = [repr(x) for x in values]  # the store's coordinate labels must be unique (nan included)
+        if len(set(labels)) != len(labels):
+            raise _err(source, f"[grid] {key}", f"a value appears twice in {values!r}")
+        axes.append(Axis(key, {key: values}))
     linked = raw.get("linked") or []
     if not isinstance(linked, list):
         raise _err(source, "linked", "must be an array of tables [[linked]]")
@@ -371,6 +436,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         for k in ("n_layouts", "seed", "n_pits"):
             if isinstance(rp.get(k), bool) or not isinstance(rp.get(k), int) or rp[k] < (0 if k == "seed" else 1):
                 raise _err(source, f"[random_pits] {k}", f"{rp.get(k)!r} must be an integer")
+        if rp["n_layouts"] > MAX_AXIS_VALUES:
+            raise _err(source, "[random_pits] n_layouts", f"{rp['n_layouts']!r} is more than {MAX_AXIS_VALUES}")
         for k in ("pit_radius_range", "pit_depth_range"):
             val = rp.get(k)
             if not (isinstance(val, list) and len(val) == 2):
@@ -385,6 +452,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
         raise _err(source, "grid", f"a dimension appears twice: {names}")
+    if math.prod(len(a) for a in axes) > MAX_TASKS:
+        raise _err(source, "grid", f"{' x '.join(str(len(a)) for a in axes)} tasks is more than {MAX_TASKS}")
     store = raw.get("store") or {}
     if not isinstance(store, dict):
         raise _err(source, "[store]", "must be a table")
@@ -407,7 +476,29 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         from geardyn.sensitivity.responses import RESPONSE_UNITS
 
         units = {**RESPONSE_UNITS, "k_mean_N_per_m": "N/m", "contact_ratio": "1"}
-    return SweepSpec(kind=kind, fixed=fixed, axes=tuple(axes), source=source, units=units, **opts)
+    spec = SweepSpec(kind=kind, fixed=fixed, axes=tuple(axes), source=source, units=units, **opts)
+    _check_values(spec)
+    return spec
+
+
+def _check_values(spec: SweepSpec) -> None:
+    """Normalise one task per value of every axis (the others at their first value), so that a
+    value the evaluator refuses is a ConfigError when the spec is read, before a store exists."""
+    normalise = getattr(resolve_evaluator(spec.kind), "normalise", None)
+    if normalise is None or not spec.axes:
+        return
+    first = {name: vals[0] for a in spec.axes for name, vals in a.values.items()}
+    try:
+        normalise({**spec.fixed, **first})
+    except ConfigError as exc:  # a [fixed] value or the first of each axis: the message names the key
+        raise ConfigError(f"{spec.source}: {exc}") from None
+    for axis in spec.axes:
+        for j in range(1, len(axis)):
+            params = {**spec.fixed, **first, **{name: vals[j] for name, vals in axis.values.items()}}
+            try:
+                normalise(params)
+            except ConfigError as exc:
+                raise _err(spec.source, f"[grid] {axis.name}", str(exc)) from None
 
 
 def _config_text(sweep: Mapping[str, Any], source: str, base: Path | None) -> str:
@@ -437,11 +528,9 @@ def load_spec(path) -> SweepSpec:
     ConfigError
         A missing or unreadable file, bad TOML or a bad spec (the message names the key).
     """
+    from geardyn.io import load_toml, read_text
+
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"sweep spec {str(p)!r} does not exist or is not a file")
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    # the readers of every input file: encodings, special files, nesting, huge integers -> one line
+    raw = load_toml(read_text(p, what="sweep spec"), source=str(p))
     return parse_spec(raw, source=str(p), base=p.parent)

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Callable, Mapping
 
-from geardyn.errors import ConfigError
+from geardyn.errors import ConfigError, ParameterError
 
 __all__ = ["EVALUATORS", "Outcome", "Task", "evaluate", "fingerprint", "ishigami", "record_layout",
            "resolve_evaluator"]
@@ -207,7 +207,7 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
 
     Raises
     ------
-    ValueError
+    ParameterError
         A non-finite result (non-finite inputs).
 
     References
@@ -222,7 +222,7 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
     a, b = float(params.get("a", 7.0)), float(params.get("b", 0.1))
     y = float(Ishigami.evaluate(x, A=a, B=b)[0])
     if not math.isfinite(y):
-        raise ValueError(f"ishigami returned {y!r}")
+        raise ParameterError(f"ishigami returned {y!r} for x = {x[0].tolist()}")
     return {"y": y}
 
 
