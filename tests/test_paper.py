@@ -333,3 +333,9 @@ def test_run_speeds_and_rk45_estimate_from_timed_costs():
     assert est["rk45_estimated_s"] == pytest.approx(3.0 * 3.0 + 7.0 * 1.0)
     assert est["ratio"] == pytest.approx(16.0 / 2.0) and est["runs"] == 3 and est["simulated_s"] == 4.0
     assert [r["runs"] for r in est["speeds"]] == [2, 1] and est["estimate_cost_s"] == pytest.approx(0.4)
+    # a speed keyed to 1e-9 rad/s is reported as its rpm without the key's round-off
+    # (the summary showed 100.0000000003249 rpm)
+    w = round(100 * math.pi / 30, 9)
+    one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]})
+    assert w * 30 / math.pi != 100.0  # the plain conversion is off, so this test can fail
+    assert one["speeds"][0]["rpm"] == 100.0

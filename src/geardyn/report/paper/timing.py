@@ -94,7 +94,9 @@ def rk45_estimate(model, runs, costs: dict | None = None) -> dict:
         t_spent += c["cost_s"]
         per_s = c["rk45_s_per_simulated_s"]
         total_est += per_s * sim
-        rows.append({"rpm": speed * 30 / math.pi, "runs": count, "simulated_s": sim, "geardyn_wall_s": wall,
+        # the speeds are keyed to 1e-9 rad/s (~1e-8 rpm): rpm to 1e-6 drops that key's round-off
+        # (100.0000000003249 -> 100.0) without hiding a real difference
+        rows.append({"rpm": round(speed * 30 / math.pi, 6), "runs": count, "simulated_s": sim, "geardyn_wall_s": wall,
                      "rk45_span_s": c["rk45_span_s"], "rk45_wall_s": c["rk45_wall_s"],
                      "rk45_s_per_simulated_s": per_s, "rk45_estimated_s": per_s * sim})
     wall = sum(r.wall_time for r in runs)
