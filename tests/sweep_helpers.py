@@ -28,7 +28,8 @@ def noop(params):
 
 def wave(params):
     """y = x and two channels: a = x sin(2π j / n) (m), b = j (1), n = ``n`` samples; with
-    ``short`` the record stops at n - 3 samples (the store pads it)."""
+    ``short`` the record stops at n - 3 samples (the store pads it), with ``long`` it runs 3
+    samples past its layout (an evaluator bug the sweep must report per task)."""
     return {"y": float(params["x"])}
 
 
@@ -39,7 +40,7 @@ def _wave_layout(params):
 def _wave_records(params):
     import numpy as np
 
-    n = int(params["n"]) - (3 if params.get("short") else 0)
+    n = int(params["n"]) - (3 if params.get("short") else 0) + (3 if params.get("long") else 0)
     time.sleep(float(params.get("sleep", 0.0)))
     if params.get("log"):
         fd = os.open(params["log"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)

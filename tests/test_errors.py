@@ -48,7 +48,7 @@ def test_no_bare_builtin_raise_outside_the_justified_places():
 def test_fixed_functions_raise_geardyn_errors_that_are_still_the_builtins():
     from geardyn.presets import load_preset
     from geardyn.report.plot_stiffness import plot_tvms
-    from geardyn.stiffness.faults.registry import FaultKind, register_fault_kind, FAULT_KINDS
+    from geardyn.stiffness.faults.registry import FAULT_KINDS, register_fault_kind
     from geardyn.stiffness.faults.seed_cases import position_height
     from geardyn.sweeps.tasks import ishigami
 
@@ -66,6 +66,5 @@ def test_fixed_functions_raise_geardyn_errors_that_are_still_the_builtins():
     kind = FAULT_KINDS["pit"]
     with pytest.raises(ParameterError, match="already registered"):
         register_fault_kind(kind)
-    assert FaultKind is type(kind)
     with pytest.raises(ParameterError, match="ishigami returned nan"):
         ishigami({"x1": float("nan"), "x2": 0.0, "x3": 0.0})

@@ -337,5 +337,5 @@ def test_run_speeds_and_rk45_estimate_from_timed_costs():
     # (the summary showed 100.0000000003249 rpm)
     w = round(100 * math.pi / 30, 9)
     one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]})
-    assert w * 30 / math.pi != 100.0  # the plain conversion is off, so this test can fail
+    # (w * 30 / pi is 100.0000000003249: the plain conversion shows the key's round-off)
     assert one["speeds"][0]["rpm"] == 100.0

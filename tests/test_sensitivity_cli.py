@@ -31,14 +31,11 @@ def test_rpm_range_is_exact_decimal_arithmetic():
 
     assert _rpm_range("500:3000:500") == [500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0]
     assert _rpm_range("0.1:0.3:0.1") == [0.1, 0.2, 0.3]  # float steps would give 0.30000000000000004
-    assert 0.1 + 2 * 0.1 != 0.3  # (why the decimal arithmetic is needed)
 
 
 def test_json_rpm_has_no_round_off(capsys):
     """rpm in the JSON are the grid's numbers, not rpm -> rad/s -> rpm (1000 came back as 999.9999999999999)."""
-    import math
-
-    assert 1000 * math.pi / 30 * 30 / math.pi != 1000.0  # the round trip the JSON used to print
+    # (the round trip 1000 * pi / 30 * 30 / pi gives 999.9999999999999)
     out = cli_json(capsys, ["sensitivity", "--preset", "classic-19-48", "--rpm-range", "1000:1000:500",
                             "--extra-rpm", "100", "--severity", "healthy", "--executor", "serial", "--json"])
     assert out["rpm"] == [100.0, 1000.0]

@@ -33,7 +33,8 @@ SIMULATE = ["simulate", "--preset", "classic-19-48", "--severity", "0.5", "--rpm
 
 
 def _run(args, cwd) -> tuple[dict, set[str]]:
-    done = subprocess.run([sys.executable, "-c", _WRAPPER, *args], capture_output=True, text=True, cwd=cwd)
+    done = subprocess.run([sys.executable, "-c", _WRAPPER, *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)  # a hang fails the test instead of stalling CI
     assert done.returncode == 0, done.stderr[-2000:]
     report = json.loads(done.stdout.strip().splitlines()[-1])
     assert report["code"] == 0, done.stderr[-2000:]
@@ -46,7 +47,7 @@ def test_help_imports_no_numpy(tmp_path):
     code = ("import sys\nfrom geardyn.cli.main import build_parser\nbuild_parser().format_help()\n"
             "print(sorted({m.split('.')[0] for m in sys.modules}))")
     mods = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                          cwd=tmp_path).stdout
+                          cwd=tmp_path, timeout=120).stdout
     assert "'numpy'" not in mods and not any(f"'{h}'" in mods for h in HEAVY), mods
 
 
@@ -94,6 +95,6 @@ def test_blas_threads_set_only_for_a_fresh_command_process(before, env, expected
 
     base = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
     done = subprocess.run([sys.executable, "-c", _BLAS_REPORT.format(before=before)], capture_output=True, text=True,
-                          env={**base, **env}, cwd=tmp_path)
+                          env={**base, **env}, cwd=tmp_path, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == expected.split()

@@ -73,6 +73,19 @@ def test_records_read_back_labelled_and_padded(tmp_path, fmt):
     np.testing.assert_array_equal(memory["record_a"].values, ds["record_a"].values)
 
 
+def test_record_longer_than_its_layout_is_that_tasks_error(tmp_path):
+    """An evaluator whose record is longer than its record_layout announced: the task fails
+    with a message naming the channel and the layout (the store's blocks are sized from the
+    layout; it was a bare broadcast ValueError that ended the sweep), the others are stored."""
+    spec = parse_spec({"sweep": {"kind": "sweep_helpers:wave"}, "fixed": {"n": 20},
+                       "grid": {"x": [1.0, 2.0], "long": [False, True]}, "store": {"records": True}})
+    res = run_sweep(spec, out=tmp_path / "s", executor="serial")
+    assert res.summary["n_failed"] == 2 and res.summary["n_computed"] == 4
+    errors = [e for e in res.dataset["error"].values.ravel() if e]
+    assert len(errors) == 2 and all("not 1-D with at most the 20 samples" in e for e in errors), errors
+    np.testing.assert_array_equal(res.dataset["record_b"].sel(x=1.0, long=0.0).values, np.arange(20.0))
+
+
 def test_zarr_store_equals_netcdf_store(tmp_path):
     spec_nc, spec_z = _wave_spec("netcdf", True, n_x=5, n=20), _wave_spec("zarr", True, n_x=5, n=20)
     a = run_sweep(spec_nc, out=tmp_path / "nc", executor="serial").dataset
@@ -138,6 +151,20 @@ def test_gear_records_are_the_steady_state_tiled(tmp_path):
         ref = simulate(model, speed=w, duration=2 * math.pi / w, solver="steady", samples_per_mesh=40, summaries=False)
         got = ds["record_dte"].isel(speed=0, severity=i).values
         np.testing.assert_allclose(got, ref.dte[:760], rtol=0, atol=1e-12 * np.max(np.abs(ref.dte)))
+    # pits on the 48-tooth gear: the record is one revolution of the gear, 48 meshes
+    gear = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"},
+                       "fixed": {"output_samples_per_mesh": 40, "damaged_gear": "gear"},
+                       "grid": {"speed": ["3000 rpm"], "severity": ["50%"]}, "store": {"records": True}})
+    assert record_size(gear)["record_samples"] == 48 * 40
+    ds = run_sweep(gear, executor="serial").dataset
+    assert (ds["error"] == "").all()
+    (_, task), = gear.tasks()
+    model, _, _ = case_model(task.params)
+    w = 3000 * math.pi / 30
+    ref = simulate(model, speed=w, duration=48 / 19 * 2 * math.pi / w, solver="steady", samples_per_mesh=40,
+                   summaries=False)
+    np.testing.assert_allclose(ds["record_dte"].isel(speed=0, severity=0).values, ref.dte[:48 * 40], rtol=0,
+                               atol=1e-12 * np.max(np.abs(ref.dte)))
     bad = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"}, "grid": {"speed": ["3000 rpm"]},
                       "store": {"records": True}})
     with pytest.raises(ConfigError, match="output_samples_per_mesh"):
@@ -158,10 +185,13 @@ def test_sigkill_with_records_then_resume(tmp_path, fmt):
     length), the resumed run computes none of the stored tasks, and every record is right."""
     import xarray as xr
 
+    # 0.1 s per task: the kill comes after 2 shards (8 tasks), and the 32 tasks left give the
+    # polling loop ~3 s to see them before the run could end (0.6 s with 20 ms was tight on a
+    # loaded 2-core machine)
     n, log = 40, tmp_path / "run.log"
     spec = tmp_path / "wave.toml"
     spec.write_text(f'[sweep]\nkind = "sweep_helpers:wave"\nflush_every = 4\n[store]\nformat = "{fmt}"\n'
-                    f'records = true\n[fixed]\nn = 500\nsleep = 0.02\nlog = "{log}"\n'
+                    f'records = true\n[fixed]\nn = 500\nsleep = 0.1\nlog = "{log}"\n'
                     f'[grid]\nx = [{", ".join(str(float(i)) for i in range(n))}]\n')
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "geardyn.cli.main", "sweep", str(spec), "--executor", "serial", "--out", str(out),

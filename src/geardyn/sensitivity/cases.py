@@ -518,6 +518,8 @@ def case_with_records(params: Mapping[str, Any]) -> tuple[dict[str, float], dict
     ------
     GeardynError
         As :func:`evaluate_case`; a missing ``output_samples_per_mesh``.
+    ParameterError
+        A steady-state period shorter than the record that does not tile it.
     """
     import numpy as np
 
@@ -535,7 +537,11 @@ def case_with_records(params: Mapping[str, Any]) -> tuple[dict[str, float], dict
         for j, d in enumerate(DOF_NAMES):
             rec[f"{kind}_{d}"] = arr[:m, j]
     rec.update(dte=result.dte[:m], mesh_force=result.mesh_force[:m], mesh_stiffness=result.mesh_stiffness[:m])
-    # the steady state repeats its period exactly: tile it to the record (healthy: 1 mesh -> z)
+    # the steady state repeats its period exactly: tile it to the record (healthy: 1 mesh -> z),
+    # or cut a longer period (faults on both gears) to the damaged gear's revolution
+    if m < n and n % m:
+        raise ParameterError(f"the steady-state period ({m} samples) does not tile the record of {n} samples "
+                             "(one revolution of the damaged gear)")
     return out, {k: np.resize(v, n) for k, v in rec.items()}
 
 

@@ -40,6 +40,12 @@ def check_store_size(spec: SweepSpec, max_store_bytes: float | None = None) -> d
     max_store_bytes
         The limit, bytes (default: the spec's ``[store] max_size``, else 1 GB).
 
+    Returns
+    -------
+    dict or None
+        :func:`~geardyn.sweeps.spec.record_size`'s figures plus ``max_store_bytes`` (the limit
+        applied, bytes); None without records.
+
     Raises
     ------
     ConfigError
@@ -51,7 +57,7 @@ def check_store_size(spec: SweepSpec, max_store_bytes: float | None = None) -> d
     if not spec.records:
         return None
     size = record_size(spec)
-    limit = max_store_bytes or spec.max_store_bytes or DEFAULT_MAX_STORE_BYTES
+    limit = next((v for v in (max_store_bytes, spec.max_store_bytes) if v is not None), DEFAULT_MAX_STORE_BYTES)
     size["max_store_bytes"] = float(limit)
     if size["record_bytes"] > limit:
         raise ConfigError(
@@ -86,6 +92,11 @@ def describe_store_size(size: Mapping[str, Any]) -> str:
     ----------
     size
         What :func:`check_store_size` returned.
+
+    Returns
+    -------
+    str
+        E.g. ``"whole records: 3 tasks x 2 channels x 100 samples x 8 B = 4.8 kB (limit 1 GB)"``.
     """
     return (f"whole records: {size['n_tasks']} tasks x {len(size['record_channels'])} channels x "
             f"{size['record_samples']} samples x 8 B = {_human(size['record_bytes'])} "

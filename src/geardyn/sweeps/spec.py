@@ -76,6 +76,11 @@ def parse_size(text: str | int | float, *, name: str = "max_size") -> float:
     name
         The option's name, for the message.
 
+    Returns
+    -------
+    float
+        The size, bytes.
+
     Raises
     ------
     ConfigError

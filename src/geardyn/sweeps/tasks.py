@@ -155,6 +155,7 @@ def evaluate(task: Task) -> Outcome:
             import numpy as np
 
             records = {str(k): np.asarray(v, dtype=float) for k, v in raw.items()}
+            _check_records(task, records)
         else:
             values = fn(task.params)
         values = {str(k): float(v) for k, v in values.items()}
@@ -167,6 +168,16 @@ def evaluate(task: Task) -> Outcome:
     return Outcome(task.key, values, error, time.perf_counter() - t0, records)
 
 
+def _check_records(task: Task, records: Mapping[str, Any]) -> None:
+    """Records that fit the evaluator's layout (the store sizes its blocks from it): a longer
+    or non-1-D record is this task's error, not a broadcast error that ends the sweep."""
+    _, n = record_layout(task.kind, task.params)
+    bad = [k for k, v in records.items() if v.ndim != 1 or v.size > n]
+    if bad:
+        raise ParameterError(f"evaluator {task.kind!r} returned record {bad[0]!r} of shape {records[bad[0]].shape}, "
+                             f"not 1-D with at most the {n} samples of its record_layout")
+
+
 def record_layout(kind: str, params: Mapping[str, Any]) -> tuple[dict[str, str], int]:
     """The whole-record layout of one task: channel name -> unit, and samples per channel.
 
@@ -176,6 +187,11 @@ def record_layout(kind: str, params: Mapping[str, Any]) -> tuple[dict[str, str],
         Evaluator name.
     params
         The task's parameters.
+
+    Returns
+    -------
+    tuple
+        (channel name -> unit, samples per channel).
 
     Raises
     ------
