@@ -339,3 +339,24 @@ def test_run_speeds_and_rk45_estimate_from_timed_costs():
     one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]})
     # (w * 30 / pi is 100.0000000003249: the plain conversion shows the key's round-off)
     assert one["speeds"][0]["rpm"] == 100.0
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
+def test_early_worker_leaves_no_thread_and_returns_results_and_errors():
+    """The paper build's early worker (forked before the pool): results in order, a job's
+    exception raised in the builder, and no thread in the builder's process (the pool forked
+    after it must fork a single-threaded process; a ProcessPoolExecutor keeps a manager
+    thread)."""
+    import multiprocessing as mp
+    import threading
+
+    before = threading.active_count()
+    worker = build_mod._EarlyWorker(mp.get_context("fork"), [(divmod, (7, 2)), (divmod, (1, 0)), (pow, (2, 10))])
+    try:
+        assert threading.active_count() == before
+        assert worker.result(2) == 1024 and worker.result(0) == (3, 1)  # any order of asking
+        with pytest.raises(ZeroDivisionError):
+            worker.result(1)
+    finally:
+        worker.close()
+    assert not worker._proc.is_alive() and worker._proc.exitcode == 0

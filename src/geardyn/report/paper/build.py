@@ -283,19 +283,19 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     bar.set_description_str(f"{len(parts)} parts, {workers} processes")
     futures: dict = {}
     # spawn: an early worker would import everything itself, so the parts prepare in place
-    with ProcessPoolExecutor(max_workers=1, mp_context=context) if method == "fork" and (ahead or speeds) \
-            else _NoPool() as early:
-        prepared = {p.key: early.submit(_prepare_in_worker, p, ctx.settings) for p in ahead} if early else {}
-        if early and speeds:
-            futures[early.submit(_rk45_costs_in_worker, ctx.settings, speeds)] = "rk45"
+    jobs = [(_prepare_in_worker, (p, ctx.settings)) for p in ahead] + \
+        ([(_rk45_costs_in_worker, (ctx.settings, speeds))] if speeds else [])
+    early = _EarlyWorker(context, jobs) if method == "fork" and jobs else None
+    prepared = {p.key: i for i, p in enumerate(ahead)} if early else {}
+    try:
         if method == "fork":
             _preload()
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            timed = not speeds or bool(futures)
+            timed = not speeds or early is not None
             for p in pooled:
                 if not timed and p.cost < RK45_JOB_COST:
                     futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)], timed = "rk45", True
-                ready = prepared[p.key].result() if p.key in prepared else None
+                ready = early.result(prepared[p.key]) if p.key in prepared else None
                 futures[pool.submit(_part_in_worker, p, ctx.settings, folder, ready)] = p
             if not timed:
                 futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)] = "rk45"
@@ -305,25 +305,71 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
             for fut in as_completed(futures):
                 job = futures[fut]
                 if job == "rk45":
-                    costs, wall, cpu = fut.result()
-                    ctx.cache["rk45_costs"] = {"costs": costs, "wall_time_s": wall, "cpu_time_s": cpu}
+                    _keep_rk45_costs(ctx, fut.result())
                     continue
                 res, written, configs = fut.result()
                 ctx.configs.update(configs)
                 yield job, res, written
+            if early is not None and speeds:
+                _keep_rk45_costs(ctx, early.result(len(ahead)))
+    finally:
+        if early is not None:
+            early.close()
 
 
-class _NoPool:
-    """Stands in for the early worker where there is none (falsy)."""
+def _keep_rk45_costs(ctx: PaperContext, timed) -> None:
+    costs, wall, cpu = timed
+    ctx.cache["rk45_costs"] = {"costs": costs, "wall_time_s": wall, "cpu_time_s": cpu}
 
-    def __bool__(self):
-        return False
 
-    def __enter__(self):
-        return self
+def _early_main(conn, jobs) -> None:
+    """The early worker's body: each job in order, its (index, ok, value) sent back."""
+    for i, (fn, args) in enumerate(jobs):
+        try:
+            out = (i, True, fn(*args))
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the builder by _EarlyWorker.result
+            out = (i, False, exc)
+        try:
+            conn.send(out)
+        except (BrokenPipeError, OSError):  # the builder stopped listening (it failed or was stopped)
+            return
+    conn.close()
 
-    def __exit__(self, *exc):
-        return False
+
+class _EarlyWorker:
+    """One forked process that runs its jobs in order and sends each result back through a
+    pipe. A ProcessPoolExecutor would leave its manager thread running in this process while
+    the pool is forked after it, and a fork with a running thread can deadlock the child (a
+    lock held by that thread stays held); a bare process and a pipe leave no thread here."""
+
+    def __init__(self, context, jobs):
+        self._conn, child = context.Pipe(duplex=False)
+        self._proc = context.Process(target=_early_main, args=(child, jobs), name="geardyn-paper-early")
+        self._proc.start()
+        child.close()
+        self._results: dict = {}
+
+    def result(self, index: int):
+        """Job ``index``'s value (waiting for it), or its exception raised here."""
+        while index not in self._results:
+            try:
+                i, ok, value = self._conn.recv()
+            except EOFError:
+                raise RuntimeError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
+                                   "before sending its results") from None
+            self._results[i] = (ok, value)
+        ok, value = self._results[index]
+        if not ok:
+            raise value
+        return value
+
+    def close(self) -> None:
+        """Stop the worker (at once if it is still working: its results are not wanted)."""
+        self._conn.close()
+        self._proc.join(timeout=5)
+        if self._proc.is_alive():
+            self._proc.terminate()
+            self._proc.join()
 
 
 RK45_JOB_COST = 1.5  # relative cost of the RK45 timing job, where it goes in the longest-first order
