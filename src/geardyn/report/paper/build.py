@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from geardyn._blas import one_blas_thread
-from geardyn.errors import ConfigError, ParameterError
+from geardyn.errors import ConfigError, ParameterError, SolverError
 from geardyn.report.paper.core import VERDICTS, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
 from geardyn.report.paper.registry import PARTS
 
@@ -355,7 +355,7 @@ class _EarlyWorker:
             try:
                 i, ok, value = self._conn.recv()
             except EOFError:
-                raise RuntimeError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
+                raise SolverError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
                                    "before sending its results") from None
             self._results[i] = (ok, value)
         ok, value = self._results[index]
