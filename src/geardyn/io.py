@@ -37,6 +37,17 @@ def _why(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
+def _regular_file(p: Path, label: str, expected: str) -> os.stat_result:
+    """``p``'s stat, after a ConfigError naming ``label`` if it is missing or not a regular
+    file (``expected``: what it should be, for the message); OSError passes to the caller."""
+    if not p.exists():
+        raise ConfigError(f"{label} does not exist")
+    st = p.stat()
+    if not stat.S_ISREG(st.st_mode):
+        raise ConfigError(f"{label} is {_kind(st.st_mode)}, not {expected}")
+    return st
+
+
 def _kind(mode: int) -> str:
     """What a non-regular file is, for messages."""
     if stat.S_ISDIR(mode):
@@ -252,11 +263,7 @@ def read_text(path: str | Path, *, what: str = "file") -> str:
     p = Path(path)
     label = f"{what} {str(p)!r}"
     try:
-        if not p.exists():
-            raise ConfigError(f"{label} does not exist")
-        mode = p.stat().st_mode
-        if not stat.S_ISREG(mode):
-            raise ConfigError(f"{label} is {_kind(mode)}, not a TOML file")
+        _regular_file(p, label, "a TOML file")
         with open(p, "rb") as f:
             data = f.read(MAX_TEXT_BYTES + 1)
     except OSError as exc:
@@ -335,12 +342,7 @@ def open_netcdf(path: str | Path, *, what: str = "result file"):
     p = Path(path)
     label = f"{what} {str(p)!r}"
     try:
-        if not p.exists():
-            raise ConfigError(f"{label} does not exist")
-        mode = p.stat().st_mode
-        if not stat.S_ISREG(mode):
-            raise ConfigError(f"{label} is {_kind(mode)}, not a NetCDF file")
-        if p.stat().st_size == 0:
+        if _regular_file(p, label, "a NetCDF file").st_size == 0:
             raise ConfigError(f"{label} is empty")
         with xr.open_dataset(p, engine="h5netcdf") as ds:
             ds.load()
@@ -357,7 +359,7 @@ def write_netcdf(path: str | Path, variables: Mapping[str, tuple], attrs: Mappin
     """Write variables and attributes to a NetCDF-4 file with h5netcdf, as xarray would.
 
     The file is the one ``xarray.Dataset(variables, attrs=attrs).to_netcdf(path,
-    engine="h5netcdf")`` writes (tests/test_io.py compares every dataset, attribute and
+    engine="h5netcdf")`` writes (tests/test_run_files.py compares every dataset, attribute and
     value of the two): a float variable gets xarray's default ``_FillValue`` NaN, a variable
     named like its one dimension is that dimension's coordinate, and attribute values are
     stored as h5netcdf stores them for xarray (strings as strings, numbers as 1-element
