@@ -48,6 +48,7 @@ __all__ = [
     "check_period_propagators",
     "check_run_size",
     "choose_sampling",
+    "model_sampling",
 ]
 
 MAX_OUTPUT_BYTES = 2 * 1024**3
@@ -233,6 +234,36 @@ def choose_sampling(
     return Sampling(speed=float(speed), samples_per_mesh=n_s, steps_per_sample=steps,
                     n_mesh_cycles=n_mesh_cycles, n_teeth_pinion=n_teeth_pinion, n_samples=n_samples)
 
+
+
+def model_sampling(model, *, speed: float, duration: float, **options) -> Sampling:
+    """:func:`choose_sampling` for a model: its pinion teeth, stiffness-table layout and
+    highest natural frequency.
+
+    Parameters
+    ----------
+    model
+        A :class:`~geardyn.dynamics.model.GearDynamicsModel`.
+    speed
+        Pinion speed Ω, rad/s.
+    duration
+        Record length, s.
+    **options
+        ``fs_factor``, ``min_samples_per_mesh``, ``samples_per_mesh``, ``substeps`` of
+        :func:`choose_sampling`.
+
+    Returns
+    -------
+    Sampling
+
+    Raises
+    ------
+    ParameterError
+        As :func:`choose_sampling`.
+    """
+    return choose_sampling(speed=speed, duration=duration, n_teeth_pinion=model.n_teeth_pinion,
+                           table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
+                           max_natural_frequency=float(model.modal.natural_frequencies[-1]), **options)
 
 def _gib(x: float) -> str:
     return f"{x / 1024**3:.3g} GiB"

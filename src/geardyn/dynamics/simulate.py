@@ -11,7 +11,7 @@ import numpy as np
 from geardyn.dynamics.integrals import average, channels
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult
-from geardyn.dynamics.sampling import check_output_size, choose_sampling
+from geardyn.dynamics.sampling import check_output_size, model_sampling
 from geardyn.dynamics.solvers import resolve_solver
 from geardyn.errors import GeardynWarning, ParameterError, SolverError
 
@@ -108,13 +108,9 @@ def simulate(
         raise ParameterError(f"solver {name!r} does not take option(s) {', '.join(bad)}")
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
         raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
-    modal = model.modal
-    sampling = choose_sampling(
-        speed=float(speed), duration=float(duration), n_teeth_pinion=model.n_teeth_pinion,
-        table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
-        max_natural_frequency=float(modal.natural_frequencies[-1]), fs_factor=fs_factor,
-        min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh, substeps=substeps,
-    )
+    sampling = model_sampling(model, speed=float(speed), duration=float(duration), fs_factor=fs_factor,
+                              min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh,
+                              substeps=substeps)
     check_output_size(sampling)  # before any large array or long loop
     if spec.check_size is not None:
         spec.check_size(sampling)

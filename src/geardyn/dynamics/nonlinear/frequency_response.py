@@ -34,7 +34,7 @@ import numpy as np
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel, contact_state
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.shooting import find_periodic, state_of
-from geardyn.dynamics.sampling import choose_sampling
+from geardyn.dynamics.sampling import model_sampling
 from geardyn.errors import ParameterError
 
 __all__ = ["FrequencyResponse", "SpeedResponse", "frequency_response", "response_at", "save_frequency_response",
@@ -101,10 +101,8 @@ def speed_sampling(model, speed: float, n_periods: int = 1, *, fs_factor: float 
         As for :func:`~geardyn.dynamics.sampling.choose_sampling`.
     """
     period = model.stiffness_period / speed
-    return choose_sampling(speed=float(speed), duration=n_periods * period, n_teeth_pinion=model.n_teeth_pinion,
-                           table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
-                           max_natural_frequency=float(model.modal.natural_frequencies[-1]), fs_factor=fs_factor,
-                           substeps=substeps)
+    return model_sampling(model, speed=float(speed), duration=n_periods * period, fs_factor=fs_factor,
+                          substeps=substeps)
 
 
 def _slowest_decay_time(model) -> float:

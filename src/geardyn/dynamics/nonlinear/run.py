@@ -18,7 +18,7 @@ import numpy as np
 
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel, contact_state
 from geardyn.dynamics.results import SimulationResult
-from geardyn.dynamics.sampling import check_run_size, choose_sampling
+from geardyn.dynamics.sampling import check_run_size, model_sampling
 from geardyn.errors import ParameterError
 
 __all__ = ["NonlinearResult", "contact_summary", "simulate_backlash"]
@@ -189,12 +189,9 @@ def simulate_backlash(contact: ContactModel, *, speed: float, duration: float, s
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
         raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
     model = contact.model
-    sampling = choose_sampling(
-        speed=float(speed), duration=float(duration), n_teeth_pinion=model.n_teeth_pinion,
-        table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
-        max_natural_frequency=float(model.modal.natural_frequencies[-1]), fs_factor=fs_factor,
-        min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh, substeps=substeps,
-    )
+    sampling = model_sampling(model, speed=float(speed), duration=float(duration), fs_factor=fs_factor,
+                              min_samples_per_mesh=min_samples_per_mesh, samples_per_mesh=samples_per_mesh,
+                              substeps=substeps)
     check_run_size(sampling, "march" if solver == "piecewise" else "scipy-radau")
     t0 = _time.perf_counter()
     start, steady = initial, {}

@@ -32,7 +32,7 @@ from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.reference import initial_contact_state
 from geardyn.dynamics.nonlinear.run import NonlinearResult, _result
 from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
-from geardyn.dynamics.sampling import check_run_size, choose_sampling
+from geardyn.dynamics.sampling import check_run_size, model_sampling
 from geardyn.dynamics.solvers._system import _GAUSS, initial_state
 from geardyn.dynamics.solvers.exponential import _Progress
 from geardyn.errors import ParameterError, SolverError
@@ -94,12 +94,8 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
     if not isinstance(profile, SpeedProfile):
         raise ParameterError("profile must be a SpeedProfile")
     model = contact.model
-    sampling = choose_sampling(
-        speed=profile.max_speed, duration=profile.duration, n_teeth_pinion=model.n_teeth_pinion,
-        table_samples_per_mesh=model.samples_per_mesh, n_mesh_cycles=model.n_mesh_cycles,
-        max_natural_frequency=float(model.modal.natural_frequencies[-1]), fs_factor=fs_factor,
-        min_samples_per_mesh=min_samples_per_mesh, substeps=substeps,
-    )
+    sampling = model_sampling(model, speed=profile.max_speed, duration=profile.duration, fs_factor=fs_factor,
+                              min_samples_per_mesh=min_samples_per_mesh, substeps=substeps)
     check_run_size(sampling, "march")
     system = PiecewiseSystem(contact, sampling)
     drive, coast = system.drive, system.coast
