@@ -48,7 +48,8 @@ def rk45_estimate(cfg, res):
     """RK45 time for the grid's runs: per speed, one pitted base run over 2 periods from the
     orbit, extrapolated to 10 s per run; DTE checked against the steady state."""
     from geardyn.dynamics import simulate
-    from geardyn.sensitivity.cases import case_model, case_period, row_defaults
+    from geardyn.dynamics.cases import case_period, row_defaults
+    from geardyn.sweeps.gear import case_model
 
     per_speed = {}
     worst = 0.0

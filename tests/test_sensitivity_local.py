@@ -10,9 +10,10 @@ import pytest
 
 from geardyn.errors import GeometryError
 from geardyn.presets import load_preset
-from geardyn.sensitivity.cases import case_model, contact_ratio_limits, evaluate_case, pair_with_contact_ratio
+from geardyn.dynamics.cases import contact_ratio_limits, pair_with_contact_ratio
+from geardyn.sweeps.gear import case_model, evaluate_case
 from geardyn.sensitivity.local import local_sensitivity
-from geardyn.sensitivity.responses import responses
+from geardyn.signals.responses import responses
 
 from conftest import rpm
 
@@ -42,7 +43,7 @@ def test_central_difference_matches_direct_evaluation(study, config):
     h = study.steps["pit_radius"]
     base = {"config": config.text, "speed": rpm(3000), "severity": 0.5, "n_pits": 4,
             "contact_ratio": config.pair.contact_ratio}
-    from geardyn.sensitivity.cases import row_defaults
+    from geardyn.dynamics.cases import row_defaults
 
     base.update(row_defaults(config.pair, 0.5))
     r0 = evaluate_case(base)["rms_acc_gear_m_per_s2"]
@@ -93,7 +94,7 @@ def test_responses_on_one_period_equal_those_of_a_10_s_record(config):
     periods of a 10 s record (to summation round-off), and the 10 s record repeats the
     period exactly."""
     from geardyn.dynamics import simulate
-    from geardyn.sensitivity.cases import case_period
+    from geardyn.dynamics.cases import case_period
 
     model, _, _ = case_model({"config": config.text, "speed": rpm(3000), "severity": 0.5})
     period = case_period(model, rpm(3000))

@@ -137,7 +137,7 @@ def test_gear_records_are_the_steady_state_tiled(tmp_path):
     import math
 
     from geardyn.dynamics import simulate
-    from geardyn.sensitivity.cases import case_model
+    from geardyn.sweeps.gear import case_model
 
     spec = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"}, "fixed": {"output_samples_per_mesh": 40},
                        "grid": {"speed": ["3000 rpm"], "severity": ["healthy", "50%"]}, "store": {"records": True}})

@@ -22,9 +22,9 @@ __all__ = [
     "STIFFNESS_CONVENTIONS",
     "gear_dict",
     "git_commit",
+    "json_attr",
     "pair_dict",
     "software",
-    "stiffness_attrs",
 ]
 
 STIFFNESS_CONVENTIONS = {
@@ -130,44 +130,17 @@ def pair_dict(pair) -> dict[str, Any]:
     }
 
 
-def _json(value) -> str:
-    return json.dumps(value, sort_keys=True, allow_nan=False)
-
-
-def stiffness_attrs(table, *, config_toml: str | None = None) -> dict[str, Any]:
-    """NetCDF attributes that make a stiffness table's file describe itself.
+def json_attr(value) -> str:
+    """``value`` as a NetCDF attribute: canonical JSON (sorted keys, no NaN).
 
     Parameters
     ----------
-    table
-        A :class:`~geardyn.stiffness.MeshStiffness`.
-    config_toml
-        The configuration's text (optional).
+    value
+        JSON values (numbers with units in their keys).
 
     Returns
     -------
-    dict
-        ``format``, ``n_teeth_pinion``, ``n_teeth_gear``, ``samples_per_pinion_rev``,
-        ``samples_per_gear_rev``, ``pair_json``, ``faults_json``
-        (:meth:`FaultSet.to_dict <geardyn.stiffness.faults.registry.FaultSet.to_dict>`:
-        every fault and how it was made), ``options_json``, ``conventions_json``,
-        ``fingerprint``, ``geardyn_version`` (and ``git_commit``), ``config_toml``.
+    str
     """
-    from geardyn.stiffness.summary import faults_summary
+    return json.dumps(value, sort_keys=True, allow_nan=False)
 
-    faults = faults_summary(table.faults)
-    return {
-        "format": "geardyn.stiffness/1",
-        "n_teeth_pinion": int(table.pair.pinion.n_teeth),
-        "n_teeth_gear": int(table.pair.gear.n_teeth),
-        # the table's angle grid per revolution of each shaft (its step is 2*pi/z1/samples_per_mesh)
-        "samples_per_pinion_rev": int(table.samples_per_mesh * table.pair.pinion.n_teeth),
-        "samples_per_gear_rev": int(table.samples_per_mesh * table.pair.gear.n_teeth),
-        "pair_json": _json(pair_dict(table.pair)),
-        "faults_json": _json({"faults": faults["faults"], "sources": faults["fault_sources"]}),
-        "options_json": _json(table.options),
-        "conventions_json": _json(STIFFNESS_CONVENTIONS),
-        "fingerprint": table.fingerprint,
-        **software(),
-        "config_toml": config_toml or "",
-    }

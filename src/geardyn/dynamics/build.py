@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Sequence
 
 from geardyn.dynamics.model import GearDynamicsModel
+from geardyn.errors import ParameterError
 
 __all__ = ["model_from_config", "stiffness_options"]
 
@@ -53,7 +54,7 @@ def _describe(faults) -> str:
 def model_from_config(config, *, faults: Sequence | None = None, samples_per_mesh: int | None = None,
                       stiffness=None, toml_text: str | None = None, description: str | None = None,
                       foundation: bool | None = None, torque: float | None = None,
-                      root: str | None = None) -> GearDynamicsModel:
+                      root: str | None = None, pair=None) -> GearDynamicsModel:
     """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
 
     Parameters
@@ -78,6 +79,9 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
     root
         Overrides the ``[stiffness]`` root geometry, ``"straight"`` or ``"trochoid"`` (unused
         with ``stiffness``).
+    pair
+        The gear pair of the model instead of the configuration's (a case's varied pair,
+        :mod:`geardyn.dynamics.cases`); give its ``stiffness`` with it.
 
     Returns
     -------
@@ -95,6 +99,8 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         import dataclasses
 
         params = dataclasses.replace(params, input_torque=torque)  # validated again, range included
+    if pair is not None and stiffness is None:
+        raise ParameterError("model_from_config(pair=...) needs the stiffness table of that pair (stiffness=...)")
     if stiffness is None:
         from geardyn.stiffness.mesh import stiffness_from_config
 
@@ -104,5 +110,5 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         toml_text = getattr(config, "text", None) or None
     if description is None:
         description = _describe(stiffness.faults if hasattr(stiffness, "faults") else ())
-    return GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
+    return GearDynamicsModel.from_table(config.pair if pair is None else pair, params, stiffness, config_toml=toml_text,
                                         description=description)

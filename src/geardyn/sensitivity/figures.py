@@ -42,7 +42,8 @@ def spectra(config, result, severity: str, rpm: float, *, samples_per_mesh: int 
         Label -> (freq Hz, amplitude m/s²).
     """
     from geardyn.dynamics import simulate
-    from geardyn.sensitivity.cases import case_model, case_period, row_defaults
+    from geardyn.dynamics.cases import case_period, row_defaults
+    from geardyn.sweeps.gear import case_model
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
     level = parse_severity(SEVERITY_LEVELS.get(severity, severity))

@@ -68,7 +68,7 @@ def gear_problem(config, *, severity: float = 0.5, n_pits: int = 4, rpm=(500.0, 
     dict
         ``names``, ``bounds`` (SI) and ``fixed`` (parameters common to every run).
     """
-    from geardyn.sensitivity.cases import contact_ratio_limits, row_defaults
+    from geardyn.dynamics.cases import contact_ratio_limits, row_defaults
 
     pair = config.pair
     base = row_defaults(pair, severity, n_pits=n_pits)

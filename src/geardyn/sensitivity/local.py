@@ -1,9 +1,9 @@
 """Local one-at-a-time sensitivity: the seed's ±20 % study (its §4.3, Figs. 7–12), defined.
 
-For each damage state (``healthy``, ``25%``, ``50%``; see :mod:`geardyn.sensitivity.cases`
+For each damage state (``healthy``, ``25%``, ``50%``; see :mod:`geardyn.dynamics.cases`
 for what the levels are) and pinion speed, each parameter p of :data:`PARAMETERS` is moved to
 p(1 − h) and p(1 + h) with the others at their base values, and every response R
-(:mod:`geardyn.sensitivity.responses`) is computed on the periodic steady state. The
+(:mod:`geardyn.signals.responses`) is computed on the periodic steady state. The
 normalised sensitivities (seed erratum 16: the seed never defines its |S|) are
 
 * central: S = (R(p(1+h)) − R(p(1−h))) / (2h R(p)),
@@ -15,7 +15,7 @@ Where a varied run computes exactly the same case as the base run (same task key
 gear's pit parameters do not exist), the sensitivity is exactly 0, not 0/0.
 
 Parameters (:data:`PARAMETERS`): the transverse contact ratio ε_α (realised through the
-addendum coefficients, :func:`~geardyn.sensitivity.cases.pair_with_contact_ratio`), the pit
+addendum coefficients, :func:`~geardyn.dynamics.cases.pair_with_contact_ratio`), the pit
 depth and radius (every pit of the row) and the pit centre position, as the involute roll
 angle of the centres (rad: the seed's "pit centre (rad)", erratum 14).
 
@@ -45,7 +45,7 @@ PARAMETER_LABELS = {"contact_ratio": "ε_α", "pit_depth": "pit depth", "pit_rad
 
 
 def _steps(pair, step: float, parameters: Sequence[str]) -> dict[str, float]:
-    from geardyn.sensitivity.cases import contact_ratio_limits
+    from geardyn.dynamics.cases import contact_ratio_limits
 
     steps = {p: float(step) for p in parameters}
     if "contact_ratio" in steps:
@@ -102,8 +102,8 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         A bad step, speed or parameter name, a ``foundation`` that is not a boolean, or a
         torque outside its plausible range (:data:`geardyn.units.PLAUSIBLE_RANGES`).
     """
-    from geardyn.sensitivity.cases import row_defaults
-    from geardyn.sensitivity.responses import RESPONSE_UNITS
+    from geardyn.dynamics.cases import row_defaults
+    from geardyn.signals.responses import RESPONSE_UNITS
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
     from geardyn.sweeps.spec import SweepSpec
 
@@ -301,7 +301,7 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
         ``foundation`` that is not a boolean, an implausible torque, or a study whose every
         run failed (nothing to differentiate).
     """
-    from geardyn.sensitivity.responses import RESPONSE_UNITS
+    from geardyn.signals.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
 
     if (speeds is None) == (rpm is None):

@@ -18,9 +18,10 @@ from typing import Any
 import numpy as np
 
 from geardyn.errors import ConfigError, GeometryError
+from geardyn.provenance import STIFFNESS_CONVENTIONS, json_attr, pair_dict, software
 from geardyn.stiffness.mesh import MeshStiffness
 
-__all__ = ["TABLE_FORMATS", "faults_summary", "stiffness_summary", "table_dataset", "write_table"]
+__all__ = ["TABLE_FORMATS", "faults_summary", "stiffness_attrs", "stiffness_summary", "table_dataset", "write_table"]
 
 TABLE_FORMATS = (".csv", ".nc")
 
@@ -114,6 +115,43 @@ def stiffness_summary(healthy: MeshStiffness, table: MeshStiffness | None = None
     return out
 
 
+def stiffness_attrs(table, *, config_toml: str | None = None) -> dict[str, Any]:
+    """NetCDF attributes that make a stiffness table's file describe itself.
+
+    Parameters
+    ----------
+    table
+        A :class:`~geardyn.stiffness.MeshStiffness`.
+    config_toml
+        The configuration's text (optional).
+
+    Returns
+    -------
+    dict
+        ``format``, ``n_teeth_pinion``, ``n_teeth_gear``, ``samples_per_pinion_rev``,
+        ``samples_per_gear_rev``, ``pair_json``, ``faults_json``
+        (:meth:`FaultSet.to_dict <geardyn.stiffness.faults.registry.FaultSet.to_dict>`:
+        every fault and how it was made), ``options_json``, ``conventions_json``,
+        ``fingerprint``, ``geardyn_version`` (and ``git_commit``), ``config_toml``.
+    """
+    faults = faults_summary(table.faults)
+    return {
+        "format": "geardyn.stiffness/1",
+        "n_teeth_pinion": int(table.pair.pinion.n_teeth),
+        "n_teeth_gear": int(table.pair.gear.n_teeth),
+        # the table's angle grid per revolution of each shaft (its step is 2*pi/z1/samples_per_mesh)
+        "samples_per_pinion_rev": int(table.samples_per_mesh * table.pair.pinion.n_teeth),
+        "samples_per_gear_rev": int(table.samples_per_mesh * table.pair.gear.n_teeth),
+        "pair_json": json_attr(pair_dict(table.pair)),
+        "faults_json": json_attr({"faults": faults["faults"], "sources": faults["fault_sources"]}),
+        "options_json": json_attr(table.options),
+        "conventions_json": json_attr(STIFFNESS_CONVENTIONS),
+        "fingerprint": table.fingerprint,
+        **software(),
+        "config_toml": config_toml or "",
+    }
+
+
 def table_dataset(table: MeshStiffness, healthy: MeshStiffness | None = None, *, source: str | None = None,
                   config_toml: str | None = None):
     """The table as a self-describing :class:`xarray.Dataset` (what ``.nc`` files hold).
@@ -135,10 +173,8 @@ def table_dataset(table: MeshStiffness, healthy: MeshStiffness | None = None, *,
         Variables ``k`` (N/m), ``contact_count``, ``k_pair``, ``pinion_tooth``, ``gear_tooth``
         (and ``k_healthy``); attributes with the summary and, as JSON with units, the pair,
         the faults and how they were made, the model options and the geardyn version
-        (:func:`geardyn.provenance.stiffness_attrs`).
+        (:func:`stiffness_attrs`).
     """
-    from geardyn.provenance import stiffness_attrs
-
     ds = table.to_dataset()
     if healthy is not None:
         ds["k_healthy"] = ("angle", healthy.at(table.angle), {"units": "N/m", "long_name": "healthy mesh stiffness"})

@@ -35,7 +35,7 @@ A spec file::
 
 Values with units are strings (``"500 rpm"``); each parameter's unit comes from the
 evaluator's ``parameters`` table (for ``gear``:
-:data:`geardyn.sensitivity.cases.CASE_PARAMETERS`). Ranges are ``{start, stop, step}``
+:data:`geardyn.dynamics.cases.CASE_PARAMETERS`). Ranges are ``{start, stop, step}``
 (stop included when it lies on the grid) or ``{start, stop, num}``. Every error names the
 file and the key.
 """
@@ -403,12 +403,13 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         return parameters[key] if parameters else None  # no table: values pass as written
 
     fixed: dict[str, Any] = {}
-    if kind == "gear":
+    takes_config = getattr(fn, "takes_config", False)  # the evaluator's declaration (registry), not its name
+    if takes_config:
         fixed["config"] = _config_text(sweep, source, base)
     elif "preset" in sweep or "config" in sweep:
-        raise _err(source, "[sweep] preset", "only kind 'gear' takes a configuration")
+        raise _err(source, "[sweep] preset", f"kind {kind!r} takes no configuration")
     for where in ("fixed", "grid"):
-        if kind == "gear" and "config" in (raw.get(where) or {}):
+        if takes_config and "config" in (raw.get(where) or {}):
             raise _err(source, f"[{where}] config", "the configuration is set by [sweep] preset = or config =")
     for key, v in (raw.get("fixed") or {}).items():
         fixed[key] = _value(v, unit_of(key, "[fixed]"), source, f"[fixed] {key}")
@@ -433,8 +434,8 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         axes.append(Axis(str(table.get("name", names[0])), vals))
     rp = raw.get("random_pits")
     if rp is not None:
-        if kind != "gear":
-            raise _err(source, "[random_pits]", "only kind 'gear' has pits")
+        if not getattr(fn, "has_pits", False):
+            raise _err(source, "[random_pits]", f"kind {kind!r} has no pits")
         bad = sorted(set(rp) - _RANDOM_KEYS)
         if bad:
             raise _err(source, f"[random_pits] {bad[0]}", f"unknown key; allowed: {', '.join(sorted(_RANDOM_KEYS))}")
@@ -476,11 +477,7 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
             opts["max_store_bytes"] = parse_size(store["max_size"])
         except ConfigError as exc:
             raise _err(source, "[store] max_size", str(exc)) from None
-    units = {}
-    if kind == "gear":
-        from geardyn.sensitivity.responses import RESPONSE_UNITS
-
-        units = {**RESPONSE_UNITS, "k_mean_N_per_m": "N/m", "contact_ratio": "1"}
+    units = dict(getattr(fn, "response_units", {}))
     spec = SweepSpec(kind=kind, fixed=fixed, axes=tuple(axes), source=source, units=units, **opts)
     _check_values(spec)
     return spec
@@ -510,7 +507,7 @@ def _config_text(sweep: Mapping[str, Any], source: str, base: Path | None) -> st
     from geardyn.presets import load_config, load_preset
 
     if ("preset" in sweep) == ("config" in sweep):
-        raise _err(source, "[sweep] preset", "kind 'gear' needs exactly one of preset = NAME or config = FILE")
+        raise _err(source, "[sweep] preset", "needs exactly one of preset = NAME or config = FILE")
     try:
         if "preset" in sweep:
             return load_preset(str(sweep["preset"])).text

@@ -7,9 +7,11 @@ tasks that compute the same thing (e.g. a healthy gear with different, unused pi
 which the evaluator's ``normalise`` maps to one parameter set) share one key and are
 computed once.
 
-Evaluators are looked up by name in :data:`EVALUATORS` (``"module:function"`` strings,
-imported where the task runs, so a task pickles as a few strings and numbers). An evaluator
-takes the params mapping and returns a mapping of named float responses.
+Evaluators are looked up by name in the registry :data:`EVALUATORS`
+(:mod:`geardyn.sweeps.evaluators`; the built-in ``gear`` and ``ishigami`` register when this
+module is imported), or given as ``"module:function"`` (imported where the task runs), so a
+task pickles as a few strings and numbers. An evaluator takes the params mapping and returns
+a mapping of named float responses.
 
 Whole records (a sweep's ``[store] records = true``) need two more attributes on the
 evaluator: ``record_layout(params) -> (channels, n_samples)`` (channel name -> unit, and
@@ -29,15 +31,12 @@ from functools import cached_property
 from typing import Any, Callable, Mapping
 
 from geardyn.errors import ConfigError, ParameterError
+from geardyn.sweeps import gear as _gear  # noqa: F401  (registers the built-in evaluator "gear")
+from geardyn.sweeps.evaluators import EVALUATORS, EvaluatorSpec, register_evaluator
 
 __all__ = ["EVALUATORS", "Outcome", "Task", "evaluate", "fingerprint", "ishigami", "record_layout",
            "resolve_evaluator"]
 
-# evaluator name -> "module:function"; a spec may also give a "module:function" directly
-EVALUATORS: dict[str, str] = {
-    "gear": "geardyn.sensitivity.cases:evaluate_case",
-    "ishigami": "geardyn.sweeps.tasks:ishigami",
-}
 
 
 def fingerprint(obj: Any) -> str:
@@ -63,7 +62,8 @@ def fingerprint(obj: Any) -> str:
 
 
 def resolve_evaluator(kind: str) -> Callable[[Mapping[str, Any]], Mapping[str, float]]:
-    """The evaluator function for ``kind`` (a name of :data:`EVALUATORS` or ``"module:function"``).
+    """The evaluator for ``kind``: a registered :class:`~geardyn.sweeps.evaluators.EvaluatorSpec`
+    (a name of :data:`EVALUATORS`) or the function a ``"module:function"`` names.
 
     Parameters
     ----------
@@ -75,7 +75,9 @@ def resolve_evaluator(kind: str) -> Callable[[Mapping[str, Any]], Mapping[str, f
     ConfigError
         Unknown name, or a module/function that cannot be imported.
     """
-    target = EVALUATORS.get(kind, kind)
+    if kind in EVALUATORS:
+        return EVALUATORS[kind]
+    target = kind
     if ":" not in target:
         raise ConfigError(f"unknown task kind {kind!r}; known: {', '.join(EVALUATORS)} or 'module:function'")
     module, _, name = target.partition(":")
@@ -242,4 +244,5 @@ def ishigami(params: Mapping[str, Any]) -> dict[str, float]:
     return {"y": y}
 
 
-ishigami.parameters = {"x1": "", "x2": "", "x3": "", "a": "", "b": ""}
+register_evaluator(EvaluatorSpec(name="ishigami", evaluate=ishigami,
+                                 parameters={"x1": "", "x2": "", "x3": "", "a": "", "b": ""}))

@@ -180,15 +180,16 @@ class Fig3Data:
 
 
 def fig3_data(
-    pair: GearPair | None = None, *, gear: GearSide = "pinion", tooth: int = 0, samples_per_mesh: int = 200,
+    pair: GearPair, *, gear: GearSide = "pinion", tooth: int = 0, samples_per_mesh: int = 200,
     foundation: bool = True, depths=DEPTHS, widths=WIDTHS,
 ) -> Fig3Data:
-    """Compute the seed's Fig. 3 cases (default pair: the ``classic-19-48`` preset).
+    """Compute the seed's Fig. 3 cases on ``pair`` (the seed's: the ``classic-19-48`` preset's).
 
     Parameters
     ----------
     pair
-        The gear pair; None loads the ``classic-19-48`` preset's pair.
+        The gear pair (e.g. ``load_preset("classic-19-48").pair``; a stiffness module does
+        not read presets, which sit above it).
     gear
         ``"pinion"`` or ``"gear"``: the damaged gear of every case.
     tooth
@@ -211,10 +212,6 @@ def fig3_data(
     PitGeometryError
         If a case does not fit on the pair's teeth.
     """
-    if pair is None:
-        from geardyn.presets import load_preset
-
-        pair = load_preset("classic-19-48").pair
     options = dict(samples_per_mesh=samples_per_mesh, foundation=foundation)
     period = pair.side(gear).n_teeth  # a revolution of it
     healthy_one = mesh_stiffness(pair, **options)

@@ -1,9 +1,12 @@
-"""One gear case of a study: parameters → model → one steady-state period → responses.
+"""One gear case: plain JSON parameters → pair, pits, mesh stiffness → the 6-DOF model.
 
 A case is described by plain JSON values in SI units (so that it pickles cheaply, is keyed by
 its content and travels to Dask workers as a few kilobytes). :func:`normalise_case` turns the
-user-facing parameters into the canonical form the task key is taken from;
-:func:`evaluate_case` computes the responses (:func:`geardyn.sensitivity.responses.responses`).
+user-facing parameters into the canonical form the task key is taken from; :func:`case_model`
+builds the model of a parsed configuration through :func:`geardyn.dynamics.build.model_from_config`,
+the one constructor of a model from a configuration. The sweep evaluator ``gear``
+(:mod:`geardyn.sweeps.gear`) reads the configuration's text, runs the case and computes its
+responses (:func:`geardyn.signals.responses.responses`).
 
 Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 
@@ -18,7 +21,7 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 * ``samples_per_mesh``: samples per mesh cycle of the stiffness table (default the
   config's); ``output_samples_per_mesh``: a fixed output time grid (default: chosen per
   speed by :func:`geardyn.dynamics.sampling.choose_sampling`; whole records need it,
-  :func:`case_record_layout`);
+  :func:`geardyn.sweeps.gear.case_record_layout`);
 * pits, ``pit_layout`` = ``"row"`` (default), ``"grid"`` or ``"random"``:
 
   - ``row``: ``n_pits`` (default 4) equal pits across the face (``pit_row``) on
@@ -58,18 +61,19 @@ import math
 from functools import lru_cache
 from typing import Any, Mapping
 
-from geardyn.errors import ConfigError, GeometryError, ParameterError
+from geardyn.errors import ConfigError, GeometryError
 
 __all__ = [
     "CASE_PARAMETERS",
-    "evaluate_case",
     "case_model",
     "case_period",
-    "case_record_layout",
-    "case_with_records",
+    "case_pits",
+    "case_record_cycles",
+    "case_stiffness",
     "contact_ratio_limits",
     "normalise_case",
     "pair_with_contact_ratio",
+    "record_channels",
     "row_defaults",
 ]
 
@@ -99,20 +103,6 @@ _PIT_KEYS = ("pit_depth", "pit_radius", "pit_roll", "n_pits", "damaged_gear", "d
              "pit_radius_range", "pit_depth_range")
 _ROW_PITS = 4
 _DEPTH_RATIO = 0.5
-
-
-@lru_cache(maxsize=8)
-def _config(text: str):
-    import tempfile
-    from pathlib import Path
-
-    from geardyn.presets import load_config
-
-    # the public reader takes a file: the case's configuration travels as its text
-    with tempfile.TemporaryDirectory(prefix="geardyn-case-") as tmp:
-        path = Path(tmp) / "case.toml"
-        path.write_text(text, encoding="utf-8")
-        return load_config(path)
 
 
 def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
@@ -300,7 +290,29 @@ def pair_with_contact_ratio(pair, contact_ratio: float):
     return _scaled_pair(pair, c_star)
 
 
-def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
+def case_pits(pair, pits: Mapping[str, Any] | None, base_pair) -> tuple:
+    """The pits of a canonical case's ``pits`` table on ``pair`` (placed on ``base_pair``'s
+    tooth by roll angle, so they follow an addendum change; module docstring).
+
+    Parameters
+    ----------
+    pair
+        The case's (varied) pair.
+    pits
+        The ``pits`` table of :func:`normalise_case` (None or empty: no pits).
+    base_pair
+        The configuration's pair.
+
+    Returns
+    -------
+    tuple
+        Validated :class:`~geardyn.stiffness.faults.pits.Pit` objects.
+
+    Raises
+    ------
+    ConfigError, PitGeometryError
+        A random layout without its parameters; pits that do not fit.
+    """
     from geardyn.stiffness.faults.pits import Pit, _height_of_roll, pit_row, random_pits, validate_pits
     from geardyn.stiffness.faults.severity import severity_layout
 
@@ -335,63 +347,77 @@ def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
     return pit_row(pair, height=centre.height, n_pits=n, radius=radius, depth=depth, gear=gear, tooth=tooth)
 
 
-@lru_cache(maxsize=64)
-def _varied_pair(config_text: str, contact_ratio: float):
-    # a Sobol group's runs share ε_α in all but one column, with different pits (Brent: ~5 ms)
-    return pair_with_contact_ratio(_config(config_text).pair, contact_ratio)
+def case_stiffness(config, case: Mapping[str, Any]):
+    """The (varied) pair, the pits and the mesh-stiffness table of a case.
 
+    Parameters
+    ----------
+    config
+        The parsed configuration (:class:`geardyn.presets.Config`) of ``case["config"]``.
+    case
+        The canonical case (:func:`normalise_case`).
 
-@lru_cache(maxsize=16)
-def _stiffness(config_text: str, contact_ratio: float | None, pits_json: str, samples_per_mesh: int | None,
-               foundation: bool | None = None, root: str | None = None):
-    import json
+    Returns
+    -------
+    tuple
+        (GearPair, pits, MeshStiffness).
 
+    Raises
+    ------
+    ConfigError
+        A configuration with faults of its own and a case that places pits or varies ε_α.
+    GeometryError
+        A contact ratio no valid geometry reaches; pits that do not fit.
+    """
     from geardyn.dynamics.build import stiffness_options
     from geardyn.stiffness import mesh_stiffness
 
-    cfg = _config(config_text)
-    own = tuple(cfg.faults)
-    case_pits = json.loads(pits_json)
-    if own and (case_pits or contact_ratio is not None):
+    own = tuple(config.faults)
+    case_pits_table = case.get("pits") or {}
+    contact_ratio = case.get("contact_ratio")
+    if own and (case_pits_table or contact_ratio is not None):
         raise ConfigError(
             f"the configuration has {len(own)} fault(s) of its own ([[pits]]/[[faults]]); a case that places pits or "
             "varies the contact ratio needs a configuration without them"
         )
-    pair = cfg.pair if contact_ratio is None else _varied_pair(config_text, contact_ratio)
-    pits = own or _pits(pair, case_pits, cfg.pair)
-    table = mesh_stiffness(pair, faults=pits, **stiffness_options(cfg, samples_per_mesh=samples_per_mesh,
-                                                                  foundation=foundation, root=root))
+    pair = config.pair if contact_ratio is None else pair_with_contact_ratio(config.pair, contact_ratio)
+    pits = own or case_pits(pair, case_pits_table, config.pair)
+    table = mesh_stiffness(pair, faults=pits, **stiffness_options(
+        config, samples_per_mesh=case.get("samples_per_mesh"), foundation=case.get("foundation"),
+        root=case.get("root")))
     return pair, pits, table
 
 
-def case_model(params: Mapping[str, Any]):
-    """The 6-DOF model of a case and its (varied) pair; stiffness tables are cached per
-    process, so a study's speeds share one table.
+def case_model(config, case: Mapping[str, Any], *, stiffness=None):
+    """The 6-DOF model of a case (:func:`geardyn.dynamics.build.model_from_config` on its
+    pair, pits and input torque).
 
     Parameters
     ----------
-    params
-        Case parameters (module docstring).
+    config
+        The parsed configuration (:class:`geardyn.presets.Config`) of ``case["config"]``.
+    case
+        Case parameters (module docstring); normalised here.
+    stiffness
+        The case's :func:`case_stiffness` if already computed (a cache's), else None.
 
     Returns
     -------
     tuple
         (GearDynamicsModel, GearPair, pits).
+
+    Raises
+    ------
+    ConfigError, ParameterError, GeometryError
+        As :func:`normalise_case`, :func:`case_stiffness` and ``model_from_config``.
     """
-    import json
+    from geardyn.dynamics.build import model_from_config
 
-    from geardyn.dynamics.model import GearDynamicsModel, from_mapping
-
-    case = normalise_case(params)
-    cfg = _config(case["config"])
-    pair, pits, table = _stiffness(case["config"], case.get("contact_ratio"),
-                                   json.dumps(case.get("pits", {}), sort_keys=True), case.get("samples_per_mesh"),
-                                   case.get("foundation"), case.get("root"))
-    dyn = dict(cfg.table("dynamics"))
-    if "input_torque" in case:
-        dyn["input_torque"] = f"{case['input_torque']!r} N m"
-    dp = from_mapping(dyn, where="case [dynamics]")
-    return GearDynamicsModel.from_table(pair, dp, table, description=f"{len(pits)} pit(s)"), pair, pits
+    case = normalise_case(case)
+    pair, pits, table = case_stiffness(config, case) if stiffness is None else stiffness
+    model = model_from_config(config, pair=pair, stiffness=table, torque=case.get("input_torque"),
+                              description=f"{len(pits)} pit(s)")
+    return model, pair, pits
 
 
 def case_period(model, speed: float) -> float:
@@ -407,162 +433,36 @@ def case_period(model, speed: float) -> float:
     return model.n_mesh_cycles * 2 * math.pi / (model.n_teeth_pinion * speed)
 
 
-def evaluate_case(params: Mapping[str, Any]) -> dict[str, float]:
-    """Responses of one case on one period of its periodic steady state.
+def case_record_cycles(config, case: Mapping[str, Any]) -> int:
+    """Mesh cycles of a case's whole record: one revolution of the damaged gear (a healthy
+    case's mesh period is tiled to a pinion revolution; a configuration's own faults set it).
 
     Parameters
     ----------
-    params
-        Case parameters (module docstring), SI floats.
+    config
+        The parsed configuration of ``case["config"]``.
+    case
+        The canonical case (:func:`normalise_case`).
 
     Returns
     -------
-    dict
-        :func:`geardyn.sensitivity.responses.responses` plus ``contact_ratio`` (the realised
-        ε_α) and ``k_mean_N_per_m``.
-
-    Raises
-    ------
-    GeardynError
-        Invalid geometry, pits or parameters; a solver failure.
+    int
     """
-    import numpy as np
-
-    from geardyn.sensitivity.responses import responses
-
-    result, model, pair = _run_case(params)
-    out = responses(result)
-    out["k_mean_N_per_m"] = float(np.mean(model.stiffness))
-    out["contact_ratio"] = float(pair.contact_ratio)
-    return out
+    pits = case.get("pits")
+    if pits:
+        g = config.pair.gear if pits.get("damaged_gear", "pinion") == "gear" else config.pair.pinion
+        return g.n_teeth
+    if config.faults:
+        return case_model(config, case)[0].n_mesh_cycles
+    return config.pair.pinion.n_teeth
 
 
-def _run_case(params: Mapping[str, Any]):
-    from geardyn.dynamics import simulate
-
-    speed = float(params.get("speed", float("nan")))
-    if not (math.isfinite(speed) and speed > 0):
-        raise ParameterError(f"speed={speed!r} rad/s must be finite and > 0")
-    model, pair, _ = case_model(params)
-    # the responses read the samples only: no step integrals (half the solver's work)
-    result = simulate(model, speed=speed, duration=case_period(model, speed), solver="steady", summaries=False,
-                      samples_per_mesh=normalise_case(params).get("output_samples_per_mesh"))
-    return result, model, pair
-
-
-def _record_channels() -> dict[str, str]:
+def record_channels() -> dict[str, str]:
+    """The 21 channels of a whole record and their units: displacement, velocity and
+    acceleration of the six degrees of freedom, DTE, mesh force and mesh stiffness."""
     from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS
 
     ch = {}
     for kind, suffix in (("disp", ""), ("vel", "/s"), ("acc", "/s^2")):
         ch.update({f"{kind}_{d}": u + suffix for d, u in zip(DOF_NAMES, DOF_UNITS)})
     return {**ch, "dte": "m", "mesh_force": "N", "mesh_stiffness": "N/m"}
-
-
-def case_record_layout(params: Mapping[str, Any]) -> tuple[dict[str, str], int]:
-    """Channels and length of a case's whole record: one revolution of the damaged gear (a
-    steady state repeats it; a healthy case's mesh period is tiled to a pinion revolution).
-
-    The 21 channels: displacement, velocity and acceleration of the six degrees of freedom,
-    DTE, mesh force and mesh stiffness. The length is z × ``output_samples_per_mesh``
-    (z the teeth of the damaged gear), so records need that parameter: the time grid
-    otherwise follows the speed (fs ≥ 10 × the highest natural frequency) and is not known
-    before the run.
-
-    Parameters
-    ----------
-    params
-        Case parameters (module docstring).
-
-    Returns
-    -------
-    tuple
-        (channel name -> unit, samples per channel).
-
-    Raises
-    ------
-    ConfigError
-        No ``output_samples_per_mesh`` in the case.
-    """
-    case = normalise_case(params)
-    n_s = case.get("output_samples_per_mesh")
-    if isinstance(n_s, bool) or not isinstance(n_s, int) or n_s < 1:
-        raise ConfigError("whole records of gear cases need a fixed time grid: set output_samples_per_mesh = N "
-                          "(an integer; a divisor or multiple of the stiffness table's samples per mesh) in [fixed]")
-    cfg = _config(case["config"])
-    pits = case.get("pits")
-    if pits:
-        g = cfg.pair.gear if pits.get("damaged_gear", "pinion") == "gear" else cfg.pair.pinion
-        cycles = g.n_teeth
-    elif cfg.faults:
-        cycles = case_model(params)[0].n_mesh_cycles  # the configuration's own faults set the period
-    else:
-        cycles = cfg.pair.pinion.n_teeth
-    return _record_channels(), cycles * n_s
-
-
-def case_with_records(params: Mapping[str, Any]) -> tuple[dict[str, float], dict[str, Any]]:
-    """:func:`evaluate_case` and the case's whole record (:func:`case_record_layout`), from one run.
-
-    Parameters
-    ----------
-    params
-        Case parameters (module docstring), with ``output_samples_per_mesh``.
-
-    Returns
-    -------
-    tuple
-        (responses, channel name -> (n,) float array).
-
-    Raises
-    ------
-    GeardynError
-        As :func:`evaluate_case`; a missing ``output_samples_per_mesh``.
-    ParameterError
-        A steady-state period shorter than the record that does not tile it.
-    """
-    import numpy as np
-
-    from geardyn.dynamics.model import DOF_NAMES
-    from geardyn.sensitivity.responses import responses
-
-    _, n = case_record_layout(params)
-    result, model, pair = _run_case(params)
-    out = responses(result)
-    out["k_mean_N_per_m"] = float(np.mean(model.stiffness))
-    out["contact_ratio"] = float(pair.contact_ratio)
-    m = result.sampling.samples_per_period
-    rec: dict[str, Any] = {}
-    for kind, arr in (("disp", result.displacement), ("vel", result.velocity), ("acc", result.acceleration)):
-        for j, d in enumerate(DOF_NAMES):
-            rec[f"{kind}_{d}"] = arr[:m, j]
-    rec.update(dte=result.dte[:m], mesh_force=result.mesh_force[:m], mesh_stiffness=result.mesh_stiffness[:m])
-    # the steady state repeats its period exactly: tile it to the record (healthy: 1 mesh -> z),
-    # or cut a longer period (faults on both gears) to the damaged gear's revolution
-    if m < n and n % m:
-        raise ParameterError(f"the steady-state period ({m} samples) does not tile the record of {n} samples "
-                             "(one revolution of the damaged gear)")
-    return out, {k: np.resize(v, n) for k, v in rec.items()}
-
-
-def prepare_case() -> None:
-    """Load the compiled solver kernels in this process (numba's on-disk cache), so that
-    forked pool workers inherit them instead of each loading them again (~1-5 s each)."""
-    from geardyn.dynamics import GearDynamicsModel, simulate
-    from geardyn.dynamics.synthetic import synthetic_stiffness
-    from geardyn.presets import load_preset
-
-    cfg = load_preset("classic-19-48")
-    from geardyn.dynamics.model import from_mapping
-
-    model = GearDynamicsModel.from_table(cfg.pair, from_mapping(cfg.table("dynamics")),
-                                         synthetic_stiffness(cfg.pair.pinion.n_teeth))
-    simulate(model, speed=300.0, duration=1e-3, solver="steady")
-
-
-evaluate_case.parameters = CASE_PARAMETERS
-evaluate_case.normalise = normalise_case
-evaluate_case.prepare = prepare_case
-evaluate_case.record_layout = case_record_layout
-evaluate_case.with_records = case_with_records
-evaluate_case.record_time = "sample index over one revolution of the damaged gear (output_samples_per_mesh per mesh cycle)"
