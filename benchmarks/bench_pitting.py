@@ -20,7 +20,7 @@ import numpy as np
 from geardyn.presets import load_preset
 from geardyn.stiffness import mesh_stiffness
 from geardyn.stiffness.faults.pits import pit_row
-from geardyn.stiffness.faults.seed_cases import pitch_height
+from geardyn.stiffness.seed_cases import pitch_height
 from geardyn.stiffness.faults.severity import severity_layout
 from geardyn.stiffness.reference import reference_mesh_stiffness
 

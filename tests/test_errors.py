@@ -49,7 +49,7 @@ def test_fixed_functions_raise_geardyn_errors_that_are_still_the_builtins():
     from geardyn.presets import load_preset
     from geardyn.report.plot_stiffness import plot_tvms
     from geardyn.stiffness.faults.registry import FAULT_KINDS, register_fault_kind
-    from geardyn.stiffness.faults.seed_cases import position_height
+    from geardyn.stiffness.seed_cases import position_height
     from geardyn.sweeps.tasks import ishigami
 
     pair = load_preset("classic-19-48").pair

@@ -10,7 +10,7 @@ import pytest
 from geardyn.errors import ParameterError, PitGeometryError
 from geardyn.stiffness import mesh_stiffness
 from geardyn.stiffness.faults.pits import Pit, active_band, mesh_phase_of_height, validate_pits
-from geardyn.stiffness.faults.seed_cases import fig3_data, table2, table3, timing_class
+from geardyn.stiffness.seed_cases import fig3_data, table2, table3, timing_class
 from geardyn.stiffness.faults.severity import (
     SEVERITY_LEVELS,
     max_severity,
@@ -71,7 +71,7 @@ def test_fill_order_starts_at_the_pitch_line(classic_pair):
     first = severity_layout(classic_pair, 0.01)
     assert len(first) == 1
     grid = severity_grid(classic_pair)
-    from geardyn.stiffness.faults.seed_cases import pitch_height
+    from geardyn.stiffness.seed_cases import pitch_height
 
     x_p = pitch_height(classic_pair)
     assert abs(first[0].height - x_p) == pytest.approx(min(abs(grid.rows - x_p)), rel=1e-12)

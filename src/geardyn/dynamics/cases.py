@@ -42,7 +42,7 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
 **The study's severity levels** (seed erratum 15). For the ``row`` layout, ``severity`` s is
 read as the fraction of the face width the row cuts from the contact line through the pit
 centres, 2 n r / L (the reading of the seed's Table 3 "width" in
-:mod:`geardyn.stiffness.faults.seed_cases`): r = s L / (2 n), depth r/2 (the depth rule of
+:mod:`geardyn.stiffness.seed_cases`): r = s L / (2 n), depth r/2 (the depth rule of
 the severity module), centred at the pitch point. For the classic 19/48 pair (L = 16 mm,
 n = 4): 25 % is r = 0.5 mm, δ = 0.25 mm and 50 % is r = 1 mm, δ = 0.5 mm. A row leaves room
 to vary radius, depth and position by ±20 % with every variant still on the flank and free

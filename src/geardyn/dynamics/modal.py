@@ -14,11 +14,15 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from geardyn.dynamics.model import DOF_NAMES, GearDynamicsModel
+from geardyn.dynamics.dofs import DOF_NAMES
 from geardyn.errors import GeardynWarning, SolverError
+
+if TYPE_CHECKING:  # annotations only: the model offers its modes (GearDynamicsModel.modal) from here
+    from geardyn.dynamics.model import GearDynamicsModel
 
 __all__ = ["eigh_generalized", "ModalResult", "modal_analysis", "state_matrix"]
 

@@ -46,6 +46,7 @@ from typing import Any, Mapping, Protocol
 import numpy as np
 
 from geardyn.checks import check_number
+from geardyn.dynamics.dofs import DOF_NAMES, DOF_UNITS  # re-exported; defined once, in dofs
 from geardyn.errors import ConfigError, GeardynError, ParameterError
 from geardyn.schema import Key, parse_table
 from geardyn.units import check_plausible
@@ -59,8 +60,6 @@ __all__ = [
     "from_mapping",
 ]
 
-DOF_NAMES = ("y1", "y2", "theta1", "theta2", "theta_m", "theta_L")
-DOF_UNITS = ("m", "m", "rad", "rad", "rad", "rad")
 
 
 class StiffnessTable(Protocol):

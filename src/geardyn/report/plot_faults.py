@@ -1,6 +1,6 @@
 """Figures of pitted mesh stiffness: the seed's Fig. 3, severity levels and the tooth face.
 
-Plot functions take computed results (:mod:`geardyn.stiffness.faults.seed_cases`,
+Plot functions take computed results (:mod:`geardyn.stiffness.seed_cases`,
 :class:`~geardyn.stiffness.MeshStiffness`, pit layouts) and an optional ``ax``, and return
 the figure. Figures are built on the Agg canvas directly, so no pyplot state is created.
 """
@@ -33,7 +33,7 @@ def plot_tvms_cases(cases, *, healthy=None, ax=None, title: str | None = None):
     Parameters
     ----------
     cases
-        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase` or
+        Mapping label → :class:`~geardyn.stiffness.seed_cases.SeedCase` or
         :class:`~geardyn.stiffness.MeshStiffness`.
     healthy
         Healthy table, drawn in grey (tiled to the period of the last case when shorter).
@@ -75,7 +75,7 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     Parameters
     ----------
     cases
-        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase` or
+        Mapping label → :class:`~geardyn.stiffness.seed_cases.SeedCase` or
         :class:`~geardyn.stiffness.MeshStiffness`.
     healthy
         Healthy table (its ``pair`` sets the window), drawn in grey over the window.
@@ -120,7 +120,7 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
 
 
 def figure_fig3(data):
-    """The seed's Fig. 3 from :func:`~geardyn.stiffness.faults.seed_cases.fig3_data`.
+    """The seed's Fig. 3 from :func:`~geardyn.stiffness.seed_cases.fig3_data`.
 
     (a) healthy, one revolution; (b) pits near the root, at the pitch point and near the tip,
     one revolution; (c) the same and the 25 % / 50 % severity layouts over the damaged tooth's
@@ -129,7 +129,7 @@ def figure_fig3(data):
     Parameters
     ----------
     data
-        The :class:`~geardyn.stiffness.faults.seed_cases.Fig3Data` to plot.
+        The :class:`~geardyn.stiffness.seed_cases.Fig3Data` to plot.
 
     Returns
     -------
@@ -203,7 +203,7 @@ def plot_tooth_face(pits, pair, *, gear: str = "pinion", tooth: int = 0, ax=None
     matplotlib.figure.Figure
     """
     from geardyn.stiffness.faults.pits import active_band
-    from geardyn.stiffness.faults.seed_cases import pitch_height
+    from geardyn.stiffness.seed_cases import pitch_height
 
     ax = _axes(ax, figsize=(6.0, 3.2))
     g = pair.side(gear)

@@ -26,7 +26,8 @@ from geardyn.errors import ConfigError, SignalError
 from geardyn.signals.orders import tach_pulses
 from geardyn.signals.signal import Signal, _check_shaft
 
-__all__ = ["HOUSING_CHANNEL", "list_run_channels", "read_signal", "run_bearings", "run_sensor", "signal_from_run"]
+__all__ = ["HOUSING_CHANNEL", "housing_signal", "list_run_channels", "read_signal", "run_bearings", "run_sensor",
+           "signal_from_run"]
 
 # a derived channel of every run: the housing accelerometer of geardyn.signals.transfer
 HOUSING_CHANNEL = "housing_acc"
@@ -138,7 +139,7 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
         A variable along ``time``: ``dte`` (m), ``mesh_force`` (N), ``mesh_stiffness``,
         ``y1``/``y1_dot``/``y1_ddot``, ``y2...``, ``theta1...`` (deviations from the nominal
         rotation); or ``housing_acc`` (m/s²), the housing accelerometer of
-        :func:`geardyn.signals.transfer.housing_signal` with the run's ``[sensor]`` table.
+        :func:`housing_signal` with the run's ``[sensor]`` table.
     period
         Return only the first period of a periodic (``steady``) run: one revolution of the
         damaged gear, which the whole record repeats (see :meth:`Signal.one_period`).
@@ -153,8 +154,6 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     from geardyn.dynamics.results import SimulationResult, load_dataset
 
     if channel == HOUSING_CHANNEL:
-        from geardyn.signals.transfer import housing_signal
-
         data = _as_dataset(source) if isinstance(source, (str, Path)) else source
         sig = housing_signal(data, run_sensor(data))
         if isinstance(source, (str, Path)):
@@ -191,6 +190,49 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
                  source=src)
     return sig.one_period() if period else sig
 
+
+
+def housing_signal(run, sensor=None, *, noise: bool = True) -> Signal:
+    """The housing accelerometer signal of a geardyn run.
+
+    Parameters
+    ----------
+    run
+        A ``SimulationResult``, a run file or its Dataset.
+    sensor
+        The :class:`~geardyn.signals.transfer.SensorModel` (default ``SensorModel()``: the
+        default modes, pinion bearing, no noise).
+    noise
+        Add the sensor's noise (when it has an ``snr_db``).
+
+    Raises
+    ------
+    SignalError, ConfigError
+        As :func:`signal_from_run`.
+    """
+    from geardyn.signals.transfer import SensorModel, add_noise, housing_acceleration
+
+    if isinstance(run, (str, Path)):  # read the file once for the four channels
+        from geardyn.dynamics.results import load_dataset
+
+        run = load_dataset(run)
+    sensor = SensorModel() if sensor is None else sensor
+    (k1, c1), (k2, c2) = run_bearings(run)
+    parts = []
+    if sensor.source in ("pinion_bearing", "both"):
+        y, v = signal_from_run(run, "y1"), signal_from_run(run, "y1_dot")
+        parts.append(k1 * y.samples + c1 * v.samples)
+    if sensor.source in ("gear_bearing", "both"):
+        y, v = signal_from_run(run, "y2"), signal_from_run(run, "y2_dot")
+        parts.append(k2 * y.samples + c2 * v.samples)
+    force = y.with_samples(np.sum(parts, axis=0), unit="N", channel="bearing_force")
+    if force.periodic and force.period_samples:  # whole periods: the FFT filter is then exact
+        n = (force.n_samples // force.period_samples) * force.period_samples
+        force = force.with_samples(force.samples[:n])
+    acc = housing_acceleration(force, sensor.modes)
+    if noise and sensor.snr_db is not None:
+        acc = add_noise(acc, sensor.snr_db, seed=sensor.seed)
+    return acc
 
 def _describes_itself(path) -> bool:
     """Whether a file is a run that records both gears' teeth (attributes only, no data read)."""

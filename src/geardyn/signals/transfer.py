@@ -3,7 +3,8 @@
 Off by default: a geardyn run gives the gear-body motion (DTE, y1, y2, ...), which no
 accelerometer measures. To compare a simulation with a measurement like for like:
 
-**Transfer path** (:func:`housing_signal`). The force a bearing passes to the housing,
+**Transfer path** (:func:`housing_acceleration`; for a run,
+:func:`geardyn.signals.readers.housing_signal`). The force a bearing passes to the housing,
 F_b = k_b y + c_b ẏ (the bearing of the pinion by default, or of the gear, or the sum of
 both), drives the housing, modelled as a sum of lightly damped structural modes seen at the
 sensor. The accelerance (acceleration per force) is
@@ -53,7 +54,7 @@ from geardyn.errors import ConfigError, SignalError
 from geardyn.signals.signal import Signal
 
 __all__ = ["DEFAULT_MODES", "SOURCES", "SensorModel", "StructuralMode", "accelerance", "add_noise",
-           "housing_acceleration", "housing_signal"]
+           "housing_acceleration"]
 
 SOURCES = ("pinion_bearing", "gear_bearing", "both")
 
@@ -229,48 +230,3 @@ def add_noise(signal: Signal, snr_db: float, *, seed: int | np.random.Generator 
     noisy = signal.samples + rng.normal(0.0, sigma, signal.n_samples)
     # noise is not periodic: the record is no longer an exact steady state
     return signal.with_samples(noisy, periodic=False, period_samples=None)
-
-
-def housing_signal(run, sensor: SensorModel | None = None, *, noise: bool = True) -> Signal:
-    """The housing accelerometer signal of a geardyn run.
-
-    Parameters
-    ----------
-    run
-        A ``SimulationResult``, a run file or its Dataset.
-    sensor
-        The sensor model (default :class:`SensorModel()`: the default modes, pinion bearing,
-        no noise).
-    noise
-        Add the sensor's noise (when it has an ``snr_db``).
-
-    Raises
-    ------
-    SignalError, ConfigError
-        As :func:`geardyn.signals.readers.signal_from_run`.
-    """
-    from geardyn.signals.readers import run_bearings, signal_from_run
-
-    from pathlib import Path
-
-    if isinstance(run, (str, Path)):  # read the file once for the four channels
-        from geardyn.dynamics.results import load_dataset
-
-        run = load_dataset(run)
-    sensor = SensorModel() if sensor is None else sensor
-    (k1, c1), (k2, c2) = run_bearings(run)
-    parts = []
-    if sensor.source in ("pinion_bearing", "both"):
-        y, v = signal_from_run(run, "y1"), signal_from_run(run, "y1_dot")
-        parts.append(k1 * y.samples + c1 * v.samples)
-    if sensor.source in ("gear_bearing", "both"):
-        y, v = signal_from_run(run, "y2"), signal_from_run(run, "y2_dot")
-        parts.append(k2 * y.samples + c2 * v.samples)
-    force = y.with_samples(np.sum(parts, axis=0), unit="N", channel="bearing_force")
-    if force.periodic and force.period_samples:  # whole periods: the FFT filter is then exact
-        n = (force.n_samples // force.period_samples) * force.period_samples
-        force = force.with_samples(force.samples[:n])
-    acc = housing_acceleration(force, sensor.modes)
-    if noise and sensor.snr_db is not None:
-        acc = add_noise(acc, sensor.snr_db, seed=sensor.seed)
-    return acc

@@ -235,7 +235,7 @@ def _run_speeds(parts, settings: PaperSettings) -> tuple[float, ...]:
 # what xarray's first to_netcdf imports (~1-2 s per process otherwise).
 _PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.backends.backend_svg", "xarray",
             "h5netcdf", "dask.distributed", "scipy.signal", "scipy.integrate", "geardyn.dynamics",
-            "geardyn.stiffness.faults.seed_cases", "geardyn.signals", "geardyn.report.plot_signals",
+            "geardyn.stiffness.seed_cases", "geardyn.signals", "geardyn.report.plot_signals",
             "geardyn.report.plot_faults", "geardyn.units", "geardyn.presets")
 
 

@@ -100,7 +100,7 @@ def _evidence(ctx: PaperContext) -> dict[int, str]:
     ev[12] = "M, K, C of the x direction are diagonal and carry no mesh term for a spur pair with isotropic bearings"
     ev[13] = "the seed's Figs. 7–12 and Section 4.3 name ε_α (the contact ratio) as the dominant parameter"
     from geardyn.stiffness.faults.pits import mesh_phase_of_height
-    from geardyn.stiffness.faults.seed_cases import POSITIONS, ROW_RADIUS, SEED_PIT_CENTRE_RAD, position_height
+    from geardyn.stiffness.seed_cases import POSITIONS, ROW_RADIUS, SEED_PIT_CENTRE_RAD, position_height
 
     centres = []
     for name in POSITIONS:

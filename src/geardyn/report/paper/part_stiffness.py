@@ -23,7 +23,7 @@ def fig3_dataset(data):
     Parameters
     ----------
     data
-        :class:`~geardyn.stiffness.faults.seed_cases.Fig3Data`.
+        :class:`~geardyn.stiffness.seed_cases.Fig3Data`.
     """
     import xarray as xr
 
@@ -58,7 +58,7 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
     """
     from geardyn.report.plot_faults import figure_fig3
     from geardyn.stiffness import mesh_stiffness
-    from geardyn.stiffness.faults.seed_cases import fig3_data, table2, table3
+    from geardyn.stiffness.seed_cases import fig3_data, table2, table3
 
     spm = ctx.settings.samples_per_mesh
     classic, seed = ctx.preset("classic-19-48"), ctx.preset("seed-table1")

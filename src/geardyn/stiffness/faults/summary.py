@@ -10,12 +10,14 @@ healthy one.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from geardyn.errors import ParameterError
-from geardyn.stiffness.mesh import MeshStiffness
+
+if TYPE_CHECKING:  # annotations only: the fault package sits below the mesh model that uses it
+    from geardyn.stiffness.mesh import MeshStiffness
 
 __all__ = ["damage_summary", "damaged_windows", "local_loss", "tiled_healthy"]
 

@@ -15,7 +15,7 @@ The cases of :func:`seed_pit_cases` are the seed's: its single row of pits at th
 (4 pits, r 0.5 mm, δ 0.25 mm), the 25 % and 50 % severity layouts
 (:func:`~geardyn.stiffness.faults.severity.severity_layout`), and Table 3's depth (0.10, 0.25,
 0.50 mm at r 1 mm) and width (ΔL/L = 0.10, 0.25, 0.50 at δ 0.25 mm) series
-(:mod:`geardyn.stiffness.faults.seed_cases`).
+(:mod:`geardyn.stiffness.seed_cases`).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import numpy as np
 from geardyn.geometry import GearPair
 from geardyn.stiffness import hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.pits import Pit, pit_row, pitch_height
-from geardyn.stiffness.faults.seed_cases import DEPTHS, ROW_DEPTH, ROW_PITS, ROW_RADIUS, SERIES_RADIUS, WIDTHS
+from geardyn.stiffness.seed_cases import DEPTHS, ROW_DEPTH, ROW_PITS, ROW_RADIUS, SERIES_RADIUS, WIDTHS
 from geardyn.stiffness.faults.severity import severity_layout
 from geardyn.validation.fe.pitted3d import PittedToothFE, pitted_tooth_pair
 from geardyn.validation.fe.tooth2d import hertz_half_width
