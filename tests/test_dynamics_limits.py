@@ -84,14 +84,22 @@ def test_march_and_scipy_step_limit(model, no_integration):
 
 
 def test_march_short_record_matches_full_period_propagators(model):
-    # a record shorter than a period builds only its own propagators: same arithmetic per step,
-    # so it equals the first part of a longer (> 1 period) march to round-off
+    # a record shorter than a period builds only its own propagators: the same steps, chained
+    # in other blocks, so it equals the first part of a longer (> 1 period) march to round-off.
+    # Round-off of N steps x_{k+1} = Φ x_k + Γ u_k with rows of n = 12 terms: <= N n eps of the
+    # state per path (γ_n per step, not amplified by the damped propagator), twice that between
+    # two paths, whatever the BLAS kernel's summation order or FMA. The DTE p·q is a difference
+    # of terms up to Σ|p_i| max|q_i| (18 x max|DTE| here), so its round-off is relative to that
+    # scale (measured: 130 ulp of it with OpenBLAS's Haswell kernel, 380 with Sandybridge's,
+    # 1.5 x the former bound of 1e-12 max|DTE|).
     w = rpm(1000)
     short = simulate(model, speed=w, duration=0.002, solver="march", initial="static")
     long = simulate(model, speed=w, duration=0.01, solver="march", initial="static")
     assert short.sampling.record_steps < short.sampling.steps_per_period < long.sampling.record_steps
     n = short.time.size
-    np.testing.assert_allclose(short.dte, long.dte[:n], rtol=0, atol=1e-12 * np.max(np.abs(long.dte)))
+    budget = 2 * short.sampling.record_steps * 12 * np.finfo(float).eps
+    scale = np.abs(model.mesh_vector) @ np.max(np.abs(long.displacement[:n]), axis=0)
+    np.testing.assert_allclose(short.dte, long.dte[:n], rtol=0, atol=budget * scale)
 
 
 @pytest.mark.parametrize("argv,message", [

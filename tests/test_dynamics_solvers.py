@@ -9,7 +9,10 @@ Where the tolerances come from (measured, see docs/dynamics.md):
   factor 2.5 over the largest estimate; the same tests require the error to drop by ≥ 4×
   when the step is halved, which a mistake in k(t) or the matrices would not show.
 * The steady state is the exact periodic solution of the same discrete propagators, so it
-  equals the late part of a march to round-off (1e-10 after transients decay by ≥ 1e-12).
+  equals the late part of a march to round-off (1e-10 after transients decay by ≥ 1e-12; the
+  round-off budget is derived at test_steady_equals_late_march).
+* Exact equality (assert_array_equal) only where the same code runs on the same inputs in
+  the same process (recompute, auto = its explicit solver, a tiled period, a file read back).
 """
 
 from __future__ import annotations
@@ -59,9 +62,15 @@ def test_steady_equals_late_march(classic, dip):
     st = simulate(model, speed=w, duration=0.4, solver="steady")
     mr = simulate(model, speed=w, duration=0.4, solver="march", initial="zero")
     n = st.sampling.samples_per_period
+    # Round-off only: the damped propagator forgets an error at the slowest decay rate σ, so the
+    # march's rounding (n = 12 terms a row, γ_n per step) adds up over ~1/(σ dt) ≈ 530 steps,
+    # not the 5e4 of the run: <= 2 · 530 · 12 eps ≈ 3e-12 of the DTE's scale Σ|p_i| max|q_i|
+    # (~20 x its RMS), 6e-11 relative RMS, on any BLAS kernel (measured 1.4e-13..1.9e-13 with
+    # OpenBLAS's Haswell and Sandybridge kernels). Accelerations weigh the highest mode by ω²
+    # (measured 8e-12..9e-12).
     assert rel_rms(mr.dte[-n:], st.dte[-n:]) < 1e-10
     assert rel_rms(mr.acceleration[-n:, 0], st.acceleration[-n:, 0]) < 1e-8
-    # a steady record is an exact repetition of one period
+    # a steady record is one period tiled (copies, no arithmetic)
     np.testing.assert_array_equal(st.dte[:n], st.dte[n:2 * n])
 
 
@@ -73,6 +82,9 @@ def test_constant_stiffness_steady_state_is_static(classic):
     model = make(pair, params, k_single=k, k_double=k)
     st = simulate(model, speed=rpm(1500), duration=0.01, solver="steady")
     expected = params.input_torque / (model.pinion_base_radius * k)
+    # round-off of the monodromy solve (I − Φ_T) x = b (backward stable: κ n eps of the state),
+    # then the DTE p·q cancels terms 24 x its value: measured 1.3e-12 (OpenBLAS Haswell kernel),
+    # 9.6e-13 (Sandybridge); 1e-10 leaves ~80 x for κ on other parameter sets
     np.testing.assert_allclose(st.dte, expected, rtol=1e-10)
     np.testing.assert_allclose(st.mesh_force, params.input_torque / model.pinion_base_radius, rtol=1e-10)
 
@@ -175,10 +187,10 @@ def test_dataset_netcdf_and_recompute(classic, tmp_path):
     assert ds["dte"].dims == ("time",) and ds["time"].attrs["units"] == "s"
     path = res.save(tmp_path / "run.nc")
     back = load_dataset(path)
-    np.testing.assert_array_equal(back["dte"].values, res.dte)
+    np.testing.assert_array_equal(back["dte"].values, res.dte)  # float64 written and read: no arithmetic
     again = recompute(path)
     assert again.solver == "march"
-    np.testing.assert_array_equal(again.dte, res.dte)  # same inputs, same arithmetic
+    np.testing.assert_array_equal(again.dte, res.dte)  # same inputs, same code, same process: every bit
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]  # no temporary left
 
 
@@ -196,10 +208,12 @@ def test_stiffness_at_simulated_angle(classic):
     assert 1e-6 < diff < 0.05
     assert shifted.options["stiffness_angle"] == "simulated"
     # k in the result is read at the simulated angle
-    np.testing.assert_allclose(
+    # the functions simulate calls (speed * time, simulated_angle, mesh_stiffness_at) on the
+    # arrays it stored: the same code on the same inputs, every bit (a tolerance would have to
+    # cover dk/dφ · ulp(φ) at the table's steep steps, ~1e-13 k)
+    np.testing.assert_array_equal(
         shifted.mesh_stiffness,
         model.mesh_stiffness_at(model.simulated_angle(speed * shifted.time, shifted.displacement[:, 2])),
-        rtol=1e-14,
     )
     # the reading is Ωt + θ̃1 less the constant static θ̃1 (the deviation coordinates' rigid-mode
     # convention), so the mesh phase is the nominal one at static equilibrium
@@ -220,6 +234,6 @@ def test_auto_with_simulated_stiffness_angle_picks_radau(classic):
     auto = simulate(model, **kw)
     assert auto.solver == "scipy-radau" and auto.options["stiffness_angle"] == "simulated"
     explicit = simulate(model, solver="scipy-radau", initial="static", **kw)
-    np.testing.assert_array_equal(auto.dte, explicit.dte)
+    np.testing.assert_array_equal(auto.dte, explicit.dte)  # auto resolves to this very call: every bit
     with pytest.raises(ParameterError, match="cannot take it"):
         simulate(model, solver="steady", **kw)

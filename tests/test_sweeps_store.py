@@ -150,7 +150,9 @@ def test_gear_records_are_the_steady_state_tiled(tmp_path):
         w = 3000 * math.pi / 30
         ref = simulate(model, speed=w, duration=2 * math.pi / w, solver="steady", samples_per_mesh=40, summaries=False)
         got = ds["record_dte"].isel(speed=0, severity=i).values
-        np.testing.assert_allclose(got, ref.dte[:760], rtol=0, atol=1e-12 * np.max(np.abs(ref.dte)))
+        # the same model, solver and grid (the evaluator's own simulate call, one steady period,
+        # tiled): the record is this run's first revolution, bit for bit, in this process
+        np.testing.assert_array_equal(got, ref.dte[:760])
     # pits on the 48-tooth gear: the record is one revolution of the gear, 48 meshes
     gear = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"},
                        "fixed": {"output_samples_per_mesh": 40, "damaged_gear": "gear"},
@@ -163,8 +165,7 @@ def test_gear_records_are_the_steady_state_tiled(tmp_path):
     w = 3000 * math.pi / 30
     ref = simulate(model, speed=w, duration=48 / 19 * 2 * math.pi / w, solver="steady", samples_per_mesh=40,
                    summaries=False)
-    np.testing.assert_allclose(ds["record_dte"].isel(speed=0, severity=0).values, ref.dte[:48 * 40], rtol=0,
-                               atol=1e-12 * np.max(np.abs(ref.dte)))
+    np.testing.assert_array_equal(ds["record_dte"].isel(speed=0, severity=0).values, ref.dte[:48 * 40])
     bad = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"}, "grid": {"speed": ["3000 rpm"]},
                       "store": {"records": True}})
     with pytest.raises(ConfigError, match="output_samples_per_mesh"):
