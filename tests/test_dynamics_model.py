@@ -61,17 +61,26 @@ def test_reduced_basis_is_m_orthogonal_to_rigid_mode(classic):
 
 
 def test_static_deflection_closed_form(classic):
-    """Constant k: δ = T_m/(r_b1 k) exactly; relative round-off of a 5×5 solve, 1e-12."""
+    """Constant k: δ = T_m/(r_b1 k) exactly, to the round-off of the 5×5 reduced solve.
+
+    A backward-stable solve of K_r z = f is within n eps κ(K_r) ‖q‖ of exact (n = 5); κ is
+    6e4 here (bearings 1e8 N/m against soft couplings), and δ = p·q cancels terms 24 x its
+    value, so the bound is n eps κ Σ|p_i||q_i| ≈ 1.7e-9 δ. Measured: 4.8e-13 with OpenBLAS's
+    Haswell kernel, 1.07e-12 with Sandybridge's (which failed the former rel_tol 1e-12).
+    """
     pair, params = classic
     model = make(pair, params)
     k = 4.0e8
     q = model.static_deflection(k)
     dte = model.mesh_vector @ q
-    assert math.isclose(dte, params.input_torque / (model.pinion_base_radius * k), rel_tol=1e-12)
-    # bearings carry the mesh force: y1 = -F/k1, y2 = +F/k2
+    t = model.reduced_basis
+    err = 5 * np.finfo(float).eps * np.linalg.cond(t.T @ model.stiffness_matrix(k) @ t)  # relative to ‖q‖
+    expected = params.input_torque / (model.pinion_base_radius * k)
+    assert abs(dte - expected) <= err * (np.abs(model.mesh_vector) @ np.abs(q))
+    # bearings carry the mesh force: y1 = -F/k1, y2 = +F/k2 (each within err ‖q‖∞)
     force = params.input_torque / model.pinion_base_radius
-    assert math.isclose(q[0], -force / params.pinion_bearing_stiffness, rel_tol=1e-12)
-    assert math.isclose(q[1], force / params.gear_bearing_stiffness, rel_tol=1e-12)
+    assert abs(q[0] + force / params.pinion_bearing_stiffness) <= err * np.max(np.abs(q))
+    assert abs(q[1] - force / params.gear_bearing_stiffness) <= err * np.max(np.abs(q))
 
 
 def test_mesh_damping_from_ratio(classic):

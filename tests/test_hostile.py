@@ -249,15 +249,27 @@ def test_contact_line_removed_warns(capsys, tmp_path):
     assert any("of the contact line" in w for w in warnings)
 
 
-def test_damping_ratio_overflow_warns(classic_dynamics):
+def test_damping_ratio_overflow_warns(classic_dynamics, monkeypatch):
     from geardyn.dynamics.modal import modal_analysis
     from geardyn.errors import GeardynWarning
     from conftest import make_synthetic_model
 
     pair, params = classic_dynamics
-    # a nearly free drive line: the pair of eigenvalues of the soft mode has λa λb = 0 to round-off
+    # a nearly free drive line: the pair of eigenvalues of the soft mode has λa λb = 0 to
+    # round-off. Whether that product comes out exactly 0 depends on the LAPACK/BLAS kernel
+    # (OpenBLAS's Haswell kernel: 0, an infinite ζ; its Sandybridge kernel: ~1e-17, ζ ≈ 600),
+    # so the eigenvalue nearest 0 is set to the 0 it stands for: the overflow path, on any machine
     p = dataclasses.replace(params, input_coupling_stiffness=1e-4, output_coupling_stiffness=1e-4,
                             pinion_bearing_stiffness=1e14, gear_bearing_stiffness=1e14)
+    real_eig = np.linalg.eig
+
+    def eig_with_exact_zero(a):
+        lam, vec = real_eig(a)
+        lam = lam.copy()
+        lam[np.argmin(np.abs(lam))] = 0.0
+        return lam, vec
+
+    monkeypatch.setattr(np.linalg, "eig", eig_with_exact_zero)
     with pytest.warns(GeardynWarning, match="damping ratio of mode"):
         res = modal_analysis(make_synthetic_model(pair, p))
     assert not np.all(np.isfinite(res.damping_ratios))
