@@ -51,9 +51,14 @@ def test_simulate_pitted_writes_netcdf(capsys, tmp_path):
     assert data["n_faults"] > 0 and data["n_mesh_cycles"] == 19
     ds = load_dataset(out)
     assert ds.attrs["solver"] == "march" and "[dynamics]" in ds.attrs["config_toml"]
-    # the summary integrates over every step (Simpson on each, docs/dynamics.md); the file's
-    # samples skip every second table node at 3000 rpm, so their plain RMS is biased by ~1e-4
-    assert math.isclose(float(np.sqrt(np.mean(ds["dte"].values ** 2))), data["rms_dte_m"], rel_tol=1e-3)
+    # the summary integrates over every step of the record's whole stiffness periods (Boole on
+    # each, docs/json.md: here one period of 19 meshes, 0.02 s of the 0.03 s); the file's samples
+    # skip every second table node at 3000 rpm, so their plain RMS over the same window is
+    # biased by ~1e-4
+    per = data["samples_per_mesh"] * data["n_mesh_cycles"]
+    window = ((data["n_samples"] - 1) // per) * per
+    assert window == per
+    assert math.isclose(float(np.sqrt(np.mean(ds["dte"].values[:window] ** 2))), data["rms_dte_m"], rel_tol=1e-3)
     again = recompute(out)
     run = geardyn.open_run(out)
     # bit for bit, every channel: the file alone reproduces the run

@@ -49,13 +49,14 @@ def register(sub) -> None:
                    help="a run-up (or coast-down) instead of a constant speed, e.g. 500:3000rpm:10s; the record "
                    "spans T and carries a once-per-revolution tacho channel (give no --rpm/--duration)")
     p.add_argument("--solver", choices=_SolverChoices(), default="auto", metavar="NAME",
-                   help="one of %(choices)s; auto (default) picks the periodic steady state, march "
-                   "with an initial state, scipy-radau with --stiffness-angle simulated")
+                   help="one of %(choices)s; auto (default) picks the periodic steady state, scipy-radau "
+                   "with --stiffness-angle simulated, piecewise with backlash, piecewise-runup with --ramp")
     p.add_argument("--samples-per-mesh", type=int, metavar="N", default=None,
                    help="stiffness-table samples per mesh (default: the config's, else 200)")
     p.add_argument("--stiffness-angle", choices=("nominal", "simulated"), default="nominal",
                    help="read k at the nominal pinion angle (default; a linear periodic model) or "
-                   "at the simulated one (nonlinear; scipy solvers only, auto picks scipy-radau)")
+                   "at the simulated one (nonlinear; linear scipy solvers only, auto picks scipy-radau; refused "
+                   "with backlash or --ramp)")
     p.add_argument("--fs-factor", type=float, metavar="F", default=10.0,
                    help="sampling rate >= F x the highest natural frequency (default 10)")
     p.add_argument("--out", metavar="FILE", action="append", default=None,
@@ -67,34 +68,6 @@ def register(sub) -> None:
     common.add_model_arguments(p)
     common.add_fault_arguments(p)
     p.set_defaults(func=run)
-
-
-_BACKLASH_SOLVERS = ("piecewise", "scipy-events")  # the backlash model's (geardyn.dynamics.nonlinear)
-
-
-def _contact_model(args, config, model, faults, backlash):
-    """The backlash model when --backlash is given (``backlash``, m) or the config has
-    [dynamics] backlash, else None (a --ramp run then uses the linear law: ContactModel(model, 0)
-    with k_c = k_d). geardyn.dynamics.nonlinear (numba, scipy.integrate) is imported only for a
-    backlash run, so that a linear simulate does not pay for it at start-up."""
-    if backlash is not None:
-        pass
-    elif "backlash" in (config.table("dynamics") or {}):
-        from geardyn.dynamics.nonlinear import backlash_from_mapping
-
-        backlash_from_mapping(config.table("dynamics"), where=f"{config.source} [dynamics]")  # fail early
-    else:
-        if args.solver in _BACKLASH_SOLVERS and args.ramp is None:
-            raise ConfigError(f"--solver {args.solver} is a solver of the backlash model: give --backlash")
-        return None
-    if args.solver not in ("auto",) + _BACKLASH_SOLVERS and args.ramp is None:
-        raise ConfigError(f"--solver {args.solver} is linear; with backlash use auto, piecewise or scipy-events")
-    if args.stiffness_angle != "nominal":
-        raise ConfigError("--stiffness-angle simulated is not available with backlash (k is read at the nominal angle)")
-    from geardyn.dynamics.nonlinear import ContactModel
-
-    # backlash None: from_config reads and checks [dynamics] backlash against the pair, naming the key
-    return ContactModel.from_config(config, model, backlash=backlash, faults=faults)
 
 
 def run(args) -> int:
@@ -110,12 +83,11 @@ def run(args) -> int:
         profile = parse_ramp(args.ramp)
         if args.rpm is not None or args.duration is not None:
             raise ConfigError("--ramp sets the speed and the duration: leave out --rpm and --duration")
-        if args.solver not in ("auto", "piecewise"):
-            raise ConfigError("a --ramp run uses the piecewise solver (--solver auto or piecewise)")
         args.rpm, args.duration = repr(profile.max_speed * 30 / math.pi), repr(profile.duration)
     elif args.rpm is None or args.duration is None:
         raise ConfigError("give --rpm and --duration (or --ramp A:Brpm:T)")
     from geardyn.dynamics.results import SAVE_FORMATS
+    from geardyn.dynamics.simulate import plan_run
     from geardyn.units import check_plausible, to_si
 
     speed = to_si(args.rpm, "rad/s", name="--rpm", default_unit="rpm")
@@ -134,32 +106,25 @@ def run(args) -> int:
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
     backlash = common.backlash_from_args(args, config)
+    # the library's rules between mesh law, request and solver, before anything is computed
+    has_backlash = backlash is not None or "backlash" in (config.table("dynamics") or {})
+    plan_run(args.solver, backlash=has_backlash, profile=profile is not None, stiffness_angle=args.stiffness_angle)
     from geardyn.dynamics.summary import simulation_summary
     from geardyn.stiffness.mesh import stiffness_from_config
 
     options = dict(samples_per_mesh=args.samples_per_mesh, foundation=args.foundation, root=args.root)
     table = stiffness_from_config(config, faults=faults, **options)
     healthy = stiffness_from_config(config, faults=(), **options) if faults else table
-    model = model_from_config(config, stiffness=table, torque=common.torque_from_args(args))
+    # the model carries its mesh law: the config's [dynamics] backlash, or --backlash
+    model = model_from_config(config, stiffness=table, torque=common.torque_from_args(args), backlash=backlash)
     modal = model.modal
     progress = (not args.json) and sys.stderr.isatty()
-    contact = _contact_model(args, config, model, faults, backlash)
     if profile is not None:
-        from geardyn.dynamics.nonlinear import ContactModel
-        from geardyn.dynamics.nonlinear.runup import simulate_runup
-
-        result = simulate_runup(contact if contact is not None else ContactModel(model, 0.0), profile,
-                                fs_factor=args.fs_factor, progress=progress)
-    elif contact is not None:
-        from geardyn.dynamics.nonlinear.run import simulate_backlash
-
-        result = simulate_backlash(contact, speed=speed, duration=duration,
-                                   solver="piecewise" if args.solver == "auto" else args.solver,
-                                   fs_factor=args.fs_factor, progress=progress)
+        result = simulate(model, profile=profile, solver=args.solver, fs_factor=args.fs_factor,
+                          stiffness_angle=args.stiffness_angle, progress=progress)
     else:
         result = simulate(model, speed=speed, duration=duration, solver=args.solver, fs_factor=args.fs_factor,
-                          stiffness_angle=args.stiffness_angle,
-                          progress=progress)
+                          stiffness_angle=args.stiffness_angle, progress=progress)
     summary = simulation_summary(result, table=table, healthy=healthy, source=name, duration=duration)
     if profile is not None:
         summary.update(ramp=args.ramp, profile=profile.description)

@@ -53,7 +53,7 @@ def _describe(faults) -> str:
 def model_from_config(config, *, faults: Sequence | None = None, samples_per_mesh: int | None = None,
                       stiffness=None, toml_text: str | None = None, description: str | None = None,
                       foundation: bool | None = None, torque: float | None = None,
-                      root: str | None = None) -> GearDynamicsModel:
+                      root: str | None = None, backlash: float | None = None) -> GearDynamicsModel:
     """The 6-DOF model of a parsed configuration (:class:`geardyn.presets.Config`).
 
     Parameters
@@ -78,6 +78,13 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
     root
         Overrides the ``[stiffness]`` root geometry, ``"straight"`` or ``"trochoid"`` (unused
         with ``stiffness``).
+    backlash
+        Total play along the line of action, m, instead of the ``[dynamics] backlash``
+        (``--backlash``). The model carries the mesh law: with a play (given here or in the
+        table) it is the backlash model (:attr:`GearDynamicsModel.backlash` = the play plus
+        the pair's geometric play, coast flanks from the healthy table,
+        :meth:`ContactModel.from_config <geardyn.dynamics.nonlinear.ContactModel.from_config>`),
+        which ``simulate`` runs with a contact solver; without one, the linear law.
 
     Returns
     -------
@@ -104,5 +111,15 @@ def model_from_config(config, *, faults: Sequence | None = None, samples_per_mes
         toml_text = getattr(config, "text", None) or None
     if description is None:
         description = _describe(stiffness.faults if hasattr(stiffness, "faults") else ())
-    return GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
-                                        description=description)
+    model = GearDynamicsModel.from_table(config.pair, params, stiffness, config_toml=toml_text,
+                                         description=description)
+    if backlash is None and "backlash" not in (config.table("dynamics") or {}):
+        return model  # the linear mesh law
+    from geardyn.dynamics.nonlinear.mesh_force import ContactModel
+
+    table_faults = stiffness.faults if hasattr(stiffness, "faults") else (faults or ())
+    options = getattr(stiffness, "options", None) or stiffness_options(
+        config, samples_per_mesh=model.samples_per_mesh, foundation=foundation, root=root)
+    contact = ContactModel.from_config(config, model, backlash=backlash, faults=table_faults,
+                                       stiffness_options=options)
+    return model.with_backlash(contact.backlash, contact.coast_table)

@@ -278,6 +278,15 @@ class GearDynamicsModel:
         Pinion rotation (rad) after which the table repeats.
     samples_per_mesh, n_mesh_cycles
         Table points per mesh cycle; mesh cycles per table period.
+    backlash
+        The mesh law: None (default) the linear law F = k δ + c δ̇ whatever the sign of δ
+        (contact is never lost); a number, the total play 2b along the line of action (m,
+        ≥ 0) of the backlash model (docs/nonlinear.md): ``simulate`` then runs a contact
+        solver and its result carries the contact channels. ``model_from_config`` sets it
+        from ``[dynamics] backlash`` plus the pair's geometric play.
+    coast_table
+        Coast-flank stiffness on the table's grid, N/m (with ``backlash`` only; default the
+        drive table, Kahraman & Singh's symmetric law).
     config_toml, description, provenance
         Provenance stored with results (the configuration's TOML text; a free-form
         description of faults etc.; a JSON-ready record of the gear pair, the faults and
@@ -305,6 +314,8 @@ class GearDynamicsModel:
     stiffness_period: float
     samples_per_mesh: int
     n_mesh_cycles: int
+    backlash: float | None = None
+    coast_table: np.ndarray | None = field(default=None, repr=False)
     config_toml: str | None = field(default=None, repr=False, compare=False)
     description: str = field(default="", compare=False)
     provenance: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
@@ -340,6 +351,44 @@ class GearDynamicsModel:
         a.setflags(write=False)
         object.__setattr__(self, "stiffness", k)
         object.__setattr__(self, "stiffness_angle", a)
+        b = self.backlash
+        if b is not None:
+            if isinstance(b, bool) or not isinstance(b, (int, float, np.floating)) or not math.isfinite(b) or b < 0:
+                raise ParameterError(f"backlash={b!r} m must be None (the linear mesh law) or a finite number >= 0")
+            object.__setattr__(self, "backlash", float(b))
+        if self.coast_table is not None and b is None:
+            raise ParameterError("coast_table is the coast flanks' stiffness of the backlash model: give backlash too")
+        if b is not None:
+            # default: the drive table (Kahraman & Singh's symmetric law); one stored form, so
+            # that a model read back from its file has the same fingerprint
+            kc = np.array(k if self.coast_table is None else self.coast_table, dtype=float)  # the model's own copy
+            if kc.shape != k.shape or not np.all(np.isfinite(kc)) or np.any(kc <= 0):
+                raise ParameterError(f"coast_table must hold {k.size} finite values > 0 (the drive table's grid)")
+            kc.setflags(write=False)
+            object.__setattr__(self, "coast_table", kc)
+
+    def fingerprint_data(self) -> dict:
+        """The compared fields; ``backlash`` and ``coast_table`` only when set, so that a
+        linear model keeps the fingerprint it had before the model carried its mesh law."""
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.compare}
+        for name in ("backlash", "coast_table"):
+            if out[name] is None:
+                del out[name]
+        return out
+
+    def with_backlash(self, backlash: float | None, coast_table=None) -> GearDynamicsModel:
+        """This model with another mesh law (``backlash`` None: the linear law), same table.
+
+        Parameters
+        ----------
+        backlash
+            Total play 2b along the line of action, m, or None.
+        coast_table
+            Coast-flank stiffness on the table's grid, N/m (default the drive table).
+        """
+        import dataclasses
+
+        return dataclasses.replace(self, backlash=backlash, coast_table=coast_table)
 
     @property
     def fingerprint(self) -> str:

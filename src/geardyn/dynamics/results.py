@@ -20,7 +20,8 @@ from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, Gea
 from geardyn.dynamics.sampling import Sampling
 from geardyn.errors import ConfigError, GeardynError
 
-__all__ = ["SimulationResult", "load_dataset", "model_from_dataset", "recompute"]
+__all__ = ["SimulationResult", "contact_summary", "load_dataset", "model_from_dataset", "recompute", "summary_window",
+           "time_in_states"]
 
 _FORMAT = "geardyn.dynamics/1"
 
@@ -56,7 +57,19 @@ class SimulationResult:
         Time averages integrated over every integration step
         (:func:`geardyn.dynamics.integrals.average`: ``{channel: (mean, mean_square)}``;
         one period for a steady state, the record for a march); empty when the solver gives
-        no node states (the scipy references), then :meth:`summary` uses the samples.
+        no node states (the scipy references, run-ups), then :meth:`summary` uses the
+        samples of the same window.
+    contact_state, coast_stiffness, static_te, switch_times, switch_to, nominal_angle, tacho
+        The contact channels, present (not None) when a contact solver ran (the backlash
+        model, docs/nonlinear.md; run-ups): the contact state per sample (int8: 0
+        drive-flank contact, 1 separated, 2 coast-flank contact), k_c at the samples (N/m),
+        the loaded static transmission error F_m/k_d(φ) (m), the switch instants (s) and
+        the states entered, the nominal pinion angle at which k was read (rad) and a
+        once-per-revolution tachometer channel. ``mesh_force`` is then the contact law's and
+        ``mesh_stiffness`` the drive-flank k_d.
+    initial_contact_state
+        The contact state at t = 0 as the solver took it (contact runs), from which the
+        switches are counted.
 
     Raises
     ------
@@ -78,13 +91,44 @@ class SimulationResult:
     info: dict = field(default_factory=dict)
     wall_time: float = 0.0
     averages: dict = field(default_factory=dict, repr=False, compare=False)
+    contact_state: np.ndarray | None = field(default=None, repr=False)
+    coast_stiffness: np.ndarray | None = field(default=None, repr=False)
+    static_te: np.ndarray | None = field(default=None, repr=False)
+    switch_times: np.ndarray | None = field(default=None, repr=False)
+    switch_to: np.ndarray | None = field(default=None, repr=False)
+    nominal_angle: np.ndarray | None = field(default=None, repr=False)
+    tacho: np.ndarray | None = field(default=None, repr=False)
+    initial_contact_state: int | None = None
 
     def __post_init__(self) -> None:
         # a result is a value: its channels cannot be changed after the run
-        for name in ("time", "displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness"):
+        for name in ("time", "displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness",
+                     *_CONTACT_CHANNELS):
             arr = getattr(self, name)
             if isinstance(arr, np.ndarray):
                 arr.setflags(write=False)
+
+    @property
+    def has_contact(self) -> bool:
+        """True when a contact solver made the record (the contact channels are present)."""
+        return self.contact_state is not None
+
+    @property
+    def contact(self):
+        """The :class:`~geardyn.dynamics.nonlinear.ContactModel` of a contact run (the
+        model's play, 0 for the linear law; its coast table), else None."""
+        if not self.has_contact:
+            return None
+        from geardyn.dynamics.nonlinear.mesh_force import ContactModel
+
+        return ContactModel.of(self.model)
+
+    @property
+    def window(self) -> float:
+        """The span the means, RMS values and time fractions of :meth:`summary` are taken
+        over, s: the record's whole stiffness periods (at least one), else the whole record
+        (docs/json.md, "Means and RMS values")."""
+        return summary_window(self.sampling, periodic_record=self.info.get("record") != "run-up")
 
     def fingerprint_data(self) -> dict:
         """The inputs of the run: the model and every option of :func:`~geardyn.dynamics.simulate`."""
@@ -110,10 +154,13 @@ class SimulationResult:
     def summary(self) -> dict:
         """Scalar figures with units in their names (JSON-ready).
 
-        Means and RMS values are time averages over every integration step (one period of a
-        steady state, exact to O(h⁴), see :mod:`geardyn.dynamics.integrals`), not sample
-        averages, which are biased when the output skips table nodes; without node states
-        (scipy references) they are sample averages. Every key name is set here, once.
+        Means and RMS values are time averages over :attr:`window` (the record's whole
+        stiffness periods, else the record), integrated over every integration step by the
+        exponential solvers (linear and contact: Boole's rule per step and per contact
+        piece, see :mod:`geardyn.dynamics.integrals`), not sample averages, which are biased
+        when the output skips table nodes; without node states (scipy references, run-ups)
+        they are sample averages over the same window. A contact run adds
+        :func:`contact_summary`. Every key name is set here, once.
 
         Returns
         -------
@@ -122,7 +169,8 @@ class SimulationResult:
             ``mean_mesh_force_N``, ``rms_acc_y1_m_per_s2`` (mean included),
             ``rms_ac_acc_y1_m_per_s2`` (mean removed), ``max_mesh_force_N``,
             ``min_mesh_force_N`` (over the samples), ``mesh_frequency_Hz``, ``fs_Hz``,
-            ``n_samples``, ``solver``, ``wall_time_s``.
+            ``n_samples``, ``solver``, ``wall_time_s``; for a contact run also the keys of
+            :func:`contact_summary`.
         """
         av = self.averages
         if av:
@@ -130,11 +178,12 @@ class SimulationResult:
             mean_force = av["mesh_force"][0]
             mean_a, ms_a = av["qdd"][0][0], av["qdd"][1][0]
         else:
-            mean_dte, ms_dte = np.mean(self.dte), np.mean(self.dte**2)
-            mean_force = np.mean(self.mesh_force)
-            a = self.acceleration[:, 0]
+            w = window_samples(self.sampling, self.window, self.time.size)
+            dte, force, a = self.dte[:w], self.mesh_force[:w], self.acceleration[:w, 0]
+            mean_dte, ms_dte = np.mean(dte), np.mean(dte**2)
+            mean_force = np.mean(force)
             mean_a, ms_a = np.mean(a), np.mean(a**2)
-        return {
+        out = {
             "mesh_frequency_Hz": self.sampling.mesh_frequency,
             "fs_Hz": self.sampling.fs,
             "n_samples": int(self.time.size),
@@ -150,6 +199,9 @@ class SimulationResult:
             "solver": self.solver,
             "wall_time_s": self.wall_time,
         }
+        if self.has_contact:
+            out.update(contact_summary(self))
+        return out
 
     def to_dataset(self):
         """An ``xarray.Dataset`` with dims ``time`` (and ``table_angle`` for the stiffness
@@ -204,6 +256,27 @@ class SimulationResult:
             "rotation_convention": "theta* are deviations from the nominal rigid rotation Omega*t*v",
             **self._self_description(),
         }
+        if m.backlash is not None:
+            data["model_coast_table"] = ("table_angle", np.asarray(m.coast_table),
+                                         {"units": "N/m", "long_name": "the model's coast-flank table"})
+            attrs["model_backlash_m"] = m.backlash
+        if self.has_contact:
+            data["contact_state"] = ("time", self.contact_state.astype(np.int8),
+                                     {"long_name": "contact state", "flag_values": "0 1 2",
+                                      "flag_meanings": "drive_flank separated coast_flank"})
+            data["coast_stiffness"] = ("time", self.coast_stiffness, {"units": "N/m",
+                                                                      "long_name": "coast-flank k_c(t)"})
+            data["static_te"] = ("time", self.static_te, {"units": "m",
+                                                          "long_name": "loaded static transmission error"})
+            data["nominal_angle"] = ("time", self.nominal_angle, {"units": "rad", "long_name": "nominal pinion angle"})
+            data["tacho"] = ("time", self.tacho.astype(np.int8),
+                             {"long_name": "once-per-revolution tachometer pulse"})
+            data["switch_time"] = ("switch", self.switch_times, {"units": "s", "long_name": "contact switch instants"})
+            data["switch_to"] = ("switch", self.switch_to.astype(np.int8), {"long_name": "contact state entered"})
+            data["coast_table"] = ("table_angle", np.asarray(self.contact.coast_table), {"units": "N/m"})
+            attrs["backlash_m"] = self.contact.backlash
+            attrs["initial_contact_state"] = int(self.initial_contact_state)
+            attrs["contact_summary_json"] = json.dumps(contact_summary(self), sort_keys=True)
         return data, coords, attrs
 
     def _self_description(self) -> dict[str, Any]:
@@ -227,8 +300,11 @@ class SimulationResult:
             "mesh_vector_json": json.dumps(m.mesh_vector.tolist()),
             "rigid_mode_json": json.dumps(m.rigid_mode.tolist()),
             "conventions_json": json.dumps(DYNAMICS_CONVENTIONS, sort_keys=True),
+            # the units of dynamics_parameters_json's keys (the [dynamics] table's backlash is
+            # not a parameter: the model's play is model_backlash_m)
             "dynamics_parameters_units_json": json.dumps(
-                {k: u for k, u in schema_units(SCHEMA).items() if u is not None}, sort_keys=True),
+                {k: u for k, u in schema_units(SCHEMA).items()
+                 if u is not None and k in {f.name for f in dataclasses.fields(m.params)}}, sort_keys=True),
             "provenance_json": json.dumps(prov, sort_keys=True),
             "pair_json": json.dumps(prov.get("pair"), sort_keys=True),
             "faults_json": json.dumps(prov.get("faults", {"faults": [], "sources": []}), sort_keys=True),
@@ -382,6 +458,8 @@ def model_from_dataset(ds) -> GearDynamicsModel:
         config_toml=a.get("config_toml") or None,
         description=str(a.get("description", "")),
         provenance=json.loads(a["provenance_json"]) if "provenance_json" in a else {},
+        backlash=float(a["model_backlash_m"]) if "model_backlash_m" in a else None,
+        coast_table=np.asarray(ds["model_coast_table"].values) if "model_backlash_m" in a else None,
     )
 
 
@@ -421,4 +499,124 @@ def recompute(source) -> SimulationResult:
             raise
         raise ConfigError(f"{source if isinstance(source, (str, Path)) else 'dataset'}: "
                           f"not a complete geardyn result ({type(exc).__name__}: {exc})") from None
+    if "profile" in options:  # a run-up: its speed profile as stored
+        from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+
+        prof = options["profile"]
+        options = {**options, "profile": SpeedProfile(np.asarray(prof["times_s"]), np.asarray(prof["speeds_rad_per_s"]))}
     return simulate(model, **options)
+
+
+# the channels of a contact run (None otherwise)
+_CONTACT_CHANNELS = ("contact_state", "coast_stiffness", "static_te", "switch_times", "switch_to", "nominal_angle",
+                     "tacho")
+
+
+def summary_window(sampling: Sampling, *, periodic_record: bool = True) -> float:
+    """The span of a record's means, RMS values and time fractions, s.
+
+    The record's whole stiffness periods, counted from t = 0 (at least one); a record shorter
+    than one period, or a run-up (``periodic_record=False``), is taken whole, up to its last
+    sample ((n − 1)/fs). One definition for every solver: a steady state's period average
+    equals the average over any whole number of its periods.
+
+    Parameters
+    ----------
+    sampling
+        The record's time grid.
+    periodic_record
+        False for a run-up, whose k is not periodic in time.
+
+    Returns
+    -------
+    float
+        The window, s (a whole number of integration steps).
+    """
+    n_steps = (sampling.n_samples - 1) * sampling.steps_per_sample
+    per = sampling.steps_per_period
+    if periodic_record and n_steps >= per:
+        n_steps = (n_steps // per) * per
+    return n_steps * sampling.step
+
+
+def window_samples(sampling: Sampling, window: float, n: int) -> int:
+    """The samples a sample average over ``window`` (s) takes: those in [0, window), at
+    least one."""
+    return max(1, min(n, int(round(window * sampling.fs))))
+
+
+def time_in_states(initial: int, switch_times: np.ndarray, switch_to: np.ndarray, window: float) -> np.ndarray:
+    """Time spent in each contact state (0 drive, 1 separated, 2 coast) over [0, window], s,
+    from the solver's switch instants.
+
+    Parameters
+    ----------
+    initial
+        The contact state at t = 0.
+    switch_times, switch_to
+        The switches (s, ascending) and the states entered.
+    window
+        The span, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        (3,) seconds in each state; they add up to ``window``.
+    """
+    t = np.asarray(switch_times, dtype=float)
+    keep = t < window
+    t, to = np.clip(t[keep], 0.0, window), np.asarray(switch_to)[keep].astype(np.int64)
+    edges = np.concatenate([[0.0], t, [window]])
+    states = np.concatenate([[int(initial)], to])
+    out = np.zeros(3)
+    np.add.at(out, states, np.diff(edges))
+    return out
+
+
+def contact_summary(result: SimulationResult) -> dict:
+    """Contact figures of a contact run (units in the keys).
+
+    Parameters
+    ----------
+    result
+        A :class:`SimulationResult` with contact channels.
+
+    Returns
+    -------
+    dict with ``backlash_m``, ``contact_loss_fraction`` (the time out of drive-flank contact
+    over :attr:`SimulationResult.window`, from the solver's switch instants),
+    ``coast_contact_fraction`` (likewise, in coast-flank contact), ``n_impacts`` (entries
+    into contact in the window), ``impacts_per_rev`` (per pinion revolution of the window),
+    ``impact_regime`` and ``rms_static_te_m``/``mean_static_te_m`` (sample averages over the
+    window).
+    """
+    from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED
+
+    st = result.contact_state
+    b = result.contact.backlash
+    window = result.window
+    w = window_samples(result.sampling, window, st.size)
+    to = result.switch_to
+    entered = to[result.switch_times < window]
+    impacts = int(np.sum(np.isin(entered, (DRIVE, COAST)))) if b > 0 else int(entered.size)
+    revs = float(result.nominal_angle[min(w, st.size - 1)] - result.nominal_angle[0]) / (2 * np.pi)
+    if np.any(st == COAST):
+        regime = "double-sided"
+    elif np.any(st == SEPARATED) or to.size:
+        regime = "single-sided"
+    else:
+        regime = "no impact"
+    if window > 0:
+        spent = time_in_states(result.initial_contact_state, result.switch_times, to, window) / window
+    else:  # a one-sample record: its state
+        spent = np.eye(3)[int(result.initial_contact_state)]
+    return {
+        "backlash_m": b,
+        "contact_loss_fraction": float(spent[SEPARATED] + spent[COAST]),
+        "coast_contact_fraction": float(spent[COAST]),
+        "n_impacts": impacts,
+        "impacts_per_rev": impacts / revs if revs > 0 else 0.0,
+        "impact_regime": regime,
+        "mean_static_te_m": float(np.mean(result.static_te[:w])),
+        "rms_static_te_m": float(np.sqrt(np.mean(result.static_te[:w] ** 2))),
+    }

@@ -230,7 +230,7 @@ class ContactModel:
 
     @classmethod
     def from_config(cls, config, model: GearDynamicsModel, *, backlash: float | None = None,
-                    faults=()) -> ContactModel:
+                    faults=(), stiffness_options: Mapping[str, Any] | None = None) -> ContactModel:
         """The contact model of a configuration: backlash = the given value, else the preset's
         ``[dynamics] backlash``, plus the geometric play; coast flanks from the healthy table.
 
@@ -245,6 +245,10 @@ class ContactModel:
         faults
             The model's tooth faults: when there are any (or the configuration has some),
             the healthy table is computed for the coast flanks (pits are on the drive flanks).
+        stiffness_options
+            The :func:`~geardyn.stiffness.mesh_stiffness` options of the model's table
+            (``MeshStiffness.options``), for that healthy table; default the config's
+            ``[stiffness]`` options at the model's samples per mesh.
 
         Raises
         ------
@@ -263,12 +267,28 @@ class ContactModel:
         if faults or getattr(config, "faults", ()):
             from geardyn.stiffness.mesh import stiffness_from_config
 
-            one = stiffness_from_config(config, faults=(), samples_per_mesh=model.samples_per_mesh)
+            options = dict(stiffness_options or {"samples_per_mesh": model.samples_per_mesh})
+            one = stiffness_from_config(config, faults=(), **options)
             if model.stiffness.size % one.k.size:
                 raise ParameterError("the healthy table does not tile the model's table grid")
             k = np.tile(one.k, model.stiffness.size // one.k.size)
         coast = coast_stiffness(k, model.stiffness_period, coast_shift(config.pair))
         return cls(model=model, backlash=backlash, coast_table=coast)
+
+    @classmethod
+    def of(cls, model: GearDynamicsModel) -> ContactModel:
+        """The contact model a model carries: its ``backlash`` and ``coast_table``; for a model
+        with the linear law (backlash None), play 0 and k_c = k_d, whose force is k δ + c δ̇
+        for either sign of δ (the linear law, used by linear run-ups).
+
+        Parameters
+        ----------
+        model
+            The 6-DOF model.
+        """
+        if model.backlash is None:
+            return cls(model=model, backlash=0.0)
+        return cls(model=model, backlash=model.backlash, coast_table=model.coast_table)
 
     @property
     def half_backlash(self) -> float:

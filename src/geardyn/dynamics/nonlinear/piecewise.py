@@ -21,6 +21,7 @@ step is 1/(fs_factor·f_max) or shorter, so such grazes carry negligible impulse
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -37,6 +38,7 @@ from geardyn.errors import ParameterError, SolverError
 __all__ = ["PiecewiseSystem", "solve_piecewise"]
 
 _CHUNK = 1 << 14  # output samples per compiled call (progress granularity)
+_SUM_STEPS = 1 << 14  # steps per pass of the quadrature sums (about 30 MB of states)
 
 
 @dataclass(frozen=True)
@@ -89,11 +91,13 @@ class PiecewiseSystem:
         s = self.sampling
         model = self.contact.model
         n = s.steps_per_period
-        p_d, _, i_d, _ = step_propagators(self.drive, s)
-        p_c, _, i_c, _ = step_propagators(self.coast, s)
+        p_d, in_d, i_d, _ = step_propagators(self.drive, s)
+        p_c, in_c, i_c, _ = step_propagators(self.coast, s)
         a_s, a_k, a_c = self.drive.parts
         p_s = scipy.linalg.expm(a_s * s.step)[None]
+        in_s = np.stack([scipy.linalg.expm(a_s * s.step * f) for f in (0.25, 0.5, 0.75)])[None]
         P = np.ascontiguousarray(np.concatenate([p_d, p_c, p_s]))
+        inner = np.ascontiguousarray(np.concatenate([in_d, in_c, in_s]))  # the quarter points, as P
         idx = np.empty((3, n), dtype=np.int64)
         idx[DRIVE] = i_d
         idx[COAST] = i_c + p_d.shape[0]
@@ -111,7 +115,7 @@ class PiecewiseSystem:
         return {"P": P, "idx": idx, "kq": kq, "cq": cq, "fq": np.zeros((n, 2)), "a_s": np.ascontiguousarray(a_s),
                 "ak": ak, "a_c": np.ascontiguousarray(a_c), "a_f": np.zeros((11, 11)),
                 "pr": np.ascontiguousarray(self.drive.mesh_vector), "w0": float(self.drive.omega0),
-                "n_propagators": int(P.shape[0])}
+                "n_propagators": int(P.shape[0]), "inner": inner}
 
     def march(self, x: np.ndarray, state: int, n_out: int, *, j0: int = 0, switch_tol: float = 1e-10,
               bar=None, event_capacity: int | None = None):
@@ -162,8 +166,164 @@ class PiecewiseSystem:
         return out, int(state), (ev_t[:n_ev].copy(), ev_to[:n_ev].copy()), counts.copy(), j
 
 
+    def sums(self, out: np.ndarray, state0: int, ev_t: np.ndarray, ev_to: np.ndarray, n_steps: int) -> list[dict]:
+        """Quadrature sums of the channels over each stiffness period of a march (the last
+        piece maybe shorter), in the form of :func:`geardyn.dynamics.integrals.step_sums`.
+
+        Every step is integrated by Boole's rule on its contact pieces: a step without a
+        switch on the step's own points 1/4, 1/2, 3/4 (the state's quarter-point
+        propagators, those of the linear march), a step with switches piece by piece between
+        the solver's switch instants, each piece's points by Magnus-4 exponentials of its
+        quarters (the kernel's partial-step rule). So every channel is smooth on every panel
+        (contact switches and table kinks at panel ends) and the integral is of the order of
+        the linear one (docs/dynamics.md). Channels are those of the record: the contact
+        law's mesh force (:meth:`ContactModel.force` in the piece's state) and the
+        accelerations it gives.
+
+        Parameters
+        ----------
+        out
+            (n, 11) scaled reduced states at the samples (the march's output from step 0).
+        state0
+            The contact state at t = 0.
+        ev_t, ev_to
+            Every switch (s) and the state entered, ascending.
+        n_steps
+            Steps marched, (n − 1) · steps_per_sample.
+
+        Returns
+        -------
+        list of dict
+            One per period piece: ``span_s`` and ``{channel: (∫ g dt, ∫ g² dt)}`` for
+            ``qdd``, ``dte``, ``mesh_force``.
+        """
+        from geardyn.dynamics.solvers._linalg import expm_batch
+
+        a = self.arrays
+        s = self.sampling
+        h, sps, per = s.step, s.steps_per_sample, s.steps_per_period
+        model, contact = self.contact.model, self.contact
+        ev_t = np.asarray(ev_t, dtype=float)
+        ev_to = np.asarray(ev_to, dtype=np.int64)
+        ev_j = np.clip(np.floor(ev_t / h).astype(np.int64), 0, max(n_steps - 1, 0))
+        w_boole = np.array([7.0, 32.0, 12.0, 32.0, 7.0]) / 90.0
+        g1, g2 = 0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0
+        c_mag = math.sqrt(3.0) / 12.0
+        a_s, ak, a_c, kq, cq = a["a_s"], a["ak"], a["a_c"], a["kq"], a["cq"]
+        t_basis, w0 = self.drive.basis, self.drive.omega0
+        m_diag = np.diag(model.mass_matrix)
+
+        def channel_values(x, t, state):
+            """dte, force, qdd at scaled states x (m, 11), times t (m,), contact states (m,)."""
+            z, zd = x[:, :5], w0 * x[:, 5:10]
+            q, qd = z @ t_basis.T, zd @ t_basis.T
+            p = model.mesh_vector
+            dte, dte_dot = q @ p, qd @ p
+            ang = s.speed * t
+            kd = model.mesh_stiffness_at(ang)
+            kc = contact.coast_stiffness_at(ang)
+            force = np.where(state == DRIVE, kd * dte + model.mesh_damping_at(kd) * dte_dot,
+                             np.where(state == COAST, kc * (dte + contact.backlash) + model.mesh_damping_at(kc) * dte_dot,
+                                      0.0))
+            qdd = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
+                   - np.outer(force, p)) / m_diag
+            return {"dte": dte, "mesh_force": force, "qdd": qdd}
+
+        def add(acc, values, weights, where, unique=True):
+            """Add weights · g and weights · g² of each channel to the steps ``where``."""
+            for name, v in values.items():
+                w = weights if v.ndim == 1 else weights[:, None]
+                if unique:  # each step once: a plain indexed add
+                    acc[name][0][where] += w * v
+                    acc[name][1][where] += w * v * v
+                else:
+                    np.add.at(acc[name][0], where, w * v)
+                    np.add.at(acc[name][1], where, w * v * v)
+
+        def a_at(state, ph, u):
+            """A at step fraction u of step phase ph in ``state`` (k, c linear in the step)."""
+            w = (u - g1) / (g2 - g1)
+            k = kq[state, ph, 0] + (kq[state, ph, 1] - kq[state, ph, 0]) * w
+            c = cq[state, ph, 0] + (cq[state, ph, 1] - cq[state, ph, 0]) * w
+            return a_s + k * ak[state] + c * a_c
+
+        def switch_step(j, x, state):
+            """Pieces of step j between its switches: (end state, [(t, x, state, weight)])."""
+            ph = j % per
+            sel = np.nonzero(ev_j == j)[0]
+            ends = list(np.clip(ev_t[sel] - j * h, 0.0, h)) + [h]
+            states = [state] + [int(v) for v in ev_to[sel]]
+            sig, pts = 0.0, []
+            for e, st in zip(ends, states):
+                tau = e - sig
+                if tau > 0.0:
+                    omegas = []
+                    for qtr in range(4):
+                        lo, d = sig + qtr * tau / 4, tau / 4
+                        a1, a2 = a_at(st, ph, (lo + g1 * d) / h), a_at(st, ph, (lo + g2 * d) / h)
+                        omegas.append(0.5 * d * (a1 + a2) + c_mag * d * d * (a2 @ a1 - a1 @ a2))
+                    props = expm_batch(np.asarray(omegas))
+                    xs = [x]
+                    for pq in props:
+                        xs.append(pq @ xs[-1])
+                    pts += [(j * h + sig + i * tau / 4, xs[i], st, tau * w_boole[i]) for i in range(5)]
+                    x = xs[-1]
+                sig = e
+            return x, pts
+
+        out_sums = []
+        n_ev = ev_t.size
+        chunk = per * max(1, _SUM_STEPS // per)  # whole periods per pass
+        for lo in range(0, n_steps, chunk):
+            hi = min(n_steps, lo + chunk)
+            js = np.arange(lo, hi)
+            # the state in force at each step's start, and the steps that hold a switch
+            count = np.searchsorted(ev_j, js, side="left")  # switches in earlier steps
+            st = (ev_to[np.maximum(count - 1, 0)] if n_ev else np.zeros(js.size, dtype=np.int64))
+            st = np.where(count == 0, state0, st).astype(np.int64)
+            has = np.zeros(js.size, dtype=bool)
+            if n_ev:
+                has[ev_j[(ev_j >= lo) & (ev_j < hi)] - lo] = True
+            nodes = np.empty((js.size + 1, 11))
+            first = lo // sps
+            nodes[::sps] = out[first:first + js.size // sps + 1]
+            pidx = a["idx"][st, js % per]
+            quarter = np.empty((js.size, 3, 11))
+            extra_pts = []
+            for k in range(sps):
+                loc = np.arange(k, js.size, sps)
+                plain = loc[~has[loc]]
+                quarter[plain] = np.einsum("nkij,nj->nki", a["inner"][pidx[plain]], nodes[plain])
+                if k < sps - 1:
+                    nodes[plain + 1] = np.einsum("nij,nj->ni", a["P"][pidx[plain]], nodes[plain])
+                for i in loc[has[loc]]:
+                    x_end, pts = switch_step(int(js[i]), nodes[i], int(st[i]))
+                    extra_pts += [(i, *pt) for pt in pts]
+                    if k < sps - 1:
+                        nodes[i + 1] = x_end
+            m = js.size
+            acc = {"qdd": (np.zeros((m, 6)), np.zeros((m, 6))), "dte": (np.zeros(m), np.zeros(m)),
+                   "mesh_force": (np.zeros(m), np.zeros(m))}
+            plain = np.nonzero(~has)[0]
+            tj = js[plain] * h
+            for col, (xs, frac) in enumerate(((nodes[plain], 0.0), (quarter[plain, 0], 0.25), (quarter[plain, 1], 0.5),
+                                              (quarter[plain, 2], 0.75), (nodes[plain + 1], 1.0))):
+                add(acc, channel_values(xs, tj + frac * h, st[plain]), np.full(plain.size, h * w_boole[col]), plain)
+            if extra_pts:
+                add(acc, channel_values(np.array([p[2] for p in extra_pts]), np.array([p[1] for p in extra_pts]),
+                                        np.array([p[3] for p in extra_pts], dtype=np.int64)),
+                    np.array([p[4] for p in extra_pts]), np.array([p[0] for p in extra_pts], dtype=np.int64),
+                    unique=False)
+            starts = np.arange(0, m, per)
+            for i, b in enumerate(starts):  # one piece per period (the last one maybe shorter)
+                e = starts[i + 1] if i + 1 < starts.size else m
+                out_sums.append({"span_s": (e - b) * h, **{name: (np.sum(v[0][b:e], axis=0), np.sum(v[1][b:e], axis=0))
+                                                            for name, v in acc.items()}})
+        return out_sums
+
+
 def solve_piecewise(contact: ContactModel, sampling: Sampling, *, initial="static", progress: bool = False,
-                    switch_tol: float = 1e-10):
+                    switch_tol: float = 1e-10, summaries: bool = True):
     """Time-march the backlash model with the piecewise-exact fast path.
 
     Parameters
@@ -178,12 +338,15 @@ def solve_piecewise(contact: ContactModel, sampling: Sampling, *, initial="stati
         A tqdm bar on stderr.
     switch_tol
         Switch instants are bracketed to this fraction of a step (default 1e-10).
+    summaries
+        Integrate the channels over every step and contact piece (:meth:`PiecewiseSystem.sums`,
+        ``info["sums"]``), unless switches were not all stored or a step hit the switch cap.
 
     Returns
     -------
     q, qd : (n_samples, 6) deviation displacements and velocities; info : dict with
-    ``events_s`` (switch times, s), ``events_to`` (states entered), ``n_switches`` and
-    counters.
+    ``events_s`` (switch times, s), ``events_to`` (states entered), ``initial_contact_state``,
+    ``n_switches``, counters and ``sums``.
 
     Raises
     ------
@@ -199,7 +362,7 @@ def solve_piecewise(contact: ContactModel, sampling: Sampling, *, initial="stati
     q0, qd0 = initial_state(model, initial)
     a, ad, x = system.drive.split(q0, qd0)
     p = model.mesh_vector
-    state = initial_contact_state(float(p @ q0), float(p @ qd0), contact.backlash)
+    state = state0 = initial_contact_state(float(p @ q0), float(p @ qd0), contact.backlash)
     n = sampling.n_samples
     with _Progress(progress, "piecewise", 2) as bar:
         bar.start("propagators", sampling.period_time)
@@ -210,10 +373,14 @@ def solve_piecewise(contact: ContactModel, sampling: Sampling, *, initial="stati
         raise SolverError("piecewise produced non-finite states (the step is too long for this parameter set)")
     time = np.arange(n) / sampling.fs
     q, qd = system.drive.join(out, time, a, ad)
-    return q, qd, {"n_propagators": system.arrays["n_propagators"], "steps": int(n * sampling.steps_per_sample),
-                   "events_s": ev_t, "events_to": ev_to, "n_switches": int(counts[0]),
-                   "capped_steps": int(counts[1]), "partial_exponentials": int(counts[2]),
-                   "final_state": state}
+    info = {"n_propagators": system.arrays["n_propagators"], "steps": int(n * sampling.steps_per_sample),
+            "events_s": ev_t, "events_to": ev_to, "n_switches": int(counts[0]),
+            "capped_steps": int(counts[1]), "partial_exponentials": int(counts[2]),
+            "final_state": state, "initial_contact_state": int(state0)}
+    n_steps = (n - 1) * sampling.steps_per_sample
+    if summaries and n_steps > 0 and counts[0] == ev_t.size and counts[1] == 0:
+        info["sums"] = system.sums(out, state0, ev_t, ev_to, n_steps)
+    return q, qd, info
 
 
 

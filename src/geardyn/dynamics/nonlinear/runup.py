@@ -30,14 +30,12 @@ import numpy as np
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, ContactModel
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.reference import initial_contact_state
-from geardyn.dynamics.nonlinear.run import NonlinearResult, _result
 from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
-from geardyn.dynamics.sampling import check_run_size, model_sampling
 from geardyn.dynamics.solvers._system import _GAUSS, initial_state
 from geardyn.dynamics.solvers.exponential import _Progress
 from geardyn.errors import ParameterError, SolverError
 
-__all__ = ["motor_torque_rate", "simulate_runup"]
+__all__ = ["march_runup", "motor_torque_rate", "simulate_runup"]
 
 _CHUNK_SAMPLES = 1 << 13
 MOTOR = 4  # index of θm in q
@@ -58,8 +56,9 @@ def motor_torque_rate(model) -> float:
 
 def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: float = 10.0,
                    min_samples_per_mesh: int = 32, substeps: int = 1, initial="static", progress: bool = False,
-                   switch_tol: float = 1e-10) -> NonlinearResult:
-    """Simulate a run-up or coast-down (module docstring).
+                   switch_tol: float = 1e-10):
+    """Simulate a run-up or coast-down: ``simulate(model, profile=profile)`` on the contact
+    law ``contact`` (the one entry point, :func:`geardyn.dynamics.simulate`).
 
     Parameters
     ----------
@@ -79,8 +78,9 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
 
     Returns
     -------
-    NonlinearResult
-        With ``nominal_angle`` φ(t), ``tacho`` and the profile in ``options``.
+    SimulationResult
+        With the contact channels, ``nominal_angle`` φ(t), ``tacho`` and the profile in
+        ``options``.
 
     Raises
     ------
@@ -89,14 +89,43 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
     SolverError
         Non-finite states.
     """
-    from geardyn.dynamics.nonlinear._kernels import piecewise_chunk
+    from geardyn.dynamics.nonlinear.run import model_of
+    from geardyn.dynamics.simulate import simulate
 
     if not isinstance(profile, SpeedProfile):
         raise ParameterError("profile must be a SpeedProfile")
+    return simulate(model_of(contact), profile=profile, solver="piecewise-runup", fs_factor=fs_factor,
+                    min_samples_per_mesh=min_samples_per_mesh, substeps=substeps, initial=initial, progress=progress,
+                    switch_tol=switch_tol)
+
+
+def march_runup(contact: ContactModel, profile: SpeedProfile, sampling, *, initial="static", progress: bool = False,
+                switch_tol: float = 1e-10):
+    """The run-up march (module docstring) on a grid at the profile's highest speed.
+
+    Parameters
+    ----------
+    contact
+        The contact law.
+    profile
+        The speed profile.
+    sampling
+        The time grid.
+    initial
+        ``"static"``, ``"zero"`` or a pair of 6-vectors.
+    progress
+        A tqdm bar on stderr.
+    switch_tol
+        Switch instants bracketed to this fraction of a step.
+
+    Returns
+    -------
+    q, qd : (n, 6) deviation states; info : with ``events_s``, ``events_to``,
+    ``initial_contact_state``, ``nominal_angle`` φ(t) and ``forcing`` (n, 6) per sample.
+    """
+    from geardyn.dynamics.nonlinear._kernels import piecewise_chunk
+
     model = contact.model
-    sampling = model_sampling(model, speed=profile.max_speed, duration=profile.duration, fs_factor=fs_factor,
-                              min_samples_per_mesh=min_samples_per_mesh, substeps=substeps)
-    check_run_size(sampling, "march")
     system = PiecewiseSystem(contact, sampling)
     drive, coast = system.drive, system.coast
     a_s, a_k, a_c = drive.parts
@@ -111,12 +140,12 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
     h, sps, n = sampling.step, sampling.steps_per_sample, sampling.n_samples
     q0, qd0 = initial_state(model, initial)
     a, ad, x = drive.split(q0, qd0)
-    state = initial_contact_state(float(model.mesh_vector @ q0), float(model.mesh_vector @ qd0), contact.backlash)
+    state = state0 = initial_contact_state(float(model.mesh_vector @ q0), float(model.mesh_vector @ qd0),
+                                           contact.backlash)
     out = np.empty((n, 11))
     ev_t_all, ev_to_all = [], []
     n_events = n_exp = 0
     dummy_p = np.zeros((1, 11, 11))
-    t_start = _time.perf_counter()
     with _Progress(progress, "run-up", 1) as bar:
         bar.start("stepping", sampling.duration)
         for start in range(0, n, _CHUNK_SAMPLES):
@@ -145,17 +174,12 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
             bar.fraction((start + m) / n)
     if not np.all(np.isfinite(out)):
         raise SolverError("run-up produced non-finite states (the step is too long for this parameter set)")
-    wall = _time.perf_counter() - t_start
     time = np.arange(n) / sampling.fs
     q, qd = drive.join(out, time, a, ad)
     angle = profile.angle_at(time)
     forcing = (model.forcing[None, :] + np.outer(j_eq * profile.acceleration_at(time), e_m)
                - np.outer(profile.acceleration_at(time), model.mass_matrix @ model.rigid_mode))
     info = {"events_s": np.concatenate(ev_t_all), "events_to": np.concatenate(ev_to_all), "n_switches": n_events,
-            "exponentials": n_exp, "steps": int(n * sps)}
-    options = {"profile_times_s": profile.times.tolist(), "profile_speeds_rad_per_s": profile.speeds.tolist(),
-               "profile": profile.description, "solver": "piecewise-runup", "fs_factor": float(fs_factor),
-               "substeps": int(substeps), "backlash_m": contact.backlash,
-               "initial": initial if isinstance(initial, str) else "state"}
-    return _result(contact, sampling, q, qd, info, "piecewise-runup", wall, nominal_angle=angle, options=options,
-                   time=time, forcing=forcing)
+            "exponentials": n_exp, "steps": int(n * sps), "initial_contact_state": int(state0),
+            "nominal_angle": angle, "forcing": forcing}
+    return q, qd, info

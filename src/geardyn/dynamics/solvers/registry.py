@@ -47,6 +47,23 @@ class SolverSpec:
         True if it integrates from an initial state (``"static"``, ``"zero"`` or a pair).
     nonlinear
         True if it can read k at the simulated pinion angle (``stiffness_angle="simulated"``).
+    contact
+        The result type: True if it solves the backlash model (the model's
+        :attr:`~geardyn.dynamics.GearDynamicsModel.backlash` and coast flanks; the linear law,
+        play 0 and k_c = k_d, for a model without) and returns the contact channels with its
+        ``info`` (``events_s``, ``events_to``, ``initial_contact_state``), which ``simulate``
+        turns into a :class:`~geardyn.dynamics.SimulationResult` with contact channels and
+        contact figures. A model with backlash runs only on such solvers.
+    steady_start
+        The start when no initial state is given, for a solver that takes one:
+        ``steady_start(model, sampling, *, fs_factor, substeps) -> ((q0, q̇0), info)``, a
+        state on the steady response at phase 0 (``info`` joins the run's); None: the static
+        deflection (``"static"``).
+    speed_profile
+        True if it integrates on a speed profile (a run-up or coast-down: option ``profile``,
+        a :class:`~geardyn.dynamics.nonlinear.speed_profile.SpeedProfile`) instead of a
+        constant speed; its ``info`` then gives the ``nominal_angle`` and ``forcing`` per
+        sample.
     auto_priority
         Higher is preferred by ``auto`` among the solvers that fit the request; None: ``auto``
         never picks it.
@@ -71,6 +88,9 @@ class SolverSpec:
     stiff_safe: bool = True
     takes_initial: bool = True
     nonlinear: bool = False
+    contact: bool = False
+    steady_start: Callable[..., tuple[Any, dict]] | None = field(default=None, repr=False)
+    speed_profile: bool = False
     auto_priority: int | None = None
     check_size: Callable[[Any], None] | None = field(default=None, repr=False)
     description: str = ""
@@ -92,7 +112,8 @@ def register_solver(name: str, **spec: Any) -> Callable:
         The solver's name.
     **spec
         The other :class:`SolverSpec` fields (``options``, ``periodic``, ``stiff_safe``,
-        ``takes_initial``, ``nonlinear``, ``auto_priority``, ``check_size``, ``description``).
+        ``takes_initial``, ``nonlinear``, ``contact``, ``steady_start``, ``speed_profile``,
+        ``auto_priority``, ``check_size``, ``description``).
 
     Returns
     -------
@@ -120,15 +141,19 @@ def solver_names() -> tuple[str, ...]:
     return ("auto", *_REGISTRY)
 
 
-def resolve_solver(solver: str, *, initial: Any = None, stiffness_angle: str | None = None) -> SolverSpec:
+def resolve_solver(solver: str, *, initial: Any = None, stiffness_angle: str | None = None,
+                   contact: bool = False, speed_profile: bool = False) -> SolverSpec:
     """The :class:`SolverSpec` of ``solver``; ``"auto"`` picks by the specs.
 
     ``auto`` takes, among the stiff-safe solvers with an ``auto_priority``, the one with the
     highest priority that fits the request: a periodic one only without an initial state, one
     that takes an initial state when one is given, a nonlinear-capable one for
-    ``stiffness_angle="simulated"``. With the built-in solvers: ``steady`` for a plain run,
-    ``march`` with an initial state, ``scipy-radau`` with the simulated stiffness angle. Never
-    an explicit method, which a stiff set could hang.
+    ``stiffness_angle="simulated"``, a contact solver for a model with backlash (and only
+    then), a speed-profile solver for a run-up (and only then). With the built-in solvers:
+    ``steady`` for a plain run, ``march`` with an initial state, ``scipy-radau`` with the
+    simulated stiffness angle, ``piecewise`` with backlash, ``piecewise-runup`` for a run-up.
+    Never an explicit method, which a stiff set could hang. An explicit name is returned as
+    it is; ``simulate`` checks it against the request.
 
     Parameters
     ----------
@@ -138,6 +163,10 @@ def resolve_solver(solver: str, *, initial: Any = None, stiffness_angle: str | N
         The run's initial state (None: the steady state is wanted).
     stiffness_angle
         ``"nominal"``, ``"simulated"`` or None (nominal).
+    contact
+        The model has backlash (the backlash model).
+    speed_profile
+        A run-up (a speed profile instead of a constant speed).
 
     Returns
     -------
@@ -154,9 +183,15 @@ def resolve_solver(solver: str, *, initial: Any = None, stiffness_angle: str | N
         fits = [s for s in _REGISTRY.values()
                 if s.stiff_safe and s.auto_priority is not None
                 and (s.nonlinear or not simulated)
-                and (s.takes_initial if initial is not None else True)]
+                and (s.takes_initial if initial is not None else True)
+                and s.speed_profile == speed_profile
+                and (speed_profile or s.contact == contact)]
         if not fits:
-            raise ParameterError("no registered solver fits this run (solver='auto')")
+            what = [w for w, on in (("backlash", contact and not speed_profile), ("a speed profile", speed_profile),
+                                    ("stiffness_angle='simulated'", simulated), ("an initial state", initial is not None))
+                    if on]
+            raise ParameterError("no registered solver fits this run (solver='auto'"
+                                 + (f" with {' and '.join(what)}" if what else "") + ")")
         return max(fits, key=lambda s: s.auto_priority)
     if solver not in _REGISTRY:
         raise ParameterError(f"solver={solver!r} is not one of {', '.join(solver_names())}")
