@@ -503,7 +503,8 @@ def recompute(source) -> SimulationResult:
         from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
 
         prof = options["profile"]
-        options = {**options, "profile": SpeedProfile(np.asarray(prof["times_s"]), np.asarray(prof["speeds_rad_per_s"]))}
+        options = {**options, "profile": SpeedProfile(np.asarray(prof["times_s"]), np.asarray(prof["speeds_rad_per_s"]),
+                                                      description=prof.get("description", ""))}
     return simulate(model, **options)
 
 

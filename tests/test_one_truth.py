@@ -1,0 +1,446 @@
+"""One source of truth for the dynamics (issue 17, items 2-5): a config means the same to the
+library and the CLI, one dispatch for every solver, every run file recomputes bit for bit,
+and a summary number means the same whichever solver made it."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import re
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import geardyn
+from conftest import cli_json
+from geardyn.cli.main import main
+from geardyn.dynamics import simulate
+from geardyn.dynamics.build import model_from_config
+from geardyn.dynamics.results import load_dataset, summary_window, time_in_states
+from geardyn.errors import ParameterError
+from geardyn.presets import load_config, load_preset
+
+DOC = (Path(__file__).resolve().parents[1] / "docs" / "config.md").read_text(encoding="utf-8")
+PRESET = (Path(__file__).resolve().parents[1] / "src" / "geardyn" / "presets" / "classic-19-48.toml").read_text()
+
+# every channel a run file holds (the contact ones only for contact runs)
+CHANNELS = ("time", "displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness",
+            "contact_state", "coast_stiffness", "static_te", "switch_times", "switch_to", "nominal_angle", "tacho")
+# the summary keys that are time averages (docs/json.md, "Means and RMS values")
+AVERAGED = ("rms_dte_m", "rms_ac_dte_m", "mean_dte_m", "mean_mesh_force_N", "rms_acc_y1_m_per_s2",
+            "rms_ac_acc_y1_m_per_s2")
+
+
+def rpm(x: float) -> float:
+    return x * math.pi / 30
+
+
+# --- a tiny TOML writer for the config variants (strings, numbers, booleans, tables, arrays of tables)
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    return repr(v)
+
+
+def dump_toml(data: dict) -> str:
+    lines = [f"{k} = {_value(v)}" for k, v in data.items() if not isinstance(v, (dict, list))]
+    for k, v in data.items():
+        if isinstance(v, dict):
+            lines.append(f"\n[{k}]")
+            lines += [f"{kk} = {_value(vv)}" for kk, vv in v.items() if not isinstance(vv, list)]
+            for kk, vv in v.items():
+                if isinstance(vv, list):
+                    for item in vv:
+                        lines.append(f"\n[[{k}.{kk}]]")
+                        lines += [f"{a} = {_value(b)}" for a, b in item.items()]
+        elif isinstance(v, list):
+            for item in v:
+                lines.append(f"\n[[{k}]]")
+                lines += [f"{a} = {_value(b)}" for a, b in item.items()]
+    return "\n".join(lines) + "\n"
+
+
+def documented(title: str) -> set[str]:
+    """The keys in the first column of a docs/config.md section's table."""
+    text = DOC.split(f"## {title}", 1)[1].split("\n## ", 1)[0]
+    keys = set()
+    for line in text.splitlines():
+        if line.startswith("| `"):
+            keys.update(re.findall(r"`([A-Za-z_.]+)`", line.split("|")[1]))
+    return keys
+
+
+_PIT = {"tooth": 1, "phase": 0.5, "radius": "0.6 mm", "depth": "0.2 mm"}
+
+
+def _both(key, value):
+    def edit(c):
+        c["pinion"][key] = value
+        c["gear"][key] = value
+    return edit
+
+
+def _pinion(key, value):
+    def edit(c):
+        c["pinion"][key] = value
+    return edit
+
+
+def _table(table, key, value, drop=()):
+    def edit(c):
+        c.setdefault(table, {})
+        for d in drop:
+            c[table].pop(d, None)
+        c[table][key] = value
+    return edit
+
+
+def _pair_of(shorthand, key, other, value):
+    """A specific key instead of its shorthand: both specifics, this one changed."""
+    def edit(c):
+        base = c["dynamics"].pop(shorthand)
+        c["dynamics"][key] = value
+        c["dynamics"][other] = base
+    return edit
+
+
+def _pit(**changes):
+    def edit(c):
+        pit = {**_PIT, **changes}
+        for k in [k for k, v in changes.items() if v is None]:
+            pit.pop(k)
+        c["pits"] = [pit]
+    return edit
+
+
+def _severity(**changes):
+    def edit(c):
+        c["faults"] = [{"kind": "severity", "severity": 0.2, **changes}]
+    return edit
+
+
+def _sensor(**changes):
+    def edit(c):
+        c["sensor"] = {"source": "pinion_bearing", **changes}
+    return edit
+
+
+# docs/config.md section -> key -> how a variant of classic-19-48 sets it (another value than the preset's)
+VARIANTS = {
+    "Top level": {
+        "name": lambda c: c.update(name="walk"), "summary": lambda c: c.update(summary="a variant"),
+        "pinion": _pinion("youngs_modulus", "2.1e11 Pa"), "gear": lambda c: c["gear"].update(bore_radius="22 mm"),
+        "pair": _table("pair", "centre_distance", "107.25 mm"), "stiffness": _table("stiffness", "quad_order", 16),
+        "dynamics": _table("dynamics", "input_torque", "25 N m"), "pits": _pit(),
+        "faults": _severity(), "sensor": _sensor(),
+    },
+    "`[pinion]` and `[gear]`": {
+        "n_teeth": _pinion("n_teeth", 21), "module": _both("module", "3 mm"), "face_width": _both("face_width", "15 mm"),
+        "pressure_angle": _both("pressure_angle", "22 deg"), "addendum_coefficient": _both("addendum_coefficient", 0.95),
+        "dedendum_coefficient": _both("dedendum_coefficient", 1.3), "profile_shift": _pinion("profile_shift", 0.1),
+        "bore_radius": _pinion("bore_radius", "12 mm"), "youngs_modulus": _both("youngs_modulus", "2.1e11 Pa"),
+        "poisson_ratio": _both("poisson_ratio", 0.29),
+    },
+    "`[pair]`": {"centre_distance": _table("pair", "centre_distance", "107.3 mm")},
+    "`[stiffness]`": {
+        "foundation": _table("stiffness", "foundation", False), "samples_per_mesh": _table("stiffness", "samples_per_mesh", 32),
+        "quad_order": _table("stiffness", "quad_order", 12), "root": _table("stiffness", "root", "trochoid"),
+    },
+    "`[dynamics]`": {
+        "pinion_mass": _table("dynamics", "pinion_mass", "1.1 kg"), "gear_mass": _table("dynamics", "gear_mass", "3 kg"),
+        "pinion_inertia": _table("dynamics", "pinion_inertia", "5e-4 kg m^2"),
+        "gear_inertia": _table("dynamics", "gear_inertia", "9e-3 kg m^2"),
+        "motor_inertia": _table("dynamics", "motor_inertia", "0.003 kg m^2"),
+        "load_inertia": _table("dynamics", "load_inertia", "0.012 kg m^2"),
+        "pinion_bearing_stiffness": _pair_of("bearing_stiffness", "pinion_bearing_stiffness", "gear_bearing_stiffness",
+                                             "5e8 N/m"),
+        "gear_bearing_stiffness": _pair_of("bearing_stiffness", "gear_bearing_stiffness", "pinion_bearing_stiffness",
+                                           "5e8 N/m"),
+        "bearing_stiffness": _table("dynamics", "bearing_stiffness", "8e8 N/m"),
+        "pinion_bearing_damping": _pair_of("bearing_damping", "pinion_bearing_damping", "gear_bearing_damping",
+                                           "2e3 N s/m"),
+        "gear_bearing_damping": _pair_of("bearing_damping", "gear_bearing_damping", "pinion_bearing_damping",
+                                         "2e3 N s/m"),
+        "bearing_damping": _table("dynamics", "bearing_damping", "1e3 N s/m"),
+        "input_coupling_stiffness": _pair_of("coupling_stiffness", "input_coupling_stiffness",
+                                             "output_coupling_stiffness", "5e4 N m/rad"),
+        "output_coupling_stiffness": _pair_of("coupling_stiffness", "output_coupling_stiffness",
+                                              "input_coupling_stiffness", "5e4 N m/rad"),
+        "coupling_stiffness": _table("dynamics", "coupling_stiffness", "3e4 N m/rad"),
+        "input_coupling_damping": _pair_of("coupling_damping", "input_coupling_damping", "output_coupling_damping",
+                                           "3 N m s/rad"),
+        "output_coupling_damping": _pair_of("coupling_damping", "output_coupling_damping", "input_coupling_damping",
+                                            "3 N m s/rad"),
+        "coupling_damping": _table("dynamics", "coupling_damping", "1 N m s/rad"),
+        "input_torque": _table("dynamics", "input_torque", "15 N m"),
+        "mesh_damping": _table("dynamics", "mesh_damping", "1500 N s/m", drop=("mesh_damping_ratio",)),
+        "mesh_damping_ratio": _table("dynamics", "mesh_damping_ratio", 0.05),
+        "mesh_damping_proportional": _table("dynamics", "mesh_damping_proportional", True),
+        "backlash": _table("dynamics", "backlash", "20 um"),
+    },
+    "`[[pits]]`": {
+        "tooth": _pit(tooth=3), "gear": _pit(gear="gear"), "height": _pit(phase=None, height="3.5 mm"),
+        "centre_radius": _pit(phase=None, centre_radius="31 mm"), "roll": _pit(phase=None, roll="22 deg"),
+        "phase": _pit(phase=0.3), "z": _pit(z="5 mm"), "row": _pit(row=3), "radius": _pit(radius="0.4 mm"),
+        "depth": _pit(depth="0.3 mm"),
+    },
+    "`[[faults]]` with `kind = \"severity\"`": {
+        "severity": _severity(severity=0.3), "gear": _severity(gear="gear"), "tooth": _severity(tooth=2),
+        "n_rows": _severity(n_rows=2), "fill": _severity(fill=0.8), "depth_ratio": _severity(depth_ratio=0.4),
+    },
+    "`[sensor]`": {
+        "source": _sensor(source="gear_bearing"), "snr_db": _sensor(snr_db=20.0), "seed": _sensor(seed=3),
+        "modes": _sensor(modes=[{"frequency": 2000.0, "damping_ratio": 0.05, "modal_mass": 1.0}]),
+        "modes.frequency": _sensor(modes=[{"frequency": 2500.0, "damping_ratio": 0.05, "modal_mass": 1.0}]),
+        "modes.damping_ratio": _sensor(modes=[{"frequency": 2000.0, "damping_ratio": 0.08, "modal_mass": 1.0}]),
+        "modes.modal_mass": _sensor(modes=[{"frequency": 2000.0, "damping_ratio": 0.05, "modal_mass": 2.0}]),
+    },
+}
+# one key of each section in the default run; the whole walk (~60 runs of the CLI and the
+# library, ~1 min) with -m slow
+FAST = {"name", "module", "centre_distance", "samples_per_mesh", "input_torque", "backlash", "phase", "severity",
+        "source"}
+WALK = [(title, key) for title, keys in VARIANTS.items() for key in keys]
+WALK_PARAMS = [pytest.param(t, k, id=f"{t.strip('`[]')}-{k}", marks=() if k in FAST else pytest.mark.slow)
+               for t, k in WALK]
+
+
+def test_the_walk_covers_every_documented_key():
+    for title, keys in VARIANTS.items():
+        assert documented(title) == set(keys), (title, documented(title) ^ set(keys))
+
+
+@pytest.mark.parametrize("title, key", WALK_PARAMS)
+def test_config_means_the_same_to_the_cli_and_the_library(capsys, tmp_path, title, key):
+    """Every key of docs/config.md: ``geardyn simulate --config`` and
+    ``simulate(model_from_config(load_config(path)), ...)`` on the same file give the same
+    record, every channel and every summary figure, bit for bit (the same code path runs:
+    the CLI only parses), and the same fingerprint (model and options)."""
+    data = tomllib.loads(PRESET)
+    data["stiffness"]["samples_per_mesh"] = 20  # a coarse table: the walk compares, it does not validate
+    variant = copy.deepcopy(data)
+    VARIANTS[title][key](variant)
+    assert variant != data  # the variant changes the config
+    path = tmp_path / "walk.toml"
+    path.write_text(dump_toml(variant))
+    out = tmp_path / "walk.nc"
+    summary = cli_json(capsys, ["simulate", "--config", str(path), "--rpm", "3000", "--duration", "3 ms",
+                                "--out", str(out), "--json"])
+    cfg = load_config(path)
+    res = simulate(model_from_config(cfg), speed=rpm(3000), duration=3e-3)
+    ds = load_dataset(out)
+    run = geardyn.open_run(out)
+    assert summary["solver"] == res.solver == ("piecewise" if key == "backlash" else "steady")
+    assert summary["fingerprint"] == res.fingerprint
+    assert np.array_equal(run.time, res.time)
+    for name in ("dte", "mesh_force", "mesh_stiffness"):
+        assert np.array_equal(run[name], getattr(res, name)), name
+    assert np.array_equal(ds["y1_ddot"].values, res.acceleration[:, 0])
+    if res.has_contact:
+        assert np.array_equal(ds["contact_state"].values, res.contact_state)
+    lib = res.summary()
+    for k, v in lib.items():
+        if k != "wall_time_s":
+            assert np.array_equal(summary[k], v), k
+
+
+# --- one dispatch; the library's compatibility rules -------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def classic():
+    cfg = load_preset("classic-19-48")
+    return cfg, model_from_config(cfg)
+
+
+def test_a_config_backlash_reaches_the_library(classic, tmp_path):
+    cfg, _ = classic
+    text = PRESET.replace("[dynamics]\n", '[dynamics]\nbacklash = "50 um"\n')
+    path = tmp_path / "b.toml"
+    path.write_text(text)
+    model = model_from_config(load_config(path))
+    assert model.backlash == pytest.approx(50e-6, rel=1e-15)  # the play (tight mesh: no geometric play)
+    res = simulate(model, speed=rpm(3000), duration=0.01)
+    assert res.solver == "piecewise" and res.has_contact and res.summary()["backlash_m"] == model.backlash
+    # the linear model of the same config keeps its fingerprint (the law is only hashed when set)
+    assert model_from_config(cfg).fingerprint == model.with_backlash(None).fingerprint
+
+
+def test_simulate_piecewise_and_simulate_backlash_are_one_path(classic):
+    """simulate(solver='piecewise', backlash=b) and simulate_backlash(ContactModel(model, b))
+    start on the same orbit and give the same result type (1.8 um apart before)."""
+    from geardyn.dynamics.nonlinear import ContactModel
+    from geardyn.dynamics.nonlinear.run import simulate_backlash
+
+    _, model = classic
+    a = simulate(model, speed=rpm(3000), duration=0.01, solver="piecewise", backlash=5e-6)
+    b = simulate_backlash(ContactModel(model, 5e-6), speed=rpm(3000), duration=0.01)
+    assert type(a) is type(b) and a.has_contact and b.has_contact
+    for name in CHANNELS:
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert a.fingerprint == b.fingerprint and a.info["steady_kind"] == "periodic"
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(solver="steady", backlash=5e-6), "is linear"),
+    (dict(solver="march", backlash=5e-6), "is linear"),
+    (dict(solver="piecewise"), "backlash model, and the model has none"),
+    (dict(stiffness_angle="simulated", backlash=5e-6), "not available with backlash"),
+    (dict(solver="piecewise-runup"), "speed profile"),
+])
+def test_the_library_refuses_what_does_not_fit(classic, kwargs, words):
+    _, model = classic
+    with pytest.raises(ParameterError, match=words):
+        simulate(model, speed=rpm(1000), duration=0.01, **kwargs)
+
+
+def test_a_ramp_refuses_the_simulated_stiffness_angle(classic, capsys):
+    from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+
+    _, model = classic
+    prof = SpeedProfile.ramp(rpm(1000), rpm(2000), 0.01)
+    with pytest.raises(ParameterError, match="not available with a speed profile"):
+        simulate(model, profile=prof, stiffness_angle="simulated")
+    with pytest.raises(ParameterError, match="runs at a constant speed"):
+        simulate(model, profile=prof, solver="march")
+    # the command says the same, before computing anything (it was silently ignored)
+    assert main(["simulate", "--preset", "classic-19-48", "--ramp", "1000:2000rpm:10ms",
+                 "--stiffness-angle", "simulated"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not available with a speed profile" in err[0]
+
+
+# --- every run file recomputes bit for bit ------------------------------------------------------
+
+# every kind of run file `geardyn simulate --out` writes (the dynamics' only self-describing
+# record; .csv and .mat are exports without the inputs)
+RUN_KINDS = {
+    "steady": ["--rpm", "3000", "--duration", "5 ms"],
+    "march": ["--rpm", "3000", "--duration", "5 ms", "--solver", "march"],
+    "scipy-rk45": ["--rpm", "3000", "--duration", "0.5 ms", "--solver", "scipy-rk45"],
+    "scipy-radau": ["--rpm", "3000", "--duration", "0.5 ms", "--solver", "scipy-radau"],
+    "simulated-angle": ["--rpm", "3000", "--duration", "0.5 ms", "--stiffness-angle", "simulated"],
+    "pitted": ["--rpm", "3000", "--duration", "5 ms", "--severity", "20%"],
+    "piecewise": ["--rpm", "3000", "--duration", "5 ms", "--backlash", "5um"],
+    "scipy-events": ["--rpm", "3000", "--duration", "0.5 ms", "--backlash", "5um", "--solver", "scipy-events"],
+    "run-up": ["--ramp", "2000:3000rpm:10ms"],
+    "run-up-backlash": ["--ramp", "2000:3000rpm:10ms", "--backlash", "5um"],
+}
+
+
+@pytest.mark.parametrize("kind", list(RUN_KINDS))
+def test_every_run_file_recomputes_bit_for_bit(capsys, tmp_path, kind):
+    path = tmp_path / "run.nc"
+    data = cli_json(capsys, ["simulate", "--preset", "classic-19-48", *RUN_KINDS[kind], "--out", str(path),
+                             "--json"])
+    again = geardyn.recompute(path)
+    ds = load_dataset(path)
+    assert again.solver == data["solver"] and again.fingerprint == data["fingerprint"]
+    for name in CHANNELS:
+        ours = getattr(again, name)
+        if name == "time":
+            stored = ds["time"].values
+        elif name in ("displacement", "velocity", "acceleration"):
+            suffix = {"displacement": "", "velocity": "_dot", "acceleration": "_ddot"}[name]
+            stored = np.column_stack([ds[f"{d}{suffix}"].values for d in geardyn.dynamics.DOF_NAMES])
+        elif ours is None:
+            assert name not in ds and name.rstrip("s") not in ds
+            continue
+        else:
+            stored = ds[{"switch_times": "switch_time"}.get(name, name)].values
+        assert np.array_equal(ours, stored), name  # same inputs, same code path: every bit
+    for k, v in again.summary().items():
+        if k != "wall_time_s":
+            assert np.array_equal(data[k], v), k
+
+
+def test_parameter_units_name_the_parameters(classic, tmp_path):
+    import xarray as xr
+
+    _, model = classic
+    res = simulate(model, speed=rpm(3000), duration=0.003)
+    with xr.open_dataset(res.save(tmp_path / "r.nc"), engine="h5netcdf") as ds:
+        params, units = json.loads(ds.attrs["dynamics_parameters_json"]), json.loads(ds.attrs["dynamics_parameters_units_json"])
+    assert set(units) <= set(params) and "backlash" not in units
+    # a unit for every parameter but the flag (the ratio's is "")
+    assert set(params) - set(units) == {"mesh_damping_proportional"}
+
+
+# --- a number means the same whichever solver made it ------------------------------------------
+
+
+def test_backlash_zero_is_linear_for_every_summary_key(classic):
+    """Contact is never lost with backlash 0 here (mesh force 442..1172 N > 0), so the backlash
+    model is the linear one: piecewise (started on the periodic orbit, integrating every step
+    by Boole's rule over the record's whole periods) and steady (one period) give every
+    summary figure to 1e-9 relative, the issue's requirement; measured 5e-14 (the round-off of
+    the two paths' sums over 31 667 steps; the orbit start's shooting residual decays in the
+    transient-free march). Before, 0.9 % on rms_acc_y1 and 2.6e-6 on the mean force."""
+    _, model = classic
+    lin = simulate(model, speed=rpm(1000), duration=0.5)
+    b0 = simulate(model, speed=rpm(1000), duration=0.5, backlash=0.0)
+    assert b0.solver == "piecewise" and b0.info["n_switches"] == 0 and lin.solver == "steady"
+    a, b = lin.summary(), b0.summary()
+    assert b["contact_loss_fraction"] == 0.0 and b["n_impacts"] == 0
+    for k, v in a.items():
+        if k in ("solver", "wall_time_s"):
+            continue
+        if isinstance(v, float):
+            assert b[k] == pytest.approx(v, rel=1e-9, abs=0), k
+        else:
+            assert b[k] == v, k
+    # the steady state's mean force is the static one, T_m/r_b1 (the issue's 700.1170 N)
+    f_m = model.params.input_torque / model.pinion_base_radius
+    assert b["mean_mesh_force_N"] == pytest.approx(f_m, rel=1e-9)
+
+
+def _rattle(classic, **kw):
+    """A rattling transient: 10 um of play, a pinion kick of -6 rad/s at 3000 rpm."""
+    _, model = classic
+    q0 = model.static_deflection(float(model.mesh_stiffness_at(0.0)))
+    qd0 = np.zeros(6)
+    qd0[2] = -6.0
+    return simulate(model, speed=rpm(3000), duration=0.003, initial=(q0, qd0), backlash=10e-6, **kw)
+
+
+def test_contact_loss_fraction_is_the_time_from_the_switch_times(classic):
+    r = _rattle(classic)
+    s = r.summary()
+    assert r.info["n_switches"] >= 2 and 0 < s["contact_loss_fraction"] < 0.5
+    window = summary_window(r.sampling)
+    assert r.window == window
+    # the time out of drive-flank contact, added up here from the solver's own switches
+    t, state, out = 0.0, r.initial_contact_state, 0.0
+    for ts, to in zip(r.switch_times, r.switch_to):
+        if ts >= window:
+            break
+        out += (ts - t) if state != 0 else 0.0
+        t, state = ts, int(to)
+    out += (window - t) if state != 0 else 0.0
+    # the same intervals summed in another order: a few ulp of the window
+    assert s["contact_loss_fraction"] == pytest.approx(out / window, rel=1e-14, abs=1e-15)
+    assert time_in_states(r.initial_contact_state, r.switch_times, r.switch_to, window).sum() == pytest.approx(
+        window, rel=1e-14)
+    # the fraction of samples misplaces at most one sample per switch in the window
+    w = int(round(window * r.fs))
+    n_sw = int(np.sum(r.switch_times < window))
+    assert abs(np.mean(r.contact_state[:w] != 0) - s["contact_loss_fraction"]) <= (n_sw + 1) / w
+
+
+def test_contact_averages_converge_with_the_step(classic):
+    """The Boole integrals over contact pieces (switch instants as panel ends): the summary of
+    a rattling run on 1, 2 and 4 Magnus substeps and at 4x the sampling rate agrees to 1e-8
+    relative (measured 1.7e-9 on rms_acc_y1 between 1 and 4 substeps: the states' own
+    Magnus-4 error, 6e-6 of the DTE range at 1 substep, mostly averages out), while the
+    sample means differ by 1e-3 (force jumps at each switch)."""
+    runs = [_rattle(classic, substeps=m) for m in (1, 2, 4)] + [_rattle(classic, substeps=4, fs_factor=40)]
+    ref = runs[-1].summary()
+    for r in runs[:-1]:
+        s = r.summary()
+        for k in AVERAGED + ("contact_loss_fraction",):
+            assert s[k] == pytest.approx(ref[k], rel=1e-8), k
