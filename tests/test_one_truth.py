@@ -444,3 +444,23 @@ def test_contact_averages_converge_with_the_step(classic):
         s = r.summary()
         for k in AVERAGED + ("contact_loss_fraction",):
             assert s[k] == pytest.approx(ref[k], rel=1e-8), k
+
+
+def test_a_frequency_response_recomputes_bit_for_bit(capsys, tmp_path):
+    """``geardyn frequency-response --out DIR`` records its inputs (the model with its mesh
+    law, the speeds, the options) in summary.json; geardyn.recompute(DIR) runs the sweeps
+    again: the same CSV rows and summary, byte for byte."""
+    from geardyn.dynamics.nonlinear.frequency_response import save_frequency_response
+
+    out = tmp_path / "fr"
+    cli_json(capsys, ["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3050:50",
+                      "--backlash", "50um", "--torque", "5 N m", "--severity", "20%", "--out", str(out), "--json"])
+    fr = geardyn.recompute(out)
+    again = tmp_path / "again"
+    save_frequency_response(fr, again)
+    for name in ("up.csv", "down.csv"):
+        assert (again / name).read_bytes() == (out / name).read_bytes(), name
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (out, again))
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    assert a == b and a["inputs"]["model"]["backlash_m"] == pytest.approx(50e-6, rel=1e-15)
+    assert geardyn.recompute(out / "summary.json").to_dict()["up"] == fr.to_dict()["up"]

@@ -39,18 +39,20 @@ def open_run(path):
 
 
 def recompute(path):
-    """Run again the simulation stored in a record (``.nc``), bit for bit, from the file alone.
+    """Run again the computation stored in a result file, bit for bit, from the file alone.
 
     See :func:`geardyn.dynamics.results.recompute`.
 
     Parameters
     ----------
     path
-        The file written by ``geardyn simulate --out`` or ``SimulationResult.save``.
+        A run file (``.nc``) written by ``geardyn simulate --out`` or ``SimulationResult.save``
+        (every solver: linear, backlash, run-up), or a frequency response's folder (``geardyn
+        frequency-response --out DIR``) or its ``summary.json``.
 
     Returns
     -------
-    geardyn.dynamics.SimulationResult
+    geardyn.dynamics.SimulationResult or geardyn.dynamics.nonlinear.frequency_response.FrequencyResponse
 
     Raises
     ------

@@ -56,7 +56,7 @@ def run(args) -> int:
 
     import numpy as np
 
-    from geardyn.dynamics.build import model_from_config
+    from geardyn.dynamics.build import model_from_config, stiffness_options
     from geardyn.dynamics.nonlinear import ContactModel
     from geardyn.dynamics.nonlinear.frequency_response import frequency_response, save_frequency_response
     from geardyn.io import check_writable
@@ -77,8 +77,14 @@ def run(args) -> int:
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
     backlash = common.backlash_from_args(args, config)  # checked against the pair before the stiffness is computed
-    model = model_from_config(config, faults=faults, foundation=args.foundation, root=args.root, torque=torque)
-    contact = ContactModel.from_config(config, model, backlash=backlash, faults=faults)
+    # the model carries its mesh law (--backlash or the config's [dynamics] backlash), as for simulate
+    model = model_from_config(config, faults=faults, foundation=args.foundation, root=args.root, torque=torque,
+                              backlash=backlash)
+    if model.backlash is not None:
+        contact = ContactModel.of(model)
+    else:  # no play given: 0 plus the pair's geometric play
+        contact = ContactModel.from_config(config, model, faults=faults, stiffness_options=stiffness_options(
+            config, samples_per_mesh=model.samples_per_mesh, foundation=args.foundation, root=args.root))
     progress = (not args.json) and sys.stderr.isatty()
     fr = frequency_response(contact, np.asarray(rpm) * math.pi / 30, direction=args.direction,
                             fs_factor=args.fs_factor, progress=progress)

@@ -20,8 +20,8 @@ from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, Gea
 from geardyn.dynamics.sampling import Sampling
 from geardyn.errors import ConfigError, GeardynError
 
-__all__ = ["SimulationResult", "contact_summary", "load_dataset", "model_from_dataset", "recompute", "summary_window",
-           "time_in_states"]
+__all__ = ["SimulationResult", "contact_summary", "load_dataset", "model_from_dataset", "model_from_record",
+           "model_record", "recompute", "summary_window", "time_in_states"]
 
 _FORMAT = "geardyn.dynamics/1"
 
@@ -463,20 +463,87 @@ def model_from_dataset(ds) -> GearDynamicsModel:
     )
 
 
-def recompute(source) -> SimulationResult:
-    """Run again the simulation stored in a result file (path) or Dataset, from it alone.
+def model_record(model: GearDynamicsModel) -> dict:
+    """The model as JSON-able values (every input, floats exact through ``json``), for result
+    files that are not NetCDF (a frequency response's ``summary.json``).
 
-    The model comes from :func:`model_from_dataset` and the options of the stored run (its
-    ``options_json`` attribute) are passed to :func:`~geardyn.dynamics.simulate.simulate`.
+    Parameters
+    ----------
+    model
+        The model.
+
+    Returns
+    -------
+    dict
+        ``params`` (SI, the keys of ``DynamicsParameters``), base radii (m), teeth, the
+        stiffness table (rad, N/m), the mesh law (``backlash_m``, ``coast_table_N_per_m``) and
+        the provenance.
+    """
+    return {
+        "params": dataclasses.asdict(model.params), "pinion_base_radius_m": model.pinion_base_radius,
+        "gear_base_radius_m": model.gear_base_radius, "n_teeth_pinion": model.n_teeth_pinion,
+        "stiffness_angle_rad": model.stiffness_angle.tolist(), "stiffness_N_per_m": model.stiffness.tolist(),
+        "stiffness_period_rad": model.stiffness_period, "samples_per_mesh": model.samples_per_mesh,
+        "n_mesh_cycles": model.n_mesh_cycles, "backlash_m": model.backlash,
+        "coast_table_N_per_m": None if model.coast_table is None else model.coast_table.tolist(),
+        "config_toml": model.config_toml, "description": model.description, "provenance": dict(model.provenance),
+    }
+
+
+def model_from_record(rec: dict) -> GearDynamicsModel:
+    """The model of :func:`model_record` (equal to the original, fingerprint included).
+
+    Parameters
+    ----------
+    rec
+        The record.
+
+    Returns
+    -------
+    GearDynamicsModel
+
+    Raises
+    ------
+    ConfigError
+        A record with missing or unreadable entries.
+    """
+    try:
+        return GearDynamicsModel(
+            params=DynamicsParameters(**rec["params"]), pinion_base_radius=float(rec["pinion_base_radius_m"]),
+            gear_base_radius=float(rec["gear_base_radius_m"]), n_teeth_pinion=int(rec["n_teeth_pinion"]),
+            stiffness_angle=np.asarray(rec["stiffness_angle_rad"], dtype=float),
+            stiffness=np.asarray(rec["stiffness_N_per_m"], dtype=float),
+            stiffness_period=float(rec["stiffness_period_rad"]), samples_per_mesh=int(rec["samples_per_mesh"]),
+            n_mesh_cycles=int(rec["n_mesh_cycles"]), backlash=rec["backlash_m"],
+            coast_table=None if rec["coast_table_N_per_m"] is None else np.asarray(rec["coast_table_N_per_m"]),
+            config_toml=rec.get("config_toml"), description=str(rec.get("description", "")),
+            provenance=rec.get("provenance") or {},
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"not a complete geardyn model record ({type(exc).__name__}: {exc})") from None
+
+
+def recompute(source):
+    """Run again the computation stored in a result file (path) or Dataset, from it alone.
+
+    A run file (``geardyn simulate --out run.nc``, :meth:`SimulationResult.save`): the model
+    comes from :func:`model_from_dataset` and the options of the stored run (its
+    ``options_json`` attribute) are passed to :func:`~geardyn.dynamics.simulate.simulate`,
+    for every solver (linear, backlash, run-up). A frequency response (``geardyn
+    frequency-response --out DIR``: the folder or its ``summary.json``): the sweeps again
+    from the ``inputs`` it records
+    (:func:`~geardyn.dynamics.nonlinear.frequency_response.recompute_frequency_response`).
 
     Parameters
     ----------
     source
-        A result file (str or path, opened with :func:`load_dataset`) or an open Dataset.
+        A result file or folder (str or path) or an open Dataset of a run.
 
     Returns
     -------
-    SimulationResult
+    SimulationResult or FrequencyResponse
 
     Raises
     ------
@@ -490,6 +557,8 @@ def recompute(source) -> SimulationResult:
     """
     from geardyn.dynamics.simulate import simulate
 
+    if isinstance(source, (str, Path)) and (Path(source).is_dir() or Path(source).suffix.lower() == ".json"):
+        return _recompute_frequency_response(Path(source))
     ds = load_dataset(source) if isinstance(source, (str, Path)) else source
     try:
         options = json.loads(ds.attrs["options_json"])
@@ -506,6 +575,22 @@ def recompute(source) -> SimulationResult:
         options = {**options, "profile": SpeedProfile(np.asarray(prof["times_s"]), np.asarray(prof["speeds_rad_per_s"]),
                                                       description=prof.get("description", ""))}
     return simulate(model, **options)
+
+
+def _recompute_frequency_response(path: Path):
+    """The sweeps of a frequency response's folder or ``summary.json``, run again."""
+    from geardyn.dynamics.nonlinear.frequency_response import recompute_frequency_response
+    from geardyn.io import read_text
+
+    file = path / "summary.json" if path.is_dir() else path
+    try:
+        inputs = json.loads(read_text(file, what="frequency-response summary"))["inputs"]
+    except (KeyError, TypeError, ValueError) as exc:
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"{str(file)!r} is not a geardyn frequency-response summary with its inputs "
+                          f"({type(exc).__name__}: {exc})") from None
+    return recompute_frequency_response(inputs)
 
 
 # the channels of a contact run (None otherwise)

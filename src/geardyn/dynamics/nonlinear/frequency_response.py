@@ -34,6 +34,7 @@ import numpy as np
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel, contact_state
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.shooting import find_periodic, state_of
+from geardyn.dynamics.results import time_in_states
 from geardyn.dynamics.sampling import model_sampling
 from geardyn.errors import ParameterError
 
@@ -169,6 +170,10 @@ def response_at(contact: ContactModel, speed: float, x: np.ndarray | None = None
         entered = np.concatenate([entered, np.full(int(counts[0]) - ev_t.size, -1)])  # counted, not stored
     sep_events = np.sum(np.isin(entered, (DRIVE, COAST))) if contact.backlash > 0 else np.sum(entered >= 0)
     revs = n_per * period * speed / (2 * np.pi)
+    # the time out of drive-flank contact over the analysed periods, from the switch instants
+    # (the definition of SimulationResult's contact_loss_fraction, docs/json.md)
+    window = n_per * period
+    spent = time_in_states(state_of(system, start), ev_t, ev_to, window)
     if np.any(st == COAST):
         regime = REGIMES[2]
     elif np.any(st == SEPARATED) or ev_t.size:
@@ -180,7 +185,7 @@ def response_at(contact: ContactModel, speed: float, x: np.ndarray | None = None
         multiple=int(search.multiple), floquet_radius=search.floquet_radius, stable=search.stable, regime=regime,
         dte_mean_m=float(np.mean(d)), dte_rms_m=float(np.std(d)), dte_min_m=float(np.min(d)),
         dte_max_m=float(np.max(d)), dte_amplitude_m=float(0.5 * np.ptp(d)),
-        contact_loss_fraction=float(np.mean(st != DRIVE)), impacts_per_rev=float(sep_events / revs),
+        contact_loss_fraction=float(1.0 - spent[DRIVE] / window), impacts_per_rev=float(sep_events / revs),
         max_mesh_force_N=float(np.max(force)), min_mesh_force_N=float(np.min(force)), note=search.note,
     )
     return resp, (search.x0 if good else x_end), search
@@ -206,6 +211,11 @@ class FrequencyResponse:
         Time of the sweeps, s.
     notes
         One line per speed whose response is not a stable period-1 orbit.
+    inputs
+        Everything the sweeps were computed from (the model as
+        :func:`~geardyn.dynamics.results.model_record`, the speeds in rad/s, the direction
+        and the options), JSON-able: ``summary.json`` carries it, and
+        :func:`geardyn.recompute` runs the sweeps again from it.
     """
 
     up: tuple[SpeedResponse, ...]
@@ -216,6 +226,7 @@ class FrequencyResponse:
     backlash_m: float = 0.0
     wall_time_s: float = 0.0
     notes: tuple[str, ...] = field(default=())
+    inputs: dict = field(default_factory=dict, repr=False, compare=False)
 
     def to_dict(self) -> dict:
         """JSON-able summary (units in the keys; NaN as None)."""
@@ -359,8 +370,48 @@ def frequency_response(contact: ContactModel, speeds, *, direction: str = "both"
         bar.close()
     bands, ju, jd = _bands(up, down, hysteresis_tol) if up and down else ((), (), ())
     notes = tuple(sorted({f"{r.rpm:.6g} rpm: {r.note}" for r in up + down if r.kind != "periodic" or not r.stable}))
+    from geardyn.dynamics.nonlinear.run import model_of
+    from geardyn.dynamics.results import model_record
+
+    inputs = {"format": FORMAT, "model": model_record(model_of(contact)), "speeds_rad_per_s": w.tolist(),
+              "direction": direction, "hysteresis_tol": float(hysteresis_tol), "fs_factor": float(fs_factor),
+              "substeps": int(substeps), "transient_time": None if transient_time is None else float(transient_time)}
     return FrequencyResponse(up=tuple(up), down=tuple(down), bands=bands, jump_up_rpm=ju, jump_down_rpm=jd,
-                             backlash_m=contact.backlash, wall_time_s=_time.perf_counter() - t0, notes=notes)
+                             backlash_m=contact.backlash, wall_time_s=_time.perf_counter() - t0, notes=notes,
+                             inputs=inputs)
+
+
+FORMAT = "geardyn.frequency_response/1"  # the "inputs" record of summary.json
+
+
+def recompute_frequency_response(inputs: dict) -> FrequencyResponse:
+    """Run the sweeps of a frequency response again from its ``inputs`` record.
+
+    Parameters
+    ----------
+    inputs
+        :attr:`FrequencyResponse.inputs` (``summary.json``'s ``inputs``).
+
+    Returns
+    -------
+    FrequencyResponse
+        The same figures, bit for bit (same inputs, same arithmetic).
+
+    Raises
+    ------
+    ConfigError
+        A record that is not a frequency response's.
+    """
+    from geardyn.dynamics.results import model_from_record
+    from geardyn.errors import ConfigError
+
+    if not isinstance(inputs, dict) or inputs.get("format") != FORMAT:
+        raise ConfigError(f"not the inputs of a geardyn frequency response (format {FORMAT!r} expected)")
+    model = model_from_record(inputs["model"])
+    return frequency_response(ContactModel.of(model), np.asarray(inputs["speeds_rad_per_s"], dtype=float),
+                              direction=inputs["direction"], hysteresis_tol=inputs["hysteresis_tol"],
+                              fs_factor=inputs["fs_factor"], substeps=inputs["substeps"],
+                              transient_time=inputs["transient_time"])
 
 
 _CSV_COLUMNS = ("rpm", "kind", "multiple", "floquet_radius", "stable", "regime", "dte_mean_m", "dte_rms_m",
@@ -414,6 +465,8 @@ def save_frequency_response(fr: FrequencyResponse, directory) -> list[str]:
     path = folder / "summary.json"
     check_writable(path)
     summary = {k: v for k, v in fr.to_dict().items() if k not in ("up", "down")}
+    if fr.inputs:
+        summary["inputs"] = fr.inputs  # what geardyn.recompute runs again
     with atomic_path(path) as tmp:
         Path(tmp).write_text(json.dumps(summary, indent=1, allow_nan=False, default=float) + "\n")
     written.append(str(path))
