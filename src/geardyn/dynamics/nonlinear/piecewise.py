@@ -323,7 +323,7 @@ class PiecewiseSystem:
 
 
 def solve_piecewise(contact: ContactModel, sampling: Sampling, *, initial="static", progress: bool = False,
-                    switch_tol: float = 1e-10, summaries: bool = True):
+                    switch_tol: float = 1e-10, summaries: bool = False):
     """Time-march the backlash model with the piecewise-exact fast path.
 
     Parameters
@@ -340,7 +340,8 @@ def solve_piecewise(contact: ContactModel, sampling: Sampling, *, initial="stati
         Switch instants are bracketed to this fraction of a step (default 1e-10).
     summaries
         Integrate the channels over every step and contact piece (:meth:`PiecewiseSystem.sums`,
-        ``info["sums"]``), unless switches were not all stored or a step hit the switch cap.
+        ``info["sums"]``), unless switches were not all stored or a step hit the switch cap;
+        ``simulate`` asks for them (its solver ``piecewise``), the bare solver does not.
 
     Returns
     -------

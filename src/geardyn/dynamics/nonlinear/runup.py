@@ -122,6 +122,11 @@ def march_runup(contact: ContactModel, profile: SpeedProfile, sampling, *, initi
     -------
     q, qd : (n, 6) deviation states; info : with ``events_s``, ``events_to``,
     ``initial_contact_state``, ``nominal_angle`` φ(t) and ``forcing`` (n, 6) per sample.
+
+    Raises
+    ------
+    SolverError
+        Non-finite states (a step too long for the parameter set).
     """
     from geardyn.dynamics.nonlinear._kernels import piecewise_chunk
 
