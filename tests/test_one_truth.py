@@ -432,18 +432,75 @@ def test_contact_loss_fraction_is_the_time_from_the_switch_times(classic):
     assert abs(np.mean(r.contact_state[:w] != 0) - s["contact_loss_fraction"]) <= (n_sw + 1) / w
 
 
-def test_contact_averages_converge_with_the_step(classic):
-    """The Boole integrals over contact pieces (switch instants as panel ends): the summary of
-    a rattling run on 1, 2 and 4 Magnus substeps and at 4x the sampling rate agrees to 1e-8
-    relative (measured 1.7e-9 on rms_acc_y1 between 1 and 4 substeps: the states' own
-    Magnus-4 error, 6e-6 of the DTE range at 1 substep, mostly averages out), while the
-    sample means differ by 1e-3 (force jumps at each switch)."""
-    runs = [_rattle(classic, substeps=m) for m in (1, 2, 4)] + [_rattle(classic, substeps=4, fs_factor=40)]
-    ref = runs[-1].summary()
-    for r in runs[:-1]:
-        s = r.summary()
-        for k in AVERAGED + ("contact_loss_fraction",):
-            assert s[k] == pytest.approx(ref[k], rel=1e-8), k
+def _reference_averages(model, speed, y0, window, rtol=1e-12):
+    """Time means of δ, δ², F, F², ÿ1, ÿ1² over [0, window]: scipy DOP853 on the full 6-DOF
+    contact law with the six integrals as extra states, restarted at every contact switch
+    located by a terminal event (an independent, plain path)."""
+    from scipy.integrate import solve_ivp
+
+    from geardyn.dynamics.nonlinear import COAST, DRIVE, SEPARATED, ContactModel
+
+    contact = ContactModel.of(model)
+    b, p = contact.backlash, model.mesh_vector
+    m_inv = 1.0 / np.diag(model.mass_matrix)
+    ks, cs, f = model.structural_stiffness, model.structural_damping, model.forcing
+
+    def rhs(state):
+        def g(t, y):
+            q, qd = y[:6], y[6:12]
+            d = p @ q
+            if state == SEPARATED:
+                force = 0.0
+            else:
+                table = model if state == DRIVE else contact.coast_model
+                k = table.mesh_stiffness_scalar(speed * t)
+                force = k * (d + (b if state == COAST else 0.0)) + float(model.mesh_damping_at(k)) * (p @ qd)
+            acc = m_inv * (f - ks @ q - cs @ qd - p * force)
+            return np.concatenate([qd, acc, [d, d * d, force, force * force, acc[0], acc[0] ** 2]])
+        return g
+
+    def boundary(level, direction):
+        def e(t, y):
+            return float(p @ y[:6]) + level
+        e.terminal, e.direction = True, direction
+        return e
+
+    exits = {DRIVE: [(boundary(0.0, -1.0), SEPARATED)],
+             SEPARATED: [(boundary(0.0, 1.0), DRIVE), (boundary(b, -1.0), COAST)],
+             COAST: [(boundary(b, 1.0), SEPARATED)]}
+    d0 = p @ y0[:6]
+    state = DRIVE if d0 >= 0 else (COAST if d0 <= -b else SEPARATED)
+    atol = rtol * np.concatenate([np.maximum(np.abs(y0), 1e-9 * np.max(np.abs(y0[:6]))), np.full(6, 1e-30)])
+    y, t0 = np.concatenate([y0, np.zeros(6)]), 0.0
+    while True:
+        sol = solve_ivp(rhs(state), (t0, window), y, method="DOP853", rtol=rtol, atol=atol,
+                        events=[e for e, _ in exits[state]])
+        if sol.status == 0:
+            return sol.y[12:, -1] / window
+        which = next(i for i, te in enumerate(sol.t_events) if te.size)
+        t0, y = float(sol.t_events[which][0]), sol.y_events[which][0]
+        state = exits[state][which][1]
+
+
+def test_contact_averages_against_an_independent_integration(classic):
+    """The Boole integrals over contact pieces (PiecewiseSystem.sums) on a rattling transient
+    against DOP853 with the integrals as extra states (rtol 1e-12): to 1e-8 relative, the
+    budget of the fast path's own states at 2 substeps (4.0e-7 of the DTE range,
+    docs/nonlinear.md, which the averages mostly average out); measured 2.7e-10 on the mean
+    square force, 1.2e-9 on the mean square acceleration. The sample means of the same
+    record are 1e-3 off (the force jumps at each switch)."""
+    r = _rattle(classic, substeps=2)
+    assert r.info["n_switches"] >= 2 and r.averages
+    model = r.model
+    q0, qd0 = r.displacement[0], r.velocity[0]
+    ref = _reference_averages(model, r.speed, np.concatenate([q0, qd0]), r.window)
+    av = r.averages
+    ours = [av["dte"][0], av["dte"][1], av["mesh_force"][0], av["mesh_force"][1], av["qdd"][1][0]]
+    np.testing.assert_allclose(ours, ref[[0, 1, 2, 3, 5]], rtol=1e-8, atol=0)
+    # the mean lateral acceleration is ~0: compared on the scale of its RMS
+    assert abs(av["qdd"][0][0] - ref[4]) <= 1e-8 * math.sqrt(ref[5])
+    w = int(round(r.window * r.fs))
+    assert abs(np.mean(r.mesh_force[:w]) - ref[2]) > 1e-4 * ref[2]
 
 
 def test_a_frequency_response_recomputes_bit_for_bit(capsys, tmp_path):
