@@ -397,6 +397,13 @@ def test_backlash_zero_is_linear_for_every_summary_key(classic):
     # the steady state's mean force is the static one, T_m/r_b1 (the 700.1170 N)
     f_m = model.params.input_torque / model.pinion_base_radius
     assert b["mean_mesh_force_N"] == pytest.approx(f_m, rel=1e-9)
+    # a transient from the static deflection too: march and piecewise, same window, same
+    # quadrature (measured 7e-14)
+    lin = simulate(model, speed=rpm(1500), duration=0.01, solver="march", initial="static")
+    b0 = simulate(model, speed=rpm(1500), duration=0.01, solver="piecewise", initial="static", backlash=0.0)
+    a, b = lin.summary(), b0.summary()
+    for k in AVERAGED + ("max_mesh_force_N", "min_mesh_force_N"):
+        assert b[k] == pytest.approx(a[k], rel=1e-9, abs=0), k
 
 
 def _rattle(classic, **kw):

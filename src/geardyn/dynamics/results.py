@@ -128,7 +128,7 @@ class SimulationResult:
         """The span the means, RMS values and time fractions of :meth:`summary` are taken
         over, s: the record's whole stiffness periods (at least one), else the whole record
         (docs/json.md, "Means and RMS values")."""
-        return summary_window(self.sampling, periodic_record=self.info.get("record") != "run-up")
+        return summary_window(self.sampling, periodic_record="profile" not in self.options)
 
     def fingerprint_data(self) -> dict:
         """The inputs of the run: the model and every option of :func:`~geardyn.dynamics.simulate`."""
