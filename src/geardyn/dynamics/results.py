@@ -256,9 +256,7 @@ class SimulationResult:
             "rotation_convention": "theta* are deviations from the nominal rigid rotation Omega*t*v",
             **self._self_description(),
         }
-        if m.backlash is not None:
-            data["model_coast_table"] = ("table_angle", np.asarray(m.coast_table),
-                                         {"units": "N/m", "long_name": "the model's coast-flank table"})
+        if m.backlash is not None:  # the model's mesh law (its coast table is coast_table below)
             attrs["model_backlash_m"] = m.backlash
         if self.has_contact:
             data["contact_state"] = ("time", self.contact_state.astype(np.int8),
@@ -459,7 +457,7 @@ def model_from_dataset(ds) -> GearDynamicsModel:
         description=str(a.get("description", "")),
         provenance=json.loads(a["provenance_json"]) if "provenance_json" in a else {},
         backlash=float(a["model_backlash_m"]) if "model_backlash_m" in a else None,
-        coast_table=np.asarray(ds["model_coast_table"].values) if "model_backlash_m" in a else None,
+        coast_table=np.asarray(ds["coast_table"].values) if "model_backlash_m" in a else None,
     )
 
 
