@@ -45,8 +45,8 @@ def main() -> int:
     for rpm in args.rpm:
         duration = 3.0 if rpm < 300 else 1.0
         for channel in ("dte", "housing_acc"):
-            clean = condition_cases(cfg, rpm=rpm, duration=duration, channel=channel)
-            noisy = condition_cases(cfg, rpm=rpm, duration=duration, channel=channel, snr_db=args.snr_db, seed=10)
+            clean = condition_cases(cfg, speed=rpm * math.pi / 30, duration=duration, channel=channel)
+            noisy = condition_cases(cfg, speed=rpm * math.pi / 30, duration=duration, channel=channel, snr_db=args.snr_db, seed=10)
             ens = analyze_ensemble([c.signal for c in noisy], baseline=1)
             for c, n, e in zip(clean, noisy, ens.records):
                 out.append({

@@ -25,12 +25,25 @@ def test_bad_rpm_range_is_one_line(capsys):
     assert len(err) == 1 and "--rpm-range" in err[0]
 
 
-def test_rpm_range_is_exact_decimal_arithmetic():
-    """The speed grid is built from the decimal text: no 0.30000000000000004 or 999.9999999999999."""
-    from geardyn.cli.sensitivity_cmd import _rpm_range
+def test_every_range_option_is_the_one_library_grammar(capsys, monkeypatch):
+    """sensitivity and frequency-response both call geardyn.units.parse_range (one grammar):
+    the same text gives the same speeds and the same refusals in both."""
+    import geardyn.units
+    from geardyn.cli.main import main
 
-    assert _rpm_range("500:3000:500") == [500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0]
-    assert _rpm_range("0.1:0.3:0.1") == [0.1, 0.2, 0.3]  # float steps would give 0.30000000000000004
+    seen = []
+    real = geardyn.units.parse_range
+
+    def spy(text, **kw):
+        seen.append(kw["name"])
+        return real(text, **kw)
+
+    monkeypatch.setattr(geardyn.units, "parse_range", spy)
+    for argv in (["sensitivity", "--preset", "classic-19-48"], ["frequency-response", "--preset", "classic-19-48"]):
+        assert main([*argv, "--rpm-range", "0:1:1"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "0 < A <= B" in err[0], err
+    assert seen == ["--rpm-range", "--rpm-range"]
 
 
 def test_json_rpm_has_no_round_off(capsys):

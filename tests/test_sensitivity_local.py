@@ -149,13 +149,11 @@ def test_samples_per_mesh_reaches_every_case(config):
 
 
 def test_rpm_coordinate_is_the_given_numbers(config):
-    """local_sensitivity(rpm=...) keeps the rpm exactly (speeds derived once); speeds and rpm
-    together are refused."""
-    from geardyn.errors import ParameterError
-
-    res = local_sensitivity(config, rpm=[1000, 3000], severities=("healthy",), parameters=("pit_depth",),
-                            executor="serial")
-    assert res.to_json()["rpm"] == [1000.0, 3000.0]
+    """local_sensitivity takes rad/s only (speeds=); its rpm coordinate gives the rpm back as
+    written (1000, not the round trip 999.9999999999999); rpm= is refused (the library is SI)."""
+    res = local_sensitivity(config, speeds=[1000 * math.pi / 30, 3000 * math.pi / 30], severities=("healthy",),
+                            parameters=("pit_depth",), executor="serial")
+    assert res.to_dict()["rpm"] == [1000.0, 3000.0]
     np.testing.assert_array_equal(res.sensitivity["speed"].values, [1000 * math.pi / 30, 3000 * math.pi / 30])
-    with pytest.raises(ParameterError, match="not both"):
-        local_sensitivity(config, speeds=[100.0], rpm=[1000], executor="serial")
+    with pytest.raises(TypeError, match="rpm"):
+        local_sensitivity(config, rpm=[1000], executor="serial")

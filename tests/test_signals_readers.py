@@ -24,7 +24,7 @@ def test_csv_by_name_index_and_time_column(tmp_path):
     t = np.arange(x.size) / FS
     p = tmp_path / "m.csv"
     np.savetxt(p, np.column_stack([t, x, 2 * x]), delimiter=",", header="time,acc,force", comments="")
-    a = read_signal(p, channel="force", rpm=600, teeth=(19, 48))
+    a = read_signal(p, channel="force", speed=600 * math.pi / 30, teeth=(19, 48))
     assert a.fs == pytest.approx(FS, rel=1e-9) and a.channel == "force"  # fs from the time column
     np.testing.assert_allclose(a.samples, 2 * x, atol=1e-12)
     assert a.shaft_frequency("pinion") == pytest.approx(10.0)
@@ -36,20 +36,20 @@ def test_csv_by_name_index_and_time_column(tmp_path):
         read_signal(q)
     with pytest.raises(SignalError, match="does not exist"):
         read_signal(p, channel="nope")
-    with pytest.raises(SignalError, match="rpm"):
-        read_signal(p, rpm=0.0)
+    with pytest.raises(SignalError, match="speed=0.0 rad/s"):
+        read_signal(p, speed=0.0)
     with pytest.raises(SignalError, match="gear shaft needs the teeth"):
-        read_signal(p, rpm=100.0, shaft="gear")
+        read_signal(p, speed=100.0, shaft="gear")
     bad = tmp_path / "nan.csv"
     np.savetxt(bad, np.r_[x[:10], np.nan][:, None], delimiter=",")
     with pytest.raises(SignalError, match="NaN"):
         read_signal(bad, fs=FS)
 
 
-def test_gear_rpm_gives_pinion_speed(tmp_path):
+def test_gear_speed_gives_pinion_speed(tmp_path):
     p = tmp_path / "m.csv"
     np.savetxt(p, _tone()[:, None], delimiter=",")
-    s = read_signal(p, fs=FS, rpm=100.0, shaft="gear", teeth=(19, 48))
+    s = read_signal(p, fs=FS, speed=100.0 * math.pi / 30, shaft="gear", teeth=(19, 48))
     assert s.shaft_frequency("gear") == pytest.approx(100 / 60)
     assert s.shaft_frequency("pinion") == pytest.approx(100 / 60 * 48 / 19)
 

@@ -189,3 +189,57 @@ def test_every_unit_in_the_presets_is_in_the_fast_table():
                             number, unit_text = parse_quantity(v)
                             seen.add(unit_text)
     assert seen and seen <= set(units.FAST_UNITS), seen - set(units.FAST_UNITS)
+
+
+# --- the one range grammar (geardyn.units.parse_range), used by every --rpm-range -------------
+@pytest.mark.parametrize("text, values", [
+    ("500:3000:500", [500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0]),
+    ("0.1:0.3:0.1", [0.1, 0.2, 0.3]),  # float steps give 0.30000000000000004 (and may drop B)
+    ("3000:3000:500", [3000.0]),  # A = B is one value
+    ("100:350:100", [100.0, 200.0, 300.0]),  # B off the grid: the values up to B
+    (" 1e3 : 2e3 : 5e2 ", [1000.0, 1500.0, 2000.0]),
+])
+def test_range_grammar_values(text, values):
+    """Exact decimal arithmetic: each value is the float nearest to A + i STEP (compared with
+    ==: both sides are the same decimal literal's nearest float)."""
+    from geardyn.units import parse_range
+
+    assert parse_range(text) == values
+
+
+@pytest.mark.parametrize("text, words", [
+    ("3000:500:100", "0 < A <= B"), ("0:100:10", "0 < A <= B"), ("100:200:0", "0 < A <= B"),
+    ("100:200", "A:B:STEP"), ("a:b:c", "A:B:STEP"), ("nan:1:1", "A:B:STEP"), ("inf:inf:1", "A:B:STEP"),
+    ("1e999:1e999:1", "A:B:STEP"),  # a finite decimal but no float
+    ("1e-400:1:1", "0 < A <= B"),  # > 0 as a decimal, 0.0 as a float
+    ("2*3:10:1", "A:B:STEP"),  # parsed, never evaluated
+    ("1:1e9:1", "more than 10000 speeds"), ("1:2:1e-300", "more than 10000 speeds"), ("1:2:1e-9999", "STEP > 0"),
+])
+def test_range_grammar_refusals(text, words):
+    from geardyn.units import parse_range
+
+    with pytest.raises(ConfigError, match=words.replace("*", r"\*")):
+        parse_range(text)
+
+
+def test_range_grammar_counts():
+    """The cap is MAX_RANGE_COUNT values (10000: both commands, which had 1e4 and 1e5);
+    min_count refuses fewer (frequency-response needs two speeds)."""
+    from geardyn.units import MAX_RANGE_COUNT, parse_range
+
+    assert MAX_RANGE_COUNT == 10_000
+    assert len(parse_range("1:10000:1")) == 10_000
+    with pytest.raises(ConfigError, match="more than 10000"):
+        parse_range("1:10001:1")
+    with pytest.raises(ConfigError, match="at least 2 speeds"):
+        parse_range("3000:3000:500", min_count=2)
+
+
+def test_list_grammar():
+    from geardyn.units import parse_list
+
+    assert parse_list("", name="--extra-rpm") == []
+    assert parse_list("100, 0.3", name="--extra-rpm") == [100.0, 0.3]
+    for bad in ("inf", "-1", "0", "x", "1,,2", "1e999"):
+        with pytest.raises(ConfigError, match="--extra-rpm"):
+            parse_list(bad, name="--extra-rpm")

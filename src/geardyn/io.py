@@ -1,7 +1,9 @@
 """Files in and out: never a half-written or clobbered file, never a traceback for a bad file.
 
 * Output: :func:`check_writable` before computing, :func:`atomic_path` (one file) and
-  :func:`atomic_paths` (several files that succeed or fail together) while writing.
+  :func:`atomic_paths` (several files that succeed or fail together) while writing; an
+  output folder (``--out DIR``) through :func:`check_folder` before computing and
+  :func:`make_folder` when writing (created when missing, a file refused).
 * Input: :func:`read_text` and :func:`load_toml` read a configuration or pits file and turn
   every way it can be unreadable (missing, a folder or device, not UTF-8, nested too deeply,
   unreadable) into a :class:`~geardyn.errors.ConfigError` naming the file;
@@ -23,7 +25,8 @@ from typing import Any, Iterator, Mapping
 
 from geardyn.errors import ConfigError
 
-__all__ = ["atomic_path", "atomic_paths", "check_writable", "load_toml", "open_netcdf", "read_text", "write_netcdf"]
+__all__ = ["atomic_path", "atomic_paths", "check_folder", "check_writable", "load_toml", "make_folder", "open_netcdf",
+           "read_text", "write_netcdf"]
 
 # a configuration or pits file is a few kB; this bounds what a mistaken path (a .nc record,
 # /dev/zero) can make us read
@@ -121,6 +124,96 @@ def check_writable(path: str | Path) -> Path:
         raise ConfigError(f"cannot write {str(path)!r}: {_why(exc)}") from None
     os.unlink(_temp_file(target))
     return target
+
+
+def check_folder(path: str | Path, *, option: str = "--out", files=()) -> Path:
+    """Fail early (before any computation) unless ``path`` can be an output folder.
+
+    The one rule of every command's output folder: a folder that exists is used (each of
+    ``files`` in it must be writable, :func:`check_writable`; the files are later replaced
+    atomically, :func:`atomic_path`), a missing one is created when the results are written
+    (:func:`make_folder`; with its missing parents, so the nearest existing one must accept
+    new entries), and a file, or anything else that is not a folder, is refused.
+
+    Parameters
+    ----------
+    path
+        The folder.
+    option
+        The option that named it, for messages (``"--out"``, ``"--plot"``).
+    files
+        Names of the files the command will write in the folder.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    ConfigError
+        ``"--out X is a file"`` (or another kind of non-folder), an empty name or ``-``, a
+        folder (or the nearest existing parent of a missing one) that refuses new files, or
+        one of ``files`` that cannot be written.
+    """
+    if str(path).strip() in ("", "-"):
+        raise ConfigError(f"{option} {str(path)!r} is not a folder name (give a folder, e.g. out/ or .)")
+    p = Path(path)
+    try:
+        if p.exists():
+            mode = p.stat().st_mode
+            if stat.S_ISREG(mode):
+                raise ConfigError(f"{option} {str(path)!r} is a file")
+            if not stat.S_ISDIR(mode):
+                raise ConfigError(f"{option} {str(path)!r} is {_kind(mode)}, not a folder")
+            for name in files or (".geardyn-check",):
+                check_writable(p / name)
+            return p
+        if p.is_symlink():
+            raise ConfigError(f"{option} {str(path)!r} is a broken symbolic link")
+        parent = p.absolute().parent
+        while not parent.exists():
+            parent = parent.parent
+        if not parent.is_dir():
+            raise ConfigError(f"{option} {str(path)!r}: {str(parent)!r} is a file, not a folder")
+        trial = tempfile.mkdtemp(prefix=".geardyn-check-", dir=parent)
+        os.rmdir(trial)
+    except OSError as exc:
+        raise ConfigError(f"{option} {str(path)!r}: {_why(exc)}") from None
+    return p
+
+
+def make_folder(path: str | Path, *, option: str = "--out") -> Path:
+    """Create the output folder ``path`` (and missing parents) if it does not exist.
+
+    Call it when the results are ready to be written, after :func:`check_folder` passed
+    before the computation, so that a failed run leaves no new folder behind.
+
+    Parameters
+    ----------
+    path
+        The folder.
+    option
+        The option that named it, for messages.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    ConfigError
+        ``path`` is a file (or another non-folder), or cannot be created.
+    """
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ConfigError(f"{option} {str(path)!r} is a file")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"{option} {str(path)!r}: cannot create it ({_why(exc)})") from None
+    return p
 
 
 def _make_temp(target: Path) -> str:

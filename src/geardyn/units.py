@@ -41,7 +41,8 @@ from numbers import Real
 
 from geardyn.errors import ConfigError, ParameterError
 
-__all__ = ["FAST_TARGETS", "FAST_UNITS", "PLAUSIBLE_RANGES", "check_plausible", "parse_quantity", "to_si"]
+__all__ = ["FAST_TARGETS", "FAST_UNITS", "MAX_RANGE_COUNT", "PLAUSIBLE_RANGES", "check_plausible", "parse_list",
+           "parse_quantity", "parse_range", "to_si"]
 
 # the number: optional sign, digits with an optional '.' decimal part, optional exponent
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d{1,4})?"
@@ -309,3 +310,111 @@ def check_plausible(kind: str, value: float, *, name: str, error: type[Exception
         f"{name}={shown} is {which} {bound / scale:.6g} {label} for a spur gear "
         f"(plausible range {lo / scale:.6g} to {hi / scale:.6g} {label}; see docs/config.md)".replace("  ", " ")
     )
+
+
+# values of one A:B:STEP range: more is a mistyped range, not a study (each value is at
+# least one run)
+MAX_RANGE_COUNT = 10_000
+
+
+def _decimal(text: str, *, name: str, value: str, grammar: str):
+    from decimal import Decimal, InvalidOperation
+
+    try:
+        d = Decimal(text.strip())
+    except InvalidOperation:
+        d = None
+    # the float must be finite too: 1e999 is a finite decimal but no float
+    if d is None or not d.is_finite() or not _NUMBER_ONLY.fullmatch(text.strip()) or not math.isfinite(float(d)):
+        raise ConfigError(f"{name} {value!r} must be {grammar}")
+    return d
+
+
+_NUMBER_ONLY = re.compile(_NUMBER)
+
+
+def parse_range(text: str, *, name: str = "--rpm-range", unit: str = "rpm", what: str = "speeds",
+                max_count: int = MAX_RANGE_COUNT, min_count: int = 1) -> list[float]:
+    """The values of a range option ``A:B:STEP``: A, A + STEP, ... up to and including B.
+
+    The one grammar of every range option (``--rpm-range`` of ``sensitivity`` and
+    ``frequency-response``). The arithmetic is exact decimal arithmetic on the numbers as
+    written, so ``0.1:0.3:0.1`` gives 0.1, 0.2, 0.3 (not 0.30000000000000004), and B is
+    included whenever it lies on the grid; each value is then the float nearest to it.
+    ``0 < A <= B`` and ``STEP > 0``; A = B is the one value A.
+
+    The values are in the option's own unit (``unit``, e.g. rpm), as written: a boundary
+    parser; the caller converts them to SI (``rpm * pi / 30`` rad/s).
+
+    Parameters
+    ----------
+    text
+        The option's value, e.g. ``"500:3000:500"``.
+    name
+        The option, quoted in messages.
+    unit
+        The unit of the numbers, named in messages.
+    what
+        What the values are, for messages (``"speeds"``).
+    max_count
+        The most values allowed (default :data:`MAX_RANGE_COUNT`).
+    min_count
+        The fewest values allowed (e.g. 2 for a sweep that needs two speeds).
+
+    Returns
+    -------
+    list of float
+        The values, increasing.
+
+    Raises
+    ------
+    ConfigError
+        Not three decimal numbers separated by ``:``, ``A <= 0``, ``B < A``, ``STEP <= 0``,
+        or fewer than ``min_count`` or more than ``max_count`` values.
+    """
+    grammar = f"A:B:STEP in {unit} with 0 < A <= B and STEP > 0, e.g. 500:3000:500"
+    grammar = grammar if unit == "rpm" else grammar.replace(", e.g. 500:3000:500", "")
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise ConfigError(f"{name} {text!r} must be {grammar}")
+    a, b, step = (_decimal(x, name=name, value=text, grammar=grammar) for x in parts)
+    if not (float(a) > 0 and b >= a and float(step) > 0):  # float: 1e-400 > 0 is no float > 0
+        raise ConfigError(f"{name} {text!r} must be {grammar}")
+    n = (b - a) / step
+    if n >= max_count:  # before the exact count: a huge quotient must not be built as an int
+        raise ConfigError(f"{name} {text!r} gives more than {max_count} {what} (at most {max_count})")
+    count = int((b - a) // step) + 1
+    if count < min_count:
+        raise ConfigError(f"{name} {text!r} gives {count} value(s); at least {min_count} {what} are needed")
+    return [float(a + i * step) for i in range(count)]
+
+
+def parse_list(text: str, *, name: str, unit: str = "rpm") -> list[float]:
+    """The values of a list option ``V[,V...]`` (decimal numbers > 0, in ``unit``), e.g.
+    ``--extra-rpm 100,250``; an empty text is no values.
+
+    Parameters
+    ----------
+    text
+        The option's value.
+    name
+        The option, quoted in messages.
+    unit
+        The unit of the numbers, named in messages.
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    ConfigError
+        A part that is not a finite decimal number > 0.
+    """
+    if not str(text).strip():
+        return []
+    grammar = f"finite numbers > 0 in {unit} separated by commas, e.g. 100,250"
+    values = [_decimal(x, name=name, value=text, grammar=grammar) for x in str(text).split(",")]
+    if any(float(v) <= 0 for v in values):
+        raise ConfigError(f"{name} {text!r} must be {grammar}")
+    return [float(v) for v in values]

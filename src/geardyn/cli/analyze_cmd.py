@@ -30,6 +30,8 @@ def register(sub) -> None:
                    help='sampling frequency when the file does not give it: Hz, or a quantity such as "51.2 kHz"')
     p.add_argument("--rpm", metavar="RPM", default=None,
                    help='speed of --shaft: rev/min, or a quantity with an angle such as "157 rad/s"')
+    p.add_argument("--unit", metavar="UNIT", default=None,
+                   help='unit of the channel (a label, e.g. "m/s^2"), when the file does not say it or says it wrongly')
     p.add_argument("--teeth", metavar="Z1,Z2", default=None, help="teeth of the pinion and the gear, e.g. 19,48")
     p.add_argument("--shaft", choices=("pinion", "gear"), default="pinion",
                    help="shaft that --rpm refers to and that is averaged (default pinion)")
@@ -72,14 +74,6 @@ def _number(text, unit: str, plain: str, name: str):
     return to_si(f"{value!r} {plain}", unit, name=name)
 
 
-def _is_plain(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
 def _channel(text):
     return int(text) if text is not None and text.isdigit() else text
 
@@ -87,46 +81,41 @@ def _channel(text):
 def run(args) -> int:
     from pathlib import Path
 
-    from geardyn.errors import ConfigError
     from geardyn.signals import analyze_files
 
     t0 = time.perf_counter()
     teeth = _teeth(args.teeth)
     plot_dir = None
     if args.plot is not None:
-        from geardyn.io import check_writable
+        from geardyn.io import check_folder
 
-        plot_dir = Path(args.plot)
-        if plot_dir.exists() and not plot_dir.is_dir():
-            raise ConfigError(f"--plot {args.plot!r} must be a folder")
-        if plot_dir.is_dir():
-            check_writable(plot_dir / "analysis.png")
-        elif not plot_dir.parent.is_dir():
-            raise ConfigError(f"--plot {args.plot!r}: folder {str(plot_dir.parent)!r} does not exist")
-        else:  # a new folder: made once the analysis succeeded, so that a failure leaves nothing
-            check_writable(plot_dir)
+        # a new folder is made once the analysis succeeded, so that a failure leaves nothing
+        plot_dir = check_folder(args.plot, option="--plot")
     # a digit-only channel is an index for CSV/WAV; a run or NetCDF variable is a name
     channel = _channel(args.channel)
     fs = _number(args.fs, "Hz", "Hz", "--fs")
-    if args.rpm is not None and not _is_plain(args.rpm):
-        from geardyn.units import to_si  # the same rules as simulate --rpm (no bare Hz)
+    speed = None
+    if args.rpm is not None:
+        from geardyn.units import to_si  # the same rules as simulate --rpm (a bare number is rpm, no bare Hz)
 
-        rpm = to_si(args.rpm, "rad/s", name="--rpm") * 30 / math.pi
-    else:
-        rpm = _number(args.rpm, "", "", "--rpm")
-    signals, ens = analyze_files(args.files, channel=channel, fs=fs, rpm=rpm, teeth=teeth,
-                                 shaft=args.shaft, tach=_channel(args.tach), baseline=args.baseline,
+        speed = to_si(args.rpm, "rad/s", name="--rpm", default_unit="rpm")
+        if not (math.isfinite(speed) and speed > 0):
+            from geardyn.errors import SignalError
+
+            raise SignalError(f"--rpm {args.rpm!r} must be a speed > 0")
+    signals, ens = analyze_files(args.files, channel=channel, fs=fs, speed=speed, teeth=teeth,
+                                 shaft=args.shaft, tach=_channel(args.tach), unit=args.unit, baseline=args.baseline,
                                  window=args.window)
     out = ens.to_dict()
     for rec, path in zip(out["records"], args.files):
         rec["file"] = str(path)
     if plot_dir is not None:
-        from geardyn.io import atomic_path
+        from geardyn.io import atomic_path, make_folder
         from geardyn.report.plot_signals import plot_analysis
         from geardyn.signals.timefreq import spectrogram
 
         written = []
-        plot_dir.mkdir(exist_ok=True)
+        make_folder(plot_dir, option="--plot")
         for i, (sig, res, path) in enumerate(zip(signals, ens.records, args.files)):
             fig = plot_analysis(sig, res, spectrogram(sig))
             target = plot_dir / f"{i + 1:02d}_{Path(path).stem}.png"
@@ -147,9 +136,14 @@ def run(args) -> int:
               f"{rec['mesh_frequency_Hz']:.6g} Hz, TSA of {rec['n_revolutions']} {rec['shaft']} revolutions"
               f"{'' if rec['tsa_exact'] else ' (resampled)'}")
         print("  " + ", ".join(f"{k} {rec[k]:.4g}" for k in names))
-        print("  strongest sidebands: " + ", ".join(
-            f"{r['label']} {r['amplitude']:.3g} ({r['level_dB']:.1f} dB)"
-            for r in sorted((r for r in rec["sidebands"] if r["shaft"]), key=lambda r: -r["amplitude"])[:5]))
+        by_label = {r["label"]: r for r in rec["sidebands"]}
+        strongest = [by_label[label] for label in rec["strongest_sidebands"]]
+        if strongest:
+            print("  strongest sidebands: " + ", ".join(
+                f"{r['label']} {r['amplitude']:.3g} ({r['level_dB']:.1f} dB)" for r in strongest))
+        else:
+            print(f"  strongest sidebands: none above the round-off floor ({rec['sideband_floor_dB']:.0f} dB re fm; "
+                  f"{rec['n_sidebands_below_floor']} at round-off: no sidebands, as in a noise-free healthy run)")
     for p in out.get("plots", []):
         print(f"  wrote {p}")
     print(f"  ({out['wall_time_s']:.3g} s)", file=sys.stderr if args.json else sys.stdout)

@@ -38,19 +38,15 @@ def run(args) -> int:
         import skfem  # noqa: F401
     except ImportError as exc:
         raise ConfigError(f"geardyn fe needs the optional extra: pip install 'geardyn[fe]' ({exc})") from None
-    from geardyn.io import check_writable
     from geardyn.validation.fe.study import fe_cross_check
 
     config, name = common.load_source(args)
     out_dir = None
     if args.out is not None:
-        from pathlib import Path
+        from geardyn.io import check_folder
 
-        out_dir = Path(args.out)
-        if out_dir.is_dir():
-            check_writable(out_dir / "healthy.csv")
-        else:  # a new folder: made once the results exist, so that a failed run leaves nothing
-            check_writable(out_dir)
+        # a new folder is made once the results exist, so that a failed run leaves nothing
+        out_dir = check_folder(args.out, option="--out", files=("healthy.csv",))
     planes = ("stress", "strain") if args.plane == "both" else (args.plane,)
     progress = None
     if sys.stderr.isatty() and not args.json:
@@ -61,10 +57,10 @@ def run(args) -> int:
                          elements_per_module=args.elements_per_module, progress=progress)
     written = []
     if out_dir is not None:
-        from geardyn.io import atomic_path
+        from geardyn.io import atomic_path, make_folder
         from geardyn.report.plot_fe import plot_fe_profile_error, plot_fe_tvms, plot_pitted_loss
 
-        out_dir.mkdir(exist_ok=True)
+        make_folder(out_dir, option="--out")
         written += [str(p) for p in res.write_tables(out_dir)]
         figures = {}
         for plane, c in res.healthy.items():

@@ -8,7 +8,6 @@ from __future__ import annotations
 import time
 
 from geardyn.cli import common
-from geardyn.errors import ConfigError
 
 
 def register(sub) -> None:
@@ -35,21 +34,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def parse_rpm_range(text: str):
-    """``A:B:STEP`` (rpm) → the speeds A, A+STEP, ... ≤ B in rpm (a list of floats)."""
-    parts = text.split(":")
-    try:
-        a, b, step = (float(x) for x in parts)
-    except ValueError:
-        raise ConfigError(f"--rpm-range {text!r} must be A:B:STEP in rpm, e.g. 500:6000:50") from None
-    if not (0 < a < b and step > 0) or (b - a) / step > 100_000:
-        raise ConfigError(f"--rpm-range {text!r} needs 0 < A < B and 0 < STEP (at most 100000 speeds)")
-    n = int((b - a) / step + 1e-9) + 1
-    if n < 2:
-        raise ConfigError(f"--rpm-range {text!r} gives fewer than 2 speeds")
-    return [a + i * step for i in range(n)]
-
-
 def run(args) -> int:
     import math
     import sys
@@ -59,20 +43,14 @@ def run(args) -> int:
     from geardyn.dynamics.build import model_from_config
     from geardyn.dynamics.nonlinear import ContactModel
     from geardyn.dynamics.nonlinear.frequency_response import frequency_response, save_frequency_response
-    from geardyn.io import check_writable
+    from geardyn.io import check_folder
+    from geardyn.units import parse_range
 
     t0 = time.perf_counter()
-    rpm = parse_rpm_range(args.rpm_range)
+    rpm = parse_range(args.rpm_range, name="--rpm-range", min_count=2)
     torque = common.torque_from_args(args)
     if args.out is not None:
-        from pathlib import Path
-
-        if Path(args.out).exists() and not Path(args.out).is_dir():
-            raise ConfigError(f"--out {args.out!r} must be a folder")
-        if Path(args.out).is_dir():
-            check_writable(Path(args.out) / "summary.json")
-        elif not Path(args.out).resolve().parent.is_dir():
-            raise ConfigError(f"--out {args.out!r}: its parent folder does not exist")
+        check_folder(args.out, option="--out", files=("up.csv", "down.csv", "summary.json"))
     common.check_plot_path(args.plot)
     config, name = common.load_source(args)
     faults = common.faults_from_args(args, config)
@@ -117,7 +95,6 @@ def run(args) -> int:
         print(f"  note: {note}")
     if len(fr.notes) > 10:
         print(f"  ... {len(fr.notes) - 10} more notes (see --json)")
-    for key in ("files", "plot"):
-        if key in out:
-            print(f"  wrote {out[key]}")
+    for path in [*out.get("files", []), *([out["plot"]] if "plot" in out else [])]:
+        print(f"  wrote {path}")
     return 0

@@ -6,30 +6,6 @@ import sys
 
 from geardyn.cli import common
 
-MAX_SPEEDS = 10_000  # each speed is 9 runs per damage state: more is a mistyped range, not a study
-
-
-def _rpm_range(text: str) -> list[float]:
-    from decimal import Decimal, InvalidOperation
-
-    from geardyn.errors import ConfigError
-
-    parts = text.split(":")
-    try:
-        # decimal arithmetic: 0.1:0.3:0.1 gives 0.1, 0.2, 0.3, not 0.30000000000000004
-        values = [Decimal(p.strip()) for p in parts]
-    except InvalidOperation:
-        raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP in rpm, e.g. 500:3000:500") from None
-    if len(values) != 3 or not all(v.is_finite() for v in values) or values[2] <= 0 or values[0] <= 0 \
-            or values[1] < values[0]:
-        raise ConfigError(f"--rpm-range {text!r} must be START:STOP:STEP with 0 < START <= STOP and STEP > 0")
-    a, b, s = values
-    if (b - a) / s > MAX_SPEEDS:
-        raise ConfigError(f"--rpm-range {text!r} gives more than {MAX_SPEEDS} speeds")
-    n = int((b - a) // s) + 1
-    return [float(a + i * s) for i in range(n)]
-
-
 def register(sub) -> None:
     p = sub.add_parser(
         "sensitivity",
@@ -55,28 +31,24 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import math
     from pathlib import Path
 
-    from geardyn.errors import ConfigError
-    from geardyn.io import check_writable
+    from geardyn.io import check_folder, make_folder
+    from geardyn.units import parse_list, parse_range
 
     torque = common.torque_from_args(args)
     config, name = common.load_source(args)
-    rpms = _rpm_range(args.rpm_range)
-    if args.extra_rpm:
-        try:
-            rpms = sorted(set(rpms) | {float(x) for x in args.extra_rpm.split(",")})
-        except ValueError:
-            raise ConfigError(f"--extra-rpm {args.extra_rpm!r} must be rpm values separated by commas") from None
-    for folder in (args.out, args.plot):
-        if folder is not None:
-            if not Path(folder).is_dir():
-                raise ConfigError(f"folder {folder!r} does not exist")
-            check_writable(Path(folder) / "sensitivity.nc")
+    rpms = sorted(set(parse_range(args.rpm_range, name="--rpm-range"))
+                  | set(parse_list(args.extra_rpm, name="--extra-rpm")))
+    if args.out is not None:
+        check_folder(args.out, option="--out", files=("sensitivity.nc", "responses.nc"))
+    if args.plot is not None:
+        check_folder(args.plot, option="--plot")
     from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
 
     executor = "dask" if args.scheduler else args.executor
-    res = local_sensitivity(config, rpm=rpms,
+    res = local_sensitivity(config, speeds=[r * math.pi / 30 for r in rpms],
                             severities=tuple(args.severity or SEVERITIES), step=args.step, executor=executor,
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",
@@ -85,13 +57,11 @@ def run(args) -> int:
                             root=args.root)
     files = []
     if args.out is not None:
-        from geardyn.sensitivity.local import save
-
-        files += save(res, args.out)
+        files += res.save(make_folder(args.out, option="--out"))
     if args.plot is not None:
         from geardyn.sensitivity.figures import write_figures
 
-        files += write_figures(res, config, args.plot)
+        files += write_figures(res, config, make_folder(args.plot, option="--plot"))
     from geardyn.sensitivity.claims import seed_claims
 
     claims = seed_claims(res) if {"healthy", "25%", "50%"} <= set(res.sensitivity["severity"].values.tolist()) else []
@@ -101,7 +71,8 @@ def run(args) -> int:
         common.print_json(out)
     else:
         s = res.sensitivity["central"]
-        print(f"local sensitivity of {name}: steps {res.steps}, {len(rpms)} speeds, "
+        steps = ", ".join(f"{p} ±{100 * h:.4g} %" for p, h in res.steps.items())
+        print(f"local sensitivity of {name}: steps {steps}; {len(rpms)} speeds, "
               f"{res.summary['n_computed']} runs in {res.summary['wall_time_s']:.3g} s ({res.summary['n_failed']} failed)")
         for sev in s["severity"].values:
             row = s.sel(severity=sev, response="rms_acc_gear_m_per_s2")

@@ -193,12 +193,20 @@ def run(args) -> int:
     if args.json:
         common.print_json(summary)
         return 0
-    print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s "
+    if profile is not None:  # a run-up has no single speed: its range
+        lo, hi = float(profile.speeds.min()), float(profile.speeds.max())
+        speed_text = f"{lo * 30 / math.pi:.6g}-{hi * 30 / math.pi:.6g} rpm ({profile.description or args.ramp})"
+        z1 = model.n_teeth_pinion  # f_mesh = z1 x the pinion's rev/s
+        mesh_text = f"{z1 * lo / (2 * math.pi):.6g}-{z1 * hi / (2 * math.pi):.6g} Hz over the ramp"
+    else:
+        speed_text = f"{summary['rpm']:.6g} rpm"
+        mesh_text = f"{summary['mesh_frequency_Hz']:.6g} Hz"
+    print(f"geardyn simulate: {name}, {speed_text}, {summary['duration_s']:.6g} s "
           f"(record {summary['record_length_s']:.6g} s), "
           f"{f'{len(faults)} pit(s)' if faults else 'healthy'}")
     print(f"  solver {result.solver}: {result.time.size} samples at {result.fs:.6g} Hz "
           f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
-    print(f"  mesh frequency {summary['mesh_frequency_Hz']:.6g} Hz; natural frequencies "
+    print(f"  mesh frequency {mesh_text}; natural frequencies "
           + ", ".join(f"{f:.0f}" for f in modal.natural_frequencies) + " Hz")
     k = "  mesh stiffness{}: min {:.4g}  mean {:.4g}  max {:.4g} N/m"
     if faults:

@@ -52,6 +52,10 @@ def run(args) -> int:
     executor = args.executor or ("dask" if args.scheduler else "processes")
     if args.resume and args.out is None:
         raise ConfigError("--resume needs --out DIR (the folder of the sweep to continue)")
+    if args.out is not None:
+        from geardyn.io import check_folder
+
+        check_folder(args.out, option="--out")  # the store creates it when missing
     if args.store_format is not None:
         spec = dataclasses.replace(spec, store_format=args.store_format)
     if args.records:

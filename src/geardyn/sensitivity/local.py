@@ -36,7 +36,8 @@ import numpy as np
 
 from geardyn.errors import ParameterError
 
-__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "save", "sensitivities"]
+__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "rpm_of_speeds", "save",
+           "sensitivities"]
 
 PARAMETERS = ("contact_ratio", "pit_depth", "pit_radius", "pit_roll")
 SEVERITIES = ("healthy", "25%", "50%")
@@ -184,7 +185,7 @@ class LocalSensitivity:
     steps: dict
     summary: dict
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """JSON-ready nested dict: S per response, severity, parameter and speed (rpm)."""
         s = self.sensitivity
         rpm = [float(x) for x in s["rpm"].values]
@@ -197,6 +198,58 @@ class LocalSensitivity:
                          for sev in s["severity"].values}
                 for r in s["response"].values}
         return out
+
+    def to_json(self) -> dict:
+        """Deprecated name of :meth:`to_dict` (every result's JSON-ready form is ``to_dict``)."""
+        import warnings
+
+        warnings.warn("LocalSensitivity.to_json() is now to_dict()", DeprecationWarning, stacklevel=2)
+        return self.to_dict()
+
+    def save(self, folder) -> list:
+        """Write ``sensitivity.nc`` and ``responses.nc`` (each atomically) into ``folder``.
+
+        Parameters
+        ----------
+        folder
+            The folder (created, with missing parents, when missing).
+
+        Returns
+        -------
+        list of pathlib.Path
+
+        Raises
+        ------
+        ConfigError
+            ``folder`` is a file or cannot be written (:func:`geardyn.io.make_folder`).
+        """
+        from geardyn.io import atomic_path, make_folder
+
+        folder = make_folder(folder, option="folder")
+        paths = []
+        for name, ds in (("sensitivity.nc", self.sensitivity), ("responses.nc", self.responses)):
+            path = folder / name
+            ds = ds.copy()
+            for v in list(ds.variables):
+                if ds[v].dtype == object:
+                    ds[v] = ds[v].astype(str)
+            with atomic_path(path) as tmp:
+                ds.to_netcdf(tmp, engine="h5netcdf")
+            paths.append(path)
+        return paths
+
+
+def rpm_of_speeds(speeds) -> np.ndarray:
+    """The rpm of speeds (rad/s) for labels and coordinates, to 12 significant digits: the
+    rpm a user wrote comes back as written (1000, not 999.9999999999999), since
+    ``r * pi / 30`` and back is within a few ulp of ``r``.
+
+    Parameters
+    ----------
+    speeds
+        Pinion speeds, rad/s.
+    """
+    return np.array([float(f"{v * 30 / math.pi:.12g}") for v in np.asarray(speeds, dtype=float).ravel()])
 
 
 def sensitivities(responses, steps: dict, response_names: Sequence[str]):
@@ -238,16 +291,14 @@ def sensitivities(responses, steps: dict, response_names: Sequence[str]):
     dims = ("response", "severity", "parameter", "speed")
     coords = {"response": list(response_names), "severity": responses["severity"].values, "parameter": params,
               "speed": responses["speed"].values,
-              # the speeds' rpm as given (local_sensitivity(rpm=...)); else converted from rad/s
-              "rpm": ("speed", responses["rpm"].values if "rpm" in responses.coords
-                      else responses["speed"].values * 30 / math.pi)}
+              "rpm": ("speed", rpm_of_speeds(responses["speed"].values))}
     ds = xr.Dataset({k: (dims, v, {"units": "1"}) for k, v in out.items()}, coords=coords)
     ds.attrs["steps_json"] = __import__("json").dumps(steps)
     ds.attrs["definition"] = "central (R(p(1+h))-R(p(1-h)))/(2h R(p)); plus (R+ - R)/(h R); minus (R - R-)/(h R)"
     return ds
 
 
-def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Sequence[float] | None = None,
+def local_sensitivity(config, *, speeds: Sequence[float],
                       severities: Sequence[str] = SEVERITIES, step: float = 0.2,
                       parameters: Sequence[str] = PARAMETERS, executor: str = "processes", workers: int | None = None,
                       scheduler: str | None = None, out=None, resume: bool = False,
@@ -260,10 +311,8 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
     config
         A :class:`geardyn.presets.Config` (``load_preset("classic-19-48")``).
     speeds
-        Pinion speeds, rad/s.
-    rpm
-        Instead of ``speeds``: pinion speeds in rpm (converted once to rad/s; the ``rpm``
-        coordinate of the result holds these numbers exactly, not a round trip through rad/s).
+        Pinion speeds, rad/s (from rpm: ``r * math.pi / 30``; the result's ``rpm``
+        coordinate, :func:`rpm_of_speeds`, gives back the rpm as written).
     severities
         Damage states.
     step
@@ -297,19 +346,11 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
     Raises
     ------
     ParameterError
-        Bad step, speeds or parameters; both or neither of ``speeds`` and ``rpm``; a
-        ``foundation`` that is not a boolean, an implausible torque, or a study whose every
+        Bad step, speeds or parameters; a ``foundation`` that is not a boolean, an implausible torque, or a study whose every
         run failed (nothing to differentiate).
     """
     from geardyn.sensitivity.responses import RESPONSE_UNITS
     from geardyn.sweeps import run_sweep
-
-    if (speeds is None) == (rpm is None):
-        raise ParameterError("give the speeds either in rad/s (speeds=...) or in rpm (rpm=...), not both")
-    rpm_of = None
-    if rpm is not None:
-        rpm_of = {float(r) * math.pi / 30: float(r) for r in rpm}
-        speeds = list(rpm_of)
 
     spec, steps = local_spec(config, speeds=speeds, severities=severities, step=step, parameters=parameters,
                              samples_per_mesh=samples_per_mesh, foundation=foundation, torque=torque,
@@ -322,39 +363,28 @@ def local_sensitivity(config, *, speeds: Sequence[float] | None = None, rpm: Seq
         raise ParameterError(f"all {errors.size} runs of the study failed (first: {errors[0]})")
     ds = flat.drop_vars("task").set_index(task=["severity", "variant", "speed"]).unstack("task")
     ds = ds.reindex(severity=[str(s) for s in severities])
-    if rpm_of is not None:
-        ds = ds.assign_coords(rpm=("speed", [rpm_of[float(v)] for v in ds["speed"].values]))
+    ds = ds.assign_coords(rpm=("speed", rpm_of_speeds(ds["speed"].values)))
     names = [r for r in RESPONSE_UNITS if r in ds]
     return LocalSensitivity(responses=ds, sensitivity=sensitivities(ds, steps, names), steps=steps,
                             summary=result.summary)
 
 
 def save(result: LocalSensitivity, folder) -> list:
-    """Write ``sensitivity.nc`` and ``responses.nc`` (atomically) into ``folder``.
+    """Deprecated: :meth:`LocalSensitivity.save` (every result saves itself with ``save``).
 
     Parameters
     ----------
     result
         A local study.
     folder
-        An existing folder.
+        The folder.
 
     Returns
     -------
     list of pathlib.Path
     """
-    from pathlib import Path
+    import warnings
 
-    from geardyn.io import atomic_path
-
-    paths = []
-    for name, ds in (("sensitivity.nc", result.sensitivity), ("responses.nc", result.responses)):
-        path = Path(folder) / name
-        ds = ds.copy()
-        for v in list(ds.variables):
-            if ds[v].dtype == object:
-                ds[v] = ds[v].astype(str)
-        with atomic_path(path) as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-        paths.append(path)
-    return paths
+    warnings.warn("geardyn.sensitivity.local.save(result, folder) is now result.save(folder)", DeprecationWarning,
+                  stacklevel=2)
+    return result.save(folder)

@@ -36,7 +36,7 @@ import numpy as np
 
 from geardyn.errors import SignalError
 from geardyn.signals import indicators as ind
-from geardyn.signals.sidebands import SidebandTable, sideband_table
+from geardyn.signals.sidebands import FLOOR_DB, ROUND_OFF, SidebandTable, sideband_table
 from geardyn.signals.signal import Signal
 from geardyn.signals.spectrum import Spectrum, amplitude_spectrum
 from geardyn.signals.tsa import (
@@ -136,7 +136,8 @@ class AnalysisResult:
 
     def to_dict(self, *, strongest: int = 5) -> dict:
         """JSON-ready: the indicators as top-level keys, the sideband table as a list
-        ``sidebands`` and the ``strongest`` sidebands by amplitude.
+        ``sidebands``, the ``strongest`` sidebands by amplitude above the round-off floor
+        (``sideband_floor_dB``, re fm) and how many lie below it.
 
         Parameters
         ----------
@@ -155,6 +156,8 @@ class AnalysisResult:
             "indicator_units": self.indicator_units,
             "sidebands": self.sidebands.to_list(),
             "strongest_sidebands": [r.label for r in self.sidebands.strongest(strongest)],
+            "sideband_floor_dB": FLOOR_DB,
+            "n_sidebands_below_floor": self.sidebands.below_floor(),
         }
 
 
@@ -190,8 +193,8 @@ class EnsembleResult:
 
 
 # relative RMS below which a derived signal is round-off of the TSA (double precision FFTs
-# of up to ~10^6 points leave ~1e-13 of the TSA's RMS)
-_ROUND_OFF = 1e-9
+# of up to ~10^6 points leave ~1e-13 of the TSA's RMS); the sideband table's floor too
+_ROUND_OFF = ROUND_OFF
 _NAN = float("nan")
 
 
@@ -350,9 +353,10 @@ def analyze_ensemble(signals: Sequence[Signal], *, baseline: int = 1, options: A
     return EnsembleResult(records=tuple(out), baseline=int(baseline))
 
 
-def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, rpm: float | None = None,
-                  teeth: tuple[int, int] | None = None, shaft: str = "pinion", tach=None, baseline: int = 1,
-                  options: AnalysisOptions | None = None, **kwargs) -> tuple[list[Signal], EnsembleResult]:
+def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, speed: float | None = None,
+                  teeth: tuple[int, int] | None = None, shaft: str = "pinion", tach=None, unit: str | None = None,
+                  baseline: int = 1, options: AnalysisOptions | None = None,
+                  **kwargs) -> tuple[list[Signal], EnsembleResult]:
     """Read files (:func:`~geardyn.signals.readers.read_signal`) and analyse them as one
     ensemble in the order given (what ``geardyn analyze FILE...`` does).
 
@@ -360,8 +364,9 @@ def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, rpm
     ----------
     paths
         Files: geardyn runs (``.nc``) or measured signals (``.csv``, ``.wav``, ``.nc``, ``.h5``).
-    channel, fs, rpm, teeth, shaft, tach
-        As in :func:`~geardyn.signals.readers.read_signal` (``shaft`` is also the averaged shaft).
+    channel, fs, speed, teeth, shaft, tach, unit
+        As in :func:`~geardyn.signals.readers.read_signal` (``speed`` in rad/s, of ``shaft``;
+        ``shaft`` is also the averaged shaft).
     baseline
         Leading records of the NA4*/NB4* baseline.
     options
@@ -381,5 +386,6 @@ def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, rpm
     from geardyn.signals.readers import read_signal
 
     opts = _options(options, {**kwargs, "shaft": shaft} if options is None else kwargs)
-    signals = [read_signal(p, channel=channel, fs=fs, rpm=rpm, shaft=shaft, teeth=teeth, tach=tach) for p in paths]
+    signals = [read_signal(p, channel=channel, fs=fs, speed=speed, shaft=shaft, teeth=teeth, tach=tach, unit=unit)
+               for p in paths]
     return signals, analyze_ensemble(signals, baseline=baseline, options=opts)

@@ -47,17 +47,17 @@ class ConditionCase:
         return self.label, self.signal, self.result, self.tfmap
 
 
-def condition_cases(config, *, rpm: float, severities: Sequence = ("healthy", "25%", "50%"), duration: float = 1.0,
+def condition_cases(config, *, speed: float, severities: Sequence = ("healthy", "25%", "50%"), duration: float = 1.0,
                     channel: str = "dte", snr_db: float | None = None, seed: int = 0,
                     spectrogram_window: float | None = None) -> list[ConditionCase]:
-    """Simulate and analyse each severity at ``rpm``.
+    """Simulate and analyse each severity at ``speed``.
 
     Parameters
     ----------
     config
         A :class:`geardyn.presets.Config` (e.g. ``load_preset("classic-19-48")``).
-    rpm
-        Pinion speed, rev/min.
+    speed
+        Pinion speed, rad/s (from rpm: ``rpm * math.pi / 30``).
     severities
         ``"healthy"``, ``"25%"``, ``0.5``, ... (:func:`~geardyn.stiffness.faults.severity.parse_severity`).
     duration
@@ -86,11 +86,11 @@ def condition_cases(config, *, rpm: float, severities: Sequence = ("healthy", "2
         s = 0.0 if sev == "healthy" else parse_severity(sev)
         faults = severity_layout(config.pair, s) if s > 0 else ()
         model = model_from_config(config, faults=faults)
-        run = simulate(model, speed=rpm * math.pi / 30, duration=duration)
+        run = simulate(model, speed=speed, duration=duration)
         sig = signal_from_run(run, channel)
         if snr_db is not None:
             sig = add_noise(sig, snr_db, seed=seed + i)
-        label = f"{'healthy' if s == 0 else f'{100 * s:g}% pitting'}, {rpm:g} rpm"
+        label = f"{'healthy' if s == 0 else f'{100 * s:g}% pitting'}, {speed * 30 / math.pi:.6g} rpm"
         out.append(ConditionCase(label=label, severity=s, signal=sig, result=analyze(sig),
                                  tfmap=spectrogram(sig, window_duration=spectrogram_window)))
     return out

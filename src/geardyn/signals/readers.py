@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -259,46 +260,55 @@ def _signal_from_result(result, channel: str, *, period: bool) -> Signal:
 
 
 # ---------------------------------------------------------------------------------------------
-def _speed_of(rpm: float | None, shaft: str, teeth) -> float | None:
-    if rpm is None:
+def _pinion_speed(speed: float | None, shaft: str, teeth) -> float | None:
+    """The pinion speed (rad/s) from the speed of ``shaft``."""
+    if speed is None:
         return None
-    if not (math.isfinite(rpm) and rpm > 0):
-        raise SignalError(f"rpm={rpm!r} must be finite and > 0")
-    f = rpm / 60.0
+    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.floating, np.integer)) \
+            or not (math.isfinite(speed) and speed > 0):
+        raise SignalError(f"speed={speed!r} rad/s must be a finite number > 0")
     if shaft == "gear":
         if teeth is None:
-            raise SignalError("rpm of the gear shaft needs the teeth (--teeth Z1,Z2) to give the pinion speed")
-        f = f * teeth[1] / teeth[0]
-    return 2 * math.pi * f
+            raise SignalError("the speed of the gear shaft needs the teeth (--teeth Z1,Z2) to give the pinion speed")
+        return float(speed) * teeth[1] / teeth[0]
+    return float(speed)
 
 
 def read_signal(path: str | Path, *, channel: str | int | None = None, fs: float | None = None,
-                rpm: float | None = None, shaft: str = "pinion", teeth: tuple[int, int] | None = None,
-                tach: str | int | None = None) -> Signal:
+                speed: float | None = None, shaft: str = "pinion", teeth: tuple[int, int] | None = None,
+                tach: str | int | None = None, unit: str | None = None) -> Signal:
     """A :class:`Signal` from a file, chosen by its extension (see the module docstring).
 
     Parameters
     ----------
     path
-        ``.nc`` (geardyn run or NetCDF variable), ``.csv``/``.txt``, ``.wav``, ``.h5``/``.hdf5``.
+        ``.nc`` (geardyn run or NetCDF variable; NetCDF-4/HDF5 or NetCDF-3 classic),
+        ``.csv``/``.txt``, ``.wav``, ``.h5``/``.hdf5``.
     channel
         Variable, column (name or 0-based index) or dataset path; default ``dte`` for a run,
-        else the first data column / variable / WAV channel 0.
+        else the first data column / variable / WAV channel 0. A CSV column written with its
+        unit (``dte_m``, ``acc [m/s^2]``) may also be named without it (``dte``, ``acc``).
     fs
         Sampling frequency, Hz, when the file does not say it (it overrides the file).
-    rpm
-        Speed of ``shaft``, rev/min (it overrides a run's).
+    speed
+        Speed of ``shaft``, rad/s (it overrides a run's); from rpm: ``rpm * pi / 30``.
     shaft
-        The shaft ``rpm`` refers to.
+        The shaft ``speed`` refers to.
     teeth
         (z1, z2) when the file does not say them.
     tach
         A once-per-revolution tachometer channel of the same file, on ``shaft``.
+    unit
+        The channel's unit (a label, e.g. ``"m/s^2"``), when the file does not say it or
+        says it wrongly (it overrides the file).
 
     Raises
     ------
     SignalError
-        No fs, rpm <= 0, NaN samples, a channel that does not exist, an unknown extension.
+        No fs (a CSV time column that is not uniform says so, with its jitter), speed <= 0,
+        NaN samples, a channel that does not exist or holds no numbers (strings, compound or
+        variable-length data, an empty array), a tachometer with missing pulses, an unknown
+        extension, a truncated or unreadable WAV.
     ConfigError
         A file that does not exist or cannot be read.
     """
@@ -306,39 +316,164 @@ def read_signal(path: str | Path, *, channel: str | int | None = None, fs: float
     _check_shaft(shaft)
     if not p.is_file():
         raise ConfigError(f"signal file {str(p)!r} does not exist")
-    if fs is not None and not (math.isfinite(fs) and fs > 0):
-        raise SignalError(f"fs={fs!r} Hz must be finite and > 0")
+    if fs is not None and (isinstance(fs, bool) or not isinstance(fs, (int, float, np.floating, np.integer))
+                           or not (math.isfinite(fs) and fs > 0)):
+        raise SignalError(f"fs={fs!r} Hz must be a finite number > 0")
+    if unit is not None and (not isinstance(unit, str) or len(unit) > 40 or "\n" in unit):
+        raise SignalError(f"unit={unit!r} must be a unit label such as 'm/s^2' (a string of at most 40 characters)")
     ext = p.suffix.lower()
     readers = {".csv": _read_csv, ".txt": _read_csv, ".wav": _read_wav, ".nc": _read_netcdf,
                ".h5": _read_hdf5, ".hdf5": _read_hdf5}
     if ext not in readers:
         raise SignalError(f"{str(p)!r}: unknown signal file type {ext!r}; use .nc, .csv, .txt, .wav, .h5 or .hdf5")
-    samples, file_fs, unit, name, meta, tach_samples = readers[ext](p, channel, tach)
+    samples, file_fs, file_unit, name, meta, tach_samples = readers[ext](p, channel, tach)
     fs_ = fs if fs is not None else file_fs
     if fs_ is None:
-        raise SignalError(f"{str(p)!r}: the file does not give the sampling frequency; give --fs HZ")
+        why = meta.get("no_fs", "")
+        raise SignalError(f"{str(p)!r}: the file does not give the sampling frequency{why}; give --fs HZ")
     teeth_ = tuple(teeth) if teeth is not None else meta.get("n_teeth")
-    speed = _speed_of(rpm, shaft, teeth_) if rpm is not None else meta.get("speed")
+    pinion = _pinion_speed(speed, shaft, teeth_) if speed is not None else meta.get("speed")
     pulses = None
     if tach_samples is not None:
         pulses = tach_pulses(tach_samples, fs_)
-        if speed is None:  # mean speed from the pulses
+        _check_pulse_gaps(pulses, p)
+        if pinion is None:  # mean speed from the pulses
             f_shaft = (pulses.size - 1) / (pulses[-1] - pulses[0])
-            speed = _speed_of(60 * f_shaft, shaft, teeth_)
-    periodic = bool(meta.get("periodic", False)) and fs is None and rpm is None
-    return Signal(samples=samples, fs=fs_, unit=unit, channel=name, speed=speed, n_teeth=teeth_, tach=pulses,
-                  tach_shaft=shaft, periodic=periodic, period_samples=meta.get("period_samples") if periodic else None,
-                  source=str(p))
+            pinion = _pinion_speed(2 * math.pi * f_shaft, shaft, teeth_)
+    periodic = bool(meta.get("periodic", False)) and fs is None and speed is None
+    return Signal(samples=samples, fs=fs_, unit=file_unit if unit is None else unit.strip(), channel=name,
+                  speed=pinion, n_teeth=teeth_, tach=pulses, tach_shaft=shaft, periodic=periodic,
+                  period_samples=meta.get("period_samples") if periodic else None, source=str(p))
+
+
+# a pulse interval this many times both neighbours' is a missing pulse, not a speed change:
+# a shaft whose revolution takes 1.5x as long as the one before and after it has changed speed
+# by 50 % within one revolution, which no drivetrain does (and a slowing shaft is longer than
+# the one before but not than the one after)
+_MISSING_PULSE_RATIO = 1.5
+
+
+def _check_pulse_gaps(pulses: np.ndarray, p: Path) -> None:
+    """Refuse a once-per-revolution pulse train with missing pulses, saying where."""
+    d = np.diff(pulses)
+    if d.size < 3:
+        return
+    before = np.concatenate(([np.inf], d[:-1]))
+    after = np.concatenate((d[1:], [np.inf]))
+    ref = np.minimum(before, after)  # the nearer neighbour: a gap at an end has only one
+    gap = d >= _MISSING_PULSE_RATIO * ref
+    if not gap.any():
+        return
+    i = np.flatnonzero(gap)
+    k = int(i[0])
+    missing = int(np.sum(np.maximum(np.round(d[i] / ref[i]) - 1, 1)))
+    raise SignalError(
+        f"{str(p)!r}: the tachometer misses pulses: {i.size} gap(s), about {missing} pulse(s) missing, the first "
+        f"between {pulses[k]:.6g} s and {pulses[k + 1]:.6g} s ({d[k] / ref[k]:.3g}x the neighbouring interval); "
+        "a once-per-revolution channel needs every pulse")
+
+
+# the time column of a CSV: its name (case-insensitive) and its unit, as a name suffix
+# ("time_ms"), in brackets ("t [s]") or in parentheses ("Time (s)"); no unit is seconds
+_TIME_NAME = re.compile(r"^\s*(?:time|t)\s*(?:_\s*(?P<suffix>[a-zµμ]+)|\[\s*(?P<bracket>[^\]]*)\]"
+                        r"|\(\s*(?P<paren>[^)]*)\))?\s*$", re.IGNORECASE)
+_TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "μs": 1e-6, "ns": 1e-9, "min": 60.0}
+# a unit in a column name: "acc [m/s^2]", "force (N)"; or geardyn's own suffixes, written by
+# SimulationResult.save (dte_m, y2_ddot_m_per_s2, theta1_dot_rad_per_s, mesh_stiffness_N_per_m)
+_BRACKET_UNIT = re.compile(r"^(?P<name>.*?\S)\s*(?:\[(?P<b>[^\]]+)\]|\((?P<p>[^)]+)\))\s*$")
+_BASE_UNITS = ("m", "s", "N", "rad", "Hz", "Pa", "g", "V", "mV", "mm", "um", "deg", "kg")
+_SUFFIX_UNIT = re.compile(rf"^(?P<name>.+?)_(?P<unit>(?:{'|'.join(_BASE_UNITS)})\d?(?:_per_(?:{'|'.join(_BASE_UNITS)})\d?)*)$")
+
+
+def _time_factor(name: str) -> float | None:
+    """Seconds per unit of a time column's name ("time_ms" -> 1e-3), None if not a time column."""
+    m = _TIME_NAME.match(name)
+    if m is None:
+        return None
+    unit = (m.group("suffix") or m.group("bracket") or m.group("paren") or "s").strip()
+    if unit.lower() in _TIME_UNITS:
+        return _TIME_UNITS[unit.lower()]
+    if unit in _TIME_UNITS:
+        return _TIME_UNITS[unit]
+    if m.group("suffix") is not None:  # "t_x": a column that only starts like a time
+        return None
+    from geardyn.units import to_si
+
+    try:
+        return to_si(f"1 {unit}", "s", name=f"the time column {name!r}")
+    except ConfigError:
+        raise SignalError(f"the time column {name!r}: {unit!r} is not a unit of time (s, ms, us)") from None
+
+
+def _column_unit(name: str) -> tuple[str, str]:
+    """(name without its unit, unit) of a column header; ("dte", "m") for "dte_m"."""
+    m = _BRACKET_UNIT.match(name)
+    if m:
+        return m.group("name").strip(), (m.group("b") or m.group("p")).strip()
+    m = _SUFFIX_UNIT.match(name)
+    if m:  # geardyn's _unit_label backwards: m_per_s2 -> m/s^2
+        unit = re.sub(r"([A-Za-z])(\d)", r"\1^\2", m.group("unit").replace("_per_", "/"))
+        return m.group("name"), unit
+    return name, ""
+
+
+def _decimal_resolution(text: np.ndarray) -> np.ndarray:
+    """Half the last printed digit of each number (0.5e-6 for "0.000100" and "1.000000e-04"):
+    how far the printed value may lie from the value it was printed from."""
+    t = np.char.lower(np.char.strip(text.astype(str)))
+    mantissa, _, exponent = (np.char.partition(t, "e")[..., i] for i in range(3))
+    dot = np.char.find(mantissa, ".")
+    digits = np.where(dot >= 0, np.char.str_len(mantissa) - dot - 1, 0)
+    exp = np.array([int(e) if e else 0 for e in exponent.tolist()]) if np.any(exponent != "") else 0
+    return 0.5 * 10.0 ** (exp - digits)
+
+
+def _uniform_fs(time: np.ndarray, text=None, factor: float = 1.0) -> tuple[float | None, str]:
+    """fs of a time column (s), or None and why not.
+
+    Uniform means every step within the column's printed precision of the mean step: with
+    each value printed to a last digit q (``text``, the column as written), each step lies
+    within q/2 + q/2 of the true one and the mean step within 2 max(q/2)/(n - 1); a few
+    ulp of the largest time are added for the float arithmetic. Without ``text`` (or when
+    the column passes anyway) steps must agree to 1e-6 relative. ``factor``: seconds per
+    unit of the column as written."""
+    dt = np.diff(time)
+    if dt.size == 0:
+        return None, ": its time column has one row"
+    if not np.all(dt > 0):
+        k = int(np.flatnonzero(dt <= 0)[0])
+        return None, (f": its time column is not increasing (row {k + 2}: {time[k + 1]:.9g} s after "
+                      f"{time[k]:.9g} s)")
+    mean = (time[-1] - time[0]) / dt.size
+    dev = np.abs(dt - mean)
+    if np.max(dev) <= 1e-6 * mean:
+        return 1.0 / mean, ""
+    if text is not None:
+        half = np.broadcast_to(_decimal_resolution(text) * factor, time.shape)
+        ulps = 8 * np.finfo(float).eps * np.max(np.abs(time))
+        tol = half[:-1] + half[1:] + 2 * np.max(half) / dt.size + ulps
+        if np.all(dev <= tol):
+            return 1.0 / mean, ""
+        k = int(np.argmax(dev - tol))
+        allowed = f"; its printed precision allows {tol[k]:.3g} s"
+    else:
+        k = int(np.argmax(dev))
+        allowed = ""
+    return None, (f": its time column is not uniform (mean step {mean:.6g} s, steps from {dt.min():.6g} to "
+                  f"{dt.max():.6g} s, jitter up to {np.max(dev):.3g} s = {np.max(dev) / mean:.3g} of a step, "
+                  f"the largest at row {k + 2}{allowed})")
 
 
 def _read_csv(p: Path, channel, tach):
     import csv
 
     try:
-        with open(p, newline="", encoding="utf-8") as fh:
+        with open(p, newline="", encoding="utf-8-sig") as fh:  # a byte-order mark is harmless
             first = fh.readline()
     except UnicodeDecodeError as exc:  # e.g. a NetCDF file named .csv (found by the fuzz campaign)
         raise SignalError(f"{str(p)!r}: not a UTF-8 text table ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise ConfigError(f"signal file {str(p)!r}: cannot read it ({exc.strerror or exc})") from None
     try:
         dialect = csv.Sniffer().sniff(first, delimiters=",;\t ")
         delim = dialect.delimiter
@@ -346,17 +481,33 @@ def _read_csv(p: Path, channel, tach):
         delim = ","
     cells = [c.strip() for c in first.strip().split(delim) if c.strip() != "" or delim != " "]
     header = not all(_is_number(c) for c in cells)
+    sep = None if delim == " " else delim
     try:
-        data = np.loadtxt(p, delimiter=None if delim == " " else delim, skiprows=1 if header else 0, ndmin=2)
+        data = np.loadtxt(p, delimiter=sep, skiprows=1 if header else 0, ndmin=2, encoding="utf-8-sig")
     except ValueError as exc:
         raise SignalError(f"{str(p)!r}: not a numeric table ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise SignalError(f"{str(p)!r}: not a UTF-8 text table ({exc.reason} at byte {exc.start})") from None
+    if data.size == 0:
+        raise SignalError(f"{str(p)!r}: the table has no rows")
     names = cells if header else [str(i) for i in range(data.shape[1])]
-    time_col = next((i for i, n in enumerate(names) if n.lower() in ("time", "time_s", "t", "t_s")), None)
+    if len(names) != data.shape[1]:
+        raise SignalError(f"{str(p)!r}: the header has {len(names)} names for {data.shape[1]} columns")
+    factors = [_time_factor(n) for n in names] if header else [None] * len(names)
+    time_col = next((i for i, f in enumerate(factors) if f is not None), None)
     fs = None
-    if time_col is not None and data.shape[0] > 1:
-        dt = np.diff(data[:, time_col])
-        if np.all(dt > 0) and np.ptp(dt) <= 1e-6 * dt.mean():
-            fs = 1.0 / dt.mean()
+    meta: dict = {}
+    if time_col is not None:
+        time = data[:, time_col] * factors[time_col]
+        fs, why = _uniform_fs(time)
+        if fs is None and why.startswith(": its time column is not uniform"):
+            # the column as written: its printed decimals bound its rounding
+            text = np.loadtxt(p, delimiter=sep, skiprows=1, ndmin=1, usecols=time_col, dtype=str,
+                              encoding="utf-8-sig")
+            fs, why = _uniform_fs(time, text, factors[time_col])
+        if fs is None:
+            meta["no_fs"] = why.replace(": its time column", f": its time column {names[time_col]!r}", 1)
+    bare = [_column_unit(n) if header else (n, "") for n in names]
 
     def column(key, what):
         if key is None:
@@ -369,13 +520,16 @@ def _read_csv(p: Path, channel, tach):
             if not (0 <= i < data.shape[1]):
                 raise SignalError(f"{str(p)!r}: {what} column {i} does not exist (0..{data.shape[1] - 1})")
             return i
-        if key not in names:
-            raise SignalError(f"{str(p)!r}: {what} {key!r} does not exist; the columns are {', '.join(names)}")
-        return names.index(key)
+        if key in names:
+            return names.index(key)
+        same = [i for i, (n, u) in enumerate(bare) if u and n == key]
+        if len(same) == 1:  # "dte" for the column "dte_m"
+            return same[0]
+        raise SignalError(f"{str(p)!r}: {what} {key!r} does not exist; the columns are {', '.join(names)}")
 
     i = column(channel, "channel")
     tach_samples = data[:, column(tach, "tach")] if tach is not None else None
-    return data[:, i], fs, "", names[i], {}, tach_samples
+    return data[:, i], fs, bare[i][1], names[i], meta, tach_samples
 
 
 def _is_number(text: str) -> bool:
@@ -387,12 +541,24 @@ def _is_number(text: str) -> bool:
 
 
 def _read_wav(p: Path, channel, tach):
+    import struct
+    import warnings
+
     from scipy.io import wavfile
 
     try:
-        rate, data = wavfile.read(p)
-    except ValueError as exc:
-        raise SignalError(f"{str(p)!r}: not a WAV file scipy can read ({exc})") from None
+        with warnings.catch_warnings():
+            # scipy warns and reads on for a chunk it does not know; a truncated data chunk
+            # is an error below
+            warnings.simplefilter("ignore", wavfile.WavFileWarning)
+            rate, data = wavfile.read(p)
+    except (ValueError, EOFError, struct.error, IndexError, TypeError, OSError, MemoryError) as exc:
+        raise SignalError(f"{str(p)!r}: not a WAV file scipy can read, or a truncated one ({exc or type(exc).__name__})") \
+            from None
+    if not (isinstance(rate, (int, np.integer)) and rate > 0):
+        raise SignalError(f"{str(p)!r}: the WAV header gives the sampling rate {rate!r} Hz")
+    if data.size == 0:
+        raise SignalError(f"{str(p)!r}: the WAV file holds no samples (empty or truncated)")
     data = np.atleast_2d(data.T).T if data.ndim == 1 else data
     unit = ""
     if np.issubdtype(data.dtype, np.integer):
@@ -417,23 +583,89 @@ def _read_wav(p: Path, channel, tach):
     return data[:, i], float(rate), unit, f"channel {i}", {}, tach_samples
 
 
+def _attr_number(value) -> float | None:
+    """A number attribute as other tools store it: a scalar, a 1-element array (HDF5 and
+    NetCDF tools often write attributes as arrays), or a number written as text; None when
+    it is none of these (a string, a compound, an empty array)."""
+    try:
+        a = np.asarray(value)
+        if a.dtype.kind in "SU":
+            a = np.char.decode(a) if a.dtype.kind == "S" else a
+            a = np.asarray([float(x) for x in a.ravel()])
+        if a.size != 1 or a.dtype.kind not in "iuf":
+            return None
+        v = float(a.ravel()[0])
+    except (TypeError, ValueError, UnicodeDecodeError):
+        return None
+    return v if math.isfinite(v) and v > 0 else None
+
+
+def _attr_text(value) -> str:
+    """A text attribute (a unit) as other tools store it: str, bytes, or a 1-element array of
+    either; "" when it is something else."""
+    if isinstance(value, bytes):
+        value = value.decode("utf-8", "replace")
+    if isinstance(value, str):
+        return value.strip()
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        return ""
+    if a.size == 1 and a.dtype.kind in "SUO":
+        return _attr_text(a.ravel()[0]) if not isinstance(a.ravel()[0], np.ndarray) else ""
+    return ""
+
+
 def _fs_from_attrs(attrs) -> float | None:
     for key in ("fs_Hz", "fs", "sampling_frequency", "sample_rate"):
         if key in attrs:
             try:
-                return float(np.asarray(attrs[key]).ravel()[0])
-            except (TypeError, ValueError):
-                pass
+                v = _attr_number(attrs[key])
+            except Exception:  # an attribute h5py cannot even read (an unsupported type)
+                v = None
+            if v is not None:
+                return v
     return None
+
+
+def _samples(values, where: str, p: Path) -> np.ndarray:
+    """The values of a variable or dataset as float samples, or one line saying why not."""
+    a = np.asarray(values)
+    kind = {"S": "strings", "U": "strings", "O": "variable-length or object data", "V": "compound records",
+            "b": None, "M": "dates", "m": "time spans", "c": "complex numbers"}.get(a.dtype.kind)
+    if kind is not None:
+        raise SignalError(f"{str(p)!r}: {where} holds {kind} ({a.dtype}), not samples")
+    if a.size == 0:
+        raise SignalError(f"{str(p)!r}: {where} is empty")
+    try:
+        return np.asarray(a, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise SignalError(f"{str(p)!r}: {where} cannot be read as numbers ({exc})") from None
+
+
+def _netcdf_engine(p: Path) -> str:
+    """``scipy`` for a NetCDF-3 classic or 64-bit-offset file (magic ``CDF\\x01``/``\\x02``),
+    else ``h5netcdf`` (NetCDF-4 is HDF5); CDF-5 is refused with the reason."""
+    with open(p, "rb") as fh:
+        magic = fh.read(4)
+    if magic in (b"CDF\x01", b"CDF\x02"):
+        return "scipy"
+    if magic == b"CDF\x05":
+        raise SignalError(f"{str(p)!r} is a NetCDF-3 CDF-5 (64-bit data) file, which geardyn cannot read; "
+                          "convert it to NetCDF-4 (nccopy -k nc4) or classic")
+    return "h5netcdf"
 
 
 def _read_netcdf(p: Path, channel, tach):
     import xarray as xr
 
     try:
-        with xr.open_dataset(p, engine="h5netcdf") as ds:
+        engine = _netcdf_engine(p)
+        with xr.open_dataset(p, engine=engine, decode_times=False) as ds:
             ds.load()
-    except Exception as exc:  # h5netcdf/h5py raise several types on foreign files
+    except SignalError:
+        raise
+    except Exception as exc:  # h5netcdf/h5py/scipy raise several types on foreign files
         raise ConfigError(f"{str(p)!r}: not a NetCDF file xarray can read ({exc})") from None
     if ds.attrs.get("format") == _RUN_FORMAT:
         sig = signal_from_run(p, "dte" if channel is None else str(channel))
@@ -443,26 +675,43 @@ def _read_netcdf(p: Path, channel, tach):
         return sig.samples, sig.fs, sig.unit, sig.channel, meta, tach_samples
     samples, var = _variable(ds, channel, p)
     fs = _fs_from_attrs(var.attrs) or _fs_from_attrs(ds.attrs)
+    meta: dict = {}
     if fs is None and var.dims:
         coord = ds.coords.get(var.dims[0])
-        if coord is not None and coord.size > 1:
-            dt = np.diff(np.asarray(coord.values, dtype=float))
-            if np.all(dt > 0) and np.ptp(dt) <= 1e-6 * dt.mean():
-                fs = 1.0 / dt.mean()
+        factor = _coordinate_seconds(coord) if coord is not None else None
+        if coord is not None and coord.size > 1 and coord.dtype.kind in "iuf" and factor is not None:
+            fs, why = _uniform_fs(np.asarray(coord.values, dtype=float) * factor)
+            if fs is None:
+                meta["no_fs"] = why.replace(": its time column", f": its coordinate {str(coord.name)!r}", 1)
     tach_samples = _variable(ds, tach, p)[0] if tach is not None else None
-    return samples, fs, str(var.attrs.get("units", "")), str(var.name), {}, tach_samples
+    return samples, fs, _attr_text(var.attrs.get("units", "")), str(var.name), meta, tach_samples
+
+
+_CF_TIME_UNITS = {"seconds": 1.0, "second": 1.0, "sec": 1.0, "milliseconds": 1e-3, "millisecond": 1e-3,
+                  "microseconds": 1e-6, "microsecond": 1e-6, "minutes": 60.0, "minute": 60.0}
+
+
+def _coordinate_seconds(coord) -> float | None:
+    """Seconds per unit of a coordinate from its ``units`` (``s``, ``ms``, CF ``seconds since
+    ...``; none is seconds); None for a coordinate that is not a time (``units = "m"``)."""
+    unit = _attr_text(coord.attrs.get("units", "")).split(" since ")[0].strip()
+    if not unit:
+        return 1.0
+    return _TIME_UNITS.get(unit, _TIME_UNITS.get(unit.lower(), _CF_TIME_UNITS.get(unit.lower())))
 
 
 def _variable(ds, name, p: Path):
     names = [str(n) for n, v in ds.data_vars.items() if v.ndim == 1]
     if name is None:
-        if not names:
-            raise SignalError(f"{str(p)!r}: no 1-D variable")
-        name = names[0]
+        numeric = [n for n in names if ds[n].dtype.kind in "iuf"]
+        if not numeric:
+            raise SignalError(f"{str(p)!r}: no 1-D numeric variable" + (f" (only {', '.join(names)})" if names else ""))
+        name = numeric[0]
     if str(name) not in names:
-        raise SignalError(f"{str(p)!r}: variable {name!r} does not exist; the 1-D variables are {', '.join(names)}")
+        raise SignalError(f"{str(p)!r}: variable {name!r} does not exist; the 1-D variables are "
+                          f"{', '.join(names) or 'none'}")
     var = ds[str(name)]
-    return np.asarray(var.values, dtype=float), var
+    return _samples(var.values, f"variable {str(name)!r}", p), var
 
 
 def _read_hdf5(p: Path, channel, tach):
@@ -475,18 +724,29 @@ def _read_hdf5(p: Path, channel, tach):
     with fh:
         found: list[str] = []
         fh.visititems(lambda n, obj: found.append(n) if isinstance(obj, h5py.Dataset) and obj.ndim == 1 else None)
+        numeric = [n for n in found if fh[n].dtype.kind in "iuf"]
 
         def get(key, what):
-            k = found[0] if key is None and found else key
+            k = (numeric[0] if numeric else None) if key is None else key
             if k is None or str(k) not in found:
-                raise SignalError(f"{str(p)!r}: {what} dataset {key!r} does not exist; the 1-D datasets are "
-                                  f"{', '.join(found) or 'none'}")
+                listed = ", ".join(found) or "none"
+                raise SignalError(f"{str(p)!r}: {what} dataset {key!r} does not exist; the 1-D datasets are {listed}"
+                                  if key is not None else f"{str(p)!r}: no 1-D numeric dataset (1-D datasets: {listed})")
             return fh[str(k)]
 
+        def read(ds, what):
+            try:
+                return _samples(ds[...], f"{what} dataset {str(ds.name).lstrip('/')!r}", p)
+            except (OSError, TypeError, ValueError) as exc:  # a type h5py cannot convert
+                raise SignalError(f"{str(p)!r}: {what} dataset {str(ds.name).lstrip('/')!r} cannot be read "
+                                  f"({exc})") from None
+
         ds = get(channel, "channel")
-        samples = np.asarray(ds[...], dtype=float)
-        fs = _fs_from_attrs(ds.attrs) or _fs_from_attrs(fh.attrs)
-        unit = ds.attrs.get("units", "")
-        unit = unit.decode() if isinstance(unit, bytes) else str(unit)
-        tach_samples = np.asarray(get(tach, "tach")[...], dtype=float) if tach is not None else None
+        samples = read(ds, "channel")
+        try:
+            fs = _fs_from_attrs(ds.attrs) or _fs_from_attrs(fh.attrs)
+            unit = _attr_text(ds.attrs["units"]) if "units" in ds.attrs else ""
+        except (OSError, TypeError, ValueError):  # attributes of a type h5py cannot read
+            fs, unit = None, ""
+        tach_samples = read(get(tach, "tach"), "tach") if tach is not None else None
         return samples, fs, unit, str(ds.name).lstrip("/"), {}, tach_samples

@@ -11,6 +11,12 @@ frequency, and only for a shaft whose frequency spans at least ``MIN_LINES`` (3)
 that a sideband is never read on the main lobe of its mesh line (Hann: ±2 lines). The level
 in dB is relative to the fundamental mesh line, 20 log10(A / A(f_mesh)). K is limited to
 (z − 1)/2 of each shaft so that the sidebands of neighbouring harmonics never coincide.
+
+Round-off floor. A noise-free healthy steady state has no sidebands: its table reads them at
+the round-off of the double-precision FFT (about −330 dB re fm). :meth:`SidebandTable.strongest`
+lists only rows above :data:`FLOOR_DB` (−180 dB re fm, i.e. :data:`ROUND_OFF` = 1e-9 of the
+mesh line: FFTs of up to ~10^6 points leave ~1e-13; a 24-bit measurement spans 144 dB), so
+that round-off is never reported as the strongest sidebands; the full table keeps them.
 """
 
 from __future__ import annotations
@@ -21,9 +27,14 @@ from dataclasses import dataclass, field
 from geardyn.errors import SignalError
 from geardyn.signals.spectrum import Spectrum
 
-__all__ = ["MIN_LINES", "SidebandLine", "SidebandTable", "sideband_table"]
+__all__ = ["FLOOR_DB", "MIN_LINES", "ROUND_OFF", "SidebandLine", "SidebandTable", "sideband_table"]
 
 MIN_LINES = 3  # a shaft's sidebands are read only when f_shaft spans this many lines
+# relative level below which a quantity derived from a double-precision record is round-off
+# (FFTs of up to ~10^6 points leave ~1e-13 of the signal's scale); also the indicators'
+# threshold (geardyn.signals.analyze)
+ROUND_OFF = 1e-9
+FLOOR_DB = 20 * math.log10(ROUND_OFF)  # -180 dB re the mesh line
 
 
 @dataclass(frozen=True)
@@ -118,8 +129,8 @@ class SidebandTable:
         """The rows that are sidebands (not mesh lines)."""
         return [r for r in self.lines if r.shaft is not None]
 
-    def strongest(self, n: int = 5, *, sidebands_only: bool = True) -> list[SidebandLine]:
-        """The ``n`` rows of largest amplitude.
+    def strongest(self, n: int = 5, *, sidebands_only: bool = True, floor_dB: float = FLOOR_DB) -> list[SidebandLine]:
+        """The ``n`` rows of largest amplitude above the round-off floor.
 
         Parameters
         ----------
@@ -127,9 +138,23 @@ class SidebandTable:
             How many.
         sidebands_only
             Leave out the mesh lines themselves.
+        floor_dB
+            Rows at or below this level re fm are round-off and left out (default
+            :data:`FLOOR_DB`, −180 dB); ``-math.inf`` keeps every row.
         """
         rows = self.sidebands() if sidebands_only else list(self.lines)
+        rows = [r for r in rows if r.level_dB > floor_dB]
         return sorted(rows, key=lambda r: -r.amplitude if math.isfinite(r.amplitude) else math.inf)[:n]
+
+    def below_floor(self, *, floor_dB: float = FLOOR_DB) -> int:
+        """How many sidebands lie at or below the round-off floor (see :meth:`strongest`).
+
+        Parameters
+        ----------
+        floor_dB
+            The floor, dB re fm.
+        """
+        return sum(1 for r in self.sidebands() if not r.level_dB > floor_dB)
 
     def to_list(self) -> list[dict]:
         """Rows as dicts (JSON-ready)."""

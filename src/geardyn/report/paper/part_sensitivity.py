@@ -7,6 +7,7 @@ does not say which response its |S| is of, erratum 16); the figures show four re
 
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
@@ -52,8 +53,9 @@ def run_study(settings, executor: str = "serial"):
     from geardyn.sensitivity.local import local_sensitivity
 
     severities = [SEVERITY_NAMES.get(s, s) for s in settings.severities]
-    rpm = [float(r) for r in settings.sweep_rpm]  # the rpm coordinate keeps these numbers exactly
-    return local_sensitivity(load_preset("classic-19-48"), rpm=rpm, severities=severities, step=settings.step,
+    # the rpm coordinate gives these numbers back exactly (sensitivity.local.rpm_of_speeds)
+    speeds = [float(r) * math.pi / 30 for r in settings.sweep_rpm]
+    return local_sensitivity(load_preset("classic-19-48"), speeds=speeds, severities=severities, step=settings.step,
                              executor=executor, samples_per_mesh=settings.samples_per_mesh)
 
 
