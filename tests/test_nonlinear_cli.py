@@ -61,7 +61,7 @@ def test_simulate_ramp_writes_the_tacho_channel(capsys, tmp_path):
 
 @pytest.mark.parametrize("argv, words", [
     (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000-4000"], "A:B:STEP"),
-    (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3000:50"], "0 < A < B"),
+    (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3000:50"], "at least 2 speeds"),
     (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3100:50", "--backlash", "5 s"],
      "--backlash"),
     (["simulate", "--preset", "classic-19-48", "--ramp", "500:3000rpm:1s", "--rpm", "100"], "leave out"),

@@ -170,3 +170,179 @@ def test_sensor_table_of_a_config_drives_the_housing_channel(tmp_path):
     run.save(path)
     np.testing.assert_allclose(signal_from_run(path, "housing_acc").samples, acc.samples, rtol=1e-12,
                                atol=1e-12 * np.max(np.abs(acc.samples)))
+
+
+# --- files as other tools and users write them (issue 17 item 9, issue 18 item 6) -----------
+FS_LOGGER = 51200.0
+
+
+def _logger_csv(path, *, fmt, header="time,acc", time_scale=1.0, delimiter=",", jitter=0.0, n=5000):
+    t = np.arange(n) / FS_LOGGER
+    if jitter:
+        t = t + np.random.default_rng(0).normal(0.0, jitter, n)
+    x = np.sin(2 * math.pi * 500 * np.arange(n) / FS_LOGGER)
+    np.savetxt(path, np.column_stack([t * time_scale, x]), delimiter=delimiter, header=header, comments="", fmt=fmt)
+    return x
+
+
+def test_csv_time_column_to_its_printed_precision(tmp_path):
+    """A logger's %.6f time column at 51.2 kHz (steps 19e-6/20e-6 s as printed: 2.6 % apart)
+    gives fs: each printed time is within 0.5e-6 s of the true one. fs is the least-squares
+    step: its error is ~ sqrt(12) x 0.29e-6 s / n^1.5 ~ 3e-12 s of a 1.95e-5 s step (1.4e-7
+    relative, 2e-8 measured); 1e-6 relative is the bound checked."""
+    p = tmp_path / "logger.csv"
+    _logger_csv(p, fmt="%.6f")
+    s = read_signal(p)
+    assert s.fs == pytest.approx(FS_LOGGER, rel=1e-6) and s.channel == "acc"
+    # the same column with real jitter (2 us rms, ~10x the printed precision) is refused, saying so
+    q = tmp_path / "jitter.csv"
+    _logger_csv(q, fmt="%.6f", jitter=2e-6)
+    with pytest.raises(SignalError, match=r"time column 'time' is not uniform .*jitter up to .* printed precision "
+                                          r"allows 1e-06 s"):
+        read_signal(q)
+
+
+@pytest.mark.parametrize("header, scale, fmt, delimiter, unit, printed", [
+    ("time_ms,acc", 1e3, "%.6f", ",", "", 0.5e-6),
+    ("t [s],acc [m/s^2]", 1.0, "%.9f", ",", "m/s^2", 0.5e-9),
+    ("Time (s);Acc (g)", 1.0, "%.8e", ";", "g", 0.5e-8),
+    ("time [us],acc", 1e6, "%.3f", ",", "", 0.5e-3),
+])
+def test_csv_time_column_names_and_units(tmp_path, header, scale, fmt, delimiter, unit, printed):
+    """time_ms, t [s], Time (s), time [us]: the time column is found and its unit applied; a
+    unit in a data column's name is the channel's unit. Tolerances: the printed precision's
+    bound on the least-squares fs (see above), 1e-6 relative; the samples to half their
+    last printed digit (``printed``; |x| <= 1), plus 1 ulp."""
+    p = tmp_path / "m.csv"
+    x = _logger_csv(p, fmt=fmt, header=header, time_scale=scale, delimiter=delimiter)
+    s = read_signal(p)
+    assert s.fs == pytest.approx(FS_LOGGER, rel=1e-6) and s.unit == unit
+    np.testing.assert_allclose(s.samples, x, rtol=0, atol=printed * (1 + 1e-12) + 2.3e-16)
+
+
+def test_csv_with_a_byte_order_mark_keeps_its_time_column(tmp_path):
+    p = tmp_path / "bom.csv"
+    x = _tone()
+    with open(p, "w", encoding="utf-8-sig") as fh:  # what Excel's "CSV UTF-8" writes
+        fh.write("time,acc\n")
+        np.savetxt(fh, np.column_stack([np.arange(x.size) / FS, x]), delimiter=",", fmt="%.17g")
+    s = read_signal(p)
+    assert s.fs == pytest.approx(FS, rel=1e-12) and s.channel == "acc"
+    headerless = tmp_path / "bom_plain.csv"
+    with open(headerless, "w", encoding="utf-8-sig") as fh:
+        np.savetxt(fh, x[:, None], fmt="%.17g")
+    assert read_signal(headerless, fs=FS).n_samples == x.size
+
+
+def test_geardyn_csv_headers_give_the_units_back(tmp_path):
+    """SimulationResult.save(.csv) writes dte_m, y2_ddot_m_per_s2, time_s: reading it back gives
+    the unit and fs, and the channel may be named with or without its unit."""
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.presets import load_preset
+
+    run = simulate(model_from_config(load_preset("classic-19-48")), speed=3000 * math.pi / 30, duration=0.02)
+    p = tmp_path / "run.csv"
+    run.save(p)
+    dte = read_signal(p, channel="dte_m")
+    assert dte.unit == "m" and dte.fs == pytest.approx(run.fs, rel=1e-12)
+    np.testing.assert_array_equal(dte.samples, run.dte)  # written with %.17g: exact
+    acc = read_signal(p, channel="y2_ddot")
+    assert acc.unit == "m/s^2" and acc.channel == "y2_ddot_m_per_s2"
+    assert read_signal(p, channel="theta1_dot").unit == "rad/s"
+    assert read_signal(p, channel="dte", unit="um").unit == "um"  # --unit overrides the file
+
+
+def test_netcdf3_classic_file_is_read(tmp_path):
+    import xarray as xr
+
+    x = _tone()
+    p = tmp_path / "classic.nc"
+    xr.Dataset({"acc": ("time", x, {"units": "m/s^2"})}, coords={"time": np.arange(x.size) / FS}).to_netcdf(
+        p, engine="scipy", format="NETCDF3_64BIT")
+    assert p.read_bytes()[:3] == b"CDF"
+    s = read_signal(p)
+    assert s.unit == "m/s^2" and s.fs == pytest.approx(FS, rel=1e-12)
+    np.testing.assert_array_equal(s.samples, x)
+
+
+def test_hdf5_attributes_as_arrays(tmp_path):
+    import h5py
+
+    x = _tone()
+    p = tmp_path / "a.h5"
+    with h5py.File(p, "w") as f:
+        d = f.create_dataset("acc", data=x)
+        d.attrs["fs_Hz"] = np.array([FS])  # MATLAB's h5writeatt and many loggers write 1-element arrays
+        d.attrs["units"] = np.array([b"g"])
+        e = f.create_dataset("acc_text", data=x)
+        e.attrs["fs"] = "2000"
+        e.attrs["units"] = np.array(["m/s^2"], dtype=h5py.string_dtype())
+        f.create_dataset("bad_fs", data=x).attrs["fs_Hz"] = np.zeros(0)
+    s = read_signal(p, channel="acc")
+    assert s.fs == FS and s.unit == "g"
+    s = read_signal(p, channel="acc_text")
+    assert s.fs == FS and s.unit == "m/s^2"
+    with pytest.raises(SignalError, match=r"attribute 'fs_Hz' \(float64 of shape \(0,\)\) is not one number"):
+        read_signal(p, channel="bad_fs")
+
+
+def test_signal_files_that_hold_no_samples_are_one_error_each(tmp_path):
+    """Strings, compound records, variable-length data and empty arrays: a SignalError naming
+    what the dataset holds (were ValueError/TypeError tracebacks)."""
+    import h5py
+    import xarray as xr
+
+    p = tmp_path / "odd.h5"
+    with h5py.File(p, "w") as f:
+        f.create_dataset("strings", data=np.array([b"ab"] * 10))
+        f.create_dataset("compound", data=np.zeros(10, dtype=[("a", "f8"), ("b", "i4")]))
+        v = f.create_dataset("vlen", (2,), dtype=h5py.vlen_dtype(np.float64))
+        v[0], v[1] = [1.0], [1.0, 2.0]
+        f.create_dataset("empty", data=np.zeros(0))
+        f.create_dataset("good", data=_tone()).attrs["fs_Hz"] = FS
+    for name, words in (("strings", "holds strings"), ("compound", "holds compound records"),
+                        ("vlen", "holds variable-length"), ("empty", "is empty")):
+        with pytest.raises(SignalError, match=words):
+            read_signal(p, channel=name)
+    with h5py.File(tmp_path / "only_text.h5", "w") as f:
+        f.create_dataset("strings", data=np.array([b"ab"] * 10))
+    with pytest.raises(SignalError, match="no 1-D numeric dataset"):
+        read_signal(tmp_path / "only_text.h5")
+    nc = tmp_path / "s.nc"
+    xr.Dataset({"name": ("time", np.array(["a"] * 10))}, coords={"time": np.arange(10.0)}).to_netcdf(
+        nc, engine="h5netcdf")
+    with pytest.raises(SignalError, match="holds strings"):
+        read_signal(nc, channel="name", fs=FS)
+
+
+@pytest.mark.parametrize("keep", [10, 30, 44, 100, -1])
+def test_truncated_wav_is_one_error(tmp_path, keep):
+    """A WAV cut anywhere (in the header, at the data chunk, inside it, one byte short): a
+    SignalError (scipy reads a short data chunk on with a warning; that was silently fewer
+    samples, or a struct.error traceback)."""
+    from scipy.io import wavfile
+
+    full = tmp_path / "full.wav"
+    wavfile.write(full, 8000, (3000 * _tone()).astype(np.int16))
+    data = full.read_bytes()
+    p = tmp_path / "cut.wav"
+    p.write_bytes(data[:keep])
+    with pytest.raises(SignalError, match="WAV"):
+        read_signal(p)
+
+
+def test_tach_with_missing_pulses_says_so_and_where(tmp_path):
+    """Was "a stopped or reversing shaft": a once-per-revolution train with a pulse missing is
+    refused, naming the gap (the interval 2x its neighbours')."""
+    fs = 2000.0
+    t = np.arange(int(4 * fs)) / fs
+    r = 5.0 * t  # 5 rev/s: a pulse every 0.2 s
+    tach = (np.sin(2 * math.pi * r) > 0.95).astype(float)
+    tach[int(2.01 * fs):int(2.19 * fs)] = 0.0  # the pulse near 2.05 s lost
+    p = tmp_path / "m.csv"
+    np.savetxt(p, np.column_stack([np.sin(2 * math.pi * 19 * r), tach]), delimiter=",", header="acc,tach",
+               comments="")
+    with pytest.raises(SignalError, match=r"misses pulses: 1 gap\(s\), about 1 pulse\(s\) missing, the first between "
+                                          r"1.8\d* s and 2.2\d* s \(2x"):
+        read_signal(p, channel="acc", tach="tach", fs=fs, teeth=(19, 48))

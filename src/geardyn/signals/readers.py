@@ -453,7 +453,10 @@ def _uniform_fs(time: np.ndarray, text=None, factor: float = 1.0) -> tuple[float
         ulps = 8 * np.finfo(float).eps * np.max(np.abs(time))
         tol = half[:-1] + half[1:] + 2 * np.max(half) / dt.size + ulps
         if np.all(dev <= tol):
-            return 1.0 / mean, ""
+            # the least-squares step: the rounding errors average out over every row
+            # (the end-to-end mean carries the two end rows' rounding whole)
+            i = np.arange(time.size) - 0.5 * (time.size - 1)
+            return 1.0 / (float(np.dot(i, time - time.mean())) / float(np.dot(i, i))), ""
         k = int(np.argmax(dev - tol))
         allowed = f"; its printed precision allows {tol[k]:.3g} s"
     else:
@@ -547,14 +550,17 @@ def _read_wav(p: Path, channel, tach):
     from scipy.io import wavfile
 
     try:
-        with warnings.catch_warnings():
-            # scipy warns and reads on for a chunk it does not know; a truncated data chunk
-            # is an error below
-            warnings.simplefilter("ignore", wavfile.WavFileWarning)
+        with warnings.catch_warnings(record=True) as caught:
+            # scipy warns and reads on for a chunk it does not know (harmless) and for a file
+            # that ends before its header says (truncated: refused below)
+            warnings.simplefilter("always", wavfile.WavFileWarning)
             rate, data = wavfile.read(p)
     except (ValueError, EOFError, struct.error, IndexError, TypeError, OSError, MemoryError) as exc:
         raise SignalError(f"{str(p)!r}: not a WAV file scipy can read, or a truncated one ({exc or type(exc).__name__})") \
             from None
+    for w in caught:
+        if "EOF prematurely" in str(w.message) or "Incomplete chunk" in str(w.message):
+            raise SignalError(f"{str(p)!r}: the WAV file is truncated ({w.message})")
     if not (isinstance(rate, (int, np.integer)) and rate > 0):
         raise SignalError(f"{str(p)!r}: the WAV header gives the sampling rate {rate!r} Hz")
     if data.size == 0:
@@ -616,8 +622,11 @@ def _attr_text(value) -> str:
     return ""
 
 
+_FS_KEYS = ("fs_Hz", "fs", "sampling_frequency", "sample_rate")
+
+
 def _fs_from_attrs(attrs) -> float | None:
-    for key in ("fs_Hz", "fs", "sampling_frequency", "sample_rate"):
+    for key in _FS_KEYS:
         if key in attrs:
             try:
                 v = _attr_number(attrs[key])
@@ -626,6 +635,20 @@ def _fs_from_attrs(attrs) -> float | None:
             if v is not None:
                 return v
     return None
+
+
+def _bad_fs_attrs(*attr_sets) -> str:
+    """Why the sampling-frequency attributes present could not be used ("" when none is)."""
+    for attrs in attr_sets:
+        for key in _FS_KEYS:
+            if key in attrs:
+                try:
+                    shown = np.asarray(attrs[key])
+                    shown = f"{shown.dtype} of shape {shown.shape}" if shown.size != 1 else repr(shown.ravel()[0])
+                except Exception:
+                    shown = "of a type that cannot be read"
+                return f": its attribute {key!r} ({shown}) is not one number > 0"
+    return ""
 
 
 def _samples(values, where: str, p: Path) -> np.ndarray:
@@ -675,7 +698,7 @@ def _read_netcdf(p: Path, channel, tach):
         return sig.samples, sig.fs, sig.unit, sig.channel, meta, tach_samples
     samples, var = _variable(ds, channel, p)
     fs = _fs_from_attrs(var.attrs) or _fs_from_attrs(ds.attrs)
-    meta: dict = {}
+    meta: dict = {} if fs is not None else {"no_fs": _bad_fs_attrs(var.attrs, ds.attrs)}
     if fs is None and var.dims:
         coord = ds.coords.get(var.dims[0])
         factor = _coordinate_seconds(coord) if coord is not None else None
@@ -737,16 +760,22 @@ def _read_hdf5(p: Path, channel, tach):
         def read(ds, what):
             try:
                 return _samples(ds[...], f"{what} dataset {str(ds.name).lstrip('/')!r}", p)
+            except SignalError:
+                raise
             except (OSError, TypeError, ValueError) as exc:  # a type h5py cannot convert
                 raise SignalError(f"{str(p)!r}: {what} dataset {str(ds.name).lstrip('/')!r} cannot be read "
                                   f"({exc})") from None
 
         ds = get(channel, "channel")
         samples = read(ds, "channel")
+        meta: dict = {}
         try:
             fs = _fs_from_attrs(ds.attrs) or _fs_from_attrs(fh.attrs)
             unit = _attr_text(ds.attrs["units"]) if "units" in ds.attrs else ""
+            if fs is None:
+                meta["no_fs"] = _bad_fs_attrs(ds.attrs, fh.attrs)
         except (OSError, TypeError, ValueError):  # attributes of a type h5py cannot read
             fs, unit = None, ""
+            meta["no_fs"] = ": its attributes cannot be read"
         tach_samples = read(get(tach, "tach"), "tach") if tach is not None else None
-        return samples, fs, unit, str(ds.name).lstrip("/"), {}, tach_samples
+        return samples, fs, unit, str(ds.name).lstrip("/"), meta, tach_samples
