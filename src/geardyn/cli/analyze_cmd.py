@@ -141,9 +141,12 @@ def run(args) -> int:
         if strongest:
             print("  strongest sidebands: " + ", ".join(
                 f"{r['label']} {r['amplitude']:.3g} ({r['level_dB']:.1f} dB)" for r in strongest))
-        else:
+        elif rec["n_sidebands_below_floor"]:
             print(f"  strongest sidebands: none above the round-off floor ({rec['sideband_floor_dB']:.0f} dB re fm; "
                   f"{rec['n_sidebands_below_floor']} at round-off: no sidebands, as in a noise-free healthy run)")
+        else:
+            print("  strongest sidebands: none read (the spectrum's lines do not resolve the shaft frequencies: "
+                  "a longer record is needed)")
     for p in out.get("plots", []):
         print(f"  wrote {p}")
     print(f"  ({out['wall_time_s']:.3g} s)", file=sys.stderr if args.json else sys.stdout)

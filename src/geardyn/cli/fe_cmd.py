@@ -61,7 +61,7 @@ def run(args) -> int:
         from geardyn.report.plot_fe import plot_fe_profile_error, plot_fe_tvms, plot_pitted_loss
 
         make_folder(out_dir, option="--out")
-        written += [str(p) for p in res.write_tables(out_dir)]
+        written += [str(p) for p in res.save(out_dir)]
         figures = {}
         for plane, c in res.healthy.items():
             figures[f"tvms_{plane}.png"] = plot_fe_tvms(c)

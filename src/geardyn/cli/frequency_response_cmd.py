@@ -42,7 +42,7 @@ def run(args) -> int:
 
     from geardyn.dynamics.build import model_from_config
     from geardyn.dynamics.nonlinear import ContactModel
-    from geardyn.dynamics.nonlinear.frequency_response import frequency_response, save_frequency_response
+    from geardyn.dynamics.nonlinear.frequency_response import frequency_response
     from geardyn.io import check_folder
     from geardyn.units import parse_range
 
@@ -64,7 +64,7 @@ def run(args) -> int:
            "input_torque_N_m": model.params.input_torque, "k_mean_N_per_m": model.mean_stiffness,
            "n_faults": len(faults), **fr.to_dict()}
     if args.out is not None:
-        out["files"] = save_frequency_response(fr, args.out)
+        out["files"] = fr.save(args.out)
     if args.plot is not None:
         from geardyn.io import atomic_path
         from geardyn.report.plot_nonlinear import plot_frequency_response

@@ -65,7 +65,7 @@ def run(args) -> int:
     from geardyn.sensitivity.claims import seed_claims
 
     claims = seed_claims(res) if {"healthy", "25%", "50%"} <= set(res.sensitivity["severity"].values.tolist()) else []
-    out = {"source": name, **res.to_json(), "summary": res.summary, "files": [str(f) for f in files],
+    out = {"source": name, **res.to_dict(), "summary": res.summary, "files": [str(f) for f in files],
            "seed_claims": claims}
     if args.json:
         common.print_json(out)

@@ -126,9 +126,9 @@ class Config:
     @cached_property
     def stiffness_options(self) -> dict[str, Any]:
         """The :func:`~geardyn.stiffness.mesh_stiffness` options the ``[stiffness]`` table sets."""
-        from geardyn.stiffness.mesh import stiffness_options
+        from geardyn.stiffness.mesh import parse_stiffness_table
 
-        return stiffness_options(self.table("stiffness"), source=self.source)
+        return parse_stiffness_table(self.table("stiffness"), source=self.source)
 
     @cached_property
     def faults(self):

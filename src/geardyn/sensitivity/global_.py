@@ -123,10 +123,17 @@ class GlobalSensitivity:
     outputs: dict = field(repr=False)
     summary: dict = field(default_factory=dict)
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """JSON-ready: method, names, indices, n_runs."""
         return {"method": self.method, "names": self.names, "n_runs": int(self.samples.shape[0]),
                 "indices": self.indices}
+
+    def to_json(self) -> dict:
+        """Deprecated name of :meth:`to_dict` (every result's JSON-ready form is ``to_dict``)."""
+        import warnings
+
+        warnings.warn("GlobalSensitivity.to_json() is now to_dict()", DeprecationWarning, stacklevel=2)
+        return self.to_dict()
 
 
 def global_sensitivity(problem: Mapping[str, Any], *, kind: str = "gear", method: str = "sobol", n: int = 512,

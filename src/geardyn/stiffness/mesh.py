@@ -32,7 +32,7 @@ from geardyn.schema import Key, parse_table
 from geardyn.stiffness.compliance import ROOT_MODELS, ToothCompliance, hertz_stiffness, tooth_compliance
 from geardyn.stiffness.faults.base import ToothFault
 
-__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "stiffness_from_config", "stiffness_options"]
+__all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "parse_stiffness_table", "stiffness_from_config"]
 
 # memory guards: ~0.5 GB of table arrays, ~1 GB of quadrature temporaries at the most
 MAX_TABLE_ENTRIES = 20_000_000
@@ -46,8 +46,11 @@ SCHEMA = {"foundation": Key(kind="bool"), "samples_per_mesh": Key(kind="int"), "
 OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int, "root": str}
 
 
-def stiffness_options(table: dict, *, source: str = "config") -> dict[str, Any]:
+def parse_stiffness_table(table: dict, *, source: str = "config") -> dict[str, Any]:
     """Keyword options of :func:`mesh_stiffness` from a config's ``[stiffness]`` table.
+
+    (The parser of the table; the options of a whole configuration, with command-line
+    overrides, are :func:`geardyn.dynamics.build.stiffness_options`.)
 
     Parameters
     ----------
@@ -90,7 +93,7 @@ def stiffness_from_config(config, *, faults=None, **options) -> "MeshStiffness":
     Raises
     ------
     ConfigError, ParameterError, GeometryError
-        As :func:`stiffness_options` and :func:`mesh_stiffness`.
+        As :func:`parse_stiffness_table` and :func:`mesh_stiffness`.
     """
     merged = {**config.stiffness_options, **{k: v for k, v in options.items() if v is not None}}
     return mesh_stiffness(config.pair, faults=config.faults if faults is None else faults, **merged)

@@ -227,6 +227,23 @@ class FrequencyResponse:
             "notes": list(self.notes), "wall_time_s": self.wall_time_s,
         })
 
+    def save(self, folder) -> list[str]:
+        """Write ``up.csv``, ``down.csv`` and ``summary.json`` into ``folder`` (see
+        :func:`save_frequency_response`, of which this is the method form: every result
+        saves itself with ``save``).
+
+        Parameters
+        ----------
+        folder
+            The folder (created when missing).
+
+        Returns
+        -------
+        list of str
+            The paths written.
+        """
+        return save_frequency_response(self, folder)
+
     def regimes(self, direction: str = "up") -> dict[str, list[float]]:
         """Speed ranges (rpm lists) per impact regime in one sweep."""
         rows = self.up if direction == "up" else self.down
@@ -392,10 +409,9 @@ def save_frequency_response(fr: FrequencyResponse, directory) -> list[str]:
     import json
     from pathlib import Path
 
-    from geardyn.io import atomic_path, check_writable
+    from geardyn.io import atomic_path, check_writable, make_folder
 
-    folder = Path(directory)
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = make_folder(directory, option="folder")
     written = []
     for name, rows in (("up", fr.up), ("down", fr.down)):
         if not rows:

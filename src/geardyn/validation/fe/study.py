@@ -271,17 +271,41 @@ class FECrossCheck:
         out["wall_time_s"] = self.wall_time_s
         return out
 
+    def save(self, out_dir) -> list[Path]:
+        """Write the CSV tables into ``out_dir`` (created, with missing parents, if needed).
+
+        Parameters
+        ----------
+        out_dir
+            Output folder.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written.
+
+        Raises
+        ------
+        ConfigError
+            ``out_dir`` is a file or cannot be created (:func:`geardyn.io.make_folder`).
+        """
+        from geardyn.io import make_folder
+
+        out = make_folder(out_dir, option="folder")
+        return [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+
     def write_tables(self, out_dir) -> list[Path]:
-        """Write the CSV tables into ``out_dir`` (created if needed); returns the paths.
+        """Deprecated name of :meth:`save` (every result saves itself with ``save``).
 
         Parameters
         ----------
         out_dir
             Output folder.
         """
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        return [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+        import warnings
+
+        warnings.warn("FECrossCheck.write_tables() is now save()", DeprecationWarning, stacklevel=2)
+        return self.save(out_dir)
 
 
 def fe_cross_check(
