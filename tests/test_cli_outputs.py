@@ -39,6 +39,8 @@ def healthy_run(classic_dynamics, tmp_path_factory):
     (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "3000:3050:50", "--out"], "--out"),
     (["sweep", "SPEC", "--executor", "serial", "--out"], "--out"),
     (["analyze", "RUN", "--plot"], "--plot"),
+    pytest.param(["fe", "--preset", "classic-19-48", "--out"], "--out", marks=pytest.mark.skipif(
+        __import__("importlib").util.find_spec("skfem") is None, reason="geardyn[fe] not installed")),
 ])
 def test_an_output_folder_that_is_a_file_is_refused_before_any_work(capsys, tmp_path, healthy_run, argv, option):
     """Every command: '--out X is a file', one line, exit 2 (sensitivity said 'folder ... does

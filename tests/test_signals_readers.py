@@ -346,3 +346,18 @@ def test_tach_with_missing_pulses_says_so_and_where(tmp_path):
     with pytest.raises(SignalError, match=r"misses pulses: 1 gap\(s\), about 1 pulse\(s\) missing, the first between "
                                           r"1.8\d* s and 2.2\d* s \(2x"):
         read_signal(p, channel="acc", tach="tach", fs=fs, teeth=(19, 48))
+
+
+def test_tach_of_a_run_up_from_standstill_is_not_missing_pulses(tmp_path):
+    """Constant acceleration from rest: revolution n ends at sqrt(n) x T1, so the first
+    interval is 2.4x the second and every interval is longer than the next; no pulse is
+    missing and none is reported."""
+    fs = 20000.0
+    t = np.arange(int(2 * fs)) / fs
+    r = 10.0 * t**2  # revolutions: 40 in 2 s, from rest
+    tach = (np.sin(2 * math.pi * r + 0.1) > 0.95).astype(float)
+    p = tmp_path / "runup.csv"
+    np.savetxt(p, np.column_stack([np.sin(2 * math.pi * 19 * r), tach]), delimiter=",", header="acc,tach",
+               comments="")
+    s = read_signal(p, channel="acc", tach="tach", fs=fs, teeth=(19, 48))
+    assert s.tach.size >= 38

@@ -347,9 +347,11 @@ def read_signal(path: str | Path, *, channel: str | int | None = None, fs: float
 
 
 # a pulse interval this many times both neighbours' is a missing pulse, not a speed change:
-# a shaft whose revolution takes 1.5x as long as the one before and after it has changed speed
-# by 50 % within one revolution, which no drivetrain does (and a slowing shaft is longer than
-# the one before but not than the one after)
+# a shaft whose revolution takes 1.5x as long as the one before and the one after it has
+# slowed down and sped up again by 50 % within three revolutions, which no drivetrain does; a
+# shaft that only slows (or only speeds up) has each interval longer than one neighbour and
+# shorter than the other, whatever its rate (a run-up from standstill: 2.4x the next one).
+# The first and last intervals have one neighbour and are not judged.
 _MISSING_PULSE_RATIO = 1.5
 
 
@@ -360,7 +362,7 @@ def _check_pulse_gaps(pulses: np.ndarray, p: Path) -> None:
         return
     before = np.concatenate(([np.inf], d[:-1]))
     after = np.concatenate((d[1:], [np.inf]))
-    ref = np.minimum(before, after)  # the nearer neighbour: a gap at an end has only one
+    ref = np.maximum(before, after)  # longer than both neighbours (inf at the ends: never)
     gap = d >= _MISSING_PULSE_RATIO * ref
     if not gap.any():
         return
