@@ -6,12 +6,16 @@
   speed and both gears' teeth come from the run; a ``steady`` run is marked periodic with
   its period (one revolution of the damaged gear).
 * :func:`read_signal`: a file by its extension — ``.csv``/``.txt`` (a column by name or
-  index; fs from ``fs`` or from a ``time`` column), ``.wav`` (``scipy.io.wavfile``; integer
-  PCM scaled to ±1 full scale), ``.nc`` (a geardyn run, or any NetCDF variable with fs from
-  its attributes ``fs_Hz``/``fs`` or its time coordinate), ``.h5``/``.hdf5`` (a dataset by
-  path, fs from its attributes or ``fs``). ``rpm`` (of ``shaft``), ``teeth`` and ``fs``
-  supply or override what the file says; ``tach`` names a once-per-revolution tachometer
-  channel of the same file (variable speed).
+  index; fs from ``fs`` or from a time column: ``time``, ``t``, ``time_ms``, ``t [s]``,
+  ``Time (s)``, uniform to the precision it is printed with), ``.wav``
+  (``scipy.io.wavfile``; integer PCM scaled to ±1 full scale), ``.nc`` (a geardyn run, or
+  any NetCDF-4 or NetCDF-3 variable with fs from its attributes ``fs_Hz``/``fs`` or its
+  time coordinate), ``.h5``/``.hdf5`` (a dataset by path, fs from its attributes or
+  ``fs``). ``speed`` (rad/s, of ``shaft``), ``teeth``, ``fs`` and ``unit`` supply or
+  override what the file says; ``tach`` names a once-per-revolution tachometer channel of
+  the same file (variable speed). Everything that cannot be read is a one-line
+  :class:`~geardyn.errors.SignalError` or :class:`~geardyn.errors.ConfigError` with the
+  reason (strings or compound data, an empty array, a truncated WAV, missing tach pulses).
 """
 
 from __future__ import annotations
