@@ -34,7 +34,11 @@ Parameters (:data:`CASE_PARAMETERS`, all optional except ``config``):
   no pits and keeps the geometry; together with case pits or a varied ε_α they are refused.
   ``severity`` 0 (``"healthy"``) means no pits, whatever the other pit parameters: they are
   dropped by :func:`normalise_case`, so a healthy case with varied pit sizes has the same
-  key, is computed once and has exactly zero sensitivity to them.
+  key, is computed once and has exactly zero sensitivity to them. Likewise the canonical form
+  keeps only what a layout uses (``random`` ignores ``severity`` and the pit sizes; ``grid``
+  the pit sizes) and writes out the ``row`` defaults, so a row with ``pit_radius`` and
+  ``pit_depth`` given does not depend on ``severity``; :func:`ignored_case_parameters` names
+  what a case ignores and why (a sweep refuses an axis that changes no input).
 
 **The study's severity levels** (seed erratum 15). For the ``row`` layout, ``severity`` s is
 read as the fraction of the face width the row cuts from the contact line through the pit
@@ -58,7 +62,7 @@ import math
 from functools import lru_cache
 from typing import Any, Mapping
 
-from geardyn.errors import ConfigError, GeometryError, ParameterError
+from geardyn.errors import ConfigError, GeardynError, GeometryError, ParameterError
 
 __all__ = [
     "CASE_PARAMETERS",
@@ -68,6 +72,7 @@ __all__ = [
     "case_record_layout",
     "case_with_records",
     "contact_ratio_limits",
+    "ignored_case_parameters",
     "normalise_case",
     "pair_with_contact_ratio",
     "row_defaults",
@@ -116,7 +121,8 @@ def _config(text: str):
 
 
 def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
-    """The canonical form of a case (the task key is taken from it).
+    """The canonical form of a case (the task key is taken from it): only what the case uses,
+    with the row layout's defaults written out, so that equal inputs have one key.
 
     Parameters
     ----------
@@ -129,6 +135,33 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
         Unknown or missing parameters, a bad layout name, a ``foundation`` that is not a
         boolean, or a ``root`` that is not ``"straight"`` or ``"trochoid"``.
     """
+    return _canonical_case(params)[0]
+
+
+def ignored_case_parameters(params: Mapping[str, Any]) -> dict[str, str]:
+    """The given parameters a case does not use, each with what overrides it.
+
+    Parameters
+    ----------
+    params
+        Case parameters (module docstring), SI floats.
+
+    Returns
+    -------
+    dict
+        Parameter name -> the reason, naming the overriding key (e.g. ``"severity":
+        "pit_layout = 'random' places the pits"``); empty when every given parameter is used.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`normalise_case`.
+    """
+    return _canonical_case(params)[1]
+
+
+def _canonical_case(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, str]]:
+    """:func:`normalise_case` and :func:`ignored_case_parameters` from one set of rules."""
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
     if "pits" in params:  # already canonical (the form tasks carry)
@@ -136,7 +169,7 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
                      "foundation", "root", "pits"}
         if set(params) - canonical:
             raise ConfigError(f"unknown canonical case key(s) {', '.join(sorted(set(params) - canonical))}")
-        return dict(params)
+        return dict(params), {}
     unknown = sorted(set(params) - set(CASE_PARAMETERS))
     if unknown:
         raise ConfigError(f"unknown case parameter(s) {', '.join(unknown)}; allowed: {', '.join(CASE_PARAMETERS)}")
@@ -156,16 +189,45 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"pit_layout={layout!r} must be 'row', 'grid' or 'random'")
     severity = params.get("severity", 0.0)
     severity = parse_severity(SEVERITY_LEVELS.get(severity, severity))
-    if layout == "random" or severity > 0.0:
-        pits = {"layout": layout, "severity": severity}
-        for k in _PIT_KEYS:
-            if params.get(k) is not None:
-                v = params[k]
-                pits[k] = [float(x) for x in v] if isinstance(v, (list, tuple)) else v
-        if layout == "grid":
-            pits = {k: v for k, v in pits.items() if k in ("layout", "severity", "damaged_gear", "damaged_tooth")}
-        out["pits"] = pits
-    return out
+    given = [k for k in _PIT_KEYS if params.get(k) is not None]
+    ignored: dict[str, str] = {}
+    if not (layout == "random" or severity > 0.0):
+        reason = f"severity = {params.get('severity', 0.0)!r} places no pits"
+        ignored.update({k: reason for k in given + (["pit_layout"] if "pit_layout" in params else [])})
+        return out, ignored
+    uses = {"row": {"n_pits", "pit_radius", "pit_depth", "pit_roll", "damaged_gear", "damaged_tooth"},
+            "grid": {"damaged_gear", "damaged_tooth"},
+            "random": {"n_pits", "pit_seed", "pit_radius_range", "pit_depth_range", "damaged_gear", "damaged_tooth"}}
+    pits: dict[str, Any] = {"layout": layout}
+    for k in given:
+        if k in uses[layout]:
+            v = params[k]
+            pits[k] = [float(x) for x in v] if isinstance(v, (list, tuple)) else v
+        else:
+            ignored[k] = f"pit_layout = {layout!r} does not use it"
+    if layout == "random":
+        if "severity" in params:
+            ignored["severity"] = "pit_layout = 'random' places the pits"
+    elif layout == "grid" or not _resolve_row(out["config"], severity, pits):
+        pits["severity"] = severity
+    elif "severity" in params and "pit_radius" in given and "pit_depth" in given:
+        ignored["severity"] = "pit_radius and pit_depth are given, and severity only sets their defaults"
+    out["pits"] = pits
+    return out, ignored
+
+
+def _resolve_row(config_text: str, severity: float, pits: dict[str, Any]) -> bool:
+    """Write the row's defaults (:func:`row_defaults`) into ``pits``; False (``pits``
+    unchanged) when the configuration gives no pair, which the case's evaluation reports."""
+    try:
+        pair = _config(config_text).pair
+    except GeardynError:
+        return False
+    pits["n_pits"] = n = int(pits.get("n_pits", _ROW_PITS))
+    d = row_defaults(pair, severity, n_pits=n, gear=pits.get("damaged_gear", "pinion"))
+    for k in ("pit_radius", "pit_depth", "pit_roll"):
+        pits.setdefault(k, d[k])
+    return True
 
 
 def row_defaults(pair, severity: float, *, n_pits: int = _ROW_PITS, gear: str = "pinion") -> dict[str, float]:
@@ -327,10 +389,12 @@ def _pits(pair, pits: Mapping[str, Any] | None, base_pair):
                            depth=tuple(pits["pit_depth_range"]), gear=gear, teeth=(tooth,),
                            seed=int(pits["pit_seed"]))
     n = int(pits.get("n_pits", _ROW_PITS))
-    d = row_defaults(base_pair, pits["severity"], n_pits=n, gear=gear)
-    radius = float(pits.get("pit_radius", d["pit_radius"]))
-    depth = float(pits.get("pit_depth", d["pit_depth"]))
-    roll = float(pits.get("pit_roll", d["pit_roll"]))
+    # normalise_case writes the defaults out; a canonical form without them keeps its severity
+    d = {} if {"pit_radius", "pit_depth", "pit_roll"} <= set(pits) else row_defaults(
+        base_pair, pits["severity"], n_pits=n, gear=gear)
+    radius = float(pits["pit_radius"] if "pit_radius" in pits else d["pit_radius"])
+    depth = float(pits["pit_depth"] if "pit_depth" in pits else d["pit_depth"])
+    roll = float(pits["pit_roll"] if "pit_roll" in pits else d["pit_roll"])
     centre = Pit.at_roll(pair, roll, gear=gear, tooth=tooth, radius=radius, depth=depth)
     return pit_row(pair, height=centre.height, n_pits=n, radius=radius, depth=depth, gear=gear, tooth=tooth)
 
@@ -562,6 +626,7 @@ def prepare_case() -> None:
 
 evaluate_case.parameters = CASE_PARAMETERS
 evaluate_case.normalise = normalise_case
+evaluate_case.ignored = ignored_case_parameters
 evaluate_case.prepare = prepare_case
 evaluate_case.record_layout = case_record_layout
 evaluate_case.with_records = case_with_records

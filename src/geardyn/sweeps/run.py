@@ -20,7 +20,8 @@ class SweepResult:
         The labelled results (:func:`geardyn.sweeps.store.load_results`).
     summary
         Counts and times (JSON keys with units): ``n_tasks``, ``n_computed``, ``n_resumed``,
-        ``n_failed``, ``n_duplicates``, ``wall_time_s``, ``executor``, ``out``,
+        ``n_failed``, ``n_duplicates``, ``n_distinct`` and ``shared_inputs`` (the plan,
+        :func:`~geardyn.sweeps.spec.plan_sweep`), ``wall_time_s``, ``executor``, ``out``,
         ``store_format``, ``record_bytes`` (the stated whole-record size, B; None without).
     """
 
@@ -162,14 +163,33 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
         Bad executor options.
     """
     size = check_store_size(spec, max_store_bytes)  # before any work
+    plan = spec.plan
+    if spec.samples is None:  # a grid that computes less than it labels says so (a study's samples do by design)
+        import warnings
+
+        from geardyn.errors import GeardynWarning
+
+        for line in plan.shared:
+            warnings.warn(GeardynWarning(f"{spec.source}: {line}; each input is computed once"), stacklevel=2)
     store = (SweepStore(out, _manifest(spec, size), resume=resume, flush_every=spec.flush_every)
              if out is not None else None)
     rows: dict[int, tuple] = {}
+    by_key: dict = {}  # in memory: key -> outcome, so that no key is computed twice
     index_of: dict[int, int] = {}  # id(task) -> index, for the callback
+    reused = [0, 0]  # tasks served from an earlier outcome outside the executor's window, of them failed
 
     def todo():
         for i, task in spec.tasks():
             if store is not None and i in store.done_rows:
+                continue
+            known = by_key.get(task.key) if store is None else store.result_of(task.key)
+            if known is not None:  # computed earlier in this run or stored by the resumed one
+                reused[0] += 1
+                reused[1] += known.error is not None
+                if store is not None:
+                    store.add(i, task, known)
+                else:
+                    rows[i] = (task, known)
                 continue
             index_of[id(task)] = i
             yield task
@@ -180,6 +200,7 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
             store.add(i, task, outcome)
         else:
             rows[i] = (task, outcome)
+            by_key.setdefault(outcome.key, outcome)
 
     if executor == "processes":  # warm the evaluator before the pool forks (see its prepare)
         from geardyn.sweeps.tasks import resolve_evaluator
@@ -192,7 +213,8 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
                       batch_size=batch_size or spec.batch_size, progress=progress, total=remaining)
     summary = {
         "n_tasks": spec.n_tasks, "n_computed": stats.n_computed, "n_resumed": store.n_resumed if store else 0,
-        "n_failed": stats.n_failed, "n_duplicates": stats.n_duplicates, "wall_time_s": stats.wall_time,
+        "n_failed": stats.n_failed + reused[1], "n_duplicates": stats.n_duplicates + reused[0],
+        "n_distinct": plan.n_distinct, "shared_inputs": list(plan.shared), "wall_time_s": stats.wall_time,
         "executor": executor, "out": None if out is None else str(out), "store_format": spec.store_format,
         "record_bytes": None if size is None else size["record_bytes"],
     }

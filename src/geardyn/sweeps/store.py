@@ -186,6 +186,7 @@ class SweepStore:
             os.rename(tmp, self.folder / _ZARR_ROOT)
         self._rows: list[tuple[int, Task, str]] = []
         self._results: dict[str, Outcome] = {}
+        self._stored_errors: dict[str, str] = {}  # key -> error of the failures stored by this run
         self._last = time.monotonic()
         self.n_resumed = len(self.done_rows)
 
@@ -207,9 +208,18 @@ class SweepStore:
         """
         self._rows.append((index, task, outcome.key))
         if outcome.key not in self.done_keys:
-            self._results[outcome.key] = outcome
+            self._results.setdefault(outcome.key, outcome)
         if len(self._rows) >= self.flush_every or time.monotonic() - self._last >= self.flush_seconds:
             self.flush()
+
+    def result_of(self, key: str) -> Outcome | None:
+        """An outcome for ``key`` when the store has its result (a stored one is a stand-in
+        without values: :meth:`add` keeps the stored result), else None."""
+        if key in self._results:
+            return self._results[key]
+        if key in self.done_keys:
+            return Outcome(key, {}, self._stored_errors.get(key))
+        return None
 
     def flush(self) -> None:
         """Write the recorded outcomes as one new shard (atomically)."""
@@ -250,6 +260,7 @@ class SweepStore:
         self._next_shard += 1
         self.done_rows.update(i for i, _, _ in self._rows)
         self.done_keys.update(self._results)
+        self._stored_errors.update({k: r.error for k, r in self._results.items() if r.error is not None})
         self._rows, self._results = [], {}
         self._last = time.monotonic()
 
@@ -372,7 +383,9 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
             columns.setdefault(c, [None] * sort.size)[j] = v
     for c in sorted(columns):
         vals = columns.pop(c)
-        coords[c] = ("task", np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else float))
+        ints = all(isinstance(v, int) and not isinstance(v, bool) for v in vals)  # positions, seeds
+        coords[c] = ("task", np.array(vals, dtype=object if any(isinstance(v, str) for v in vals) else
+                                      np.int64 if ints else float))
     if t["records"]:
         units = manifest.get("record_channels", {})
         for name, block in t["records"].items():
@@ -387,17 +400,32 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
             ds[name].attrs["units"] = unit
     want = list(manifest.get("dims", []) if dims is None and manifest.get("grid") else (dims or []))
     ds = _labelled(ds, want, manifest, complete=order.size == manifest.get("n_tasks"))
+    for name, unit in manifest.get("coord_units", {}).items():  # the swept parameters' units
+        if name in ds.coords:
+            ds[name].attrs["units"] = unit
     return ds.transpose(..., "time") if "time" in ds.dims else ds
 
 
 def _labelled(ds, want: list, manifest: Mapping[str, Any], *, complete: bool):
-    """The flat ``task`` table with a dimension per swept parameter (a complete grid)."""
+    """The flat ``task`` table with a dimension per swept parameter (a complete grid).
+
+    A linked dimension is labelled by its parameter of the same name, else by the position
+    (0, 1, ...) along it; its parameters are coordinates along it with their values."""
+    axes = manifest.get("axes", {})
     if len(want) == 1 and complete:
         ds = ds.drop_vars(["task"]).swap_dims(task=want[0])
     elif want and complete:
-        ds = ds.drop_vars(["task"]).set_index(task=want).unstack("task")
+        linked = {p for name in want for p in axes.get(name, {}) if p != name}
+        ds = ds.drop_vars(["task", *[p for p in linked if p in ds.coords]])
+        ds = ds.set_index(task=want).unstack("task")
         for name in want:  # unstack sorts labels: back to the spec's order
-            axis = manifest.get("axes", {}).get(name)
-            if axis and len(axis) == 1:
-                ds = ds.reindex({name: next(iter(axis.values()))})
+            if name in axes.get(name, {}):
+                ds = ds.reindex({name: axes[name][name]})
+    for name in want if complete else ():
+        for p, values in axes.get(name, {}).items():
+            if p != name:
+                ds = ds.assign_coords({p: (name, np.asarray(values, dtype=object if any(
+                    isinstance(v, str) for v in values) else float))})
+        if len(axes.get(name, {})) > 1 and name not in axes[name]:
+            ds[name].attrs["long_name"] = f"position along the linked {', '.join(axes[name])}"
     return ds
