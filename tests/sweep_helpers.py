@@ -55,3 +55,28 @@ def _wave_records(params):
 wave.record_layout = _wave_layout
 wave.with_records = _wave_records
 wave.record_time = "sample index j"
+
+
+def normalised(params):
+    """y = x² + b for odd x, + 0 for even x (logs x to ``log``); ``offset`` is accepted and unused.
+
+    Its ``normalise`` drops what it does not use (``offset``; ``b`` for even x), so such tasks
+    share a key; it has no ``ignored`` (the sweep then names the axis only)."""
+    if params.get("log"):
+        fd = os.open(params["log"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, f"{params['x']!r}\n".encode())
+        finally:
+            os.close(fd)
+    x = float(params["x"])
+    return {"y": x * x + (float(params.get("b", 0.0)) if int(x) % 2 else 0.0)}
+
+
+def _normalise(params):
+    out = {k: v for k, v in params.items() if k != "offset"}
+    if int(float(out["x"])) % 2 == 0:
+        out.pop("b", None)
+    return out
+
+
+normalised.normalise = _normalise
