@@ -6,7 +6,10 @@ libraries stay off the default paths: ``--json`` without ``--out`` needs no pint
 table of geardyn.units answers the presets' spellings), no xarray/pandas/dask (nothing is
 written), no h5py/h5netcdf, no matplotlib (no figure), no numba and no scipy (the default
 solver is numpy). ``--out run.nc`` writes with h5netcdf directly, so it needs h5py but not
-xarray, pandas or dask. The wall-clock targets are checked by benchmarks/bench_startup.py.
+xarray, pandas or dask. ``analyze --json`` of a run file reads its attributes and the one
+channel with h5netcdf (no xarray, pandas, dask, pint, no geardyn.dynamics) and needs
+scipy.fft but not scipy.signal (a boxcar spectrum). The wall-clock targets are checked by
+benchmarks/bench_startup.py.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ out = io.StringIO()
 with contextlib.redirect_stdout(out):
     code = main(sys.argv[1:])
 print(json.dumps({"code": code, "stdout": out.getvalue(),
-                  "modules": sorted({m.split('.')[0] for m in sys.modules})}))
+                  "modules": sorted({m.split('.')[0] for m in sys.modules}), "all_modules": sorted(sys.modules)}))
 """
 
 HEAVY = {"pint", "xarray", "pandas", "dask", "distributed", "h5py", "h5netcdf", "matplotlib", "numba", "scipy",
@@ -74,6 +77,18 @@ def test_netcdf_output_imports_h5netcdf_but_not_xarray(tmp_path):
     assert "h5netcdf" in modules
     assert not modules & {"xarray", "pandas", "dask", "distributed", "pint", "matplotlib", "numba", "scipy"}, \
         sorted(modules & HEAVY)
+
+
+def test_analyze_json_of_a_run_reads_one_channel_without_xarray(tmp_path):
+    _run([*SIMULATE, "--json", "--out", "run.nc"], tmp_path)
+    report, modules = _run(["analyze", "run.nc", "--json"], tmp_path)
+    assert json.loads(report["stdout"])["records"][0]["channel"] == "dte"  # the work was done
+    assert not modules & {"xarray", "pandas", "dask", "distributed", "pint", "matplotlib", "numba", "tqdm"}, \
+        sorted(modules & HEAVY)
+    everything = set(report["all_modules"])
+    assert "h5netcdf" in modules and "scipy.fft" in everything
+    assert not everything & {"scipy.signal", "scipy.stats", "geardyn.dynamics", "geardyn.stiffness"}, \
+        sorted(everything & {"scipy.signal", "scipy.stats", "geardyn.dynamics", "geardyn.stiffness"})
 
 
 _BLAS_REPORT = """

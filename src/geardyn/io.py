@@ -23,7 +23,8 @@ from typing import Any, Iterator, Mapping
 
 from geardyn.errors import ConfigError
 
-__all__ = ["atomic_path", "atomic_paths", "check_writable", "load_toml", "open_netcdf", "read_text", "write_netcdf"]
+__all__ = ["atomic_path", "atomic_paths", "check_writable", "load_toml", "open_netcdf", "read_netcdf", "read_text",
+           "write_netcdf"]
 
 # a configuration or pits file is a few kB; this bounds what a mistaken path (a .nc record,
 # /dev/zero) can make us read
@@ -353,6 +354,55 @@ def open_netcdf(path: str | Path, *, what: str = "result file"):
         reason = _why(exc) if isinstance(exc, OSError) else str(exc)
         raise ConfigError(f"{label} cannot be read as NetCDF (empty, truncated or another format): {reason}") from None
     return ds
+
+
+def read_netcdf(path: str | Path, names=(), *, what: str = "result file") -> tuple[dict, dict]:
+    """The attributes and the named variables of a NetCDF-4 file, read with h5netcdf alone.
+
+    The reading counterpart of :func:`write_netcdf`: only what is asked for is read (the
+    attributes, then each named variable), with no xarray, pandas or dask. Values are as
+    stored (no CF decoding: a caller that needs xarray's decoding of ``_FillValue``,
+    ``scale_factor`` or ``add_offset`` checks the variable's attributes).
+
+    Parameters
+    ----------
+    path
+        The file.
+    names
+        Variables to read; names the file does not hold are left out of the result.
+    what
+        How the file is named in messages.
+
+    Returns
+    -------
+    tuple
+        (file attributes, name -> (values as an array, the variable's attributes)).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`open_netcdf`.
+    """
+    import h5netcdf
+    import numpy as np
+
+    p = Path(path)
+    label = f"{what} {str(p)!r}"
+    try:
+        if _regular_file(p, label, "a NetCDF file").st_size == 0:
+            raise ConfigError(f"{label} is empty")
+        with h5netcdf.File(p, "r") as f:
+            out = {}
+            for name in names:
+                if name in f.variables:
+                    var = f.variables[name]
+                    out[name] = (np.asarray(var[...]), dict(var.attrs))
+            return dict(f.attrs), out
+    except ConfigError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        reason = _why(exc) if isinstance(exc, OSError) else str(exc)
+        raise ConfigError(f"{label} cannot be read as NetCDF (empty, truncated or another format): {reason}") from None
 
 
 def write_netcdf(path: str | Path, variables: Mapping[str, tuple], attrs: Mapping[str, Any]) -> Path:

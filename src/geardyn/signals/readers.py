@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -150,6 +151,9 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     SignalError
         An unknown channel, ``period`` for a run that is not periodic.
     """
+    if isinstance(source, (str, Path)) and channel != HOUSING_CHANNEL and _describes_itself(source):
+        sig = _signal_from_file(source, channel)  # a self-describing run: no geardyn.dynamics, no xarray
+        return sig.one_period() if period else sig
     from geardyn.dynamics.results import SimulationResult, load_dataset
 
     if channel == HOUSING_CHANNEL:
@@ -163,9 +167,6 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
     if isinstance(source, SimulationResult):
         return _signal_from_result(source, channel, period=period)
     if isinstance(source, (str, Path)):
-        if _describes_itself(source):  # a self-describing run: geardyn.open_run
-            sig = _signal_from_file(source, channel)
-            return sig.one_period() if period else sig
         # a run written before runs described themselves: its attributes and stored config
         ds = load_dataset(source)  # a missing file or not a run: ConfigError
         src = str(source)
@@ -194,32 +195,61 @@ def signal_from_run(source, channel: str = "dte", *, period: bool = False) -> Si
 
 def _describes_itself(path) -> bool:
     """Whether a file is a run that records both gears' teeth (attributes only, no data read)."""
-    import xarray as xr
+    return _run_attributes(path) is not None
 
+
+def _run_attributes(path) -> dict | None:
+    """The attributes of a self-describing run file (h5netcdf, no data read); None for any
+    other file (whose reader words the error)."""
     p = Path(path)
     if not p.is_file():
-        return False  # load_dataset words the error
+        return None
+    st = p.stat()
+    return _cached_run_attributes(str(p.resolve()), st.st_mtime_ns, st.st_size)
+
+
+@lru_cache(maxsize=16)
+def _cached_run_attributes(path: str, mtime_ns: int, size: int) -> dict | None:
+    # keyed by the file's state: read_signal and signal_from_run both ask, the file is opened once
+    from geardyn.io import read_netcdf
+
     try:
-        with xr.open_dataset(p, engine="h5netcdf") as ds:
-            return ds.attrs.get("format") == _RUN_FORMAT and "n_teeth_gear" in ds.attrs
-    except Exception:  # not NetCDF: load_dataset words the error
-        return False
+        attrs, _ = read_netcdf(path)
+    except ConfigError:
+        return None
+    return attrs if attrs.get("format") == _RUN_FORMAT and "n_teeth_gear" in attrs else None
 
 
 def _signal_from_file(path, channel: str) -> Signal:
-    """A channel of a run file through :func:`geardyn.open_run` (the self-describing run)."""
+    """A channel of a run file: its attributes and that one variable (h5netcdf), the values
+    :func:`geardyn.open_run` gives (tests/test_signals_readers.py compares the two); through
+    ``open_run`` when the variable is missing or CF-encoded (its errors and decoding)."""
+    from geardyn.io import read_netcdf
+
+    a, found = read_netcdf(path, [channel])
+    if channel in found:
+        values, attrs = found[channel]
+        fill = attrs.get("_FillValue", np.nan)
+        if values.ndim == 1 and not {"scale_factor", "add_offset"} & set(attrs) and np.isnan(fill):
+            return _run_signal(np.array(values, dtype=float), str(attrs.get("units", "")), channel, path,
+                               fs=float(a["fs_Hz"]), speed=float(a["speed_rad_per_s"]), solver=str(a["solver"]),
+                               samples_per_mesh=int(a["samples_per_mesh"]),
+                               teeth=(int(a["n_teeth_pinion"]), int(a["n_teeth_gear"])))
     from geardyn import open_run
 
     run = open_run(path)
     if channel not in run.channels:
         raise SignalError(f"channel {channel!r} does not exist; the run has {', '.join(run.channels)}")
     ch = run.channels[channel]
-    x = np.array(ch.values, dtype=float)
-    per = _steady_period(x, run.samples_per_mesh, (run.n_teeth_pinion, run.n_teeth_gear)) \
-        if run.solver == "steady" else None
-    return Signal(samples=x, fs=run.fs, unit=ch.units, channel=channel, speed=run.pinion_speed,
-                  n_teeth=(run.n_teeth_pinion, run.n_teeth_gear), periodic=per is not None, period_samples=per,
-                  source=str(path))
+    return _run_signal(np.array(ch.values, dtype=float), ch.units, channel, path, fs=run.fs, speed=run.pinion_speed,
+                       solver=run.solver, samples_per_mesh=run.samples_per_mesh,
+                       teeth=(run.n_teeth_pinion, run.n_teeth_gear))
+
+
+def _run_signal(x, unit: str, channel: str, path, *, fs, speed, solver, samples_per_mesh, teeth) -> Signal:
+    per = _steady_period(x, samples_per_mesh, teeth) if solver == "steady" else None
+    return Signal(samples=x, fs=fs, unit=unit, channel=channel, speed=speed, n_teeth=teeth, periodic=per is not None,
+                  period_samples=per, source=str(path))
 
 
 def _steady_period(x: np.ndarray, samples_per_mesh: int, teeth: tuple[int, int]) -> int | None:
@@ -428,6 +458,11 @@ def _fs_from_attrs(attrs) -> float | None:
 
 
 def _read_netcdf(p: Path, channel, tach):
+    if tach is None and _describes_itself(p):  # a run: its attributes and the one channel, not the whole file
+        sig = signal_from_run(p, "dte" if channel is None else str(channel))
+        meta = {"n_teeth": sig.n_teeth, "speed": sig.speed, "periodic": sig.periodic,
+                "period_samples": sig.period_samples}
+        return sig.samples, sig.fs, sig.unit, sig.channel, meta, None
     import xarray as xr
 
     try:

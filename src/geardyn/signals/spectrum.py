@@ -26,7 +26,6 @@ from functools import lru_cache
 
 import numpy as np
 import scipy.fft
-import scipy.signal
 
 from geardyn.errors import SignalError
 from geardyn.signals.signal import Signal
@@ -171,7 +170,10 @@ def _window(name: str, n: int) -> np.ndarray:
 
 @lru_cache(maxsize=8)
 def _cached_window(name: str, n: int) -> np.ndarray:
-    # records of one study share their length: the window (~0.1 s for 10^6 points) once
+    # records of one study share their length: the window (~0.1 s for 10^6 points) once;
+    # scipy.signal (~1.5 s to import) only here and in welch_psd, not for a boxcar spectrum
+    import scipy.signal
+
     w = scipy.signal.get_window(name, n, fftbins=True)
     w.flags.writeable = False
     return w
@@ -249,6 +251,8 @@ def welch_psd(signal: Signal | np.ndarray, *, fs: float | None = None, window: s
         nperseg = min(x.size, max(256, x.size // 8))
     if not (1 <= nperseg <= x.size):
         raise SignalError(f"nperseg={nperseg!r} must lie in [1, {x.size}]")
+    import scipy.signal
+
     f, p = scipy.signal.welch(x, fs=fs_, window=window, nperseg=nperseg, noverlap=int(overlap * nperseg),
                               scaling="density", detrend="constant")
     return PowerSpectrum(freq=f, psd=p, unit=unit, window=window, nperseg=int(nperseg))
