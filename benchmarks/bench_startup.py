@@ -14,12 +14,17 @@ in a fresh working folder, in this order:
 3. ``geardyn stiffness --preset classic-19-48 --json`` (median of 3);
 4. ``geardyn simulate --preset classic-19-48 --severity 0.5 --rpm 3000 --duration 10 --json``
    (median of 3; later runs);
-5. the same with ``--out run.nc`` (median of 3).
+5. the same with ``--out run.nc`` (median of 3): a 950,000-sample run file;
+6. the first ``geardyn analyze run.nc --json`` of that file (the first run of the analysis
+   code after the install), then the median of 3 more.
 
-Each figure is compared with its target (issue 7: 3 s, 0.3 s, 0.6 s, 0.8 s, 2 s on a 2-core
-machine) and each output is checked (one JSON object; the mean mesh force equals T_m/r_b1
-to 1e-6; the NetCDF file opens and holds the record). The script exits with status 1 if a
-target is missed or an output is wrong. The cost of building the pint registry is reported
+Each figure is compared with its target (issue 7: 3 s first simulate, 0.6 s stiffness, 2 s
+with ``--out``; issue 17: 0.1 s ``--help``, 0.3 s ``simulate --json``, 1 s ``analyze``, on a
+2-core machine) and each output is checked (one JSON object; the mean mesh force equals
+T_m/r_b1 to 1e-6; the NetCDF file opens and holds the record; every analyze run prints the
+same indicators). The load average is stated before and after, and the CPU time (user +
+sys) of each process beside its wall time. The script exits with status 1 if a target is
+missed or an output is wrong. The cost of building the pint registry is reported
 separately (``geardyn.units._registry()`` in its own process): the commands above do not pay
 it (their units are in ``geardyn.units.FAST_UNITS``), a unit outside that table does.
 """
@@ -42,10 +47,12 @@ SIMULATE = ["simulate", "--preset", "classic-19-48", "--severity", "0.5", "--rpm
             "--json"]
 TARGETS = {  # s, whole process
     "first simulate (fresh install)": 3.0,
-    "geardyn --help": 0.3,
+    "geardyn --help": 0.1,
     "stiffness --json": 0.6,
-    "simulate --json": 0.8,
+    "simulate --json": 0.3,
     "simulate --json --out run.nc": 2.0,
+    "first analyze run.nc --json": 1.0,
+    "analyze run.nc --json": 1.0,
 }
 
 
@@ -92,12 +99,28 @@ def check_simulate(done, problems, label) -> None:
         problems.append(f"{label}: unexpected solver/record {data.get('solver')}, {data.get('n_samples')}")
 
 
+def check_analyze(done, problems, label):
+    """The indicators of one analyze --json (None when the output is wrong)."""
+    if done.returncode != 0:
+        problems.append(f"{label}: exit {done.returncode}: {done.stderr.strip()[-300:]}")
+        return None
+    lines = [line for line in done.stdout.splitlines() if line.strip()]
+    if len(lines) != 1:
+        problems.append(f"{label}: {len(lines)} lines on stdout, expected one JSON object")
+        return None
+    record = json.loads(lines[0])["records"][0]
+    if record.get("channel") != "dte" or "kurtosis" not in record:
+        problems.append(f"{label}: no dte record with indicators")
+    return {k: v for k, v in record.items() if k != "wall_time_s"}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--venv", type=Path, help="time this environment instead of building a fresh one")
     ap.add_argument("--keep", action="store_true", help="keep the temporary venv")
     args = ap.parse_args()
     problems: list[str] = []
+    load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="geardyn-bench-") as tmp:
         tmp = Path(tmp)
         if args.venv is None:
@@ -143,15 +166,24 @@ def main() -> int:
                                  capture_output=True, text=True)
             if chk.returncode != 0 or int(chk.stdout.strip() or 0) < 900_000:
                 problems.append(f"run.nc does not load as a full record: {chk.stderr.strip()[-200:]}")
+            analyze = [exe, "analyze", str(out), "--json"]
+            t, done = timed(analyze, work, "first analyze run.nc --json")
+            results["first analyze run.nc --json"] = t
+            first = check_analyze(done, problems, "first analyze")
+            t, done = median_time(analyze, work, 3, "analyze run.nc --json")
+            results["analyze run.nc --json"] = t
+            if check_analyze(done, problems, "analyze") != first:
+                problems.append("analyze: the indicators differ between runs")
         t_pint, _ = timed([py, "-c", "from geardyn.units import _registry; _registry()"], work, "pint")
         t_bare, _ = timed([py, "-c", "import geardyn.units"], work, "bare")
         if args.keep and args.venv is None:
             keep = Path(tempfile.mkdtemp(prefix="geardyn-venv-"))
             os.rename(venv, keep / "venv")
             print(f"venv kept at {keep / 'venv'}")
-    load = os.getloadavg()[0]
-    print(f"\nwhole-process wall times ({env_note}, load average {load:.1f}; CPU = user + sys of the "
-          "process, the least of its runs, which other jobs on the machine do not inflate):")
+    load = os.getloadavg()
+    print(f"\nwhole-process wall times ({env_note}, load average {load_before[0]:.1f} before and "
+          f"{load[0]:.1f} after (1 min), {load[1]:.1f} (5 min); CPU = user + sys of the process, the least "
+          "of its runs, which other jobs on the machine inflate less than the wall time):")
     for label, t in results.items():
         target = TARGETS[label]
         mark = "ok" if t <= target else "MISSED"
