@@ -16,23 +16,31 @@ A spec file::
     speed = { start = "500 rpm", stop = "3000 rpm", step = "500 rpm" }
     severity = ["healthy", "25%", "50%"]
 
-    [[linked]]                     # parameters that move together: one dimension
-    name = "pit_size"              # (default: the first parameter's name)
-    pit_radius = ["0.5 mm", "1 mm"]
-    pit_depth = ["0.25 mm", "0.5 mm"]
-
     [store]                        # optional: how --out stores the results
     format = "netcdf"              # or "zarr" (the optional extra geardyn[zarr])
     records = false                # true: also every task's whole records (size stated first)
     max_size = "1 GB"              # records above this are refused unless raised here / --max-store-size
 
-    [random_pits]                  # a dimension pit_seed of random layouts (seeds seed, seed+1, ...)
+Parameters that move together are one dimension (with ``severity = "25%"`` fixed instead of
+swept: given radius and depth, severity sets nothing else)::
+
+    [[linked]]
+    name = "pit_size"              # (default: the first parameter's name)
+    pit_radius = ["0.5 mm", "1 mm"]
+    pit_depth = ["0.25 mm", "0.5 mm"]
+
+and random layouts are a dimension ``pit_seed`` (seeds seed, seed+1, ...), which replaces
+``severity`` and the pit sizes::
+
+    [random_pits]
     n_layouts = 4
     seed = 1
     n_pits = 3
     pit_radius_range = ["0.3 mm", "1 mm"]
     pit_depth_range = ["0.1 mm", "0.3 mm"]
 
+A parameter is set once (one axis, or ``[fixed]``/``[random_pits]``), and an axis along which
+no task's input changes is refused, naming the key that overrides it (:func:`plan_sweep`).
 Values with units are strings (``"500 rpm"``); each parameter's unit comes from the
 evaluator's ``parameters`` table (for ``gear``:
 :data:`geardyn.sensitivity.cases.CASE_PARAMETERS`). Ranges are ``{start, stop, step}``
@@ -574,7 +582,9 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
     ConfigError
         Unknown tables or keys, bad values or units, unknown parameters, an unknown
         evaluator, more than :data:`MAX_AXIS_VALUES` values on an axis or :data:`MAX_TASKS`
-        tasks (each message names the file and the key).
+        tasks, a parameter set twice, a repeated value (set of linked values) on an axis,
+        or an axis that changes no task's input (:func:`plan_sweep`; each message names the
+        file and the key).
     """
     unknown = sorted(set(raw) - _TOP)
     if unknown:
