@@ -4,6 +4,7 @@ Plain script, outside the test run:
 
     python benchmarks/bench_startup.py                 # builds a fresh venv (pip install .)
     python benchmarks/bench_startup.py --venv .venv    # times an existing environment
+    python benchmarks/bench_startup.py --venv .venv --reference /tmp/old/src   # and against older code
 
 It creates a virtual environment in a temporary folder and runs ``pip install`` of this
 repository into it (not editable: what a user gets), then times whole ``geardyn`` processes
@@ -64,9 +65,9 @@ def _cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def timed(cmd, cwd, label=None) -> tuple[float, subprocess.CompletedProcess]:
+def timed(cmd, cwd, label=None, env=None) -> tuple[float, subprocess.CompletedProcess]:
     c0, t0 = _cpu(), time.perf_counter()
-    done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env)
     wall, cpu = time.perf_counter() - t0, _cpu() - c0
     if label is not None:
         CPU.setdefault(label, cpu)
@@ -74,8 +75,8 @@ def timed(cmd, cwd, label=None) -> tuple[float, subprocess.CompletedProcess]:
     return wall, done
 
 
-def median_time(cmd, cwd, n, label) -> tuple[float, subprocess.CompletedProcess]:
-    runs = [timed(cmd, cwd, label) for _ in range(n)]
+def median_time(cmd, cwd, n, label, env=None) -> tuple[float, subprocess.CompletedProcess]:
+    runs = [timed(cmd, cwd, label, env) for _ in range(n)]
     return statistics.median(t for t, _ in runs), runs[-1][1]
 
 
@@ -118,6 +119,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--venv", type=Path, help="time this environment instead of building a fresh one")
     ap.add_argument("--keep", action="store_true", help="keep the temporary venv")
+    ap.add_argument("--reference", type=Path, metavar="SRC",
+                    help="also time simulate and analyze with this source tree first on PYTHONPATH (e.g. an "
+                    "earlier commit's src/ from `git archive`), interleaved with the runs above, and print "
+                    "the CPU ratios")
     args = ap.parse_args()
     problems: list[str] = []
     load_before = os.getloadavg()
@@ -174,6 +179,15 @@ def main() -> int:
             results["analyze run.nc --json"] = t
             if check_analyze(done, problems, "analyze") != first:
                 problems.append("analyze: the indicators differ between runs")
+        ratios = []
+        if args.reference is not None and out.is_file():
+            ref_env = {**os.environ, "PYTHONPATH": str(args.reference.resolve())}
+            for label, cmd in (("simulate --json", [exe, *SIMULATE]),
+                               ("analyze run.nc --json", [exe, "analyze", str(out), "--json"])):
+                for _ in range(3):  # interleaved: the same load for both
+                    timed(cmd, work, f"{label} [reference]", ref_env)
+                    timed(cmd, work, f"{label} [this tree]")
+                ratios.append((label, CPU[f"{label} [reference]"], CPU[f"{label} [this tree]"]))
         t_pint, _ = timed([py, "-c", "from geardyn.units import _registry; _registry()"], work, "pint")
         t_bare, _ = timed([py, "-c", "import geardyn.units"], work, "bare")
         if args.keep and args.venv is None:
@@ -193,6 +207,9 @@ def main() -> int:
     print(f"  pint registry build in its own process: {t_pint - t_bare:.3f} s wall, "
           f"{CPU['pint'] - CPU['bare']:.3f} s CPU (paid only by a command with a unit outside "
           "geardyn.units.FAST_UNITS)")
+    for label, ref, now in ratios:
+        print(f"  {label:32s} reference {ref:6.3f} s CPU, this tree {now:6.3f} s CPU: {ref / now:.2f}x "
+              "(least of 3 interleaved runs)")
     if problems:
         print("\nFAILED:\n  " + "\n  ".join(problems))
         return 1

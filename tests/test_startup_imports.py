@@ -65,6 +65,17 @@ def test_json_commands_import_no_heavy_library(args, tmp_path):
     assert not modules & HEAVY, sorted(modules & HEAVY)
 
 
+def test_a_command_builds_only_its_own_parser(tmp_path):
+    report, _ = _run([*SIMULATE, "--json"], tmp_path)
+    commands = {m for m in report["all_modules"] if m.startswith("geardyn.cli.") and m.endswith("_cmd")}
+    assert commands == {"geardyn.cli.simulate_cmd"}, sorted(commands)
+    from geardyn.cli.main import _COMMANDS, build_parser
+
+    assert len(build_parser()._subparsers._group_actions[0].choices) == len(_COMMANDS)  # --help: all of them
+    assert list(build_parser("frequency-response")._subparsers._group_actions[0].choices) == ["frequency-response"]
+    assert len(build_parser("nope")._subparsers._group_actions[0].choices) == len(_COMMANDS)  # argparse words it
+
+
 def test_simulate_json_is_the_steady_numpy_path(tmp_path):
     # the import check above is only meaningful on the default solver path
     report, _ = _run([*SIMULATE, "--json"], tmp_path)

@@ -106,14 +106,28 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _command_name(module: str) -> str:
+    """The command a module registers (``frequency_response_cmd`` -> ``frequency-response``)."""
+    return module.removesuffix("_cmd").replace("_", "-")
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``geardyn`` parser with every command, or with only ``command`` (what running
+    that command needs: the other nine modules are not imported and their options not built).
+
+    Parameters
+    ----------
+    command
+        A command name (``"simulate"``); None or an unknown name: every command.
+    """
     parser = _Parser(
         prog="geardyn",
         description="Spur-gear dynamics with tooth pitting.",
     )
     parser.add_argument("--version", action="version", version=f"geardyn {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name in _COMMANDS:
+    names = [m for m in _COMMANDS if _command_name(m) == command] or list(_COMMANDS)
+    for name in names:
         importlib.import_module(f"geardyn.cli.{name}").register(sub)
     return parser
 
@@ -149,7 +163,8 @@ def _single_threaded_blas() -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     _single_threaded_blas()
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv[0] if argv else None)  # a command's own parser when argv names one
     try:
         args = parser.parse_args(argv)
         if getattr(args, "func", None) is None:
