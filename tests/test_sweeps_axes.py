@@ -84,6 +84,17 @@ def test_a_single_value_axis_is_a_label_not_an_inert_axis():
     assert plan_sweep(spec).shared == () and spec.n_tasks == 2
 
 
+def test_above_the_plan_limit_axes_are_compared_at_the_first_values_and_warned(monkeypatch):
+    import geardyn.sweeps.spec as spec_module
+
+    monkeypatch.setattr(spec_module, "PLAN_LIMIT", 3)
+    spec = parse_spec({"sweep": {"kind": "sweep_helpers:normalised"}, "grid": {"x": [1.0, 2.0], "offset": [0.0, 5.0]}})
+    plan = spec.plan  # not refused: only the first values of the other axes were compared
+    assert plan.n_distinct is None and plan.inert == ()
+    assert plan.shared == ("[grid] offset changes no input with the other axes at their first values "
+                           "(only these were compared: more than 3 tasks)",)
+
+
 def test_equal_inputs_in_part_of_the_grid_are_warned_with_the_overriding_keys():
     spec = parse_spec(tomllib.loads(OLD_DOCS_SPEC), source="spec.toml")  # no refusal: healthy vs pitted differ
     plan = spec.plan

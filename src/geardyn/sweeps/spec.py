@@ -435,7 +435,7 @@ def plan_sweep(spec: SweepSpec) -> SweepPlan:
         rep = np.empty(len(axis), dtype=np.int64)
         for members in classes.values():
             rep[members] = members[0]
-            if 1 < len(members) < len(axis) or (len(members) > 1 and len(spec.axes) > 1 and len(classes) > 1):
+            if 1 < len(members) < len(axis):  # all of them: the axis is inert (below)
                 others = [d for d in spec.dims if d != axis.name]
                 lines.append(f"{_where(spec, axis.name)}: {' and '.join(_label(axis, j) for j in members)} give equal "
                              f"inputs{' at every ' + ', '.join(others) if others else ''}{why.of(axis, members[1])}")
@@ -457,9 +457,13 @@ def plan_sweep(spec: SweepSpec) -> SweepPlan:
 
 
 def _task_at(spec: SweepSpec, idx) -> Task:
-    """The task at grid position ``idx`` (one index per axis)."""
-    flat = int(np.ravel_multi_index(tuple(int(j) for j in idx), tuple(len(a) for a in spec.axes))) if spec.axes else 0
-    return next(itertools.islice(spec.tasks(), flat, None))[1]
+    """The task at grid position ``idx`` (one index per axis), as :meth:`SweepSpec.tasks` makes it."""
+    normalise = getattr(resolve_evaluator(spec.kind), "normalise", None)
+    params = _params_at(spec, idx)
+    coords: dict[str, Any] = {}
+    for axis, j in zip(spec.axes, idx):
+        coords.update(axis.coords(int(j)))
+    return Task(spec.kind, normalise(params) if normalise is not None else params, coords, records=spec.records)
 
 
 def _params_at(spec: SweepSpec, idx) -> dict[str, Any]:
