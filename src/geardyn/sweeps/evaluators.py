@@ -41,6 +41,10 @@ class EvaluatorSpec:
     normalise
         ``normalise(params) -> params``, the canonical form the task key is taken from
         (raises :class:`~geardyn.errors.ConfigError` on a value it refuses); None: as given.
+    ignored
+        ``ignored(params) -> {parameter: reason}``: the given parameters the evaluator does not
+        use, each with what overrides it (a sweep refuses an axis that changes no input,
+        :func:`geardyn.sweeps.spec.plan_sweep`); None: every parameter is used.
     prepare
         Called once in the parent before a process pool forks (e.g. to load compiled kernels).
     record_layout, with_records
@@ -67,6 +71,7 @@ class EvaluatorSpec:
     evaluate: Callable[[Mapping[str, Any]], Mapping[str, float]] = field(repr=False)
     parameters: Mapping[str, str | None] = field(default_factory=dict, repr=False)
     normalise: Callable[[Mapping[str, Any]], dict] | None = field(default=None, repr=False)
+    ignored: Callable[[Mapping[str, Any]], dict] | None = field(default=None, repr=False)
     prepare: Callable[[], None] | None = field(default=None, repr=False)
     record_layout: Callable[[Mapping[str, Any]], tuple[dict, int]] | None = field(default=None, repr=False)
     with_records: Callable[[Mapping[str, Any]], tuple[dict, dict]] | None = field(default=None, repr=False)

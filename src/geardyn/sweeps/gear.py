@@ -219,6 +219,12 @@ def _normalise(params: Mapping[str, Any]) -> dict[str, Any]:
     return normalise_case(params)
 
 
+def _ignored(params: Mapping[str, Any]) -> dict[str, str]:
+    from geardyn.dynamics.cases import ignored_case_parameters
+
+    return ignored_case_parameters(params)
+
+
 def _response_units() -> dict[str, str]:
     # the one list of the gear responses' units (signals.responses) and the two the evaluator adds
     from geardyn.signals.responses import RESPONSE_UNITS
@@ -260,7 +266,8 @@ class _LazyParameters(Mapping):
 
 
 GEAR = register_evaluator(EvaluatorSpec(
-    name="gear", evaluate=evaluate_case, parameters=_LazyParameters(), normalise=_normalise, prepare=prepare_case,
+    name="gear", evaluate=evaluate_case, parameters=_LazyParameters(), normalise=_normalise, ignored=_ignored,
+    prepare=prepare_case,
     record_layout=case_record_layout, with_records=case_with_records,
     record_time="sample index over one revolution of the damaged gear (output_samples_per_mesh per mesh cycle)",
     response_units=_LazyUnits(), takes_config=True, has_pits=True,
