@@ -13,7 +13,9 @@ import pytest
 
 from geardyn.errors import ConfigError, GeardynWarning
 from geardyn.presets import load_preset
-from geardyn.sensitivity.cases import evaluate_case, ignored_case_parameters, normalise_case
+from geardyn.sweeps.gear import GEAR, evaluate_case
+
+normalise_case, ignored_case_parameters = GEAR.normalise, GEAR.ignored  # the gear evaluator's rules
 from geardyn.sweeps import load_results, parse_spec, plan_sweep, run_sweep
 from geardyn.sweeps.tasks import Task
 

@@ -110,7 +110,7 @@ _ROW_PITS = 4
 _DEPTH_RATIO = 0.5
 
 
-def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
+def normalise_case(params: Mapping[str, Any], *, config=None) -> dict[str, Any]:
     """The canonical form of a case (the task key is taken from it): only what the case uses,
     with the row layout's defaults written out, so that equal inputs have one key.
 
@@ -118,6 +118,10 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
     ----------
     params
         Case parameters (module docstring), SI floats.
+    config
+        The parsed configuration of ``params["config"]``; with it a ``row`` layout's defaults
+        are written out (without it the row keeps its severity, and two rows of equal pits
+        given through different severities have different keys).
 
     Raises
     ------
@@ -125,16 +129,18 @@ def normalise_case(params: Mapping[str, Any]) -> dict[str, Any]:
         Unknown or missing parameters, a bad layout name, a ``foundation`` that is not a
         boolean, or a ``root`` that is not ``"straight"`` or ``"trochoid"``.
     """
-    return _canonical_case(params)[0]
+    return _canonical_case(params, config)[0]
 
 
-def ignored_case_parameters(params: Mapping[str, Any]) -> dict[str, str]:
+def ignored_case_parameters(params: Mapping[str, Any], *, config=None) -> dict[str, str]:
     """The given parameters a case does not use, each with what overrides it.
 
     Parameters
     ----------
     params
         Case parameters (module docstring), SI floats.
+    config
+        As :func:`normalise_case`.
 
     Returns
     -------
@@ -147,10 +153,10 @@ def ignored_case_parameters(params: Mapping[str, Any]) -> dict[str, str]:
     ConfigError
         As :func:`normalise_case`.
     """
-    return _canonical_case(params)[1]
+    return _canonical_case(params, config)[1]
 
 
-def _canonical_case(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, str]]:
+def _canonical_case(params: Mapping[str, Any], config) -> tuple[dict[str, Any], dict[str, str]]:
     """:func:`normalise_case` and :func:`ignored_case_parameters` from one set of rules."""
     from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
 
@@ -198,7 +204,7 @@ def _canonical_case(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str
     if layout == "random":
         if "severity" in params:
             ignored["severity"] = "pit_layout = 'random' places the pits"
-    elif layout == "grid" or not _resolve_row(out["config"], severity, pits):
+    elif layout == "grid" or not _resolve_row(config, severity, pits):
         pits["severity"] = severity
     elif "severity" in params and "pit_radius" in given and "pit_depth" in given:
         ignored["severity"] = "pit_radius and pit_depth are given, and severity only sets their defaults"
@@ -206,11 +212,14 @@ def _canonical_case(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str
     return out, ignored
 
 
-def _resolve_row(config_text: str, severity: float, pits: dict[str, Any]) -> bool:
+def _resolve_row(config, severity: float, pits: dict[str, Any]) -> bool:
     """Write the row's defaults (:func:`row_defaults`) into ``pits``; False (``pits``
-    unchanged) when the configuration gives no pair, which the case's evaluation reports."""
+    unchanged) without a parsed configuration or when it gives no pair, which the case's
+    evaluation reports."""
+    if config is None:
+        return False
     try:
-        pair = _config(config_text).pair
+        pair = config.pair
     except GeardynError:
         return False
     pits["n_pits"] = n = int(pits.get("n_pits", _ROW_PITS))
@@ -477,7 +486,7 @@ def case_model(config, case: Mapping[str, Any], *, stiffness=None):
     """
     from geardyn.dynamics.build import model_from_config
 
-    case = normalise_case(case)
+    case = normalise_case(case, config=config)
     pair, pits, table = case_stiffness(config, case) if stiffness is None else stiffness
     model = model_from_config(config, pair=pair, stiffness=table, torque=case.get("input_torque"),
                               description=f"{len(pits)} pit(s)")

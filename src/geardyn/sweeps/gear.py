@@ -19,7 +19,7 @@ import math
 from functools import lru_cache
 from typing import Any, Mapping
 
-from geardyn.errors import ConfigError, ParameterError
+from geardyn.errors import ConfigError, GeardynError, ParameterError
 from geardyn.sweeps.evaluators import EvaluatorSpec, register_evaluator
 
 __all__ = ["GEAR", "case_model", "case_record_layout", "case_with_records", "evaluate_case", "prepare_case"]
@@ -216,13 +216,25 @@ def prepare_case() -> None:
 def _normalise(params: Mapping[str, Any]) -> dict[str, Any]:
     from geardyn.dynamics.cases import normalise_case
 
-    return normalise_case(params)
+    return normalise_case(params, config=_parsed_config(params))
 
 
 def _ignored(params: Mapping[str, Any]) -> dict[str, str]:
     from geardyn.dynamics.cases import ignored_case_parameters
 
-    return ignored_case_parameters(params)
+    return ignored_case_parameters(params, config=_parsed_config(params))
+
+
+def _parsed_config(params: Mapping[str, Any]):
+    """The case's configuration parsed, or None when it has none or it does not parse (the
+    case's evaluation words that error)."""
+    text = params.get("config")
+    if not isinstance(text, str) or "pits" in params:  # a canonical form is not normalised again
+        return None
+    try:
+        return _config(text)
+    except GeardynError:
+        return None
 
 
 def _response_units() -> dict[str, str]:
