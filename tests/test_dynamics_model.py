@@ -31,13 +31,18 @@ def test_matrices_symmetric_and_rigid_mode_is_null(classic):
         kmat, cmat = model.stiffness_matrix(k), model.damping_matrix(model.mean_mesh_damping)
         for a in (model.mass_matrix, kmat, cmat):
             np.testing.assert_allclose(a, a.T, rtol=0, atol=0)
-        # round-off: r_b2·(r_b1/r_b2) differs from r_b1 in the last bit, times ‖K‖
+        # round-off: r_b2·(r_b1/r_b2) differs from r_b1 in the last bit, times ‖K‖; a row of 6
+        # terms each within ~3 roundings of max|K| max|v| (max|v| = 1): <= 18 u ≈ 2e-15 max|K|
+        # (measured < 1e-3 ulp: the products cancel exactly here)
         assert np.max(np.abs(kmat @ v)) <= 1e-14 * np.max(np.abs(kmat))
         assert np.max(np.abs(cmat @ v)) <= 1e-14 * np.max(np.abs(cmat))
-        # positive semi-definite with exactly one zero eigenvalue (the rigid rotation)
+        # positive semi-definite with exactly one zero eigenvalue (the rigid rotation); a
+        # backward-stable symmetric eigen-solver is within ~n eps ‖K‖ (1.3e-15 ‖K‖) of exact
         w = np.linalg.eigvalsh(kmat)
         assert w[0] >= -1e-12 * w[-1] and w[1] > 1e-9 * w[-1]
+    # r_b1 − r_b2 (r_b1/r_b2): one rounding of r_b1 ≈ 0.03 m, 3e-18 m (measured: exactly 0)
     assert abs(model.mesh_vector @ v) < 1e-16
+    # T_m − (r_b1/r_b2) T_m r_b2/r_b1: a few roundings of T_m (~1e-15 T_m; measured 0)
     assert abs(v @ model.forcing) < 1e-12 * model.params.input_torque  # static balance
 
 
@@ -56,7 +61,10 @@ def test_motor_and_load_rows_have_the_corrected_signs(classic):
 def test_reduced_basis_is_m_orthogonal_to_rigid_mode(classic):
     model = make(*classic)
     t = model.reduced_basis
+    # an SVD's singular vectors are orthonormal to ~n eps (n = 6: 1.3e-15; measured 1 ulp)
     np.testing.assert_allclose(t.T @ t, np.eye(5), atol=1e-14)
+    # and orthogonal to w = M v to ~n eps ‖w‖ (‖w‖ = 5.7e-3 kg m²: 8e-18; measured 4e-19,
+    # the same with OpenBLAS's Haswell and Sandybridge kernels)
     assert np.max(np.abs(model.rigid_mode @ model.mass_matrix @ t)) < 1e-16
 
 
@@ -177,7 +185,10 @@ def test_seed_table1_preset_is_stiff():
 
 def test_batched_expm_matches_scipy():
     """Taylor-19 scaling and squaring is accurate to a few ulp × cond, as scipy.s Padé expm;
-    same algorithm. Tolerance 1e-13 relative over norms 1e-2..1e2."""
+    same algorithm. Both truncations are below eps; the s = log2‖A‖ squarings amplify the
+    rounding by up to ~‖A‖ (the condition of exp), hence 1e-13 relative × max(1, ‖A‖) over
+    norms 1e-2..1e2 (measured: 1 ulp at 1e-2, 2.3 at 1, 9-11 at 8, 1600 ulp = 3.5e-15 × 100
+    at 100, the same with OpenBLAS's Haswell and Sandybridge kernels)."""
     import scipy.linalg
 
     from geardyn.dynamics.solvers._linalg import expm_batch

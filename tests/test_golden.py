@@ -3,6 +3,11 @@
 The file is written by ``python tests/golden/regenerate.py``; regenerate only when the physics
 is meant to change, and review the diff. Tolerance 1e-11 relative: the values depend on the
 quadrature (converged to ~3e-13) and on libm round-off across machines, not on anything else.
+What differs between machines, with the same code: libm's sin/cos/tan/arctan (1-2 ulp), FMA
+contraction and the summation order of numpy's SIMD reductions over the positive Gauss sums
+(24-72 nodes, <= n u ≈ 8e-15 relative), and the reciprocals and sums of a few compliances:
+~1e-14, a thousand times below 1e-11. The local angles (rtol 1e-13) are closed-form geometry
+of a few operations each.
 """
 
 from __future__ import annotations

@@ -1,4 +1,13 @@
-"""Pitted mesh stiffness over a full revolution: limits, monotonicity, locality, timing."""
+"""Pitted mesh stiffness over a full revolution: limits, monotonicity, locality, timing.
+
+Round-off bounds (rtol 1e-14, 45 ulp): where two tables are compared that evaluate the same
+compliance integrals in arrays of another shape or order (a revolution against a mesh
+period, the teeth outside a pit's window, a pit and its mirror image across the face), the
+difference is the summation order of positive Gauss sums of <= 72 nodes (<= n u ≈ 8e-15
+relative, whatever the SIMD width or FMA of numpy's reductions) plus the reciprocal and the
+sum of 2-3 pair stiffnesses (a few u). Monotonicity (1e-13 of k): the same plus the section
+terms of a pit that removes almost nothing. No BLAS: the sums are numpy reductions.
+"""
 
 from __future__ import annotations
 

@@ -165,6 +165,8 @@ def test_sensor_table_of_a_config_drives_the_housing_channel(tmp_path):
         k2 * signal_from_run(run, "y2").samples + c2 * signal_from_run(run, "y2_dot").samples, unit="N")
     n = acc.n_samples
     want = housing_acceleration(force.with_samples(force.samples[:n]), [StructuralMode(3000.0, 0.05, 1.0)])
+    # the same operations on the same samples (equal to the bit in practice); the bound allows
+    # an FFT round trip of another plan or alignment: ~log2(n) u of the largest sample (4e-15)
     np.testing.assert_allclose(acc.samples, want.samples, rtol=1e-12, atol=1e-12 * np.max(np.abs(want.samples)))
     path = tmp_path / "r.nc"
     run.save(path)

@@ -43,7 +43,9 @@ def test_grid_sweep_serial_equals_processes_and_closed_form():
     np.testing.assert_array_equal(a["y"].values, b["y"].values)  # same code, same floats
     x1, x2 = np.meshgrid(a["x1"].values, a["x2"].values, indexing="ij")
     exact = np.sin(x1) + 7 * np.sin(x2) ** 2 + 0.1 * 2.0**4 * np.sin(x1)
-    np.testing.assert_allclose(a["y"].values, exact, rtol=1e-14)  # SALib's formula, round-off
+    # SALib's formula on the same np.sin values: a few roundings of terms up to
+    # |2.6 sin x1| + 7 sin² x2 <= 9.6, against |y| >= 0.98 on this grid: <= 4 u · 9.6 / 0.98 ≈ 4e-15
+    np.testing.assert_allclose(a["y"].values, exact, rtol=1e-14)
 
 
 def test_linked_parameters_are_one_dimension():
@@ -51,6 +53,7 @@ def test_linked_parameters_are_one_dimension():
                        "linked": [{"name": "pair", "x1": [0.1, 0.2, 0.3], "x2": [1.0, 2.0, 3.0]}]})
     ds = run_sweep(spec, executor="serial").dataset
     assert ds.sizes == {"pair": 3}
+    # x3 = 0: two positive terms, a few roundings (< 1e-15 relative)
     np.testing.assert_allclose(ds["y"].values, np.sin([0.1, 0.2, 0.3]) + 7 * np.sin([1.0, 2.0, 3.0]) ** 2, rtol=1e-14)
 
 

@@ -31,7 +31,13 @@ def _env():
 
 def test_local_cluster_equals_serial_exactly():
     """A gear sweep (healthy and pitted) and an Ishigami grid on a real
-    LocalCluster (2 worker processes, loopback) give bit-identical results to serial."""
+    LocalCluster (2 worker processes, loopback) give bit-identical results to serial.
+
+    Exact: the same code on the same inputs on the same machine, in other processes. The one
+    difference between them, the BLAS thread count (workers 1, this process its default),
+    does not change a bit for the model's matrices (<= 12 x 12 and tall thin products: one
+    thread computes each output element, in the same kernel order): checked with
+    OPENBLAS_NUM_THREADS=2 here and 1 in the workers, OpenBLAS Haswell and Sandybridge kernels."""
     gear = parse_spec({"sweep": {"kind": "gear", "preset": "classic-19-48"},
                        "grid": {"speed": ["3000 rpm"], "severity": ["healthy", "25%"]}})
     ish = parse_spec({"sweep": {"kind": "ishigami"}, "grid": {"x1": [-1.0, 0.5, 2.0], "x2": [0.1, 3.0]},
