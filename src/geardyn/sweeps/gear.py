@@ -202,14 +202,13 @@ def case_with_records(params: Mapping[str, Any]) -> tuple[dict[str, float], dict
 def prepare_case() -> None:
     """Load the compiled solver kernels in this process (numba's on-disk cache), so that
     forked pool workers inherit them instead of each loading them again (~1-5 s each)."""
-    from geardyn.dynamics import GearDynamicsModel, simulate
-    from geardyn.dynamics.model import from_mapping
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
     from geardyn.dynamics.synthetic import synthetic_stiffness
     from geardyn.presets import load_preset
 
-    cfg = load_preset("classic-19-48")
-    model = GearDynamicsModel.from_table(cfg.pair, from_mapping(cfg.table("dynamics")),
-                                         synthetic_stiffness(cfg.pair.pinion.n_teeth))
+    cfg = load_preset("classic-19-48")  # a cheap synthetic table: the kernels, not the numbers, matter here
+    model = model_from_config(cfg, stiffness=synthetic_stiffness(cfg.pair.pinion.n_teeth))
     simulate(model, speed=300.0, duration=1e-3, solver="steady")
 
 
