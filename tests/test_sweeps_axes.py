@@ -85,9 +85,9 @@ def test_a_single_value_axis_is_a_label_not_an_inert_axis():
 
 
 def test_above_the_plan_limit_axes_are_compared_at_the_first_values_and_warned(monkeypatch):
-    import geardyn.sweeps.spec as spec_module
+    import geardyn.sweeps.plan as plan_module
 
-    monkeypatch.setattr(spec_module, "PLAN_LIMIT", 3)
+    monkeypatch.setattr(plan_module, "PLAN_LIMIT", 3)
     spec = parse_spec({"sweep": {"kind": "sweep_helpers:normalised"}, "grid": {"x": [1.0, 2.0], "offset": [0.0, 5.0]}})
     plan = spec.plan  # not refused: only the first values of the other axes were compared
     assert plan.n_distinct is None and plan.inert == ()
