@@ -164,6 +164,41 @@ def straight_root_compliance(gear: SpurGear, load_angle) -> tuple[np.ndarray, np
     return bending, shear, axial
 
 
+def _straight_root_with_faults(
+    gear: SpurGear, load_angle, faults: Sequence[ToothFault], *, order: int = 24
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The straight root part of :func:`straight_root_compliance` with faults reaching into it.
+
+    The same beam integrals in the height x from the root section (0) to the base circle
+    (:attr:`SpurGear.form_height`), over the constant half thickness h_b = r_b sin α₂ reduced by
+    the faults' section losses, with the moment r_b − (x_root + x) cos α₁ of a unit force;
+    split at the faults' breakpoints below the base circle, ``order`` Gauss–Legendre points on
+    each piece (the healthy integrand is a polynomial of degree 2 in x, so a piecewise constant
+    loss is integrated exactly up to round-off). Used only when a fault (a root crack) reaches
+    below the involute; the healthy part keeps its closed form.
+    """
+    a1 = np.asarray(load_angle, dtype=float)
+    shape = a1.shape
+    a1 = a1.reshape(-1)
+    top = gear.form_height
+    cuts = np.unique(np.concatenate([np.atleast_1d(np.asarray(f.breakpoints(gear), dtype=float)) for f in faults]))
+    cuts = cuts[(cuts > 0.0) & (cuts < top)]
+    edges = np.concatenate([[0.0], cuts, [top]])
+    x, w = mapped_nodes(edges, order)  # (n_sub, order)
+    x, w = x.reshape(-1), w.reshape(-1)
+    h = np.full(x.shape, gear.base_radius * math.sin(gear.base_half_angle))
+    loss = _total_loss(gear, faults, [slice(None)] * len(faults), x[None, :], h[None, :])
+    area, inertia = section_properties(h[None, :], gear.face_width, loss)
+    e, g = gear.youngs_modulus, gear.shear_modulus
+    c1 = np.cos(a1)[:, None]
+    s1 = np.sin(a1)[:, None]
+    moment = gear.base_radius - (gear.root_projection + x[None, :]) * c1
+    bending = np.sum(w * moment**2 / (e * inertia), axis=1)
+    shear = np.sum(w * SHEAR_FACTOR * c1**2 / (g * area), axis=1)
+    axial = np.sum(w * s1**2 / (e * area), axis=1)
+    return bending.reshape(shape), shear.reshape(shape), axial.reshape(shape)
+
+
 def trochoid_form_param(gear: SpurGear) -> float:
     """Tian parameter α of the true form circle, where the rack-cut fillet meets the involute.
 
@@ -529,7 +564,13 @@ def tooth_compliance(
     """
     if root == "straight":
         bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order)
-        bs, ss, as_ = straight_root_compliance(gear, load_angle)
+        # faults reaching below the involute (a root crack) reduce the straight root part too
+        tol = 1e-12 * gear.module
+        below = [f for f in faults if float(np.min(f.breakpoints(gear))) < gear.form_height - tol] if gear.root_straight else []
+        if below:
+            bs, ss, as_ = _straight_root_with_faults(gear, load_angle, below, order=order)
+        else:
+            bs, ss, as_ = straight_root_compliance(gear, load_angle)
     elif root == "trochoid":
         lower = trochoid_form_param(gear)
         form_height = float(gear.height_of_param(lower))

@@ -388,13 +388,14 @@ def mesh_stiffness(
         A bad ``samples_per_mesh``, ``quad_order``, ``n_mesh_cycles`` or ``root``, or a table beyond
         the memory limits (:data:`MAX_TABLE_ENTRIES`, :data:`MAX_QUADRATURE_NODES`).
     GeometryError
-        A fault on an unknown gear or tooth, a fault that does not fit, or faults that remove
-        the whole contact line.
+        A fault on an unknown gear or tooth, or a fault that does not fit.
 
     Warns
     -----
     GeardynWarning
-        When the faults remove more than 90 % of the contact line at some angle.
+        When the faults remove more than 90 % of the contact line at some angle (but not all
+        of it: a pair without contact line, e.g. a missing tooth, carries no load and does not
+        count as in contact), or when no pair is in contact at some angle (zero stiffness).
     """
     t0 = time.perf_counter()
     if isinstance(samples_per_mesh, bool) or not isinstance(samples_per_mesh, (int, np.integer)):
@@ -497,10 +498,13 @@ def mesh_stiffness(
         return out
 
     contact_width = width - lost_width()
-    if np.any(contact_width[active] <= 0):
-        raise GeometryError("faults remove the whole contact line on some tooth pair")
-    if np.any(active):
-        narrowest = float(np.min(contact_width[active]))
+    # a pair whose faults leave no contact line (a broken-off tip, a missing tooth) carries
+    # nothing: zero stiffness, and it no longer counts as in contact (the load moves to the
+    # other pairs); round-off of the gap union is far below 1e-9 of the face width
+    lost = active & (contact_width <= 1e-9 * width)
+    touching = active & ~lost
+    if np.any(touching):
+        narrowest = float(np.min(contact_width[touching]))
         if narrowest < (1.0 - CONTACT_LOSS_WARNING) * width:
             # a line contact reduced to a sliver: the Hertzian and the fault model are far
             # outside what they were made for, and k there is set by a strip of the face
@@ -511,10 +515,19 @@ def mesh_stiffness(
                 GeardynWarning,
                 stacklevel=2,
             )
-    c_hertz = 1.0 / hertz_stiffness(np.where(active, contact_width, width), *material)
+    c_hertz = 1.0 / hertz_stiffness(np.where(touching, contact_width, width), *material)
     c_pair = c_hertz + tooth_total("pinion", tooth1) + tooth_total("gear", tooth2)
-    k_pair = np.where(active, 1.0 / c_pair, 0.0)
+    k_pair = np.where(touching, 1.0 / c_pair, 0.0)
     k = k_pair.sum(axis=1)
+    if np.any(lost) and np.any(k <= 0.0):
+        warnings.warn(
+            f"no tooth pair is in contact over {100 * np.mean(k <= 0.0):.3g} % of the table (a missing or "
+            "broken tooth where the contact ratio is below 2): the mesh stiffness is zero there, and a linear "
+            "model's mesh deflection is bounded only by the rest of the system (use a backlash model)",
+            GeardynWarning,
+            stacklevel=2,
+        )
+    active = touching
 
     healthy_components = {"hertz": np.full(n_local, 1.0 / hertz_stiffness(width, *material))}
     for side in gears:

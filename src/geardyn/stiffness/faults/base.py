@@ -19,7 +19,7 @@ import numpy as np
 
 from geardyn.geometry import SpurGear
 
-__all__ = ["GearSide", "SectionLoss", "ToothFault", "section_properties"]
+__all__ = ["GearSide", "SectionLoss", "ToothFault", "empty_support", "section_properties", "strip_loss"]
 
 GearSide = Literal["pinion", "gear"]
 
@@ -96,6 +96,17 @@ class ToothFault(Protocol):
     # Optional set-level hook, looked up on the fault's class: ``validate_together(faults,
     # gear)`` receives all faults of that class on one tooth and raises PitGeometryError if
     # they cannot coexist (e.g. overlapping pits, whose losses would be counted twice).
+    #
+    # Support below the involute: with the straight root model a fault may report breakpoints
+    # below :attr:`SpurGear.form_height` (down to 0, the root section), e.g. a root crack; the
+    # straight part is then integrated with the fault's section loss (its half thickness there
+    # is the constant r_b sin α₂). A fault of zero size reports an empty support
+    # (:func:`empty_support`) so that it leaves the quadrature, and so the numbers, of the
+    # healthy tooth unchanged bit for bit.
+    #
+    # Lost contact: a fault whose ``contact_gaps`` cover the whole face width at a height (a
+    # broken-off tip, a missing tooth) leaves the pair without contact there; the mesh code
+    # gives that pair zero stiffness (the load moves to the other pairs in contact).
 
 
 def section_properties(
@@ -131,3 +142,44 @@ def section_properties(
     ybar = -loss.first_moment / area
     inertia = inertia0 - loss.second_moment - area * ybar**2
     return area, inertia
+
+
+def empty_support(gear: SpurGear) -> np.ndarray:
+    """Breakpoints of a fault of zero size: both at the tip, outside the open flank.
+
+    The stiffness code splits its quadrature only at breakpoints strictly inside the flank,
+    so a fault reporting these changes neither the nodes nor (its loss being zero) the
+    section: the result is the healthy tooth's, bit for bit.
+    """
+    return np.array([gear.tip_height, gear.tip_height])
+
+
+def strip_loss(width, depth, half_thickness) -> SectionLoss:
+    """Section loss of a strip of the loaded flank: y ∈ [h − δ, h] over a face width ΔL.
+
+    ΔA = ΔL δ, ΔS = ΔA (h − δ/2), ΔJ = ΔL δ³/12 + ΔA (h − δ/2)² (about the centreline). A pit's
+    or a spall's cavity (ΔL its chord, δ its depth), a worn layer (ΔL = L, δ the wear depth),
+    the cracked-off side of a section (ΔL = L, δ = h − h_q) and a tooth corner broken off over
+    the whole thickness (δ = 2h, so ΔS = 0 and ΔJ = (2/3)h³ΔL) are all strips.
+
+    Parameters
+    ----------
+    width
+        ΔL, face width of the strip, m (array).
+    depth
+        δ, depth of the strip from the loaded flank, m (array or scalar, 0 ≤ δ ≤ 2h).
+    half_thickness
+        Intact half thickness h of the section, m (array).
+
+    Returns
+    -------
+    SectionLoss
+        With ``width`` = ΔL (the contact-line width the strip removes, if it opens at the
+        contact).
+    """
+    dl = np.asarray(width, dtype=float)
+    da = dl * depth
+    lever = np.asarray(half_thickness, dtype=float) - 0.5 * depth
+    ds = da * lever
+    dj = dl * (depth**3 / 12.0) + ds * lever
+    return SectionLoss(width=dl, area=da, first_moment=ds, second_moment=dj)
