@@ -266,6 +266,10 @@ PLAUSIBLE_RANGES: dict[str, tuple[float, float, str, float]] = {
     "duration": (1e-6, 3600.0, "s", 1.0),
     # faults
     "pit_size": (1e-6, 0.1, "mm", 1e-3),
+    # crack depths, spall and chip sizes (docs/faults.md): from 1 um to a large module's tooth
+    "fault_size": (1e-6, 0.1, "mm", 1e-3),
+    # worn-layer depth: from a run-in flank (0.1 um) to heavy abrasive wear (1 mm)
+    "wear_depth": (1e-7, 1e-3, "mm", 1e-3),
     # backlash model: total play along the line of action. ANSI/AGMA 2002-B88's minimum
     # backlash is 0.06 mm + 0.0005 a + 0.03 m (ISO/TR 10064-2: 2/3 of it), typically
     # 0.03-0.1 m for spur gears: 0 (anti-backlash) up to ~2x that minimum for the largest

@@ -6,7 +6,7 @@
 Tooth faults (``stiffness``, ``simulate``, ``modes``):
 
 * :func:`add_fault_arguments` adds ``--severity``, ``--damaged-gear``, ``--damaged-tooth``,
-  repeatable ``--pit`` and ``--pits FILE``;
+  repeatable ``--pit``, ``--pits FILE`` and repeatable ``--fault KIND:SPEC``;
 * :func:`faults_from_args` hands them, with the loaded configuration's own faults, to the
   library (:mod:`geardyn.stiffness.faults.registry`), which parses and validates them.
 """
@@ -272,7 +272,7 @@ def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
     parser
         The sub-command's parser; the options go into a "pitting" argument group.
     """
-    g = parser.add_argument_group("pitting (faults on one or more teeth)")
+    g = parser.add_argument_group("faults on one or more teeth (pits, cracks, spalls, chips, wear)")
     g.add_argument(
         "--severity",
         metavar="S",
@@ -291,13 +291,22 @@ def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
         "repeatable; position by height=, centre_radius=, roll= or phase=",
     )
     g.add_argument("--pits", metavar="FILE", default=None, help="a TOML file with [[pits]] tables")
+    g.add_argument(
+        "--fault",
+        action="append",
+        default=None,
+        metavar="KIND:SPEC",
+        help='one fault of any registered kind, with the keys of its [[faults]] table, e.g. '
+        '"crack:tooth=0,depth=1mm,angle=45deg", "spall:phase=0.5,length=2mm,width=4mm,depth=0.2mm", '
+        '"chip:height=5mm", "missing:tooth=3", "wear:teeth=all,depth=20um"; repeatable (docs/faults.md)',
+    )
 
 
 def faults_from_args(args: argparse.Namespace, config):
     """The configuration's faults plus those of the fault options, validated together.
 
     Sources, in this order: the config's ``[[pits]]``/``[[faults]]``, ``--pits FILE``, each
-    ``--pit``, then the ``--severity`` layout on ``--damaged-gear``/``--damaged-tooth``.
+    ``--pit``, each ``--fault``, then the ``--severity`` layout on ``--damaged-gear``/``--damaged-tooth``.
 
     Parameters
     ----------
@@ -320,7 +329,7 @@ def faults_from_args(args: argparse.Namespace, config):
         A pit that does not fit, overlapping pits, or a severity beyond the layout's reach.
     """
     from geardyn.stiffness.faults.registry import (
-        FaultSet, fault_sources_from_file, pit_spec_source, severity_source,
+        FaultSet, fault_sources_from_file, fault_spec_source, pit_spec_source, severity_source,
     )
 
     pair = config.pair
@@ -329,6 +338,8 @@ def faults_from_args(args: argparse.Namespace, config):
         sources.extend(fault_sources_from_file(args.pits, pair))
     for spec in getattr(args, "pit", None) or ():
         sources.append(pit_spec_source(spec, pair))
+    for spec in getattr(args, "fault", None) or ():
+        sources.append(fault_spec_source(spec, pair))
     severity = getattr(args, "severity", None)
     gear = getattr(args, "damaged_gear", None)
     tooth = getattr(args, "damaged_tooth", None)

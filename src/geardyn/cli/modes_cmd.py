@@ -45,7 +45,7 @@ def run(args) -> int:
         common.print_json(out)
         return 0
     print(f"geardyn modes: {name}: mean mesh stiffness {res.mean_stiffness:.4g} N/m"
-          + (f", {len(faults)} pit(s)" if faults else ""))
+          + (f", {len(faults)} fault(s)" if faults else ""))
     import numpy as np
 
     from geardyn.dynamics import DOF_NAMES

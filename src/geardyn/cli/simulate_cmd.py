@@ -195,7 +195,7 @@ def run(args) -> int:
         return 0
     print(f"geardyn simulate: {name}, {summary['rpm']:.6g} rpm, {summary['duration_s']:.6g} s "
           f"(record {summary['record_length_s']:.6g} s), "
-          f"{f'{len(faults)} pit(s)' if faults else 'healthy'}")
+          f"{f'{len(faults)} fault(s)' if faults else 'healthy'}")
     print(f"  solver {result.solver}: {result.time.size} samples at {result.fs:.6g} Hz "
           f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
     print(f"  mesh frequency {summary['mesh_frequency_Hz']:.6g} Hz; natural frequencies "

@@ -74,7 +74,7 @@ def _print_human(summary: dict[str, Any], written: list[str]) -> None:
         print(f"  ISO 6336-1 method B c_gamma_alpha {iso:.4g} N/m: PEM mean / ISO = {summary['mean_over_iso6336']:.3f}")
     print(f"  Hertz contact stiffness {summary['hertz_N_per_m']:.4g} N/m")
     if summary["n_faults"]:
-        print(f"  damaged: {summary['n_faults']} pit(s); table over {summary['period_rad'] * 180 / math.pi:.4g} deg "
+        print(f"  damaged: {summary['n_faults']} fault(s); table over {summary['period_rad'] * 180 / math.pi:.4g} deg "
               f"of pinion rotation ({summary['n_mesh_cycles']} mesh cycles)")
         print(f"  mesh stiffness (damaged): min {summary['k_min_N_per_m']:.4g}  mean "
               f"{summary['k_mean_N_per_m']:.4g}  max {summary['k_max_N_per_m']:.4g} N/m")

@@ -138,17 +138,19 @@ def reference_tooth_compliance(
         total += (rb * rb * m0 - 2.0 * rb * c1 * m1 + c1 * c1 * m2) / e
         total += (SHEAR_FACTOR * c1**2 / g + s1**2 / e) * inv_area
     elif gear.root_straight:
-        # constant section of the base-circle half thickness from the root circle up
+        # constant section of the base-circle half thickness from the root circle up, reduced
+        # by any fault reaching below the involute (a root crack)
         h_b = rb * math.sin(a2)
-        area0 = 2.0 * h_b * gear.face_width
-        inertia0 = (2.0 / 3.0) * h_b**3 * gear.face_width
         d1 = rb * math.cos(a2) - x0
+        cuts = sorted({float(x) for f in faults for x in np.atleast_1d(f.breakpoints(gear)) if 0.0 < x < d1})
 
         def straight(x: float) -> float:
+            area, inertia = _section(gear, faults, x, h_b)
             moment = rb - (x0 + x) * c1
-            return moment**2 / (e * inertia0) + SHEAR_FACTOR * c1**2 / (g * area0) + s1**2 / (e * area0)
+            return moment**2 / (e * inertia) + SHEAR_FACTOR * c1**2 / (g * area) + s1**2 / (e * area)
 
-        total += quad(straight, 0.0, d1, **_QUAD)[0]
+        ends = [0.0, *cuts, d1]
+        total += sum(quad(straight, a, b, **_QUAD)[0] for a, b in zip(ends[:-1], ends[1:]))
     if foundation:
         total += float(foundation_compliance(gear, a1, warn=False))
     return total
@@ -256,6 +258,8 @@ def reference_mesh_stiffness(
                 continue
             t1, t2 = i % z1, i % z2
             w = width - lost_width(t1, t2, m)
+            if w <= 1e-9 * width:  # no contact line left (a broken or missing tooth): no load
+                continue
             c = (
                 1.0
                 / float(

@@ -43,7 +43,7 @@ import numpy as np
 from geardyn.checks import check_number
 from geardyn.errors import PitGeometryError
 from geardyn.geometry import GearPair, SpurGear
-from geardyn.stiffness.faults.base import GearSide, SectionLoss
+from geardyn.stiffness.faults.base import GearSide, SectionLoss, strip_loss
 
 __all__ = [
     "Pit",
@@ -381,13 +381,7 @@ class Pit:
 
         ΔL = 2 sqrt(r² − (x − u)²), ΔA = ΔL δ, ΔS = ΔA (h − δ/2), ΔJ = ΔL δ³/12 + ΔA (h − δ/2)².
         """
-        dl = self.width_loss(height)
-        delta = self.depth
-        da = dl * delta
-        lever = np.asarray(half_thickness, dtype=float) - 0.5 * delta
-        ds = da * lever
-        dj = dl * (delta**3 / 12.0) + ds * lever
-        return SectionLoss(width=dl, area=da, first_moment=ds, second_moment=dj)
+        return strip_loss(self.width_loss(height), self.depth, half_thickness)
 
     # --- placement by radius, roll angle or meshing phase ----------------------------------
     @classmethod

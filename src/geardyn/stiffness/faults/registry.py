@@ -12,6 +12,22 @@ table into faults. Built in:
     (:func:`~geardyn.stiffness.faults.severity.severity_layout`): ``severity`` (0..1 or
     ``"25%"``), ``gear`` (default pinion), ``tooth`` (default 0), ``n_rows`` (3), ``fill``
     (0.9), ``depth_ratio`` (0.5).
+``crack``
+    A root crack (:class:`~geardyn.stiffness.faults.crack.RootCrack`): ``depth``, ``angle``
+    (45°), ``height`` (0, the root), ``depth_end``, ``extent``.
+``spall``
+    A rectangular or elliptical spall (:class:`~geardyn.stiffness.faults.spall.Spall`): one
+    position as for a pit, ``z``, ``length``, ``width``, ``depth``, ``shape``.
+``chip``, ``missing``
+    A chipped or broken tooth, or a missing one (:class:`~geardyn.stiffness.faults.chip.Chip`):
+    one position (the break height), ``width``, ``shape``; ``missing`` takes only the tooth.
+``wear``
+    A worn layer (:class:`~geardyn.stiffness.faults.wear.Wear`): ``depth``, ``profile``, on
+    ``tooth`` or on all teeth (``teeth = "all"``).
+
+Every kind has ``gear`` (default pinion) and ``tooth`` (default 0); docs/config.md lists the
+keys with units and ranges, docs/faults.md the models. The same tables are written as one
+``--fault "KIND:key=value,..."`` string on the command line (:func:`fault_spec_source`).
 
 A pit table has the keys ``tooth`` (int, default 0), ``gear`` (``pinion``/``gear``, default
 ``pinion``), exactly one position of the centre along the profile — ``height`` (from the
@@ -23,12 +39,13 @@ mid-face), ``radius`` and ``depth``; lengths need units (``"4 mm"``). Instead of
 Every source of faults is kept as a :class:`FaultSource` (its kind, where it came from, its
 parameters in SI with units in their keys, and the faults it made), and a :class:`FaultSet`
 is the validated union of sources that results store, so a file says how each fault was made.
-A new kind (spalls, cracks) is one :func:`register_fault_kind` call with its schema and
-builder; nothing else changes.
+A new kind is one :func:`register_fault_kind` call with its schema and builder (and its class
+in :data:`FAULT_CLASSES`, to be read back from result files); nothing else changes.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -46,6 +63,7 @@ __all__ = [
     "FaultSource",
     "fault_from_dict",
     "fault_source",
+    "fault_spec_source",
     "fault_sources_from_document",
     "fault_sources_from_file",
     "parse_pit_spec",
@@ -343,24 +361,70 @@ def pit_spec_source(spec: str, pair: GearPair) -> FaultSource:
     PitGeometryError
         A pit that does not fit.
     """
-    table: dict[str, str] = {}
-    for part in spec.split(","):
+    where = f"--pit {spec!r}"
+    values = _spec_table(spec, PIT_SCHEMA, where=where)
+    if "row" in values:
+        raise ConfigError(f"{where}: row= is only allowed in a [[pits]] table")
+    return fault_source("pit", values, pair, where=where)
+
+
+def _spec_table(body: str, schema: Mapping[str, Key], *, where: str) -> dict[str, Any]:
+    """The table of a ``key=value,...`` string: values as written, integer keys of ``schema``
+    as integers (the one grammar of ``--pit`` and ``--fault``)."""
+    table: dict[str, Any] = {}
+    for part in body.split(","):
         part = part.strip()
         if not part:
             continue
         key, sep, value = part.partition("=")
         key = key.strip()
         if not sep or not key or "=" in value:
-            raise ConfigError(f"--pit {spec!r}: {part!r} is not key=value (keys are separated by commas)")
+            raise ConfigError(f"{where}: {part!r} is not key=value (keys are separated by commas)")
         if key in table:
-            raise ConfigError(f"--pit {spec!r}: {key} given twice")
-        table[key] = value.strip()
-    if "row" in table:
-        raise ConfigError(f"--pit {spec!r}: row= is only allowed in a [[pits]] table")
-    values: dict[str, Any] = dict(table)
-    if "tooth" in values and values["tooth"].lstrip("+-").isdigit():  # the one integer key of a string
-        values["tooth"] = int(values["tooth"])
-    return fault_source("pit", values, pair, where=f"--pit {spec!r}")
+            raise ConfigError(f"{where}: {key} given twice")
+        value = value.strip()
+        spec = schema.get(key)
+        if spec is not None and spec.kind == "int" and value.lstrip("+-").isdigit():
+            table[key] = int(value)
+        else:
+            table[key] = value
+    return table
+
+
+def fault_spec_source(spec: str, pair: GearPair) -> FaultSource:
+    """The source of one ``KIND:key=value,...`` string (``--fault``), with the keys of a
+    ``[[faults]]`` table of that kind.
+
+    Parameters
+    ----------
+    spec
+        E.g. ``"crack:tooth=0,depth=1mm,angle=45deg"`` or ``"missing:tooth=3"``.
+    pair
+        The gear pair.
+
+    Returns
+    -------
+    FaultSource
+
+    Raises
+    ------
+    ConfigError
+        No ``KIND`` before the first ``:``, an unknown kind, a part that is not ``key=value``, a repeated key, bad
+        keys or values of that kind (array-valued keys such as a pit ``row`` are refused).
+    PitGeometryError
+        A fault that does not fit.
+    """
+    where = f"--fault {spec!r}"
+    kind, _, body = spec.partition(":")  # a kind alone ("missing") takes its defaults
+    kind = kind.strip()
+    if not kind or "=" in kind:
+        raise ConfigError(f"{where}: must start with KIND: (one of {', '.join(sorted(FAULT_KINDS))})")
+    if kind not in FAULT_KINDS:
+        raise ConfigError(f"{where}: unknown fault kind {kind!r}; known: {', '.join(sorted(FAULT_KINDS))}")
+    values = _spec_table(body, FAULT_KINDS[kind].schema, where=where)
+    if kind == "pit" and "row" in values:
+        raise ConfigError(f"{where}: row= is only allowed in a [[pits]] table")
+    return fault_source(kind, values, pair, where=where)
 
 
 def parse_pit_spec(spec: str, pair: GearPair):
@@ -528,14 +592,192 @@ def _build_severity(values: dict, pair: GearPair, where: str) -> tuple[dict, tup
     return params, pits
 
 
+def _plausible_size(where: str, name: str, value: float, *, zero_ok: bool) -> None:
+    """A fault length at the boundary: 0 (when allowed) or inside the plausible range."""
+    if zero_ok and value == 0.0:
+        return
+    check_plausible("fault_size", value, name=f"{where}: {name}", error=PitGeometryError)
+
+
+def _profile_height(values: dict, pair: GearPair, gear: str, where: str, *, required: bool) -> float | None:
+    """The height (m) of a flank position given by exactly one of height, centre_radius, roll
+    or phase (the pit's placement keys)."""
+    from geardyn.stiffness.faults.pits import _height_of_roll, height_of_mesh_phase
+
+    given = [k for k in _POSITIONS if k in values]
+    if len(given) > 1 or (required and not given):
+        raise ConfigError(f"{where}: give exactly one of {', '.join(_POSITIONS)} (got {len(given)})")
+    if not given:
+        return None
+    key = given[0]
+    value = values[key]
+    g = pair.side(gear)
+    if key == "height":
+        return value
+    if key == "centre_radius":
+        if not g.form_radius <= value <= g.tip_radius:
+            raise PitGeometryError(f"{where}: centre_radius={value * 1e3:.6g} mm must lie on the flank, between "
+                                   f"{g.form_radius * 1e3:.6g} and {g.tip_radius * 1e3:.6g} mm")
+        return float(_height_of_roll(g, float(g.roll_of_radius(value))))
+    if key == "roll":
+        if not 0.0 <= value <= g.tip_roll_angle:
+            raise PitGeometryError(f"{where}: roll={value:.6g} rad must lie in [0, {g.tip_roll_angle:.6g}] (tip)")
+        return float(_height_of_roll(g, value))
+    if not 0.0 <= value <= 1.0:
+        raise PitGeometryError(f"{where}: phase={value:.6g} must lie in [0, 1]")
+    return float(height_of_mesh_phase(pair, value, gear=gear))
+
+
+def _recorded(values: dict, units: Mapping[str, str]) -> dict:
+    """Parameters as recorded: SI values, unit in the key (``depth_m``, ``angle_rad``)."""
+    params = {"gear": values.get("gear", "pinion"), "tooth": values.get("tooth", 0)}
+    params.update({f"{k}_{units[k]}" if k in units else k: v for k, v in values.items() if k not in ("gear", "tooth")})
+    return params
+
+
+CRACK_SCHEMA: dict[str, Key] = {
+    "tooth": Key(kind="int"),
+    "gear": _SIDE,
+    "depth": Key(unit="m"),
+    "angle": Key(unit="rad"),
+    "height": Key(unit="m"),
+    "depth_end": Key(unit="m"),
+    "extent": Key(unit="m"),
+}
+_CRACK_UNITS = {"depth": "m", "angle": "rad", "height": "m", "depth_end": "m", "extent": "m"}
+CRACK_DEFAULT_ANGLE = math.pi / 4  # 45 deg, the angle most studies take (Wu et al. 2008)
+
+
+def _build_crack(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]:
+    from geardyn.stiffness.faults.crack import RootCrack
+
+    gear, tooth = values.get("gear", "pinion"), values.get("tooth", 0)
+    for key, zero_ok in (("depth", True), ("depth_end", True), ("extent", False)):
+        if key in values:
+            _plausible_size(where, key, values[key], zero_ok=zero_ok)
+    angle = values.get("angle", CRACK_DEFAULT_ANGLE)
+    crack = RootCrack(gear, tooth, values["depth"], angle, values.get("height", 0.0), values.get("depth_end"),
+                      values.get("extent"))
+    crack.validate(pair.side(gear))
+    params = _recorded({**values, "angle": angle, "height": crack.height}, _CRACK_UNITS)
+    return params, (crack,)
+
+
+SPALL_SCHEMA: dict[str, Key] = {
+    "tooth": Key(kind="int"),
+    "gear": _SIDE,
+    "height": Key(unit="m"),
+    "centre_radius": Key(unit="m"),
+    "roll": Key(unit=""),
+    "phase": Key(unit=""),
+    "z": Key(unit="m"),
+    "length": Key(unit="m"),
+    "width": Key(unit="m"),
+    "depth": Key(unit="m"),
+    "shape": Key(kind="str", choices=("rectangle", "ellipse")),
+}
+_SPALL_UNITS = {"height": "m", "centre_radius": "m", "roll": "rad", "z": "m", "length": "m", "width": "m", "depth": "m"}
+
+
+def _build_spall(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]:
+    from geardyn.stiffness.faults.spall import Spall
+
+    gear, tooth = values.get("gear", "pinion"), values.get("tooth", 0)
+    height = _profile_height(values, pair, gear, where, required=True)
+    _plausible_size(where, "length", values["length"], zero_ok=False)
+    _plausible_size(where, "width", values["width"], zero_ok=False)
+    _plausible_size(where, "depth", values["depth"], zero_ok=True)
+    z = values.get("z", pair.side(gear).face_width / 2)
+    spall = Spall(gear, tooth, height, z, values["length"], values["width"], values["depth"],
+                  values.get("shape", "rectangle"))
+    spall.validate(pair.side(gear))
+    return _recorded({**values, "shape": spall.shape}, _SPALL_UNITS), (spall,)
+
+
+CHIP_SCHEMA: dict[str, Key] = {
+    "tooth": Key(kind="int"),
+    "gear": _SIDE,
+    "height": Key(unit="m"),
+    "centre_radius": Key(unit="m"),
+    "roll": Key(unit=""),
+    "phase": Key(unit=""),
+    "width": Key(unit="m"),
+    "shape": Key(kind="str", choices=("flat", "corner")),
+}
+_CHIP_UNITS = {"height": "m", "centre_radius": "m", "roll": "rad", "width": "m"}
+
+
+def _build_chip(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]:
+    from geardyn.stiffness.faults.chip import Chip
+
+    gear, tooth = values.get("gear", "pinion"), values.get("tooth", 0)
+    height = _profile_height(values, pair, gear, where, required=True)
+    if "width" in values:
+        _plausible_size(where, "width", values["width"], zero_ok=True)
+    chip = Chip(gear, tooth, height, values.get("width"), values.get("shape", "flat"))
+    chip.validate(pair.side(gear))
+    return _recorded({**values, "shape": chip.shape}, _CHIP_UNITS), (chip,)
+
+
+MISSING_SCHEMA: dict[str, Key] = {"tooth": Key(kind="int"), "gear": _SIDE}
+
+
+def _build_missing(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]:
+    from geardyn.stiffness.faults.chip import Chip
+
+    chip = Chip.missing(values.get("gear", "pinion"), values.get("tooth", 0))
+    chip.validate(pair.side(chip.gear))
+    return _recorded(values, {}), (chip,)
+
+
+WEAR_SCHEMA: dict[str, Key] = {
+    "tooth": Key(kind="int"),
+    "teeth": Key(kind="str", choices=("all",)),
+    "gear": _SIDE,
+    "depth": Key(unit="m"),
+    "profile": Key(kind="str", choices=("archard", "linear")),
+}
+
+
+def _build_wear(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]:
+    from geardyn.stiffness.faults.wear import wear_on_teeth
+
+    if "tooth" in values and "teeth" in values:
+        raise ConfigError(f"{where}: give either tooth or teeth = \"all\", not both")
+    gear = values.get("gear", "pinion")
+    depth = values["depth"]
+    if depth > 0:
+        check_plausible("wear_depth", depth, name=f"{where}: depth", error=PitGeometryError)
+    teeth = "all" if "teeth" in values else (values.get("tooth", 0),)
+    profile = values.get("profile", "archard")
+    faults = wear_on_teeth(pair, teeth, depth=depth, gear=gear, profile=profile)
+    for f in faults:
+        f.validate(pair.side(gear))
+    params = {"gear": gear, "teeth": "all" if teeth == "all" else list(teeth), "depth_m": depth, "profile": profile}
+    return params, faults
+
+
 register_fault_kind(FaultKind("pit", PIT_SCHEMA, _build_pits, required=("radius", "depth")))
 register_fault_kind(FaultKind("severity", SEVERITY_SCHEMA, _build_severity, required=("severity",)))
+register_fault_kind(FaultKind("crack", CRACK_SCHEMA, _build_crack, required=("depth",)))
+register_fault_kind(FaultKind("spall", SPALL_SCHEMA, _build_spall, required=("length", "width", "depth")))
+register_fault_kind(FaultKind("chip", CHIP_SCHEMA, _build_chip))
+register_fault_kind(FaultKind("missing", MISSING_SCHEMA, _build_missing))
+register_fault_kind(FaultKind("wear", WEAR_SCHEMA, _build_wear, required=("depth",)))
 
 
 def _register_classes() -> None:
+    from geardyn.stiffness.faults.chip import Chip
+    from geardyn.stiffness.faults.crack import RootCrack
     from geardyn.stiffness.faults.pits import Pit
+    from geardyn.stiffness.faults.spall import Spall
+    from geardyn.stiffness.faults.wear import Wear
 
     FAULT_CLASSES.setdefault("pit", Pit)
+    FAULT_CLASSES.setdefault("crack", RootCrack)
+    FAULT_CLASSES.setdefault("spall", Spall)
+    FAULT_CLASSES.setdefault("chip", Chip)
+    FAULT_CLASSES.setdefault("wear", Wear)
 
 
 _register_classes()
