@@ -39,6 +39,11 @@ def test_every_key_is_documented():
         "`[dynamics]`": set(model.SCHEMA) | set(model._SHORTHANDS),
         "`[[pits]]`": set(registry.PIT_SCHEMA),
         "`[[faults]]` with `kind = \"severity\"`": set(registry.SEVERITY_SCHEMA),
+        "`[[faults]]` with `kind = \"crack\"`": set(registry.CRACK_SCHEMA),
+        "`[[faults]]` with `kind = \"spall\"`": set(registry.SPALL_SCHEMA),
+        "`[[faults]]` with `kind = \"chip\"`": set(registry.CHIP_SCHEMA),
+        "`[[faults]]` with `kind = \"missing\"`": set(registry.MISSING_SCHEMA),
+        "`[[faults]]` with `kind = \"wear\"`": set(registry.WEAR_SCHEMA),
     }
     for title, keys in expected.items():
         assert keys <= documented(title), (title, keys - documented(title))
@@ -62,6 +67,8 @@ def test_every_key_is_documented():
     ("speed", "0.001 to 200000 rpm", "0.001 rpm", "200000 rpm", "rad/s"),
     ("duration", "1 µs to 3600 s", "1 us", "3600 s", "s"),
     ("pit_size", "0.001 mm to 100 mm", "0.001 mm", "100 mm", "m"),
+    ("fault_size", "0.001 mm to 100 mm", "0.001 mm", "100 mm", "m"),
+    ("wear_depth", "0.0001 mm to 1 mm", "0.0001 mm", "1 mm", "m"),
     ("backlash", "0 mm to 10 mm", "0 mm", "10 mm", "m"),
 ])
 def test_documented_ranges_are_the_code_ranges(kind, text, lo, hi, unit):
