@@ -104,7 +104,8 @@ def test_generic_fault_tables(tmp_path, classic_pair):
     "extra, error, match",
     [
         ('[[faults]]\nseverity = 0.1\n', ConfigError, "needs kind"),
-        ('[[faults]]\nkind = "crack"\n', ConfigError, "unknown fault kind 'crack'"),
+        ('[[faults]]\nkind = "dent"\n', ConfigError, "unknown fault kind 'dent'"),
+        ('[[faults]]\nkind = "crack"\n', ConfigError, r"\[\[faults\]\] #1: missing the required key 'depth'"),
         ('[[faults]]\nkind = "severity"\nseverity = 0.9\n', PitGeometryError, r"\[\[faults\]\] #1: severity=0.9 exceeds"),
         ('[[pits]]\nphase = 0.5\nradius = "0.5 mm"\n', ConfigError, r"\[\[pits\]\] #1: missing the required key 'depth'"),
         ('[[pits]]\nphase = 0.5\nradius = "1 mm"\ndepth = "0.1 mm"\n[[pits]]\nphase = 0.5\nradius = "1 mm"\n'

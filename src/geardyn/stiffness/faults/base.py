@@ -1,8 +1,9 @@
 """The fault plug-in protocol.
 
-A tooth fault (a pit now; spalls and cracks later) tells the stiffness code how it reduces
-the tooth's section along the profile. The stiffness code never special-cases a fault type:
-it asks each fault on a tooth for its :class:`SectionLoss` at the quadrature heights, adds
+A tooth fault (a pit, a root crack, a spall, a chipped or missing tooth, a worn flank) tells
+the stiffness code how it reduces the tooth's section along the profile. The stiffness code
+never special-cases a fault type: it asks each fault on a tooth for its :class:`SectionLoss`
+at the quadrature heights, adds
 the losses up (faults on one tooth must not overlap, so their losses are additive) and
 recomputes contact width, area and second moment.
 
@@ -150,6 +151,16 @@ def empty_support(gear: SpurGear) -> np.ndarray:
     The stiffness code splits its quadrature only at breakpoints strictly inside the flank,
     so a fault reporting these changes neither the nodes nor (its loss being zero) the
     section: the result is the healthy tooth's, bit for bit.
+
+    Parameters
+    ----------
+    gear
+        The gear carrying the fault.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[tip_height, tip_height]``, m.
     """
     return np.array([gear.tip_height, gear.tip_height])
 

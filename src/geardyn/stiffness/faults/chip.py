@@ -27,8 +27,7 @@ the chip (the mate's tip does not reach further down).
 
 References
 ----------
-van Eyk, broken and chipped tooth faults of a spur-gear PEM code (read in the project's
-reference notes, physics-next §3.2).
+van Eyk's public spur-gear PEM stiffness solver (broken and chipped tooth faults).
 Matania, O., Bachar, L., Cohen, Y., Bortman, J. PHM-BGU spur gear dynamic model (user manual,
 ``genToothBreakageProfile``, ``tipLoss``); arXiv:2410.05073.
 """

@@ -92,7 +92,20 @@ def check_tooth_index(what: str, tooth: int, gear: SpurGear) -> None:
 def half_thickness_at_height(gear: SpurGear, height) -> np.ndarray:
     """Intact half thickness h_x (m) of the straight-root tooth at ``height`` (m from the root
     section): r_b sin α₂ on the straight part below the base circle, the involute's above
-    (a scalar root find per value: fault validation calls it on a few points)."""
+    (a scalar root find per value: fault validation calls it on a few points).
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    height
+        Height(s) along the centreline from the root section, m.
+
+    Returns
+    -------
+    numpy.ndarray
+        h_x, m, of the shape of ``height``.
+    """
     x = np.asarray(height, dtype=float)
     flat = [gear.base_radius * math.sin(gear.base_half_angle) if v < gear.form_height
             else _half_thickness_at(gear, float(v)) for v in x.reshape(-1)]
@@ -105,6 +118,18 @@ def height_of_half_thickness(gear: SpurGear, target: float) -> float:
     h_x = r_b[(α₂ − α) cos α + sin α] rises with α for α < 0 (dh/dα = −r_b(α₂ − α) sin α), so a
     bisection in α between the tip and min(0, root α) finds it. Returns the tip height when the
     flank never gets that thin, and the top of that branch when it is thinner everywhere.
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    target
+        The half thickness, m.
+
+    Returns
+    -------
+    float
+        The height, m from the root section.
     """
     a_tip = gear.base_half_angle - gear.tip_roll_angle
     a_top = min(0.0, gear.root_param)

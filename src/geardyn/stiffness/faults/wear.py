@@ -219,6 +219,11 @@ def wear_on_teeth(pair: GearPair, teeth: Iterable[int] | str, *, depth: float, g
     Returns
     -------
     tuple of Wear
+
+    Raises
+    ------
+    PitGeometryError
+        ``teeth`` a string other than ``"all"``, or bad values (see :class:`Wear`).
     """
     if isinstance(teeth, str):
         if teeth != "all":
