@@ -386,3 +386,19 @@ def test_deeper_wear_never_stiffer(pair, quad_error, d, dd, profile):
     a = _table(pair, [Wear.on_pair(pair, depth=d, profile=profile)])
     b = _table(pair, [Wear.on_pair(pair, depth=d + dd, profile=profile)])
     assert np.all(b <= a * (1 + 10 * quad_error))
+
+
+@pytest.mark.parametrize("start", ["straight", "base"])
+def test_crack_starting_above_the_root_against_reference(pair, start):
+    # Tian's own start (the base circle, where the involute begins) and a start inside the
+    # straight root part: the split points below and above the base circle, against quad
+    g = pair.pinion
+    height = g.form_height if start == "base" else 0.4 * g.form_height
+    crack = RootCrack("pinion", 0, 1.2e-3, math.radians(50), height=height, depth_end=0.4e-3)
+    a1 = _load_angles(pair, 5)
+    fast = tooth_compliance(g, a1, faults=[crack]).total
+    ref = np.array([reference_tooth_compliance(g, a, faults=[crack]) for a in a1])
+    np.testing.assert_allclose(fast, ref, rtol=1e-10)
+    # a crack starting higher leaves more of the root intact: never softer than from the root
+    root = tooth_compliance(g, a1, faults=[RootCrack("pinion", 0, 1.2e-3, math.radians(50), depth_end=0.4e-3)]).total
+    assert np.all(fast <= root * (1 + 1e-12))

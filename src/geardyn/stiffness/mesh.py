@@ -522,8 +522,7 @@ def mesh_stiffness(
     if np.any(lost) and np.any(k <= 0.0):
         warnings.warn(
             f"no tooth pair is in contact over {100 * np.mean(k <= 0.0):.3g} % of the table (a missing or "
-            "broken tooth where the contact ratio is below 2): the mesh stiffness is zero there, and a linear "
-            "model's mesh deflection is bounded only by the rest of the system (use a backlash model)",
+            "broken tooth where the contact ratio is below 2): the mesh stiffness is zero there",
             GeardynWarning,
             stacklevel=2,
         )
