@@ -402,3 +402,48 @@ def test_crack_starting_above_the_root_against_reference(pair, start):
     # a crack starting higher leaves more of the root intact: never softer than from the root
     root = tooth_compliance(g, a1, faults=[RootCrack("pinion", 0, 1.2e-3, math.radians(50), depth_end=0.4e-3)]).total
     assert np.all(fast <= root * (1 + 1e-12))
+
+
+def test_worn_section_is_a_thinner_rectangle(pair):
+    # the worn section y ∈ [−h, h − h_w] is a rectangle: I = (2h − h_w)³L/12 about its own
+    # centroid, exactly what section_properties gives for the wear strip. The physics notes
+    # (§3.3) write "(1/12)(2h_x − h_w)³L plus the centroid shift": that shift is already in the
+    # rectangle's own-centroid I, so adding ΔA·A⁰e²/(A⁰ − ΔA) again (as for a pit, whose
+    # strip is narrower than the face) counts it twice; shown here to be a real difference
+    g = pair.pinion
+    L = g.face_width
+    h = np.linspace(1.5e-3, 3e-3, 7)
+    hw = np.full(h.shape, 60e-6)
+    wear = Wear.on_pair(pair, depth=60e-6)
+    from geardyn.stiffness.faults.base import strip_loss
+
+    area, inertia = section_properties(h, L, strip_loss(np.full(h.shape, L), hw, h))
+    # a few operations on numbers of one magnitude: 1e-13 relative
+    np.testing.assert_allclose(area, (2 * h - hw) * L, rtol=1e-13)
+    np.testing.assert_allclose(inertia, (2 * h - hw) ** 3 * L / 12, rtol=1e-12)
+    a0, da, e = 2 * h * L, hw * L, h - hw / 2
+    notes = (2 * h - hw) ** 3 * L / 12 - da * a0 * e**2 / (a0 - da)
+    assert np.all(np.abs(notes - inertia) > 1e-3 * inertia)  # not round-off: a different number
+    assert wear.section_loss(g, np.array([4e-3]), np.array([2e-3])).width[0] == 0.0  # no contact-line loss
+
+
+def test_varying_front_uses_the_common_centroid(pair):
+    # a front varying across the face: the section is one beam section, I about its common
+    # centroid (plane sections stay plane across the face). The notes' §2.4 alternative, the
+    # average of (1/12)(h + h_q(z))³ slice by slice, drops the parallel-axis terms of the
+    # slices, so it is lower for a varying front and equal for a uniform one
+    g = pair.pinion
+    L = g.face_width
+    h_c = g.base_radius * math.sin(g.base_half_angle)
+    h = np.full(1, h_c)
+    x = np.full(1, 1e-3)
+    s = math.sin(math.pi / 4)
+    for q0, q1, exact in ((1.5e-3, 1.5e-3, True), (2.0e-3, 0.2e-3, False)):
+        crack = RootCrack("pinion", 0, q0, depth_end=q1)
+        _, inertia = section_properties(h, L, crack.section_loss(g, x, h))
+        q = lambda z: math.sqrt(q0 * q0 + (q1 * q1 - q0 * q0) * z / L)  # noqa: E731
+        slices = quad(lambda z: (h_c + h_c - q(z) * s) ** 3 / 12, 0.0, L, epsabs=0, epsrel=1e-13)[0]
+        if exact:
+            assert inertia[0] == pytest.approx(slices, rel=1e-12)
+        else:
+            assert inertia[0] > slices * (1 + 1e-3)
