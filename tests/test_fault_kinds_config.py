@@ -179,3 +179,30 @@ def test_fault_option_error_exit_code(capsys):
     code = main(["stiffness", "--preset", "classic-19-48", "--fault", "crack:depth=9mm"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "cut the tooth off" in err
+
+
+def test_run_file_with_every_new_kind_recomputes_bit_for_bit(tmp_path):
+    # the run file stores each fault (to_dict) and how it was made; open_run rebuilds them
+    # with fault_from_dict and recompute reproduces every channel exactly
+    import geardyn
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.stiffness.faults.registry import FaultSet
+
+    cfg = load_preset("classic-19-48-cracked")
+    pair = cfg.pair
+    extra = [fault_spec_source(s, pair) for s in (
+        "spall:tooth=3,phase=0.5,length=2mm,width=4mm,depth=0.2mm,shape=ellipse",
+        "chip:tooth=5,height=5mm,width=8mm,shape=corner",
+        "wear:tooth=7,depth=20um",
+    )]
+    faults = FaultSet.combine([*cfg.faults.sources, *extra], pair)
+    table = stiffness_from_config(cfg, faults=faults, samples_per_mesh=40)
+    model = model_from_config(cfg, stiffness=table)
+    res = simulate(model, speed=2 * math.pi * 25, duration=0.02)
+    path = res.save(tmp_path / "run.nc")
+    run = geardyn.open_run(path)
+    assert tuple(run.faults) == tuple(faults)
+    again = geardyn.recompute(path)
+    for name in ("displacement", "dte", "mesh_force", "mesh_stiffness"):
+        assert np.array_equal(getattr(again, name), getattr(res, name)), name
