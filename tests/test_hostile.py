@@ -380,3 +380,271 @@ def test_sigterm_swallowed_by_a_finalizer_still_ends_the_command(capsys, tmp_pat
     assert "terminated" in capsys.readouterr().err
     assert out.read_bytes() == b"precious"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["big.nc"]
+
+
+# --- issue 18: nothing the user owns is touched, no orphans, stores diagnosed ------------------
+# Kills run real processes with bounded waits; the helpers below find a process's descendants
+# through /proc (Linux), before the kill, and wait for them to end.
+
+HERE = Path(__file__).resolve().parent
+
+
+def _children(pid: int) -> set[int]:
+    found = set()
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            found.update(int(c) for c in (task / "children").read_text().split())
+        except OSError:
+            pass
+    return found
+
+
+def _descendants(pid: int) -> set[int]:
+    out, todo = set(), [pid]
+    while todo:
+        for c in _children(todo.pop()):
+            if c not in out:
+                out.add(c)
+                todo.append(c)
+    return out
+
+
+def _running(pids) -> set[int]:
+    alive = set()
+    for pid in pids:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":  # a zombie has ended (its parent, PID 1 here, reaps it)
+            alive.add(pid)
+    return alive
+
+
+def _wait_until(cond, timeout: float, step: float = 0.05) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(step)
+    return cond()
+
+
+def _sweep_env():
+    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")])}
+
+
+def _slow_sweep(tmp_path, n=40, sleep=0.4, name="slow.toml"):
+    log = tmp_path / "calls.log"
+    spec = tmp_path / name
+    spec.write_text(f'[sweep]\nkind = "sweep_helpers:logged"\nflush_every = 2\n'
+                    f'[fixed]\nsleep = {sleep}\nlog = "{log}"\n'
+                    f'[grid]\nx = {{start = 0.0, stop = {float(n - 1)}, num = {n}}}\n')
+    return spec, log
+
+
+def _start_sweep(spec, out, *extra, executor="processes"):
+    cmd = [sys.executable, "-m", "geardyn.cli.main", "sweep", str(spec), "--executor", executor, "--workers", "2",
+           "--out", str(out), "--json", *extra]
+    return subprocess.Popen(cmd, env=_sweep_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+
+
+def _wait_for_workers(proc, log, n_calls=2, timeout=60):
+    """Wait until the sweep's workers have finished ``n_calls`` tasks; its descendants then."""
+    ok = _wait_until(lambda: log.exists() and len(log.read_text().split()) >= n_calls or proc.poll() is not None,
+                     timeout)
+    assert ok and proc.poll() is None, "the sweep did not start its tasks"
+    workers = _descendants(proc.pid)
+    assert len(workers) >= 2, workers  # two pool workers (and fork's helpers, if any)
+    return workers
+
+
+def test_sigkill_of_a_processes_sweep_ends_its_workers_then_resume_completes(tmp_path):
+    # issue 18: the pool workers of a SIGKILLed sweep ran on with parent 1 for > 30 s
+    spec, log = _slow_sweep(tmp_path)
+    out = tmp_path / "out"
+    proc = _start_sweep(spec, out)
+    try:
+        workers = _wait_for_workers(proc, log)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        # PR_SET_PDEATHSIG ends them at once; the getppid poll within 0.5 s; 10 s is slack for a loaded machine
+        assert _wait_until(lambda: not _running(workers), 10), f"orphans still running: {_running(workers)}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    res = subprocess.run([sys.executable, "-m", "geardyn.cli.main", "sweep", str(spec), "--executor", "serial",
+                          "--out", str(out), "--resume", "--json"], env=_sweep_env(), capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    from geardyn.sweeps import load_results
+
+    ds = load_results(out)
+    np.testing.assert_array_equal(ds["y"].values, np.arange(40, dtype=float) ** 2)
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_or_sigterm_of_a_processes_sweep_exits_at_once_without_worker_tracebacks(tmp_path, sig, code):
+    # issue 18: Ctrl-C printed worker tracebacks and, about once in eight, never exited. The
+    # terminal sends SIGINT to the whole process group: so does this test (killpg). Three
+    # rounds, each resumed from the store the last one left.
+    spec, log = _slow_sweep(tmp_path, n=60, sleep=0.3)
+    out = tmp_path / "out"
+    for round_ in range(3):
+        before = len(log.read_text().split()) if log.exists() else 0
+        proc = _start_sweep(spec, out, *(["--resume"] if round_ else []))
+        try:
+            workers = _wait_for_workers(proc, log, n_calls=before + 2)
+            assert _wait_until(lambda: len(list(out.glob("shard-*.nc"))) > round_, 60)  # this round stored a shard
+            os.killpg(proc.pid, sig)
+            _, err = proc.communicate(timeout=30)  # a task lasts 0.3 s: no reason to wait for more
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+        text = err.decode()
+        assert proc.returncode == code, text
+        assert "Traceback" not in text and "KeyboardInterrupt" not in text, text
+        assert len(text.strip().splitlines()) <= 1, text
+        assert _wait_until(lambda: not _running(workers), 10), f"workers left: {_running(workers)}"
+    from geardyn.sweeps import load_results
+
+    ds = load_results(out)  # loadable after three interruptions, each stored task right
+    assert ds.sizes["task"] >= 3 * 2 and (ds["error"] == "").all()
+    np.testing.assert_array_equal(ds["y"].values, ds["x"].values ** 2)
+
+
+_SLOW_PAPER = textwrap.dedent('''
+    import sys, time
+    from geardyn.report.paper import build as build_mod
+    from geardyn.report.paper.core import Part, PartResult
+
+    def slow(ctx):
+        time.sleep(60)
+        return PartResult()
+
+    build_mod.PARTS = (Part("slow", "Slow part", slow), Part("slow2", "Slow part 2", slow))
+    build_mod._rk45 = lambda ctx: {"runs": 0, "wall_time_s": 0.0, "speeds": []}
+    build_mod.build_paper(sys.argv[1], executor=sys.argv[2])
+''')
+
+
+@pytest.mark.parametrize("executor", ["processes", "serial"])
+def test_sigkilled_paper_ends_its_workers_and_its_temporary_goes_at_the_next_run(tmp_path, monkeypatch, executor):
+    # issue 18: a SIGKILLed paper left its temporary folder beside the next good report, and
+    # its pool workers ran on with parent 1
+    from geardyn.report.paper import build as build_mod
+    from geardyn.report.paper.core import Claim, Part, PartResult, judge
+
+    out = tmp_path / "rep"
+    proc = subprocess.Popen([sys.executable, "-c", _SLOW_PAPER, str(out), executor], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        assert _wait_until(lambda: any(p.name.startswith(".rep.tmp-") for p in tmp_path.iterdir())
+                           and (executor == "serial" or len(_descendants(proc.pid)) >= 2), 60)
+        time.sleep(0.5)
+        workers = _descendants(proc.pid)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        assert _wait_until(lambda: not _running(workers), 10), f"orphans still running: {_running(workers)}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".rep.tmp-")]  # what the kill left
+
+    def tiny(ctx):
+        return PartResult(claims=[Claim("Fig. 0", "c", "1 > 0", "1", judge(True), key="tiny")])
+
+    monkeypatch.setattr(build_mod, "PARTS", (Part("tiny", "Tiny part", tiny),))
+    monkeypatch.setattr(build_mod, "_rk45", lambda ctx: {"runs": 0, "wall_time_s": 0.0, "speeds": []})
+    build_mod.build_paper(out, executor="serial")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # the stale temporary is gone
+
+
+def test_paper_temporary_of_a_running_build_is_left_alone(tmp_path):
+    from geardyn.report.paper.build import clean_stale
+
+    mine = tmp_path / f".rep.tmp-{os.getpid()}-abc"  # this process runs: a build in progress
+    mine.mkdir()
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    gone = tmp_path / f".rep.tmp-{int(dead.stdout)}-xyz"
+    gone.mkdir()
+    (tmp_path / ".rep.tmp-notapid").mkdir()  # not ours: no PID in the name
+    clean_stale(tmp_path / "rep")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [mine.name, ".rep.tmp-notapid"]
+
+
+def test_paper_killed_between_its_renames_gets_its_old_report_back(tmp_path):
+    from geardyn.report.paper.build import FORMAT, MARKER, clean_stale
+
+    dead = int(subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                              text=True).stdout)
+    aside = tmp_path / f".rep.old-{dead}-q1"
+    aside.mkdir()
+    (aside / MARKER).write_text(json.dumps({"format": FORMAT, "files": ["report.html"]}))
+    (aside / "report.html").write_text("old report")
+    clean_stale(tmp_path / "rep")
+    assert (tmp_path / "rep" / "report.html").read_text() == "old report"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+def _tiny_registry(monkeypatch):
+    from geardyn.report.paper import build as build_mod
+    from geardyn.report.paper.core import Claim, Part, PartResult, judge
+
+    def tiny(ctx):
+        return PartResult(claims=[Claim("Fig. 0", "c", "1 > 0", "1", judge(True), key="tiny")])
+
+    monkeypatch.setattr(build_mod, "PARTS", (Part("tiny", "Tiny part", tiny),))
+    monkeypatch.setattr(build_mod, "_rk45", lambda ctx: {"runs": 0, "wall_time_s": 0.0, "speeds": []})
+    return build_mod
+
+
+def test_paper_out_with_a_user_file_beside_an_earlier_report_is_refused_and_kept(tmp_path, monkeypatch, capsys):
+    # issue 18: the marker let the whole folder be replaced, and the user's file with it
+    build_mod = _tiny_registry(monkeypatch)
+    out = tmp_path / "rep"
+    build_mod.build_paper(out, executor="serial")
+    (out / "notes.txt").write_text("precious")
+    (out / "figures" / "mine.png").write_bytes(b"mine")
+    err = refused(capsys, ["paper", "--out", str(out), "--executor", "serial"], "did not write", "notes.txt",
+                  "figures/mine.png")
+    assert "cannot write the report" in err
+    assert (out / "notes.txt").read_text() == "precious" and (out / "figures" / "mine.png").read_bytes() == b"mine"
+
+
+def test_paper_file_appearing_during_the_build_stops_the_swap(tmp_path, monkeypatch):
+    build_mod = _tiny_registry(monkeypatch)
+    from geardyn.report.paper.core import Part, PartResult
+
+    out = tmp_path / "rep"
+    build_mod.build_paper(out, executor="serial")
+    before = (out / "report.html").read_text(encoding="utf-8")
+
+    def intruder(ctx):
+        (out / "draft.tex").write_text("written while the report was built")
+        return PartResult()
+
+    monkeypatch.setattr(build_mod, "PARTS", (Part("intruder", "Intruder", intruder),))
+    with pytest.raises(ConfigError, match="draft.tex"):
+        build_mod.build_paper(out, executor="serial")
+    assert (out / "draft.tex").is_file() and (out / "report.html").read_text(encoding="utf-8") == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+@pytest.mark.parametrize("case", ["dot", "cwd_absolute", "parent_of_cwd"])
+def test_paper_out_current_folder_refused_before_any_work(tmp_path, monkeypatch, capsys, case):
+    # issue 18: 'paper --out .' passed the check, worked 51 s, then failed "Device or resource busy"
+    from geardyn.report.paper import build as build_mod
+    from geardyn.report.paper.core import Part
+
+    def never(ctx):
+        raise AssertionError("a part ran before the folder was checked")
+
+    monkeypatch.setattr(build_mod, "PARTS", (Part("never", "Never", never),))
+    work = tmp_path / "rep" / "sub"
+    work.mkdir(parents=True)
+    monkeypatch.chdir(work)
+    target = {"dot": ".", "cwd_absolute": str(work), "parent_of_cwd": str(tmp_path / "rep")}[case]
+    refused(capsys, ["paper", "--out", target, "--quick"], "cannot write the report")
+    assert work.is_dir()

@@ -182,9 +182,14 @@ def tiny_registry(monkeypatch):
 def test_existing_report_is_replaced(tmp_path, tiny_registry):
     out = tmp_path / "rep"
     first = build_paper(out)
-    (out / "stale.txt").write_text("from an earlier run")
+    marker = json.loads((out / build_mod.MARKER).read_text(encoding="utf-8"))
+    assert marker["files"] == sorted(first.files)  # the marker lists what the report wrote
+    # a file an earlier report wrote (listed in its marker) that this one does not write
+    (out / "figures" / "old.png").write_bytes(b"png")
+    marker["files"].append("figures/old.png")
+    (out / build_mod.MARKER).write_text(json.dumps(marker), encoding="utf-8")
     second = build_paper(out)
-    assert not (out / "stale.txt").exists() and second.report.is_file() and first.out == second.out
+    assert not (out / "figures" / "old.png").exists() and second.report.is_file() and first.out == second.out
     assert [p.name for p in tmp_path.iterdir()] == ["rep"]  # no temporary sibling left
     assert "not_in_this_version" in second.report.read_text(encoding="utf-8")
 

@@ -38,6 +38,7 @@ class Terminated(BaseException):
 
 
 _TERMINATED = [False]  # set by the SIGTERM handler for the running command
+_INTERRUPTED = [False]  # set by the SIGINT handler for the running command
 
 
 def _raise_terminated(signum, frame):
@@ -50,13 +51,41 @@ def _raise_terminated(signum, frame):
     raise Terminated()
 
 
+def _raise_interrupted(signum, frame):
+    # Ctrl-C, handled as SIGTERM is: a KeyboardInterrupt swallowed by a finalizer (seen in a
+    # processes sweep) must still end the command (exit 130), with nothing half-written
+    from geardyn import io
+
+    io._abandon_writes()
+    _INTERRUPTED[0] = True
+    raise KeyboardInterrupt()
+
+
 def _unraisable(hook):
-    """An unraisable-exception hook that drops a swallowed Terminated silently."""
+    """An unraisable-exception hook that drops a swallowed Terminated or KeyboardInterrupt
+    silently, and, once the command was stopped by a signal, every other one too: objects
+    the signal left half-made (an h5netcdf file interrupted in its constructor) complain in
+    their finalizers, which is noise after 'geardyn: interrupted'."""
     def quiet(info):
-        if isinstance(info.exc_value, Terminated):
+        if isinstance(info.exc_value, (Terminated, KeyboardInterrupt)) or _TERMINATED[0] or _INTERRUPTED[0]:
             return
         hook(info)
+    quiet.restores = hook
     return quiet
+
+
+@contextlib.contextmanager
+def _quiet_after_signal():
+    """After a command stopped by SIGINT or SIGTERM, collect what its exception held (its
+    finalizers run under the quiet hook) and then restore the caller's hook."""
+    try:
+        yield
+    finally:
+        if _TERMINATED[0] or _INTERRUPTED[0]:
+            import gc
+
+            gc.collect()
+            sys.unraisablehook = getattr(sys.unraisablehook, "restores", sys.unraisablehook)
 
 
 @contextlib.contextmanager
@@ -70,20 +99,26 @@ def _sigterm_raises():
     """
     from geardyn import io
 
-    _TERMINATED[0] = False
+    _TERMINATED[0] = _INTERRUPTED[0] = False
     io._resume_writes()
     try:
         previous = signal.signal(signal.SIGTERM, _raise_terminated)
     except ValueError:  # not the main thread (main() called from a worker): leave it alone
         yield
         return
+    previous_int = signal.getsignal(signal.SIGINT)
+    if previous_int is signal.default_int_handler:  # not when the caller chose its own (or ignores it)
+        signal.signal(signal.SIGINT, _raise_interrupted)
     hook = sys.unraisablehook
     sys.unraisablehook = _unraisable(hook)
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
-        sys.unraisablehook = hook
+        if previous_int is signal.default_int_handler:
+            signal.signal(signal.SIGINT, previous_int)
+        if not (_TERMINATED[0] or _INTERRUPTED[0]):  # else main restores it (see _quiet_after_signal)
+            sys.unraisablehook = hook
         io._resume_writes()  # the library outside a command writes as usual
 
 
@@ -148,6 +183,11 @@ def _single_threaded_blas() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    with _quiet_after_signal():
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     _single_threaded_blas()
     parser = build_parser()
     try:
@@ -161,12 +201,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             common.WARNINGS.clear()
             try:
                 code = int(args.func(args) or 0)
-            except GeardynError:
+            except (GeardynError, OSError):
                 if _TERMINATED[0]:  # a swallowed SIGTERM made the final rename fail
                     raise Terminated() from None
+                if _INTERRUPTED[0]:  # the same for a swallowed Ctrl-C
+                    raise KeyboardInterrupt() from None
                 raise
             if _TERMINATED[0]:
                 raise Terminated()
+            if _INTERRUPTED[0]:
+                raise KeyboardInterrupt()
             return code
     except GeardynError as exc:
         print(f"geardyn: error: {exc}", file=sys.stderr)

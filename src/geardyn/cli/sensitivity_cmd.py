@@ -48,6 +48,7 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=None, metavar="N")
     p.add_argument("--scheduler", default=None, metavar="ADDR", help="a running Dask scheduler (implies dask)")
     p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="write sensitivity.nc, responses.nc and the sweep store (DIR/sweep, resumed when it holds the same study) here")
+    p.add_argument("--fresh", action="store_true", help="start over: remove the sweep store in --out (DIR/sweep) first")
     p.add_argument("--plot", metavar="DIR", type=common.folder_name, default=None, help="write the figures (Figs. 7-12 analogues) here")
     common.add_model_arguments(p)  # --torque, --foundation/--no-foundation, --root
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -76,6 +77,12 @@ def run(args) -> int:
     from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
 
     executor = "dask" if args.scheduler else args.executor
+    if args.fresh:
+        from geardyn.sweeps.store import clear_store
+
+        if args.out is None:
+            raise ConfigError("--fresh needs --out DIR (the folder whose sweep store to start over)")
+        clear_store(Path(args.out) / "sweep")
     res = local_sensitivity(config, rpm=rpms,
                             severities=tuple(args.severity or SEVERITIES), step=args.step, executor=executor,
                             workers=args.workers, scheduler=args.scheduler,

@@ -23,6 +23,9 @@ def register(sub) -> None:
                    help="worker processes (default: the usable CPUs; ignored with --scheduler)")
     p.add_argument("--out", metavar="DIR", type=common.folder_name, default=None, help="store folder (default: in memory, summary only)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in --out; finished tasks are skipped")
+    p.add_argument("--fresh", action="store_true",
+                   help="start over: remove the sweep store in --out first (its own files only; a folder with "
+                   "other files is refused)")
     p.add_argument("--store-format", choices=("netcdf", "zarr"), default=None,
                    help="file format of the --out store (default: the spec's [store] format, else netcdf; "
                    "zarr needs geardyn[zarr])")
@@ -52,6 +55,10 @@ def run(args) -> int:
     executor = args.executor or ("dask" if args.scheduler else "processes")
     if args.resume and args.out is None:
         raise ConfigError("--resume needs --out DIR (the folder of the sweep to continue)")
+    if args.fresh and args.out is None:
+        raise ConfigError("--fresh needs --out DIR (the folder of the sweep to start over)")
+    if args.fresh and args.resume:
+        raise ConfigError("--resume and --fresh contradict each other: give one")
     if args.store_format is not None:
         spec = dataclasses.replace(spec, store_format=args.store_format)
     if args.records:
@@ -62,8 +69,11 @@ def run(args) -> int:
         print(f"geardyn sweep: {describe_store_size(size)}", file=sys.stderr, flush=True)
     progress = sys.stderr.isatty() and not args.json
     result = run_sweep(spec, out=args.out, executor=executor, workers=args.workers, scheduler=args.scheduler,
-                       resume=args.resume, progress=progress, max_store_bytes=limit)
+                       resume=args.resume, progress=progress, max_store_bytes=limit, fresh=args.fresh)
     s = result.summary
+    if s["already_complete"]:
+        print(f"geardyn sweep: {args.out} holds this sweep finished ({s['n_resumed']} tasks); nothing to do, "
+              "nothing rewritten", file=sys.stderr)
     out = {"spec": str(args.spec), "dims": spec.dims, **s,
            "record_samples": None if size is None else size["record_samples"],
            "record_channels": None if size is None else sorted(size["record_channels"]),

@@ -69,7 +69,7 @@ class _SerialPool:
     def wait(self, futures):
         return set(futures), set()
 
-    def close(self):
+    def close(self, abort: bool = False):
         pass
 
 
@@ -87,9 +87,12 @@ class _ProcessPool:
         busy = [t for t in threading.enumerate() if t is not threading.main_thread() and t.name != "tqdm_monitor"]
         method = "forkserver" if busy else "fork"
         from geardyn._blas import limit_worker_blas
+        from geardyn._workers import init_worker
 
+        # workers end with this process (SIGKILL included) and leave Ctrl-C to it (geardyn._workers)
+        parent = os.getpid() if method == "fork" else None
         self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method),
-                                         initializer=limit_worker_blas)
+                                         initializer=init_worker, initargs=(parent, limit_worker_blas))
 
     def submit(self, fn, arg):
         return self._pool.submit(fn, arg)
@@ -100,7 +103,13 @@ class _ProcessPool:
         done, pending = wait(futures, return_when=FIRST_COMPLETED)
         return done, pending
 
-    def close(self):
+    def close(self, abort: bool = False):
+        """Shut the pool down; ``abort`` (the run was interrupted or failed): end the workers
+        first, so that a task in progress is not waited for."""
+        if abort:
+            from geardyn._workers import end_pool_workers
+
+            end_pool_workers(self._pool)
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
@@ -143,7 +152,7 @@ class _DaskPool:
         done, pending = wait(list(futures), return_when="FIRST_COMPLETED")
         return set(done), set(pending)
 
-    def close(self):
+    def close(self, abort: bool = False):
         self.client.close()
         self._close_cluster()
 
@@ -317,8 +326,11 @@ def run_tasks(
                     for task in waiting.pop(out.key):
                         stats.n_failed += out.error is not None
                         emit(task, out)
-    finally:
+    except BaseException:  # Ctrl-C, SIGTERM, a failing callback: stop the workers, wait for nothing
         bar.close()
-        pool.close()
+        pool.close(abort=True)
+        raise
+    bar.close()
+    pool.close()
     stats.wall_time = time.perf_counter() - t0
     return stats

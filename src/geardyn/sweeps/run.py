@@ -21,7 +21,8 @@ class SweepResult:
     summary
         Counts and times (JSON keys with units): ``n_tasks``, ``n_computed``, ``n_resumed``,
         ``n_failed``, ``n_duplicates``, ``wall_time_s``, ``executor``, ``out``,
-        ``store_format``, ``record_bytes`` (the stated whole-record size, B; None without).
+        ``store_format``, ``record_bytes`` (the stated whole-record size, B; None without),
+        ``already_complete`` (a resumed sweep that had finished: nothing computed or rewritten).
     """
 
     def __init__(self, dataset, summary: dict[str, Any]):
@@ -127,7 +128,8 @@ def _memory_dataset(spec: SweepSpec, rows: dict, size=None):
 
 def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, progress: bool = False,
-              batch_size: int | None = None, max_store_bytes: float | None = None) -> SweepResult:
+              batch_size: int | None = None, max_store_bytes: float | None = None,
+              fresh: bool = False) -> SweepResult:
     """Run every task of ``spec``; with ``out`` into a resumable store folder.
 
     Parameters
@@ -140,7 +142,8 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
     executor, workers, scheduler
         See :func:`geardyn.sweeps.executors.run_tasks`.
     resume
-        Continue the sweep in ``out``: finished tasks are skipped, never recomputed.
+        Continue the sweep in ``out``: finished tasks are skipped, never recomputed. A sweep
+        that finished is left as it is (``summary["already_complete"]``), nothing rewritten.
     progress
         A progress bar on stderr.
     batch_size
@@ -148,6 +151,9 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
     max_store_bytes
         Largest whole-record size accepted (``spec.records``), bytes; default the spec's
         ``max_store_bytes``, else 1 GB. Checked before any work.
+    fresh
+        Start over: remove the store in ``out`` first (its own files only,
+        :func:`~geardyn.sweeps.store.clear_store`; a folder with other files is refused).
 
     Returns
     -------
@@ -156,14 +162,32 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
     Raises
     ------
     ConfigError
-        An ``out`` folder that holds another sweep (or one, without ``resume``); whole
-        records above the size limit, or an evaluator that cannot store them.
+        An ``out`` folder that holds another sweep (or one, without ``resume``), or a store
+        whose manifest or a shard cannot be read (one line naming the file); whole records
+        above the size limit, or an evaluator that cannot store them; ``resume`` without
+        ``out``, or with ``fresh``.
     ParameterError
         Bad executor options.
     """
+    from geardyn.errors import ConfigError
+
+    if not isinstance(spec, SweepSpec):
+        raise ConfigError(f"spec={type(spec).__name__} is not a SweepSpec (geardyn.sweeps.parse_spec or load_spec)")
+    if resume and out is None:
+        raise ConfigError("resume=True needs out (the folder of the sweep to continue)")
+    if fresh and out is None:
+        raise ConfigError("fresh=True needs out (the folder of the sweep to start over)")
     size = check_store_size(spec, max_store_bytes)  # before any work
-    store = (SweepStore(out, _manifest(spec, size), resume=resume, flush_every=spec.flush_every)
+    store = (SweepStore(out, _manifest(spec, size), resume=resume, flush_every=spec.flush_every, fresh=fresh)
              if out is not None else None)
+    if store is not None and store.complete:  # a finished sweep resumed: nothing to do, nothing rewritten
+        ds = load_results(out)
+        summary = {"n_tasks": spec.n_tasks, "n_computed": 0, "n_resumed": store.n_resumed, "n_failed": 0,
+                   "n_duplicates": 0, "wall_time_s": 0.0, "executor": executor, "out": str(out),
+                   "store_format": spec.store_format,
+                   "record_bytes": None if size is None else size["record_bytes"], "already_complete": True,
+                   "n_failed_total": int((ds["error"] != "").sum())}
+        return SweepResult(ds, summary)
     rows: dict[int, tuple] = {}
     index_of: dict[int, int] = {}  # id(task) -> index, for the callback
 
@@ -188,13 +212,18 @@ def run_sweep(spec: SweepSpec, *, out=None, executor: str = "processes", workers
         if prepare is not None:
             prepare()
     remaining = spec.n_tasks - (store.n_resumed if store else 0)
-    stats = run_tasks(todo(), on_outcome, executor=executor, workers=workers, scheduler=scheduler,
-                      batch_size=batch_size or spec.batch_size, progress=progress, total=remaining)
+    try:
+        stats = run_tasks(todo(), on_outcome, executor=executor, workers=workers, scheduler=scheduler,
+                          batch_size=batch_size or spec.batch_size, progress=progress, total=remaining)
+    except BaseException:
+        if store is not None:
+            store.abandon()  # a new store that stored nothing leaves no folder (a resumed one is kept)
+        raise
     summary = {
         "n_tasks": spec.n_tasks, "n_computed": stats.n_computed, "n_resumed": store.n_resumed if store else 0,
         "n_failed": stats.n_failed, "n_duplicates": stats.n_duplicates, "wall_time_s": stats.wall_time,
         "executor": executor, "out": None if out is None else str(out), "store_format": spec.store_format,
-        "record_bytes": None if size is None else size["record_bytes"],
+        "record_bytes": None if size is None else size["record_bytes"], "already_complete": False,
     }
     if store is not None:
         store.finish(summary)

@@ -51,7 +51,7 @@ import numpy as np
 from geardyn.errors import ConfigError
 from geardyn.sweeps.tasks import Outcome, Task
 
-__all__ = ["MANIFEST", "SweepStore", "load_results"]
+__all__ = ["MANIFEST", "SweepStore", "clear_store", "load_results", "read_manifest"]
 
 MANIFEST = "manifest.json"
 _FORMAT = "geardyn.sweep/1"
@@ -72,12 +72,138 @@ def _shards(folder: Path, fmt: str) -> list[Path]:
     return sorted(folder.glob("shard-*.nc"))
 
 
+_START_OVER = "start over with --fresh (removes the store's own files only) or choose another --out folder"
+
+
 def _open_shard(path: Path, fmt: str):
+    """Open one shard; a shard that cannot be read (truncated, not NetCDF/Zarr, missing its
+    tables) is one ConfigError naming it and saying what to do."""
     import xarray as xr
 
-    if fmt == "zarr":
-        return xr.open_zarr(path, consolidated=False, chunks=None)
-    return xr.open_dataset(path, engine="h5netcdf")
+    try:
+        if fmt == "zarr":
+            ds = xr.open_zarr(path, consolidated=False, chunks=None)
+        else:
+            ds = xr.open_dataset(path, engine="h5netcdf")
+    except Exception as exc:  # noqa: BLE001 - h5py, h5netcdf, zarr and xarray raise OSError/ValueError/KeyError/...
+        raise _shard_error(path, exc) from None
+    missing = [v for v in ("result_key", "error", "wall_time_s", "row_index", "row_key", "row_coords") if v not in ds]
+    if missing:
+        ds.close()
+        raise ConfigError(f"{str(path)!r}: this shard of the sweep store has no {', '.join(missing)}; nothing was "
+                          f"changed: remove that shard and --resume to compute its tasks again, or {_START_OVER}")
+    return ds
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0][:200] if text else "no message"
+
+
+_MANIFEST_TYPES = {"spec_fingerprint": str, "n_tasks": int, "dims": list, "store_format": str, "records": bool,
+                   "record_channels": dict, "record_samples": int, "units": dict, "axes": dict, "grid": bool}
+
+
+def read_manifest(folder) -> dict[str, Any] | None:
+    """The manifest of the sweep store in ``folder``, checked; None when it has none.
+
+    Parameters
+    ----------
+    folder
+        A sweep's output folder.
+
+    Returns
+    -------
+    dict or None
+        The manifest.
+
+    Raises
+    ------
+    ConfigError
+        A manifest that is not UTF-8 text, not JSON, not a JSON object, not a geardyn sweep
+        manifest, or has a key of the wrong type: one line naming the file and saying what
+        to do (``--fresh``); nothing is changed.
+    """
+    path = Path(folder) / MANIFEST
+    if not os.path.lexists(path):
+        return None
+
+    def bad(why: str) -> ConfigError:
+        return ConfigError(f"{str(path)!r}: the sweep store's manifest {why}; nothing was changed: {_START_OVER}")
+
+    if not path.is_file():
+        raise bad("is not a file")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise bad(f"cannot be read ({exc.strerror or exc})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise bad(f"is not text (byte 0x{raw[exc.start]:02x} at offset {exc.start})") from None
+    try:
+        manifest = json.loads(text)
+    except ValueError as exc:  # JSONDecodeError; a number of > 4300 digits; nesting too deep (RecursionError below)
+        raise bad(f"is not JSON ({_first_line(exc)})") from None
+    except RecursionError:
+        raise bad("is not JSON (nested too deeply)") from None
+    if not isinstance(manifest, dict):
+        raise bad(f"holds a JSON {type(manifest).__name__}, not an object")
+    if manifest.get("format") != _FORMAT:
+        raise bad(f"is not a geardyn sweep manifest (format {manifest.get('format')!r}, not {_FORMAT!r})")
+    for key, kind in _MANIFEST_TYPES.items():
+        value = manifest.get(key)
+        wrong = value is not None and (not isinstance(value, kind) or kind is int and isinstance(value, bool))
+        if wrong or key in ("spec_fingerprint", "n_tasks") and value is None:
+            raise bad(f"has {key}={value!r}, not a {kind.__name__}")
+    if manifest.get("store_format", "netcdf") not in ("netcdf", "zarr"):
+        raise bad(f"has store_format={manifest['store_format']!r}, not 'netcdf' or 'zarr'")
+    return manifest
+
+
+def _store_entry(name: str) -> bool:
+    """Whether a name in a store folder is one the store writes (or its temporaries)."""
+    import fnmatch
+
+    return any(fnmatch.fnmatchcase(name, pat) for pat in (
+        MANIFEST, "shard-*.nc", _ZARR_ROOT, "results.nc", "results.zarr", ".shard-*", ".results.*", f".{MANIFEST}.*"))
+
+
+def clear_store(folder) -> list[str]:
+    """Remove the sweep store in ``folder`` (``--fresh``): its manifest, shards, results and
+    temporaries, and nothing else; a folder that also holds other files is refused before
+    anything is removed.
+
+    Parameters
+    ----------
+    folder
+        A sweep's output folder (it need not exist).
+
+    Returns
+    -------
+    list of str
+        The names removed.
+
+    Raises
+    ------
+    ConfigError
+        ``folder`` is not a folder, or holds files the store did not write.
+    """
+    folder = Path(folder)
+    if not os.path.lexists(folder):
+        return []
+    if folder.is_symlink() or not folder.is_dir():
+        raise ConfigError(f"--fresh: {str(folder)!r} is not a folder")
+    names = sorted(p.name for p in folder.iterdir())
+    foreign = [n for n in names if not _store_entry(n)]
+    if foreign:
+        shown = ", ".join(repr(n) for n in foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise ConfigError(f"--fresh removes only a sweep store's files, and {str(folder)!r} also holds {shown}; "
+                          "nothing was removed: move them or choose another --out folder")
+    for name in names:
+        p = folder / name
+        shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+    return names
 
 
 def _write_dataset(ds, path: Path, fmt: str, folder: Path) -> None:
@@ -133,7 +259,7 @@ class SweepStore:
     """
 
     def __init__(self, folder, manifest: Mapping[str, Any], *, resume: bool = False, flush_every: int = 256,
-                 flush_seconds: float = 30.0):
+                 flush_seconds: float = 30.0, fresh: bool = False):
         self.format = str(manifest.get("store_format", "netcdf"))
         self.records = bool(manifest.get("records", False))
         self.record_samples = int(manifest.get("record_samples", 0))
@@ -142,6 +268,11 @@ class SweepStore:
         self.folder = Path(folder)
         if self.folder.exists() and not self.folder.is_dir():
             raise ConfigError(f"--out {str(self.folder)!r} is a file, not a folder")
+        if resume and fresh:
+            raise ConfigError("--resume and --fresh contradict each other: give one")
+        if fresh:
+            clear_store(self.folder)
+        self._created = not self.folder.exists()
         self.folder.mkdir(parents=True, exist_ok=True)
         self.flush_every = int(flush_every)
         self.flush_seconds = float(flush_seconds)
@@ -149,11 +280,12 @@ class SweepStore:
         self.done_rows: set[int] = set()
         self.done_keys: set[str] = set()
         self._next_shard = 1
-        if path.exists():
-            old = json.loads(path.read_text())
+        self.complete = False
+        old = read_manifest(self.folder)  # a garbage manifest: one line, before anything is changed
+        if old is not None:
             if not resume:
-                raise ConfigError(f"{str(self.folder)!r} already holds a sweep; pass --resume to continue it "
-                                  "or choose another --out folder")
+                raise ConfigError(f"{str(self.folder)!r} already holds a sweep; pass --resume to continue it, "
+                                  "--fresh to start over, or choose another --out folder")
             if old.get("spec_fingerprint") != manifest.get("spec_fingerprint"):
                 raise ConfigError(f"{str(self.folder)!r} holds a different sweep (its spec changed); "
                                   "use a new --out folder")
@@ -162,17 +294,38 @@ class SweepStore:
                 if now is not None and was != now:
                     raise ConfigError(f"{str(self.folder)!r} holds a sweep stored with {key}={was!r}, not {now!r}; "
                                       f"resume it with the same {flag} or use a new --out folder")
-            for tmp in [*self.folder.glob(".shard-*"), *self.folder.glob(".results.*")]:  # interrupted writes
+            indexes = [(shard, _read_index(shard, self.format)) for shard in _shards(self.folder, self.format)]
+            for tmp in [*self.folder.glob(".shard-*"), *self.folder.glob(".results.*"),
+                        *self.folder.glob(f".{MANIFEST}.*")]:  # interrupted writes
                 shutil.rmtree(tmp) if tmp.is_dir() else tmp.unlink()
-            for shard in _shards(self.folder, self.format):
-                rows, keys = _read_index(shard, self.format)
+            for shard, (rows, keys) in indexes:
                 self.done_rows.update(rows)
                 self.done_keys.update(keys)
                 self._next_shard = max(self._next_shard, int(shard.name.split("-")[1].split(".")[0]) + 1)
+            results = self.folder / ("results.zarr" if self.format == "zarr" else "results.nc")
+            # finished earlier: every task stored, results assembled; resuming it changes nothing
+            self.complete = ("summary" in old and results.exists()
+                             and self.done_rows >= set(range(int(manifest.get("n_tasks", -1)))))
         elif any(self.folder.iterdir()) and not resume:
             raise ConfigError(f"--out folder {str(self.folder)!r} is not empty and holds no sweep")
-        self.manifest = {"format": _FORMAT, **manifest}
-        _write_json(path, self.manifest)
+        self.manifest = {"format": _FORMAT, **manifest} if not self.complete else old
+        # a new store gets its manifest (and Zarr root) with its first shard: a run that fails
+        # before storing anything (an unreachable Dask scheduler) leaves no sweep behind
+        self._started = old is not None
+        if old is not None and not self.complete:
+            _write_json(path, self.manifest)
+        self._rows: list[tuple[int, Task, str]] = []
+        self._results: dict[str, Outcome] = {}
+        self._last = time.monotonic()
+        self.n_resumed = len(self.done_rows)
+        if old is not None and not self.complete:
+            self._start()
+
+    def _start(self) -> None:
+        """Write the manifest (and create the Zarr root group) if not done yet."""
+        if not self._started:
+            _write_json(self.folder / MANIFEST, self.manifest)
+            self._started = True
         if self.format == "zarr" and not (self.folder / _ZARR_ROOT / "zarr.json").exists():
             import zarr
 
@@ -184,10 +337,15 @@ class SweepStore:
             if (self.folder / _ZARR_ROOT).exists():  # a root folder without its zarr.json
                 shutil.rmtree(self.folder / _ZARR_ROOT)
             os.rename(tmp, self.folder / _ZARR_ROOT)
-        self._rows: list[tuple[int, Task, str]] = []
-        self._results: dict[str, Outcome] = {}
-        self._last = time.monotonic()
-        self.n_resumed = len(self.done_rows)
+
+    def abandon(self) -> None:
+        """A run that stored nothing ended (failed or was stopped): remove the folder if this
+        store created it and it is still empty; a store that holds shards is kept to resume."""
+        if self._created and not self._started:
+            try:
+                self.folder.rmdir()
+            except OSError:  # not empty (someone wrote there) or already gone: leave it
+                pass
 
     def shards(self) -> list[Path]:
         """The finished shards (NetCDF files or Zarr groups), in order."""
@@ -216,6 +374,8 @@ class SweepStore:
         if not self._rows:
             return
         import xarray as xr
+
+        self._start()
 
         results = list(self._results.values())
         names = sorted({k for r in results for k in r.values})
@@ -262,6 +422,7 @@ class SweepStore:
             Counts and times of the run (JSON values).
         """
         self.flush()
+        self._start()
         ds = load_results(self.folder)
         path = self.folder / ("results.zarr" if self.format == "zarr" else "results.nc")
         _write_dataset(ds, path, self.format, self.folder)
@@ -270,9 +431,26 @@ class SweepStore:
         return path
 
 
+def _shard_error(path: Path, exc: BaseException) -> ConfigError:
+    return ConfigError(f"{str(path)!r}: this shard of the sweep store cannot be read ({type(exc).__name__}: "
+                       f"{_first_line(exc)}); nothing was changed: remove that shard and --resume to compute "
+                       f"its tasks again, or {_START_OVER}")
+
+
 def _read_index(shard: Path, fmt: str) -> tuple[list[int], list[str]]:
     with _open_shard(shard, fmt) as ds:
-        return [int(i) for i in ds["row_index"].values], [str(k) for k in ds["result_key"].values]
+        try:
+            return [int(i) for i in ds["row_index"].values], [str(k) for k in ds["result_key"].values]
+        except Exception as exc:  # noqa: BLE001 - a truncated file fails when its data is read
+            raise _shard_error(shard, exc) from None
+
+
+def _load_shard(shard: Path, fmt: str):
+    with _open_shard(shard, fmt) as ds:
+        try:
+            return ds.load()
+        except Exception as exc:  # noqa: BLE001 - a truncated file fails when its data is read
+            raise _shard_error(shard, exc) from None
 
 
 def _tables(folder: Path, fmt: str) -> dict[str, Any]:
@@ -284,8 +462,7 @@ def _tables(folder: Path, fmt: str) -> dict[str, Any]:
     row_index, row_key, row_coords = [], [], []
     n = 0
     for shard in _shards(folder, fmt):
-        with _open_shard(shard, fmt) as ds:
-            ds = ds.load()
+        ds = _load_shard(shard, fmt)
         m = ds.sizes.get("result", 0)
         keys.append(ds["result_key"].values.astype(object))
         errors.append(ds["error"].values.astype(object))
@@ -346,10 +523,9 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
     import xarray as xr
 
     folder = Path(folder)
-    path = folder / MANIFEST
-    if not path.is_file():
+    manifest = read_manifest(folder)
+    if manifest is None:
         raise ConfigError(f"{str(folder)!r} holds no sweep ({MANIFEST} missing)")
-    manifest = json.loads(path.read_text())
     fmt = manifest.get("store_format", "netcdf")
     if fmt == "zarr":
         _need_zarr()

@@ -7,6 +7,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -19,10 +20,10 @@ from geardyn.errors import ConfigError, ParameterError, SolverError
 from geardyn.report.paper.core import VERDICTS, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
 from geardyn.report.paper.registry import PARTS
 
-__all__ = ["EXECUTORS", "FORMAT", "MARKER", "PaperResult", "build_paper", "check_output_dir"]
+__all__ = ["EXECUTORS", "FORMAT", "MARKER", "PaperResult", "build_paper", "check_output_dir", "clean_stale"]
 
 FORMAT = "geardyn.paper/1"
-MARKER = ".geardyn-paper"  # marks a folder this command wrote, so that only such folders are replaced
+MARKER = ".geardyn-paper"  # marks a folder this command wrote and lists its files: only those are replaced
 EXECUTORS = ("serial", "processes", "dask")
 
 
@@ -54,27 +55,92 @@ class PaperResult:
     wall_time: float = 0.0
 
 
+_LAYOUT = ("figures", "tables", "data")  # the sub-folders a report has
+_OLD_MARKER_TEXT = FORMAT  # a marker of the first format: one line, no file list
+
+
+def _owned(out: Path) -> set[str] | None:
+    """The files (relative, POSIX) the report in ``out`` wrote, from its marker; None when
+    ``out`` holds no marker. A marker of the first format (one line, no list) owns the
+    report's layout: ``report.html``, ``summary.json`` and the files in its sub-folders."""
+    marker = out / MARKER
+    if not marker.is_file() or marker.is_symlink():
+        return None
+    try:
+        text = marker.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+    if text.strip() == _OLD_MARKER_TEXT:
+        owned = {"report.html", "summary.json"}
+        for sub in _LAYOUT:
+            folder = out / sub
+            if folder.is_dir() and not folder.is_symlink():
+                owned.update(f"{sub}/{f.name}" for f in folder.iterdir() if f.is_file() and not f.is_symlink())
+        return owned
+    try:
+        meta = json.loads(text)
+    except ValueError:
+        return None
+    files = meta.get("files") if isinstance(meta, dict) and meta.get("format") == FORMAT else None
+    if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
+        return None
+    return set(files)
+
+
+def _foreign(out: Path, owned: set[str]) -> list[str]:
+    """Entries of ``out`` (relative, sorted) that are neither the marker, nor a file in
+    ``owned``, nor a sub-folder of the report's layout; symbolic links are never followed."""
+    foreign = []
+    for root, dirs, files in os.walk(out):
+        rel_root = Path(root).relative_to(out)
+        for d in list(dirs):
+            rel = (rel_root / d).as_posix()
+            if rel_root != Path(".") or d not in _LAYOUT or (Path(root) / d).is_symlink():
+                foreign.append(rel)
+                dirs.remove(d)  # a foreign folder is listed once, not walked
+        for f in files:
+            rel = (rel_root / f).as_posix()
+            if rel != MARKER and rel not in owned:
+                foreign.append(rel)
+    return sorted(foreign)
+
+
+def _names(entries: list[str], limit: int = 3) -> str:
+    shown = ", ".join(repr(e) for e in entries[:limit])
+    return shown + (f" and {len(entries) - limit} more" if len(entries) > limit else "")
+
+
 def check_output_dir(out) -> Path:
     """Fail before any work unless ``out`` can be (re)written as a report folder.
 
     ``out`` must not exist, be an empty folder, or be a folder an earlier run of this command
-    wrote (it holds the ``.geardyn-paper`` marker); its parent folder must exist and accept new
-    entries (a trial folder is created and removed there).
+    wrote and that holds only what that run wrote (its ``.geardyn-paper`` marker lists the
+    files); it must not be the current folder, one that contains it, or a mount point (a
+    folder that cannot be renamed); its parent folder must exist and accept new entries (a
+    trial folder is created and removed there).
 
     Parameters
     ----------
     out
         The output folder.
 
+    Returns
+    -------
+    Path
+        ``out``.
+
     Raises
     ------
     ConfigError
         With one line saying why the folder cannot be written.
     """
-    if str(out) in ("", "-"):
-        raise ConfigError(f"cannot write the report to {str(out)!r}: give a folder name")
+    if out is None or not isinstance(out, (str, os.PathLike)) or str(out) in ("", "-"):
+        raise ConfigError(f"cannot write the report to {out if out is None else str(out)!r}: give a folder name")
     p = Path(out)
     parent = p.absolute().parent
+    if p.name in ("", ".", "..") or p.absolute() == Path(p.absolute().anchor):
+        raise ConfigError(f"cannot write the report to {str(out)!r}: the report is swapped into place by renaming "
+                          "its folder; give a named sub-folder (e.g. --out paper)")
     if not parent.is_dir():
         raise ConfigError(f"cannot write the report to {str(out)!r}: folder {str(parent)!r} does not exist")
     if p.is_symlink():
@@ -83,30 +149,103 @@ def check_output_dir(out) -> Path:
         if not p.is_dir():
             raise ConfigError(f"cannot write the report to {str(out)!r}: it exists and is not a folder")
         try:
+            cwd = Path.cwd().resolve()
+        except OSError:  # pragma: no cover - the current folder was removed
+            cwd = None
+        if cwd is not None and (cwd == p.resolve() or p.resolve() in cwd.parents):
+            raise ConfigError(f"cannot write the report to {str(out)!r}: it is (or holds) the current folder, "
+                              "which is swapped out when the report is replaced; give another folder")
+        if os.path.ismount(p):
+            raise ConfigError(f"cannot write the report to {str(out)!r}: it is a mount point, which cannot be "
+                              "swapped out; give a sub-folder")
+        try:
             entries = any(p.iterdir())
+            owned = _owned(p)
+            foreign = _foreign(p, owned) if entries and owned is not None else []
         except OSError as exc:
             raise ConfigError(f"cannot write the report to {str(out)!r}: {exc.strerror or exc}") from None
-        if entries and not (p / MARKER).is_file():
+        if entries and owned is None:
             raise ConfigError(
                 f"cannot write the report to {str(out)!r}: the folder has files that an earlier "
                 "'geardyn paper' did not write; give a new or empty folder")
+        if foreign:
+            raise ConfigError(
+                f"cannot write the report to {str(out)!r}: the folder has files that an earlier "
+                f"'geardyn paper' did not write ({_names(foreign)}); move them, or give a new or empty folder")
     try:
-        trial = tempfile.mkdtemp(prefix=f".{p.name}.check-", dir=parent)
+        trial = tempfile.mkdtemp(prefix=f".{p.name}.check-{os.getpid()}-", dir=parent)
         os.rmdir(trial)
     except OSError as exc:
         raise ConfigError(f"cannot write the report to {str(out)!r}: {exc.strerror or exc}") from None
     return p
 
 
-def _swap_into_place(tmp: Path, out: Path) -> None:
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):  # another user's process (or a pid that cannot exist: keep it)
+        return True
+    return True
+
+
+def clean_stale(out) -> list[Path]:
+    """Remove the temporaries an earlier build of ``out`` left when it was killed (SIGKILL,
+    a power cut): the sibling folders ``.NAME.tmp-PID-*`` (a report being built),
+    ``.NAME.old-PID-*`` (an earlier report moved aside) and ``.NAME.check-PID-*`` whose
+    process ``PID`` no longer runs. A build killed between its two renames left no ``out``
+    and the old report aside: that one is moved back instead of removed. Folders of a build
+    still running are left alone.
+
+    Parameters
+    ----------
+    out
+        The output folder (checked by :func:`check_output_dir`).
+
+    Returns
+    -------
+    list of Path
+        The folders removed or moved back.
+    """
+    out = Path(out)
+    parent = out.absolute().parent
+    pattern = re.compile(rf"^\.{re.escape(out.name)}\.(tmp|old|check)-(\d+)-[^/]*$")
+    found = []
+    try:
+        entries = list(parent.iterdir())
+    except OSError:
+        return []
+    for entry in entries:
+        m = pattern.match(entry.name)
+        if not m or entry.is_symlink() or not entry.is_dir() or _pid_alive(int(m.group(2))):
+            continue
+        if m.group(1) == "old" and not os.path.lexists(out) and _owned(entry) is not None:
+            os.replace(entry, out)  # killed between the two renames: the old report comes back
+        else:
+            shutil.rmtree(entry, ignore_errors=True)
+        found.append(entry)
+    return found
+
+
+def _swap_into_place(tmp: Path, out: Path, owned: set[str] | None) -> None:
     """Move the finished folder ``tmp`` to ``out``, replacing an earlier report.
 
     Two renames in the same folder: the old report is moved aside, the new one moved in, the
     old one removed. Readers see the old or the new report, never a half-written one (between
-    the two renames, for microseconds, none).
+    the two renames, for microseconds, none). ``owned``: the files of the earlier report
+    (:func:`_owned`, read before the build); a file that appeared in ``out`` since (one the
+    user put there while the report was built) stops the swap, so that it is not removed.
     """
     if out.exists():
-        aside = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.absolute().parent))
+        foreign = _foreign(out, owned or set()) if any(out.iterdir()) else []
+        if foreign:
+            raise ConfigError(
+                f"cannot replace the report in {str(out)!r}: files that 'geardyn paper' did not write appeared "
+                f"there while the report was built ({_names(foreign)}); nothing was changed, move them and run again")
+        aside = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-{os.getpid()}-", dir=out.absolute().parent))
         os.rmdir(aside)
         os.replace(out, aside)
         try:
@@ -290,7 +429,12 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     try:
         if method == "fork":
             _preload()
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        from geardyn._workers import end_pool_workers, init_worker
+
+        # workers end with this process, SIGKILL included, and leave Ctrl-C to it (geardyn._workers)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=init_worker,
+                                 initargs=(os.getpid() if method == "fork" else None,)) as pool, \
+                _ending_workers_on_error(pool, end_pool_workers):
             timed = not speeds or early is not None
             for p in pooled:
                 if not timed and p.cost < RK45_JOB_COST:
@@ -312,9 +456,28 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
                 yield job, res, written
             if early is not None and speeds:
                 _keep_rk45_costs(ctx, early.result(len(ahead)))
-    finally:
+    except BaseException:
         if early is not None:
-            early.close()
+            early.close(abort=True)
+        raise
+    if early is not None:
+        early.close()
+
+
+class _ending_workers_on_error:
+    """A context that ends a pool's workers when its block raises (Ctrl-C, SIGTERM, a part's
+    error), so that the pool's shutdown does not wait for the parts still running."""
+
+    def __init__(self, pool, end):
+        self._pool, self._end = pool, end
+
+    def __enter__(self):
+        return self._pool
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            self._end(self._pool)
+        return False
 
 
 def _keep_rk45_costs(ctx: PaperContext, timed) -> None:
@@ -322,8 +485,12 @@ def _keep_rk45_costs(ctx: PaperContext, timed) -> None:
     ctx.cache["rk45_costs"] = {"costs": costs, "wall_time_s": wall, "cpu_time_s": cpu}
 
 
-def _early_main(conn, jobs) -> None:
-    """The early worker's body: each job in order, its (index, ok, value) sent back."""
+def _early_main(conn, jobs, parent: int) -> None:
+    """The early worker's body: each job in order, its (index, ok, value) sent back; it ends
+    with the builder ``parent`` (:func:`geardyn._workers.init_worker`)."""
+    from geardyn._workers import init_worker
+
+    init_worker(parent)
     for i, (fn, args) in enumerate(jobs):
         try:
             out = (i, True, fn(*args))
@@ -344,7 +511,8 @@ class _EarlyWorker:
 
     def __init__(self, context, jobs):
         self._conn, child = context.Pipe(duplex=False)
-        self._proc = context.Process(target=_early_main, args=(child, jobs), name="geardyn-paper-early")
+        self._proc = context.Process(target=_early_main, args=(child, jobs, os.getpid()),
+                                     name="geardyn-paper-early")
         self._proc.start()
         child.close()
         self._results: dict = {}
@@ -363,10 +531,11 @@ class _EarlyWorker:
             raise value
         return value
 
-    def close(self) -> None:
-        """Stop the worker (at once if it is still working: its results are not wanted)."""
+    def close(self, abort: bool = False) -> None:
+        """Stop the worker (after 5 s if it is still working, at once with ``abort``: its
+        results are not wanted)."""
         self._conn.close()
-        self._proc.join(timeout=5)
+        self._proc.join(timeout=0 if abort else 5)
         if self._proc.is_alive():
             self._proc.terminate()
             self._proc.join()
@@ -433,6 +602,8 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
     if executor not in EXECUTORS:
         raise ParameterError(f"executor={executor!r} must be one of {', '.join(EXECUTORS)}")
     out = check_output_dir(out)
+    clean_stale(out)
+    owned = _owned(out) if out.is_dir() else None
     from tqdm import tqdm
 
     from geardyn.report.paper.html import render_report
@@ -441,7 +612,7 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
     t_start, c_start = time.perf_counter(), time.process_time()
     settings = PaperSettings.for_run(quick)
     ctx = PaperContext(settings=settings, executor=executor)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.absolute().parent))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-", dir=out.absolute().parent))
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -479,8 +650,9 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
         html = render_report(ctx, PARTS, timing=timing, provenance=prov, summary=summary, files=files)
         (tmp / "report.html").write_text(html, encoding="utf-8")
         files.append("report.html")
-        (tmp / MARKER).write_text(FORMAT + "\n", encoding="utf-8")
-        _swap_into_place(tmp, out)
+        (tmp / MARKER).write_text(json.dumps({"format": FORMAT, "files": sorted(files)}, indent=1) + "\n",
+                                  encoding="utf-8")
+        _swap_into_place(tmp, out, owned)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
