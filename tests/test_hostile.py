@@ -648,3 +648,131 @@ def test_paper_out_current_folder_refused_before_any_work(tmp_path, monkeypatch,
     target = {"dot": ".", "cwd_absolute": str(work), "parent_of_cwd": str(tmp_path / "rep")}[case]
     refused(capsys, ["paper", "--out", target, "--quick"], "cannot write the report")
     assert work.is_dir()
+
+
+def _fast_spec(tmp_path, n=4):
+    spec = tmp_path / "fast.toml"
+    spec.write_text(f'[sweep]\nkind = "ishigami"\nflush_every = 2\n[grid]\nx1 = {{start = -1.0, stop = 1.0, num = {n}}}\n'
+                    '[fixed]\nx2 = 0.5\nx3 = 2.0\n')
+    return spec
+
+
+def _tree(folder: Path) -> dict:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize("content, needle", [
+    (b"\x00\xff\xfe garbage", "is not text"),
+    (b"{not json", "is not JSON"),
+    (b"[1, 2, 3]", "holds a JSON list, not an object"),
+    (b"42", "holds a JSON int, not an object"),
+    (b'"a string"', "holds a JSON str"),
+    (b"null", "holds a JSON NoneType"),
+    (b'{"format": "something else"}', "is not a geardyn sweep manifest"),
+    (b'{"format": "geardyn.sweep/1", "spec_fingerprint": 7, "n_tasks": 4}', "spec_fingerprint=7"),
+    (b'{"format": "geardyn.sweep/1", "spec_fingerprint": "x", "n_tasks": "4"}', "n_tasks='4'"),
+    (b'{"format": "geardyn.sweep/1", "spec_fingerprint": "x", "n_tasks": 4, "dims": {"a": 1}}', "dims="),
+])
+@pytest.mark.parametrize("resume", [False, True])
+def test_corrupted_sweep_manifest_is_one_line_and_nothing_changes(tmp_path, capsys, content, needle, resume):
+    # issue 18: a manifest that is garbage, binary or of the wrong JSON type was a traceback
+    spec = _fast_spec(tmp_path)
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out)]) == 0
+    capsys.readouterr()
+    (out / "manifest.json").write_bytes(content)
+    before = _tree(out)
+    refused(capsys, ["sweep", str(spec), "--executor", "serial", "--out", str(out), *(["--resume"] if resume else [])],
+            "manifest.json", needle, "--fresh")
+    assert _tree(out) == before  # nothing removed, nothing rewritten
+    from geardyn.sweeps import load_results
+
+    with pytest.raises(ConfigError, match="manifest"):
+        load_results(out)
+    # --fresh starts over and ends with the same results as the first run
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out), "--fresh"]) == 0
+    assert load_results(out).sizes == {"x1": 4}
+
+
+@pytest.mark.parametrize("damage", ["truncate", "zero", "garbage", "empty_netcdf"])
+def test_truncated_shard_is_named_with_what_to_do(tmp_path, capsys, damage):
+    spec = _fast_spec(tmp_path, n=6)
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out)]) == 0
+    capsys.readouterr()
+    shard = sorted(out.glob("shard-*.nc"))[1]
+    data = shard.read_bytes()
+    if damage == "empty_netcdf":
+        import xarray as xr
+
+        xr.Dataset({"a": ("x", [1.0])}).to_netcdf(shard, engine="h5netcdf")
+    else:
+        shard.write_bytes({"truncate": data[: len(data) // 2], "zero": b"", "garbage": b"\x89HDF junk" * 10}[damage])
+    before = _tree(out)
+    refused(capsys, ["sweep", str(spec), "--executor", "serial", "--out", str(out), "--resume"],
+            shard.name, "cannot be read" if damage != "empty_netcdf" else "has no", "--fresh", "--resume")
+    assert _tree(out) == before
+    # what the message says: remove that shard and resume; its tasks are computed again
+    shard.unlink()
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out), "--resume", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["n_computed"] == 2 and summary["n_resumed"] == 4
+
+
+def test_fresh_removes_only_the_store_files(tmp_path, capsys):
+    spec = _fast_spec(tmp_path)
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out)]) == 0
+    (out / "notes.txt").write_text("mine")
+    capsys.readouterr()
+    before = _tree(out)
+    refused(capsys, ["sweep", str(spec), "--executor", "serial", "--out", str(out), "--fresh"], "notes.txt",
+            "nothing was removed")
+    assert _tree(out) == before
+    refused(capsys, ["sweep", str(spec), "--executor", "serial", "--out", str(out), "--fresh", "--resume"],
+            "contradict")
+    refused(capsys, ["sweep", str(spec), "--executor", "serial", "--fresh"], "--fresh needs --out")
+
+
+def test_resume_of_a_finished_sweep_is_a_no_op_that_says_so(tmp_path, capsys):
+    spec = _fast_spec(tmp_path)
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out)]) == 0
+    capsys.readouterr()
+    before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.iterdir()}
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out), "--resume", "--json"]) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert summary["already_complete"] is True and summary["n_computed"] == 0 and summary["n_resumed"] == 4
+    assert "nothing to do" in captured.err
+    assert {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.iterdir()} == before  # nothing rewritten
+
+
+def test_failed_dask_connection_leaves_no_store(tmp_path, capsys):
+    # issue 18: a failed connection left manifest.json, so the next run was refused as
+    # "already holds a sweep"
+    spec = _fast_spec(tmp_path)
+    out = tmp_path / "out"
+    refused(capsys, ["sweep", str(spec), "--scheduler", "tcp://127.0.0.1:1", "--out", str(out)], "Dask scheduler")
+    assert not out.exists()
+    out.mkdir()  # an empty folder given by the user stays, empty
+    refused(capsys, ["sweep", str(spec), "--scheduler", "tcp://127.0.0.1:1", "--out", str(out)], "Dask scheduler")
+    assert out.is_dir() and not any(out.iterdir())
+    assert main(["sweep", str(spec), "--executor", "serial", "--out", str(out)]) == 0
+
+
+def test_corrupted_sensitivity_store_is_one_line_and_fresh_starts_over(tmp_path, capsys):
+    out = tmp_path / "sens"
+    sweep = out / "sweep"
+    sweep.mkdir(parents=True)
+    (sweep / "manifest.json").write_bytes(b"\xff\x00binary")
+    argv = ["sensitivity", "--preset", "classic-19-48", "--rpm-range", "1000:1000:1", "--extra-rpm", "",
+            "--severity", "healthy", "--executor", "serial", "--out", str(out)]
+    refused(capsys, argv, "manifest.json", "is not text", "--fresh")
+    assert (sweep / "manifest.json").read_bytes() == b"\xff\x00binary"
+    (sweep / "manifest.json").write_bytes(b"[]")
+    refused(capsys, argv, "holds a JSON list")
+    assert main([*argv, "--fresh"]) == 0
+    from geardyn.sweeps import load_results
+
+    assert (load_results(sweep)["error"] == "").all()
