@@ -89,7 +89,7 @@ def run(args) -> int:
 
         files += save(res, args.out)
     if args.plot is not None:
-        from geardyn.sensitivity.figures import write_figures
+        from geardyn.report.plot_sensitivity import write_figures
 
         files += write_figures(res, config, args.plot)
     from geardyn.sensitivity.claims import seed_claims

@@ -5,16 +5,30 @@
 * :func:`plot_sensitivity_magnitudes`: |S| per parameter for four responses, grouped by
   speed (the seed's Figs. 8–10, panels a–d);
 * :func:`plot_spectra`: amplitude spectra of the gear acceleration at the base and the
-  ε_α ± h geometries (the seed's Figs. 7b, 11b, 12b).
+  ε_α ± h geometries (the seed's Figs. 7b, 11b, 12b);
+* :func:`write_figures`: the six figures of :data:`FIGURES` as PNG files (``geardyn
+  sensitivity --plot``).
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 from geardyn.report._figure import new_axes, new_figure
 
-__all__ = ["plot_sensitivity_magnitudes", "plot_sensitivity_vs_speed", "plot_spectra"]
+__all__ = ["FIGURES", "plot_sensitivity_magnitudes", "plot_sensitivity_vs_speed", "plot_spectra", "write_figures"]
+
+# figure file -> (kind, severity): the seed's numbering
+FIGURES = {
+    "fig07_healthy_vs_speed.png": ("speed", "healthy"),
+    "fig08_healthy_magnitudes.png": ("magnitudes", "healthy"),
+    "fig09_25pct_magnitudes.png": ("magnitudes", "25%"),
+    "fig10_50pct_magnitudes.png": ("magnitudes", "50%"),
+    "fig11_25pct_vs_speed.png": ("speed", "25%"),
+    "fig12_50pct_vs_speed.png": ("speed", "50%"),
+}
 
 _LABELS = {"contact_ratio": "ε_α", "pit_depth": "pit depth", "pit_radius": "pit radius", "pit_roll": "pit position"}
 
@@ -115,3 +129,45 @@ def plot_spectra(spectra, *, title: str = "", ax=None):
     ax.set_title(title)
     ax.legend(fontsize="small")
     return ax.figure
+
+
+def write_figures(result, config, folder) -> list[Path]:
+    """Write the six figures of :data:`FIGURES` (plus the spectra panels) into ``folder``.
+
+    Parameters
+    ----------
+    result
+        A :class:`~geardyn.sensitivity.local.LocalSensitivity`.
+    config
+        Its configuration (for the spectra).
+    folder
+        An existing folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from geardyn.io import atomic_path
+    from geardyn.sensitivity.spectra import spectra
+
+    folder = Path(folder)
+    s = result.sensitivity
+    present = {str(v) for v in s["severity"].values}
+    paths = []
+    top = float(np.max(s["rpm"].values))
+    for name, (kind, severity) in FIGURES.items():
+        if severity not in present:
+            continue
+        if kind == "speed":
+            fig = new_figure((13.0, 4.5))
+            ax1, ax2 = fig.subplots(1, 2)
+            plot_sensitivity_vs_speed(s, severity=severity, ax=ax1)
+            plot_spectra(spectra(config, result, severity, top), title=f"{severity}, {top:.0f} rpm", ax=ax2)
+            ax2.set_xlim(0, 12 * top / 60 * config.pair.pinion.n_teeth)
+        else:
+            fig = plot_sensitivity_magnitudes(s, severity=severity)
+        path = folder / name
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=120)
+        paths.append(path)
+    return paths

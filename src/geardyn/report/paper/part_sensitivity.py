@@ -104,7 +104,7 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     """
     from geardyn.report._figure import new_figure
     from geardyn.report.plot_sensitivity import plot_sensitivity_magnitudes, plot_sensitivity_vs_speed, plot_spectra
-    from geardyn.sensitivity.figures import spectra
+    from geardyn.sensitivity.spectra import spectra
 
     cfg = ctx.preset("classic-19-48")
     settings = ctx.settings
