@@ -14,10 +14,77 @@ from matplotlib.patches import Circle, Rectangle
 
 from geardyn.report._figure import new_axes, new_figure
 
-__all__ = ["figure_fig3", "figure_severity", "plot_tooth_face", "plot_tvms_cases", "plot_window_cases"]
+__all__ = ["THIRDS", "figure_fig3", "figure_severity", "pair_text", "plot_revolution_losses", "plot_tooth_face",
+           "plot_tvms_cases", "plot_window_cases", "plot_window_losses"]
 
 _SCALE = 1e8  # stiffness axis in 10^8 N/m
 _HEALTHY = dict(color="0.55", lw=1.0, label="healthy")
+# line styles that keep coinciding curves visible: each drawn over the previous one, thinner
+_STYLES = (dict(ls="-", lw=2.6), dict(ls="--", lw=1.8), dict(ls=":", lw=1.6), dict(ls="-.", lw=1.2),
+           dict(ls="-", lw=0.8))
+THIRDS = ("early", "middle", "late")  # Table 2's timing: the third of the meshing window holding the largest loss
+
+
+def pair_text(pair) -> str:
+    """The pair in words for titles and captions: teeth, module, centre distance, contact ratio.
+
+    Parameters
+    ----------
+    pair
+        A :class:`~geardyn.geometry.GearPair`.
+    """
+    return (f"{pair.pinion.n_teeth}/{pair.gear.n_teeth} teeth, m = {pair.pinion.module * 1e3:.4g} mm, "
+            f"a = {pair.operating_centre_distance * 1e3:.5g} mm, "
+            f"α_w = {math.degrees(pair.operating_pressure_angle):.4g}°, ε_α = {pair.contact_ratio:.3f}")
+
+
+def _mark_thirds(ax) -> None:
+    """Dashed lines at the window's thirds, each third named on a top axis (Table 2's timing)."""
+    for edge in (1 / 3, 2 / 3):
+        ax.axvline(edge, color="0.75", lw=0.8, ls="--", zorder=0)
+    top = ax.secondary_xaxis("top")
+    top.set_xticks([1 / 6, 1 / 2, 5 / 6], [f"{name} third" for name in THIRDS], fontsize="small", color="0.35")
+    top.tick_params(length=0)
+
+
+def _loss(table, healthy) -> np.ndarray:
+    """100 (k_h − k)/k_h, %, of a table against the healthy one-mesh table at the same angles."""
+    k_h = np.interp(np.mod(table.angle, healthy.period), healthy.angle, healthy.k, period=healthy.period)
+    return 100.0 * (k_h - table.k) / k_h
+
+
+def plot_revolution_losses(cases, *, healthy, ax=None, title: str | None = None):
+    """Stiffness loss against healthy, 100 (k_h − k)/k_h in %, over one revolution of the
+    damaged gear against pinion rotation (deg), one curve per case, the largest in the legend.
+
+    Parameters
+    ----------
+    cases
+        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase`.
+    healthy
+        Healthy table of one mesh period.
+    ax
+        Axes to draw on; default: a new figure.
+    title
+        Axes title; none when None or empty.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    ax = _axes(ax)
+    for i, (label, c) in enumerate(cases.items()):
+        ax.plot(np.degrees(c.table.angle), _loss(c.table, healthy), color=f"C{i}",
+                label=f"{label}: largest {c.summary['max_loss_percent']:.1f} %", **_STYLES[i % len(_STYLES)])
+    ax.axhline(0.0, color="0.55", lw=0.8, zorder=0)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + 0.3 * (hi - lo))
+    ax.set_xlabel("pinion rotation (deg)")
+    ax.set_ylabel("stiffness loss against healthy (%)")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="upper right", fontsize="small")
+    return ax.figure
 
 
 _new_figure = new_figure
@@ -91,7 +158,8 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     Returns
     -------
     matplotlib.figure.Figure
-        The figure of ``ax``; stiffness in 1e8 N/m, dashed lines at the phase thirds.
+        The figure of ``ax``; stiffness in 1e8 N/m, dashed lines at the phase thirds (named
+        :data:`THIRDS`).
     """
     ax = _axes(ax)
     pair = healthy.pair
@@ -108,8 +176,7 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     k0 = np.tile(healthy.k, reps)
     keep = phase0 < 1.0
     ax.plot(phase0[keep], k0[keep] / _SCALE, zorder=0, **_HEALTHY)
-    for edge in (1 / 3, 2 / 3):
-        ax.axvline(edge, color="0.8", lw=0.8, ls="--", zorder=0)
+    _mark_thirds(ax)
     ax.set_xlim(0, 1)
     ax.set_xlabel(f"meshing phase of {gear} tooth {tooth} (0 = engagement, 1 = release)")
     ax.set_ylabel("mesh stiffness (1e8 N/m)")
@@ -119,12 +186,68 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     return ax.figure
 
 
+def plot_window_losses(cases, *, healthy, gear: str = "pinion", tooth: int = 0, ax=None, title: str | None = None,
+                       legend_loc: str = "upper right"):
+    """Stiffness loss against healthy, 100 (k_h − k)/k_h in %, over the damaged tooth's meshing
+    window, against its phase 0..1 (the difference to healthy, where the stiffness curves
+    themselves lie on top of each other).
+
+    Each curve's legend entry gives its largest loss (``summary["max_loss_percent"]`` of a
+    :class:`~geardyn.stiffness.faults.seed_cases.SeedCase`); the curve is drawn thinner and in
+    another dash than the one before it, so that coinciding curves stay visible.
+
+    Parameters
+    ----------
+    cases
+        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase`.
+    healthy
+        Healthy table of one mesh period (its ``pair`` sets the window).
+    gear
+        ``"pinion"`` or ``"gear"``: the damaged gear (used in the axis label).
+    tooth
+        Index of the tooth pair whose window is shown.
+    ax
+        Axes to draw on; default: a new figure.
+    title
+        Axes title; none when None or empty.
+    legend_loc
+        Where the legend goes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure of ``ax``; loss in %, the window's thirds marked.
+    """
+    ax = _axes(ax)
+    pair = healthy.pair
+    start = tooth * pair.mesh_angle
+    for i, (label, c) in enumerate(cases.items()):
+        table = c.table
+        phase = np.mod(table.angle - start, table.period) / pair.contact_angle
+        order = np.argsort(phase)
+        sel = order[phase[order] < 1.0]
+        ax.plot(phase[sel], _loss(table, healthy)[sel], color=f"C{i}", label=f"{label}: largest {c.summary['max_loss_percent']:.1f} %",
+                **_STYLES[i % len(_STYLES)])
+    ax.axhline(0.0, color="0.55", lw=0.8, zorder=0)
+    _mark_thirds(ax)
+    ax.set_xlim(0, 1)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(min(lo, -0.5), hi + 0.35 * (hi - lo))  # headroom for the legend
+    ax.set_xlabel(f"meshing phase of {gear} tooth {tooth} (0 = engagement, 1 = release)")
+    ax.set_ylabel("stiffness loss against healthy (%)")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc=legend_loc, fontsize="small")
+    return ax.figure
+
+
 def figure_fig3(data):
     """The seed's Fig. 3 from :func:`~geardyn.stiffness.faults.seed_cases.fig3_data`.
 
     (a) healthy, one revolution; (b) pits near the root, at the pitch point and near the tip,
-    one revolution; (c) the same and the 25 % / 50 % severity layouts over the damaged tooth's
-    window; (d) depth series and (e) width series over the window.
+    one revolution, with the damaged tooth's meshes enlarged in an inset; (c) the stiffness
+    loss of those three and of the 25 % / 50 % severity layouts over the damaged tooth's
+    window; (d) the loss of the depth series and (e) of the width series over the window.
 
     Parameters
     ----------
@@ -136,7 +259,7 @@ def figure_fig3(data):
     matplotlib.figure.Figure
         A new figure of five panels.
     """
-    fig = _new_figure((11.0, 9.0))
+    fig = _new_figure((11.0, 10.0))
     grid = fig.add_gridspec(3, 2)
     ax_a = fig.add_subplot(grid[0, :])
     ax_b = fig.add_subplot(grid[1, 0])
@@ -144,22 +267,22 @@ def figure_fig3(data):
     ax_d1 = fig.add_subplot(grid[2, 0])
     ax_d2 = fig.add_subplot(grid[2, 1])
     h = data.healthy
+    pair = data.pair
     ax_a.plot(np.degrees(h.angle), h.k / _SCALE, color="tab:blue", lw=1.0)
     ax_a.set_xlabel("pinion rotation (deg)")
     ax_a.set_ylabel("mesh stiffness (1e8 N/m)")
-    ax_a.set_title(f"(a) healthy, one revolution of the {data.gear}: {data.pair.describe()}")
+    ax_a.set_title(f"(a) healthy, one revolution of the {data.gear} ({pair_text(pair)})")
     one = _healthy_mesh(data)
-    plot_tvms_cases(
-        {f"pits near {k}" if k != "pitch" else "pits at pitch point": v for k, v in data.positions.items()},
-        healthy=one, ax=ax_b, title="(b) pit position, one revolution",
-    )
+    positions = {f"pits near {k}" if k != "pitch" else "pits at pitch point": v for k, v in data.positions.items()}
+    plot_revolution_losses(positions, healthy=one, ax=ax_b,
+                           title="(b) loss by pit position over one revolution")
     window = {**data.positions, **{f"severity {k}": v for k, v in data.severities.items()}}
-    plot_window_cases(window, healthy=one, gear=data.gear, tooth=data.tooth, ax=ax_c,
-                      title="(c) position and severity, damaged tooth's window")
-    plot_window_cases({c.label: c for c in data.depths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
-                      ax=ax_d1, title="(d) pit depth (row of 4 pits, r = 1 mm, at the pitch point)")
-    plot_window_cases({c.label: c for c in data.widths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
-                      ax=ax_d2, title="(e) pit width: lost fraction of the face (depth 0.25 mm)")
+    plot_window_losses(window, healthy=one, gear=data.gear, tooth=data.tooth, ax=ax_c,
+                       title="(c) loss by pit position and severity, damaged tooth's window")
+    plot_window_losses({c.label: c for c in data.depths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
+                       ax=ax_d1, title="(d) loss by pit depth (row of 4 pits, r = 1 mm, at the pitch point)")
+    plot_window_losses({c.label: c for c in data.widths.values()}, healthy=one, gear=data.gear, tooth=data.tooth,
+                       ax=ax_d2, title="(e) loss by pit width (lost fraction of the face, depth 0.25 mm)")
     return fig
 
 

@@ -45,7 +45,7 @@ import numpy as np
 
 from geardyn.errors import ParameterError
 
-__all__ = ["RESPONSE_UNITS", "one_period", "responses"]
+__all__ = ["RESPONSE_LABELS", "RESPONSE_UNITS", "one_period", "response_label", "responses"]
 
 RESPONSE_UNITS: dict[str, str] = {
     "rms_acc_gear_m_per_s2": "m/s^2",
@@ -57,6 +57,44 @@ RESPONSE_UNITS: dict[str, str] = {
     "fm4": "1",
     "na4": "1",
 }
+
+# what a reader is told each response is (figure titles, axis labels, captions); units from RESPONSE_UNITS
+RESPONSE_LABELS: dict[str, str] = {
+    "rms_acc_gear_m_per_s2": "RMS gear acceleration",
+    "rms_housing_force_N": "RMS bearing force (housing proxy)",
+    "dte_p2p_m": "DTE peak-to-peak",
+    "mesh_harmonic_1_m_per_s2": "first mesh-harmonic amplitude of the gear acceleration",
+    "ser": "sideband energy ratio (SER) of the gear acceleration",
+    "kurtosis": "kurtosis of the gear acceleration",
+    "fm4": "FM4 of the gear acceleration",
+    "na4": "NA4 of the gear acceleration",
+}
+
+_UNIT_TEXT = {"m/s^2": "m/s²", "1": "−"}
+
+
+def response_label(key: str, *, unit: bool = True) -> str:
+    """The words for response ``key`` of :data:`RESPONSE_LABELS`, with its unit in brackets.
+
+    Parameters
+    ----------
+    key
+        A response name of :data:`RESPONSE_UNITS`.
+    unit
+        Append the unit (``"RMS gear acceleration (m/s²)"``; "−" for a dimensionless response).
+
+    Raises
+    ------
+    ParameterError
+        An unknown response.
+    """
+    if key not in RESPONSE_LABELS:
+        raise ParameterError(f"response {key!r} is not one of {', '.join(RESPONSE_LABELS)}")
+    text = RESPONSE_LABELS[key]
+    if not unit:
+        return text
+    u = RESPONSE_UNITS[key]
+    return f"{text} ({_UNIT_TEXT.get(u, u)})"
 
 # relative energy below which a difference/residual signal is round-off of a zero signal
 _ZERO_ENERGY = 1e-20

@@ -133,12 +133,20 @@ def _netcdf_attrs(ds):
     return ds
 
 
+FIGURE_DPI = 110  # dots per inch of the report's PNG figures
+
+
 def _write_part_files(res: PartResult, folder: Path, files: list[str]) -> None:
+    from geardyn.report.figure_check import figure_problems
+
     for fig in res.figures:
+        fig.figure.set_dpi(FIGURE_DPI)  # the PNG's own dpi: after saving it, the texts' boxes are those drawn
         for ext in ("png", "svg"):
             path = folder / "figures" / f"{fig.key}.{ext}"
-            fig.figure.savefig(path, format=ext, dpi=110, metadata={"Date": None} if ext == "svg" else None)
+            fig.figure.savefig(path, format=ext, dpi=FIGURE_DPI, metadata={"Date": None} if ext == "svg" else None)
             files.append(f"figures/{fig.key}.{ext}")
+            if ext == "png":  # checked as drawn in the PNG (the SVG is drawn at 72 dpi)
+                res.extra.setdefault("figure_problems", {})[fig.key] = figure_problems(fig.figure, fig.caption)
             # the layout is settled by the first save; re-solving it for the second format
             # costs as much as drawing, and gives the same positions
             fig.figure.set_layout_engine("none")

@@ -56,7 +56,7 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
     ctx
         The report run's context.
     """
-    from geardyn.report.plot_faults import figure_fig3
+    from geardyn.report.plot_faults import figure_fig3, pair_text
     from geardyn.stiffness import mesh_stiffness
     from geardyn.stiffness.faults.seed_cases import fig3_data, table2, table3
 
@@ -70,14 +70,19 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
 
     fig = PaperFigure(
         "fig3", "3", "Mesh stiffness, healthy and pitted",
-        f"Mesh stiffness of the classic 19/48 pair ({data.pair.describe()}, fillet foundation included), pits on "
-        f"pinion tooth {data.tooth}. (a) healthy over one pinion revolution; (b) a row of 4 pits (r = 0.5 mm, "
-        "δ = 0.25 mm) near the root, at the pitch point and near the tip; (c) the same and the 25 % / 50 % "
-        "severity layouts in the damaged tooth's meshing window; (d) pit depth 0.10/0.25/0.50 mm; (e) pit width "
-        "(lost fraction of the face width 0.10/0.25/0.50).",
-        "Five panels of mesh stiffness in units of 1e8 N/m: a periodic healthy curve between about "
-        f"{h.min / 1e8:.2f} and {h.max / 1e8:.2f}, and pitted curves whose dips grow with pit width and "
-        "move from early to late in the meshing window as the pit moves from root to tip.",
+        f"Mesh stiffness of the classic 19/48 pair ({pair_text(data.pair)}, fillet foundation included), pits on "
+        f"pinion tooth {data.tooth}. (a) healthy over one pinion revolution; (b) the stiffness loss against healthy, "
+        "100 (k_healthy − k)/k_healthy, of a row of 4 pits (r = 0.5 mm, δ = 0.25 mm) near the root, at the pitch "
+        "point and near the tip, over one revolution: only the damaged tooth's meshes lose stiffness; (c) the same "
+        "and the 25 % / 50 % severity layouts in the damaged tooth's meshing window; (d) pit depth "
+        "0.10/0.25/0.50 mm; (e) pit width (lost fraction of the face width 0.10/0.25/0.50). The stiffness curves "
+        "of (b)–(e) lie within a few per cent of each other, so their differences to healthy are drawn; each "
+        "legend gives the curve's largest loss (Tables 2–3). Dashed lines split the window into the early, middle "
+        "and late thirds that Table 2's timing names.",
+        "Five panels: a periodic healthy mesh stiffness between about "
+        f"{h.min / 1e8:.2f} and {h.max / 1e8:.2f} × 1e8 N/m, then stiffness losses in per cent whose peaks grow "
+        "with pit width and severity and move from early to late in the meshing window as the pit moves from root "
+        "to tip.",
         figure_fig3(data), fig3_dataset(data),
     )
     table2_t = PaperTable(

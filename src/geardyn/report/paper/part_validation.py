@@ -123,7 +123,9 @@ def _figure(stiff_rows, dyn_rows):
     ax1.set_xlabel("pair z1/z2 (m = 3 mm, b = 20 mm)")
     ax1.set_ylabel("PEM mean / ISO 6336-1 c_γα")
     ax1.set_title("(a) mean mesh stiffness against ISO 6336-1")
-    ax1.legend(fontsize="small", loc="upper left")
+    top = max(r["ratio_iso_four_components"] for r in stiff_rows)
+    ax1.set_ylim(0, 1.45 * max(top, ISO_BAND[1]))  # the legend above the bars
+    ax1.legend(fontsize="small", loc="upper center", ncol=2)
     r = dyn_rows[-1]
     fast, ref = r["_fast"], r["_ref"]
     n = min(fast.time.size, ref.time.size)
@@ -131,8 +133,9 @@ def _figure(stiff_rows, dyn_rows):
     ax2.plot(ref.time[:n] * 1e3, ref.dte[:n] * 1e6, lw=0.8, ls="--", label=f"scipy Radau (rtol {RADAU_RTOL:.0e})")
     ax2.set_xlabel("time (ms)")
     ax2.set_ylabel("DTE (µm)")
-    ax2.set_title(f"(b) DTE at {r['rpm']:g} rpm, 50 % pitting (rel. RMS diff {r['rel_rms_dte']:.1e})")
-    ax2.legend(fontsize="small", loc="lower right")
+    ax2.set_title(f"(b) DTE at {r['rpm']:g} rpm, 50 % pitting")
+    ax2.legend(fontsize="small", loc="lower right", title=f"relative RMS difference {r['rel_rms_dte']:.1e}",
+               title_fontsize="small")
     return fig
 
 
