@@ -3,22 +3,32 @@
 * :func:`plot_sensitivity_vs_speed`: S of one response against pinion speed, one line per
   parameter, with the one-sided S⁺ / S⁻ dashed (the seed's Figs. 7a, 11a, 12a);
 * :func:`plot_sensitivity_magnitudes`: |S| per parameter for four responses, grouped by
-  speed (the seed's Figs. 8–10, panels a–d);
-* :func:`plot_spectra`: amplitude spectra of the gear acceleration at the base and the
-  ε_α ± h geometries (the seed's Figs. 7b, 11b, 12b);
+  speed (the seed's Figs. 8–10, panels a–d; :func:`magnitude_panels` names them);
+* :func:`plot_spectra`: the line spectra of the gear acceleration at the base and the
+  ε_α ± h geometries, as stems (the seed's Figs. 7b, 11b, 12b);
+* :func:`figure_vs_speed`: (a) and (b) side by side (Figs. 7, 11, 12);
 * :func:`write_figures`: the six figures of :data:`FIGURES` as PNG files (``geardyn
   sensitivity --plot``).
+
+Titles and labels name the responses and parameters in words
+(:data:`geardyn.sensitivity.responses.RESPONSE_LABELS`,
+:data:`geardyn.sensitivity.local.PARAMETER_LABELS`).
 """
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
+from matplotlib.lines import Line2D
 
 from geardyn.report._figure import new_axes, new_figure
+from geardyn.sensitivity.local import PARAMETER_LABELS
+from geardyn.sensitivity.responses import response_label
 
-__all__ = ["FIGURES", "plot_sensitivity_magnitudes", "plot_sensitivity_vs_speed", "plot_spectra", "write_figures"]
+__all__ = ["FIGURES", "MAGNITUDE_RESPONSES", "figure_vs_speed", "magnitude_panels", "plot_sensitivity_magnitudes",
+           "plot_sensitivity_vs_speed", "plot_spectra", "write_figures"]
 
 # figure file -> (kind, severity): the seed's numbering
 FIGURES = {
@@ -29,11 +39,17 @@ FIGURES = {
     "fig11_25pct_vs_speed.png": ("speed", "25%"),
     "fig12_50pct_vs_speed.png": ("speed", "50%"),
 }
+# the four responses of Figs. 8–10, panels (a)–(d)
+MAGNITUDE_RESPONSES = ("rms_acc_gear_m_per_s2", "dte_p2p_m", "mesh_harmonic_1_m_per_s2", "ser")
+_MARKERS = ("o", "^", "v", "s")
 
-_LABELS = {"contact_ratio": "ε_α", "pit_depth": "pit depth", "pit_radius": "pit radius", "pit_roll": "pit position"}
+
+def _parameter(p) -> str:
+    return PARAMETER_LABELS.get(str(p), str(p))
 
 
-def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rms_acc_gear_m_per_s2", ax=None):
+def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rms_acc_gear_m_per_s2", ax=None,
+                              title: str | None = None):
     """S (central, solid) and S⁺ / S⁻ (dashed / dotted) against speed, one colour per parameter.
 
     Parameters
@@ -46,6 +62,8 @@ def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rm
         Response name.
     ax
         Axes to draw into; a new figure when omitted.
+    title
+        Axes title (default: the response and the state).
 
     Returns
     -------
@@ -54,22 +72,40 @@ def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rm
     ax = new_axes(ax, (7.0, 4.5))
     s = sensitivity.sel(severity=severity, response=response)
     rpm = s["rpm"].values
+    handles = []
     for i, p in enumerate(s["parameter"].values):
         colour = f"C{i}"
-        ax.plot(rpm, s["central"].sel(parameter=p).values, "-o", color=colour, ms=3, label=_LABELS.get(str(p), str(p)))
+        (line,) = ax.plot(rpm, s["central"].sel(parameter=p).values, "-o", color=colour, ms=3, label=_parameter(p))
+        handles.append(line)
         ax.plot(rpm, s["plus"].sel(parameter=p).values, "--", color=colour, lw=0.8)
         ax.plot(rpm, s["minus"].sel(parameter=p).values, ":", color=colour, lw=0.8)
     ax.axhline(0.0, color="0.6", lw=0.5)
     ax.set_xlabel("pinion speed (rpm)")
-    ax.set_ylabel(f"S of {response} (−)")
-    ax.set_title(f"{severity}: central S (solid), S⁺ (dashed), S⁻ (dotted)")
-    ax.legend(fontsize="small")
+    ax.set_ylabel(f"S of the {response_label(response, unit=False)} (−)")
+    ax.set_title(title or f"{response_label(response, unit=False)}, {severity}")
+    styles = [Line2D([], [], color="0.3", ls=ls, lw=lw, label=text) for ls, lw, text in
+              (("-", 1.5, "central S"), ("--", 0.8, "one-sided S⁺"), (":", 0.8, "one-sided S⁻"))]
+    ax.legend(handles=handles + styles, fontsize="small", ncol=2, loc="best")
     return ax.figure
 
 
-def plot_sensitivity_magnitudes(sensitivity, *, severity: str,
-                                responses=("rms_acc_gear_m_per_s2", "dte_p2p_m", "mesh_harmonic_1_m_per_s2", "ser")):
+def magnitude_panels(responses=MAGNITUDE_RESPONSES) -> dict[str, str]:
+    """Panel letter → the response of that panel of :func:`plot_sensitivity_magnitudes`, in words.
+
+    Parameters
+    ----------
+    responses
+        The four response names drawn.
+    """
+    return {tag: response_label(r, unit=False) for tag, r in zip("abcd", responses)}
+
+
+def plot_sensitivity_magnitudes(sensitivity, *, severity: str, responses=MAGNITUDE_RESPONSES):
     """|S| per parameter, bars grouped by speed, one panel per response (a)–(d).
+
+    A value S = 0 is drawn as a short mark on the axis (a bar of height 0 would not show); an
+    undefined S (the response is 0 at the base point, so the quotient is 0/0) as a grey cross,
+    and a panel holding only these says so.
 
     Parameters
     ----------
@@ -84,36 +120,62 @@ def plot_sensitivity_magnitudes(sensitivity, *, severity: str,
     -------
     matplotlib.figure.Figure
     """
-    fig = new_figure((10.0, 7.0))
+    fig = new_figure((10.0, 7.5))
     axes = fig.subplots(2, 2)
     s = sensitivity.sel(severity=severity)
     params = [str(p) for p in s["parameter"].values]
     rpm = s["rpm"].values
     width = 0.8 / max(1, len(rpm))
+    titles = magnitude_panels(responses)
     for ax, r, tag in zip(axes.flat, responses, "abcd"):
         vals = np.abs(s["central"].sel(response=r).values)  # (parameter, speed)
         for j, speed in enumerate(rpm):
-            ax.bar(np.arange(len(params)) + (j - len(rpm) / 2 + 0.5) * width, vals[:, j], width,
-                   label=f"{speed:.0f} rpm")
-        ax.set_xticks(np.arange(len(params)), [_LABELS.get(p, p) for p in params])
+            x = np.arange(len(params)) + (j - len(rpm) / 2 + 0.5) * width
+            ax.bar(x, np.nan_to_num(vals[:, j]), width, color=f"C{j}", label=f"{speed:.0f} rpm")
+            zero = vals[:, j] == 0.0
+            if zero.any():
+                ax.plot(x[zero], np.zeros(int(zero.sum())), "_", color=f"C{j}", ms=6, mew=2, clip_on=False)
+            undefined = ~np.isfinite(vals[:, j])
+            if undefined.any():
+                ax.plot(x[undefined], np.zeros(int(undefined.sum())), "x", color="0.4", ms=5, clip_on=False)
+        finite = vals[np.isfinite(vals)]
+        top = float(finite.max()) if finite.size else 0.0
+        if top == 0.0:
+            ax.set_ylim(0.0, 1.0)
+            note = "|S| = 0 for every parameter and speed" if finite.size else "S undefined everywhere"
+            if finite.size < vals.size:
+                note += "\n× S undefined: the response is 0 at the base point (0/0)"
+            ax.text(0.5, 0.6, note, transform=ax.transAxes, ha="center", va="center", fontsize="small")
+        else:
+            ax.set_ylim(0.0, top * 1.1)
+        ax.set_xticks(np.arange(len(params)), [textwrap.fill(_parameter(p), 12) for p in params])
         ax.set_ylabel("|S| (−)")
-        ax.set_title(f"({tag}) {r}")
-    axes.flat[0].legend(fontsize="x-small", ncol=2)
+        ax.set_title(f"({tag}) {titles[tag]}", fontsize="medium")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize="small",
+               title="pinion speed", title_fontsize="small")
     fig.suptitle(f"{severity}: |S| per parameter and speed")
     return fig
 
 
-def plot_spectra(spectra, *, title: str = "", ax=None):
-    """Amplitude spectra of the gear acceleration.
+def plot_spectra(spectra, *, title: str = "", ax=None, fmax: float | None = None):
+    """Line spectra of the gear acceleration as stems, one marker per geometry.
+
+    A steady-state period holds a whole number of mesh cycles, so its spectrum has lines only
+    (at the mesh harmonics when healthy, every gear order when pitted); each series is drawn as
+    stems, shifted by a tenth of the line spacing from the next so that equal lines stay
+    apart.
 
     Parameters
     ----------
     spectra
-        Label -> (freq in Hz, amplitude in m/s²).
+        Label -> (freq in Hz, amplitude in m/s²), on one frequency grid.
     title
         Axes title.
     ax
         Axes to draw into; a new figure when omitted.
+    fmax
+        Upper frequency, Hz (default: the whole spectrum).
 
     Returns
     -------
@@ -121,14 +183,55 @@ def plot_spectra(spectra, *, title: str = "", ax=None):
     """
     ax = new_axes(ax, (7.0, 4.5))
     top = max(float(np.max(a)) for _, a in spectra.values())
-    for label, (f, a) in spectra.items():
-        ax.semilogy(f, np.maximum(a, 1e-12), lw=0.8, label=label)
-    ax.set_ylim(top * 1e-5, top * 3)  # five decades below the largest line
+    floor = top * 1e-5  # five decades below the largest line
+    n = len(spectra)
+    for i, (label, (f, a)) in enumerate(spectra.items()):
+        keep = (f > 0) & (a > floor) & (f <= (fmax if fmax is not None else np.inf))
+        spacing = float(f[1] - f[0]) if f.size > 1 else 0.0
+        x = f[keep] + (i - (n - 1) / 2) * 0.1 * spacing
+        ax.vlines(x, floor, a[keep], color=f"C{i}", lw=0.9)
+        ax.plot(x, a[keep], ls="none", marker=_MARKERS[i % len(_MARKERS)], ms=4, color=f"C{i}", label=label)
+    ax.set_yscale("log")
+    ax.set_ylim(floor, top * 30)
+    if fmax is not None:
+        ax.set_xlim(0, fmax)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("amplitude of ÿ2 (m/s²)")
+    ax.set_ylabel("amplitude of the gear acceleration ÿ2 (m/s²)")
     ax.set_title(title)
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="upper right", ncol=n)
     return ax.figure
+
+
+def figure_vs_speed(sensitivity, spectra, *, severity: str, rpm: float, fmax: float,
+                    response: str = "rms_acc_gear_m_per_s2"):
+    """Figs. 7, 11, 12: (a) S of ``response`` against speed, (b) the spectra at ``rpm``.
+
+    Parameters
+    ----------
+    sensitivity
+        ``LocalSensitivity.sensitivity``.
+    spectra
+        :func:`geardyn.sensitivity.spectra.spectra` at ``rpm``.
+    severity
+        Damage state label.
+    rpm
+        Pinion speed of the spectra, rpm.
+    fmax
+        Upper frequency of the spectra, Hz.
+    response
+        Response of panel (a).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((13.0, 4.8))
+    ax1, ax2 = fig.subplots(1, 2)
+    plot_sensitivity_vs_speed(sensitivity, severity=severity, response=response, ax=ax1,
+                              title=f"(a) S of the {response_label(response, unit=False)}, {severity}")
+    plot_spectra(spectra, title=f"(b) spectra of the gear acceleration at {rpm:.0f} rpm, {severity}", ax=ax2,
+                 fmax=fmax)
+    return fig
 
 
 def write_figures(result, config, folder) -> list[Path]:
@@ -159,11 +262,8 @@ def write_figures(result, config, folder) -> list[Path]:
         if severity not in present:
             continue
         if kind == "speed":
-            fig = new_figure((13.0, 4.5))
-            ax1, ax2 = fig.subplots(1, 2)
-            plot_sensitivity_vs_speed(s, severity=severity, ax=ax1)
-            plot_spectra(spectra(config, result, severity, top), title=f"{severity}, {top:.0f} rpm", ax=ax2)
-            ax2.set_xlim(0, 12 * top / 60 * config.pair.pinion.n_teeth)
+            fig = figure_vs_speed(s, spectra(config, result, severity, top), severity=severity, rpm=top,
+                                  fmax=12 * top / 60 * config.pair.pinion.n_teeth)
         else:
             fig = plot_sensitivity_magnitudes(s, severity=severity)
         path = folder / name

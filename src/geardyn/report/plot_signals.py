@@ -1,5 +1,6 @@
-"""Figures of the vibration analysis: time record, spectrum with labelled sidebands,
-spectrogram, and the seed's Figs. 4–6 side by side on common scales.
+"""Figures of the vibration analysis: time record, spectrum with the mesh harmonics and
+sidebands marked, the lines around the mesh frequency as labelled stems, spectrogram, and the
+seed's Figs. 4–6 side by side on common scales.
 
 Plot functions take results (a :class:`~geardyn.signals.Signal`, an
 :class:`~geardyn.signals.AnalysisResult`, a
@@ -9,18 +10,99 @@ figure.
 
 from __future__ import annotations
 
+import math
+from pathlib import Path
+
 import numpy as np
 
 from geardyn.report._figure import new_axes, new_figure
 
-__all__ = ["plot_analysis", "plot_condition_comparison", "plot_signal_spectrum", "plot_spectrogram", "plot_time"]
+__all__ = ["ANALYSIS_PANELS", "analysis_panels", "channel_label", "line_label", "plot_analysis", "plot_condition_comparison", "plot_sideband_zoom",
+           "plot_signal_spectrum", "plot_spectrogram", "plot_time"]
 
 # display scale of a unit: (factor, label)
 _SCALES = {"m": (1e6, "µm"), "N": (1.0, "N"), "m/s^2": (1.0, "m/s²"), "rad": (1e6, "µrad")}
+# the words for a geardyn run's channels (signals.readers.signal_from_run); a measured file's
+# channel keeps the name its file gives it
+_CHANNELS = {"dte": "DTE", "mesh_force": "mesh force", "mesh_stiffness": "mesh stiffness",
+             "housing_acc": "housing acceleration"}
+_DOF = {"y1": "pinion lateral", "y2": "gear lateral", "theta1": "pinion torsional", "theta2": "gear torsional"}
+_DERIVATIVE = {"": "displacement", "_dot": "velocity", "_ddot": "acceleration"}
+_SHAFT_INDEX = {"pinion": 1, "gear": 2}
+_MESH_STYLE = dict(color="C3", lw=0.6, ls="--", alpha=0.6)
+_SIDE_STYLE = {"pinion": dict(marker="v", color="C0"), "gear": dict(marker="^", color="C2")}
 
 
 def _scale(unit: str) -> tuple[float, str]:
     return _SCALES.get(unit, (1.0, unit))
+
+
+def channel_label(channel: str) -> str:
+    """The channel of a geardyn run in words (``"dte"`` → ``"DTE"``, ``"y2_ddot"`` → ``"gear
+    lateral acceleration"``); another name is returned as it is.
+
+    Parameters
+    ----------
+    channel
+        Channel name of a :class:`~geardyn.signals.Signal`.
+    """
+    if channel in _CHANNELS:
+        return _CHANNELS[channel]
+    for dof, words in _DOF.items():
+        for suffix, what in _DERIVATIVE.items():
+            if channel == dof + suffix:
+                return f"{words} {what}"
+    return channel
+
+
+def line_label(row) -> str:
+    """A row of a sideband table in mathtext: ``$f_\\mathrm{m}-3f_1$``, ``$2f_\\mathrm{m}$``.
+
+    Parameters
+    ----------
+    row
+        A :class:`~geardyn.signals.sidebands.SidebandLine`.
+    """
+    head = r"f_\mathrm{m}" if row.harmonic == 1 else rf"{row.harmonic}f_\mathrm{{m}}"
+    if row.shaft is None:
+        return f"${head}$"
+    return f"${head}{'+' if row.k > 0 else '-'}{abs(row.k)}f_{_SHAFT_INDEX[row.shaft]}$"
+
+
+def _spaced(positions, min_gap: float) -> list[int]:
+    """Indices of ``positions`` (in order of priority) kept so that no two are closer than ``min_gap``."""
+    kept: list[int] = []
+    for i, x in enumerate(positions):
+        if all(abs(x - positions[j]) >= min_gap for j in kept):
+            kept.append(i)
+    return kept
+
+
+def _px_per_unit(ax, span: float, fraction: float = 0.8) -> float:
+    """Rough pixels per data unit along x of ``ax`` before layout (the axes take about
+    ``fraction`` of their grid cell's width)."""
+    fig = ax.figure
+    width_px = ax.get_position().width * fig.get_figwidth() * fig.dpi * fraction
+    return width_px / span
+
+
+def _mark_harmonics(ax, table, fmax: float, *, label_px: float = 22.0) -> None:
+    """Dashed lines at the mesh harmonics up to ``fmax``, numbered on a top axis (every so many
+    when they would crowd)."""
+    fm = table.mesh_frequency
+    if not fm or fm > fmax:
+        return
+    n = np.arange(1, int(fmax / fm) + 1)
+    step = max(1, math.ceil(label_px / (fm * _px_per_unit(ax, fmax))))
+    if n.size > 200:  # a line per harmonic would fill the panel: mark the numbered ones only
+        n = n[(n - 1) % step == 0]
+    for h in n:
+        ax.axvline(h * fm, **_MESH_STYLE)
+    shown = [int(h) for h in n if (h - 1) % step == 0]
+    top = ax.secondary_xaxis("top")
+    top.set_xticks([h * fm for h in shown], [str(h) for h in shown], fontsize="x-small", color="C3")
+    top.tick_params(length=2, pad=1)
+    top.set_xlabel(r"mesh harmonic $n$ (lines at $n f_\mathrm{m}$)", fontsize="x-small", color="C3", labelpad=2)
 
 
 def plot_time(signal, *, t_start: float = 0.0, t_stop: float | None = None, remove_mean: bool = True,
@@ -50,7 +132,7 @@ def plot_time(signal, *, t_start: float = 0.0, t_stop: float | None = None, remo
     x = seg.samples - (seg.samples.mean() if remove_mean else 0.0)
     ax.plot(seg.time + t_start, f * x, lw=0.5, color="C0")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{seg.channel} ({unit})" + (" − mean" if remove_mean else ""))
+    ax.set_ylabel(f"{channel_label(seg.channel)}" + (" − mean" if remove_mean else "") + f" ({unit})")
     if ylim is not None:
         ax.set_ylim(ylim)
     if label:
@@ -59,18 +141,17 @@ def plot_time(signal, *, t_start: float = 0.0, t_stop: float | None = None, remo
     return ax.figure
 
 
-def plot_signal_spectrum(result, *, fmax: float | None = None, label_strongest: int = 5, ax=None, ylim=None,
-                         label: str | None = None, log: bool = True):
-    """The amplitude spectrum with the mesh harmonics marked and the strongest sidebands labelled.
+def plot_signal_spectrum(result, *, fmax: float | None = None, ax=None, ylim=None, label: str | None = None,
+                         log: bool = True, legend: bool = True):
+    """The amplitude spectrum with the mesh harmonics (dashed, numbered on top) and the shaft
+    sidebands of the analysis marked (▽ pinion, △ gear), with a legend saying so.
 
     Parameters
     ----------
     result
         An :class:`~geardyn.signals.AnalysisResult`.
     fmax
-        Upper frequency, Hz (default 3.5 × f_mesh).
-    label_strongest
-        How many of the strongest sidebands get a text label (all are marked).
+        Upper frequency, Hz (default the whole spectrum, up to half the sampling frequency).
     ax
         Axes to draw into; a new figure when omitted.
     ylim
@@ -79,35 +160,27 @@ def plot_signal_spectrum(result, *, fmax: float | None = None, label_strongest: 
         Panel title.
     log
         Logarithmic amplitude axis.
+    legend
+        Draw the legend of the marks.
     """
     ax = new_axes(ax, (8.0, 3.0))
     spec, table = result.spectrum, result.sidebands
     f, unit = _scale(spec.unit)
-    fm = table.mesh_frequency
-    fmax = 3.5 * fm if fmax is None else fmax
+    fmax = float(spec.freq[-1]) if fmax is None else fmax
     keep = (spec.freq > 0) & (spec.freq <= fmax)
     ax.plot(spec.freq[keep], f * spec.amplitude[keep], lw=0.6, color="0.25")
-    for row in table.lines:
-        if row.freq > fmax or not np.isfinite(row.amplitude):
-            continue
-        if row.shaft is None:
-            ax.axvline(row.freq, color="C3", lw=0.6, ls="--", alpha=0.6)
-        else:
-            ax.plot(row.line_freq, f * row.amplitude, "v" if row.shaft == "pinion" else "^", ms=3.5,
-                    color="C0" if row.shaft == "pinion" else "C2")
-    for row in table.strongest(label_strongest):
-        if row.freq <= fmax:
-            ax.annotate(row.label, (row.line_freq, f * row.amplitude), xytext=(2, 4), textcoords="offset points",
-                        fontsize=6.5, rotation=60)
-    for row in table.lines:
-        if row.shaft is None and row.freq <= fmax:
-            ax.text(row.freq, 1.0, f" {row.label}", transform=ax.get_xaxis_transform(), fontsize=7, color="C3",
-                    va="top")
+    for shaft, style in _SIDE_STYLE.items():
+        rows = [r for r in table.lines if r.shaft == shaft and r.freq <= fmax and np.isfinite(r.amplitude)]
+        if rows:
+            ax.plot([r.line_freq for r in rows], [f * r.amplitude for r in rows], ls="none", ms=3.5, **style,
+                    label=f"sidebands $n f_\\mathrm{{m}} \\pm k f_{_SHAFT_INDEX[shaft]}$ ({shaft} shaft)")
+    _mark_harmonics(ax, table, fmax)
+    ax.plot([], [], **_MESH_STYLE, label=r"mesh harmonics $n f_\mathrm{m}$")
     if log:
         ax.set_yscale("log")
         if ylim is None:  # 140 dB below the top: a noise-free run's round-off floor is not of interest
             top = float(np.max(f * spec.amplitude[keep]))
-            ylim = (top * 1e-7, top * 3)
+            ylim = (top * 1e-7, top * 300)  # two decades of headroom for the legend
     if ylim is not None:
         ax.set_ylim(ylim)
     ax.set_xlim(0, fmax)
@@ -115,7 +188,69 @@ def plot_signal_spectrum(result, *, fmax: float | None = None, label_strongest: 
     ax.set_ylabel(f"amplitude ({unit})")
     if label:
         ax.set_title(label, fontsize=9)
-    ax.grid(alpha=0.3, which="both")
+    ax.grid(alpha=0.3, which="major")
+    if legend:
+        ax.legend(loc="upper right", fontsize="x-small", ncol=3, handlelength=1.5, columnspacing=1.0)
+    return ax.figure
+
+
+def plot_sideband_zoom(result, *, harmonic: int = 1, ax=None, label: str | None = None, label_px: float = 14.0):
+    """The lines around one mesh harmonic as stems: the mesh line and its shaft sidebands of the
+    analysis (the part of the spectrum a fault modulates), labelled where the labels fit.
+
+    Parameters
+    ----------
+    result
+        An :class:`~geardyn.signals.AnalysisResult`.
+    harmonic
+        The mesh harmonic n to zoom on.
+    ax
+        Axes to draw into; a new figure when omitted.
+    label
+        Panel title.
+    label_px
+        Width a (vertical) line label needs, pixels; labels closer than that are left out,
+        the weaker first.
+    """
+    ax = new_axes(ax, (8.0, 3.0))
+    spec, table = result.spectrum, result.sidebands
+    f, unit = _scale(spec.unit)
+    rows = [r for r in table.lines if r.harmonic == harmonic and np.isfinite(r.amplitude)]
+    centre = harmonic * table.mesh_frequency
+    half = max([abs(r.line_freq - centre) for r in rows] + [max(table.shaft_frequencies)]) * 1.15
+    lo, hi = centre - half, centre + half
+    keep = (spec.freq >= lo) & (spec.freq <= hi)
+    amps = f * spec.amplitude[keep]
+    top = max(f * r.amplitude for r in rows)
+    floor = max(float(np.min(amps)) / 10 if keep.any() else 0.0, top * 1e-8)  # below every line drawn
+    # the spectrum is a line spectrum (a record of whole periods): every bin a thin grey stem
+    ax.vlines(spec.freq[keep], floor, np.maximum(amps, floor), color="0.75", lw=0.6, zorder=0, label="spectrum")
+    mesh = [r for r in rows if r.shaft is None]
+    if mesh:
+        ax.vlines([r.line_freq for r in mesh], floor, [f * r.amplitude for r in mesh], color="C3", lw=1.4)
+        ax.plot([r.line_freq for r in mesh], [f * r.amplitude for r in mesh], "o", color="C3", ms=4,
+                label="mesh line")
+    for shaft, style in _SIDE_STYLE.items():
+        side = [r for r in rows if r.shaft == shaft]
+        if side:
+            ax.vlines([r.line_freq for r in side], floor, [f * r.amplitude for r in side], color=style["color"], lw=1.0)
+            ax.plot([r.line_freq for r in side], [f * r.amplitude for r in side], ls="none", ms=4, **style,
+                    label=f"{shaft}-shaft sidebands $\\pm k f_{_SHAFT_INDEX[shaft]}$")
+    ax.set_yscale("log")
+    ax.set_ylim(floor, top * 1e3)  # room above the stems for their labels and the legend
+    ax.set_xlim(lo, hi)
+    by_strength = sorted(rows, key=lambda r: -r.amplitude)
+    kept = _spaced([r.line_freq for r in by_strength], label_px / _px_per_unit(ax, hi - lo))
+    for i in kept:
+        r = by_strength[i]
+        ax.annotate(line_label(r), (r.line_freq, f * r.amplitude), xytext=(0, 3), textcoords="offset points",
+                    rotation=90, ha="center", va="bottom", fontsize=6.5)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel(f"amplitude ({unit})")
+    if label:
+        ax.set_title(label, fontsize=9)
+    ax.legend(loc="upper right", fontsize="x-small", ncol=2)
+    ax.grid(alpha=0.3, which="major")
     return ax.figure
 
 
@@ -129,7 +264,7 @@ def plot_spectrogram(tfmap, *, fmax: float | None = None, harmonics: int = 3, ax
     tfmap
         A :class:`~geardyn.signals.timefreq.TimeFrequencyMap`.
     fmax
-        Upper frequency, Hz (default 3.5 × f_mesh, or the map's top).
+        Upper frequency, Hz (default the map's top).
     harmonics
         Mesh harmonics to overlay.
     ax
@@ -144,7 +279,7 @@ def plot_spectrogram(tfmap, *, fmax: float | None = None, harmonics: int = 3, ax
     ax = new_axes(ax, (8.0, 3.0))
     f, unit = _scale(tfmap.unit)
     fm = tfmap.mesh_frequency
-    fmax = (3.5 * fm if fm else tfmap.freq[-1]) if fmax is None else fmax
+    fmax = float(tfmap.freq[-1]) if fmax is None else fmax
     keep = tfmap.freq <= fmax
     db = 20 * np.log10(np.maximum(f * tfmap.amplitude[keep], 1e-30))
     if vmax is None:
@@ -169,8 +304,34 @@ def plot_spectrogram(tfmap, *, fmax: float | None = None, harmonics: int = 3, ax
     return ax.figure
 
 
-def plot_analysis(signal, result, tfmap, *, t_window: float | None = None, fmax: float | None = None):
-    """Time record, spectrum with labelled sidebands and spectrogram of one record.
+ANALYSIS_PANELS = {
+    "a": "{channel} over one pinion revolution",
+    "b": "amplitude spectrum with the mesh harmonics and shaft sidebands",
+    "c": "the lines around the mesh frequency",
+    "d": "spectrogram of the whole record",
+}  # the panels of :func:`plot_analysis`; captions are built from them (:func:`analysis_panels`)
+
+
+def analysis_panels(signal) -> dict[str, str]:
+    """The panel titles of :func:`plot_analysis` for ``signal``, without their letters.
+
+    Parameters
+    ----------
+    signal
+        The analysed :class:`~geardyn.signals.Signal`.
+    """
+    words = {"channel": channel_label(signal.channel)}
+    panels = {k: v.format(**words) for k, v in ANALYSIS_PANELS.items()}
+    if not signal.speed:
+        panels["a"] = f"{words['channel']}, the whole record"
+    return panels
+
+
+def plot_analysis(signal, result, tfmap, *, t_window: float | None = None, fmax: float | None = None,
+                  title: str | None = None):
+    """Time record, spectrum with the mesh harmonics and sidebands marked, the lines around the
+    mesh frequency as labelled stems, and the spectrogram of one record: panels (a)–(d) of
+    :func:`analysis_panels`.
 
     Parameters
     ----------
@@ -183,22 +344,33 @@ def plot_analysis(signal, result, tfmap, *, t_window: float | None = None, fmax:
     t_window
         Length of the time panel, s (default one pinion revolution, at most the record).
     fmax
-        Upper frequency of the spectrum and spectrogram, Hz.
+        Upper frequency of the spectrum and spectrogram, Hz (default the whole spectrum: a
+        housing's resonances and a fault's ringing lie far above the mesh harmonics).
+    title
+        Figure title; default the name of the file the signal was read from (none for a
+        signal made in memory).
     """
-    fig = new_figure((8.5, 8.0))
-    axes = fig.subplots(3, 1)
+    fig = new_figure((8.5, 10.5))
+    axes = fig.subplots(4, 1)
     rev = 1.0 / signal.shaft_frequency("pinion") if signal.speed else signal.duration
     t_window = min(signal.duration, rev if t_window is None else t_window)
-    plot_time(signal, t_stop=t_window, ax=axes[0], label=f"{signal.channel}: {signal.source}")
-    plot_signal_spectrum(result, fmax=fmax, ax=axes[1])
-    plot_spectrogram(tfmap, fmax=fmax, ax=axes[2])
+    panels = analysis_panels(signal)
+    plot_time(signal, t_stop=t_window, ax=axes[0], label=f"(a) {panels['a']}")
+    plot_signal_spectrum(result, fmax=fmax, ax=axes[1], label=f"(b) {panels['b']}")
+    plot_sideband_zoom(result, ax=axes[2], label=f"(c) {panels['c']}")
+    plot_spectrogram(tfmap, fmax=fmax, ax=axes[3], label=f"(d) {panels['d']}")
+    if title is None and signal.source and ("/" in signal.source or "." in signal.source):
+        title = Path(signal.source).name
+    if title:
+        fig.suptitle(title, fontsize=10)
     return fig
 
 
 def plot_condition_comparison(cases, *, t_window: float | None = None, fmax: float | None = None,
                               dynamic_range_dB: float = 80.0):
     """Several conditions side by side (columns) on common scales: time record, spectrum with
-    labelled sidebands, spectrogram (rows) — the seed's Figs. 4–6 in one figure.
+    the mesh harmonics and sidebands marked, spectrogram (rows) — the seed's Figs. 4–6 in one
+    figure.
 
     Parameters
     ----------
@@ -212,7 +384,7 @@ def plot_condition_comparison(cases, *, t_window: float | None = None, fmax: flo
         Colour range of the spectrograms below their common maximum, dB.
     """
     n = len(cases)
-    fig = new_figure((4.2 * n, 9.0))
+    fig = new_figure((4.2 * n, 9.5))
     axes = fig.subplots(3, n, squeeze=False)
     first_sig = cases[0][1]
     rev = 1.0 / first_sig.shaft_frequency("pinion")
@@ -223,11 +395,13 @@ def plot_condition_comparison(cases, *, t_window: float | None = None, fmax: flo
     fmax = 3.5 * fm if fmax is None else fmax
     amps = [r.spectrum.amplitude[(r.spectrum.freq > 0) & (r.spectrum.freq <= fmax)] for _, _, r, _ in cases]
     top = max(float(a.max()) for a in amps) * fs_
-    spec_lim = (top * 10 ** (-dynamic_range_dB / 20), top * 3)
+    spec_lim = (top * 10 ** (-dynamic_range_dB / 20), top * 300)
     vmax = max(float(20 * np.log10(np.max(fs_ * m.amplitude[m.freq <= fmax]))) for _, _, _, m in cases)
     for j, (title, sig, res, tfm) in enumerate(cases):
         plot_time(sig, t_stop=t_window, ax=axes[0, j], ylim=(-lim, lim), label=title)
-        plot_signal_spectrum(res, fmax=fmax, ax=axes[1, j], ylim=spec_lim)
+        plot_signal_spectrum(res, fmax=fmax, ax=axes[1, j], ylim=spec_lim, legend=False)
         plot_spectrogram(tfm, fmax=fmax, ax=axes[2, j], vmin=vmax - dynamic_range_dB, vmax=vmax,
                          colorbar=(j == n - 1))
+    handles, labels = axes[1, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize="small")
     return fig

@@ -146,7 +146,7 @@ def compute_response(ctx: PaperContext) -> PartResult:
     ctx
         The report run's context.
     """
-    from geardyn.report.plot_signals import plot_analysis, plot_condition_comparison
+    from geardyn.report.plot_signals import analysis_panels, plot_analysis, plot_condition_comparison
     from geardyn.signals import analyze, signal_from_run
     from geardyn.signals.timefreq import spectrogram
 
@@ -158,20 +158,23 @@ def compute_response(ctx: PaperContext) -> PartResult:
         sig = signal_from_run(run, CHANNEL)
         res = analyze(sig)
         rev = 1.0 / sig.shaft_frequency("pinion")
-        tfm = spectrogram(sig, t_stop=min(sig.duration, 4 * rev))
+        tfm = spectrogram(sig)  # the whole record
         analysed[state] = (sig, res, tfm, rev)
     figures, data = [], {}
     for number, state in zip(("4", "5", "6"), ctx.settings.severities):
         sig, res, tfm, rev = analysed[state]
-        fig = plot_analysis(sig, res, tfm, fmax=FMAX)
         title = STATE_TITLES.get(state, state)
+        fig = plot_analysis(sig, res, tfm, fmax=FMAX, title=f"classic 19/48 pair at {rpm:g} rpm, {title}")
+        panels = analysis_panels(sig)
         figures.append(PaperFigure(
             f"fig{number}", number, f"Vibration response at {rpm:g} rpm, {title}",
             f"Dynamic transmission error (DTE) of the classic 19/48 pair at {rpm:g} rpm, {title}, from a "
-            f"{duration:g} s record (periodic steady state): (a) one pinion revolution, (b) amplitude spectrum up to "
-            f"{FMAX:g} Hz with the mesh harmonics (dashed) and shaft sidebands marked, (c) spectrogram.",
-            f"Three panels for the {title} state: a DTE time trace over one revolution, a logarithmic amplitude "
-            "spectrum with the mesh frequency and harmonics marked, and a spectrogram.",
+            f"{duration:g} s record (periodic steady state): (a) {panels['a']}; (b) {panels['b']}, up to "
+            f"{FMAX:g} Hz (harmonics dashed and numbered on top; ▽ pinion-shaft, △ gear-shaft sidebands); "
+            f"(c) {panels['c']} as stems, labelled where the labels fit (every line: data/fig{number}.nc); "
+            f"(d) {panels['d']} ({sig.duration:g} s).",
+            f"Four panels for the {title} state: a DTE time trace over one revolution, a logarithmic amplitude "
+            "spectrum with the mesh harmonics marked, the mesh line and its sidebands as stems, and a spectrogram.",
             fig, data.setdefault(state, _dataset(state, sig, res, rev))))
     cases = [(STATE_TITLES.get(s, s), *analysed[s][:3]) for s in ctx.settings.severities]
     if not ctx.settings.quick:  # a 3 × 3 grid costs as much to draw as the three figures; full report only

@@ -102,8 +102,8 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     ctx
         The report run's context (its executor runs the study's tasks).
     """
-    from geardyn.report._figure import new_figure
-    from geardyn.report.plot_sensitivity import plot_sensitivity_magnitudes, plot_sensitivity_vs_speed, plot_spectra
+    from geardyn.report.plot_sensitivity import figure_vs_speed, magnitude_panels, plot_sensitivity_magnitudes
+    from geardyn.sensitivity.responses import response_label
     from geardyn.sensitivity.spectra import spectra
 
     cfg = ctx.preset("classic-19-48")
@@ -117,26 +117,27 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     figures = []
     spec_data = {}
     for number, sev in (("7", "healthy"), ("11", "25%"), ("12", "50%")):
-        fig = new_figure((13.0, 4.5))
-        ax1, ax2 = fig.subplots(1, 2)
-        plot_sensitivity_vs_speed(s, severity=sev, ax=ax1)
         spec = spectra(cfg, study, sev, top, samples_per_mesh=settings.samples_per_mesh)
         spec_data[sev] = spec
-        plot_spectra(spec, title=f"{sev}, {top:.0f} rpm", ax=ax2)
-        ax2.set_xlim(0, 12 * top / 60 * cfg.pair.pinion.n_teeth)
+        fig = figure_vs_speed(s, spec, severity=sev, rpm=top, fmax=12 * top / 60 * cfg.pair.pinion.n_teeth,
+                              response=RESPONSE)
         figures.append(PaperFigure(
             f"fig{number}", number, f"Sensitivity against pinion speed, {sev}",
-            f"(a) Normalised sensitivity S of the RMS gear acceleration to ε_α and the pit parameters, "
-            f"{sev}, central differences (solid) and the one-sided S⁺ (dashed) / S⁻ (dotted) of the seed's "
-            f"±{settings.step:.0%} curves, against pinion speed; (b) spectra of the gear acceleration at {top:.0f} "
-            "rpm for the base geometry and ε_α ± h.",
-            f"Left: lines of S against speed for four parameters ({sev}); right: three overlaid acceleration "
-            "spectra.", fig, _fig_data(s, sev)))
+            f"(a) Normalised sensitivity S of the {response_label(RESPONSE, unit=False)} to ε_α and the pit "
+            f"parameters, {sev}, central differences (solid) and the one-sided S⁺ (dashed) / S⁻ (dotted) of the "
+            f"seed's ±{settings.step:.0%} curves, against pinion speed; (b) line spectra of the gear acceleration at "
+            f"{top:.0f} rpm for the base geometry and ε_α ± h, as stems (a steady-state period has lines only; each "
+            "series is shifted by a tenth of the line spacing so that equal lines stay apart).",
+            f"Left: lines of S against speed for four parameters ({sev}); right: three line spectra of the gear "
+            "acceleration drawn as stems.", fig, _fig_data(s, sev)))
+    panels = magnitude_panels()
     for number, sev in (("8", "healthy"), ("9", "25%"), ("10", "50%")):
         figures.append(PaperFigure(
             f"fig{number}", number, f"Sensitivity magnitudes per parameter, {sev}",
-            f"|S| per parameter, bars grouped by speed, for four responses: (a) RMS gear acceleration, (b) DTE "
-            f"peak-to-peak, (c) first mesh-harmonic amplitude, (d) kurtosis of the gear acceleration; {sev}.",
+            "|S| per parameter, bars grouped by speed, for four responses: "
+            + ", ".join(f"({tag}) {words}" for tag, words in panels.items())
+            + f"; {sev}. A short mark on the axis is S = 0, a grey cross an S that is undefined (0/0: the response "
+            "is 0 at the base point).",
             f"Four bar charts of |S| per parameter and speed for the {sev} state.",
             plot_sensitivity_magnitudes(s, severity=sev), _fig_data(s, sev)))
     figures.sort(key=lambda f: int(f.number))
