@@ -1,4 +1,4 @@
-"""Signal figures: common scales across conditions, labelled sidebands, both map kinds."""
+"""Signal figures: common scales across conditions, labelled sidebands around f_mesh, both map kinds."""
 
 from __future__ import annotations
 
@@ -28,8 +28,8 @@ def test_condition_comparison_shares_scales_and_labels_sidebands():
     time_axes, spec_axes = axes[0:3], axes[3:6]
     assert len({ax.get_ylim() for ax in time_axes}) == 1  # one amplitude scale for all records
     assert len({ax.get_ylim() for ax in spec_axes}) == 1
-    labels = [t.get_text() for t in spec_axes[2].texts]
-    assert "fm-1f1" in labels and "fm+1f1" in labels and " fm" in labels
+    # the marks are explained once, in a legend under the figure
+    assert any("sidebands" in t.get_text() for leg in fig.legends for t in leg.get_texts())
 
 
 def test_spectrogram_and_scalogram_plots():
@@ -37,6 +37,8 @@ def test_spectrogram_and_scalogram_plots():
 
     title, sig, res, tfm = _case(0.3, 4)
     fig = plot_analysis(sig, res, tfm)
-    assert len(fig.axes) == 4  # time, spectrum, spectrogram and its colour bar
+    assert len(fig.axes) == 5  # time, spectrum, lines around f_mesh, spectrogram and its colour bar
+    labels = [t.get_text() for t in fig.axes[2].texts]  # the stems around f_mesh, labelled
+    assert r"$f_\mathrm{m}-1f_1$" in labels and r"$f_\mathrm{m}+1f_1$" in labels and r"$f_\mathrm{m}$" in labels
     fig = plot_spectrogram(scalogram(sig, freqs=np.geomspace(50, 1000, 24)))
     assert fig.axes[0].get_yscale() == "log"

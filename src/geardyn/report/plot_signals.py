@@ -11,14 +11,16 @@ figure.
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
 
 from geardyn.report._figure import new_axes, new_figure
 
-__all__ = ["ANALYSIS_PANELS", "analysis_panels", "channel_label", "line_label", "plot_analysis", "plot_condition_comparison", "plot_sideband_zoom",
-           "plot_signal_spectrum", "plot_spectrogram", "plot_time"]
+__all__ = ["ANALYSIS_PANELS", "VIEW_DYNAMIC_RANGE", "analysis_panels", "channel_label", "line_label", "plot_analysis",
+           "plot_condition_comparison", "plot_sideband_zoom", "plot_signal_spectrum", "plot_spectrogram", "plot_time",
+           "view_fmax"]
 
 # display scale of a unit: (factor, label)
 _SCALES = {"m": (1e6, "µm"), "N": (1.0, "N"), "m/s^2": (1.0, "m/s²"), "rad": (1e6, "µrad")}
@@ -94,7 +96,7 @@ def _mark_harmonics(ax, table, fmax: float, *, label_px: float = 22.0) -> None:
         return
     n = np.arange(1, int(fmax / fm) + 1)
     step = max(1, math.ceil(label_px / (fm * _px_per_unit(ax, fmax))))
-    if n.size > 200:  # a line per harmonic would fill the panel: mark the numbered ones only
+    if n.size > 40:  # a line per harmonic would fill the panel: mark the numbered ones only
         n = n[(n - 1) % step == 0]
     for h in n:
         ax.axvline(h * fm, **_MESH_STYLE)
@@ -103,6 +105,28 @@ def _mark_harmonics(ax, table, fmax: float, *, label_px: float = 22.0) -> None:
     top.set_xticks([h * fm for h in shown], [str(h) for h in shown], fontsize="x-small", color="C3")
     top.tick_params(length=2, pad=1)
     top.set_xlabel(r"mesh harmonic $n$ (lines at $n f_\mathrm{m}$)", fontsize="x-small", color="C3", labelpad=2)
+
+
+VIEW_DYNAMIC_RANGE = 1e-3  # the default view holds every spectrum line within 60 dB of the largest
+
+
+def view_fmax(result) -> float:
+    """The upper frequency of the default spectrum view, Hz: 1.2 times the highest line within
+    60 dB of the largest (housing resonances, a fault's ringing), at least 3.5 f_mesh, at
+    most half the sampling frequency.
+
+    Parameters
+    ----------
+    result
+        An :class:`~geardyn.signals.AnalysisResult`.
+    """
+    spec = result.spectrum
+    nyquist = float(spec.freq[-1])
+    a = np.asarray(spec.amplitude)
+    strong = np.flatnonzero((spec.freq > 0) & (a >= VIEW_DYNAMIC_RANGE * float(np.max(a[spec.freq > 0]))))
+    f_top = 1.2 * float(spec.freq[strong[-1]]) if strong.size else nyquist
+    fm = result.sidebands.mesh_frequency
+    return min(nyquist, max(f_top, 3.5 * fm if fm else 0.0))
 
 
 def plot_time(signal, *, t_start: float = 0.0, t_stop: float | None = None, remove_mean: bool = True,
@@ -132,7 +156,8 @@ def plot_time(signal, *, t_start: float = 0.0, t_stop: float | None = None, remo
     x = seg.samples - (seg.samples.mean() if remove_mean else 0.0)
     ax.plot(seg.time + t_start, f * x, lw=0.5, color="C0")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{channel_label(seg.channel)}" + (" − mean" if remove_mean else "") + f" ({unit})")
+    ax.set_ylabel(textwrap.fill(f"{channel_label(seg.channel)}" + (" − mean" if remove_mean else "") + f" ({unit})",
+                                24))
     if ylim is not None:
         ax.set_ylim(ylim)
     if label:
@@ -169,8 +194,11 @@ def plot_signal_spectrum(result, *, fmax: float | None = None, ax=None, ylim=Non
     fmax = float(spec.freq[-1]) if fmax is None else fmax
     keep = (spec.freq > 0) & (spec.freq <= fmax)
     ax.plot(spec.freq[keep], f * spec.amplitude[keep], lw=0.6, color="0.25")
+    finite = [r.amplitude for r in table.lines if np.isfinite(r.amplitude)]
+    floor = 1e-8 * max(finite) if finite else 0.0  # 160 dB below the strongest line is round-off
     for shaft, style in _SIDE_STYLE.items():
-        rows = [r for r in table.lines if r.shaft == shaft and r.freq <= fmax and np.isfinite(r.amplitude)]
+        rows = [r for r in table.lines if r.shaft == shaft and r.freq <= fmax and np.isfinite(r.amplitude)
+                and r.amplitude >= floor]
         if rows:
             ax.plot([r.line_freq for r in rows], [f * r.amplitude for r in rows], ls="none", ms=3.5, **style,
                     label=f"sidebands $n f_\\mathrm{{m}} \\pm k f_{_SHAFT_INDEX[shaft]}$ ({shaft} shaft)")
@@ -216,6 +244,8 @@ def plot_sideband_zoom(result, *, harmonic: int = 1, ax=None, label: str | None 
     spec, table = result.spectrum, result.sidebands
     f, unit = _scale(spec.unit)
     rows = [r for r in table.lines if r.harmonic == harmonic and np.isfinite(r.amplitude)]
+    peak = max(r.amplitude for r in rows)
+    rows = [r for r in rows if r.amplitude >= 1e-8 * peak]  # 160 dB below the mesh line is round-off
     centre = harmonic * table.mesh_frequency
     half = max([abs(r.line_freq - centre) for r in rows] + [max(table.shaft_frequencies)]) * 1.15
     lo, hi = centre - half, centre + half
@@ -344,7 +374,7 @@ def plot_analysis(signal, result, tfmap, *, t_window: float | None = None, fmax:
     t_window
         Length of the time panel, s (default one pinion revolution, at most the record).
     fmax
-        Upper frequency of the spectrum and spectrogram, Hz (default the whole spectrum: a
+        Upper frequency of the spectrum and spectrogram, Hz (default :func:`view_fmax`: a
         housing's resonances and a fault's ringing lie far above the mesh harmonics).
     title
         Figure title; default the name of the file the signal was read from (none for a
@@ -355,6 +385,7 @@ def plot_analysis(signal, result, tfmap, *, t_window: float | None = None, fmax:
     rev = 1.0 / signal.shaft_frequency("pinion") if signal.speed else signal.duration
     t_window = min(signal.duration, rev if t_window is None else t_window)
     panels = analysis_panels(signal)
+    fmax = view_fmax(result) if fmax is None else fmax
     plot_time(signal, t_stop=t_window, ax=axes[0], label=f"(a) {panels['a']}")
     plot_signal_spectrum(result, fmax=fmax, ax=axes[1], label=f"(b) {panels['b']}")
     plot_sideband_zoom(result, ax=axes[2], label=f"(c) {panels['c']}")

@@ -1,0 +1,215 @@
+"""Figures as a reader sees them (geardyn.report.figure_check), on the Agg canvas as drawn:
+
+* the checker finds each kind of fault on a figure built to have it (so its passes mean
+  something) and nothing on a clean figure;
+* every figure of the quick report passes it (the builder runs it on each PNG it writes);
+* the figures of ``geardyn analyze --plot``, Figs. 4–6 side by side, and the sensitivity
+  figures (Figs. 7–12 with a panel of zeros and undefined values) pass it;
+* the captions' panel letters come from the figures' own panels.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+import pytest
+
+from geardyn.report._figure import new_figure
+from geardyn.report.figure_check import figure_problems
+
+DPI = 110  # the report's PNG dpi
+
+
+def drawn(fig):
+    """The figure drawn once at the report's dpi (its layout final, as figure_problems wants)."""
+    fig.set_dpi(DPI)
+    fig.savefig(io.BytesIO(), format="png", dpi=DPI)
+    return fig
+
+
+def _clean():
+    fig = new_figure((6.0, 3.0))
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [0, 1], label="healthy")
+    ax.set_title("(a) mesh stiffness over one revolution")
+    ax.set_xlabel("pinion rotation (deg)")
+    ax.set_ylabel("mesh stiffness (1e8 N/m)")
+    ax.legend(loc="lower right")
+    return fig
+
+
+def test_a_clean_figure_passes():
+    assert figure_problems(drawn(_clean()), "Caption: (a) the healthy stiffness.") == []
+
+
+@pytest.mark.parametrize("fault, expected", [
+    ("overlap", "overlaps"),
+    ("repr", "Python repr"),
+    ("variable", "variable name"),
+    ("class", "class name"),
+    ("letter", "caption names panel (b)"),
+    ("empty", "is empty"),
+    ("nan_bars", "is empty"),
+    ("cut", "cut off"),
+    ("legend_bar", "covers a bar"),
+])
+def test_the_checker_finds_each_fault(fault, expected):
+    fig = _clean()
+    ax = fig.axes[0]
+    caption = "(a) the healthy stiffness"
+    if fault == "overlap":
+        ax.text(0.5, 0.5, "fm-3f1", transform=ax.transAxes)
+        ax.text(0.51, 0.51, "fm-2f1", transform=ax.transAxes)
+    elif fault == "repr":
+        ax.set_title("(a) <geardyn.signals.Signal object at 0x7f>")
+    elif fault == "variable":
+        ax.set_ylabel("S of rms_acc_gear_m_per_s2")
+    elif fault == "class":
+        ax.set_title("(a) dte: SimulationResult")
+    elif fault == "letter":
+        caption = "(a) healthy; (b) pitted"
+    elif fault == "empty":
+        fig.add_subplot(2, 2, 4).set_title("(b) SER")
+    elif fault == "nan_bars":
+        other = fig.add_subplot(2, 2, 4)
+        other.bar([0, 1], [0.0, 0.0])
+        other.bar([2], [np.nan])
+    elif fault == "cut":
+        ax.text(-0.3, 0.5, "a label far outside the figure", transform=fig.transFigure)
+    elif fault == "legend_bar":
+        ax.bar([0.05, 0.95], [0.02, 0.3], 0.1)
+    problems = figure_problems(drawn(fig), caption)
+    assert any(expected in p for p in problems), problems
+
+
+def test_mathtext_and_greek_are_not_variable_names():
+    fig = _clean()
+    fig.axes[0].set_title(r"(a) sidebands $f_\mathrm{m} \pm k f_1$ and ε_α")
+    assert figure_problems(drawn(fig), "") == []
+
+
+def test_every_figure_of_the_quick_report_passes(quick_paper):
+    checked = {}
+    for key, res in quick_paper.parts.items():
+        checked.update(res.extra.get("figure_problems", {}))
+    figures = [f.key for res in quick_paper.parts.values() for f in res.figures]
+    assert figures and set(checked) == set(figures)  # each written figure was checked
+    bad = {k: v for k, v in checked.items() if v}
+    assert not bad, bad
+
+
+def test_fig3_caption_letters_and_the_losses_it_draws(quick_paper):
+    res = quick_paper.parts["stiffness"]
+    (fig,) = res.figures
+    for letter in "abcde":
+        assert f"({letter})" in fig.caption
+    assert "thirds" in fig.caption  # the dashed lines are explained
+
+
+def _run_signals():
+    """A short healthy and pitted run of the classic pair at 1000 rpm (0.12 s, two pinion revolutions)."""
+    from geardyn.dynamics import simulate
+    from geardyn.dynamics.build import model_from_config
+    from geardyn.presets import load_preset
+    from geardyn.signals import signal_from_run
+    from geardyn.stiffness.faults.severity import severity_layout
+
+    cfg = load_preset("classic-19-48")
+    speed = 1000 * math.pi / 30
+    out = {}
+    for name, faults in (("healthy", ()), ("25%", severity_layout(cfg.pair, 0.25))):
+        model = model_from_config(cfg, faults=faults, samples_per_mesh=64)
+        out[name] = simulate(model, speed=speed, duration=0.12)
+    return out, signal_from_run
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return _run_signals()
+
+
+@pytest.mark.parametrize("channel", ["dte", "housing_acc"])
+def test_analyze_plot_passes_and_shows_the_housing_band(runs, channel):
+    from geardyn.report.plot_signals import analysis_panels, plot_analysis, view_fmax
+    from geardyn.signals import analyze
+    from geardyn.signals.timefreq import spectrogram
+
+    results, signal_from_run = runs
+    sig = signal_from_run(results["25%"], channel)
+    res = analyze(sig)
+    fig = drawn(plot_analysis(sig, res, spectrogram(sig)))
+    caption = "; ".join(f"({k}) {v}" for k, v in analysis_panels(sig).items())
+    assert figure_problems(fig, caption) == []
+    spectrum_axes = fig.axes[1]
+    fm = res.sidebands.mesh_frequency
+    # the view reaches every line within 60 dB of the largest, beyond 3.5 f_mesh
+    assert spectrum_axes.get_xlim()[1] == pytest.approx(view_fmax(res)) and view_fmax(res) >= 3.5 * fm
+    spec = res.spectrum
+    strong = spec.freq[(spec.freq > 0) & (spec.amplitude >= 1e-3 * spec.amplitude[spec.freq > 0].max())]
+    assert strong.max() <= spectrum_axes.get_xlim()[1]
+    assert spectrum_axes.get_legend() is not None  # the markers are explained
+
+
+def test_conditions_side_by_side_pass(runs):
+    from geardyn.report.plot_signals import plot_condition_comparison
+    from geardyn.signals import analyze
+    from geardyn.signals.timefreq import spectrogram
+
+    results, signal_from_run = runs
+    cases = []
+    for name, run in results.items():
+        sig = signal_from_run(run, "dte")
+        cases.append((name, sig, analyze(sig), spectrogram(sig)))
+    assert figure_problems(drawn(plot_condition_comparison(cases, fmax=500.0)), "") == []
+
+
+def _sensitivity():
+    """A synthetic local study: healthy SER all 0 (ε_α undefined: 0/0), the rest random."""
+    import xarray as xr
+
+    from geardyn.sensitivity.local import PARAMETERS
+    from geardyn.sensitivity.responses import RESPONSE_UNITS
+
+    rng = np.random.default_rng(7)
+    rpm = np.array([500.0, 1500.0, 3000.0])
+    shape = (3, len(RESPONSE_UNITS), len(PARAMETERS), rpm.size)
+    data = {k: (("severity", "response", "parameter", "speed"), rng.normal(0, 1, shape))
+            for k in ("central", "plus", "minus")}
+    ds = xr.Dataset(data, coords={"severity": ["healthy", "25%", "50%"], "response": list(RESPONSE_UNITS),
+                                  "parameter": list(PARAMETERS), "speed": rpm * math.pi / 30,
+                                  "rpm": ("speed", rpm)})
+    ser = dict(severity="healthy", response="ser")
+    ds["central"].loc[ser] = 0.0
+    ds["central"].loc[dict(**ser, parameter="contact_ratio")] = np.nan
+    return ds
+
+
+def test_sensitivity_figures_pass_and_captions_name_their_panels():
+    from geardyn.report.plot_sensitivity import figure_vs_speed, magnitude_panels, plot_sensitivity_magnitudes
+
+    s = _sensitivity()
+    panels = magnitude_panels()
+    assert panels["d"].startswith("sideband energy ratio")  # Fig. 8(d) is the SER, not the kurtosis
+    caption = ", ".join(f"({k}) {v}" for k, v in panels.items())
+    for sev in ("healthy", "25%"):
+        assert figure_problems(drawn(plot_sensitivity_magnitudes(s, severity=sev)), caption) == []
+    f = np.arange(13) * 950.0
+    spectra = {"base": (f, np.r_[0, np.full(12, 10.0)]), "ε_α +9%": (f, np.r_[0, np.full(12, 12.0)]),
+               "ε_α −9%": (f, np.r_[0, np.full(12, 8.0)])}
+    fig = drawn(figure_vs_speed(s, spectra, severity="healthy", rpm=3000.0, fmax=11400.0))
+    assert figure_problems(fig, "(a) S against speed; (b) spectra") == []
+    # a line spectrum is drawn as stems (one segment per line), not as a polyline through the lines
+    stems = [c for c in fig.axes[1].collections if len(c.get_segments()) == 12]
+    assert len(stems) == 3
+
+
+def test_quick_report_captions_of_figs_8_to_10_follow_the_panels(quick_paper):
+    from geardyn.report.plot_sensitivity import magnitude_panels
+
+    res = quick_paper.parts["sensitivity"]
+    for f in res.figures:
+        if f.number in ("8", "9", "10"):
+            for tag, words in magnitude_panels().items():
+                assert f"({tag}) {words}" in f.caption
