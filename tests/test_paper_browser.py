@@ -3,7 +3,8 @@ Playwright's Python API with the system browser as executable (no browser downlo
 
 Every image loads (naturalWidth > 0, on screen and with the print stylesheet, where the SVG
 versions are used), the console shows no error, and a full-page screenshot is written and is
-not blank. Skipped, saying why, when Chromium or Playwright is missing; .ci/run installs
+not blank. Printed (print media at the A4 page's width, and page.pdf()), every table fits the
+page and no heading stands over nothing. Skipped, saying why, when Chromium or Playwright is missing; .ci/run installs
 Chromium so that CI runs it for real.
 """
 
@@ -75,3 +76,45 @@ def test_print_stylesheet_uses_the_svg_figures(quick_paper, browser):
     page.close()
     assert images and all(src.endswith(".svg") and complete and width > 0 for src, complete, width in images), images
     assert not any(problems.values()), problems
+
+
+# A4 (210 mm) less the two 14 mm side margins of report.css's @page, in CSS px (96 per inch)
+PRINT_WIDTH_PX = round((210 - 2 * 14) / 25.4 * 96)
+
+TABLE_FIT = """Array.from(document.querySelectorAll('table')).map(t => {
+  const wrap = t.closest('.table-wrap') || t.parentElement;
+  return {id: wrap.id || t.querySelector('caption')?.textContent.slice(0, 40), right: t.getBoundingClientRect().right,
+          page: document.querySelector('main').getBoundingClientRect().right, scroll: wrap.scrollWidth,
+          width: wrap.clientWidth};
+})"""
+
+# every visible heading is followed, before the next heading, by some visible content
+EMPTY_HEADINGS = """(() => {
+  const shown = e => e.getClientRects().length > 0 && e.getBoundingClientRect().height > 0;
+  const out = [];
+  for (const h of document.querySelectorAll('h2, h3')) {
+    if (!shown(h)) continue;
+    let e = h.nextElementSibling, content = false;
+    while (e && !/^H[1-3]$/.test(e.tagName)) { if (shown(e)) { content = true; break; } e = e.nextElementSibling; }
+    if (!content && !(h.parentElement.tagName === 'NAV')) out.push(h.textContent);
+  }
+  return out;
+})()"""
+
+
+def test_printed_report_fits_the_page_and_has_no_empty_heading(quick_paper, browser, tmp_path):
+    page, _, problems = open_report(browser, quick_paper.report.as_uri(), "print")
+    page.set_viewport_size({"width": PRINT_WIDTH_PX, "height": 1100})  # the printed page's width
+    tables = page.evaluate(TABLE_FIT)
+    empty = page.evaluate(EMPTY_HEADINGS)
+    pdf = tmp_path / "report.pdf"
+    page.pdf(path=str(pdf), format="A4", print_background=True)
+    page.close()
+    assert not any(problems.values()), problems
+    assert len(tables) >= 8
+    # no table wider than the page (the print stylesheet has no scroll bar): 1 px of sub-pixel rounding
+    wide = [t for t in tables if t["right"] > t["page"] + 1 or t["scroll"] > t["width"] + 1]
+    assert not wide, wide
+    assert not empty, empty  # "Files of this report" once printed as a heading over nothing
+    data = pdf.read_bytes()
+    assert data.startswith(b"%PDF") and data.count(b"/Type /Page") > 10
