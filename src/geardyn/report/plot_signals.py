@@ -433,6 +433,9 @@ def plot_condition_comparison(cases, *, t_window: float | None = None, fmax: flo
         plot_signal_spectrum(res, fmax=fmax, ax=axes[1, j], ylim=spec_lim, legend=False)
         plot_spectrogram(tfm, fmax=fmax, ax=axes[2, j], vmin=vmax - dynamic_range_dB, vmax=vmax,
                          colorbar=(j == n - 1))
-    handles, labels = axes[1, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize="small")
+    marks = {}  # every kind of mark drawn in any column, once
+    for ax in axes[1]:
+        for h, text in zip(*ax.get_legend_handles_labels()):
+            marks.setdefault(text, h)
+    fig.legend(list(marks.values()), list(marks), loc="outside lower center", ncol=len(marks), fontsize="small")
     return fig
