@@ -34,10 +34,6 @@ SRC = Path(__file__).resolve().parent.parent / "src"
 
 # Edges (importer, imported) left out of the graph, each with the reason and when it goes.
 ALLOWED = {
-    # removed when the sensitivity figures move into geardyn.report (branch figures)
-    ("geardyn.sensitivity.figures", "geardyn.report"),
-    ("geardyn.sensitivity.figures", "geardyn.report.plot_sensitivity"),
-    ("geardyn.sensitivity.figures", "geardyn.report._figure"),
     # geardyn.dynamics internals: the solver dispatch, results and the backlash/run-up solvers
     # are being rewritten on branch solvers (issue 17, item 3), so their layering is fixed
     # there or at its merge, not here. The upward imports that close the cycles today:

@@ -213,7 +213,7 @@ def test_a_case_keeps_only_what_it_uses(config_text):
     def key(**p):
         return Task("gear", normalise_case({"config": config_text, "speed": 100.0, **p})).key
 
-    # the row's defaults written out: 25 % is r = 0.5 mm, depth 0.25 mm (sensitivity.cases docstring)
+    # the row's defaults written out: 25 % is r = 0.5 mm, depth 0.25 mm (dynamics.cases docstring)
     assert key(severity="25%") == key(severity="50%", pit_radius=5e-4, pit_depth=2.5e-4)
     assert key(severity="25%", pit_radius=7e-4, pit_depth=3e-4) == key(severity="50%", pit_radius=7e-4, pit_depth=3e-4)
     assert key(severity="25%", pit_radius=7e-4) != key(severity="50%", pit_radius=7e-4)  # depth follows severity

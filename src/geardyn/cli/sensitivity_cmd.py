@@ -67,7 +67,7 @@ def run(args) -> int:
     if args.out is not None:
         files += res.save(make_folder(args.out, option="--out"))
     if args.plot is not None:
-        from geardyn.sensitivity.figures import write_figures
+        from geardyn.report.plot_sensitivity import write_figures
 
         files += write_figures(res, config, make_folder(args.plot, option="--plot"))
     from geardyn.sensitivity.claims import seed_claims
