@@ -136,3 +136,23 @@ def test_noise_free_healthy_run_lists_no_round_off_sidebands(capsys, healthy_run
     assert len(rec["strongest_sidebands"]) == 5
     assert min(r["level_dB"] for r in rec["sidebands"] if r["label"] in rec["strongest_sidebands"]) > FLOOR_DB
     assert math.isclose(FLOOR_DB, -180.0)
+
+
+def test_analyze_unit_option_and_a_non_uniform_time_column(capsys, tmp_path):
+    """--unit labels a measured channel (the file says none); a time column found but not
+    uniform is named, with its jitter, instead of "does not give the sampling frequency"."""
+    import numpy as np
+
+    from conftest import cli_json
+
+    fs, f1 = 4000.0, 10.0
+    t = np.arange(int(2 * fs)) / fs
+    x = (1 + 0.3 * np.cos(2 * math.pi * f1 * t)) * np.sin(2 * math.pi * 19 * f1 * t)
+    p = tmp_path / "rig.csv"
+    np.savetxt(p, np.column_stack([t, x]), delimiter=",", header="time,acc", comments="", fmt="%.9f")
+    data = cli_json(capsys, ["analyze", str(p), "--rpm", "600", "--teeth", "19,48", "--unit", "g", "--json"])
+    assert data["records"][0]["unit"] == "g" and data["records"][0]["fs_Hz"] == pytest.approx(fs, rel=1e-9)
+    t[100:] += 0.3 / fs  # a dropped-out stretch of the clock: one step 1.3x the others
+    np.savetxt(p, np.column_stack([t, x]), delimiter=",", header="time,acc", comments="", fmt="%.9f")
+    _one_line(capsys, ["analyze", str(p), "--rpm", "600", "--teeth", "19,48"],
+              "its time column 'time' is not uniform (mean step")
