@@ -526,7 +526,7 @@ def mesh_stiffness(
             GeardynWarning,
             stacklevel=2,
         )
-    active = touching
+    active = touching  # the tables below mark only the pairs in contact
 
     healthy_components = {"hertz": np.full(n_local, 1.0 / hertz_stiffness(width, *material))}
     for side in gears:
