@@ -175,7 +175,20 @@ class _Reasons:
 
 
 def spec_key(spec, name: str) -> str:
-    """The spec key that made the dimension ``name``."""
+    """The spec key that made the dimension ``name``, for messages.
+
+    Parameters
+    ----------
+    spec
+        The sweep.
+    name
+        One of its dimensions.
+
+    Returns
+    -------
+    str
+        E.g. ``"[grid] severity"``, ``"[[linked]] pit_size"``, ``"[random_pits]"``.
+    """
     axis = next(a for a in spec.axes if a.name == name)
     return axis.where or f"[grid] {name}"
 
@@ -191,7 +204,20 @@ def _coords_text(coords: Mapping[str, Any]) -> str:
 
 
 def with_origins(why: str, origins: Mapping[str, str]) -> str:
-    """``why`` with where each parameter it names is set (``[random_pits]``, ``[fixed]``)."""
+    """``why`` with where each parameter it names is set (``[random_pits]``, ``[fixed]``).
+
+    Parameters
+    ----------
+    why
+        A reason from the plan, ``" (name: reason; ...)"`` or empty.
+    origins
+        Parameter name -> the spec table that sets it.
+
+    Returns
+    -------
+    str
+        ``why`` with ``"; pit_layout is set by [random_pits]"`` for each parameter it names.
+    """
     import re
 
     set_by = [f"{k} is set by {origins[k]}" for k in origins if re.search(rf"\b{re.escape(k)}\b", why)]
