@@ -59,3 +59,22 @@ def test_a_missing_channel_is_the_same_error(run_file):
 
     with pytest.raises(SignalError, match=r"channel 'nope' does not exist; the run has dte, mesh_force"):
         signal_from_run(run_file, "nope")
+
+
+def test_read_netcdf_reads_what_is_asked_and_words_bad_files(run_file, tmp_path):
+    from geardyn.errors import ConfigError
+    from geardyn.io import read_netcdf
+
+    attrs, found = read_netcdf(run_file, ["dte", "no_such_variable"])
+    assert set(found) == {"dte"} and attrs["format"] == "geardyn.dynamics/1"
+    values, var_attrs = found["dte"]
+    np.testing.assert_array_equal(values, open_run(run_file)["dte"])
+    assert var_attrs["units"] == "m"
+    (tmp_path / "empty.nc").write_bytes(b"")
+    (tmp_path / "text.nc").write_text("not a netcdf file\n")
+    with pytest.raises(ConfigError, match=r"result file '.*empty\.nc' is empty"):
+        read_netcdf(tmp_path / "empty.nc")
+    with pytest.raises(ConfigError, match=r"text\.nc' cannot be read as NetCDF"):
+        read_netcdf(tmp_path / "text.nc")
+    with pytest.raises(ConfigError):
+        read_netcdf(tmp_path / "missing.nc")
