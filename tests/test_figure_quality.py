@@ -170,7 +170,7 @@ def _sensitivity():
     import xarray as xr
 
     from geardyn.sensitivity.local import PARAMETERS
-    from geardyn.sensitivity.responses import RESPONSE_UNITS
+    from geardyn.signals.responses import RESPONSE_UNITS
 
     rng = np.random.default_rng(7)
     rpm = np.array([500.0, 1500.0, 3000.0])

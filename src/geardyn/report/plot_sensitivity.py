@@ -11,7 +11,7 @@
   sensitivity --plot``).
 
 Titles and labels name the responses and parameters in words
-(:data:`geardyn.sensitivity.responses.RESPONSE_LABELS`,
+(:data:`geardyn.signals.responses.RESPONSE_LABELS`,
 :data:`geardyn.sensitivity.local.PARAMETER_LABELS`).
 """
 
@@ -25,7 +25,7 @@ from matplotlib.lines import Line2D
 
 from geardyn.report._figure import new_axes, new_figure
 from geardyn.sensitivity.local import PARAMETER_LABELS
-from geardyn.sensitivity.responses import response_label
+from geardyn.signals.responses import response_label
 
 __all__ = ["FIGURES", "MAGNITUDE_RESPONSES", "figure_vs_speed", "magnitude_panels", "plot_sensitivity_magnitudes",
            "plot_sensitivity_vs_speed", "plot_spectra", "write_figures"]

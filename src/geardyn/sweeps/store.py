@@ -249,6 +249,9 @@ class SweepStore:
         Tasks per shard.
     flush_seconds
         A shard is also written when this much time passed since the last one, s.
+    fresh
+        Start over: remove the sweep store already in ``folder`` first (:func:`clear_store`:
+        its own files only); contradicts ``resume``.
 
     Raises
     ------

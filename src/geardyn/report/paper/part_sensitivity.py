@@ -105,7 +105,7 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
         The report run's context (its executor runs the study's tasks).
     """
     from geardyn.report.plot_sensitivity import figure_vs_speed, magnitude_panels, plot_sensitivity_magnitudes
-    from geardyn.sensitivity.responses import response_label
+    from geardyn.signals.responses import response_label
     from geardyn.sensitivity.spectra import spectra
 
     cfg = ctx.preset("classic-19-48")
