@@ -73,11 +73,19 @@ def run(args) -> int:
             if not Path(folder).is_dir():
                 raise ConfigError(f"folder {folder!r} does not exist")
             check_writable(Path(folder) / "sensitivity.nc")
+    from geardyn.sensitivity.claims import claims_plan, seed_claims
     from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
 
+    # which seed claims this grid can judge is known before any run (the others come out
+    # "not judged on this grid", with the speeds or states they need)
+    severities = tuple(args.severity or SEVERITIES)
+    unjudged = claims_plan(rpms, severities)
+    if unjudged and not args.json:
+        print(f"note: {len(unjudged)} of the seed's sensitivity claims cannot be judged on these speeds and states "
+              f"({next(iter(unjudged.values()))}); the study runs all the same", file=sys.stderr)
     executor = "dask" if args.scheduler else args.executor
     res = local_sensitivity(config, rpm=rpms,
-                            severities=tuple(args.severity or SEVERITIES), step=args.step, executor=executor,
+                            severities=severities, step=args.step, executor=executor,
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",
                             resume=args.out is not None and (Path(args.out) / "sweep").exists(),
@@ -92,9 +100,7 @@ def run(args) -> int:
         from geardyn.sensitivity.figures import write_figures
 
         files += write_figures(res, config, args.plot)
-    from geardyn.sensitivity.claims import seed_claims
-
-    claims = seed_claims(res) if {"healthy", "25%", "50%"} <= set(res.sensitivity["severity"].values.tolist()) else []
+    claims = seed_claims(res)
     out = {"source": name, **res.to_json(), "summary": res.summary, "files": [str(f) for f in files],
            "seed_claims": claims}
     if args.json:
@@ -108,7 +114,7 @@ def run(args) -> int:
             cells = ", ".join(f"{p} {float(abs(row.sel(parameter=p)).max()):.3g}" for p in row["parameter"].values)
             print(f"  {sev}: max |S| of RMS gear acceleration over speed: {cells}")
         for c in claims:
-            print(f"  Fig. {c['figure']}: {c['claim']}: {c['verdict'].upper()}")
+            print(f"  {c['ref']}: {c['claim']}: {c['verdict'].upper()}" + (f" ({c['why']})" if c["why"] else ""))
         for f in files:
             print(f"wrote {f}")
     return 0
