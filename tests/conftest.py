@@ -60,11 +60,38 @@ settings.load_profile("geardyn")
 
 
 @pytest.fixture(scope="session")
-def quick_paper(tmp_path_factory):
-    """The quick paper report (``build_paper(quick=True)``), built once per test session."""
+def _quick_paper_build(tmp_path_factory):
+    """(the quick report, thread count at each os.fork of its build): built once per session,
+    with the progress bar on (the path a terminal user takes)."""
+    import threading
+
     from geardyn.report.paper import build_paper
 
-    return build_paper(tmp_path_factory.mktemp("paper") / "paper", quick=True)
+    forks = []
+    real_fork = os.fork
+
+    def counting_fork():
+        forks.append(threading.active_count())
+        return real_fork()
+
+    os.fork = counting_fork
+    try:
+        res = build_paper(tmp_path_factory.mktemp("paper") / "paper", quick=True, progress=True)
+    finally:
+        os.fork = real_fork
+    return res, forks
+
+
+@pytest.fixture(scope="session")
+def quick_paper(_quick_paper_build):
+    """The quick paper report (``build_paper(quick=True, progress=True)``), built once per test session."""
+    return _quick_paper_build[0]
+
+
+@pytest.fixture(scope="session")
+def quick_paper_forks(_quick_paper_build):
+    """The number of threads running at each fork of the quick report's build."""
+    return _quick_paper_build[1]
 
 
 def pytest_collection_modifyitems(config, items):

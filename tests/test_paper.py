@@ -15,7 +15,7 @@ from geardyn.errors import ConfigError
 from geardyn.report.paper import build as build_mod
 from geardyn.report.paper import build_paper, check_output_dir
 from geardyn.report.paper.core import (
-    CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE, VERDICTS, Claim, Part, PaperFigure, PaperTable, PartResult, judge,
+    BY_CONSTRUCTION, CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE, OUTCOMES, UNCOUNTED, VERDICTS, Claim, Part, PaperFigure, PaperTable, PartResult, judge,
     module_available,
 )
 from geardyn.report.paper.html import LinkCollector
@@ -90,8 +90,13 @@ def test_summary_json(quick_paper):
     assert len(s["modes"]["classic-19-48"]["natural_frequencies_Hz"]) == 5
     claims = [c for res in quick_paper.parts.values() for c in res.claims]
     assert len(s["claims"]) == len(claims) > 0
-    assert sum(s["verdict_counts"].values()) == len(claims)
-    assert all(c["verdict"] in VERDICTS for c in s["claims"])
+    # decided by construction / not judged on this grid are listed but not counted as verdicts
+    assert sum(s["verdict_counts"].values()) == sum(c.verdict in VERDICTS for c in claims)
+    assert sum(s["uncounted_counts"].values()) == sum(c.verdict in UNCOUNTED for c in claims) > 0
+    assert set(s["verdict_counts"]) == set(VERDICTS) and set(s["uncounted_counts"]) == set(UNCOUNTED)
+    assert all(c["verdict"] in OUTCOMES for c in s["claims"])
+    by_construction = {c["key"] for c in s["claims"] if c["verdict"] == BY_CONSTRUCTION}
+    assert {"table1_radii", "fig4a_units", "fig7a_pits_flat", "fig8_eps_dominant"} <= by_construction
     assert set(s["parts"]) == {p.key for p in PARTS}
     assert s["timing"]["wall_time_s"] > 0
 
@@ -264,13 +269,32 @@ def test_sensitivity_part(quick_paper):
     s = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))["sensitivity"]
     assert s["rpm"] == pytest.approx(quick_paper.summary["settings"]["sweep_rpm"])
     assert set(s["rankings"]) == {"healthy", "25%", "50%"}
-    # the verdict on "pit parameters flat for a healthy gear" follows from the written S values
+    # "pit parameters flat for a healthy gear": 0 by construction (no pit), shown as such
     healthy = s["central"]["healthy"]
-    pits_zero = all(v == 0.0 for p in ("pit_depth", "pit_radius", "pit_roll") for v in healthy[p])
+    assert all(v == 0.0 for p in ("pit_depth", "pit_radius", "pit_roll") for v in healthy[p])
     verdict = {c.key: c.verdict for c in res.claims}
-    assert verdict["fig7a_pits_flat"] == judge(pits_zero)
+    assert verdict["fig7a_pits_flat"] == BY_CONSTRUCTION
+    assert all(r == ["contact_ratio"] for r in s["rankings"]["healthy"].values())  # no pit to rank
     ranking = s["rankings"]["25%"][f"{s['rpm'][0]:g}"]
     assert verdict["fig9a_eps_low_speed"] == judge(ranking[0] == "contact_ratio")
+    # one engine: the report's verdicts are those of geardyn.sensitivity.claims (what the CLI prints)
+    from geardyn.sensitivity.claims import CHECKS
+
+    assert [c.key for c in res.claims] == [c.key for c in CHECKS]
+    # S+, S- and S in the summary and Table S1; the flagged rows are those where they disagree
+    rows = read_csv(quick_paper.out / "tables" / "sensitivity.csv")
+    assert {"S_minus", "S_plus", "S", "one_sided"} <= set(rows[0])
+    for r in rows:
+        p, m = float(r["S_plus"]), float(r["S_minus"])
+        # central = mean of the one-sided ones, to a few ulp of the larger one-sided value
+        assert float(r["S"]) == pytest.approx((p + m) / 2, rel=0, abs=1e-14 * max(abs(p), abs(m), 1e-300))
+        disagree = p * m < 0 or max(abs(p), abs(m)) > 2 * min(abs(p), abs(m))
+        assert (r["one_sided"] == "DISAGREE") == (disagree and (p, m) != (0.0, 0.0)), r
+    keys = [t.key for res_ in quick_paper.parts.values() for t in res_.tables]
+    numbers = [t.number for res_ in quick_paper.parts.values() for t in res_.tables]
+    assert len(set(numbers)) == len(numbers) and "S1" in numbers and len(set(keys)) == len(keys)
+    assert "Table S1." in (quick_paper.out / "report.html").read_text(encoding="utf-8")
+    assert (quick_paper.out / "report.html").read_text(encoding="utf-8").count("<b>Table S1.</b>") == 1
 
 
 def test_cli_and_library_executors_agree():
@@ -339,6 +363,36 @@ def test_run_speeds_and_rk45_estimate_from_timed_costs():
     one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]})
     # (w * 30 / pi is 100.0000000003249: the plain conversion shows the key's round-off)
     assert one["speeds"][0]["rpm"] == 100.0
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
+def test_the_real_build_forks_a_single_threaded_process(quick_paper_forks):
+    """Every fork of the quick report's build (progress bar on, as on a terminal) happens with
+    one thread running: tqdm's monitor thread (started by every tqdm bar) no longer runs at the
+    fork points (issue 17 item 13)."""
+    assert quick_paper_forks and set(quick_paper_forks) == {1}, quick_paper_forks
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
+def test_a_thread_left_by_an_earlier_tqdm_bar_is_stopped_before_the_fork(tmp_path, monkeypatch, tiny_registry):
+    """A plain tqdm bar made before the build (a sweep's, say) leaves tqdm's monitor thread
+    running; the builder stops it, and forks with one thread."""
+    import os
+    import threading
+
+    from tqdm import tqdm
+
+    tqdm(total=1, disable=True).close()
+    assert threading.active_count() > 1  # the monitor thread of the plain bar
+    forks, real = [], os.fork
+
+    def counting_fork():
+        forks.append(threading.active_count())
+        return real()
+
+    monkeypatch.setattr(os, "fork", counting_fork)
+    build_paper(tmp_path / "rep", quick=True, progress=True)
+    assert forks and set(forks) == {1}
 
 
 @pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")

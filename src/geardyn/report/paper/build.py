@@ -16,8 +16,9 @@ from pathlib import Path
 
 from geardyn._blas import one_blas_thread
 from geardyn.errors import ConfigError, ParameterError, SolverError
-from geardyn.report.paper.core import VERDICTS, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
+from geardyn.report.paper.core import UNCOUNTED, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
 from geardyn.report.paper.registry import PARTS
+from geardyn.verdicts import count_verdicts
 
 __all__ = ["EXECUTORS", "FORMAT", "MARKER", "PaperResult", "build_paper", "check_output_dir"]
 
@@ -273,7 +274,9 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+    # fork only a single-threaded process: a fork with a live thread can deadlock the child (a
+    # lock that thread holds stays held); with other threads running, spawn
+    method = "fork" if "fork" in mp.get_all_start_methods() and _single_threaded() else "spawn"
     context = mp.get_context(method)
     local = [p for p in parts if p.own_executor and ctx.executor == "dask"]
     pooled = sorted((p for p in parts if p not in local), key=lambda p: -p.cost)
@@ -315,6 +318,32 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     finally:
         if early is not None:
             early.close()
+
+
+def _single_threaded() -> bool:
+    """Whether this process runs one thread only, after stopping tqdm's monitor thread if an
+    earlier bar (of any tqdm class) started it."""
+    import threading
+
+    if threading.active_count() > 1:
+        from tqdm import tqdm
+
+        monitor = getattr(tqdm, "monitor", None)
+        if monitor is not None:
+            monitor.exit()
+            tqdm.monitor = None
+    return threading.active_count() == 1
+
+
+def _progress_bar(**kw):
+    """The build's progress bar: a tqdm bar without tqdm's monitor thread (which every bar
+    starts, even a disabled one: it would be a live thread when the builder forks its workers)."""
+    from tqdm import tqdm
+
+    class NoMonitor(tqdm):
+        monitor_interval = 0
+
+    return NoMonitor(**kw)
 
 
 def _keep_rk45_costs(ctx: PaperContext, timed) -> None:
@@ -433,8 +462,6 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
     if executor not in EXECUTORS:
         raise ParameterError(f"executor={executor!r} must be one of {', '.join(EXECUTORS)}")
     out = check_output_dir(out)
-    from tqdm import tqdm
-
     from geardyn.report.paper.html import render_report
     from geardyn.report.paper.provenance import provenance
 
@@ -449,7 +476,7 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
         for sub in ("figures", "tables", "data"):
             (tmp / sub).mkdir()
         files: list[str] = []
-        bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
+        bar = _progress_bar(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
                    bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
         try:
             with one_blas_thread():
@@ -501,7 +528,7 @@ def _rk45(ctx: PaperContext) -> dict:
 
 def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: float) -> dict:
     claims = [c.to_dict() | {"part": key} for key, res in ctx.results.items() for c in res.claims]
-    counts = {v: sum(c["verdict"] == v for c in claims) for v in VERDICTS}
+    counts = count_verdicts(c["verdict"] for c in claims)  # decided by construction / not judged: not counted
     summary: dict = {"format": FORMAT, "geardyn_version": prov["geardyn_version"], "commit": prov["commit"],
                      "settings": ctx.settings.to_dict(), "executor": ctx.executor}
     for part in PARTS:  # every part's keys, null when it is unavailable: the same keys for every run
@@ -510,6 +537,7 @@ def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: floa
     summary["parts"] = {key: {"status": res.status, "wall_time_s": res.wall_time, "cpu_time_s": res.cpu_time}
                         for key, res in ctx.results.items()}
     summary["verdict_counts"] = counts
+    summary["uncounted_counts"] = {v: sum(c["verdict"] == v for c in claims) for v in UNCOUNTED}
     summary["claims"] = [{k: c[k] for k in ("key", "ref", "verdict", "result")} for c in claims]
     summary["timing"] = {"wall_time_s": wall, "cpu_time_s": cpu, "rk45_estimate": dict(timing)}
     return summary

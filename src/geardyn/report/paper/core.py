@@ -3,8 +3,10 @@ the result of one part, and the run context the parts share.
 
 A *part* is a function ``compute(ctx) -> PartResult`` that computes its data from the library
 and returns figures, tables and the seed's claims judged against the results. A verdict is
-never typed in: :func:`judge` turns a stated criterion evaluated on the results (a bool, or
-None when the claim cannot be tested as worded) into one of :data:`VERDICTS`.
+never typed in: every claim comes from a registered check of :mod:`geardyn.verdicts` (the one
+engine, shared with ``geardyn sensitivity``), a function of computed results returning the
+verdict, the numbers and why (:meth:`Claim.from_check`). Outcomes decided by construction or
+not judged on the run's grid are shown but kept out of the verdict counts.
 """
 
 from __future__ import annotations
@@ -13,10 +15,18 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from geardyn.verdicts import (  # the one engine; re-exported for the parts
+    BY_CONSTRUCTION, CONFIRMED, CONTRADICTED, NOT_JUDGED, NOT_REPRODUCIBLE, OUTCOMES, UNCOUNTED, VERDICTS,
+)
+
 __all__ = [
+    "BY_CONSTRUCTION",
     "CONFIRMED",
     "CONTRADICTED",
+    "NOT_JUDGED",
     "NOT_REPRODUCIBLE",
+    "OUTCOMES",
+    "UNCOUNTED",
     "VERDICTS",
     "Claim",
     "PaperContext",
@@ -29,12 +39,6 @@ __all__ = [
     "judge",
     "module_available",
 ]
-
-CONFIRMED = "confirmed"
-CONTRADICTED = "contradicted"
-NOT_REPRODUCIBLE = "not reproducible as stated"
-VERDICTS = (CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE)
-
 
 def module_available(name: str) -> bool:
     """Whether the module ``name`` (dotted) can be imported in this installation.
@@ -81,7 +85,7 @@ class Claim:
     result
         What geardyn finds (numbers with units).
     verdict
-        One of :data:`VERDICTS`, from :func:`judge`.
+        One of :data:`OUTCOMES` (:data:`VERDICTS`, or decided by construction / not judged).
     why
         Why the verdict is what it is (one sentence), especially for "not reproducible".
     key
@@ -90,7 +94,7 @@ class Claim:
     Raises
     ------
     ValueError
-        A verdict that is not one of :data:`VERDICTS`.
+        A verdict that is not one of :data:`OUTCOMES`.
     """
 
     ref: str
@@ -102,8 +106,27 @@ class Claim:
     key: str = ""
 
     def __post_init__(self) -> None:
-        if self.verdict not in VERDICTS:
-            raise ValueError(f"verdict={self.verdict!r} must be one of {VERDICTS}")
+        if self.verdict not in OUTCOMES:
+            raise ValueError(f"verdict={self.verdict!r} must be one of {OUTCOMES}")
+
+    @classmethod
+    def from_check(cls, check, outcome) -> "Claim":
+        """The claim of a registered check (:class:`geardyn.verdicts.Check`) and its outcome.
+
+        Parameters
+        ----------
+        check
+            The check (its key, place, quote and criterion).
+        outcome
+            What it returned on this run's results.
+        """
+        return cls(ref=check.ref, quote=check.quote, criterion=check.criterion, result=outcome.result,
+                   verdict=outcome.verdict, why=outcome.why, key=check.key)
+
+    @property
+    def counted(self) -> bool:
+        """Whether the verdict counts (not decided by construction, not 'not judged')."""
+        return self.verdict in VERDICTS
 
     def to_dict(self) -> dict:
         """JSON-ready form."""

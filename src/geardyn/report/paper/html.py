@@ -8,11 +8,12 @@ import math
 import time
 from html.parser import HTMLParser
 
-from geardyn.report.paper.core import CONFIRMED, CONTRADICTED, VERDICTS
+from geardyn.report.paper.core import BY_CONSTRUCTION, CONFIRMED, CONTRADICTED, NOT_JUDGED, UNCOUNTED, VERDICTS
 
 __all__ = ["format_cell", "render_report", "LinkCollector"]
 
-_VERDICT_CLASS = {CONFIRMED: "confirmed", CONTRADICTED: "contradicted"}
+_VERDICT_CLASS = {CONFIRMED: "confirmed", CONTRADICTED: "contradicted", BY_CONSTRUCTION: "construction",
+                  NOT_JUDGED: "notjudged"}
 
 
 def format_cell(value, fmt: str) -> str:
@@ -79,14 +80,14 @@ def render_report(ctx, parts, *, timing: dict, provenance: dict, summary: dict, 
             "figures": [_figure_view(f) for f in res.figures], "tables": [_table_view(t, part.key) for t in res.tables],
             "claims": claims, "notes": res.notes, "wall_time": res.wall_time, "cpu_time": res.cpu_time,
         })
-    counts = {v: sum(c["verdict"] == v for c in overview) for v in VERDICTS}
+    counts = {v: sum(c["verdict"] == v for c in overview) for v in VERDICTS + UNCOUNTED}
     template = env.get_template("report.html.j2")
     return template.render(
         sections=sections, overview=overview, counts=counts, settings=ctx.settings.describe(),
         quick=ctx.settings.quick, timing=timing, provenance=provenance, summary=summary,
         configs=sorted(ctx.configs.items()), files=sorted(files), generated=time.strftime("%Y-%m-%d %H:%M UTC",
                                                                                             time.gmtime()),
-        executor=ctx.executor, verdicts=VERDICTS, n_timing=len(parts) + 1,
+        executor=ctx.executor, verdicts=VERDICTS, uncounted=UNCOUNTED, n_timing=len(parts) + 1,
     )
 
 

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 
-from geardyn.report.paper.core import Claim, PaperContext, PaperTable, PartResult, judge
+from geardyn.report.paper.core import Claim, PaperContext, PaperTable, PartResult
+from geardyn.verdicts import BY_CONSTRUCTION, Registry, by_construction, decide
 
-__all__ = ["compute_parameters", "PRINTED"]
+__all__ = ["CHECKS", "compute_parameters", "PRINTED"]
 
 # The seed's Table 1 as printed (value, printed unit); the text of the row is its label.
 PRINTED = {
@@ -23,6 +24,43 @@ PRINTED = {
     "face_width": ("face width, module, bores, inertias, torque, mesh damping", "not printed"),
 }
 RK45_STEP_LIMIT = 2e7  # geardyn's limit for explicit integration (dynamics.sampling)
+RATIO_TOLERANCE = 0.01  # radii "in the ratio of the tooth numbers": to 1 %
+
+CHECKS = Registry("Table 1 as printed and the modes of the presets")
+
+
+@CHECKS.check("table1_radii", ref="Table 1", quote="Number of teeth 30 / 90; base circle radius R1 = 30.1 mm, "
+              "R2 = 76.1 mm",
+              criterion=f"the radii of a gear pair are in the ratio of its tooth numbers (to {RATIO_TOLERANCE:.0%}); "
+                        "decided by the printed numbers alone (no computation), so not counted",
+              outcomes=(BY_CONSTRUCTION,))
+def _table1_radii(x):
+    (r1, r2), (z1, z2) = x["printed_radii_mm"], x["printed_teeth"]
+    m, (c1, c2) = x["module_mm"], x["classic_teeth"]
+    consistent = abs((r2 / r1) / (z2 / z1) - 1) < RATIO_TOLERANCE
+    result = (f"R2/R1 = {r2 / r1:.3f}, Z2/Z1 = {z2 / z1:.3f}; the {c1}/{c2} pair with m = {m:g} mm has pitch radii "
+              f"{c1 * m / 2:.2f} / {c2 * m / 2:.2f} mm")
+    if consistent:
+        return by_construction(result, "the printed radii agree with the printed tooth numbers")
+    return by_construction(result, f"the printed geometry contradicts itself (R2/R1 = {r2 / r1:.3f} is not "
+                                   f"Z2/Z1 = {z2 / z1:.3f}); geardyn keeps Z and R1 (seed-table1) and runs the figures "
+                                   f"on the consistent {c1}/{c2} pair")
+
+
+@CHECKS.check("table1_ode45", ref="Section 3 / Table 1",
+              quote="solved numerically using the Runge-Kutta method (MATLAB ode45 integrator). Each simulation was "
+                    "run for 10 s",
+              criterion=f"an explicit Runge–Kutta run of the record with Table 1's damping is feasible (at most "
+                        f"{RK45_STEP_LIMIT:.0e} steps, the stability bound t·|λ|max/3.3)")
+def _table1_ode45(x):
+    steps = x["steps_seed"]
+    result = (f"seed-table1: |λ|max = {x['eig_seed_per_s']:.3g} 1/s → at least {steps:.3g} RK45 steps for "
+              f"{x['record_s']:g} s; classic-19-48: {x['steps_classic']:.3g} steps")
+    holds = steps <= RK45_STEP_LIMIT
+    return decide(holds, result, "" if holds else (
+        f"the printed coupling damping makes the equations so stiff that an explicit method needs "
+        f"{steps / RK45_STEP_LIMIT:.3g}× the feasible number of steps: ode45 cannot have produced these records; "
+        "geardyn solves them with stiff-capable methods and runs the figures on the classic 19/48 parameters"))
 
 
 def _preset_values(cfg) -> dict[str, str]:
@@ -102,35 +140,12 @@ def compute_parameters(ctx: PaperContext) -> PartResult:
         tuple(modal_rows),
     )
 
-    claims = []
-    ratio_r, ratio_z = 76.1 / 30.1, 90 / 30
-    consistent = abs(ratio_r / ratio_z - 1) < 0.01
-    pitch = classic.pair
-    claims.append(Claim(
-        key="table1_radii", ref="Table 1",
-        quote="Number of teeth 30 / 90; base circle radius R1 = 30.1 mm, R2 = 76.1 mm",
-        criterion="the radii of a gear pair are in the ratio of its tooth numbers (to 1 %)",
-        result=(f"R2/R1 = {ratio_r:.3f} but Z2/Z1 = {ratio_z:.3f}; 30.1/76.1 mm are the pitch radii of the "
-                f"19/48 pair with m = 3.175 mm ({19 * 3.175 / 2:.2f} / {48 * 3.175 / 2:.2f} mm)"),
-        verdict=judge(True if consistent else None),
-        why="" if consistent else "the printed geometry is self-contradictory; geardyn keeps Z and R1 (seed-table1) "
-        "and uses the consistent 19/48 pair for the figures",
-    ))
-    steps = estimate_explicit_steps(models["seed-table1"], ctx.settings.record_length)
-    steps_classic = estimate_explicit_steps(models["classic-19-48"], ctx.settings.record_length)
-    claims.append(Claim(
-        key="table1_ode45", ref="Section 3 / Table 1",
-        quote="solved numerically using the Runge-Kutta method (MATLAB ode45 integrator). Each simulation was run "
-              "for 10 s",
-        criterion=f"an explicit Runge–Kutta run of {ctx.settings.record_length:g} s with Table 1's damping is feasible "
-                  f"(at most {RK45_STEP_LIMIT:.0e} steps, the stability bound t·|λ|max/3.3)",
-        result=(f"seed-table1: |λ|max = {models['seed-table1'].modal.max_abs_eigenvalue:.3g} 1/s → at least "
-                f"{steps:.3g} RK45 steps; classic-19-48: {steps_classic:.3g} steps"),
-        verdict=judge(True if steps <= RK45_STEP_LIMIT else None),
-        why="" if steps <= RK45_STEP_LIMIT else "the printed coupling damping (5e5 N m s/rad) makes the equations so "
-        "stiff that ode45 cannot have produced 10 s records; geardyn solves them with stiff-capable methods and "
-        "runs the figures on the classic 19/48 parameters",
-    ))
+    x = {"printed_radii_mm": (30.1, 76.1), "printed_teeth": (30, 90), "module_mm": 3.175, "classic_teeth": (19, 48),
+         "record_s": ctx.settings.record_length,
+         "steps_seed": estimate_explicit_steps(models["seed-table1"], ctx.settings.record_length),
+         "steps_classic": estimate_explicit_steps(models["classic-19-48"], ctx.settings.record_length),
+         "eig_seed_per_s": models["seed-table1"].modal.max_abs_eigenvalue}
+    claims = [Claim.from_check(c, o) for c, o in CHECKS.judge(x)]
     intro = [
         "The seed's Table 1 cannot be run as printed: it mixes two gear pairs, labels stiffnesses with damping "
         "units and omits the face width, module, inertias, torque and mesh damping. geardyn keeps a preset that "

@@ -8,9 +8,10 @@ import math
 
 import numpy as np
 
-from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord, judge
+from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord
+from geardyn.verdicts import BY_CONSTRUCTION, Registry, by_construction, decide
 
-__all__ = ["CHANNEL", "FMAX", "closed_form_checks", "compute_response", "response_speeds", "simulate_states"]
+__all__ = ["CHECKS", "CHANNEL", "FMAX", "closed_form_checks", "compute_response", "response_speeds", "simulate_states"]
 
 CHANNEL = "dte"  # the dynamic transmission error: the seed's "vibration response" is not defined
 FMAX = 500.0  # Hz, the seed's "low frequencies (< 500 Hz)"
@@ -215,72 +216,98 @@ def compute_response(ctx: PaperContext) -> PartResult:
 
 def _claims(ctx, analysed, rows) -> list[Claim]:
     states = list(ctx.settings.severities)
-    h, s25, s50 = (analysed[s] for s in states[:3])
-    claims = []
-    p2p = {s: analysed[s][0].samples.max() - analysed[s][0].samples.min() for s in states}
-    claims.append(Claim(
-        key="fig4a_units", ref="Fig. 4(a)", quote="the signal indicates a high-frequency oscillatory vibration with an "
-        "amplitude ranging from approximately -1 to +1 Hz",
-        criterion="an amplitude in a unit of the response (m, m/s², N)",
-        result=f"Hz is not a unit of a vibration amplitude; geardyn's healthy DTE varies by {p2p[states[0]] * 1e6:.4g} µm "
-               "peak-to-peak",
-        verdict=judge(None), why="the quantity and unit of the plotted signal are not stated (erratum 16)",
-    ))
+    h, s25 = analysed[states[0]], analysed[states[1]]
     f0, a0, a1 = _strongest_other(h[1], FMAX)
-    fm = h[1].sidebands.mesh_frequency
-    harmonic = f0 / fm
-    dominant = abs(harmonic - round(harmonic)) < 1e-6 * max(1.0, harmonic) and a0 >= a1 * 10 ** (DOMINANCE_DB / 20)
-    claims.append(Claim(
-        key="fig4b_single", ref="Fig. 4(b)", quote="A single harmonic is dominant; the rest of the spectrum is "
-        "virtually flat",
-        criterion=f"the strongest line below {FMAX:g} Hz is a mesh harmonic and at least {DOMINANCE_DB:g} dB above "
-                  "every other line",
-        result=f"strongest line {f0:.4g} Hz = {harmonic:.3f} f_mesh (f_mesh = {fm:.4g} Hz), next line "
-               f"{20 * math.log10(a0 / a1) if a1 > 0 else float('inf'):.1f} dB lower",
-        verdict=judge(dominant),
-    ))
-    _, side_h = _lines(h[1])
+    mesh_h, side_h = _lines(h[1])
     mesh25, side25 = _lines(s25[1])
-    mesh_h, _ = _lines(h[1])
-    rel_h = side_h / mesh_h[1]
-    rel25 = side25 / mesh25[1]
-    claims.append(Claim(
-        key="fig5b_sidebands", ref="Fig. 5(b)", quote="several frequency components are observed: the mesh frequency, "
-        "harmonics, and sidebands",
-        criterion=f"at 25 % the largest shaft sideband around f_mesh reaches {SIDEBAND_VISIBLE:.0%} of the mesh line, "
-                  f"while healthy sidebands stay below {SIDEBAND_ABSENT:.2%}",
-        result=f"largest sideband / mesh line: healthy {rel_h:.2e}, 25 % {rel25:.2e}",
-        verdict=judge(rel25 >= SIDEBAND_VISIBLE and rel_h < SIDEBAND_ABSENT),
-    ))
-    growth = p2p[states[1]] / p2p[states[0]]
-    claims.append(Claim(
-        key="fig5a_amplitude", ref="Fig. 5(a)", quote="the amplitude of the vibration signal (-2 to +2) is slightly "
-        "larger than that of the healthy state",
-        criterion=f"the peak-to-peak DTE at 25 % is at least {AMPLITUDE_GROWTH - 1:.0%} larger than healthy",
-        result=f"peak-to-peak: healthy {p2p[states[0]] * 1e6:.4g} µm, 25 % {p2p[states[1]] * 1e6:.4g} µm "
-               f"({growth:.3f}×), 50 % {p2p[states[2]] * 1e6:.4g} µm",
-        verdict=judge(growth >= AMPLITUDE_GROWTH),
-    ))
-    ser = [r["sideband_energy_ratio"] for r in rows]
-    ser_text = "SER " + ", ".join(f"{r['state']}: {r['sideband_energy_ratio']:.3g}" for r in rows)
-    claims.append(Claim(
-        key="abstract_sidebands", ref="Abstract", quote="the onset of pitting leads to … amplitude modulation, and the "
-        "appearance of spectral sidebands near the mesh frequency",
-        criterion=f"the sideband energy ratio is below {SER_ABSENT:g} when healthy and at least {SER_PRESENT:g} at both "
-                  "damaged levels",
-        result=ser_text, verdict=judge(ser[0] < SER_ABSENT and all(v >= SER_PRESENT for v in ser[1:])),
-    ))
-    claims.append(Claim(
-        key="conclusion2", ref="Conclusion 2", quote="Vibration signatures evolve from an essentially harmonic behavior "
-        "in a healthy regime to spectra marked by amplitude modulation and the appearance of sidebands as damage "
-        "progresses",
-        criterion="the sideband energy ratio grows from healthy to 25 % to 50 %",
-        result=ser_text + "; largest first-order sideband " + ", ".join(
-            f"{r['state']}: {r['largest_first_sideband_m'] * 1e9:.3g} nm" for r in rows),
-        verdict=judge(all(b > a for a, b in zip(ser[:-1], ser[1:]))),
-        why="" if all(b > a for a, b in zip(ser[:-1], ser[1:])) else _spread_note(ctx),
-    ))
-    return claims
+    x = {"states": [STATE_TITLES.get(s, s) for s in states],
+         "p2p_m": [float(analysed[s][0].samples.max() - analysed[s][0].samples.min()) for s in states],
+         "strongest_Hz": f0, "strongest": a0, "next": a1, "mesh_Hz": h[1].sidebands.mesh_frequency,
+         "sideband_over_mesh": [side_h / mesh_h[1], side25 / mesh25[1]],
+         "ser": [r["sideband_energy_ratio"] for r in rows], "sideband_m": [r["largest_first_sideband_m"] for r in rows],
+         "spread_note": _spread_note(ctx)}
+    return [Claim.from_check(c, o) for c, o in CHECKS.judge(x)]
+
+
+CHECKS = Registry("the vibration response of Figs. 4-6")
+
+
+@CHECKS.check("fig4a_units", ref="Fig. 4(a)", quote="the signal indicates a high-frequency oscillatory vibration with "
+              "an amplitude ranging from approximately -1 to +1 Hz",
+              criterion="an amplitude in a unit of the response (m, m/s², N); decided by the printed unit alone, so "
+                        "not counted", outcomes=(BY_CONSTRUCTION,))
+def _fig4a_units(x):
+    return by_construction(f"Hz is not a unit of a vibration amplitude; geardyn's {x['states'][0]} DTE varies by "
+                           f"{x['p2p_m'][0] * 1e6:.4g} µm peak-to-peak",
+                           "the quantity and unit of the plotted signal are not stated (erratum 16): the printed unit "
+                           "decides, not a computation")
+
+
+@CHECKS.check("fig4b_single", ref="Fig. 4(b)", quote="A single harmonic is dominant; the rest of the spectrum is "
+              "virtually flat",
+              criterion=f"the strongest line below {FMAX:g} Hz is a mesh harmonic and at least {DOMINANCE_DB:g} dB above "
+                        "every other line")
+def _fig4b_single(x):
+    harmonic = x["strongest_Hz"] / x["mesh_Hz"]
+    is_harmonic = abs(harmonic - round(harmonic)) < 1e-6 * max(1.0, harmonic)
+    db = 20 * math.log10(x["strongest"] / x["next"]) if x["next"] > 0 else float("inf")
+    holds = is_harmonic and db >= DOMINANCE_DB
+    why = "; ".join(([] if is_harmonic else [f"the strongest line is {harmonic:.3f} f_mesh, not a harmonic"])
+                    + ([] if db >= DOMINANCE_DB else [f"the next line is only {db:.1f} dB lower"]))
+    return decide(holds, f"strongest line {x['strongest_Hz']:.4g} Hz = {harmonic:.3f} f_mesh (f_mesh = "
+                         f"{x['mesh_Hz']:.4g} Hz), next line {db:.1f} dB lower", why)
+
+
+@CHECKS.check("fig5b_sidebands", ref="Fig. 5(b)", quote="several frequency components are observed: the mesh "
+              "frequency, harmonics, and sidebands",
+              criterion=f"at 25 % the largest shaft sideband around f_mesh reaches {SIDEBAND_VISIBLE:.0%} of the mesh "
+                        f"line, while healthy sidebands stay below {SIDEBAND_ABSENT:.2%}")
+def _fig5b_sidebands(x):
+    rel_h, rel25 = x["sideband_over_mesh"]
+    holds = rel25 >= SIDEBAND_VISIBLE and rel_h < SIDEBAND_ABSENT
+    why = "; ".join(([] if rel25 >= SIDEBAND_VISIBLE else [f"at 25 % the largest sideband is {rel25:.1e} of the mesh line"])
+                    + ([] if rel_h < SIDEBAND_ABSENT else [f"healthy sidebands reach {rel_h:.1e} of the mesh line"]))
+    return decide(holds, f"largest sideband / mesh line: healthy {rel_h:.2e}, 25 % {rel25:.2e}", why)
+
+
+@CHECKS.check("fig5a_amplitude", ref="Fig. 5(a)", quote="the amplitude of the vibration signal (-2 to +2) is slightly "
+              "larger than that of the healthy state",
+              criterion=f"the peak-to-peak DTE at 25 % is at least {AMPLITUDE_GROWTH - 1:.0%} larger than healthy")
+def _fig5a_amplitude(x):
+    p = x["p2p_m"]
+    growth = p[1] / p[0]
+    holds = growth >= AMPLITUDE_GROWTH
+    return decide(holds, f"peak-to-peak: {x['states'][0]} {p[0] * 1e6:.4g} µm, {x['states'][1]} {p[1] * 1e6:.4g} µm "
+                         f"({growth:.3f}×), {x['states'][2]} {p[2] * 1e6:.4g} µm",
+                  "" if holds else f"the 25 % record is only {growth:.3f}× the healthy one")
+
+
+def _ser_text(x) -> str:
+    return "SER " + ", ".join(f"{s}: {v:.3g}" for s, v in zip(x["states"], x["ser"]))
+
+
+@CHECKS.check("abstract_sidebands", ref="Abstract", quote="the onset of pitting leads to … amplitude modulation, and "
+              "the appearance of spectral sidebands near the mesh frequency",
+              criterion=f"the sideband energy ratio is below {SER_ABSENT:g} when healthy and at least {SER_PRESENT:g} "
+                        "at both damaged levels")
+def _abstract_sidebands(x):
+    ser = x["ser"]
+    holds = ser[0] < SER_ABSENT and all(v >= SER_PRESENT for v in ser[1:])
+    why = "" if holds else "; ".join(
+        ([] if ser[0] < SER_ABSENT else [f"the healthy SER is {ser[0]:.3g}"])
+        + [f"the SER at {s} is only {v:.3g}" for s, v in zip(x["states"][1:], ser[1:]) if not v >= SER_PRESENT])
+    return decide(holds, _ser_text(x), why)
+
+
+@CHECKS.check("conclusion2", ref="Conclusion 2", quote="Vibration signatures evolve from an essentially harmonic "
+              "behavior in a healthy regime to spectra marked by amplitude modulation and the appearance of sidebands "
+              "as damage progresses",
+              criterion="the sideband energy ratio grows from healthy to 25 % to 50 %")
+def _conclusion2(x):
+    ser = x["ser"]
+    holds = all(b > a for a, b in zip(ser[:-1], ser[1:]))
+    return decide(holds, _ser_text(x) + "; largest first-order sideband " + ", ".join(
+        f"{s}: {v * 1e9:.3g} nm" for s, v in zip(x["states"], x["sideband_m"])), "" if holds else x["spread_note"])
 
 
 def _spread_note(ctx) -> str:

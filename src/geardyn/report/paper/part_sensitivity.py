@@ -1,8 +1,9 @@
 """Figs. 7–12 of the seed: the one-at-a-time ±20 % sensitivity over speed per damage state
 (:func:`geardyn.sensitivity.local.local_sensitivity`), with the seed's claims judged.
 
-The response the claims are read on is the RMS of the gear's lateral acceleration (the seed
-does not say which response its |S| is of, erratum 16); the figures show four responses.
+The claims are the checks of :mod:`geardyn.sensitivity.claims` (the same ones
+``geardyn sensitivity --json`` gives), read on the RMS of the gear's lateral acceleration (the
+seed does not say which response its |S| is of, erratum 16); the figures show four responses.
 """
 
 from __future__ import annotations
@@ -10,16 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord, judge
+from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, RunRecord
+from geardyn.sensitivity.claims import CHECKS, LABELS, ONE_SIDED_FACTOR, RESPONSE, one_sided_disagreement
 
-__all__ = ["RESPONSE", "compute_sensitivity", "rankings", "run_study", "sweep_speeds"]
+__all__ = ["RESPONSE", "absent_parameters", "compute_sensitivity", "rankings", "run_study", "sweep_speeds"]
 
-RESPONSE = "rms_acc_gear_m_per_s2"
 PIT_PARAMETERS = ("pit_depth", "pit_radius", "pit_roll")
 SEVERITY_NAMES = {"0%": "healthy", "25%": "25%", "50%": "50%"}
-STEADY_SHARE = 0.8  # "increases steadily": |S| rises on at least this share of the speed steps
-NEGLIGIBLE = 0.1  # "virtually flat and negligible": |S| below this fraction of ε_α's at every speed
-PEAK_RPM = 2500.0  # Fig. 12(b): "depth related sensitivity peaks around 2500 rpm"
 
 
 def sweep_speeds(settings) -> tuple[float, ...]:
@@ -57,8 +55,25 @@ def run_study(settings, executor: str = "serial"):
                              executor=executor, samples_per_mesh=settings.samples_per_mesh)
 
 
+def absent_parameters(sensitivity, severity: str) -> list[str]:
+    """Parameters a damage state does not have: every one of their varied runs is the base run
+    (the study's S is exactly 0 by construction, e.g. the pit parameters of a healthy gear).
+
+    Parameters
+    ----------
+    sensitivity
+        ``LocalSensitivity.sensitivity``.
+    severity
+        The damage state.
+    """
+    c = sensitivity["central"].sel(severity=severity)
+    return [str(p) for p in c["parameter"].values
+            if severity == "healthy" and str(p) in PIT_PARAMETERS and bool(np.all(c.sel(parameter=p).values == 0.0))]
+
+
 def rankings(sensitivity, response: str = RESPONSE) -> dict:
-    """Parameters ordered by |S| (largest first) per damage state and speed (rpm).
+    """Parameters ordered by |S| (largest first) per damage state and speed (rpm); parameters a
+    state does not have (:func:`absent_parameters`: a healthy gear's pit) are not ranked.
 
     Parameters
     ----------
@@ -73,24 +88,55 @@ def rankings(sensitivity, response: str = RESPONSE) -> dict:
     out: dict = {}
     for sev in s["severity"].values:
         out[str(sev)] = {}
+        absent = set(absent_parameters(sensitivity, str(sev)))
         for j, rpm in enumerate(sensitivity["rpm"].values):
             vals = np.abs(s.sel(severity=sev).values[:, j])
             order = [params[i] for i in np.argsort(-np.nan_to_num(vals, nan=-1.0), kind="stable")]
-            out[str(sev)][f"{rpm:g}"] = order
+            out[str(sev)][f"{rpm:g}"] = [p for p in order if p not in absent]
     return out
 
 
-def _abs(sensitivity, severity: str, parameter: str) -> np.ndarray:
-    return np.abs(sensitivity["central"].sel(response=RESPONSE, severity=severity, parameter=parameter).values)
+def _table_one_sided(s, severities, rpm, steps) -> PaperTable:
+    """Table S1: S⁻, S⁺ and S of the claims' response per state, speed and parameter, with the
+    speeds where the one-sided differences disagree flagged (there S is not a local slope)."""
+    rows = []
+    for sev in severities:
+        absent = set(absent_parameters(s, sev))
+        flagged = {p: {r for r, *_ in one_sided_disagreement(s, sev, p)} for p in s["parameter"].values}
+        for j, r in enumerate(rpm):
+            for p in s["parameter"].values:
+                if str(p) in absent:
+                    continue
+                sel = dict(response=RESPONSE, severity=sev, parameter=p)
+                rows.append({"severity": sev, "rpm": r, "parameter": LABELS.get(str(p), str(p)),
+                             "S_minus": float(s["minus"].sel(**sel).values[j]),
+                             "S_plus": float(s["plus"].sel(**sel).values[j]),
+                             "S": float(s["central"].sel(**sel).values[j]),
+                             "one_sided": "DISAGREE" if r in flagged[p] else "agree"})
+    n_bad = sum(row["one_sided"] == "DISAGREE" for row in rows)
+    return PaperTable(
+        "sensitivity", "S1", "One-sided and central sensitivities of the RMS gear acceleration",
+        "S⁻ = (R(p) − R(p(1−h)))/(h R(p)), S⁺ = (R(p(1+h)) − R(p))/(h R(p)) and the central S = (S⁺ + S⁻)/2, "
+        "dimensionless, with h = " + ", ".join(f"{p} {h:.2f}" for p, h in steps.items())
+        + f" (ε_α's step is limited to valid geometry). 'DISAGREE' marks S⁺ and S⁻ of opposite signs or more than "
+        f"a factor {ONE_SIDED_FACTOR:g} apart: there the response is not linear over the step (it crosses a "
+        f"resonance) and S is no local slope ({n_bad} of {len(rows)} rows). The healthy gear's pit parameters are "
+        "left out: it has no pit, so their S are 0 by construction.",
+        (("severity", "state", ""), ("rpm", "rpm", ".0f"), ("parameter", "parameter", ""), ("S_minus", "S⁻", ".3g"),
+         ("S_plus", "S⁺", ".3g"), ("S", "S", ".3g"), ("one_sided", "S⁺ vs S⁻", "")),
+        tuple(rows),
+    )
 
 
-def _steady_rise(values: np.ndarray) -> bool:
-    steps = np.diff(values)
-    return bool(values[-1] > values[0] and np.mean(steps > 0) >= STEADY_SHARE)
-
-
-def _fmt(values, rpm) -> str:
-    return ", ".join(f"{r:g}: {v:.3g}" for r, v in zip(rpm, values))
+def _table_rankings(ranks, severities, rpm) -> PaperTable:
+    rows = [{"severity": sev, "rpm": r, "ranking": " > ".join(LABELS.get(p, p) for p in ranks[sev][f"{r:g}"])}
+            for sev in severities for r in rpm]
+    return PaperTable(
+        "sensitivity_ranking", "S2", "Parameters ranked by |S| of the RMS gear acceleration",
+        "Largest |S| first, per damage state and speed. The healthy gear has only ε_α: it has no pit to rank.",
+        (("severity", "state", ""), ("rpm", "rpm", ".0f"), ("ranking", "ranking by |S|", "")),
+        tuple(rows),
+    )
 
 
 def compute_sensitivity(ctx: PaperContext) -> PartResult:
@@ -141,39 +187,10 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
             plot_sensitivity_magnitudes(s, severity=sev), _fig_data(s, sev)))
     figures.sort(key=lambda f: int(f.number))
     ranks = rankings(s)
-    rows = []
-    for sev in severities:
-        for j, r in enumerate(rpm):
-            row = {"severity": sev, "rpm": r}
-            for p in s["parameter"].values:
-                row[f"S_{p}"] = float(s["central"].sel(response=RESPONSE, severity=sev, parameter=p).values[j])
-            row["ranking"] = " > ".join(ranks[sev][f"{r:g}"])
-            rows.append(row)
     params = [str(p) for p in s["parameter"].values]
-    table = PaperTable(
-        "sensitivity", "S1", "Central sensitivities of the RMS gear acceleration",
-        f"S = (R(p(1+h)) − R(p(1−h)))/(2h R(p)), dimensionless, with h = "
-        + ", ".join(f"{p} {h:.2f}" for p, h in study.steps.items())
-        + " (ε_α's step is limited to valid geometry); ranking by |S|.",
-        (("severity", "state", ""), ("rpm", "rpm", ".0f"), *((f"S_{p}", f"S {p}", ".3g") for p in params),
-         ("ranking", "ranking by |S|", "")),
-        tuple(rows),
-    )
+    tables = [_table_one_sided(s, severities, rpm, study.steps), _table_rankings(ranks, severities, rpm)]
     runs = _runs(study, settings.record_length)
-    claims = _claims(s, rpm, study.steps)
-    tables = [table]
-    if set(SEVERITY_NAMES.values()) <= set(severities):
-        from geardyn.sensitivity.claims import seed_claims
-
-        tables.append(PaperTable(
-            "sensitivity_claims", "S2", "The sensitivity module's own judgement, across all eight responses",
-            "geardyn.sensitivity.claims.seed_claims judges the same claims by its rules over every response (amplitudes "
-            "and fault indicators), where the verdicts above read the RMS gear acceleration alone; where the two "
-            "differ, the response decides.",
-            (("figure", "seed (figure)", ""), ("claim", "claim", ""), ("verdict", "verdict", ""),
-             ("evidence", "evidence", "")),
-            tuple(seed_claims(study)),
-        ))
+    claims = [Claim.from_check(check, outcome) for check, outcome in CHECKS.judge(s)]
     intro = [
         "The seed's §4.3 varies the contact ratio ε_α and the pit's depth, width and position by ±20 % one at a "
         "time, at speeds from 500 to 3000 rpm, for the healthy gear and 25 % / 50 % pitting, but never defines "
@@ -183,9 +200,12 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
         "the 19-tooth pinion, uses the largest valid ε_α step (Table S1).",
     ]
     summary = {"sensitivity": {"response": RESPONSE, "rpm": rpm, "steps": study.steps, "rankings": ranks,
-                               "central": {sev: {p: [float(v) for v in s["central"].sel(
+                               **{kind: {sev: {p: [float(v) for v in s[kind].sel(
                                    response=RESPONSE, severity=sev, parameter=p).values] for p in params}
-                                   for sev in severities},
+                                   for sev in severities} for kind in ("central", "plus", "minus")},
+                               "one_sided_disagree": [{"severity": sev, "parameter": p, "rpm": r}
+                                                      for sev in severities for p in params
+                                                      for r, *_ in one_sided_disagreement(s, sev, p)],
                                "sweep": {k: v for k, v in study.summary.items() if k != "out"}}}
     return PartResult(intro=intro, figures=figures, tables=tables, claims=claims, runs=runs, summary=summary)
 
@@ -209,85 +229,3 @@ def _runs(study, record_length: float) -> list:
     n = sum(by_speed.values())
     wall = float(study.summary.get("wall_time_s", 0.0))
     return [RunRecord(speed, record_length, wall / n) for speed, count in by_speed.items() for _ in range(count)]
-
-
-def _claims(s, rpm, steps) -> list:
-    claims = []
-    eps = {sev: _abs(s, sev, "contact_ratio") for sev in ("healthy", "25%", "50%")}
-    pits = {sev: np.max([_abs(s, sev, p) for p in PIT_PARAMETERS], axis=0) for sev in ("healthy", "25%", "50%")}
-    claims.append(Claim(
-        key="fig7a_eps_rises", ref="Fig. 7(a)", quote="the sensitivity of contact ratio ϵ increases steadily with the "
-        "gear speed, from 500 to 3000 rpm",
-        criterion=f"|S_ε| of the healthy gear is larger at the top speed than at the lowest and rises on at least "
-                  f"{STEADY_SHARE:.0%} of the speed steps",
-        result="|S_ε| by rpm " + _fmt(eps["healthy"], rpm), verdict=judge(_steady_rise(eps["healthy"])),
-    ))
-    claims.append(Claim(
-        key="fig7a_pits_flat", ref="Fig. 7(a)", quote="The bore related parameters (depth, width, and bore center) "
-        "remain virtually flat and negligible",
-        criterion="the healthy gear's sensitivity to every pit parameter is zero at every speed (there is no pit)",
-        result=f"largest |S| of a pit parameter, healthy: {float(np.max(pits['healthy'])):.3g}",
-        verdict=judge(bool(np.all(pits["healthy"] == 0.0))),
-    ))
-    dominant = {sev: [max(("contact_ratio", *PIT_PARAMETERS), key=lambda p: _abs(s, sev, p)[j]) for j in
-                      range(len(rpm))] for sev in ("healthy", "25%", "50%")}
-    claims.append(Claim(
-        key="fig8_eps_dominant", ref="Fig. 8", quote="the maximum amplitude |S| is consistently concentrated on the "
-        "ε_α parameter", criterion="for the healthy gear ε_α has the largest |S| at every speed",
-        result="largest |S| by rpm: " + ", ".join(f"{r:g}: {d}" for r, d in zip(rpm, dominant["healthy"])),
-        verdict=judge(all(d == "contact_ratio" for d in dominant["healthy"])),
-    ))
-    claims.append(Claim(
-        key="fig9a_eps_low_speed", ref="Fig. 9(a), Abstract", quote="at low speeds … the dynamic behavior is primarily "
-        "governed by the [contact] ratio … in the early stages of damage",
-        criterion=f"at 25 % pitting and the lowest speed ({rpm[0]:g} rpm) ε_α has the largest |S|",
-        result=f"{rpm[0]:g} rpm, 25 %: largest |S| {dominant['25%'][0]}; |S_ε| = {eps['25%'][0]:.3g}, largest pit "
-               f"|S| = {pits['25%'][0]:.3g}",
-        verdict=judge(dominant["25%"][0] == "contact_ratio"),
-    ))
-    high = [j for j, r in enumerate(rpm) if r >= 0.8 * max(rpm)]
-    pit_top = [dominant["50%"][j] in ("pit_depth", "pit_radius") for j in high]
-    claims.append(Claim(
-        key="abstract_pits_high_speed", ref="Abstract, Fig. 10(c), Conclusion 3", quote="at high speeds and advanced "
-        "degradation levels, pit depth and width become dominant",
-        criterion=f"at 50 % pitting and every speed ≥ {0.8 * max(rpm):g} rpm the largest |S| is the pit depth's or "
-                  "width's (radius)",
-        result="50 %, largest |S| by rpm: " + ", ".join(f"{rpm[j]:g}: {dominant['50%'][j]}" for j in high),
-        verdict=judge(all(pit_top)),
-    ))
-    neg25 = bool(np.all(pits["25%"] < NEGLIGIBLE * eps["25%"]))
-    claims.append(Claim(
-        key="fig11a", ref="Fig. 11(a)", quote="under 25% pitting fault, the sensitivity of the contact ratio (ϵ_α) "
-        "increases steadily with pinion speed … The pitting parameters … remain virtually flat and negligible",
-        criterion=f"at 25 %, |S_ε| rises steadily (as for Fig. 7a) and every pit |S| stays below {NEGLIGIBLE:g}·|S_ε|",
-        result="|S_ε| " + _fmt(eps["25%"], rpm) + "; largest pit |S| " + _fmt(pits["25%"], rpm),
-        verdict=judge(_steady_rise(eps["25%"]) and neg25),
-    ))
-    claims.append(Claim(
-        key="fig12a", ref="Fig. 12(a)", quote="under 50% pitting fault, the sensitivity of ϵ_α … dominates at all "
-        "speeds and steadily increases with pinion speed",
-        criterion="at 50 %, ε_α has the largest |S| at every speed and |S_ε| rises steadily",
-        result="|S_ε| " + _fmt(eps["50%"], rpm) + "; largest |S| by rpm " + ", ".join(dominant["50%"]),
-        verdict=judge(all(d == "contact_ratio" for d in dominant["50%"]) and _steady_rise(eps["50%"])),
-    ))
-    depth = _abs(s, "50%", "pit_depth")
-    on_grid = any(abs(r - PEAK_RPM) < 1e-6 for r in rpm)
-    peak = rpm[int(np.argmax(depth))]
-    claims.append(Claim(
-        key="fig12b_depth_peak", ref="Fig. 12(b)", quote="The depth related sensitivity peaks around 2500 rpm",
-        criterion=f"at 50 %, |S_depth| is largest at {PEAK_RPM:g} rpm of the speed grid",
-        result="|S_depth| " + _fmt(depth, rpm) + f" (largest at {peak:g} rpm)",
-        verdict=judge((abs(peak - PEAK_RPM) < 1e-6) if on_grid else None),
-        why="" if on_grid else f"{PEAK_RPM:g} rpm is not on this run's speed grid (the quick report's)",
-    ))
-    pos = {sev: float(np.mean(_abs(s, sev, "pit_roll"))) for sev in ("25%", "50%")}
-    sizes = {sev: min(float(np.mean(_abs(s, sev, "pit_depth"))), float(np.mean(_abs(s, sev, "pit_radius"))))
-             for sev in ("25%", "50%")}
-    claims.append(Claim(
-        key="discussion_position", ref="Section 5, Conclusions", quote="the location of the pit … has a relatively "
-        "weaker influence … severity parameters play a more decisive role than spatial position",
-        criterion="at 25 % and 50 %, the mean |S| over speed of the pit position is below those of both depth and width",
-        result=", ".join(f"{sev}: position {pos[sev]:.3g}, smaller of depth/width {sizes[sev]:.3g}" for sev in pos),
-        verdict=judge(all(pos[sev] < sizes[sev] for sev in pos)),
-    ))
-    return claims

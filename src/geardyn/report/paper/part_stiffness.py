@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult, judge
+from geardyn.report.paper.core import Claim, PaperContext, PaperFigure, PaperTable, PartResult
+from geardyn.verdicts import Registry, decide
 
-__all__ = ["compute_stiffness", "fig3_dataset", "PRINTED_K_MAX", "VARIATION_RANGE"]
+__all__ = ["CHECKS", "compute_stiffness", "convergence_rows", "fig3_dataset", "quoted", "PRINTED_K_MAX",
+           "VARIATION_RANGE"]
 
 PRINTED_K_MAX = 6.8e8  # N/m, Fig. 3(a) text
 K_MAX_TOLERANCE = 0.15  # relative, for "the printed maximum is reproduced"
@@ -15,6 +17,260 @@ RANGE_SLACK = 0.10  # relative slack on each end of that range
 SEPARATION = 0.10  # Fig. 3(c): peak phases of root/pitch/tip must differ by this much (window fraction)
 GROWTH = 2.0  # Table 3: "slight" at 0.10 → "large" at 0.50 means at least this factor in the largest loss
 SIGNIFICANT_LOSS = 10.0  # %, "a significant loss of stiffness" (largest local loss)
+GRID_FACTORS = (1, 2, 4)  # the report's samples per mesh times these: the grids of the convergence table
+SMALL_DEPTH_EFFECT = 0.01  # Fig. 3(d): a k_min change below 1 % over 0.10-0.50 mm is "small"
+
+
+def _numbers(data) -> dict:
+    """Every stiffness number the report quotes, from one Fig. 3 computation: key → (label, unit, value)."""
+    from geardyn.stiffness.faults.seed_cases import table2, table3
+
+    h = data.healthy
+    out = {"k_mean": ("healthy mean stiffness", "N/m", h.mean), "k_min": ("healthy minimum", "N/m", h.min),
+           "k_max": ("healthy maximum", "N/m", h.max)}
+    for name, c in data.severities.items():
+        for key, label in (("max_loss_percent", "largest local loss"), ("window_mean_loss_percent", "window-mean loss"),
+                           ("mean_loss_percent", "loss of the revolution mean")):
+            out[f"{name}:{key}"] = (f"{name} flank layout: {label}", "%", c.summary[key])
+    for r in table2(data):
+        out[f"{r['position']}:max_loss_percent"] = (f"row at the {r['position']}: largest local loss", "%",
+                                                    r["max_loss_percent"])
+    for r in table3(data):
+        out[f"{r['series']} {r['value']:.2f}:max_loss_percent"] = (
+            f"{r['series']} {r['value']:.2f} {r['unit']}: largest local loss", "%", r["max_loss_percent"])
+    return out
+
+
+def convergence_rows(pair, samples_per_mesh: int, data=None) -> list[dict]:
+    """Every quoted stiffness number on the grids ``samples_per_mesh`` × :data:`GRID_FACTORS`,
+    with the observed order and a Richardson estimate of the converged value.
+
+    With values f1, f2, f4 on grids n, 2n, 4n: the observed order p = log2(|f2 − f1| / |f4 − f2|),
+    the extrapolated value f∞ = f4 + (f4 − f2)/(2^p − 1), and the error of the value quoted at
+    n is |f1 − f∞|. Where the differences do not shrink (p ≤ 0.5 or undefined: a sampled
+    maximum that jumps between grid points) no order is claimed and the error is the largest
+    change over the grids.
+
+    Parameters
+    ----------
+    pair
+        The gear pair (the classic 19/48 pair of Fig. 3).
+    samples_per_mesh
+        The report's grid n.
+    data
+        Fig. 3 data already computed at n (reused), or None.
+
+    Returns
+    -------
+    list of dict
+        ``key``, ``quantity``, ``unit``, the value per grid (``n1``, ``n2``, ``n4`` with
+        ``grid1``…), ``order``, ``extrapolated``, ``error`` (of the value at n) and ``relative_error``.
+    """
+    from geardyn.stiffness.faults.seed_cases import fig3_data
+
+    grids = [samples_per_mesh * f for f in GRID_FACTORS]
+    runs = [data if (data is not None and g == samples_per_mesh) else fig3_data(pair, samples_per_mesh=g)
+            for g in grids]
+    values = [_numbers(d) for d in runs]
+    rows = []
+    for key, (label, unit, _) in values[0].items():
+        f1, f2, f4 = (v[key][2] for v in values)
+        d1, d2 = f2 - f1, f4 - f2
+        order = float(np.log2(abs(d1) / abs(d2))) if d1 != 0 and d2 != 0 and d1 * d2 > 0 else float("nan")
+        if np.isfinite(order) and order > 0.5:
+            extrapolated = f4 + d2 / (2 ** order - 1)
+            error = abs(f1 - extrapolated)
+        else:
+            extrapolated, error = float("nan"), max(abs(d1), abs(d2), abs(f4 - f1))
+        scale = max(abs(f1), 1e-300)
+        rows.append({"key": key, "quantity": label, "unit": unit, **{f"v{i}": v for i, v in enumerate((f1, f2, f4))},
+                     "grids": grids, "order": order, "extrapolated": extrapolated, "error": error,
+                     "relative_error": error / scale})
+    return rows
+
+
+def quoted(row: dict, fmt: str = ".2f") -> str:
+    """A number of the convergence table as the report quotes it: value on its grid, with the
+    converged estimate and the error.
+
+    Parameters
+    ----------
+    row
+        A row of :func:`convergence_rows`.
+    fmt
+        Format of the numbers.
+    """
+    unit = f" {row['unit']}" if row["unit"] != "%" else " %"
+    text = f"{format(row['v0'], fmt)}{unit} at {row['grids'][0]} samples per mesh"
+    if np.isfinite(row["extrapolated"]):
+        return text + (f" (converged estimate {format(row['extrapolated'], fmt)}{unit}, Richardson on "
+                       f"{'/'.join(map(str, row['grids']))}, order {row['order']:.2f})")
+    return text + f" (±{format(row['error'], fmt)}{unit} over {'/'.join(map(str, row['grids']))} samples per mesh)"
+
+
+def _convergence_table(rows: list[dict], spm: int) -> PaperTable:
+    grids = rows[0]["grids"]
+    return PaperTable(
+        "stiffness_convergence", "3b", "Convergence of every quoted stiffness number",
+        f"Each number of Fig. 3 and Tables 2–3 on {len(grids)} grids ({', '.join(map(str, grids))} samples per mesh "
+        f"cycle; the report's is {spm}). Observed order p = log2(|f₂ − f₁|/|f₄ − f₂|), converged estimate by "
+        "Richardson extrapolation, error of the value at the report's grid against it; where the changes do not "
+        "shrink (a sampled extremum jumping between grid points) no order is given and the error is the largest "
+        "change. Largest local losses are extrema of the sampled curve and converge only to first order.",
+        (("quantity", "quantity", ""), ("unit", "unit", ""), ("v0", f"n = {grids[0]}", ".5g"),
+         ("v1", f"n = {grids[1]}", ".5g"), ("v2", f"n = {grids[2]}", ".5g"), ("order", "order p", ".2f"),
+         ("extrapolated", "converged estimate", ".5g"), ("error", "error at n", ".2g"),
+         ("relative_error", "relative error", ".1e")),
+        tuple(rows),
+    )
+
+
+CHECKS = Registry("the stiffness numbers of Fig. 3 and Tables 2-3")
+
+
+@CHECKS.check("fig3a_kmax", ref="Fig. 3(a)", quote="The maximum stiffness (6.8×10^8 N/m) corresponds to the contact "
+              "of two pairs of teeth",
+              criterion=f"the seed's own model (four components, no fillet foundation, seed-table1 pair) gives a "
+                        f"maximum within ±{K_MAX_TOLERANCE:.0%} of 6.8e8 N/m")
+def _fig3a_kmax(x):
+    rel = x["seed_k_max"] / PRINTED_K_MAX - 1
+    holds = abs(rel) <= K_MAX_TOLERANCE
+    result = (f"seed-table1, four components: max {x['seed_k_max']:.3g} N/m ({rel:+.0%}), mean {x['seed_k_mean']:.3g} "
+              f"N/m; classic 19/48 four components: max {x['classic4_max']:.3g} N/m; with the fillet foundation "
+              f"(geardyn's default): max {x['k_max']:.3g} N/m, mean {x['k_mean']:.3g} N/m")
+    why = (f"the seed's own model gives {rel:+.0%} of the printed value" + (
+        "" if holds else f", outside ±{K_MAX_TOLERANCE:.0%}")
+        + f"; with the fillet foundation (erratum 9) the maximum is {PRINTED_K_MAX / x['k_max']:.1f}× lower")
+    return decide(holds, result, why)
+
+
+@CHECKS.check("fig3a_contact", ref="Fig. 3(a)", quote="the maximum … corresponds to the contact of two pairs of teeth, "
+              "while the minimum corresponds to contact of a single tooth",
+              criterion="the healthy maximum lies in double contact and the minimum in single contact")
+def _fig3a_contact(x):
+    a, b = x["pairs_at_max"], x["pairs_at_min"]
+    holds = a == 2 and b == 1
+    return decide(holds, f"pairs in contact at the maximum: {a}; at the minimum: {b} (contact ratio ε_α = "
+                         f"{x['contact_ratio']:.3f})", "" if holds else f"{a} pair(s) at the maximum, {b} at the minimum")
+
+
+@CHECKS.check("fig3b_factor", ref="Fig. 3(b)", quote="under 25% to 50% pitting fault … It changes by a factor of 2.5 "
+              "to 3 over one cycle",
+              criterion=f"k_max/k_min over a revolution lies in [{VARIATION_RANGE[0] * (1 - RANGE_SLACK):.2f}, "
+                        f"{VARIATION_RANGE[1] * (1 + RANGE_SLACK):.2f}] (the stated range ±{RANGE_SLACK:.0%}) for both "
+                        "severities")
+def _fig3b_factor(x):
+    lo, hi = VARIATION_RANGE[0] * (1 - RANGE_SLACK), VARIATION_RANGE[1] * (1 + RANGE_SLACK)
+    healthy = x["k_max"] / x["k_min"]
+    holds = all(lo <= r <= hi for r in x["ratios"].values())
+    result = ", ".join(f"{k}: {v:.2f}" for k, v in x["ratios"].items()) + (
+        f" (healthy already {healthy:.2f}; four-component model healthy {x['classic4_max'] / x['classic4_min']:.2f})")
+    outside = [f"{k} ({v:.2f})" for k, v in x["ratios"].items() if not lo <= v <= hi]
+    why = (f"most of the variation ({healthy:.2f}×) is the single/double contact alternation of the healthy pair; "
+           "the pits add one dip per revolution") + (f"; outside the range: {', '.join(outside)}" if outside else "")
+    return decide(holds, result, why)
+
+
+@CHECKS.check("fig3c_phase", ref="Fig. 3(c)", quote="The phase shift of the stiffness drops acts as a signature of "
+              "the pit angular position",
+              criterion=f"the loss peaks of root, pitch and tip pits follow each other in the meshing window, each at "
+                        f"least {SEPARATION:.2f} of the window later")
+def _fig3c_phase(x):
+    rows = x["table2"]
+    peaks = [r["peak_fraction"] for r in rows]
+    gaps = [b - a for a, b in zip(peaks[:-1], peaks[1:])]
+    holds = all(g >= SEPARATION for g in gaps)
+    return decide(holds, "loss peak phases " + ", ".join(f"{r['position']} {r['peak_fraction']:.3f}" for r in rows),
+                  "" if holds else "smallest step between successive peaks " + f"{min(gaps):.3f} of the window")
+
+
+@CHECKS.check("fig3d_depth", ref="Fig. 3(d)", quote="increasing of the pitting depth from 0.10 to 0.50 leads to a "
+              "decrease in the total stiffness amplitude",
+              criterion="the minimum stiffness falls monotonically as the depth grows from 0.10 to 0.50 mm")
+def _fig3d_depth(x):
+    rows = [r for r in x["table3"] if r["series"] == "depth"]
+    kmins = [r["k_min_N_per_m"] for r in rows]
+    change = (kmins[0] - kmins[-1]) / kmins[0]
+    holds = all(b < a for a, b in zip(kmins[:-1], kmins[1:]))
+    result = ("k_min " + ", ".join(f"{r['value']:.2f} mm: {r['k_min_N_per_m']:.5g} N/m" for r in rows)
+              + f" (a {100 * change:.2f} % change)")
+    if holds:
+        why = (f"in direction; the effect is small ({100 * change:.2f} %), since the lost contact width, not the depth, "
+               "drives the loss (Table 3)") if change < SMALL_DEPTH_EFFECT else ""
+    else:
+        why = "k_min does not fall at every step of the depth"
+    return decide(holds, result, why)
+
+
+@CHECKS.check("table2_timing", ref="Table 2", quote="near tooth root: early in the meshing cycle; around pitch point: "
+              "middle; near tooth tip: … decreases near disengagement",
+              criterion="the largest loss of the root / pitch / tip pits falls in the first / middle / last third of "
+                        "the meshing window")
+def _table2_timing(x):
+    expect = {"root": "early", "pitch": "middle", "tip": "late"}
+    got = {r["position"]: r["timing"] for r in x["table2"]}
+    holds = got == expect
+    wrong = [f"{k} is {got.get(k)} (expected {v})" for k, v in expect.items() if got.get(k) != v]
+    return decide(holds, ", ".join(f"{k}: {v}" for k, v in got.items()), "; ".join(wrong))
+
+
+@CHECKS.check("table2_severe", ref="Table 2", quote="0.52 rad, around pitch point: Most severe effect",
+              criterion="the same pit row removes the most stiffness at the pitch point")
+def _table2_severe(x):
+    losses = {r["position"]: r["max_loss_percent"] for r in x["table2"]}
+    top = max(losses, key=losses.get)
+    return decide(top == "pitch", ", ".join(f"{k}: {_fmt_pct(v)}" for k, v in losses.items()) + " largest local loss",
+                  "" if top == "pitch" else f"the {top} row removes the most")
+
+
+def _table3_check(series: str):
+    def check(x):
+        rows = [r for r in x["table3"] if r["series"] == series]
+        losses = [r["max_loss_percent"] for r in rows]
+        grows = all(b > a for a, b in zip(losses[:-1], losses[1:]))
+        factor = losses[-1] / losses[0] if losses[0] > 0 else float("inf")
+        holds = grows and factor >= GROWTH
+        why = "" if holds else ("the loss does not grow at every step" if not grows else
+                                f"the loss grows only {factor:.3g}× from {rows[0]['value']:.2f} to {rows[-1]['value']:.2f}")
+        return decide(holds, ", ".join(f"{r['value']:.2f}: {_fmt_pct(r['max_loss_percent'])}" for r in rows), why)
+    return check
+
+
+for _series, _label in (("depth", "Pitting depth"), ("width", "Pitting width")):
+    CHECKS.check(f"table3_{_series}", ref="Table 3", quote=f"{_label} 0.10: slight stiffness reduction; 0.25: "
+                 "noticeable drop; 0.50: large stiffness loss, deep dips",
+                 criterion=f"the largest loss grows with the {_series} and is at least {GROWTH:g}× larger at 0.50 than "
+                           "at 0.10")(_table3_check(_series))
+
+
+@CHECKS.check("abstract_loss", ref="Abstract", quote="the onset of pitting leads to a significant loss of stiffness",
+              criterion=f"at 25 % severity (the flank layout) the largest local stiffness loss, converged (Table 3b), is "
+                        f"at least {SIGNIFICANT_LOSS:g} %")
+def _abstract_loss(x):
+    row = x["convergence"]["25%:max_loss_percent"]
+    best = row["extrapolated"] if np.isfinite(row["extrapolated"]) else row["v2"]
+    low = best - (0.0 if np.isfinite(row["extrapolated"]) else row["error"])
+    holds = low >= SIGNIFICANT_LOSS
+    mean = x["severities"]["25%"]["mean_loss_percent"]
+    result = f"25 %: largest local loss {quoted(row)}; loss of the revolution mean {mean:.3f} %"
+    why = (f"the loss is local to the damaged tooth's window; the mean over a revolution drops by only {mean:.2f} %"
+           + ("" if holds else f"; the converged largest loss {best:.2f} % is below {SIGNIFICANT_LOSS:g} %"))
+    return decide(holds, result, why)
+
+
+@CHECKS.check("conclusion1", ref="Conclusion 1", quote="The progressive development of pitting leads to stiffness "
+              "asymmetry and localized reductions",
+              criterion="the largest local loss grows from 25 % to 50 % severity, and the loss is confined to the "
+                        "damaged tooth's meshing window")
+def _conclusion1(x):
+    a, b = x["severities"]["25%"], x["severities"]["50%"]
+    grows = b["max_loss_percent"] > a["max_loss_percent"]
+    w = b["damaged_window_deg"]
+    result = (f"largest loss 25 %: {_fmt_pct(a['max_loss_percent'])}, 50 %: {_fmt_pct(b['max_loss_percent'])}; window "
+              f"{w[0]:.1f}–{w[1]:.1f}° of 360°; loss outside it: {'none' if x['confined'] else 'present'}")
+    why = "; ".join(([] if grows else ["the largest loss does not grow from 25 % to 50 %"])
+                    + ([] if x["confined"] else ["the 50 % layout changes the stiffness outside the damaged window"]))
+    return decide(grows and x["confined"], result, why)
 
 
 def fig3_dataset(data):
@@ -102,121 +358,16 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
         tuple(t3),
     )
 
-    claims = []
-    # Fig. 3(a): the printed maximum, against the seed's own four-component model
-    rel = seed_k.max / PRINTED_K_MAX - 1
-    claims.append(Claim(
-        key="fig3a_kmax", ref="Fig. 3(a)", quote="The maximum stiffness (6.8×10^8 N/m) corresponds to the contact "
-        "of two pairs of teeth",
-        criterion=f"the seed's own model (four components, no fillet foundation, seed-table1 pair) gives a maximum "
-                  f"within ±{K_MAX_TOLERANCE:.0%} of 6.8e8 N/m",
-        result=(f"seed-table1, four components: max {seed_k.max:.3g} N/m ({rel:+.0%}), mean {seed_k.mean:.3g} N/m; "
-                f"classic 19/48 four components: max {classic_4c.max:.3g} N/m; with the fillet foundation "
-                f"(geardyn's default): max {h.max:.3g} N/m, mean {h.mean:.3g} N/m"),
-        verdict=judge(abs(rel) <= K_MAX_TOLERANCE),
-        why=(f"the value is of the four-component model's order ({rel:+.0%} on the seed's pair); with the fillet "
-             f"foundation (erratum 9) the maximum is {PRINTED_K_MAX / h.max:.1f}× lower"),
-    ))
     one = mesh_stiffness(data.pair, samples_per_mesh=spm)
-    n_at_max, n_at_min = int(one.contact_count[np.argmax(one.k)]), int(one.contact_count[np.argmin(one.k)])
-    claims.append(Claim(
-        key="fig3a_contact", ref="Fig. 3(a)", quote="the maximum … corresponds to the contact of two pairs of "
-        "teeth, while the minimum corresponds to contact of a single tooth",
-        criterion="the healthy maximum lies in double contact and the minimum in single contact",
-        result=f"pairs in contact at the maximum: {n_at_max}; at the minimum: {n_at_min} "
-               f"(contact ratio ε_α = {data.pair.contact_ratio:.3f})",
-        verdict=judge(n_at_max == 2 and n_at_min == 1),
-    ))
-    # Fig. 3(b): variation factor over a cycle
-    ratios = {name: c.table.max / c.table.min for name, c in data.severities.items()}
-    lo, hi = VARIATION_RANGE[0] * (1 - RANGE_SLACK), VARIATION_RANGE[1] * (1 + RANGE_SLACK)
-    healthy_ratio = h.max / h.min
-    claims.append(Claim(
-        key="fig3b_factor", ref="Fig. 3(b)", quote="under 25% to 50% pitting fault … It changes by a factor of 2.5 to 3 "
-        "over one cycle",
-        criterion=f"k_max/k_min over a revolution lies in [{lo:.2f}, {hi:.2f}] (the stated range ±{RANGE_SLACK:.0%}) "
-                  "for both severities",
-        result=", ".join(f"{k}: {v:.2f}" for k, v in ratios.items()) + f" (healthy already {healthy_ratio:.2f}; "
-               f"four-component model healthy {classic_4c.max / classic_4c.min:.2f})",
-        verdict=judge(all(lo <= r <= hi for r in ratios.values())),
-        why=(f"most of the variation ({healthy_ratio:.2f}×) is the single/double contact alternation of the healthy "
-             "pair; the pits add one dip per revolution"),
-    ))
-    # Fig. 3(c): phase of the drop marks the pit position
-    peaks = [row["peak_fraction"] for row in t2]
-    ordered = all(b - a >= SEPARATION for a, b in zip(peaks[:-1], peaks[1:]))
-    claims.append(Claim(
-        key="fig3c_phase", ref="Fig. 3(c)", quote="The phase shift of the stiffness drops acts as a signature of the "
-        "pit angular position",
-        criterion=f"the loss peaks of root, pitch and tip pits follow each other in the meshing window, each at least "
-                  f"{SEPARATION:.2f} of the window later",
-        result="loss peak phases " + ", ".join(f"{r['position']} {r['peak_fraction']:.3f}" for r in t2),
-        verdict=judge(ordered),
-    ))
-    # Fig. 3(d): depth
-    depth_rows = [r for r in t3 if r["series"] == "depth"]
-    kmins = [r["k_min_N_per_m"] for r in depth_rows]
-    claims.append(Claim(
-        key="fig3d_depth", ref="Fig. 3(d)", quote="increasing of the pitting depth from 0.10 to 0.50 leads to a "
-        "decrease in the total stiffness amplitude",
-        criterion="the minimum stiffness falls monotonically as the depth grows from 0.10 to 0.50 mm",
-        result="k_min " + ", ".join(f"{r['value']:.2f} mm: {r['k_min_N_per_m']:.5g} N/m" for r in depth_rows)
-               + f" (a {100 * (kmins[0] - kmins[-1]) / kmins[0]:.2f} % change)",
-        verdict=judge(all(b < a for a, b in zip(kmins[:-1], kmins[1:]))),
-        why=("in direction; the size of the effect is small, since the lost contact width, not the depth, drives "
-             "the loss (Table 3)" if (kmins[0] - kmins[-1]) / kmins[0] < 0.01 else ""),
-    ))
-    # Table 2: timing by position, and the pitch point as the most severe
-    expect = {"root": "early", "pitch": "middle", "tip": "late"}
-    got = {r["position"]: r["timing"] for r in t2}
-    claims.append(Claim(
-        key="table2_timing", ref="Table 2", quote="near tooth root: early in the meshing cycle; around pitch point: "
-        "middle; near tooth tip: … decreases near disengagement",
-        criterion="the largest loss of the root / pitch / tip pits falls in the first / middle / last third of the "
-                  "meshing window",
-        result=", ".join(f"{k}: {v}" for k, v in got.items()),
-        verdict=judge(got == expect),
-    ))
-    losses = {r["position"]: r["max_loss_percent"] for r in t2}
-    claims.append(Claim(
-        key="table2_severe", ref="Table 2", quote="0.52 rad, around pitch point: Most severe effect",
-        criterion="the same pit row removes the most stiffness at the pitch point",
-        result=", ".join(f"{k}: {_fmt_pct(v)}" for k, v in losses.items()) + " largest local loss",
-        verdict=judge(max(losses, key=losses.get) == "pitch"),
-    ))
-    for series, label in (("depth", "Pitting depth"), ("width", "Pitting width")):
-        rows = [r for r in t3 if r["series"] == series]
-        first, last = rows[0]["max_loss_percent"], rows[-1]["max_loss_percent"]
-        claims.append(Claim(
-            key=f"table3_{series}", ref="Table 3", quote=f"{label} 0.10: slight stiffness reduction; 0.25: noticeable "
-            "drop; 0.50: large stiffness loss, deep dips",
-            criterion=f"the largest loss grows with the {series} and is at least {GROWTH:g}× larger at 0.50 than at 0.10",
-            result=", ".join(f"{r['value']:.2f}: {_fmt_pct(r['max_loss_percent'])}" for r in rows),
-            verdict=judge(all(b > a for a, b in zip([r["max_loss_percent"] for r in rows][:-1],
-                                                    [r["max_loss_percent"] for r in rows][1:]))
-                          and last >= GROWTH * first),
-        ))
     sev = {k: c.summary for k, c in data.severities.items()}
-    onset = sev.get("25%", {})
-    claims.append(Claim(
-        key="abstract_loss", ref="Abstract", quote="the onset of pitting leads to a significant loss of stiffness",
-        criterion=f"at 25 % severity the largest local stiffness loss is at least {SIGNIFICANT_LOSS:g} %",
-        result=(f"25 %: largest local loss {_fmt_pct(onset.get('max_loss_percent', float('nan')))}, loss of the "
-                f"revolution mean {onset.get('mean_loss_percent', float('nan')):.3f} %"),
-        verdict=judge(onset.get("max_loss_percent", 0.0) >= SIGNIFICANT_LOSS),
-        why="local in the damaged tooth's window; the mean over a revolution hardly changes",
-    ))
-    grows = sev["50%"]["max_loss_percent"] > sev["25%"]["max_loss_percent"]
-    claims.append(Claim(
-        key="conclusion1", ref="Conclusion 1", quote="The progressive development of pitting leads to stiffness "
-        "asymmetry and localized reductions",
-        criterion="the largest local loss grows from 25 % to 50 % severity, and the loss is confined to the damaged "
-                  "tooth's meshing window",
-        result=(f"largest loss 25 %: {_fmt_pct(sev['25%']['max_loss_percent'])}, 50 %: "
-                f"{_fmt_pct(sev['50%']['max_loss_percent'])}; window {sev['50%']['damaged_window_deg'][0]:.1f}–"
-                f"{sev['50%']['damaged_window_deg'][1]:.1f}° of 360°"),
-        verdict=judge(grows and _confined(data)),
-    ))
+    conv = convergence_rows(classic.pair, spm, data)
+    x = {"seed_k_max": seed_k.max, "seed_k_mean": seed_k.mean, "classic4_max": classic_4c.max,
+         "classic4_min": classic_4c.min, "k_max": h.max, "k_min": h.min, "k_mean": h.mean,
+         "pairs_at_max": int(one.contact_count[np.argmax(one.k)]), "pairs_at_min": int(one.contact_count[np.argmin(one.k)]),
+         "contact_ratio": data.pair.contact_ratio, "ratios": {k: c.table.max / c.table.min for k, c in data.severities.items()},
+         "table2": t2, "table3": t3, "severities": sev, "confined": _confined(data), "samples_per_mesh": spm,
+         "convergence": {r["key"]: r for r in conv}}
+    claims = [Claim.from_check(c, o) for c, o in CHECKS.judge(x)]
     summary = {
         "pair": data.pair.describe(),
         "k_mean_N_per_m": h.mean, "k_min_N_per_m": h.min, "k_max_N_per_m": h.max,
@@ -225,6 +376,9 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
                            "max_loss_percent": s["max_loss_percent"], "k_min_N_per_m": s["k_min_N_per_m"]}
                        for k, s in sev.items()},
         "positions": {r["position"]: {"max_loss_percent": r["max_loss_percent"], "timing": r["timing"]} for r in t2},
+        "convergence": {r["key"]: {"samples_per_mesh": r["grids"], "values": [r["v0"], r["v1"], r["v2"]],
+                                   "order": r["order"], "extrapolated": r["extrapolated"], "error": r["error"]}
+                        for r in conv},
     }
     intro = [
         "The seed computes the mesh stiffness by the potential energy method with pits described by depth, radius "
@@ -233,7 +387,8 @@ def compute_stiffness(ctx: PaperContext) -> PartResult:
         "and the seed's 0.00 / 0.52 / 1.05 rad positions stand for root / pitch point / tip (erratum 14). Speed does "
         "not enter this quasi-static stiffness, so the seed's 100 rpm plays no role here.",
     ]
-    return PartResult(intro=intro, figures=[fig], tables=[table2_t, table3_t], claims=claims,
+    return PartResult(intro=intro, figures=[fig], tables=[table2_t, table3_t, _convergence_table(conv, spm)],
+                      claims=claims,
                       summary={"stiffness": summary})
 
 
