@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -351,16 +352,22 @@ def test_run_speeds_and_rk45_estimate_from_timed_costs():
     assert rpm == pytest.approx(expect)
     w1, w2 = 10.0, 20.0
     runs = [RunRecord(w1, 1.0, 0.5), RunRecord(w1, 2.0, 0.5), RunRecord(w2, 1.0, 1.0)]
-    costs = {w: {"rk45_span_s": 0.01, "rk45_wall_s": 0.01 * c, "rk45_s_per_simulated_s": c, "cost_s": 0.2}
+    costs = {w: {"rk45_span_s": 0.01, "rk45_cpu_s": 0.01 * c, "rk45_s_per_simulated_s": c,
+                 "rk45_s_per_simulated_s_min": c - 1, "rk45_s_per_simulated_s_max": c + 1, "cost_s": 0.2}
              for w, c in ((w1, 3.0), (w2, 7.0))}
-    est = rk45_estimate(None, runs, costs=costs)
+    est = rk45_estimate(None, runs, costs=costs, settle=0.5)
     assert est["rk45_estimated_s"] == pytest.approx(3.0 * 3.0 + 7.0 * 1.0)
     assert est["ratio"] == pytest.approx(16.0 / 2.0) and est["runs"] == 3 and est["simulated_s"] == 4.0
+    assert est["ratio_min"] == pytest.approx((2.0 * 3 + 6.0 * 1) / 2) and est["ratio_max"] == pytest.approx(
+        (4.0 * 3 + 8.0 * 1) / 2)
+    # per equal result: each run also integrates the settling time out
+    assert est["rk45_equal_result_s"] == pytest.approx(3.0 * (3.0 + 2 * 0.5) + 7.0 * (1.0 + 0.5))
+    assert est["rk45_seed_protocol_s"] == pytest.approx(3.0 * 2 * 10.0 + 7.0 * 10.0)
     assert [r["runs"] for r in est["speeds"]] == [2, 1] and est["estimate_cost_s"] == pytest.approx(0.4)
     # a speed keyed to 1e-9 rad/s is reported as its rpm without the key's round-off
     # (the summary showed 100.0000000003249 rpm)
     w = round(100 * math.pi / 30, 9)
-    one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]})
+    one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]}, settle=0.5)
     # (w * 30 / pi is 100.0000000003249: the plain conversion shows the key's round-off)
     assert one["speeds"][0]["rpm"] == 100.0
 
@@ -414,3 +421,77 @@ def test_early_worker_leaves_no_thread_and_returns_results_and_errors():
     finally:
         worker.close()
     assert not worker._proc.is_alive() and worker._proc.exitcode == 0
+
+
+# --- the README's summary.json excerpt and the measured timings ------------------------------
+
+TIMING_MEASURED = {"geardyn_s", "ratio", "ratio_equal_result", "ratio_seed_protocol"}  # vary by run: present only
+
+
+def _readme_excerpt() -> list[dict]:
+    """The README's summary.json lines, each parsed as a JSON fragment; numbers kept as text
+    so that each is compared to the digits it is printed with."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = text.split("<!-- summary-excerpt -->", 1)[1].split("```text", 1)[1].split("```", 1)[0]
+    return [json.loads("{" + line + "}", parse_float=lambda s: ("number", s), parse_int=lambda s: ("number", s))
+            for line in block.strip().splitlines()]
+
+
+def _printed_tolerance(s: str) -> float:
+    """Half a unit in the last printed digit of the number literal ``s``."""
+    mantissa, _, exp = s.lower().partition("e")
+    decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    return 0.5 * 10.0 ** (int(exp or 0) - decimals)
+
+
+def _compare(printed, actual, path: str, measured: bool = False):
+    if isinstance(printed, tuple):  # a number
+        assert isinstance(actual, (int, float)) and math.isfinite(actual), path
+        if measured:
+            assert actual > 0, path  # a measured time or ratio: present and positive, its value not asserted
+        else:
+            assert abs(actual - float(printed[1])) <= _printed_tolerance(printed[1]) * (1 + 1e-9), (
+                f"{path}: README {printed[1]}, fresh run {actual}")
+    elif isinstance(printed, dict):
+        assert isinstance(actual, dict), path
+        for k, v in printed.items():
+            assert k in actual, f"{path}.{k} is not in summary.json"
+            _compare(v, actual[k], f"{path}.{k}", measured or k in TIMING_MEASURED)
+    elif isinstance(printed, list):
+        assert isinstance(actual, list) and len(actual) == len(printed), path
+        for i, (a, b) in enumerate(zip(printed, actual)):
+            _compare(a, b, f"{path}[{i}]", measured)
+    else:
+        assert printed == actual, f"{path}: README {printed!r}, fresh run {actual!r}"
+
+
+def test_readme_summary_excerpt_matches_a_fresh_quick_report(quick_paper):
+    """Every key of the README's excerpt is in a fresh quick report's summary.json, and every
+    deterministic number agrees to the digits printed; measured times and ratios are present
+    (positive) but not asserted (they vary with the machine)."""
+    summary = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))
+    lines = _readme_excerpt()
+    assert len(lines) >= 8
+    for line in lines:
+        _compare(line, summary, "summary")
+
+
+def test_timings_are_measured_per_run(quick_paper):
+    """Table T2's geardyn times are measured run by run (not the sweep's wall time split
+    equally), each run booked with what it simulated (a sensitivity run: one stiffness period,
+    not a 10 s record), RK45's cost in CPU time with its spread over the timed windows."""
+    import math as m
+
+    runs = quick_paper.parts["sensitivity"].runs
+    assert len({r.wall_time for r in runs}) > len(runs) // 2  # measured, not one shared value
+    for r in runs:
+        rev = 2 * m.pi / r.speed
+        assert r.duration == pytest.approx(rev, rel=1e-12) or r.duration == pytest.approx(rev / 19, rel=1e-12)
+    for r in quick_paper.parts["response"].runs:
+        assert r.duration == quick_paper.summary["settings"]["record_length_s"] and r.clock == "cpu"
+    est = quick_paper.summary["timing"]["rk45_estimate"]
+    assert est["simulated_s"] == pytest.approx(sum(r.duration for p in quick_paper.parts.values() for r in p.runs))
+    assert est["ratio_min"] <= est["ratio"] <= est["ratio_max"]
+    assert est["ratio"] < est["ratio_equal_result"] < est["ratio_seed_protocol"]
+    for row in est["speeds"]:
+        assert row["rk45_s_per_simulated_s_min"] <= row["rk45_s_per_simulated_s"] <= row["rk45_s_per_simulated_s_max"]

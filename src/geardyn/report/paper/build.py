@@ -520,7 +520,7 @@ def _rk45(ctx: PaperContext) -> dict:
 
     runs = [r for res in ctx.results.values() for r in res.runs]
     if not runs:
-        return {"runs": 0, "simulated_s": 0.0, "geardyn_wall_s": 0.0, "rk45_estimated_s": 0.0, "ratio": None,
+        return {"runs": 0, "simulated_s": 0.0, "geardyn_s": 0.0, "rk45_estimated_s": 0.0, "ratio": None,
                 "speeds": []}
     timed = ctx.cache.get("rk45_costs", {})  # timed in a worker while the parts ran (processes executor)
     return rk45_estimate(_rk45_model(ctx), runs, costs=timed.get("costs"))

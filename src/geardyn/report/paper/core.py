@@ -196,14 +196,17 @@ class RunRecord:
     speed
         Pinion speed, rad/s.
     duration
-        Simulated record length, s.
+        Simulated time of the run (what it integrated or computed), s.
     wall_time
-        Wall time geardyn took for it, s.
+        Time geardyn took for it, measured per run, s (its clock: ``clock``).
+    clock
+        ``"cpu"`` (process CPU time: a loaded machine's waits are not counted) or ``"wall"``.
     """
 
     speed: float
     duration: float
     wall_time: float
+    clock: str = "wall"
 
 
 @dataclass

@@ -5,6 +5,7 @@ and the closed-form checks of the signal analysis for the validation section."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -58,8 +59,9 @@ def simulate_states(ctx: PaperContext, rpm: float, duration: float, runs: list) 
     out = {}
     for state in ctx.settings.severities:
         model = state_model(ctx, state)
+        c0 = time.process_time()
         run = simulate(model, speed=speed, duration=duration)
-        runs.append(RunRecord(speed, duration, run.wall_time))
+        runs.append(RunRecord(speed, duration, time.process_time() - c0, "cpu"))
         out[state] = run
     return out
 
@@ -203,6 +205,7 @@ def compute_response(ctx: PaperContext) -> PartResult:
          ("mesh_line_m", "mesh line (m)", ".4g"), ("largest_first_sideband_m", "largest sideband (m)", ".3g")),
         tuple(rows),
     )
+    noisy_table = _noisy_indicators(analysed, ctx.settings.severities, rows)
     claims = _claims(ctx, analysed, rows)
     intro = [
         f"The seed shows the 'vibration response' at {rpm:g} rpm for the healthy gear and 25 % / 50 % pitting without "
@@ -210,8 +213,42 @@ def compute_response(ctx: PaperContext) -> PartResult:
         f"transmission error, the mesh deflection the stiffness drives, from {duration:g} s records of the periodic "
         "steady state; the analysis is geardyn.signals.analyze.",
     ]
-    return PartResult(intro=intro, figures=figures, tables=[table], claims=claims, runs=runs,
+    return PartResult(intro=intro, figures=figures, tables=[table, noisy_table], claims=claims, runs=runs,
                       summary={"indicators": indicators, "response_rpm": rpm})
+
+
+SENSOR_SNR_DB = 40.0  # a realistic measured DTE / accelerometer channel (docs/signals.md's example)
+
+
+def _noisy_indicators(analysed, states, clean_rows) -> PaperTable:
+    """Table R2: the indicators of Table R1 again with white sensor noise at
+    :data:`SENSOR_SNR_DB` (``geardyn.signals.add_noise``, seed per state), beside the noise-free ones."""
+    from geardyn.signals import analyze
+    from geardyn.signals.transfer import add_noise
+
+    keys = ("rms", "kurtosis", "fm4", "na4", "sideband_energy_ratio")
+    rows = []
+    for i, (state, clean) in enumerate(zip(states, clean_rows)):
+        sig = analysed[state][0]
+        res = analyze(add_noise(sig, SENSOR_SNR_DB, seed=20261218 + i))
+        row = {"state": clean["state"]}
+        for k in keys:
+            row[f"{k}_clean"] = clean[k]
+            row[f"{k}_noisy"] = float(res.indicators.get(k, float("nan")))
+        rows.append(row)
+    labels = {"rms": "RMS (m)", "kurtosis": "kurtosis", "fm4": "FM4", "na4": "NA4", "sideband_energy_ratio": "SER"}
+    columns = [("state", "state", "")]
+    for k in keys:
+        columns += [(f"{k}_clean", f"{labels[k]}, noise-free", ".4g"), (f"{k}_noisy", f"{labels[k]}, {SENSOR_SNR_DB:g} dB SNR",
+                                                                          ".4g")]
+    return PaperTable(
+        "indicators_noise", "R2", f"Condition indicators with sensor noise ({SENSOR_SNR_DB:g} dB SNR) beside the noise-free ones",
+        f"The records of Table R1 with white Gaussian noise at SNR = {SENSOR_SNR_DB:g} dB (10 log10 of the signal's variance "
+        "over the noise's; geardyn.signals.add_noise, a fixed seed per state), analysed the same way. A noise-free "
+        "healthy record has no difference or residual signal beyond round-off, so its FM4, NA4 and SER mean nothing; "
+        "with noise they take the values a measured healthy gearbox gives (kurtosis near 3).",
+        tuple(columns), tuple(rows),
+    )
 
 
 def _claims(ctx, analysed, rows) -> list[Claim]:

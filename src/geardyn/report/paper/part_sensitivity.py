@@ -8,6 +8,8 @@ seed does not say which response its |S| is of, erratum 16); the figures show fo
 
 from __future__ import annotations
 
+import math
+import time
 
 import numpy as np
 
@@ -51,8 +53,12 @@ def run_study(settings, executor: str = "serial"):
 
     severities = [SEVERITY_NAMES.get(s, s) for s in settings.severities]
     rpm = [float(r) for r in settings.sweep_rpm]  # the rpm coordinate keeps these numbers exactly
-    return local_sensitivity(load_preset("classic-19-48"), rpm=rpm, severities=severities, step=settings.step,
-                             executor=executor, samples_per_mesh=settings.samples_per_mesh)
+    c0 = time.process_time()
+    study = local_sensitivity(load_preset("classic-19-48"), rpm=rpm, severities=severities, step=settings.step,
+                              executor=executor, samples_per_mesh=settings.samples_per_mesh)
+    if executor == "serial":  # every run in this process: its CPU time is the runs' (see _runs)
+        study.summary["cpu_time_s"] = time.process_time() - c0
+    return study
 
 
 def absent_parameters(sensitivity, severity: str) -> list[str]:
@@ -128,6 +134,99 @@ def _table_one_sided(s, severities, rpm, steps) -> PaperTable:
     )
 
 
+def stiffness_elasticities(pair, samples_per_mesh: int, step: float, severities=(0.25, 0.5)) -> list[dict]:
+    """The two meanings of a severity in this report and why the pit depth is inert, from the
+    stiffness itself: for each severity, the flank layout of Figs. 3–6 and the row of 4 pits
+    of Figs. 7–12, their stiffness losses, and for the row the elasticity of its losses to the
+    pit depth and radius (central ±``step`` differences, as the study's S).
+
+    Parameters
+    ----------
+    pair
+        The gear pair.
+    samples_per_mesh
+        Stiffness samples per mesh cycle.
+    step
+        Relative step h of the elasticities.
+    severities
+        Severity fractions.
+
+    Returns
+    -------
+    list of dict
+        ``severity``, ``layout``, ``pits``, ``max_loss_percent``, ``window_mean_loss_percent``
+        and, for the row, ``E_depth_max``, ``E_radius_max``, ``E_depth_window``,
+        ``E_radius_window`` (elasticities of the largest and the window-mean loss).
+    """
+    from geardyn.sensitivity.cases import row_defaults
+    from geardyn.stiffness import mesh_stiffness
+    from geardyn.stiffness.faults.pits import Pit, pit_row
+    from geardyn.stiffness.faults.severity import severity_layout
+    from geardyn.stiffness.faults.summary import damage_summary
+
+    healthy = mesh_stiffness(pair, samples_per_mesh=samples_per_mesh)
+
+    def losses(pits):
+        s = damage_summary(mesh_stiffness(pair, faults=pits, samples_per_mesh=samples_per_mesh), healthy)
+        return s["max_loss_percent"], s["window_mean_loss_percent"]
+
+    rows = []
+    for sev in severities:
+        flank = severity_layout(pair, sev)
+        m, w = losses(flank)
+        rows.append({"severity": f"{sev:.0%}", "layout": "flank layout (Figs. 3–6)", "pits": len(flank),
+                     "max_loss_percent": m, "window_mean_loss_percent": w})
+        d = row_defaults(pair, sev)
+
+        def row(radius, depth):
+            centre = Pit.at_roll(pair, d["pit_roll"], radius=radius, depth=depth)
+            return pit_row(pair, height=centre.height, n_pits=4, radius=radius, depth=depth)
+
+        r, delta = d["pit_radius"], d["pit_depth"]
+        base = losses(row(r, delta))
+        el = {}
+        for name, up, down in (("depth", row(r, delta * (1 + step)), row(r, delta * (1 - step))),
+                               ("radius", row(r * (1 + step), delta), row(r * (1 - step), delta))):
+            (mu, wu), (md, wd) = losses(up), losses(down)
+            el[f"E_{name}_max"] = (mu - md) / (2 * step * base[0]) if base[0] > 0 else float("nan")
+            el[f"E_{name}_window"] = (wu - wd) / (2 * step * base[1]) if base[1] > 0 else float("nan")
+        rows.append({"severity": f"{sev:.0%}", "layout": f"row of 4 pits, r = {r * 1e3:.2f} mm, δ = {delta * 1e3:.2f} mm "
+                     "(Figs. 7–12)", "pits": 4, "max_loss_percent": base[0], "window_mean_loss_percent": base[1], **el})
+    return rows
+
+
+def _table_elasticities(rows, step) -> PaperTable:
+    return PaperTable(
+        "sensitivity_layouts", "S3", "What 25 % and 50 % mean, and the stiffness's own sensitivity to the pit",
+        "The seed's severities mean a flank layout in Figs. 3–6 (the pitted fraction of the active flank) and a row "
+        "of 4 pits at the pitch point in Figs. 7–12 (the pits' width removes that fraction of the face); both are "
+        "shown with their stiffness losses against the healthy pair. For the row, the elasticities E of its largest "
+        f"and window-mean stiffness loss to the pit depth and radius (central ±{step:.0%} differences, like S): the "
+        "response can follow the pit only through the stiffness it removes.",
+        (("severity", "severity", ""), ("layout", "meaning", ""), ("pits", "pits", "d"),
+         ("max_loss_percent", "largest loss (%)", ".3f"), ("window_mean_loss_percent", "window-mean loss (%)", ".3f"),
+         ("E_depth_max", "E depth, largest", ".2g"), ("E_radius_max", "E radius, largest", ".2g"),
+         ("E_depth_window", "E depth, window", ".2g"), ("E_radius_window", "E radius, window", ".2g")),
+        tuple(rows),
+    )
+
+
+def _depth_note(rows, s) -> str:
+    """Why the pit depth is inert, from the stiffness elasticities and the study's S."""
+    row = next(r for r in rows if r["severity"] == "50%" and "E_depth_max" in r)
+    c = s["central"].sel(response=RESPONSE, severity="50%")
+    sd, sr = (float(np.nanmax(np.abs(c.sel(parameter=p).values))) for p in ("pit_depth", "pit_radius"))
+    return (f"Why the pit depth is inert (its S stays near {sd:.1g} at every speed): in the potential energy method a "
+            "pit removes its width 2r from the Hertzian contact line and from the tooth's section at its height; its "
+            "depth enters only through the area and second moment of that section slice under the pit, a small part "
+            "of a section several millimetres thick. Computed at 50 % (Table S3): the largest stiffness loss of the "
+            f"row changes with the depth by E = {row['E_depth_max']:.2g} and with the radius by "
+            f"E = {row['E_radius_max']:.2g} (window mean: {row['E_depth_window']:.2g} against "
+            f"{row['E_radius_window']:.2g}). The responses follow the stiffness: the largest |S| of the RMS gear "
+            f"acceleration to the depth is {sd:.2g}, to the radius {sr:.2g}, a ratio {sd / sr if sr else float('nan'):.2g} "
+            f"beside the stiffness's {row['E_depth_window'] / row['E_radius_window'] if row['E_radius_window'] else float('nan'):.2g}.")
+
+
 def _table_rankings(ranks, severities, rpm) -> PaperTable:
     rows = [{"severity": sev, "rpm": r, "ranking": " > ".join(LABELS.get(p, p) for p in ranks[sev][f"{r:g}"])}
             for sev in severities for r in rpm]
@@ -188,7 +287,9 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     figures.sort(key=lambda f: int(f.number))
     ranks = rankings(s)
     params = [str(p) for p in s["parameter"].values]
-    tables = [_table_one_sided(s, severities, rpm, study.steps), _table_rankings(ranks, severities, rpm)]
+    layouts = stiffness_elasticities(cfg.pair, settings.samples_per_mesh, settings.step)
+    tables = [_table_one_sided(s, severities, rpm, study.steps), _table_rankings(ranks, severities, rpm),
+              _table_elasticities(layouts, settings.step)]
     runs = _runs(study, settings.record_length)
     claims = [Claim.from_check(check, outcome) for check, outcome in CHECKS.judge(s)]
     intro = [
@@ -197,8 +298,10 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
         "its sensitivity |S| (erratum 16). geardyn.sensitivity defines it as the normalised central difference "
         "(an elasticity), computes every response exactly on one period of the periodic steady state (equal to "
         f"a {settings.record_length:g} s record, which only repeats it) and, since +20 % of ε_α would undercut "
-        "the 19-tooth pinion, uses the largest valid ε_α step (Table S1).",
+        "the 19-tooth pinion, uses the largest valid ε_α step (Table S1). Its 25 % and 50 % are rows of 4 pits, "
+        "not the flank layouts of Figs. 3–6 (Table S3 gives both).",
     ]
+    notes = [_depth_note(layouts, s)] if "50%" in severities else []
     summary = {"sensitivity": {"response": RESPONSE, "rpm": rpm, "steps": study.steps, "rankings": ranks,
                                **{kind: {sev: {p: [float(v) for v in s[kind].sel(
                                    response=RESPONSE, severity=sev, parameter=p).values] for p in params}
@@ -207,7 +310,9 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
                                                       for sev in severities for p in params
                                                       for r, *_ in one_sided_disagreement(s, sev, p)],
                                "sweep": {k: v for k, v in study.summary.items() if k != "out"}}}
-    return PartResult(intro=intro, figures=figures, tables=tables, claims=claims, runs=runs, summary=summary)
+    summary["sensitivity"]["layouts"] = layouts
+    return PartResult(intro=intro, figures=figures, tables=tables, claims=claims, runs=runs, summary=summary,
+                      notes=notes)
 
 
 def _fig_data(s, severity: str):
@@ -220,12 +325,28 @@ def _fig_data(s, severity: str):
 
 
 def _runs(study, record_length: float) -> list:
-    """The study's distinct runs as 10 s records (what the seed integrates), for the RK45
-    estimate; geardyn's wall time is the sweep's, shared equally by its runs."""
-    keys = study.responses["key"]
-    by_speed = {}
-    for j, speed in enumerate(study.responses["speed"].values):
-        by_speed[float(speed)] = len({str(k) for k in np.ravel(keys.isel(speed=j).values)})
-    n = sum(by_speed.values())
-    wall = float(study.summary.get("wall_time_s", 0.0))
-    return [RunRecord(speed, record_length, wall / n) for speed, count in by_speed.items() for _ in range(count)]
+    """The study's distinct runs as they ran, for the RK45 comparison: each computes one
+    stiffness period of the periodic steady state (a mesh period healthy, a pinion revolution
+    with the pits on pinion tooth 0), timed per run by the sweep (its evaluator's wall time).
+    Where the study ran in this process (``summary["cpu_time_s"]``), the CPU time is shared
+    out in proportion to those wall times, so the runs carry CPU time."""
+    r = study.responses
+    from geardyn.presets import load_preset
+
+    z1 = load_preset("classic-19-48").pair.pinion.n_teeth  # run_study's preset
+    seen, runs = set(), []
+    for j, speed in enumerate(r["speed"].values):
+        for i, sev in enumerate(r["severity"].values):
+            keys = np.ravel(r["key"].isel(speed=j, severity=i).values)
+            walls = np.ravel(r["wall_time_s"].isel(speed=j, severity=i).values)
+            for key, wall in zip(keys, walls):
+                if str(key) in seen or not str(key):
+                    continue
+                seen.add(str(key))
+                period = 2 * math.pi / float(speed) / (z1 if str(sev) == "healthy" else 1)
+                runs.append(RunRecord(float(speed), period, float(wall), "wall"))
+    cpu = study.summary.get("cpu_time_s")
+    total = sum(x.wall_time for x in runs)
+    if cpu is not None and total > 0:
+        runs = [RunRecord(x.speed, x.duration, cpu * x.wall_time / total, "cpu") for x in runs]
+    return runs
