@@ -14,13 +14,16 @@ time includes waiting for a core, the CPU time does not. The per-part wall and C
 report records (summary.json) are printed too, and the report's own reference ratio (the
 dynamic runs against scipy RK45, timed in the same run).
 
-Targets (issue 11, a 2-core machine, idle): quick <= 15 s, full <= 60 s (aim 20 s). A missed
-target is reported; the exit status is 1 only when an output check fails (or, with
-``--strict``, also when a target is missed). The checks: exit status 0 and one JSON object;
-summary.json, report.html and every listed file exist; every validation check passes; the
-verdict counts add up to the claims; and, when both reports are built, every quick verdict
-equals the full one or is "not reproducible as stated" (the quick grid cannot decide, e.g. a
-speed it does not have); a confirmed/contradicted flip fails.
+Targets (issue 19 item 7, a 2-core machine, idle): quick <= 10 s, full <= 20 s wall. A missed
+target is reported; on a loaded machine (load average above the CPU count) the wall time
+mostly measures the wait for a core, so compare the CPU times, which the output gives beside
+it. The exit status is 1 only when an output check fails (or, with ``--strict``, also when a
+target is missed). The checks: exit status 0 and one JSON object; summary.json, report.html
+and every listed file exist; every validation check passes; the verdict counts plus the
+uncounted outcomes (decided by construction, not judged on this grid) add up to the claims;
+and, when both reports are built, every quick verdict equals the full one or is "not judged
+on this grid" (the quick grid lacks a speed the criterion reads); a confirmed/contradicted
+flip fails.
 """
 
 from __future__ import annotations
@@ -35,8 +38,8 @@ import tempfile
 import time
 from pathlib import Path
 
-TARGETS = {"quick": 15.0, "full": 60.0}  # s, whole process, 2 idle cores
-AIMS = {"quick": 10.0, "full": 20.0}
+TARGETS = {"quick": 10.0, "full": 20.0}  # s, whole process, 2 idle cores (issue 19 item 7)
+AIMS = TARGETS
 
 
 def _cpu() -> float:
@@ -81,21 +84,22 @@ def run_report(kind: str, geardyn: str, folder: Path, executor: str) -> dict:
     v = summary.get("validation") or {}
     if v.get("checks_passed") != v.get("checks_total"):
         problems.append(f"{kind}: validation {v.get('checks_passed')}/{v.get('checks_total')} checks pass")
-    if sum(summary["verdict_counts"].values()) != len(summary["claims"]):
-        problems.append(f"{kind}: verdict counts do not add up to the claims")
+    if sum(summary["verdict_counts"].values()) + sum(summary.get("uncounted_counts", {}).values()) != \
+            len(summary["claims"]):
+        problems.append(f"{kind}: verdict counts and uncounted outcomes do not add up to the claims")
     return rec
 
 
 def compare_verdicts(quick: dict, full: dict) -> list[str]:
     """Quick verdicts that differ from the full report's other than by the quick grid not
-    deciding (a quick "not reproducible as stated" where the full grid decides is allowed; a
+    deciding (a quick "not judged on this grid" where the full grid decides is allowed; a
     confirmed/contradicted flip is not)."""
     full_v = {c["key"]: c["verdict"] for c in full["summary"]["claims"]}
     problems = []
     for c in quick["summary"]["claims"]:
         if c["key"] not in full_v:
             problems.append(f"claim {c['key']} is in the quick report only")
-        elif c["verdict"] != full_v[c["key"]] and c["verdict"] != "not reproducible as stated":
+        elif c["verdict"] != full_v[c["key"]] and c["verdict"] != "not judged on this grid":
             problems.append(f"claim {c['key']}: quick {c['verdict']!r}, full {full_v[c['key']]!r}")
     return problems
 
@@ -130,6 +134,7 @@ def main(argv=None) -> int:
             "build_wall_time_s": s.get("timing", {}).get("wall_time_s"),
             "build_cpu_time_s": s.get("timing", {}).get("cpu_time_s"),
             "parts": s.get("parts", {}), "verdict_counts": s.get("verdict_counts"),
+            "uncounted_counts": s.get("uncounted_counts"),
             "rk45_ratio": rk45.get("ratio"),
         }
         if not rows[kind]["target_met"]:
@@ -144,8 +149,9 @@ def main(argv=None) -> int:
             for key, p in r["parts"].items():
                 print(f"    {key:12s} {p['wall_time_s']:7.2f} s wall {p['cpu_time_s']:7.2f} s CPU")
             if r["rk45_ratio"]:
-                print(f"    dynamic runs vs scipy RK45 (estimated in the same run): {r['rk45_ratio']:.0f}x")
-            print(f"    verdicts: {r['verdict_counts']}")
+                print(f"    dynamic runs vs scipy RK45 (estimated in the same run, per equal simulated time): "
+                      f"{r['rk45_ratio']:.0f}x")
+            print(f"    verdicts: {r['verdict_counts']}; not counted: {r['uncounted_counts']}")
         for p in problems:
             print("PROBLEM:", p)
         for m in missed:

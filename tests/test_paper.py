@@ -416,6 +416,7 @@ def test_early_worker_leaves_no_thread_and_returns_results_and_errors():
     try:
         assert threading.active_count() == before
         assert worker.result(2) == 1024 and worker.result(0) == (3, 1)  # any order of asking
+        assert worker.done(0) and worker.done(1) and worker.done(2)  # finished (1 with its error)
         with pytest.raises(ZeroDivisionError):
             worker.result(1)
     finally:

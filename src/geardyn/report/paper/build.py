@@ -267,8 +267,10 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     With fork (where the platform has it) the pool's workers start with the heavy modules
     already imported (:data:`_PRELOAD`). While this process imports them (seconds, on one
     core), an early worker forked before uses the other core: it runs the parts'
-    plotting-free ``prepare`` steps (the sensitivity study) and times RK45 for the
-    comparison; a prepared result goes to its part's job. With ``executor="dask"`` a part
+    plotting-free ``prepare`` steps (the sensitivity study); a prepared result goes to its
+    part's job, and while it is not ready a part that needs none starts on a free worker.
+    The RK45 timing for the comparison is a pool job after the long parts (off the critical
+    path). With ``executor="dask"`` a part
     that sends its runs to an executor of its own (``Part.own_executor``, the sensitivity
     study) runs in this process, its runs on the cluster."""
     import multiprocessing as mp
@@ -285,17 +287,26 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     workers = max(1, min(len(pooled) + bool(speeds), _usable_cpus()))
     bar.set_description_str(f"{len(parts)} parts, {workers} processes")
     futures: dict = {}
-    # spawn: an early worker would import everything itself, so the parts prepare in place
-    jobs = [(_prepare_in_worker, (p, ctx.settings)) for p in ahead] + \
-        ([(_rk45_costs_in_worker, (ctx.settings, speeds))] if speeds else [])
+    # spawn: an early worker would import everything itself, so the parts prepare in place.
+    # The RK45 timing is a pool job placed after the long parts (RK45_JOB_COST): in the early
+    # worker it would compete for a core with the longest part, on the critical path
+    jobs = [(_prepare_in_worker, (p, ctx.settings)) for p in ahead]
     early = _EarlyWorker(context, jobs) if method == "fork" and jobs else None
     prepared = {p.key: i for i, p in enumerate(ahead)} if early else {}
     try:
         if method == "fork":
             _preload()
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            timed = not speeds or early is not None
-            for p in pooled:
+            timed = not speeds
+            pending, jumped = list(pooled), 0
+            while pending:
+                p = pending[0]
+                if p.key in prepared and not early.done(prepared[p.key]) and jumped < workers - 1:
+                    # its prepared result is not ready: start a part that needs none on a free worker meanwhile
+                    other = next((q for q in pending if q.key not in prepared), None)
+                    if other is not None:
+                        p, jumped = other, jumped + 1
+                pending.remove(p)
                 if not timed and p.cost < RK45_JOB_COST:
                     futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)], timed = "rk45", True
                 ready = early.result(prepared[p.key]) if p.key in prepared else None
@@ -313,8 +324,6 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
                 res, written, configs = fut.result()
                 ctx.configs.update(configs)
                 yield job, res, written
-            if early is not None and speeds:
-                _keep_rk45_costs(ctx, early.result(len(ahead)))
     finally:
         if early is not None:
             early.close()
@@ -378,15 +387,28 @@ class _EarlyWorker:
         child.close()
         self._results: dict = {}
 
+    def _receive(self) -> None:
+        try:
+            i, ok, value = self._conn.recv()
+        except EOFError:
+            raise SolverError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
+                               "before sending its results") from None
+        self._results[i] = (ok, value)
+
+    def done(self, index: int) -> bool:
+        """Whether job ``index`` has finished (without waiting; a finished worker counts as done:
+        :meth:`result` then raises its error)."""
+        while index not in self._results and self._conn.poll():
+            try:
+                self._receive()
+            except SolverError:
+                return True
+        return index in self._results or not self._proc.is_alive()
+
     def result(self, index: int):
         """Job ``index``'s value (waiting for it), or its exception raised here."""
         while index not in self._results:
-            try:
-                i, ok, value = self._conn.recv()
-            except EOFError:
-                raise SolverError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
-                                   "before sending its results") from None
-            self._results[i] = (ok, value)
+            self._receive()
         ok, value = self._results[index]
         if not ok:
             raise value

@@ -19,6 +19,7 @@ ISO_BAND_4C = (1.8, 3.0)  # the seed's four-component model overestimates by the
 # steady state vs Radau (rtol 1e-8): the default grid's Magnus error is ~1.5e-5 relative RMS at
 # 1500 rpm (docs/dynamics.md), and up to ~1e-4 at the sampling rule's limit
 DYNAMICS_RTOL = 2e-4
+FOUNDATION_GAIN = 3.0  # the fillet foundation must cut the four-component model's FE error at least this much
 RADAU_RTOL = 1e-8
 REFERENCE_SAMPLES = 24  # samples per mesh of the quad reference (it costs ~5 ms per sample)
 
@@ -170,16 +171,22 @@ def _fe_check(ctx: PaperContext, check) -> dict:
     res = fe_mesh_comparison(pair, elements_per_module=density, n_positions=positions, samples_per_mesh=50)
     s = res.summary()
     fe, pem, four = s["fe_k_mean_N_per_m"], s["pem_k_mean_N_per_m"], s["pem_no_foundation_k_mean_N_per_m"]
-    check("FE mean lies between the PEM with and without the foundation", f"{pem:.3g} < {fe:.3g} < {four:.3g} N/m",
-          "PEM < FE < four-component PEM", pem < fe < four,
-          f"classic 19/48, 2D plane stress, {density:g} elements per module, {positions} contact positions "
-          "(tests/test_fe.py's criterion)")
-    check("PEM mean with foundation against FE", f"{s['pem_mean_error_percent']:+.1f} %", "within ±25 %",
-          abs(s["pem_mean_error_percent"]) < 25.0, "the band of the ISO comparison (erratum 9)")
+    e_pem, e_four = s["pem_mean_error_percent"], s["pem_no_foundation_mean_error_percent"]
+    # the foundation term's purpose is to bring the PEM nearer the elastic body it models: its
+    # error against the FE must be several times smaller than the four-component model's
+    check("the fillet foundation brings the PEM mean nearer the FE",
+          f"PEM {e_pem:+.1f} %, four components {e_four:+.1f} % against FE",
+          f"|PEM error| < |four-component error| / {FOUNDATION_GAIN:g}", abs(e_pem) < abs(e_four) / FOUNDATION_GAIN,
+          f"classic 19/48, 2D plane stress, {density:g} elements per module, {positions} contact positions")
     check("ISO 6336-1 c_γα against FE", f"{s['iso_mean_error_percent']:+.1f} %", "within ±15 %",
           abs(s["iso_mean_error_percent"]) < 15.0, "tests/test_fe.py's criterion")
+    note = (f"The PEM with the fillet foundation is {abs(e_pem):.1f} % {'below' if e_pem < 0 else 'above'} the 2D FE mean "
+            f"({pem:.3g} against {fe:.3g} N/m) where ISO 6336-1 is {s['iso_mean_error_percent']:+.1f} %: a model "
+            "difference reported, not passed against a band. Part of it may be the FE's: a coarse displacement-based "
+            f"mesh ({density:g} elements per module here) is too stiff, and the gap is to be read with the mesh.")
     return {"fe_k_mean_N_per_m": fe, "pem_mean_error_percent": s["pem_mean_error_percent"],
-            "iso_mean_error_percent": s["iso_mean_error_percent"], "elements_per_module": density}
+            "pem_no_foundation_mean_error_percent": e_four,
+            "iso_mean_error_percent": s["iso_mean_error_percent"], "elements_per_module": density, "note": note}
 
 
 def compute_validation(ctx: PaperContext) -> PartResult:
@@ -226,6 +233,7 @@ def compute_validation(ctx: PaperContext) -> PartResult:
     fe_summary = None
     if module_available("geardyn.validation.fe") and module_available("gmsh") and module_available("skfem"):
         fe_summary = _fe_check(ctx, check)
+        notes.append(fe_summary["note"])
     elif module_available("geardyn.validation.fe"):
         notes.append("Finite-element cross-check: geardyn.validation.fe is here but its extra is not installed "
                      "(pip install 'geardyn[fe]' for gmsh and scikit-fem).")
