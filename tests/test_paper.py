@@ -259,6 +259,14 @@ def test_response_part(quick_paper):
     assert states["0%"]["sideband_energy_ratio"] < 1e-9 < states["25%"]["sideband_energy_ratio"]
     rows = read_csv(quick_paper.out / "tables" / "indicators.csv")
     assert len(rows) == 3 and float(rows[1]["p2p"]) > float(rows[0]["p2p"]) > 0
+    # Table R2: the same records with 40 dB sensor noise beside the noise-free indicators; noise
+    # makes the healthy kurtosis of the record near a Gaussian's and leaves the pitted SER visible
+    noisy = read_csv(quick_paper.out / "tables" / "indicators_noise.csv")
+    assert [r["state"] for r in noisy] == [r["state"] for r in rows]
+    for clean, r in zip(rows, noisy):
+        assert float(r["rms_clean"]) == float(clean["rms"])
+        assert float(r["rms_noisy"]) == pytest.approx(float(clean["rms"]), rel=0.01)  # 40 dB: 1e-4 of the variance
+    assert float(noisy[1]["sideband_energy_ratio_noisy"]) > 10 * float(noisy[0]["sideband_energy_ratio_noisy"])
     checks = [c for c in quick_paper.parts["validation"].tables[1].rows if "kurtosis" in c["check"]]
     assert checks and checks[0]["passed"] == "pass"
 
@@ -296,6 +304,13 @@ def test_sensitivity_part(quick_paper):
     assert len(set(numbers)) == len(numbers) and "S1" in numbers and len(set(keys)) == len(keys)
     assert "Table S1." in (quick_paper.out / "report.html").read_text(encoding="utf-8")
     assert (quick_paper.out / "report.html").read_text(encoding="utf-8").count("<b>Table S1.</b>") == 1
+    # Table S3: both meanings of "25 %", and the stiffness's own elasticity to the depth far
+    # below the radius's (why the depth is inert), computed
+    layouts = read_csv(quick_paper.out / "tables" / "sensitivity_layouts.csv")
+    assert len(layouts) == 4 and {r["severity"] for r in layouts} == {"25%", "50%"}
+    row = [r for r in layouts if r["severity"] == "50%" and r["E_depth_max"]][0]
+    assert abs(float(row["E_depth_window"])) < 0.1 * abs(float(row["E_radius_window"]))
+    assert any("pit depth is inert" in n for n in res.notes)
 
 
 def test_cli_and_library_executors_agree():

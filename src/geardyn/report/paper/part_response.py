@@ -246,7 +246,8 @@ def _noisy_indicators(analysed, states, clean_rows) -> PaperTable:
         f"The records of Table R1 with white Gaussian noise at SNR = {SENSOR_SNR_DB:g} dB (10 log10 of the signal's variance "
         "over the noise's; geardyn.signals.add_noise, a fixed seed per state), analysed the same way. A noise-free "
         "healthy record has no difference or residual signal beyond round-off, so its FM4, NA4 and SER mean nothing; "
-        "with noise they take the values a measured healthy gearbox gives (kurtosis near 3).",
+        f"with noise they take finite values as on a measured gearbox (healthy: kurtosis {rows[0]['kurtosis_noisy']:.3g}, "
+        f"FM4 {rows[0]['fm4_noisy']:.3g}, SER {rows[0]['sideband_energy_ratio_noisy']:.2g}).",
         tuple(columns), tuple(rows),
     )
 

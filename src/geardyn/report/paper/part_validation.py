@@ -261,8 +261,11 @@ def compute_validation(ctx: PaperContext) -> PartResult:
         "validation", "V1", "Validation", "(a) Mean PEM stiffness over ISO 6336-1 method B for standard pairs, with "
         "and without the fillet foundation. (b) Dynamic transmission error of the 50 % pitted classic pair: geardyn's "
         "periodic steady state against scipy's Radau started on the same state.",
-        "Left: bar chart of stiffness ratios, the foundation model's bars near 1 and the four-component bars near "
-        "2.3. Right: two overlapping DTE curves over one mesh period.",
+        "Left: bar chart of stiffness ratios to ISO 6336-1, the foundation model's bars at "
+        + ", ".join(f"{r['ratio_iso']:.2f}" for r in stiff) + " and the four-component bars at "
+        + ", ".join(f"{r['ratio_iso_four_components']:.2f}" for r in stiff)
+        + f" ({', '.join(r['pair'] for r in stiff)}). Right: two DTE curves over one mesh period, geardyn's and "
+        f"Radau's, {dyn[-1]['rel_rms_dte']:.1e} apart (relative RMS).",
         _figure(stiff, dyn), _dataset(stiff, dyn),
     )
     passed = sum(c["passed"] == "pass" for c in checks)
