@@ -154,7 +154,7 @@ def test_engine_refuses_undeclared_outcomes_and_missing_why():
         return Outcome(NOT_JUDGED, "", "no speeds") if x else decide(False, "1", "it fails")
 
     assert reg["k"](False).verdict == CONTRADICTED
-    with pytest.raises(RuntimeError, match="not one of its outcomes"):
+    with pytest.raises(RuntimeError, match="not one of its outcomes"):  # a SolverError
         reg["k"](True)
     with pytest.raises(ValueError, match="needs its why"):
         decide(False, "1")

@@ -23,13 +23,15 @@ Two further outcomes are shown but never counted as verdicts (:data:`UNCOUNTED`)
 
 Every check declares the outcomes it can return (``outcomes``); returning another is an
 error, and the tests give every check synthetic inputs that produce each declared outcome.
-This module imports nothing from geardyn, so any layer can use it.
+This module imports only :mod:`geardyn.errors`, so any layer can use it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator
+
+from geardyn.errors import ParameterError, SolverError
 
 __all__ = [
     "BY_CONSTRUCTION",
@@ -76,8 +78,8 @@ class Outcome:
 
     Raises
     ------
-    ValueError
-        An unknown verdict, or a missing ``why`` where one is required.
+    ParameterError
+        An unknown verdict, or a missing ``why`` where one is required (a ``ValueError``).
     """
 
     verdict: str
@@ -86,9 +88,9 @@ class Outcome:
 
     def __post_init__(self) -> None:
         if self.verdict not in OUTCOMES:
-            raise ValueError(f"verdict={self.verdict!r} must be one of {OUTCOMES}")
+            raise ParameterError(f"verdict={self.verdict!r} must be one of {OUTCOMES}")
         if self.verdict != CONFIRMED and not self.why:
-            raise ValueError(f"a {self.verdict!r} outcome needs its why (result {self.result!r})")
+            raise ParameterError(f"a {self.verdict!r} outcome needs its why (result {self.result!r})")
 
 
 def decide(holds: bool, result: str, why: str = "") -> Outcome:
@@ -163,6 +165,12 @@ class Check:
         ``fn(inputs) -> Outcome``.
     outcomes
         The outcomes ``fn`` can return.
+
+    Raises
+    ------
+    SolverError
+        When called, ``fn`` returned something other than one of the declared outcomes (a
+        ``RuntimeError``).
     """
 
     key: str
@@ -173,16 +181,10 @@ class Check:
     outcomes: tuple[str, ...]
 
     def __call__(self, inputs) -> Outcome:
-        """The outcome on ``inputs``.
-
-        Raises
-        ------
-        RuntimeError
-            ``fn`` returned something other than one of the declared outcomes.
-        """
+        """The outcome on ``inputs`` (see the class's Raises)."""
         out = self.fn(inputs)
         if not isinstance(out, Outcome) or out.verdict not in self.outcomes:
-            raise RuntimeError(f"check {self.key!r} returned {out!r}, not one of its outcomes {self.outcomes}")
+            raise SolverError(f"check {self.key!r} returned {out!r}, not one of its outcomes {self.outcomes}")
         return out
 
 
@@ -193,6 +195,11 @@ class Registry:
     ----------
     name
         What the checks read (for messages).
+
+    Raises
+    ------
+    ParameterError
+        From :meth:`check`: a key registered twice, or an unknown outcome (a ``ValueError``).
     """
 
     def __init__(self, name: str):
@@ -210,12 +217,12 @@ class Registry:
 
         Raises
         ------
-        ValueError
+        ParameterError
             A key registered twice, or an unknown outcome.
         """
         bad = [o for o in outcomes if o not in OUTCOMES]
         if bad or key in self._checks:
-            raise ValueError(f"check {key!r}: " + (f"unknown outcomes {bad}" if bad else "registered twice"))
+            raise ParameterError(f"check {key!r}: " + (f"unknown outcomes {bad}" if bad else "registered twice"))
 
         def register(fn):
             self._checks[key] = Check(key, ref, quote, criterion, fn, tuple(outcomes))

@@ -42,12 +42,14 @@ def run(args) -> int:
         return 0
     counts = s["verdict_counts"]
     print(f"wrote {res.report} ({len(res.files)} files) in {res.wall_time:.1f} s")
-    print("verdicts: " + ", ".join(f"{v} {n}" for v, n in counts.items()))
+    print("verdicts: " + ", ".join(f"{v} {n}" for v, n in counts.items()) + "; not counted: "
+          + ", ".join(f"{v} {n}" for v, n in s.get("uncounted_counts", {}).items()))
     for key, part in s["parts"].items():
         status = "" if part["status"] == "done" else f" ({part['status']})"
         print(f"  {key:<12} {part['wall_time_s']:6.2f} s{status}")
     rk = s["timing"]["rk45_estimate"]
     if rk.get("runs"):
-        print(f"dynamic runs: {rk['runs']} ({rk['simulated_s']:.4g} s simulated) in {rk['geardyn_wall_s']:.3g} s; "
-              f"scipy RK45 estimated {rk['rk45_estimated_s']:.3g} s ({rk['ratio']:.0f}x)")
+        print(f"dynamic runs: {rk['runs']} ({rk['simulated_s']:.4g} s simulated) in {rk['geardyn_s']:.3g} s, measured "
+              f"per run; scipy RK45 estimated {rk['rk45_estimated_s']:.3g} s per equal simulated time "
+              f"({rk['ratio']:.0f}x), {rk['ratio_equal_result']:.0f}x per equal result")
     return 0

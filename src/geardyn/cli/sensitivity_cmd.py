@@ -80,9 +80,6 @@ def run(args) -> int:
     # "not judged on this grid", with the speeds or states they need)
     severities = tuple(args.severity or SEVERITIES)
     unjudged = claims_plan(rpms, severities)
-    if unjudged and not args.json:
-        print(f"note: {len(unjudged)} of the seed's sensitivity claims cannot be judged on these speeds and states "
-              f"({next(iter(unjudged.values()))}); the study runs all the same", file=sys.stderr)
     executor = "dask" if args.scheduler else args.executor
     res = local_sensitivity(config, rpm=rpms,
                             severities=severities, step=args.step, executor=executor,
@@ -113,6 +110,9 @@ def run(args) -> int:
             row = s.sel(severity=sev, response="rms_acc_gear_m_per_s2")
             cells = ", ".join(f"{p} {float(abs(row.sel(parameter=p)).max()):.3g}" for p in row["parameter"].values)
             print(f"  {sev}: max |S| of RMS gear acceleration over speed: {cells}")
+        if unjudged:
+            print(f"  {len(unjudged)} of the seed's {len(claims)} sensitivity claims are not judged on these speeds "
+                  "and states (the reasons below)")
         for c in claims:
             print(f"  {c['ref']}: {c['claim']}: {c['verdict'].upper()}" + (f" ({c['why']})" if c["why"] else ""))
         for f in files:

@@ -335,12 +335,13 @@ def _single_threaded() -> bool:
     import threading
 
     if threading.active_count() > 1:
-        from tqdm import tqdm
+        from tqdm._monitor import TMonitor
 
-        monitor = getattr(tqdm, "monitor", None)
-        if monitor is not None:
-            monitor.exit()
-            tqdm.monitor = None
+        for thread in threading.enumerate():
+            if isinstance(thread, TMonitor):  # of whichever tqdm class started it
+                thread.exit()
+                if getattr(thread.tqdm_cls, "monitor", None) is thread:
+                    thread.tqdm_cls.monitor = None
     return threading.active_count() == 1
 
 
