@@ -44,6 +44,12 @@ LABELS = {"contact_ratio": "ε_α", "pit_depth": "pit depth", "pit_radius": "pit
 CHECKS = Registry("a local sensitivity study (geardyn.sensitivity.local)")
 
 
+def _the(parameter: str) -> str:
+    """The parameter's label as the subject of a sentence ("ε_α", "the pit depth")."""
+    label = LABELS.get(parameter, parameter)
+    return label if parameter == "contact_ratio" else f"the {label}"
+
+
 # --- reading the study --------------------------------------------------------------------
 
 def _ds(study):
@@ -253,7 +259,7 @@ def _fig9a_eps_low_speed(study):
     holds = lead == "contact_ratio"
     result = (f"{r0:g} rpm, 25 %: |S_ε| = {eps:.3g}, largest pit |S| = {pit[top]:.3g} ({LABELS[top]})"
               + _robust(s, lambda r: _lead(s, "25%", idx, r)[0] == "contact_ratio"))
-    return decide(holds, result, "" if holds else f"the {LABELS.get(lead, lead)} leads at {r0:g} rpm")
+    return decide(holds, result, "" if holds else f"{_the(lead)} leads at {r0:g} rpm")
 
 
 @CHECKS.check("abstract_pits_high_speed", ref="Abstract, Fig. 10(c), Conclusion 3",
@@ -282,8 +288,8 @@ def _abstract_pits_high_speed(study):
                       + ("; the depth never leads" if "pit_depth" not in lead else ""))
     by = {}
     for r, d in zip(rpm, lead):
-        by.setdefault(LABELS.get(d, d), []).append(f"{r:g}")
-    return decide(False, result, "; ".join(f"the {k} leads at {', '.join(v)} rpm" for k, v in by.items())
+        by.setdefault(_the(d), []).append(f"{r:g}")
+    return decide(False, result, "; ".join(f"{k} leads at {', '.join(v)} rpm" for k, v in by.items())
                   + ("" if "pit_depth" in lead else "; the pit depth leads at no high speed"))
 
 
