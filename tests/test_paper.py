@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -15,7 +16,7 @@ from geardyn.errors import ConfigError
 from geardyn.report.paper import build as build_mod
 from geardyn.report.paper import build_paper, check_output_dir
 from geardyn.report.paper.core import (
-    CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE, VERDICTS, Claim, Part, PaperFigure, PaperTable, PartResult, judge,
+    BY_CONSTRUCTION, CONFIRMED, CONTRADICTED, NOT_REPRODUCIBLE, OUTCOMES, UNCOUNTED, VERDICTS, Claim, Part, PaperFigure, PaperTable, PartResult, judge,
     module_available,
 )
 from geardyn.report.paper.html import LinkCollector
@@ -90,8 +91,13 @@ def test_summary_json(quick_paper):
     assert len(s["modes"]["classic-19-48"]["natural_frequencies_Hz"]) == 5
     claims = [c for res in quick_paper.parts.values() for c in res.claims]
     assert len(s["claims"]) == len(claims) > 0
-    assert sum(s["verdict_counts"].values()) == len(claims)
-    assert all(c["verdict"] in VERDICTS for c in s["claims"])
+    # decided by construction / not judged on this grid are listed but not counted as verdicts
+    assert sum(s["verdict_counts"].values()) == sum(c.verdict in VERDICTS for c in claims)
+    assert sum(s["uncounted_counts"].values()) == sum(c.verdict in UNCOUNTED for c in claims) > 0
+    assert set(s["verdict_counts"]) == set(VERDICTS) and set(s["uncounted_counts"]) == set(UNCOUNTED)
+    assert all(c["verdict"] in OUTCOMES for c in s["claims"])
+    by_construction = {c["key"] for c in s["claims"] if c["verdict"] == BY_CONSTRUCTION}
+    assert {"table1_radii", "fig4a_units", "fig7a_pits_flat", "fig8_eps_dominant"} <= by_construction
     assert set(s["parts"]) == {p.key for p in PARTS}
     assert s["timing"]["wall_time_s"] > 0
 
@@ -258,6 +264,14 @@ def test_response_part(quick_paper):
     assert states["0%"]["sideband_energy_ratio"] < 1e-9 < states["25%"]["sideband_energy_ratio"]
     rows = read_csv(quick_paper.out / "tables" / "indicators.csv")
     assert len(rows) == 3 and float(rows[1]["p2p"]) > float(rows[0]["p2p"]) > 0
+    # Table R2: the same records with 40 dB sensor noise beside the noise-free indicators; noise
+    # makes the healthy kurtosis of the record near a Gaussian's and leaves the pitted SER visible
+    noisy = read_csv(quick_paper.out / "tables" / "indicators_noise.csv")
+    assert [r["state"] for r in noisy] == [r["state"] for r in rows]
+    for clean, r in zip(rows, noisy):
+        assert float(r["rms_clean"]) == float(clean["rms"])
+        assert float(r["rms_noisy"]) == pytest.approx(float(clean["rms"]), rel=0.01)  # 40 dB: 1e-4 of the variance
+    assert float(noisy[1]["sideband_energy_ratio_noisy"]) > 10 * float(noisy[0]["sideband_energy_ratio_noisy"])
     checks = [c for c in quick_paper.parts["validation"].tables[1].rows if "kurtosis" in c["check"]]
     assert checks and checks[0]["passed"] == "pass"
 
@@ -269,13 +283,39 @@ def test_sensitivity_part(quick_paper):
     s = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))["sensitivity"]
     assert s["rpm"] == pytest.approx(quick_paper.summary["settings"]["sweep_rpm"])
     assert set(s["rankings"]) == {"healthy", "25%", "50%"}
-    # the verdict on "pit parameters flat for a healthy gear" follows from the written S values
+    # "pit parameters flat for a healthy gear": 0 by construction (no pit), shown as such
     healthy = s["central"]["healthy"]
-    pits_zero = all(v == 0.0 for p in ("pit_depth", "pit_radius", "pit_roll") for v in healthy[p])
+    assert all(v == 0.0 for p in ("pit_depth", "pit_radius", "pit_roll") for v in healthy[p])
     verdict = {c.key: c.verdict for c in res.claims}
-    assert verdict["fig7a_pits_flat"] == judge(pits_zero)
+    assert verdict["fig7a_pits_flat"] == BY_CONSTRUCTION
+    assert all(r == ["contact_ratio"] for r in s["rankings"]["healthy"].values())  # no pit to rank
     ranking = s["rankings"]["25%"][f"{s['rpm'][0]:g}"]
     assert verdict["fig9a_eps_low_speed"] == judge(ranking[0] == "contact_ratio")
+    # one engine: the report's verdicts are those of geardyn.sensitivity.claims (what the CLI prints)
+    from geardyn.sensitivity.claims import CHECKS
+
+    assert [c.key for c in res.claims] == [c.key for c in CHECKS]
+    # S+, S- and S in the summary and Table S1; the flagged rows are those where they disagree
+    rows = read_csv(quick_paper.out / "tables" / "sensitivity.csv")
+    assert {"S_minus", "S_plus", "S", "one_sided"} <= set(rows[0])
+    for r in rows:
+        p, m = float(r["S_plus"]), float(r["S_minus"])
+        # central = mean of the one-sided ones, to a few ulp of the larger one-sided value
+        assert float(r["S"]) == pytest.approx((p + m) / 2, rel=0, abs=1e-14 * max(abs(p), abs(m), 1e-300))
+        disagree = p * m < 0 or max(abs(p), abs(m)) > 2 * min(abs(p), abs(m))
+        assert (r["one_sided"] == "DISAGREE") == (disagree and (p, m) != (0.0, 0.0)), r
+    keys = [t.key for res_ in quick_paper.parts.values() for t in res_.tables]
+    numbers = [t.number for res_ in quick_paper.parts.values() for t in res_.tables]
+    assert len(set(numbers)) == len(numbers) and "S1" in numbers and len(set(keys)) == len(keys)
+    assert "Table S1." in (quick_paper.out / "report.html").read_text(encoding="utf-8")
+    assert (quick_paper.out / "report.html").read_text(encoding="utf-8").count("<b>Table S1.</b>") == 1
+    # Table S3: both meanings of "25 %", and the stiffness's own elasticity to the depth far
+    # below the radius's (why the depth is inert), computed
+    layouts = read_csv(quick_paper.out / "tables" / "sensitivity_layouts.csv")
+    assert len(layouts) == 4 and {r["severity"] for r in layouts} == {"25%", "50%"}
+    row = [r for r in layouts if r["severity"] == "50%" and r["E_depth_max"]][0]
+    assert abs(float(row["E_depth_window"])) < 0.1 * abs(float(row["E_radius_window"]))
+    assert any("pit depth is inert" in n for n in res.notes)
 
 
 def test_cli_and_library_executors_agree():
@@ -332,18 +372,54 @@ def test_run_speeds_and_rk45_estimate_from_timed_costs():
     assert rpm == pytest.approx(expect)
     w1, w2 = 10.0, 20.0
     runs = [RunRecord(w1, 1.0, 0.5), RunRecord(w1, 2.0, 0.5), RunRecord(w2, 1.0, 1.0)]
-    costs = {w: {"rk45_span_s": 0.01, "rk45_wall_s": 0.01 * c, "rk45_s_per_simulated_s": c, "cost_s": 0.2}
+    costs = {w: {"rk45_span_s": 0.01, "rk45_cpu_s": 0.01 * c, "rk45_s_per_simulated_s": c,
+                 "rk45_s_per_simulated_s_min": c - 1, "rk45_s_per_simulated_s_max": c + 1, "cost_s": 0.2}
              for w, c in ((w1, 3.0), (w2, 7.0))}
-    est = rk45_estimate(None, runs, costs=costs)
+    est = rk45_estimate(None, runs, costs=costs, settle=0.5)
     assert est["rk45_estimated_s"] == pytest.approx(3.0 * 3.0 + 7.0 * 1.0)
     assert est["ratio"] == pytest.approx(16.0 / 2.0) and est["runs"] == 3 and est["simulated_s"] == 4.0
+    assert est["ratio_min"] == pytest.approx((2.0 * 3 + 6.0 * 1) / 2) and est["ratio_max"] == pytest.approx(
+        (4.0 * 3 + 8.0 * 1) / 2)
+    # per equal result: each run also integrates the settling time out
+    assert est["rk45_equal_result_s"] == pytest.approx(3.0 * (3.0 + 2 * 0.5) + 7.0 * (1.0 + 0.5))
+    assert est["rk45_seed_protocol_s"] == pytest.approx(3.0 * 2 * 10.0 + 7.0 * 10.0)
     assert [r["runs"] for r in est["speeds"]] == [2, 1] and est["estimate_cost_s"] == pytest.approx(0.4)
     # a speed keyed to 1e-9 rad/s is reported as its rpm without the key's round-off
     # (the summary showed 100.0000000003249 rpm)
     w = round(100 * math.pi / 30, 9)
-    one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]})
+    one = rk45_estimate(None, [RunRecord(w, 1.0, 0.5)], costs={w: costs[w1]}, settle=0.5)
     # (w * 30 / pi is 100.0000000003249: the plain conversion shows the key's round-off)
     assert one["speeds"][0]["rpm"] == 100.0
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
+def test_the_real_build_forks_a_single_threaded_process(quick_paper_forks):
+    """Every fork of the quick report's build (progress bar on, as on a terminal) happens with
+    one thread running: tqdm's monitor thread (started by every tqdm bar) no longer runs at the
+    fork points (issue 17 item 13)."""
+    assert quick_paper_forks and set(quick_paper_forks) == {1}, quick_paper_forks
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
+def test_a_thread_left_by_an_earlier_tqdm_bar_is_stopped_before_the_fork(tmp_path, monkeypatch, tiny_registry):
+    """A plain tqdm bar made before the build (a sweep's, say) leaves tqdm's monitor thread
+    running; the builder stops it, and forks with one thread."""
+    import os
+    import threading
+
+    from tqdm import tqdm
+
+    tqdm(total=1, disable=True).close()
+    assert threading.active_count() > 1  # the monitor thread of the plain bar
+    forks, real = [], os.fork
+
+    def counting_fork():
+        forks.append(threading.active_count())
+        return real()
+
+    monkeypatch.setattr(os, "fork", counting_fork)
+    build_paper(tmp_path / "rep", quick=True, progress=True)
+    assert forks and set(forks) == {1}
 
 
 @pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(), reason="needs fork")
@@ -360,8 +436,83 @@ def test_early_worker_leaves_no_thread_and_returns_results_and_errors():
     try:
         assert threading.active_count() == before
         assert worker.result(2) == 1024 and worker.result(0) == (3, 1)  # any order of asking
+        assert worker.done(0) and worker.done(1) and worker.done(2)  # finished (1 with its error)
         with pytest.raises(ZeroDivisionError):
             worker.result(1)
     finally:
         worker.close()
     assert not worker._proc.is_alive() and worker._proc.exitcode == 0
+
+
+# --- the README's summary.json excerpt and the measured timings ------------------------------
+
+TIMING_MEASURED = {"geardyn_s", "ratio", "ratio_equal_result", "ratio_seed_protocol"}  # vary by run: present only
+
+
+def _readme_excerpt() -> list[dict]:
+    """The README's summary.json lines, each parsed as a JSON fragment; numbers kept as text
+    so that each is compared to the digits it is printed with."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = text.split("<!-- summary-excerpt -->", 1)[1].split("```text", 1)[1].split("```", 1)[0]
+    return [json.loads("{" + line + "}", parse_float=lambda s: ("number", s), parse_int=lambda s: ("number", s))
+            for line in block.strip().splitlines()]
+
+
+def _printed_tolerance(s: str) -> float:
+    """Half a unit in the last printed digit of the number literal ``s``."""
+    mantissa, _, exp = s.lower().partition("e")
+    decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    return 0.5 * 10.0 ** (int(exp or 0) - decimals)
+
+
+def _compare(printed, actual, path: str, measured: bool = False):
+    if isinstance(printed, tuple):  # a number
+        assert isinstance(actual, (int, float)) and math.isfinite(actual), path
+        if measured:
+            assert actual > 0, path  # a measured time or ratio: present and positive, its value not asserted
+        else:
+            assert abs(actual - float(printed[1])) <= _printed_tolerance(printed[1]) * (1 + 1e-9), (
+                f"{path}: README {printed[1]}, fresh run {actual}")
+    elif isinstance(printed, dict):
+        assert isinstance(actual, dict), path
+        for k, v in printed.items():
+            assert k in actual, f"{path}.{k} is not in summary.json"
+            _compare(v, actual[k], f"{path}.{k}", measured or k in TIMING_MEASURED)
+    elif isinstance(printed, list):
+        assert isinstance(actual, list) and len(actual) == len(printed), path
+        for i, (a, b) in enumerate(zip(printed, actual)):
+            _compare(a, b, f"{path}[{i}]", measured)
+    else:
+        assert printed == actual, f"{path}: README {printed!r}, fresh run {actual!r}"
+
+
+def test_readme_summary_excerpt_matches_a_fresh_quick_report(quick_paper):
+    """Every key of the README's excerpt is in a fresh quick report's summary.json, and every
+    deterministic number agrees to the digits printed; measured times and ratios are present
+    (positive) but not asserted (they vary with the machine)."""
+    summary = json.loads((quick_paper.out / "summary.json").read_text(encoding="utf-8"))
+    lines = _readme_excerpt()
+    assert len(lines) >= 8
+    for line in lines:
+        _compare(line, summary, "summary")
+
+
+def test_timings_are_measured_per_run(quick_paper):
+    """Table T2's geardyn times are measured run by run (not the sweep's wall time split
+    equally), each run booked with what it simulated (a sensitivity run: one stiffness period,
+    not a 10 s record), RK45's cost in CPU time with its spread over the timed windows."""
+    import math as m
+
+    runs = quick_paper.parts["sensitivity"].runs
+    assert len({r.wall_time for r in runs}) > len(runs) // 2  # measured, not one shared value
+    for r in runs:
+        rev = 2 * m.pi / r.speed
+        assert r.duration == pytest.approx(rev, rel=1e-12) or r.duration == pytest.approx(rev / 19, rel=1e-12)
+    for r in quick_paper.parts["response"].runs:
+        assert r.duration == quick_paper.summary["settings"]["record_length_s"] and r.clock == "cpu"
+    est = quick_paper.summary["timing"]["rk45_estimate"]
+    assert est["simulated_s"] == pytest.approx(sum(r.duration for p in quick_paper.parts.values() for r in p.runs))
+    assert est["ratio_min"] <= est["ratio"] <= est["ratio_max"]
+    assert est["ratio"] < est["ratio_equal_result"] < est["ratio_seed_protocol"]
+    for row in est["speeds"]:
+        assert row["rk45_s_per_simulated_s_min"] <= row["rk45_s_per_simulated_s"] <= row["rk45_s_per_simulated_s_max"]

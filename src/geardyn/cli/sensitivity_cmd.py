@@ -47,8 +47,13 @@ def run(args) -> int:
         check_folder(args.out, option="--out", files=("sensitivity.nc", "responses.nc"))
     if args.plot is not None:
         check_folder(args.plot, option="--plot")
+    from geardyn.sensitivity.claims import claims_plan, seed_claims
     from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
 
+    # which seed claims this grid can judge is known before any run (the others come out
+    # "not judged on this grid", with the speeds or states they need)
+    severities = tuple(args.severity or SEVERITIES)
+    unjudged = claims_plan(rpms, severities)
     executor = "dask" if args.scheduler else args.executor
     if args.fresh:
         from geardyn.sweeps.store import clear_store
@@ -57,7 +62,7 @@ def run(args) -> int:
             raise ConfigError("--fresh needs --out DIR (the folder whose sweep store to start over)")
         clear_store(Path(args.out) / "sweep")
     res = local_sensitivity(config, speeds=[r * math.pi / 30 for r in rpms],
-                            severities=tuple(args.severity or SEVERITIES), step=args.step, executor=executor,
+                            severities=severities, step=args.step, executor=executor,
                             workers=args.workers, scheduler=args.scheduler,
                             out=None if args.out is None else Path(args.out) / "sweep",
                             resume=args.out is not None and (Path(args.out) / "sweep").exists(),
@@ -70,9 +75,7 @@ def run(args) -> int:
         from geardyn.report.plot_sensitivity import write_figures
 
         files += write_figures(res, config, make_folder(args.plot, option="--plot"))
-    from geardyn.sensitivity.claims import seed_claims
-
-    claims = seed_claims(res) if {"healthy", "25%", "50%"} <= set(res.sensitivity["severity"].values.tolist()) else []
+    claims = seed_claims(res)
     out = {"source": name, **res.to_dict(), "summary": res.summary, "files": [str(f) for f in files],
            "seed_claims": claims}
     if args.json:
@@ -86,8 +89,11 @@ def run(args) -> int:
             row = s.sel(severity=sev, response="rms_acc_gear_m_per_s2")
             cells = ", ".join(f"{p} {float(abs(row.sel(parameter=p)).max()):.3g}" for p in row["parameter"].values)
             print(f"  {sev}: max |S| of RMS gear acceleration over speed: {cells}")
+        if unjudged:
+            print(f"  {len(unjudged)} of the seed's {len(claims)} sensitivity claims are not judged on these speeds "
+                  "and states (the reasons below)")
         for c in claims:
-            print(f"  Fig. {c['figure']}: {c['claim']}: {c['verdict'].upper()}")
+            print(f"  {c['ref']}: {c['claim']}: {c['verdict'].upper()}" + (f" ({c['why']})" if c["why"] else ""))
         for f in files:
             print(f"wrote {f}")
     return 0

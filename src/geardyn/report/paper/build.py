@@ -17,8 +17,9 @@ from pathlib import Path
 
 from geardyn._blas import one_blas_thread
 from geardyn.errors import ConfigError, ParameterError, SolverError
-from geardyn.report.paper.core import VERDICTS, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
+from geardyn.report.paper.core import UNCOUNTED, PaperContext, PaperSettings, PartResult, Stopwatch, module_available
 from geardyn.report.paper.registry import PARTS
+from geardyn.verdicts import count_verdicts
 
 __all__ = ["EXECUTORS", "FORMAT", "MARKER", "PaperResult", "build_paper", "check_output_dir", "clean_stale"]
 
@@ -413,14 +414,18 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     With fork (where the platform has it) the pool's workers start with the heavy modules
     already imported (:data:`_PRELOAD`). While this process imports them (seconds, on one
     core), an early worker forked before uses the other core: it runs the parts'
-    plotting-free ``prepare`` steps (the sensitivity study) and times RK45 for the
-    comparison; a prepared result goes to its part's job. With ``executor="dask"`` a part
+    plotting-free ``prepare`` steps (the sensitivity study); a prepared result goes to its
+    part's job, and while it is not ready a part that needs none starts on a free worker.
+    The RK45 timing for the comparison is a pool job after the long parts (off the critical
+    path). With ``executor="dask"`` a part
     that sends its runs to an executor of its own (``Part.own_executor``, the sensitivity
     study) runs in this process, its runs on the cluster."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+    # fork only a single-threaded process: a fork with a live thread can deadlock the child (a
+    # lock that thread holds stays held); with other threads running, spawn
+    method = "fork" if "fork" in mp.get_all_start_methods() and _single_threaded() else "spawn"
     context = mp.get_context(method)
     local = [p for p in parts if p.own_executor and ctx.executor == "dask"]
     pooled = sorted((p for p in parts if p not in local), key=lambda p: -p.cost)
@@ -429,9 +434,10 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
     workers = max(1, min(len(pooled) + bool(speeds), _usable_cpus()))
     bar.set_description_str(f"{len(parts)} parts, {workers} processes")
     futures: dict = {}
-    # spawn: an early worker would import everything itself, so the parts prepare in place
-    jobs = [(_prepare_in_worker, (p, ctx.settings)) for p in ahead] + \
-        ([(_rk45_costs_in_worker, (ctx.settings, speeds))] if speeds else [])
+    # spawn: an early worker would import everything itself, so the parts prepare in place.
+    # The RK45 timing is a pool job placed after the long parts (RK45_JOB_COST): in the early
+    # worker it would compete for a core with the longest part, on the critical path
+    jobs = [(_prepare_in_worker, (p, ctx.settings)) for p in ahead]
     early = _EarlyWorker(context, jobs) if method == "fork" and jobs else None
     prepared = {p.key: i for i, p in enumerate(ahead)} if early else {}
     try:
@@ -443,8 +449,16 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
         with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=init_worker,
                                  initargs=(os.getpid() if method == "fork" else None,)) as pool, \
                 _ending_workers_on_error(pool, end_pool_workers):
-            timed = not speeds or early is not None
-            for p in pooled:
+            timed = not speeds
+            pending, jumped = list(pooled), 0
+            while pending:
+                p = pending[0]
+                if p.key in prepared and not early.done(prepared[p.key]) and jumped < workers - 1:
+                    # its prepared result is not ready: start a part that needs none on a free worker meanwhile
+                    other = next((q for q in pending if q.key not in prepared), None)
+                    if other is not None:
+                        p, jumped = other, jumped + 1
+                pending.remove(p)
                 if not timed and p.cost < RK45_JOB_COST:
                     futures[pool.submit(_rk45_costs_in_worker, ctx.settings, speeds)], timed = "rk45", True
                 ready = early.result(prepared[p.key]) if p.key in prepared else None
@@ -462,8 +476,6 @@ def _run_processes(parts, ctx: PaperContext, folder: Path, bar):
                 res, written, configs = fut.result()
                 ctx.configs.update(configs)
                 yield job, res, written
-            if early is not None and speeds:
-                _keep_rk45_costs(ctx, early.result(len(ahead)))
     except BaseException:
         if early is not None:
             early.close(abort=True)
@@ -486,6 +498,33 @@ class _ending_workers_on_error:
         if exc_type is not None:
             self._end(self._pool)
         return False
+
+
+def _single_threaded() -> bool:
+    """Whether this process runs one thread only, after stopping tqdm's monitor thread if an
+    earlier bar (of any tqdm class) started it."""
+    import threading
+
+    if threading.active_count() > 1:
+        from tqdm._monitor import TMonitor
+
+        for thread in threading.enumerate():
+            if isinstance(thread, TMonitor):  # of whichever tqdm class started it
+                thread.exit()
+                if getattr(thread.tqdm_cls, "monitor", None) is thread:
+                    thread.tqdm_cls.monitor = None
+    return threading.active_count() == 1
+
+
+def _progress_bar(**kw):
+    """The build's progress bar: a tqdm bar without tqdm's monitor thread (which every bar
+    starts, even a disabled one: it would be a live thread when the builder forks its workers)."""
+    from tqdm import tqdm
+
+    class NoMonitor(tqdm):
+        monitor_interval = 0
+
+    return NoMonitor(**kw)
 
 
 def _keep_rk45_costs(ctx: PaperContext, timed) -> None:
@@ -525,15 +564,28 @@ class _EarlyWorker:
         child.close()
         self._results: dict = {}
 
+    def _receive(self) -> None:
+        try:
+            i, ok, value = self._conn.recv()
+        except EOFError:
+            raise SolverError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
+                               "before sending its results") from None
+        self._results[i] = (ok, value)
+
+    def done(self, index: int) -> bool:
+        """Whether job ``index`` has finished (without waiting; a finished worker counts as done:
+        :meth:`result` then raises its error)."""
+        while index not in self._results and self._conn.poll():
+            try:
+                self._receive()
+            except SolverError:
+                return True
+        return index in self._results or not self._proc.is_alive()
+
     def result(self, index: int):
         """Job ``index``'s value (waiting for it), or its exception raised here."""
         while index not in self._results:
-            try:
-                i, ok, value = self._conn.recv()
-            except EOFError:
-                raise SolverError(f"the paper build's early worker ended (exit code {self._proc.exitcode}) "
-                                   "before sending its results") from None
-            self._results[i] = (ok, value)
+            self._receive()
         ok, value = self._results[index]
         if not ok:
             raise value
@@ -612,8 +664,6 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
     out = check_output_dir(out)
     clean_stale(out)
     owned = _owned(out) if out.is_dir() else None
-    from tqdm import tqdm
-
     from geardyn.report.paper.html import render_report
     from geardyn.report.paper.provenance import provenance
 
@@ -628,7 +678,7 @@ def build_paper(out, *, quick: bool = False, executor: str = "processes", progre
         for sub in ("figures", "tables", "data"):
             (tmp / sub).mkdir()
         files: list[str] = []
-        bar = tqdm(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
+        bar = _progress_bar(total=len(PARTS) + 1, disable=not progress, file=sys.stderr, unit="part", leave=False,
                    bar_format="{desc:<34}{percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}<{remaining}]")
         try:
             with one_blas_thread():
@@ -673,7 +723,7 @@ def _rk45(ctx: PaperContext) -> dict:
 
     runs = [r for res in ctx.results.values() for r in res.runs]
     if not runs:
-        return {"runs": 0, "simulated_s": 0.0, "geardyn_wall_s": 0.0, "rk45_estimated_s": 0.0, "ratio": None,
+        return {"runs": 0, "simulated_s": 0.0, "geardyn_s": 0.0, "rk45_estimated_s": 0.0, "ratio": None,
                 "speeds": []}
     timed = ctx.cache.get("rk45_costs", {})  # timed in a worker while the parts ran (processes executor)
     return rk45_estimate(_rk45_model(ctx), runs, costs=timed.get("costs"))
@@ -681,7 +731,7 @@ def _rk45(ctx: PaperContext) -> dict:
 
 def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: float) -> dict:
     claims = [c.to_dict() | {"part": key} for key, res in ctx.results.items() for c in res.claims]
-    counts = {v: sum(c["verdict"] == v for c in claims) for v in VERDICTS}
+    counts = count_verdicts(c["verdict"] for c in claims)  # decided by construction / not judged: not counted
     summary: dict = {"format": FORMAT, "geardyn_version": prov["geardyn_version"], "commit": prov["commit"],
                      "settings": ctx.settings.to_dict(), "executor": ctx.executor}
     for part in PARTS:  # every part's keys, null when it is unavailable: the same keys for every run
@@ -690,6 +740,7 @@ def _summary(ctx: PaperContext, timing: dict, prov: dict, wall: float, cpu: floa
     summary["parts"] = {key: {"status": res.status, "wall_time_s": res.wall_time, "cpu_time_s": res.cpu_time}
                         for key, res in ctx.results.items()}
     summary["verdict_counts"] = counts
+    summary["uncounted_counts"] = {v: sum(c["verdict"] == v for c in claims) for v in UNCOUNTED}
     summary["claims"] = [{k: c[k] for k in ("key", "ref", "verdict", "result")} for c in claims]
     summary["timing"] = {"wall_time_s": wall, "cpu_time_s": cpu, "rk45_estimate": dict(timing)}
     return summary
