@@ -60,7 +60,7 @@ def plot_revolution_losses(cases, *, healthy, ax=None, title: str | None = None)
     Parameters
     ----------
     cases
-        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase`.
+        Mapping label → :class:`~geardyn.stiffness.seed_cases.SeedCase`.
     healthy
         Healthy table of one mesh period.
     ax
@@ -193,13 +193,13 @@ def plot_window_losses(cases, *, healthy, gear: str = "pinion", tooth: int = 0, 
     themselves lie on top of each other).
 
     Each curve's legend entry gives its largest loss (``summary["max_loss_percent"]`` of a
-    :class:`~geardyn.stiffness.faults.seed_cases.SeedCase`); the curve is drawn thinner and in
+    :class:`~geardyn.stiffness.seed_cases.SeedCase`); the curve is drawn thinner and in
     another dash than the one before it, so that coinciding curves stay visible.
 
     Parameters
     ----------
     cases
-        Mapping label → :class:`~geardyn.stiffness.faults.seed_cases.SeedCase`.
+        Mapping label → :class:`~geardyn.stiffness.seed_cases.SeedCase`.
     healthy
         Healthy table of one mesh period (its ``pair`` sets the window).
     gear

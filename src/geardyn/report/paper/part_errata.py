@@ -48,7 +48,7 @@ ERRATA = (
      "the results (Figs. 7–12) mean the contact ratio ε_α", "sensitivity parameters"),
     (14, "Table 2", "pit centre 0.00 / 0.52 / 1.05 rad, undefined",
      "root / pitch point / tip, placed by height on the flank with a documented phase mapping",
-     "faults.seed_cases; docs/pitting.md"),
+     "stiffness.seed_cases; docs/pitting.md"),
     (15, "Section 4", "'25 % / 50 % pitting' undefined", "severity = pitted fraction of the active flank, with "
      "deterministic layouts", "faults.severity; docs/pitting.md"),
     (16, "Figs. 4–12", "signal amplitudes in Hz; |S| undefined", "units stated; sensitivity defined", "report"),

@@ -159,7 +159,7 @@ def stiffness_elasticities(pair, samples_per_mesh: int, step: float, severities=
         and, for the row, ``E_depth_max``, ``E_radius_max``, ``E_depth_window``,
         ``E_radius_window`` (elasticities of the largest and the window-mean loss).
     """
-    from geardyn.sensitivity.cases import row_defaults
+    from geardyn.dynamics.cases import row_defaults
     from geardyn.stiffness import mesh_stiffness
     from geardyn.stiffness.faults.pits import Pit, pit_row
     from geardyn.stiffness.faults.severity import severity_layout

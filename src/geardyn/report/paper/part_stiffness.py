@@ -23,7 +23,7 @@ SMALL_DEPTH_EFFECT = 0.01  # Fig. 3(d): a k_min change below 1 % over 0.10-0.50 
 
 def _numbers(data) -> dict:
     """Every stiffness number the report quotes, from one Fig. 3 computation: key → (label, unit, value)."""
-    from geardyn.stiffness.faults.seed_cases import table2, table3
+    from geardyn.stiffness.seed_cases import table2, table3
 
     h = data.healthy
     out = {"k_mean": ("healthy mean stiffness", "N/m", h.mean), "k_min": ("healthy minimum", "N/m", h.min),
@@ -66,7 +66,7 @@ def convergence_rows(pair, samples_per_mesh: int, data=None) -> list[dict]:
         ``key``, ``quantity``, ``unit``, the value per grid (``n1``, ``n2``, ``n4`` with
         ``grid1``…), ``order``, ``extrapolated``, ``error`` (of the value at n) and ``relative_error``.
     """
-    from geardyn.stiffness.faults.seed_cases import fig3_data
+    from geardyn.stiffness.seed_cases import fig3_data
 
     grids = [samples_per_mesh * f for f in GRID_FACTORS]
     runs = [data if (data is not None and g == samples_per_mesh) else fig3_data(pair, samples_per_mesh=g)
