@@ -213,3 +213,18 @@ def test_quick_report_captions_of_figs_8_to_10_follow_the_panels(quick_paper):
         if f.number in ("8", "9", "10"):
             for tag, words in magnitude_panels().items():
                 assert f"({tag}) {words}" in f.caption
+
+
+def test_parameters_orders_of_magnitude_apart_stay_apart():
+    """S of the pit parameters 1e-5…1e-3 beside S_ε ≈ 1: a symmetric log axis, and the figure passes."""
+    from geardyn.report.plot_sensitivity import figure_vs_speed
+
+    s = _sensitivity()
+    for k, scale in (("contact_ratio", 1.0), ("pit_depth", 1e-5), ("pit_radius", 1e-3), ("pit_roll", 1e-4)):
+        s["central"].loc[dict(parameter=k)] *= scale
+    f = np.arange(600) * 19.8  # a pitted period: a line every gear order, too dense for stems
+    spectra = {"base": (f, np.full(600, 1.0)), "ε_α +9%": (f, np.full(600, 2.0)), "ε_α −9%": (f, np.full(600, 3.0))}
+    fig = drawn(figure_vs_speed(s, spectra, severity="25%", rpm=3000.0, fmax=11400.0))
+    assert fig.axes[0].get_yscale() == "symlog"
+    assert len(fig.axes[1].collections) == 0 and len(fig.axes[1].lines) == 3  # envelopes, not 1800 stems
+    assert figure_problems(fig, "(a) S; (b) spectra") == []

@@ -22,12 +22,13 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.lines import Line2D
+from matplotlib.ticker import NullLocator
 
 from geardyn.report._figure import new_axes, new_figure
 from geardyn.sensitivity.local import PARAMETER_LABELS
 from geardyn.sensitivity.responses import response_label
 
-__all__ = ["FIGURES", "MAGNITUDE_RESPONSES", "figure_vs_speed", "magnitude_panels", "plot_sensitivity_magnitudes",
+__all__ = ["DENSE_LINES", "FIGURES", "MAGNITUDE_RESPONSES", "SYMLOG_FLOOR", "SYMLOG_RATIO", "figure_vs_speed", "magnitude_panels", "plot_sensitivity_magnitudes",
            "plot_sensitivity_vs_speed", "plot_spectra", "write_figures"]
 
 # figure file -> (kind, severity): the seed's numbering
@@ -42,6 +43,9 @@ FIGURES = {
 # the four responses of Figs. 8–10, panels (a)–(d)
 MAGNITUDE_RESPONSES = ("rms_acc_gear_m_per_s2", "dte_p2p_m", "mesh_harmonic_1_m_per_s2", "ser")
 _MARKERS = ("o", "^", "v", "s")
+SYMLOG_RATIO = 20.0  # largest over smallest parameter |S| above which panel (a) uses a symmetric log axis
+SYMLOG_FLOOR = 1e-4  # on it, |S| below this fraction of the largest is drawn on a linear band about 0
+DENSE_LINES = 100  # more lines than this in view are drawn as their envelope, fewer as stems
 
 
 def _parameter(p) -> str:
@@ -50,7 +54,9 @@ def _parameter(p) -> str:
 
 def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rms_acc_gear_m_per_s2", ax=None,
                               title: str | None = None):
-    """S (central, solid) and S⁺ / S⁻ (dashed / dotted) against speed, one colour per parameter.
+    """S (central, solid) and S⁺ / S⁻ (dashed / dotted) against speed, one colour per parameter;
+    on a symmetric log axis when the parameters' largest |S| differ by more than
+    :data:`SYMLOG_RATIO` (so that none lies on the zero line of the others' scale).
 
     Parameters
     ----------
@@ -75,11 +81,26 @@ def plot_sensitivity_vs_speed(sensitivity, *, severity: str, response: str = "rm
     handles = []
     for i, p in enumerate(s["parameter"].values):
         colour = f"C{i}"
-        (line,) = ax.plot(rpm, s["central"].sel(parameter=p).values, "-o", color=colour, ms=3, label=_parameter(p))
+        central = s["central"].sel(parameter=p).values
+        # curves that are 0 at every speed lie on top of each other: the legend says so
+        label = _parameter(p) + (" (S = 0 at every speed)" if np.all(central == 0.0) else "")
+        (line,) = ax.plot(rpm, central, "-o", color=colour, ms=3, label=label)
         handles.append(line)
         ax.plot(rpm, s["plus"].sel(parameter=p).values, "--", color=colour, lw=0.8)
         ax.plot(rpm, s["minus"].sel(parameter=p).values, ":", color=colour, lw=0.8)
     ax.axhline(0.0, color="0.6", lw=0.5)
+    # parameters whose S is orders of magnitude below the largest would lie on the zero line of
+    # a linear axis: a symmetric log axis keeps each visible (linear within ± its threshold)
+    peaks = np.array([np.nanmax(np.abs(s[v].sel(parameter=p).values), initial=0.0)
+                      for p in s["parameter"].values for v in ("central",)])
+    top, small = (float(peaks.max()), float(peaks[peaks > 0].min())) if np.any(peaks > 0) else (0.0, 0.0)
+    if small > 0 and top / small > SYMLOG_RATIO:
+        # decades down to 1e-4 of the largest |S|; below that S is linear about 0 (negligible)
+        lin = 10.0 ** np.floor(np.log10(top * SYMLOG_FLOOR))
+        ax.set_yscale("symlog", linthresh=lin, linscale=1.0)
+        decades = 10.0 ** np.arange(np.log10(lin), np.ceil(np.log10(top)) + 1)
+        ax.set_yticks(np.r_[-decades[::-1], 0.0, decades])
+        ax.yaxis.set_minor_locator(NullLocator())
     ax.set_xlabel("pinion speed (rpm)")
     ax.set_ylabel(f"S of the {response_label(response, unit=False)} (−)")
     ax.set_title(title or f"{response_label(response, unit=False)}, {severity}")
@@ -162,9 +183,9 @@ def plot_spectra(spectra, *, title: str = "", ax=None, fmax: float | None = None
     """Line spectra of the gear acceleration as stems, one marker per geometry.
 
     A steady-state period holds a whole number of mesh cycles, so its spectrum has lines only
-    (at the mesh harmonics when healthy, every gear order when pitted); each series is drawn as
-    stems, shifted by a tenth of the line spacing from the next so that equal lines stay
-    apart.
+    (at the mesh harmonics when healthy, every gear order when pitted). Up to
+    :data:`DENSE_LINES` lines in view, each series is drawn as stems, shifted by a tenth of the line spacing from the next so that equal lines stay
+    apart; more lines than that are drawn as their envelope (a line through them).
 
     Parameters
     ----------
@@ -186,7 +207,11 @@ def plot_spectra(spectra, *, title: str = "", ax=None, fmax: float | None = None
     floor = top * 1e-5  # five decades below the largest line
     n = len(spectra)
     for i, (label, (f, a)) in enumerate(spectra.items()):
-        keep = (f > 0) & (a > floor) & (f <= (fmax if fmax is not None else np.inf))
+        view = (f > 0) & (f <= (fmax if fmax is not None else np.inf))
+        keep = view & (a > floor)
+        if view.sum() > DENSE_LINES:  # lines closer than the eye can part: their envelope, as a line
+            ax.plot(f[view], np.maximum(a[view], floor * 0.1), lw=0.8, color=f"C{i}", label=label)
+            continue
         spacing = float(f[1] - f[0]) if f.size > 1 else 0.0
         x = f[keep] + (i - (n - 1) / 2) * 0.1 * spacing
         ax.vlines(x, floor, a[keep], color=f"C{i}", lw=0.9)

@@ -102,7 +102,8 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
     ctx
         The report run's context (its executor runs the study's tasks).
     """
-    from geardyn.report.plot_sensitivity import figure_vs_speed, magnitude_panels, plot_sensitivity_magnitudes
+    from geardyn.report.plot_sensitivity import (DENSE_LINES, SYMLOG_FLOOR, SYMLOG_RATIO, figure_vs_speed, magnitude_panels,
+                                                 plot_sensitivity_magnitudes)
     from geardyn.sensitivity.responses import response_label
     from geardyn.sensitivity.spectra import spectra
 
@@ -125,9 +126,12 @@ def compute_sensitivity(ctx: PaperContext) -> PartResult:
             f"fig{number}", number, f"Sensitivity against pinion speed, {sev}",
             f"(a) Normalised sensitivity S of the {response_label(RESPONSE, unit=False)} to ε_α and the pit "
             f"parameters, {sev}, central differences (solid) and the one-sided S⁺ (dashed) / S⁻ (dotted) of the "
-            f"seed's ±{settings.step:.0%} curves, against pinion speed; (b) line spectra of the gear acceleration at "
-            f"{top:.0f} rpm for the base geometry and ε_α ± h, as stems (a steady-state period has lines only; each "
-            "series is shifted by a tenth of the line spacing so that equal lines stay apart).",
+            f"seed's ±{settings.step:.0%} curves, against pinion speed (where the parameters' largest |S| differ by "
+            f"more than a factor {SYMLOG_RATIO:g}, on a symmetric logarithmic axis, linear about 0 below "
+            f"{SYMLOG_FLOOR:g} of the largest |S|); (b) line spectra of the gear acceleration at {top:.0f} rpm for "
+            "the base geometry and ε_α ± h (a steady-state period has lines only): as stems, each series shifted by "
+            f"a tenth of the line spacing so that equal lines stay apart, when at most {DENSE_LINES} lines are in "
+            "view, else as the line through them.",
             f"Left: lines of S against speed for four parameters ({sev}); right: three line spectra of the gear "
             "acceleration drawn as stems.", fig, _fig_data(s, sev)))
     panels = magnitude_panels()
