@@ -243,11 +243,12 @@ def plot_sideband_zoom(result, *, harmonic: int = 1, ax=None, label: str | None 
     ax = new_axes(ax, (8.0, 3.0))
     spec, table = result.spectrum, result.sidebands
     f, unit = _scale(spec.unit)
-    rows = [r for r in table.lines if r.harmonic == harmonic and np.isfinite(r.amplitude)]
-    peak = max(r.amplitude for r in rows)
-    rows = [r for r in rows if r.amplitude >= 1e-8 * peak]  # 160 dB below the mesh line is round-off
+    listed = [r for r in table.lines if r.harmonic == harmonic and np.isfinite(r.amplitude)]
+    peak = max(r.amplitude for r in listed)
+    rows = [r for r in listed if r.amplitude >= 1e-8 * peak]  # 160 dB below the mesh line is round-off
     centre = harmonic * table.mesh_frequency
-    half = max([abs(r.line_freq - centre) for r in rows] + [max(table.shaft_frequencies)]) * 1.15
+    # the window of every sideband the analysis reads, drawn or not: the same for each state
+    half = max([abs(r.freq - centre) for r in listed] + [max(table.shaft_frequencies)]) * 1.15
     lo, hi = centre - half, centre + half
     keep = (spec.freq >= lo) & (spec.freq <= hi)
     amps = f * spec.amplitude[keep]
@@ -275,6 +276,9 @@ def plot_sideband_zoom(result, *, harmonic: int = 1, ax=None, label: str | None 
         r = by_strength[i]
         ax.annotate(line_label(r), (r.line_freq, f * r.amplitude), xytext=(0, 3), textcoords="offset points",
                     rotation=90, ha="center", va="bottom", fontsize=6.5)
+    if not any(r.shaft for r in rows):
+        ax.text(0.02, 0.95, "no shaft sideband above round-off\n(160 dB below the mesh line)", transform=ax.transAxes,
+                va="top", fontsize="x-small")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"amplitude ({unit})")
     if label:
