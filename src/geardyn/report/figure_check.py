@@ -69,7 +69,13 @@ def figure_texts(fig) -> list[tuple[str, object]]:
 
 
 def panel_letters(fig) -> set[str]:
-    """The letters of the panel titles "(a) ..." of a figure."""
+    """The letters of the panel titles "(a) ..." of a figure.
+
+    Parameters
+    ----------
+    fig
+        A matplotlib Figure.
+    """
     letters = set()
     for ax in fig.axes:
         for t in (ax.title, ax._left_title, ax._right_title):
