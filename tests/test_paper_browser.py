@@ -4,7 +4,7 @@ Playwright's Python API with the system browser as executable (no browser downlo
 Every image loads (naturalWidth > 0, on screen and with the print stylesheet, where the SVG
 versions are used), the console shows no error, and a full-page screenshot is written and is
 not blank. Printed (print media at the A4 page's width, and page.pdf()), every table fits the
-page and no heading stands over nothing. Skipped, saying why, when Chromium or Playwright is missing; .ci/run installs
+page, every figure with its caption fits on one page, and no heading stands over nothing. Skipped, saying why, when Chromium or Playwright is missing; .ci/run installs
 Chromium so that CI runs it for real.
 """
 
@@ -78,8 +78,10 @@ def test_print_stylesheet_uses_the_svg_figures(quick_paper, browser):
     assert not any(problems.values()), problems
 
 
-# A4 (210 mm) less the two 14 mm side margins of report.css's @page, in CSS px (96 per inch)
+# A4 (210 × 297 mm) less the 14 mm side and 16 mm top/bottom margins of report.css's @page, in CSS px (96 per inch)
 PRINT_WIDTH_PX = round((210 - 2 * 14) / 25.4 * 96)
+PRINT_HEIGHT_PX = round((297 - 2 * 16) / 25.4 * 96)
+FIGURE_HEIGHTS = "Array.from(document.querySelectorAll('figure')).map(f => [f.id, f.getBoundingClientRect().height])"
 
 TABLE_FIT = """Array.from(document.querySelectorAll('table')).map(t => {
   const wrap = t.closest('.table-wrap') || t.parentElement;
@@ -107,6 +109,7 @@ def test_printed_report_fits_the_page_and_has_no_empty_heading(quick_paper, brow
     page.set_viewport_size({"width": PRINT_WIDTH_PX, "height": 1100})  # the printed page's width
     tables = page.evaluate(TABLE_FIT)
     empty = page.evaluate(EMPTY_HEADINGS)
+    figures = page.evaluate(FIGURE_HEIGHTS)
     pdf = tmp_path / "report.pdf"
     page.pdf(path=str(pdf), format="A4", print_background=True)
     page.close()
@@ -116,5 +119,7 @@ def test_printed_report_fits_the_page_and_has_no_empty_heading(quick_paper, brow
     wide = [t for t in tables if t["right"] > t["page"] + 1 or t["scroll"] > t["width"] + 1]
     assert not wide, wide
     assert not empty, empty  # "Files of this report" once printed as a heading over nothing
+    tall = [f for f in figures if f[1] > PRINT_HEIGHT_PX]  # a figure and its caption fit on one page
+    assert figures and not tall, tall
     data = pdf.read_bytes()
     assert data.startswith(b"%PDF") and data.count(b"/Type /Page") > 10

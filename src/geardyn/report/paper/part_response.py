@@ -172,7 +172,7 @@ def compute_response(ctx: PaperContext) -> PartResult:
             f"{duration:g} s record (periodic steady state): (a) {panels['a']}; (b) {panels['b']}, up to "
             f"{FMAX:g} Hz (harmonics dashed and numbered on top; ▽ pinion-shaft, △ gear-shaft sidebands); "
             f"(c) {panels['c']} as stems, labelled where the labels fit (every line: data/fig{number}.nc); "
-            f"(d) {panels['d']} ({sig.duration:g} s).",
+            f"(d) {panels['d']}.",
             f"Four panels for the {title} state: a DTE time trace over one revolution, a logarithmic amplitude "
             "spectrum with the mesh harmonics marked, the mesh line and its sidebands as stems, and a spectrogram.",
             fig, data.setdefault(state, _dataset(state, sig, res, rev))))
