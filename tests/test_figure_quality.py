@@ -228,3 +228,21 @@ def test_parameters_orders_of_magnitude_apart_stay_apart():
     assert fig.axes[0].get_yscale() == "symlog"
     assert len(fig.axes[1].collections) == 0 and len(fig.axes[1].lines) == 3  # envelopes, not 1800 stems
     assert figure_problems(fig, "(a) S; (b) spectra") == []
+
+
+def test_fig3_draws_the_losses_its_legends_quote():
+    """Each loss curve of Fig. 3 peaks at the largest loss its legend quotes (damage_summary's
+    max_loss_percent, printed to 0.1 %: half of that is the tolerance)."""
+    from geardyn.presets import load_preset
+    from geardyn.report.plot_faults import figure_fig3
+    from geardyn.stiffness.faults.seed_cases import fig3_data
+
+    data = fig3_data(load_preset("classic-19-48").pair, samples_per_mesh=60)
+    fig = drawn(figure_fig3(data))
+    assert figure_problems(fig, "(a) (b) (c) (d) (e)") == []
+    for ax in fig.axes[1:5]:
+        for line in ax.get_legend().get_lines():
+            label = line.get_label()
+            quoted = float(label.rsplit("largest ", 1)[1].rstrip(" %"))
+            (curve,) = [ln for ln in ax.lines if ln.get_label() == label]
+            assert float(np.max(curve.get_ydata())) == pytest.approx(quoted, abs=0.05 + 1e-9)
