@@ -111,8 +111,11 @@ def _dynamics_rows(ctx: PaperContext):
 def _figure(stiff_rows, dyn_rows):
     from geardyn.report._figure import new_figure
 
-    fig = new_figure((10.0, 3.6))
-    ax1, ax2 = fig.subplots(1, 2)
+    fig = new_figure((10.0, 4.2))
+    grid = fig.add_gridspec(2, 2, height_ratios=(3, 1))
+    ax1 = fig.add_subplot(grid[:, 0])
+    ax2 = fig.add_subplot(grid[0, 1])
+    ax3 = fig.add_subplot(grid[1, 1], sharex=ax2)  # the two DTE curves coincide: their difference
     labels = [r["pair"] for r in stiff_rows]
     x = np.arange(len(labels))
     ax1.bar(x - 0.2, [r["ratio_iso"] for r in stiff_rows], 0.4, label="PEM with fillet foundation")
@@ -131,11 +134,15 @@ def _figure(stiff_rows, dyn_rows):
     n = min(fast.time.size, ref.time.size)
     ax2.plot(fast.time[:n] * 1e3, fast.dte[:n] * 1e6, lw=1.6, label="steady state (geardyn default)")
     ax2.plot(ref.time[:n] * 1e3, ref.dte[:n] * 1e6, lw=0.8, ls="--", label=f"scipy Radau (rtol {RADAU_RTOL:.0e})")
-    ax2.set_xlabel("time (ms)")
     ax2.set_ylabel("DTE (µm)")
+    ax2.tick_params(labelbottom=False)
     ax2.set_title(f"(b) DTE at {r['rpm']:g} rpm, 50 % pitting")
     ax2.legend(fontsize="small", loc="lower right", title=f"relative RMS difference {r['rel_rms_dte']:.1e}",
                title_fontsize="small")
+    ax3.plot(fast.time[:n] * 1e3, (fast.dte[:n] - ref.dte[:n]) * 1e12, lw=0.8, color="0.3")
+    ax3.axhline(0.0, color="0.6", lw=0.5)
+    ax3.set_xlabel("time (ms)")
+    ax3.set_ylabel("difference (pm)")
     return fig
 
 
@@ -255,7 +262,7 @@ def compute_validation(ctx: PaperContext) -> PartResult:
     fig = PaperFigure(
         "validation", "V1", "Validation", "(a) Mean PEM stiffness over ISO 6336-1 method B for standard pairs, with "
         "and without the fillet foundation. (b) Dynamic transmission error of the 50 % pitted classic pair: geardyn's "
-        "periodic steady state against scipy's Radau started on the same state.",
+        "periodic steady state against scipy's Radau started on the same state; below, their difference in pm.",
         "Left: bar chart of stiffness ratios, the foundation model's bars near 1 and the four-component bars near "
         "2.3. Right: two overlapping DTE curves over one mesh period.",
         _figure(stiff, dyn), _dataset(stiff, dyn),
