@@ -243,7 +243,14 @@ def plot_sideband_zoom(result, *, harmonic: int = 1, ax=None, label: str | None 
     ax = new_axes(ax, (8.0, 3.0))
     spec, table = result.spectrum, result.sidebands
     f, unit = _scale(spec.unit)
-    listed = [r for r in table.lines if r.harmonic == harmonic and np.isfinite(r.amplitude)]
+    listed = [r for r in table.lines if r.harmonic == harmonic and np.isfinite(r.amplitude) and r.amplitude > 0]
+    if not listed:  # the harmonic lies beyond the spectrum: nothing to zoom on
+        ax.text(0.5, 0.5, f"mesh harmonic {harmonic} lies outside the spectrum", transform=ax.transAxes,
+                ha="center", va="center")
+        ax.set_axis_off()
+        if label:
+            ax.set_title(label, fontsize=9)
+        return ax.figure
     peak = max(r.amplitude for r in listed)
     rows = [r for r in listed if r.amplitude >= 1e-8 * peak]  # 160 dB below the mesh line is round-off
     centre = harmonic * table.mesh_frequency
