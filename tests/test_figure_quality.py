@@ -54,6 +54,7 @@ def test_a_clean_figure_passes():
     ("nan_bars", "is empty"),
     ("cut", "cut off"),
     ("legend_bar", "covers a bar"),
+    ("secondary", "overlaps"),
 ])
 def test_the_checker_finds_each_fault(fault, expected):
     fig = _clean()
@@ -80,6 +81,8 @@ def test_the_checker_finds_each_fault(fault, expected):
         ax.text(-0.3, 0.5, "a label far outside the figure", transform=fig.transFigure)
     elif fault == "legend_bar":
         ax.bar([0.05, 0.95], [0.02, 0.3], 0.1)
+    elif fault == "secondary":  # harmonic numbers on a top axis, run together ("2fm3fm")
+        ax.secondary_xaxis("top").set_xticks([0.5, 0.505], ["2fm", "3fm"])
     problems = figure_problems(drawn(fig), caption)
     assert any(expected in p for p in problems), problems
 

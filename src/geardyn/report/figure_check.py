@@ -51,7 +51,8 @@ def figure_texts(fig) -> list[tuple[str, object]]:
         out.append(("suptitle" if t is getattr(fig, "_suptitle", None) else "text", t))
     for leg in fig.legends:
         out += [("legend", t) for t in leg.get_texts()]
-    for ax in fig.axes:
+    # child axes too: a secondary axis (numbered harmonics, named thirds) or an inset has texts of its own
+    for ax in [*fig.axes, *(child for parent in fig.axes for child in parent.child_axes)]:
         if not ax.get_visible():
             continue
         out += [("title", t) for t in (ax.title, ax._left_title, ax._right_title)]
