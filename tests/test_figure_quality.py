@@ -54,6 +54,7 @@ def test_a_clean_figure_passes():
     ("nan_bars", "is empty"),
     ("cut", "cut off"),
     ("legend_bar", "covers a bar"),
+    ("secondary", "overlaps"),
 ])
 def test_the_checker_finds_each_fault(fault, expected):
     fig = _clean()
@@ -80,6 +81,8 @@ def test_the_checker_finds_each_fault(fault, expected):
         ax.text(-0.3, 0.5, "a label far outside the figure", transform=fig.transFigure)
     elif fault == "legend_bar":
         ax.bar([0.05, 0.95], [0.02, 0.3], 0.1)
+    elif fault == "secondary":  # harmonic numbers on a top axis, run together ("2fm3fm")
+        ax.secondary_xaxis("top").set_xticks([0.5, 0.505], ["2fm", "3fm"])
     problems = figure_problems(drawn(fig), caption)
     assert any(expected in p for p in problems), problems
 
@@ -213,3 +216,36 @@ def test_quick_report_captions_of_figs_8_to_10_follow_the_panels(quick_paper):
         if f.number in ("8", "9", "10"):
             for tag, words in magnitude_panels().items():
                 assert f"({tag}) {words}" in f.caption
+
+
+def test_parameters_orders_of_magnitude_apart_stay_apart():
+    """S of the pit parameters 1e-5…1e-3 beside S_ε ≈ 1: a symmetric log axis, and the figure passes."""
+    from geardyn.report.plot_sensitivity import figure_vs_speed
+
+    s = _sensitivity()
+    for k, scale in (("contact_ratio", 1.0), ("pit_depth", 1e-5), ("pit_radius", 1e-3), ("pit_roll", 1e-4)):
+        s["central"].loc[dict(parameter=k)] *= scale
+    f = np.arange(600) * 19.8  # a pitted period: a line every gear order, too dense for stems
+    spectra = {"base": (f, np.full(600, 1.0)), "ε_α +9%": (f, np.full(600, 2.0)), "ε_α −9%": (f, np.full(600, 3.0))}
+    fig = drawn(figure_vs_speed(s, spectra, severity="25%", rpm=3000.0, fmax=11400.0))
+    assert fig.axes[0].get_yscale() == "symlog"
+    assert len(fig.axes[1].collections) == 0 and len(fig.axes[1].lines) == 3  # envelopes, not 1800 stems
+    assert figure_problems(fig, "(a) S; (b) spectra") == []
+
+
+def test_fig3_draws_the_losses_its_legends_quote():
+    """Each loss curve of Fig. 3 peaks at the largest loss its legend quotes (damage_summary's
+    max_loss_percent, printed to 0.1 %: half of that is the tolerance)."""
+    from geardyn.presets import load_preset
+    from geardyn.report.plot_faults import figure_fig3
+    from geardyn.stiffness.faults.seed_cases import fig3_data
+
+    data = fig3_data(load_preset("classic-19-48").pair, samples_per_mesh=60)
+    fig = drawn(figure_fig3(data))
+    assert figure_problems(fig, "(a) (b) (c) (d) (e)") == []
+    for ax in fig.axes[1:5]:
+        for line in ax.get_legend().get_lines():
+            label = line.get_label()
+            quoted = float(label.rsplit("largest ", 1)[1].rstrip(" %"))
+            (curve,) = [ln for ln in ax.lines if ln.get_label() == label]
+            assert float(np.max(curve.get_ydata())) == pytest.approx(quoted, abs=0.05 + 1e-9)
