@@ -238,7 +238,7 @@ def test_fig3_draws_the_losses_its_legends_quote():
     max_loss_percent, printed to 0.1 %: half of that is the tolerance)."""
     from geardyn.presets import load_preset
     from geardyn.report.plot_faults import figure_fig3
-    from geardyn.stiffness.faults.seed_cases import fig3_data
+    from geardyn.stiffness.seed_cases import fig3_data
 
     data = fig3_data(load_preset("classic-19-48").pair, samples_per_mesh=60)
     fig = drawn(figure_fig3(data))
