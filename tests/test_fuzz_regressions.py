@@ -83,6 +83,11 @@ def test_sweep_executor_options(capsys, tmp_path, argv, words):
     # the failed Client must not leave its scheduler in the global dask config (later xarray
     # writes in this process failed with "no Client active")
     assert dask.config.get("scheduler", None) != "dask.distributed"
+    # nor stay distributed's default client (xarray's write locks then tried to reach it)
+    import distributed
+
+    with pytest.raises(ValueError, match="No clients found"):
+        distributed.default_client()
 
 
 @pytest.mark.skipif(not HAS_FE, reason="needs the fe extra (gmsh, scikit-fem)")

@@ -124,6 +124,7 @@ class _DaskPool:
         import dask.config
 
         saved = copy.deepcopy(dask.config.config)
+        failure = None
         try:
             self.client = Client(address, timeout="20s")
         except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address (no port, scheme)
@@ -132,7 +133,15 @@ class _DaskPool:
             dask.config.config.clear()
             dask.config.config.update(saved)
             self._close_cluster()
-            raise ConfigError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
+            failure = f"cannot reach the Dask scheduler at {address!r}: {exc}"
+        if failure is not None:
+            # ... and itself stays distributed's default client until the garbage collector frees
+            # it (a reference cycle): a later xarray write would take its locks from it. Raised
+            # outside the except block, the error holds no traceback to it; then collect it.
+            import gc
+
+            gc.collect()
+            raise ConfigError(failure)
 
     def submit(self, fn, arg):
         return self.client.submit(fn, arg, pure=False)
