@@ -394,7 +394,9 @@ def test_backlash_zero_is_linear_for_every_summary_key(classic):
             assert b[k] == pytest.approx(v, rel=1e-9, abs=0), k
         else:
             assert b[k] == v, k
-    # the steady state's mean force is the static one, T_m/r_b1 (the 700.1170 N)
+    # the steady state's mean force is the static one, T_m/r_b1 (the 700.1170 N), to the
+    # quadrature's 1e-9 (docs/dynamics.md, "Summaries"; measured 8.0e-10 here: Boole's O(h^6)
+    # on this grid, the same on every machine)
     f_m = model.params.input_torque / model.pinion_base_radius
     assert b["mean_mesh_force_N"] == pytest.approx(f_m, rel=1e-9)
     # a transient from the static deflection too: march and piecewise, same window, same

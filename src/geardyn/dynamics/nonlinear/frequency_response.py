@@ -279,26 +279,52 @@ def _bands(up, down, tol):
     return tuple(bands), tuple(jumps_up), tuple(jumps_down)
 
 
-def _check_sweep_size(model, w, *, fs_factor, substeps, transient_time) -> None:
-    """Refuse implausible speeds and speeds whose transient record would not fit in memory.
+def check_response_size(model, speed: float, *, fs_factor: float = 10.0, substeps: int = 1,
+                        transient_time: float | None = None) -> None:
+    """Refuse a speed whose :func:`response_at` search would not fit in memory or time.
 
-    The marched record per speed is (transient + analysed) periods at the usual sampling: at low
-    speed the samples per period grow as 1/speed^2 and the periods as speed, at high speed the
-    periods grow with speed; so the two ends of the sweep are the largest.
+    The search marches (transient + analysed) periods at the usual sampling, at least 40 + 8
+    table periods: at low speed the samples per period grow as 1/speed² and the period as
+    1/speed (0.01 rpm: 48 periods of 316 s each).
+
+    Parameters
+    ----------
+    model
+        The 6-DOF model.
+    speed
+        Pinion speed, rad/s.
+    fs_factor, substeps, transient_time
+        As for :func:`response_at`.
+
+    Raises
+    ------
+    ParameterError
+        An implausible speed, or a search above the output-size or integration-step limits
+        (:mod:`geardyn.dynamics.sampling`), naming the speed and the periods.
     """
-    from geardyn.dynamics.sampling import check_output_size
+    from geardyn.dynamics.sampling import check_integration_steps, check_output_size
     from geardyn.units import check_plausible
 
+    check_plausible("speed", float(speed), name="speed")
+    period = model.stiffness_period / speed
+    trans = 6.0 * _slowest_decay_time(model) if transient_time is None else transient_time
+    n_periods = max(40, math.ceil(trans / period)) + 8  # response_at's defaults
+    try:
+        s = speed_sampling(model, float(speed), n_periods, fs_factor=fs_factor, substeps=substeps)
+        check_output_size(s)
+        check_integration_steps(s, "the steady-response search")
+    except ParameterError as exc:
+        raise ParameterError(f"at {speed * 30 / math.pi:.6g} rpm ({n_periods} periods of transient and "
+                             f"analysis): {exc}") from None
+
+
+def _check_sweep_size(model, w, *, fs_factor, substeps, transient_time) -> None:
+    """Refuse implausible speeds and speeds whose search would not fit: the two ends of the
+    sweep are the largest (at low speed the samples per period grow as 1/speed², at high
+    speed the periods with speed)."""
     for speed in (w[0], w[-1]):
-        check_plausible("speed", float(speed), name="speed")
-        period = model.stiffness_period / speed
-        trans = 6.0 * _slowest_decay_time(model) if transient_time is None else transient_time
-        n_periods = max(40, math.ceil(trans / period)) + 8  # response_at's defaults
-        try:
-            check_output_size(speed_sampling(model, float(speed), n_periods, fs_factor=fs_factor, substeps=substeps))
-        except ParameterError as exc:
-            raise ParameterError(f"at {speed * 30 / math.pi:.6g} rpm ({n_periods} periods of transient and "
-                                 f"analysis): {exc}") from None
+        check_response_size(model, float(speed), fs_factor=fs_factor, substeps=substeps,
+                            transient_time=transient_time)
 
 
 def frequency_response(contact: ContactModel, speeds, *, direction: str = "both", hysteresis_tol: float = 0.05,

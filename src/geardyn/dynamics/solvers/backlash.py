@@ -54,12 +54,21 @@ def orbit_start(model, sampling, *, fs_factor: float = 10.0, substeps: int = 1):
     -------
     start : (q̃0, q̃̇0), 6-vectors in m/rad and m/s, rad/s; info : ``steady_kind``,
     ``steady_multiple``, ``floquet_radius``, ``steady_note``.
+
+    Raises
+    ------
+    ParameterError
+        A search too long or too large at this speed (its transient is at least 40 table
+        periods: at very low speed days of simulated time), before it starts.
     """
     from geardyn.dynamics.nonlinear import ContactModel, PiecewiseSystem
     from geardyn.dynamics.nonlinear.frequency_response import response_at, speed_sampling
 
+    from geardyn.dynamics.nonlinear.frequency_response import check_response_size
+
     contact = ContactModel.of(model)
     speed = sampling.speed
+    check_response_size(model, speed, fs_factor=fs_factor, substeps=substeps)  # before the search
     _, x, search = response_at(contact, speed, fs_factor=fs_factor, substeps=substeps)
     system = PiecewiseSystem(contact, speed_sampling(model, speed, fs_factor=fs_factor, substeps=substeps))
     q0, qd0 = system.drive.join(x[None, :], np.zeros(1), 0.0, 0.0)
