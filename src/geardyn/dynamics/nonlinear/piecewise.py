@@ -212,21 +212,28 @@ class PiecewiseSystem:
         a_s, ak, a_c, kq, cq = a["a_s"], a["ak"], a["a_c"], a["kq"], a["cq"]
         t_basis, w0 = self.drive.basis, self.drive.omega0
         m_diag = np.diag(model.mass_matrix)
+        # the record's formulas on the reduced coordinates (q = T z; K_s v = C_s v = pᵀv = 0)
+        p_r = t_basis.T @ model.mesh_vector
+        k_r = (t_basis.T @ model.structural_stiffness) / m_diag
+        c_r = (t_basis.T @ model.structural_damping) * (w0 / m_diag)
+        f_r, p_m = model.forcing / m_diag, model.mesh_vector / m_diag
 
         def channel_values(x, t, state):
-            """dte, force, qdd at scaled states x (m, 11), times t (m,), contact states (m,)."""
-            z, zd = x[:, :5], w0 * x[:, 5:10]
-            q, qd = z @ t_basis.T, zd @ t_basis.T
-            p = model.mesh_vector
-            dte, dte_dot = q @ p, qd @ p
+            """dte, force, qdd at scaled states x (m, 11), times t (m,), contact states (m,):
+            δ = pᵀq, the contact law's force in ``state`` (:meth:`ContactModel.force`), and
+            q̈ = M⁻¹(f − C_s q̇ − K_s q − p F), as the record's channels."""
+            z, zs = x[:, :5], x[:, 5:10]
+            dte, dte_dot = z @ p_r, w0 * (zs @ p_r)
             ang = s.speed * t
-            kd = model.mesh_stiffness_at(ang)
-            kc = contact.coast_stiffness_at(ang)
-            force = np.where(state == DRIVE, kd * dte + model.mesh_damping_at(kd) * dte_dot,
-                             np.where(state == COAST, kc * (dte + contact.backlash) + model.mesh_damping_at(kc) * dte_dot,
-                                      0.0))
-            qdd = (model.forcing - qd @ model.structural_damping - q @ model.structural_stiffness
-                   - np.outer(force, p)) / m_diag
+            force = np.zeros(dte.size)
+            drive, coast = state == DRIVE, state == COAST
+            if np.any(drive):
+                kd = model.mesh_stiffness_at(ang[drive])
+                force[drive] = kd * dte[drive] + model.mesh_damping_at(kd) * dte_dot[drive]
+            if np.any(coast):
+                kc = contact.coast_stiffness_at(ang[coast])
+                force[coast] = kc * (dte[coast] + contact.backlash) + model.mesh_damping_at(kc) * dte_dot[coast]
+            qdd = f_r - zs @ c_r - z @ k_r - np.outer(force, p_m)
             return {"dte": dte, "mesh_force": force, "qdd": qdd}
 
         def add(acc, values, weights, where, unique=True):
@@ -240,35 +247,56 @@ class PiecewiseSystem:
                     np.add.at(acc[name][0], where, w * v)
                     np.add.at(acc[name][1], where, w * v * v)
 
-        def a_at(state, ph, u):
-            """A at step fraction u of step phase ph in ``state`` (k, c linear in the step)."""
-            w = (u - g1) / (g2 - g1)
-            k = kq[state, ph, 0] + (kq[state, ph, 1] - kq[state, ph, 0]) * w
-            c = cq[state, ph, 0] + (cq[state, ph, 1] - cq[state, ph, 0]) * w
-            return a_s + k * ak[state] + c * a_c
+        def pieces_of(steps, first_states):
+            """The contact pieces of the switch steps ``steps`` (global indices) and their
+            quarter propagators, all in one batch (they do not depend on the states):
+            {j: [(σ, τ, state, (4, 11, 11) propagators), ...]}."""
+            rows = []  # (j, sig, tau, state)
+            for j, st0 in zip(steps, first_states):
+                a_i, b_i = np.searchsorted(ev_j, j, side="left"), np.searchsorted(ev_j, j, side="right")
+                ends = list(np.clip(ev_t[a_i:b_i] - j * h, 0.0, h)) + [h]
+                states = [int(st0)] + [int(v) for v in ev_to[a_i:b_i]]
+                sig = 0.0
+                for e, stt in zip(ends, states):
+                    if e - sig > 0.0:
+                        rows.append((int(j), sig, e - sig, stt))
+                    sig = e
+            if not rows:
+                return {}
+            j_r = np.array([r[0] for r in rows], dtype=np.int64)
+            sig_r = np.array([r[1] for r in rows])
+            tau_r = np.array([r[2] for r in rows])
+            st_r = np.array([r[3] for r in rows], dtype=np.int64)
+            ph = j_r % per
+            d = tau_r / 4.0
+            lo_q = sig_r[:, None] + d[:, None] * np.arange(4)[None, :]  # (P, 4) quarter starts
 
-        def switch_step(j, x, state):
-            """Pieces of step j between its switches: (end state, [(t, x, state, weight)])."""
-            ph = j % per
-            sel = np.nonzero(ev_j == j)[0]
-            ends = list(np.clip(ev_t[sel] - j * h, 0.0, h)) + [h]
-            states = [state] + [int(v) for v in ev_to[sel]]
-            sig, pts = 0.0, []
-            for e, st in zip(ends, states):
-                tau = e - sig
-                if tau > 0.0:
-                    omegas = []
-                    for qtr in range(4):
-                        lo, d = sig + qtr * tau / 4, tau / 4
-                        a1, a2 = a_at(st, ph, (lo + g1 * d) / h), a_at(st, ph, (lo + g2 * d) / h)
-                        omegas.append(0.5 * d * (a1 + a2) + c_mag * d * d * (a2 @ a1 - a1 @ a2))
-                    props = expm_batch(np.asarray(omegas))
-                    xs = [x]
-                    for pq in props:
-                        xs.append(pq @ xs[-1])
-                    pts += [(j * h + sig + i * tau / 4, xs[i], st, tau * w_boole[i]) for i in range(5)]
-                    x = xs[-1]
-                sig = e
+            def a_at(u):  # (P, 4) step fractions -> (P, 4, 11, 11); k, c linear in the step
+                w = (u - g1) / (g2 - g1)
+                k0, k1 = kq[st_r, ph, 0][:, None], kq[st_r, ph, 1][:, None]
+                c0, c1 = cq[st_r, ph, 0][:, None], cq[st_r, ph, 1][:, None]
+                k, c = k0 + (k1 - k0) * w, c0 + (c1 - c0) * w
+                return a_s + k[..., None, None] * ak[st_r][:, None] + c[..., None, None] * a_c
+
+            a1 = a_at((lo_q + g1 * d[:, None]) / h)
+            a2 = a_at((lo_q + g2 * d[:, None]) / h)
+            dd = d[:, None, None, None]
+            omega = 0.5 * dd * (a1 + a2) + c_mag * dd * dd * (a2 @ a1 - a1 @ a2)
+            props = expm_batch(omega.reshape(-1, 11, 11)).reshape(-1, 4, 11, 11)
+            out: dict = {}
+            for i, (j, sig, tau, stt) in enumerate(rows):
+                out.setdefault(j, []).append((sig, tau, stt, props[i]))
+            return out
+
+        def switch_step(j, x, pieces):
+            """Step j piece by piece from x: (end state, [(t, x, state, weight)])."""
+            pts = []
+            for sig, tau, stt, props in pieces[j]:
+                xs = [x]
+                for pq in props:
+                    xs.append(pq @ xs[-1])
+                pts += [(j * h + sig + i * tau / 4, xs[i], stt, tau * w_boole[i]) for i in range(5)]
+                x = xs[-1]
             return x, pts
 
         out_sums = []
@@ -290,6 +318,7 @@ class PiecewiseSystem:
             pidx = a["idx"][st, js % per]
             quarter = np.empty((js.size, 3, 11))
             extra_pts = []
+            pieces = pieces_of(js[has], st[has])
             for k in range(sps):
                 loc = np.arange(k, js.size, sps)
                 plain = loc[~has[loc]]
@@ -297,7 +326,7 @@ class PiecewiseSystem:
                 if k < sps - 1:
                     nodes[plain + 1] = np.einsum("nij,nj->ni", a["P"][pidx[plain]], nodes[plain])
                 for i in loc[has[loc]]:
-                    x_end, pts = switch_step(int(js[i]), nodes[i], int(st[i]))
+                    x_end, pts = switch_step(int(js[i]), nodes[i], pieces)
                     extra_pts += [(i, *pt) for pt in pts]
                     if k < sps - 1:
                         nodes[i + 1] = x_end
