@@ -34,13 +34,16 @@ SRC = Path(__file__).resolve().parent.parent / "src"
 
 # Edges (importer, imported) left out of the graph, each with the reason and when it goes.
 ALLOWED = {
-    # geardyn.dynamics internals: the solver dispatch, results and the backlash/run-up solvers
-    # are being rewritten on branch solvers (issue 17, item 3), so their layering is fixed
-    # there or at its merge, not here. The upward imports that close the cycles today:
-    ("geardyn.dynamics.results", "geardyn.dynamics.simulate"),  # recompute() runs simulate
+    # Known layering debt inside geardyn.dynamics (issue 17, item 11, left open): the contact
+    # solvers' registrations live in the linear solvers' package (solvers/backlash.py) while
+    # the contact solvers (nonlinear/) use the linear package's numerics (solvers/_system,
+    # _linalg, exponential, reference). The fix is to move those shared numerics below both
+    # packages; until then these upward imports are the only ones allowed:
     ("geardyn.dynamics.sampling", "geardyn.dynamics.solvers"),  # check_run_size asks the registry
     ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear"),  # the piecewise solver
-    ("geardyn.dynamics.nonlinear.reference", "geardyn.dynamics.nonlinear.runup"),  # motor_torque_rate
+    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.frequency_response"),  # steady start
+    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.reference"),  # scipy-events start
+    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.runup"),  # piecewise-runup
 }
 
 

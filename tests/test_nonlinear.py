@@ -316,7 +316,7 @@ def test_runup_tacho_pulses_at_the_integrated_angle(classic):
     """The once-per-revolution channel pulses in the first sample at or after each instant where
     the integrated nominal angle reaches 2πn (geardyn.signals' order tracking is not on this
     branch: its test of the orders comes with the merge)."""
-    from geardyn.dynamics.nonlinear.runup import simulate_runup
+    from geardyn.dynamics.contact_runs import simulate_runup
     from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
 
     _, model = classic
@@ -337,7 +337,7 @@ def test_runup_fast_path_agrees_with_event_reference(classic):
     accelerating torque). Off the table-node grid the kinks of k cost order (steps across a
     kink are second-order): measured against rtol 1e-11, 5.2e-4 of the DTE range at 1 substep,
     2.8e-4 at 2, 3.3e-5 at 4, 1.4e-5 at 8; 1e-4 allowed at 4 (3x for the kinks' placement)."""
-    from geardyn.dynamics.nonlinear.runup import simulate_runup
+    from geardyn.dynamics.contact_runs import simulate_runup
     from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
 
     cfg, model = classic
@@ -386,7 +386,7 @@ def test_runup_orders_recovered_by_order_tracking(classic, tmp_path):
     tacho channel and order-tracks it: the mesh order z1 = 19 and its harmonic 38 stand out
     at exact orders (to the 1/revolutions = 0.13-order resolution of the ~7.5 revolutions),
     while in the plain spectrum the mesh line is smeared over 600-1270 Hz."""
-    from geardyn.dynamics.nonlinear.runup import simulate_runup
+    from geardyn.dynamics.contact_runs import simulate_runup
     from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
     from geardyn.signals.readers import read_signal
     from geardyn.signals.spectrum import order_spectrum

@@ -275,7 +275,7 @@ def test_simulate_piecewise_and_simulate_backlash_are_one_path(classic):
     """simulate(solver='piecewise', backlash=b) and simulate_backlash(ContactModel(model, b))
     start on the same orbit and give the same result type (1.8 um apart before)."""
     from geardyn.dynamics.nonlinear import ContactModel
-    from geardyn.dynamics.nonlinear.run import simulate_backlash
+    from geardyn.dynamics.contact_runs import simulate_backlash
 
     _, model = classic
     a = simulate(model, speed=rpm(3000), duration=0.01, solver="piecewise", backlash=5e-6)

@@ -149,7 +149,7 @@ def _hdf5_tree(path):
 def _run_of_kind(model, kind):
     if kind == "backlash":  # NonlinearResult: int8 channels, a 'switch' dimension without coordinate
         from geardyn.dynamics.nonlinear import ContactModel
-        from geardyn.dynamics.nonlinear.run import simulate_backlash
+        from geardyn.dynamics.contact_runs import simulate_backlash
 
         return simulate_backlash(ContactModel(model, 2e-6), speed=2 * math.pi * 25, duration=0.02)
     return simulate(model, speed=2 * math.pi * 25, duration=0.02, solver=kind)

@@ -41,7 +41,7 @@ def open_run(path):
 def recompute(path):
     """Run again the computation stored in a result file, bit for bit, from the file alone.
 
-    See :func:`geardyn.dynamics.results.recompute`.
+    See :func:`geardyn.dynamics.recompute.recompute`.
 
     Parameters
     ----------
@@ -59,6 +59,6 @@ def recompute(path):
     ConfigError
         A missing file or one that is not a geardyn run.
     """
-    from geardyn.dynamics.results import recompute as _recompute
+    from geardyn.dynamics.recompute import recompute as _recompute
 
     return _recompute(path)

@@ -7,7 +7,8 @@ docs/dynamics.md for the sampling rule and the validation.
 from geardyn.dynamics.build import model_from_config
 from geardyn.dynamics.modal import ModalResult, modal_analysis
 from geardyn.dynamics.model import DOF_NAMES, DynamicsParameters, GearDynamicsModel, from_mapping
-from geardyn.dynamics.results import SimulationResult, load_dataset, recompute
+from geardyn.dynamics.recompute import recompute
+from geardyn.dynamics.results import SimulationResult, load_dataset
 from geardyn.dynamics.run import Run, open_run
 from geardyn.dynamics.sampling import Sampling, choose_sampling
 from geardyn.dynamics.simulate import simulate

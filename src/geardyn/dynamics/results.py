@@ -16,12 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from geardyn.dynamics.contact_states import COAST, DRIVE, SEPARATED
 from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
 from geardyn.errors import ConfigError, GeardynError
 
 __all__ = ["SimulationResult", "contact_summary", "load_dataset", "model_from_dataset", "model_from_record",
-           "model_record", "recompute", "summary_window", "time_in_states"]
+           "model_record", "summary_window", "time_in_states"]
 
 _FORMAT = "geardyn.dynamics/1"
 
@@ -114,14 +115,20 @@ class SimulationResult:
         return self.contact_state is not None
 
     @property
-    def contact(self):
-        """The :class:`~geardyn.dynamics.nonlinear.ContactModel` of a contact run (the
-        model's play, 0 for the linear law; its coast table), else None."""
+    def backlash(self) -> float | None:
+        """The model's total play along the line of action of a contact run, m (0 for a
+        contact solver on the linear law), else None."""
         if not self.has_contact:
             return None
-        from geardyn.dynamics.nonlinear.mesh_force import ContactModel
+        return 0.0 if self.model.backlash is None else float(self.model.backlash)
 
-        return ContactModel.of(self.model)
+    @property
+    def coast_table(self):
+        """The coast-flank stiffness table of a contact run, N/m (the drive table for the
+        linear law, whose coast flank is the drive flank), else None."""
+        if not self.has_contact:
+            return None
+        return self.model.stiffness if self.model.coast_table is None else self.model.coast_table
 
     @property
     def window(self) -> float:
@@ -271,8 +278,8 @@ class SimulationResult:
                              {"long_name": "once-per-revolution tachometer pulse"})
             data["switch_time"] = ("switch", self.switch_times, {"units": "s", "long_name": "contact switch instants"})
             data["switch_to"] = ("switch", self.switch_to.astype(np.int8), {"long_name": "contact state entered"})
-            data["coast_table"] = ("table_angle", np.asarray(self.contact.coast_table), {"units": "N/m"})
-            attrs["backlash_m"] = self.contact.backlash
+            data["coast_table"] = ("table_angle", np.asarray(self.coast_table), {"units": "N/m"})
+            attrs["backlash_m"] = self.backlash
             attrs["initial_contact_state"] = int(self.initial_contact_state)
             attrs["contact_summary_json"] = json.dumps(contact_summary(self), sort_keys=True)
         return data, coords, attrs
@@ -523,74 +530,6 @@ def model_from_record(rec: dict) -> GearDynamicsModel:
         raise ConfigError(f"not a complete geardyn model record ({type(exc).__name__}: {exc})") from None
 
 
-def recompute(source):
-    """Run again the computation stored in a result file (path) or Dataset, from it alone.
-
-    A run file (``geardyn simulate --out run.nc``, :meth:`SimulationResult.save`): the model
-    comes from :func:`model_from_dataset` and the options of the stored run (its
-    ``options_json`` attribute) are passed to :func:`~geardyn.dynamics.simulate.simulate`,
-    for every solver (linear, backlash, run-up). A frequency response (``geardyn
-    frequency-response --out DIR``: the folder or its ``summary.json``): the sweeps again
-    from the ``inputs`` it records
-    (:func:`~geardyn.dynamics.nonlinear.frequency_response.recompute_frequency_response`).
-
-    Parameters
-    ----------
-    source
-        A result file or folder (str or path) or an open Dataset of a run.
-
-    Returns
-    -------
-    SimulationResult or FrequencyResponse
-
-    Raises
-    ------
-    ConfigError
-        A file that cannot be opened or is not a geardyn result, or a damaged or incomplete
-        result (missing or unreadable attributes).
-    ParameterError
-        Stored model parameters or options that are rejected.
-    SolverError
-        A run that the solver cannot complete (see :func:`~geardyn.dynamics.simulate.simulate`).
-    """
-    from geardyn.dynamics.simulate import simulate
-
-    if isinstance(source, (str, Path)) and (Path(source).is_dir() or Path(source).suffix.lower() == ".json"):
-        return _recompute_frequency_response(Path(source))
-    ds = load_dataset(source) if isinstance(source, (str, Path)) else source
-    try:
-        options = json.loads(ds.attrs["options_json"])
-        model = model_from_dataset(ds)
-    except (KeyError, TypeError, ValueError) as exc:  # a damaged or hand-edited file
-        if isinstance(exc, GeardynError):
-            raise
-        raise ConfigError(f"{source if isinstance(source, (str, Path)) else 'dataset'}: "
-                          f"not a complete geardyn result ({type(exc).__name__}: {exc})") from None
-    if "profile" in options:  # a run-up: its speed profile as stored
-        from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
-
-        prof = options["profile"]
-        options = {**options, "profile": SpeedProfile(np.asarray(prof["times_s"]), np.asarray(prof["speeds_rad_per_s"]),
-                                                      description=prof.get("description", ""))}
-    return simulate(model, **options)
-
-
-def _recompute_frequency_response(path: Path):
-    """The sweeps of a frequency response's folder or ``summary.json``, run again."""
-    from geardyn.dynamics.nonlinear.frequency_response import recompute_frequency_response
-    from geardyn.io import read_text
-
-    file = path / "summary.json" if path.is_dir() else path
-    try:
-        inputs = json.loads(read_text(file, what="frequency-response summary"))["inputs"]
-    except (KeyError, TypeError, ValueError) as exc:
-        if isinstance(exc, GeardynError):
-            raise
-        raise ConfigError(f"{str(file)!r} is not a geardyn frequency-response summary with its inputs "
-                          f"({type(exc).__name__}: {exc})") from None
-    return recompute_frequency_response(inputs)
-
-
 # the channels of a contact run (None otherwise)
 _CONTACT_CHANNELS = ("contact_state", "coast_stiffness", "static_te", "switch_times", "switch_to", "nominal_angle",
                      "tacho")
@@ -674,10 +613,8 @@ def contact_summary(result: SimulationResult) -> dict:
     ``impact_regime`` and ``rms_static_te_m``/``mean_static_te_m`` (sample averages over the
     window).
     """
-    from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED
-
     st = result.contact_state
-    b = result.contact.backlash
+    b = result.backlash
     window = result.window
     w = window_samples(result.sampling, window, st.size)
     to = result.switch_to

@@ -74,7 +74,7 @@ def plot_runup_campbell(result, *, channel: str = "dte", harmonics=(1, 2, 3, 4),
     Parameters
     ----------
     result
-        A run-up record (:func:`geardyn.dynamics.nonlinear.runup.simulate_runup`).
+        A run-up record (:func:`geardyn.dynamics.contact_runs.simulate_runup`).
     channel
         ``"dte"``, ``"mesh_force"`` or an acceleration column name of ``DOF_NAMES`` + ``"_ddot"``.
     harmonics

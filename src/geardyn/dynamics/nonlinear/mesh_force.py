@@ -70,6 +70,7 @@ import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.errors import ConfigError, ParameterError
+from geardyn.dynamics.contact_states import COAST, DRIVE, SEPARATED  # noqa: F401 (re-exported)
 
 __all__ = [
     "COAST",
@@ -85,8 +86,6 @@ __all__ = [
     "mesh_force",
 ]
 
-# contact states (stored as small integers in the compiled loops and the run file)
-DRIVE, SEPARATED, COAST = 0, 1, 2
 
 
 def coast_shift(pair) -> float:

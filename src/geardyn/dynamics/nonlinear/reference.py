@@ -110,7 +110,7 @@ def solve_events(contact: ContactModel, sampling: Sampling, *, method: str = "DO
     offset = {DRIVE: 0.0, COAST: backlash}
 
     if profile is not None:
-        from geardyn.dynamics.nonlinear.runup import MOTOR, motor_torque_rate
+        from geardyn.dynamics.nonlinear.speed_profile import MOTOR, motor_torque_rate
 
         j_eq, mv = motor_torque_rate(model), model.mass_matrix @ model.rigid_mode
 

@@ -1,4 +1,6 @@
-"""``simulate_backlash``: a constant-speed run of a :class:`ContactModel`, through ``simulate``.
+"""What a contact run's result is made of (:func:`model_of`, :func:`tacho_channel`, the
+contact solvers' names); the run itself is ``simulate`` on the model that carries the contact
+law (:func:`geardyn.dynamics.contact_runs.simulate_backlash` for a :class:`ContactModel`).
 
 The result is a :class:`~geardyn.dynamics.results.SimulationResult` (the same channels, the
 same NetCDF layout) with the contact channels: the contact state per sample, the
@@ -15,9 +17,8 @@ import numpy as np
 from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.nonlinear.mesh_force import ContactModel
 from geardyn.dynamics.results import SimulationResult, contact_summary
-from geardyn.errors import ParameterError
 
-__all__ = ["NonlinearResult", "contact_summary", "model_of", "simulate_backlash", "tacho_channel"]
+__all__ = ["NonlinearResult", "contact_summary", "model_of", "tacho_channel"]
 
 SOLVERS = ("piecewise", "scipy-events")
 
@@ -57,52 +58,3 @@ def tacho_channel(angle: np.ndarray) -> np.ndarray:
     return out
 
 
-def simulate_backlash(contact: ContactModel, *, speed: float, duration: float, solver: str = "piecewise",
-                      initial=None, fs_factor: float = 10.0, min_samples_per_mesh: int = 32,
-                      samples_per_mesh: int | None = None, substeps: int = 1, progress: bool = False,
-                      rtol: float | None = None) -> SimulationResult:
-    """A constant-speed run of the backlash model: ``simulate`` on the model that carries
-    ``contact`` (the one entry point, :func:`geardyn.dynamics.simulate`).
-
-    Parameters
-    ----------
-    contact
-        The backlash model.
-    speed
-        Pinion speed Ω, rad/s.
-    duration
-        Record length, s.
-    solver
-        ``"piecewise"`` (the fast path) or ``"scipy-events"`` (the event-located reference).
-    initial
-        None: the steady response (the record starts on the periodic orbit found by
-        :func:`~geardyn.dynamics.nonlinear.frequency_response.response_at` from the static
-        deflection, or after its transient when the response is not periodic; ``info``
-        says which); ``"static"``, ``"zero"`` or a pair (q̃0, q̃̇0) of 6-vectors (m/rad, m/s
-        and rad/s) for a transient.
-    fs_factor, min_samples_per_mesh, samples_per_mesh, substeps
-        Time-grid rule (:func:`~geardyn.dynamics.sampling.choose_sampling`).
-    progress
-        A tqdm bar on stderr.
-    rtol
-        Relative tolerance of ``scipy-events`` (default 1e-10).
-
-    Returns
-    -------
-    SimulationResult
-        With the contact channels.
-
-    Raises
-    ------
-    ParameterError
-        An unknown solver, an option the solver does not take, or a run above the size limits.
-    SolverError
-        A failed integration.
-    """
-    from geardyn.dynamics.simulate import simulate
-
-    if solver not in SOLVERS:
-        raise ParameterError(f"solver={solver!r} must be one of {', '.join(SOLVERS)} with backlash")
-    return simulate(model_of(contact), speed=speed, duration=duration, solver=solver, initial=initial,
-                    fs_factor=fs_factor, min_samples_per_mesh=min_samples_per_mesh,
-                    samples_per_mesh=samples_per_mesh, substeps=substeps, progress=progress, rtol=rtol)

@@ -30,75 +30,14 @@ import numpy as np
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, ContactModel
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.reference import initial_contact_state
-from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+from geardyn.dynamics.nonlinear.speed_profile import MOTOR, SpeedProfile, motor_torque_rate
 from geardyn.dynamics.solvers._system import _GAUSS, initial_state
 from geardyn.dynamics.solvers.exponential import _Progress
-from geardyn.errors import ParameterError, SolverError
+from geardyn.errors import SolverError
 
-__all__ = ["march_runup", "motor_torque_rate", "simulate_runup"]
+__all__ = ["march_runup"]
 
 _CHUNK_SAMPLES = 1 << 13
-MOTOR = 4  # index of θm in q
-
-
-def motor_torque_rate(model) -> float:
-    """J_eq = vᵀMv, the drive line's inertia referred to the pinion, kg m²: the extra motor
-    torque is J_eq Ω̇.
-
-    Parameters
-    ----------
-    model
-        The 6-DOF model.
-    """
-    v = model.rigid_mode
-    return float(v @ model.mass_matrix @ v)
-
-
-def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: float = 10.0,
-                   min_samples_per_mesh: int = 32, substeps: int = 1, initial="static", progress: bool = False,
-                   switch_tol: float = 1e-10):
-    """Simulate a run-up or coast-down: ``simulate(model, profile=profile)`` on the contact
-    law ``contact`` (the one entry point, :func:`geardyn.dynamics.simulate`).
-
-    Parameters
-    ----------
-    contact
-        The (backlash) model; for the linear model use ``ContactModel(model, 0.0)``, whose
-        coast flanks are the drive table, so that F = k δ + c δ̇ for either sign.
-    profile
-        The speed profile; the record spans its duration.
-    fs_factor, min_samples_per_mesh, substeps
-        Time-grid rule at the profile's highest speed.
-    initial
-        ``"static"``, ``"zero"`` or a pair (q̃0, q̃̇0) of 6-vectors (m/rad, m/s and rad/s).
-    progress
-        A tqdm bar on stderr.
-    switch_tol
-        Switch instants bracketed to this fraction of a step.
-
-    Returns
-    -------
-    SimulationResult
-        With the contact channels, ``nominal_angle`` φ(t), ``tacho`` and the profile in
-        ``options``.
-
-    Raises
-    ------
-    ParameterError
-        Not a SpeedProfile, or a run above the size limits.
-    SolverError
-        Non-finite states.
-    """
-    from geardyn.dynamics.nonlinear.run import model_of
-    from geardyn.dynamics.simulate import simulate
-
-    if not isinstance(profile, SpeedProfile):
-        raise ParameterError("profile must be a SpeedProfile")
-    return simulate(model_of(contact), profile=profile, solver="piecewise-runup", fs_factor=fs_factor,
-                    min_samples_per_mesh=min_samples_per_mesh, substeps=substeps, initial=initial, progress=progress,
-                    switch_tol=switch_tol)
-
-
 def march_runup(contact: ContactModel, profile: SpeedProfile, sampling, *, initial="static", progress: bool = False,
                 switch_tol: float = 1e-10):
     """The run-up march (module docstring) on a grid at the profile's highest speed.

@@ -19,7 +19,22 @@ import numpy as np
 
 from geardyn.errors import ConfigError, ParameterError
 
-__all__ = ["SpeedProfile", "parse_ramp"]
+__all__ = ["MOTOR", "SpeedProfile", "motor_torque_rate", "parse_ramp"]
+
+MOTOR = 4  # index of θm in q
+
+
+def motor_torque_rate(model) -> float:
+    """J_eq = vᵀMv, the drive line's inertia referred to the pinion, kg m²: the extra motor
+    torque is J_eq Ω̇.
+
+    Parameters
+    ----------
+    model
+        The 6-DOF model.
+    """
+    v = model.rigid_mode
+    return float(v @ model.mass_matrix @ v)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
