@@ -38,8 +38,7 @@ ALLOWED = {
     # solvers' registrations live in the linear solvers' package (solvers/backlash.py) while
     # the contact solvers (nonlinear/) use the linear package's numerics (solvers/_system,
     # _linalg, exponential, reference). The fix is to move those shared numerics below both
-    # packages; until then these upward imports are the only ones allowed:
-    ("geardyn.dynamics.sampling", "geardyn.dynamics.solvers"),  # check_run_size asks the registry
+    # packages; until then these imports are the only ones allowed:
     ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear"),  # the piecewise solver
     ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.frequency_response"),  # steady start
     ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.reference"),  # scipy-events start

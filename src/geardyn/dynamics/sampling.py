@@ -18,7 +18,7 @@ Rule (also in docs/dynamics.md):
 
 A record of duration T holds n = round(T·fs) samples at t = 0, 1/fs, ..., (n−1)/fs.
 
-Run-size limits (:func:`check_run_size`, applied by ``simulate`` before anything is
+Run-size limits (:func:`~geardyn.dynamics.solvers.registry.check_run_size`, applied by ``simulate`` before anything is
 computed; also in docs/dynamics.md):
 
 * output arrays: n × 22 channels (time, q, q̇, q̈, DTE, mesh force, k) × 8 B ≤ 2 GiB;
@@ -46,7 +46,6 @@ __all__ = [
     "check_march_propagators",
     "check_output_size",
     "check_period_propagators",
-    "check_run_size",
     "choose_sampling",
     "model_sampling",
 ]
@@ -267,32 +266,6 @@ def model_sampling(model, *, speed: float, duration: float, **options) -> Sampli
 
 def _gib(x: float) -> str:
     return f"{x / 1024**3:.3g} GiB"
-
-
-def check_run_size(sampling: Sampling, solver: str) -> None:
-    """Refuse a run whose output or integration would exceed the limits of the module docstring.
-
-    The output-array limit holds for every run; the rest is the registered solver's own
-    ``check_size`` (:class:`~geardyn.dynamics.solvers.registry.SolverSpec`).
-
-    Parameters
-    ----------
-    sampling
-        The run's time grid.
-    solver
-        A registered solver name (``"steady"``, ``"march"``, ``"scipy-rk45"``, ...).
-
-    Raises
-    ------
-    ParameterError
-        One line naming the estimate, the limit and what to change.
-    """
-    from geardyn.dynamics.solvers import resolve_solver
-
-    check_output_size(sampling)
-    spec = resolve_solver(solver)
-    if spec.check_size is not None:
-        spec.check_size(sampling)
 
 
 def check_output_size(sampling: Sampling) -> None:

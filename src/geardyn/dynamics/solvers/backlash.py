@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from geardyn.dynamics.sampling import check_integration_steps, check_march_propagators, check_run_size
-from geardyn.dynamics.solvers.registry import register_solver
+from geardyn.dynamics.sampling import check_integration_steps, check_march_propagators
+from geardyn.dynamics.solvers.registry import check_run_size, register_solver
 
 __all__ = ["orbit_start", "solve_backlash_events", "solve_backlash_piecewise", "solve_runup"]
 

@@ -18,7 +18,7 @@ from typing import Any, Callable
 
 from geardyn.errors import ParameterError
 
-__all__ = ["SOLVERS", "SolverSpec", "register_solver", "resolve_solver", "solver_names"]
+__all__ = ["SOLVERS", "SolverSpec", "check_run_size", "register_solver", "resolve_solver", "solver_names"]
 
 _REGISTRY: dict[str, "SolverSpec"] = {}
 SOLVERS = MappingProxyType(_REGISTRY)  # read-only view: register through register_solver
@@ -196,6 +196,32 @@ def resolve_solver(solver: str, *, initial: Any = None, stiffness_angle: str | N
     if solver not in _REGISTRY:
         raise ParameterError(f"solver={solver!r} is not one of {', '.join(solver_names())}")
     return _REGISTRY[solver]
+
+
+def check_run_size(sampling: Sampling, solver: str) -> None:
+    """Refuse a run whose output or integration would exceed the limits of the module docstring.
+
+    The output-array limit holds for every run; the rest is the registered solver's own
+    ``check_size`` (:class:`SolverSpec`).
+
+    Parameters
+    ----------
+    sampling
+        The run's time grid.
+    solver
+        A registered solver name (``"steady"``, ``"march"``, ``"scipy-rk45"``, ...).
+
+    Raises
+    ------
+    ParameterError
+        One line naming the estimate, the limit and what to change.
+    """
+    from geardyn.dynamics.sampling import check_output_size
+
+    check_output_size(sampling)
+    spec = resolve_solver(solver)
+    if spec.check_size is not None:
+        spec.check_size(sampling)
 
 
 def _load_builtin() -> None:
