@@ -116,15 +116,36 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         from geardyn.units import check_plausible
 
         torque = check_plausible("torque", check_number("torque", torque, unit="N m"), name="torque")
+    speeds, severities, parameters = (_sequence(n, v) for n, v in (("speeds", speeds), ("severities", severities),
+                                                                   ("parameters", parameters)))
+    if not all(isinstance(p, str) for p in parameters):
+        raise ParameterError(f"parameters={parameters!r} must be names of {', '.join(PARAMETERS)}")
     bad = sorted(set(parameters) - set(PARAMETERS))
     if bad:
         raise ParameterError(f"unknown parameter(s) {', '.join(bad)}; allowed: {', '.join(PARAMETERS)}")
+    if isinstance(n_pits, bool) or not isinstance(n_pits, int) or not 1 <= n_pits <= _MAX_PITS:
+        raise ParameterError(f"n_pits={n_pits!r} must be an integer in [1, {_MAX_PITS}]")
+    if samples_per_mesh is not None and (isinstance(samples_per_mesh, bool) or not isinstance(samples_per_mesh, int)
+                                         or samples_per_mesh < 1):
+        raise ParameterError(f"samples_per_mesh={samples_per_mesh!r} must be an integer >= 1 or None")
+    from geardyn.checks import check_number
     from geardyn.units import check_plausible
 
     for s in speeds:
-        if not (math.isfinite(s) and s > 0):
-            raise ParameterError(f"speed={s!r} rad/s must be finite and > 0")
+        s = check_number("speed", s, bound="positive", unit="rad/s")
         check_plausible("speed", s, name="speed")
+    levels = {}
+    for sev in severities:  # checked before any run: a state given twice failed after all of them
+        if not isinstance(sev, (str, int, float)) or isinstance(sev, bool):
+            raise ParameterError(f"severity {sev!r} must be a name ({', '.join(SEVERITY_LEVELS)}) or a fraction")
+        level = parse_severity(SEVERITY_LEVELS.get(sev, sev))
+        if level in levels:
+            raise ParameterError(f"severity {sev!r} is the damage state {levels[level]!r} again; give each state once")
+        levels[level] = sev
+    for name, values in (("speed", speeds), ("parameter", parameters)):
+        seen = [v for i, v in enumerate(values) if v in values[:i]]
+        if seen:
+            raise ParameterError(f"{name} {seen[0]!r} is given twice; give each once")
     pair = config.pair
     steps = _steps(pair, step, parameters)
     samples = []
@@ -159,6 +180,19 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
                      samples=tuple({k: v for k, v in s.items()} for s in samples), source=f"local study of {config.name}",
                      units={**RESPONSE_UNITS}, batch_size=len(speeds))  # one table, every speed: one submission
     return spec, steps
+
+
+_MAX_PITS = 64  # pits in the row of a damaged state at most
+
+
+def _sequence(name: str, value) -> tuple:
+    """``value`` as a non-empty tuple (a list or tuple, not text), else a ParameterError."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)) and not hasattr(value, "tolist"):
+        raise ParameterError(f"{name}={value!r} must be a non-empty list")
+    out = tuple(value.tolist() if hasattr(value, "tolist") else value)
+    if not out:
+        raise ParameterError(f"{name}={value!r} must be a non-empty list")
+    return out
 
 
 @dataclass(frozen=True)

@@ -353,6 +353,38 @@ def _values(v, unit, source: str, key: str) -> list:
     raise _err(source, key, f"{v!r} must be a list of values or a range table")
 
 
+def _check_tables(raw, source: str) -> None:
+    """Each section of a spec has the TOML type it must have (a table, an array of tables for
+    ``[[linked]]``), and no value of a section is an array of arrays (a value must be a
+    number, a string, a boolean or a {start, stop, ...} range): checked before any other key
+    is read, so that a number where a table belongs is one line naming it."""
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"{source}: a sweep spec must be a table (a parsed TOML document), not {type(raw).__name__}")
+    for name in ("sweep", "fixed", "grid", "random_pits", "store"):
+        table = raw.get(name)
+        if table is not None and not isinstance(table, Mapping):
+            raise _err(source, f"[{name}]", f"must be a table, not {_toml_type(table)} {table!r}"[:200])
+    linked = raw.get("linked")
+    if linked is not None and not (isinstance(linked, list) and all(isinstance(t, Mapping) for t in linked)):
+        raise _err(source, "linked", f"must be an array of tables [[linked]], not {_toml_type(linked)}")
+    tables = [(f"[{n}]", raw.get(n) or {}) for n in ("fixed", "grid")]
+    tables += [(f"[[linked]] #{i + 1}", t) for i, t in enumerate(linked or [])]
+    for where, table in tables:
+        for key, value in table.items():
+            items = value if isinstance(value, list) else [value]
+            if where == "[fixed]" and isinstance(value, list):
+                continue  # a fixed list is one value (e.g. a range pair): its items are checked below
+            for item in items:
+                if isinstance(item, (list, Mapping)) and not (isinstance(value, Mapping) and item is value):
+                    raise _err(source, f"{where} {key}", f"{item!r} is an array or table inside an array; "
+                               "give numbers, strings or booleans"[:300])
+
+
+def _toml_type(value) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "an array"}.get(
+        type(value), f"a {type(value).__name__}")
+
+
 def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | None = None) -> SweepSpec:
     """Build a :class:`SweepSpec` from a parsed TOML document.
 
@@ -372,6 +404,7 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         evaluator, more than :data:`MAX_AXIS_VALUES` values on an axis or :data:`MAX_TASKS`
         tasks (each message names the file and the key).
     """
+    _check_tables(raw, source)
     unknown = sorted(set(raw) - _TOP)
     if unknown:
         raise _err(source, unknown[0], f"unknown table; allowed: {', '.join(sorted(_TOP))}")
@@ -386,8 +419,11 @@ def parse_spec(raw: Mapping[str, Any], *, source: str = "spec", base: Path | Non
         raise _err(source, "[sweep] kind", "missing or not a string")
     try:
         fn = resolve_evaluator(kind)
-    except ConfigError as exc:
-        raise _err(source, "[sweep] kind", str(exc)) from None
+    except (ValueError, TypeError) as exc:  # a ConfigError; a malformed "module:function" (":") a bare ValueError
+        raise _err(source, "[sweep] kind", str(exc) if isinstance(exc, ConfigError) else
+                   f"{kind!r} is not a known kind or a 'module:function' ({exc})") from None
+    if not callable(fn):
+        raise _err(source, "[sweep] kind", f"{kind!r} names a {type(fn).__name__}, not an evaluator function")
     parameters: Mapping[str, str | None] = getattr(fn, "parameters", {})
     opts = {}
     for k in ("batch_size", "flush_every"):

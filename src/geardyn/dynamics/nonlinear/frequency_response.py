@@ -31,6 +31,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, SEPARATED, ContactModel, contact_state
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.shooting import find_periodic, state_of
@@ -322,17 +323,34 @@ def frequency_response(contact: ContactModel, speeds, *, direction: str = "both"
         Fewer than 2 speeds, speeds not increasing and > 0 or outside the plausible range
         (:data:`geardyn.units.PLAUSIBLE_RANGES`), an unknown direction, or a transient record
         at the lowest or highest speed above the output limit
-        (:func:`geardyn.dynamics.sampling.check_output_size`), checked before any run.
+        (:func:`geardyn.dynamics.sampling.check_output_size`), checked before any run; a
+        contact with backlash and no input torque; a negative tolerance or transient time.
     """
     import time as _time
 
     from tqdm import tqdm
 
-    w = np.asarray(speeds, dtype=float)
+    if not isinstance(contact, ContactModel):
+        raise ParameterError(f"contact={type(contact).__name__} must be a ContactModel")
+    try:
+        w = np.asarray(speeds, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"speeds={speeds!r} must be >= 2 increasing finite values > 0 (rad/s)") from None
     if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0) or np.any(np.diff(w) <= 0):
         raise ParameterError("speeds must be >= 2 increasing finite values > 0 (rad/s)")
     if direction not in ("up", "down", "both"):
         raise ParameterError(f"direction={direction!r} must be 'up', 'down' or 'both'")
+    check_number("hysteresis_tol", hysteresis_tol, bound="non_negative")
+    check_number("fs_factor", fs_factor, bound="positive")
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise ParameterError(f"substeps={substeps!r} must be an integer >= 1")
+    if transient_time is not None:
+        check_number("transient_time", transient_time, bound="non_negative", unit="s")
+    if contact.backlash > 0 and not contact.model.input_torque > 0:
+        # no load: the teeth rest inside the play (no contact) and the shooting's Jacobian of
+        # a response without impacts is undefined (the search ended in a LinAlgError)
+        raise ParameterError(f"a frequency response with backlash={contact.backlash:.6g} m needs an input torque "
+                             f"> 0 (input_torque={contact.model.input_torque!r} N m: unloaded teeth float in the play)")
     _check_sweep_size(contact.model, w, fs_factor=fs_factor, substeps=substeps, transient_time=transient_time)
     t0 = _time.perf_counter()
     n_total = w.size * (2 if direction == "both" else 1)

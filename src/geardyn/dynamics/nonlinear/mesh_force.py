@@ -69,7 +69,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from geardyn.dynamics.model import GearDynamicsModel
-from geardyn.errors import ConfigError, ParameterError
+from geardyn.errors import ConfigError, GeometryError, ParameterError
+from geardyn.geometry.pair import GearPair
 
 __all__ = [
     "COAST",
@@ -118,7 +119,14 @@ def geometric_backlash(pair) -> float:
     j = r_w1 (2π/z₁ − 2θ_p(r_w1) − 2θ_g(r_w2) z₂/z₁) on the operating pitch circle and
     2b = j cos α_w; θ the half tooth angles at the operating pitch radii r_w = r_b/cos α_w.
     Round-off of order 1e-15 m is returned as 0.
+
+    Raises
+    ------
+    GeometryError
+        ``pair`` is not a GearPair.
     """
+    if not isinstance(pair, GearPair):
+        raise GeometryError(f"pair={type(pair).__name__} must be a GearPair")
     a_w = pair.operating_pressure_angle
     r_w1 = pair.pinion.base_radius / math.cos(a_w)
     r_w2 = pair.gear.base_radius / math.cos(a_w)

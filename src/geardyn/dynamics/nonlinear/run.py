@@ -196,9 +196,13 @@ def simulate_backlash(contact: ContactModel, *, speed: float, duration: float, s
     t0 = _time.perf_counter()
     start, steady = initial, {}
     if initial is None:
-        from geardyn.dynamics.nonlinear.frequency_response import response_at, speed_sampling
+        from geardyn.dynamics.nonlinear.frequency_response import _check_sweep_size, response_at, speed_sampling
         from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 
+        # the steady start marches a transient of >= 40 table periods: at a very low speed that
+        # record, not the run's, is the one that does not fit (refused before any work)
+        _check_sweep_size(model, np.array([float(speed)]), fs_factor=fs_factor, substeps=substeps,
+                          transient_time=None)
         resp, x, search = response_at(contact, float(speed), fs_factor=fs_factor, substeps=substeps)
         system = PiecewiseSystem(contact, speed_sampling(model, float(speed), fs_factor=fs_factor, substeps=substeps))
         q0, qd0 = system.drive.join(x[None, :], np.zeros(1), 0.0, 0.0)

@@ -27,6 +27,7 @@ import time as _time
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.dynamics.nonlinear.mesh_force import COAST, DRIVE, ContactModel
 from geardyn.dynamics.nonlinear.piecewise import PiecewiseSystem
 from geardyn.dynamics.nonlinear.reference import initial_contact_state
@@ -85,14 +86,22 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
     Raises
     ------
     ParameterError
-        Not a SpeedProfile, or a run above the size limits.
+        Not a ContactModel or a SpeedProfile, a grid option that is not a positive number
+        (an integer >= 1 for the counts), or a run above the size limits.
     SolverError
         Non-finite states.
     """
     from geardyn.dynamics.nonlinear._kernels import piecewise_chunk
 
+    if not isinstance(contact, ContactModel):
+        raise ParameterError(f"contact={type(contact).__name__} must be a ContactModel")
     if not isinstance(profile, SpeedProfile):
-        raise ParameterError("profile must be a SpeedProfile")
+        raise ParameterError(f"profile={type(profile).__name__} must be a SpeedProfile")
+    check_number("fs_factor", fs_factor, bound="positive")
+    check_number("switch_tol", switch_tol, bound="positive")
+    for name, value in (("min_samples_per_mesh", min_samples_per_mesh), ("substeps", substeps)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ParameterError(f"{name}={value!r} must be an integer >= 1")
     model = contact.model
     sampling = model_sampling(model, speed=profile.max_speed, duration=profile.duration, fs_factor=fs_factor,
                               min_samples_per_mesh=min_samples_per_mesh, substeps=substeps)

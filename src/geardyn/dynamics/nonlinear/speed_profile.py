@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from geardyn.checks import check_number
 from geardyn.errors import ConfigError, ParameterError
 
 __all__ = ["SpeedProfile", "parse_ramp"]
@@ -46,8 +47,14 @@ class SpeedProfile:
     description: str = ""
 
     def __post_init__(self) -> None:
-        t = np.ascontiguousarray(self.times, dtype=float)
-        w = np.ascontiguousarray(self.speeds, dtype=float)
+        try:
+            t = np.ascontiguousarray(self.times, dtype=float)
+            w = np.ascontiguousarray(self.speeds, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"a speed profile needs arrays of numbers (times s, speeds rad/s), not "
+                                 f"{type(self.times).__name__} and {type(self.speeds).__name__}") from None
+        if not isinstance(self.description, str):
+            raise ParameterError(f"description={self.description!r} must be text")
         if t.ndim != 1 or t.shape != w.shape or t.size < 2:
             raise ParameterError("a speed profile needs >= 2 (time, speed) rows of equal length")
         if t[0] != 0.0 or not np.all(np.diff(t) > 0) or not np.all(np.isfinite(t)):
@@ -75,7 +82,10 @@ class SpeedProfile:
         duration
             s.
         """
-        return cls(np.array([0.0, float(duration)]), np.array([float(start), float(end)]),
+        start = check_number("start", start, bound="positive", unit="rad/s")
+        end = check_number("end", end, bound="positive", unit="rad/s")
+        duration = check_number("duration", duration, bound="positive", unit="s")
+        return cls(np.array([0.0, duration]), np.array([start, end]),
                    description=f"ramp {start * 30 / math.pi:.6g}->{end * 30 / math.pi:.6g} rpm in {duration:.6g} s")
 
     @classmethod
@@ -103,21 +113,45 @@ class SpeedProfile:
         Raises
         ------
         ParameterError
-            A non-positive inertia, or a speed that falls to 0 (the motor cannot hold the load).
+            A non-positive or non-finite inertia, start speed, duration or load, a table that
+            is not (speed, torque) rows with increasing speeds and finite values, ``n_table``
+            not an integer in [2, 10⁷], a motor torque that is not a finite number at some
+            speed (checked at every evaluation: a NaN would stall the integrator), or a speed
+            that falls to 0 (the motor cannot hold the load).
         """
         from scipy.integrate import solve_ivp
 
-        if not (inertia > 0 and start > 0 and duration > 0):
-            raise ParameterError("inertia, start speed and duration must be > 0")
+        inertia = check_number("inertia", inertia, bound="positive", unit="kg m^2")
+        start = check_number("start", start, bound="positive", unit="rad/s")
+        duration = check_number("duration", duration, bound="positive", unit="s")
+        load_torque = check_number("load_torque", load_torque, unit="N m")
+        if isinstance(n_table, bool) or not isinstance(n_table, (int, np.integer)) or not 2 <= n_table <= _MAX_TABLE:
+            raise ParameterError(f"n_table={n_table!r} must be an integer in [2, {_MAX_TABLE}]")
         if callable(motor_torque):
-            torque = motor_torque
+            curve = motor_torque
         else:
-            tab = np.asarray(motor_torque, dtype=float)
-            if tab.ndim != 2 or tab.shape[1] != 2 or tab.shape[0] < 2 or np.any(np.diff(tab[:, 0]) <= 0):
-                raise ParameterError("a motor torque table needs >= 2 rows (speed rad/s, torque N m), speeds increasing")
-            torque = lambda w: float(np.interp(w, tab[:, 0], tab[:, 1]))  # noqa: E731
-        t = np.linspace(0.0, float(duration), int(n_table))
-        sol = solve_ivp(lambda _t, y: [(torque(y[0]) - load_torque) / inertia], (0.0, t[-1]), [float(start)],
+            try:
+                tab = np.asarray(motor_torque, dtype=float)
+            except (TypeError, ValueError):
+                tab = np.empty(0)
+            if (tab.ndim != 2 or tab.shape[1] != 2 or tab.shape[0] < 2 or not np.all(np.isfinite(tab))
+                    or np.any(np.diff(tab[:, 0]) <= 0)):
+                raise ParameterError("a motor torque table needs >= 2 rows (speed rad/s, torque N m) of finite "
+                                     "numbers, speeds increasing")
+            curve = lambda w: float(np.interp(w, tab[:, 0], tab[:, 1]))  # noqa: E731
+
+        def torque(w: float) -> float:
+            value = curve(w)
+            try:
+                out = float(value)
+            except (TypeError, ValueError):
+                out = math.nan
+            if not math.isfinite(out):
+                raise ParameterError(f"the motor torque at {w:.6g} rad/s is {value!r}, not a finite number (N m)")
+            return out
+
+        t = np.linspace(0.0, duration, int(n_table))
+        sol = solve_ivp(lambda _t, y: [(torque(y[0]) - load_torque) / inertia], (0.0, t[-1]), [start],
                         t_eval=t, rtol=1e-10, atol=1e-9 * start)
         if sol.status != 0 or np.any(sol.y[0] <= 0):
             raise ParameterError("the motor torque cannot keep the pinion turning against the load")
@@ -174,6 +208,7 @@ class SpeedProfile:
         return np.where(beyond, self._angles[-1] + self.speeds[-1] * (t - self.times[-1]), ang)
 
 
+_MAX_TABLE = 10_000_000  # rows of a motor-torque profile's table at most (80 MB per column)
 _RAMP = re.compile(r"^\s*([0-9.eE+-]+)\s*:\s*([0-9.eE+-]+)\s*rpm\s*:\s*([0-9.eE+-]+)\s*(s|ms)?\s*$")
 
 
@@ -188,14 +223,26 @@ def parse_ramp(text: str) -> SpeedProfile:
     Raises
     ------
     ConfigError
-        Text not of that form, or non-positive values.
+        Not text, text not of that form, numbers that do not parse, values that are not
+        finite and > 0, or speeds outside the plausible range
+        (:data:`geardyn.units.PLAUSIBLE_RANGES`).
     """
+    if not isinstance(text, str):
+        raise ConfigError(f"--ramp {text!r} must be text like 500:3000rpm:10s (start:end rpm, duration)")
     m = _RAMP.match(text)
     if not m:
         raise ConfigError(f"--ramp {text!r} must look like 500:3000rpm:10s (start:end rpm, duration)")
-    a, b, d = (float(m.group(i)) for i in (1, 2, 3))
+    try:
+        a, b, d = (float(m.group(i)) for i in (1, 2, 3))
+    except ValueError:
+        raise ConfigError(f"--ramp {text!r}: {m.group(1)!r}, {m.group(2)!r} and {m.group(3)!r} must be numbers "
+                          "(like 500:3000rpm:10s)") from None
     if m.group(4) == "ms":
         d *= 1e-3
-    if not (a > 0 and b > 0 and d > 0):
-        raise ConfigError(f"--ramp {text!r}: speeds and duration must be > 0")
+    if not all(math.isfinite(x) and x > 0 for x in (a, b, d)):
+        raise ConfigError(f"--ramp {text!r}: speeds and duration must be finite and > 0")
+    from geardyn.units import check_plausible
+
+    for rpm in (a, b):
+        check_plausible("speed", rpm * math.pi / 30, name=f"--ramp {text!r}: speed", error=ConfigError)
     return SpeedProfile.ramp(a * math.pi / 30, b * math.pi / 30, d)

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from geardyn.errors import ParameterError
 from geardyn.geometry import GearPair, SpurGear
 from geardyn.io import atomic_path
 from geardyn.validation.fe.checks import observed_order
@@ -284,6 +285,10 @@ class FECrossCheck:
         return [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
 
 
+_PLANES = ("stress", "strain")
+_MAX_POSITIONS = 400  # contact positions per FE study at most (each is a full FE solve)
+
+
 def fe_cross_check(
     pair: GearPair,
     *,
@@ -324,13 +329,24 @@ def fe_cross_check(
     GeometryError
         A gear without a bore radius.
     ParameterError
-        A mesh density outside [1, 32] (checked before any meshing).
+        A mesh density outside [1, 32], ``pair`` not a GearPair, unknown or repeated planes,
+        position counts that are not integers in range (all checked before any meshing).
     """
     from geardyn.stiffness.faults.severity import parse_severity, severity_layout
     from geardyn.validation.fe.pitted_study import pitted_comparison
     from geardyn.validation.fe.tooth2d import check_elements_per_module
 
     t0 = time.perf_counter()
+    if not isinstance(pair, GearPair):
+        raise ParameterError(f"pair={type(pair).__name__} must be a GearPair")
+    if isinstance(planes, str) or not isinstance(planes, (tuple, list)) or not all(p in _PLANES for p in planes) \
+            or len(set(planes)) != len(planes):
+        raise ParameterError(f"planes={planes!r} must be a list of distinct names among {', '.join(_PLANES)}")
+    for name, value, least in (("n_positions", n_positions, 4), ("pitted_positions", pitted_positions, 1)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not least <= value <= _MAX_POSITIONS:
+            raise ParameterError(f"{name}={value!r} must be an integer in [{least}, {_MAX_POSITIONS}]")
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress={progress!r} must be a callable or None")
     check_elements_per_module(elements_per_module)
     check_elements_per_module(pitted_elements_per_module)
     sev = None if severity is None else parse_severity(severity)
