@@ -776,3 +776,134 @@ def test_corrupted_sensitivity_store_is_one_line_and_fresh_starts_over(tmp_path,
     from geardyn.sweeps import load_results
 
     assert (load_results(sweep)["error"] == "").all()
+
+
+# --- issue 18, item 1: library errors are geardyn errors naming the argument -------------------
+
+def _lib_cases():
+    from geardyn.dynamics.nonlinear.mesh_force import geometric_backlash
+    from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile, parse_ramp
+    from geardyn.presets import load_preset
+    from geardyn.sensitivity.local import local_spec
+    from geardyn.sweeps import parse_spec, run_sweep
+    from geardyn.validation.fe.study import fe_cross_check
+
+    cfg = load_preset("classic-19-48")
+    nan, inf = float("nan"), float("inf")
+
+    def motor(**kw):
+        args = dict(load_torque=1.0, inertia=1e-3, start=10.0, duration=0.1) | kw
+        return SpeedProfile.from_motor_torque(args.pop("torque", lambda w: 10.0), **args)
+
+    cases = [("parse_ramp", "--ramp", lambda b=b: parse_ramp(b)) for b in (None, 0, 1.5, True, [])]
+    cases += [("parse_ramp", "must be numbers", lambda t=t: parse_ramp(t)) for t in ("1e+-:2rpm:1s", "--1:2rpm:1s",
+                                                                                  "1.2.3:4rpm:1s")]
+    cases += [("parse_ramp", "plausible", lambda: parse_ramp("0.00001:0.00002rpm:1s")),
+              ("parse_ramp", "finite", lambda: parse_ramp("1e999:2rpm:1s"))]
+    for b in (None, [], "x", 0, -1.0, nan, inf, True):
+        cases += [("SpeedProfile.ramp", "start", lambda b=b: SpeedProfile.ramp(b, 100.0, 1.0)),
+                  ("SpeedProfile.ramp", "duration", lambda b=b: SpeedProfile.ramp(100.0, 200.0, b)),
+                  ("from_motor_torque", "inertia", lambda b=b: motor(inertia=b)),
+                  ("from_motor_torque", "n_table", lambda b=b: motor(n_table=b)),
+                  ("local_spec", "n_pits", lambda b=b: local_spec(cfg, speeds=[100.0], n_pits=b)),
+                  ("local_spec", "speed", lambda b=b: local_spec(cfg, speeds=b if b in ([], "x") else [b])),
+                  ("geometric_backlash", "pair", lambda b=b: geometric_backlash(b)),
+                  ("fe_cross_check", "pair", lambda b=b: fe_cross_check(b)),
+                  ("run_sweep", "spec", lambda b=b: run_sweep(b))]
+    for b in (None, [], nan, "x"):
+        cases += [("from_motor_torque", "load_torque", lambda b=b: motor(load_torque=b)),
+                  ("from_motor_torque", "motor torque table", lambda b=b: motor(torque=b)),
+                  ("SpeedProfile", "speed profile", lambda b=b: SpeedProfile(b, [1.0, 2.0])),
+                  ("fe_cross_check", "planes", lambda b=b: fe_cross_check(cfg.pair, planes=b if b != [] else ["x"])),
+                  ("fe_cross_check", "n_positions", lambda b=b: fe_cross_check(cfg.pair, n_positions=b, planes=())),
+                  ("local_spec", "severit", lambda b=b: local_spec(cfg, speeds=[100.0], severities=b)),
+                  ("local_spec", "parameters", lambda b=b: local_spec(cfg, speeds=[100.0], parameters=b))]
+    for b in (None, [], 0, 1.5, "x"):
+        cases += [("parse_spec", "sweep spec", lambda b=b: parse_spec(b)),
+                  ("parse_spec", "[grid]", lambda b=b: parse_spec({"sweep": {"kind": "ishigami"},
+                                                                  "grid": b} if b not in (None, []) else {"grid": 1})),
+                  ("parse_spec", "[sweep]", lambda b=b: parse_spec({"sweep": b or 3, "grid": {"x1": [1.0]}}))]
+    cases += [("parse_spec", "[fixed]", lambda: parse_spec({"sweep": {"kind": "ishigami"}, "fixed": [1, 2]})),
+              ("parse_spec", "[store]", lambda: parse_spec({"sweep": {"kind": "ishigami"}, "grid": {"x1": [1.0]},
+                                                            "store": 3})),
+              ("parse_spec", "linked", lambda: parse_spec({"sweep": {"kind": "ishigami"}, "linked": [1, 2]})),
+              ("parse_spec", "inside an array", lambda: parse_spec({"sweep": {"kind": "ishigami"},
+                                                                     "grid": {"x1": [[1.0, 2.0]]}})),
+              ("parse_spec", "kind", lambda: parse_spec({"sweep": {"kind": ":"}, "grid": {"x1": [1.0]}})),
+              ("parse_spec", "not an evaluator", lambda: parse_spec({"sweep": {"kind": "os:path"},
+                                                                      "grid": {"x1": [1.0]}})),
+              ("local_spec", "again", lambda: local_spec(cfg, speeds=[100.0], severities=("25%", 0.25))),
+              ("local_spec", "twice", lambda: local_spec(cfg, speeds=[100.0, 100.0])),
+              ("local_spec", "n_pits", lambda: local_spec(cfg, speeds=[100.0], n_pits=0))]
+    return cases
+
+
+_LIB_CASES = _lib_cases()
+
+
+@pytest.mark.parametrize("where, needle, call", _LIB_CASES,
+                         ids=[f"{w}-{i}" for i, (w, _, _) in enumerate(_LIB_CASES)])
+def test_library_refuses_hostile_arguments_with_a_geardyn_error(where, needle, call):
+    # issue 18: these raised TypeError/AttributeError/IndexError/ZeroDivisionError from deep inside
+    from geardyn.errors import GeardynError
+
+    with pytest.raises(GeardynError) as info:
+        call()
+    assert needle in str(info.value) and "\n" not in str(info.value), str(info.value)
+
+
+def test_motor_torque_that_is_nan_is_refused_instead_of_hanging():
+    # issue 18: solve_ivp never returned on a NaN torque; bounded in a subprocess
+    code = textwrap.dedent('''
+        from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
+        from geardyn.errors import ParameterError
+        for torque in (lambda w: float("nan"), lambda w: 10.0 if w < 12 else float("nan"), lambda w: None):
+            try:
+                SpeedProfile.from_motor_torque(torque, load_torque=1.0, inertia=1e-3, start=10.0, duration=0.5)
+            except ParameterError as exc:
+                assert "not a finite number" in str(exc), exc
+            else:
+                raise SystemExit("accepted")
+        print("refused")
+    ''')
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0 and res.stdout.strip() == "refused", res.stderr
+
+
+@pytest.mark.parametrize("argv, needles", [
+    (["simulate", "--preset", "classic-19-48", "--ramp", "1e+-:2rpm:1s"], ("--ramp", "must be numbers")),
+    (["simulate", "--preset", "classic-19-48", "--ramp", "1.2.3:3000rpm:1s"], ("--ramp",)),
+    (["frequency-response", "--preset", "classic-19-48", "--rpm-range", "1000:1100:100", "--backlash", "50um",
+      "--torque", "0"], ("input torque", "backlash")),
+    (["sensitivity", "--preset", "classic-19-48", "--rpm-range", "1000:1000:1", "--extra-rpm", "",
+      "--severity", "25%", "--severity", "25%", "--executor", "serial"], ("25%", "again")),
+])
+def test_cli_hostile_values_refused_before_work(capsys, argv, needles):
+    t0 = time.process_time()
+    refused(capsys, argv, *needles)
+    assert time.process_time() - t0 < 30  # refused at the boundary, not after the runs (CPU s, loose on purpose)
+
+
+def test_backlash_run_at_a_very_low_speed_is_size_checked_first(capsys):
+    # issue 18: the steady start's transient (>= 40 mesh periods) had no size guard: at
+    # 0.01 rpm it ran for minutes; now the estimate and the limit are stated before any work
+    refused(capsys, ["simulate", "--preset", "classic-19-48", "--rpm", "0.01", "--duration", "1", "--backlash",
+                     "50um"], "0.01 rpm", "above the limit")
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('[sweep]\nkind = "ishigami"\ngrid = 3\n', "unknown key"),
+    ('sweep = 3\n', "[sweep]"),
+    ('grid = 3\n[sweep]\nkind = "ishigami"\n', "[grid]"),
+    ('grid = [1, 2]\n[sweep]\nkind = "ishigami"\n', "[grid]"),
+    ('linked = 3\n[sweep]\nkind = "ishigami"\n', "linked"),
+    ('store = "netcdf"\n[sweep]\nkind = "ishigami"\n[grid]\nx1 = [1.0]\n', "[store]"),
+    ('[sweep]\nkind = ["ishigami"]\n[grid]\nx1 = [1.0]\n', "kind"),
+    ('[sweep]\nkind = ":"\n[grid]\nx1 = [1.0]\n', "kind"),
+    ('[sweep]\nkind = "os:sep"\n[grid]\nx1 = [1.0]\n', "not an evaluator"),
+    ('[sweep]\nkind = "ishigami"\n[grid]\nx1 = [[1.0, 2.0], [3.0]]\n[fixed]\nx2 = 1.0\nx3 = 1.0\n', "inside an array"),
+    ('[sweep]\nkind = "ishigami"\n[grid]\nx1 = [1.0]\n[[linked]]\nx2 = [[1.0]]\nx3 = [[2.0]]\n', "inside an array"),
+])
+def test_sweep_spec_tables_of_the_wrong_type_are_one_line(capsys, tmp_path, text, needle):
+    path = config(tmp_path, text, name="spec.toml")
+    refused(capsys, ["sweep", path, "--executor", "serial"], needle)

@@ -204,6 +204,8 @@ class RunStats:
 def _batches(tasks: Iterator[Task], size: int, waiting: dict, on_outcome, stats, done_cache) -> Iterator[list[Task]]:
     batch: list[Task] = []
     for task in tasks:
+        if not isinstance(task, Task):
+            raise ParameterError(f"task {stats.n_tasks + 1} is a {type(task).__name__}, not a Task")
         stats.n_tasks += 1
         if task.key in done_cache:  # finished earlier in this run
             stats.n_duplicates += 1
@@ -281,6 +283,12 @@ def run_tasks(
     if workers is not None and scheduler is None and workers > max_workers():
         raise ParameterError(f"workers={workers} is more than {max_workers()} (4 per usable CPU, at least 8): "
                              "more processes than that only compete for the CPUs and the memory")
+    if not callable(on_outcome):
+        raise ParameterError(f"on_outcome={on_outcome!r} must be a callable (task, outcome)")
+    try:
+        tasks = iter(tasks)
+    except TypeError:
+        raise ParameterError(f"tasks={type(tasks).__name__} must be an iterable of Task") from None
     n_workers = workers or default_workers()
     stats = RunStats(executor=executor)
     t0 = time.perf_counter()
@@ -299,7 +307,7 @@ def run_tasks(
         bar.update(1)
 
     try:
-        batches = _batches(iter(tasks), batch_size, waiting, emit, stats, done_cache)
+        batches = _batches(tasks, batch_size, waiting, emit, stats, done_cache)
         in_flight: dict = {}
         exhausted = False
         while True:

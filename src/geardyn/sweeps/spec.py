@@ -295,6 +295,9 @@ def record_size(spec: SweepSpec) -> dict[str, Any]:
     """
     from geardyn.sweeps.tasks import record_layout
 
+    if not isinstance(spec, SweepSpec):
+        raise ConfigError(f"spec={type(spec).__name__} is not a SweepSpec (parse_spec or load_spec)")
+
     channels: dict[str, str] | None = None
     n_samples = 0
     for _, task in spec.tasks():
@@ -571,6 +574,8 @@ def load_spec(path) -> SweepSpec:
     """
     from geardyn.io import load_toml, read_text
 
+    if not isinstance(path, (str, Path)) or isinstance(path, str) and not path:
+        raise ConfigError(f"path={path!r} must name a sweep spec file")
     p = Path(path)
     # the readers of every input file: encodings, special files, nesting, huge integers -> one line
     raw = load_toml(read_text(p, what="sweep spec"), source=str(p))

@@ -104,6 +104,12 @@ _MANIFEST_TYPES = {"spec_fingerprint": str, "n_tasks": int, "dims": list, "store
                    "record_channels": dict, "record_samples": int, "units": dict, "axes": dict, "grid": bool}
 
 
+def _folder(folder) -> Path:
+    if not isinstance(folder, (str, os.PathLike)) or str(folder) in ("", "-"):
+        raise ConfigError(f"folder={folder!r} must name a sweep store folder")
+    return Path(folder)
+
+
 def read_manifest(folder) -> dict[str, Any] | None:
     """The manifest of the sweep store in ``folder``, checked; None when it has none.
 
@@ -124,7 +130,7 @@ def read_manifest(folder) -> dict[str, Any] | None:
         manifest, or has a key of the wrong type: one line naming the file and saying what
         to do (``--fresh``); nothing is changed.
     """
-    path = Path(folder) / MANIFEST
+    path = _folder(folder) / MANIFEST
     if not os.path.lexists(path):
         return None
 
@@ -249,6 +255,8 @@ class SweepStore:
         Tasks per shard.
     flush_seconds
         A shard is also written when this much time passed since the last one, s.
+    fresh
+        Start over: remove the store in ``folder`` first (:func:`clear_store`).
 
     Raises
     ------
@@ -260,6 +268,9 @@ class SweepStore:
 
     def __init__(self, folder, manifest: Mapping[str, Any], *, resume: bool = False, flush_every: int = 256,
                  flush_seconds: float = 30.0, fresh: bool = False):
+        if not isinstance(manifest, Mapping):
+            raise ConfigError(f"manifest={type(manifest).__name__} must be a mapping (SweepSpec.manifest())")
+        folder = _folder(folder)
         self.format = str(manifest.get("store_format", "netcdf"))
         self.records = bool(manifest.get("records", False))
         self.record_samples = int(manifest.get("record_samples", 0))
@@ -522,7 +533,7 @@ def load_results(folder, *, dims: Iterable[str] | None = None):
     """
     import xarray as xr
 
-    folder = Path(folder)
+    folder = _folder(folder)
     manifest = read_manifest(folder)
     if manifest is None:
         raise ConfigError(f"{str(folder)!r} holds no sweep ({MANIFEST} missing)")

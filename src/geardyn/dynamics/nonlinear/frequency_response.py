@@ -346,11 +346,11 @@ def frequency_response(contact: ContactModel, speeds, *, direction: str = "both"
         raise ParameterError(f"substeps={substeps!r} must be an integer >= 1")
     if transient_time is not None:
         check_number("transient_time", transient_time, bound="non_negative", unit="s")
-    if contact.backlash > 0 and not contact.model.input_torque > 0:
+    if contact.backlash > 0 and not contact.model.params.input_torque > 0:
         # no load: the teeth rest inside the play (no contact) and the shooting's Jacobian of
         # a response without impacts is undefined (the search ended in a LinAlgError)
         raise ParameterError(f"a frequency response with backlash={contact.backlash:.6g} m needs an input torque "
-                             f"> 0 (input_torque={contact.model.input_torque!r} N m: unloaded teeth float in the play)")
+                             f"> 0 (input_torque={contact.model.params.input_torque!r} N m: unloaded teeth float in the play)")
     _check_sweep_size(contact.model, w, fs_factor=fs_factor, substeps=substeps, transient_time=transient_time)
     t0 = _time.perf_counter()
     n_total = w.size * (2 if direction == "both" else 1)

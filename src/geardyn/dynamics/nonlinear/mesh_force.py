@@ -97,7 +97,14 @@ def coast_shift(pair) -> float:
     ----------
     pair
         A :class:`geardyn.geometry.GearPair`.
+
+    Raises
+    ------
+    GeometryError
+        ``pair`` is not a GearPair.
     """
+    if not isinstance(pair, GearPair):
+        raise GeometryError(f"pair={type(pair).__name__} must be a GearPair")
     rb1 = pair.pinion.base_radius
     phi0 = (pair.pitch_point - pair.contact_start) / rb1
     r_w2 = pair.gear.base_radius / math.cos(pair.operating_pressure_angle)

@@ -98,7 +98,16 @@ def convergence_study(pair: GearPair, *, densities=(4.0, 8.0, 16.0), plane="stre
         Elements per module, each the double of the previous one (three or more).
     plane
         ``"stress"`` or ``"strain"``.
+
+    Raises
+    ------
+    ParameterError
+        ``pair`` is not a GearPair, or fewer than three densities.
     """
+    if not isinstance(pair, GearPair):
+        raise ParameterError(f"pair={type(pair).__name__} must be a GearPair")
+    if isinstance(densities, (str, bytes)) or not isinstance(densities, (tuple, list)) or len(densities) < 3:
+        raise ParameterError(f"densities={densities!r} must be a list of three or more mesh densities")
     s = np.array([pair.pitch_point])
     b = hertz_half_width(pair, s)
     rows, out = [], {}
