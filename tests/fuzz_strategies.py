@@ -572,3 +572,160 @@ def newer_command_calls(draw, command: str) -> Call:
         if draw(st.booleans()):
             argv.append("--json")
     return Call(argv, files, dirs)
+
+
+# --- library functions of the newer packages (issue 18, item 7) ------------------------------
+# Every public callable of these packages, called with hostile values in its required
+# arguments, returns or raises a geardyn error: never a raw TypeError/AttributeError from
+# deep inside. The default run passes each function every value of HOSTILE_ARGUMENTS once
+# (deterministic); -m fuzz and the benchmark draw mixed combinations from hostile_arguments().
+
+NEWER_PACKAGES = ("geardyn.signals", "geardyn.sweeps", "geardyn.sensitivity", "geardyn.dynamics.nonlinear",
+                  "geardyn.report.paper", "geardyn.validation.fe")
+HOSTILE_ARGUMENTS = [None, [], {}, float("nan"), float("inf"), -1.0, 0, True, b"\xff", [[1.0], [2.0, 3.0]],
+                     10**400, object()]
+
+
+def hostile_arguments():
+    """One hostile argument: a value of :data:`HOSTILE_ARGUMENTS`, a hostile quantity text, a
+    number of any magnitude or a list of such numbers."""
+    return st.one_of(st.sampled_from(HOSTILE_ARGUMENTS), quantity_strings(), numbers(),
+                     st.lists(numbers(), max_size=4))
+
+
+def library_functions() -> list[tuple[str, object, list[str]]]:
+    """(qualified name, callable, required argument names) of every public callable of
+    :data:`NEWER_PACKAGES` (their ``__all__``; exceptions and packages not installed left out)."""
+    import importlib
+    import inspect
+
+    found = []
+    for pkg in NEWER_PACKAGES:
+        try:
+            mod = importlib.import_module(pkg)
+        except ImportError:  # a package of a later version, or an extra that is not installed
+            continue
+        for name in getattr(mod, "__all__", []):
+            fn = getattr(mod, name)
+            if not callable(fn) or isinstance(fn, type) and issubclass(fn, BaseException):
+                continue
+            try:
+                sig = inspect.signature(fn)
+            except (TypeError, ValueError):
+                continue
+            kinds = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD,
+                     inspect.Parameter.KEYWORD_ONLY)
+            required = [p.name for p in sig.parameters.values() if p.default is p.empty and p.kind in kinds]
+            found.append((f"{pkg}.{name}", fn, required))
+    return found
+
+
+# --- kills mid-run, then resume (issue 18, item 7) ---------------------------------------------
+
+KILL_SIGNALS = ("SIGINT", "SIGTERM", "SIGKILL")
+
+
+def _descendants(pid: int) -> set[int]:
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        for task in Path(f"/proc/{p}/task").glob("*"):
+            try:
+                kids = {int(c) for c in (task / "children").read_text().split()}
+            except OSError:
+                continue
+            todo.extend(kids - out)
+            out |= kids
+    return out
+
+
+def _alive(pids) -> set[int]:
+    alive = set()
+    for pid in pids:
+        try:
+            if Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z":
+                alive.add(pid)
+        except OSError:
+            pass
+    return alive
+
+
+def kill_and_resume(folder: Path, *, signal_name: str, delay: float, n: int = 24, sleep: float = 0.1,
+                    executor: str = "processes", timeout: float = 60.0) -> dict:
+    """Start ``geardyn sweep`` (slow test tasks, ``executor``), send ``signal_name`` after
+    ``delay`` s (SIGINT and SIGTERM to the process group, as a terminal or a supervisor does;
+    SIGKILL to the process alone), then resume it to the end. Returns the record: ``code`` of
+    the killed run, ``traceback`` (on its stderr), ``stderr_lines``, ``orphans`` (its workers
+    still running 10 s after it ended), ``left`` (temporaries in the store), ``resume_code``,
+    ``computed_twice`` (tasks whose result was stored before the kill and computed again),
+    ``equal`` (the resumed results equal the uninterrupted ones, y = x², bit for bit)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import numpy as np
+
+    here = Path(__file__).resolve().parent
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(here), os.environ.get("PYTHONPATH", "")])}
+    log, out, spec = folder / "calls.log", folder / "out", folder / "slow.toml"
+    spec.write_text(f'[sweep]\nkind = "sweep_helpers:logged"\nflush_every = 3\n[fixed]\nsleep = {sleep}\n'
+                    f'log = "{log}"\n[grid]\nx = {{start = 0.0, stop = {float(n - 1)}, num = {n}}}\n')
+    base = [sys.executable, "-m", "geardyn.cli.main", "sweep", str(spec), "--out", str(out), "--json"]
+    proc = subprocess.Popen([*base, "--executor", executor, "--workers", "2"], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    time.sleep(delay)
+    workers = _descendants(proc.pid)
+    sig = getattr(signal, signal_name)
+    try:
+        if sig == signal.SIGKILL:
+            proc.send_signal(sig)
+        else:
+            os.killpg(proc.pid, sig)
+    except ProcessLookupError:
+        pass
+    try:
+        _, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        _, err = proc.communicate()
+        err += b"\n(hung: still running after the signal)"
+    text = err.decode(errors="replace")
+    deadline = time.monotonic() + 10
+    while _alive(workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    record = {"signal": signal_name, "delay": delay, "code": proc.returncode, "traceback": "Traceback" in text,
+              "stderr_lines": len(text.strip().splitlines()), "orphans": len(_alive(workers)),
+              "hung": "(hung" in text}
+    stored = set()
+    if out.is_dir():
+        import xarray as xr
+
+        for shard in out.glob("shard-*.nc"):
+            with xr.open_dataset(shard, engine="h5netcdf") as ds:
+                stored.update(float(x) for x in ds["r_x_back"].values)
+    record["left"] = sorted(p.name for p in out.iterdir() if p.name.startswith(".")) if out.is_dir() else []
+    calls_before = len(log.read_text().split()) if log.exists() else 0
+    res = subprocess.run([*base, "--executor", "serial", "--resume"], env=env, capture_output=True, text=True,
+                         timeout=timeout * 4)
+    record["resume_code"] = res.returncode
+    again = [float(x) for x in log.read_text().split()[calls_before:]] if log.exists() else []
+    record["computed_twice"] = len(stored & set(again))
+    record["equal"] = False
+    if res.returncode == 0:
+        from geardyn.sweeps import load_results
+
+        ds = load_results(out)
+        record["equal"] = bool(np.array_equal(ds["y"].values, np.arange(n, dtype=float) ** 2))
+    return record
+
+
+def kill_ok(record: dict) -> bool:
+    """The contract of a kill: exit 130/143/-9 with at most one line and no traceback, no
+    orphan, no temporary left, the resume completes, recomputes nothing stored and equals an
+    uninterrupted run. (A run that finished before the signal arrived exits 0.)"""
+    expected = {"SIGINT": (130, 0), "SIGTERM": (143, 0), "SIGKILL": (-9, 0)}[record["signal"]]
+    return (record["code"] in expected and not record["traceback"] and record["stderr_lines"] <= 1
+            and not record["orphans"] and not record["left"] and not record["hung"] and record["resume_code"] == 0
+            and record["computed_twice"] == 0 and record["equal"])

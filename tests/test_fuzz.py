@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from fuzz_strategies import COMMANDS, NEWER, cli_calls, newer_command_calls, pit_specs, quantity_strings, toml_values
 from geardyn.errors import ConfigError, GeardynError
@@ -150,3 +151,77 @@ def test_cli_calls_many(capsys, call):
 def test_library_errors_are_geardyn_errors():
     # the contract the CLI relies on: what the readers raise for bad files is a GeardynError
     assert issubclass(ConfigError, GeardynError) and issubclass(ConfigError, ValueError)
+
+
+# --- issue 18, item 7: every public function of the newer packages, and kills ----------------
+
+from fuzz_strategies import (HOSTILE_ARGUMENTS, KILL_SIGNALS, hostile_arguments, kill_and_resume, kill_ok,  # noqa: E402
+                             library_functions)
+
+LIBRARY = library_functions()
+# Public functions that still raise a builtin error (TypeError, AttributeError, ...) on some
+# hostile argument: left to the engineers of their packages (issue 18; the signal readers and
+# processing belong to the readers' work, the solvers and FE kernels to theirs). Strict: a
+# function that gets fixed makes its case XPASS, which fails until it is taken off this list.
+UNCHECKED = {
+    "geardyn.signals.Signal", "geardyn.signals.analyze", "geardyn.signals.analyze_ensemble",
+    "geardyn.signals.analyze_files", "geardyn.signals.difference_signal", "geardyn.signals.order_spectrum",
+    "geardyn.signals.read_signal", "geardyn.signals.regular_signal", "geardyn.signals.residual_signal",
+    "geardyn.signals.sideband_table", "geardyn.signals.signal_from_run", "geardyn.signals.synchronous_average",
+    "geardyn.sweeps.evaluate", "geardyn.dynamics.nonlinear.backlash_from_mapping",
+    "geardyn.dynamics.nonlinear.coast_stiffness", "geardyn.dynamics.nonlinear.contact_state",
+    "geardyn.dynamics.nonlinear.mesh_force", "geardyn.dynamics.nonlinear.solve_events",
+    "geardyn.dynamics.nonlinear.solve_piecewise", "geardyn.validation.fe.combine_pairs",
+    "geardyn.validation.fe.fe_mesh_comparison", "geardyn.validation.fe.hertz_half_width",
+    "geardyn.validation.fe.observed_order", "geardyn.validation.fe.pitted_comparison",
+    "geardyn.validation.fe.pitted_tooth_compliance", "geardyn.validation.fe.seed_pit_cases",
+    "geardyn.validation.fe.tooth_compliance_fe",
+}
+
+
+def call_library(fn, required, values) -> None:
+    """Call ``fn`` with ``values`` in its required arguments, in a fresh folder, under the hang
+    alarm: it returns or raises a GeardynError (anything else fails the test)."""
+    import warnings
+
+    with tempfile.TemporaryDirectory() as tmp, chdir(tmp), alarm(HANG_S), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            fn(**dict(zip(required, values)))
+        except GeardynError as exc:
+            assert "\n" not in str(exc).strip(), str(exc)
+        assert not list(Path(tmp).iterdir()), "a refused or hostile call left files"
+
+
+@pytest.mark.parametrize("name, fn, required", [
+    pytest.param(*entry, marks=pytest.mark.xfail(strict=True, reason="issue 18: not yet checked at entry"))
+    if entry[0] in UNCHECKED else entry for entry in LIBRARY], ids=[entry[0] for entry in LIBRARY])
+def test_newer_library_functions_raise_only_geardyn_errors(name, fn, required):
+    for value in HOSTILE_ARGUMENTS:
+        call_library(fn, required, [value] * len(required))
+
+
+@pytest.mark.fuzz
+@MANY
+@given(st.sampled_from([e for e in LIBRARY if e[0] not in UNCHECKED]), st.data())
+def test_newer_library_functions_many(entry, data):
+    name, fn, required = entry
+    call_library(fn, required, [data.draw(hostile_arguments()) for _ in required])
+
+
+@pytest.mark.parametrize("signal_name", KILL_SIGNALS)
+def test_kill_mid_sweep_then_resume(tmp_path, signal_name):
+    """A processes sweep killed mid-run (SIGINT/SIGTERM to its process group, SIGKILL to it):
+    one line or none, no orphan, no temporary, and the resume recomputes nothing stored and
+    equals an uninterrupted run."""
+    record = kill_and_resume(tmp_path, signal_name=signal_name, delay=2.5)
+    assert kill_ok(record), record
+
+
+@pytest.mark.fuzz
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.sampled_from(KILL_SIGNALS), st.floats(0.0, 6.0), st.sampled_from(["processes", "serial"]))
+def test_kills_many(tmp_path_factory, signal_name, delay, executor):
+    record = kill_and_resume(tmp_path_factory.mktemp("kill"), signal_name=signal_name, delay=delay,
+                             executor=executor)
+    assert kill_ok(record), record

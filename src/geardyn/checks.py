@@ -53,9 +53,13 @@ def check_number(
         A non-real, boolean or non-finite value ("is not a finite number"), or one outside
         ``bound`` ("must be > 0" / "must be >= 0").
     """
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(float(value)):
-        raise error(f"{name}={value!r} is not a finite number")
-    out = float(value)
+    try:
+        out = float(value) if isinstance(value, Real) and not isinstance(value, bool) else math.nan
+    except OverflowError:  # an int of more than ~309 digits
+        out = math.inf
+    if not math.isfinite(out):
+        shown = repr(value) if len(repr(value)) <= 40 else f"{repr(value)[:20]}... ({len(repr(value))} digits)"
+        raise error(f"{name}={shown} is not a finite number")
     if bound == "positive" and not out > 0 or bound == "non_negative" and not out >= 0:
         shown = f"{value!r} {unit}" if unit else f"{value!r}"
         raise error(f"{name}={shown} must be {_BOUNDS[bound]}")

@@ -89,7 +89,10 @@ def parse_size(text: str | int | float, *, name: str = "max_size") -> float:
     import re
 
     if isinstance(text, (int, float)) and not isinstance(text, bool):
-        value, unit = float(text), "B"
+        try:
+            value, unit = float(text), "B"
+        except OverflowError:  # an int of more than ~309 digits
+            value, unit = math.inf, "B"
     else:
         m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]*)\s*", str(text))
         if m is None or (m.group(2) or "B") not in _SIZE_UNITS:
