@@ -5,13 +5,16 @@ quantities, configs in other encodings or nested 6000 deep, pit specs, special a
 overlong paths, decoy files that must survive) plus a fixed list of the calls issue 8
 reported. Most run in-process (``geardyn.cli.main.main``, a per-call alarm); every
 ``--subprocess-every``-th call also runs as a real ``geardyn`` process under a timeout, and
-``--sigterm`` long simulations are sent SIGTERM while they run. Counted:
+``--sigterm`` long simulations are sent SIGTERM while they run; ``--kills`` sweeps are
+killed mid-run (SIGINT, SIGTERM, SIGKILL) and resumed. Counted:
 
 * exit codes; tracebacks (an exception escaping ``main``, or "Traceback" on stderr);
 * hangs (a call still running after ``--timeout`` s; accepted simulations are kept to
   records of at most 0.05 s, so a legitimate run takes a few seconds at most);
 * files clobbered (decoy files changed by a call that failed or did not name them);
-* files left (anything in the work folder after a failed call, temporaries included).
+* files left (anything in the work folder after a failed call, temporaries included);
+* kills: orphaned workers, temporaries, a resume that fails, recomputes a stored task or
+  differs from an uninterrupted run.
 
     .venv/bin/python benchmarks/fuzz_cli.py [--calls 1000] [--json]
 
@@ -209,6 +212,24 @@ def sigterm_calls(n: int) -> list:
     return out
 
 
+def kill_campaign(n: int, timeout: float) -> list[dict]:
+    """``n`` sweeps killed mid-run and resumed (``fuzz_strategies.kill_and_resume``):
+    signals, delays (0-6 s) and executors drawn reproducibly."""
+    import random
+
+    from fuzz_strategies import KILL_SIGNALS, kill_and_resume, kill_ok
+
+    rng = random.Random(18)
+    records = []
+    for i in range(n):
+        with tempfile.TemporaryDirectory() as tmp:
+            r = kill_and_resume(Path(tmp), signal_name=KILL_SIGNALS[i % 3], delay=round(rng.uniform(0.0, 6.0), 2),
+                                executor=rng.choice(["processes", "processes", "serial"]), timeout=timeout)
+        r["ok"] = kill_ok(r)
+        records.append(r)
+    return records
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--calls", type=int, default=1000, help="in-process calls (default 1000)")
@@ -219,6 +240,9 @@ def main() -> int:
     ap.add_argument("--log", type=Path, default=None, help="write every call's record as JSON lines")
     ap.add_argument("--command", action="append", default=None, metavar="NAME",
                     help="only calls of this command (repeatable; default every command)")
+    ap.add_argument("--kills", type=int, default=12,
+                    help="sweeps killed mid-run (SIGINT, SIGTERM, SIGKILL at random times, processes and serial) "
+                    "and resumed, each checked for orphans, temporaries, recomputation and equal results")
     a = ap.parse_args()
 
     t0 = time.perf_counter()
@@ -233,6 +257,7 @@ def main() -> int:
             print(f"\r{i + 1}/{len(calls)}", end="", file=sys.stderr)
     for j, call in enumerate(sigterm_calls(a.sigterm)):
         records.append(run_subprocess(call, a.timeout, sigterm_after=2.0 + 1.5 * j))
+    kills = kill_campaign(a.kills, a.timeout)
     codes = collections.Counter(r["code"] for r in records)
     per_command = collections.defaultdict(collections.Counter)
     for r in records:
@@ -248,9 +273,13 @@ def main() -> int:
         "files_clobbered": sum(r["clobbered"] for r in records),
         "files_left": sum(r["left"] for r in records),
         "max_call_s": max(r["wall_s"] for r in records),
+        "kills": len(kills),
+        "kills_failed": sum(not k["ok"] for k in kills),
+        "orphans": sum(k["orphans"] for k in kills),
         "wall_time_s": time.perf_counter() - t0,
     }
     bad = [r for r in records if r["traceback"] or r["hang"] or r["clobbered"] or r["left"]]
+    bad += [k for k in kills if not k["ok"]]
     if a.log is not None:
         with open(a.log, "w") as f:
             for r in records:

@@ -907,3 +907,19 @@ def test_backlash_run_at_a_very_low_speed_is_size_checked_first(capsys):
 def test_sweep_spec_tables_of_the_wrong_type_are_one_line(capsys, tmp_path, text, needle):
     path = config(tmp_path, text, name="spec.toml")
     refused(capsys, ["sweep", path, "--executor", "serial"], needle)
+
+
+def test_sigkill_of_a_dask_sweep_ends_its_local_cluster(tmp_path):
+    # issue 18 item 4, the Dask executor: its LocalCluster's worker processes end with the
+    # sweep (Dask's own parent watch); measured: none left 1 s after the SIGKILL
+    pytest.importorskip("distributed")
+    spec, log = _slow_sweep(tmp_path, n=40, sleep=0.5)
+    proc = _start_sweep(spec, tmp_path / "out", executor="dask")
+    try:
+        workers = _wait_for_workers(proc, log, timeout=120)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        assert _wait_until(lambda: not _running(workers), 20), f"orphans still running: {_running(workers)}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()

@@ -128,11 +128,11 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
     if samples_per_mesh is not None and (isinstance(samples_per_mesh, bool) or not isinstance(samples_per_mesh, int)
                                          or samples_per_mesh < 1):
         raise ParameterError(f"samples_per_mesh={samples_per_mesh!r} must be an integer >= 1 or None")
-    from geardyn.checks import check_number
     from geardyn.units import check_plausible
 
     for s in speeds:
-        s = check_number("speed", s, bound="positive", unit="rad/s")
+        if isinstance(s, bool) or not isinstance(s, (int, float)) or not (math.isfinite(s) and s > 0):
+            raise ParameterError(f"speed={s!r} rad/s must be finite and > 0")
         check_plausible("speed", s, name="speed")
     levels = {}
     for sev in severities:  # checked before any run: a state given twice failed after all of them
