@@ -122,6 +122,7 @@ def _memory_dataset(spec: SweepSpec, rows: dict, size=None):
             task, out = rows[i]
             store.add(i, task, out)
         store.flush()
+        store._start()  # the manifest, also when no task was stored
         ds = load_results(tmp).load()
     return ds
 
