@@ -8,11 +8,14 @@ They sit above both the dispatch (:mod:`geardyn.dynamics.simulate`) and the cont
 
 from __future__ import annotations
 
+import numpy as np
+
 from geardyn.dynamics.nonlinear.mesh_force import ContactModel
 from geardyn.dynamics.nonlinear.run import SOLVERS, model_of
 from geardyn.dynamics.nonlinear.speed_profile import SpeedProfile
 from geardyn.dynamics.results import SimulationResult
 from geardyn.dynamics.simulate import simulate
+from geardyn.checks import check_number
 from geardyn.errors import ParameterError
 
 __all__ = ["simulate_backlash", "simulate_runup"]
@@ -98,12 +101,20 @@ def simulate_runup(contact: ContactModel, profile: SpeedProfile, *, fs_factor: f
     Raises
     ------
     ParameterError
-        Not a SpeedProfile, or a run above the size limits.
+        Not a ContactModel or a SpeedProfile, a grid option that is not a positive number
+        (an integer >= 1 for the counts), or a run above the size limits.
     SolverError
         Non-finite states.
     """
+    if not isinstance(contact, ContactModel):
+        raise ParameterError(f"contact={type(contact).__name__} must be a ContactModel")
     if not isinstance(profile, SpeedProfile):
-        raise ParameterError("profile must be a SpeedProfile")
+        raise ParameterError(f"profile={type(profile).__name__} must be a SpeedProfile")
+    check_number("fs_factor", fs_factor, bound="positive")
+    check_number("switch_tol", switch_tol, bound="positive")
+    for name, value in (("min_samples_per_mesh", min_samples_per_mesh), ("substeps", substeps)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ParameterError(f"{name}={value!r} must be an integer >= 1")
     return simulate(model_of(contact), profile=profile, solver="piecewise-runup", fs_factor=fs_factor,
                     min_samples_per_mesh=min_samples_per_mesh, substeps=substeps, initial=initial, progress=progress,
                     switch_tol=switch_tol)
