@@ -5,6 +5,7 @@ no single speed for a run-up, no round-off listed as sidebands (issue 17 items 7
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -63,7 +64,8 @@ def test_sensitivity_creates_a_missing_output_folder(capsys, tmp_path):
     printed = capsys.readouterr().out
     assert {p.name for p in out.iterdir()} >= {"sensitivity.nc", "responses.nc", "sweep"}
     # normal output: no Python reprs (was "steps {'contact_ratio': 0.09, ...}")
-    assert "{" not in printed and "[" not in printed and "steps contact_ratio ±" in printed
+    # (a dict or list repr opens with a quote or a digit; the seed's quotes hold editorial "[...]")
+    assert not re.search(r"[\[{]['\"\d]", printed) and "steps contact_ratio ±" in printed
     assert f"wrote {out / 'sensitivity.nc'}" in printed.splitlines()
 
 

@@ -48,11 +48,12 @@ def run(args) -> int:
     if args.plot is not None:
         check_folder(args.plot, option="--plot")
     from geardyn.sensitivity.claims import claims_plan, seed_claims
-    from geardyn.sensitivity.local import SEVERITIES, local_sensitivity
+    from geardyn.sensitivity.local import SEVERITIES, check_severities, local_sensitivity
 
     # which seed claims this grid can judge is known before any run (the others come out
     # "not judged on this grid", with the speeds or states they need)
     severities = tuple(args.severity or SEVERITIES)
+    check_severities(severities)
     unjudged = claims_plan(rpms, severities)
     executor = "dask" if args.scheduler else args.executor
     if args.fresh:

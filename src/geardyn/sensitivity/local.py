@@ -36,7 +36,7 @@ import numpy as np
 
 from geardyn.errors import ParameterError
 
-__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "rpm_of_speeds", "save",
+__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "check_severities", "local_sensitivity", "local_spec", "rpm_of_speeds", "save",
            "sensitivities"]
 
 PARAMETERS = ("contact_ratio", "pit_depth", "pit_radius", "pit_roll")
@@ -135,14 +135,7 @@ def local_spec(config, *, speeds: Sequence[float], severities: Sequence[str] = S
         if isinstance(s, bool) or not isinstance(s, (int, float)) or not (math.isfinite(s) and s > 0):
             raise ParameterError(f"speed={s!r} rad/s must be finite and > 0")
         check_plausible("speed", s, name="speed")
-    levels = {}
-    for sev in severities:  # checked before any run: a state given twice failed after all of them
-        if not isinstance(sev, (str, int, float)) or isinstance(sev, bool):
-            raise ParameterError(f"severity {sev!r} must be a name ({', '.join(SEVERITY_LEVELS)}) or a fraction")
-        level = parse_severity(SEVERITY_LEVELS.get(sev, sev))
-        if level in levels:
-            raise ParameterError(f"severity {sev!r} is the damage state {levels[level]!r} again; give each state once")
-        levels[level] = sev
+    check_severities(severities)
     for name, values in (("speed", speeds), ("parameter", parameters)):
         seen = [v for i, v in enumerate(values) if v in values[:i]]
         if seen:
@@ -330,6 +323,33 @@ def sensitivities(responses, steps: dict, response_names: Sequence[str]):
     ds.attrs["steps_json"] = __import__("json").dumps(steps)
     ds.attrs["definition"] = "central (R(p(1+h))-R(p(1-h)))/(2h R(p)); plus (R+ - R)/(h R); minus (R - R-)/(h R)"
     return ds
+
+
+def check_severities(severities) -> None:
+    """Refuse damage states that are not names or fractions, or the same state given twice
+    (``"25%"`` and ``0.25``), before any run.
+
+    Parameters
+    ----------
+    severities
+        Damage states: names of :data:`~geardyn.stiffness.faults.severity.SEVERITY_LEVELS` or
+        fractions in [0, 1].
+
+    Raises
+    ------
+    ParameterError
+        A state of another type, or one given twice, named.
+    """
+    from geardyn.stiffness.faults.severity import SEVERITY_LEVELS, parse_severity
+
+    levels = {}
+    for sev in severities:  # checked before any run: a state given twice failed after all of them
+        if not isinstance(sev, (str, int, float)) or isinstance(sev, bool):
+            raise ParameterError(f"severity {sev!r} must be a name ({', '.join(SEVERITY_LEVELS)}) or a fraction")
+        level = parse_severity(SEVERITY_LEVELS.get(sev, sev))
+        if level in levels:
+            raise ParameterError(f"severity {sev!r} is the damage state {levels[level]!r} again; give each state once")
+        levels[level] = sev
 
 
 def local_sensitivity(config, *, speeds: Sequence[float],

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from geardyn.errors import GeardynError
+from geardyn.errors import ConfigError, GeardynError
 from geardyn.sweeps.tasks import Task, resolve_evaluator
 
 __all__ = ["PLAN_LIMIT", "SweepPlan", "plan_sweep", "spec_key", "with_origins"]
@@ -72,7 +72,14 @@ def plan_sweep(spec) -> SweepPlan:
     Returns
     -------
     SweepPlan
+
+    Raises
+    ------
+    ConfigError
+        ``spec`` is not a sweep spec.
     """
+    if not all(hasattr(spec, a) for a in ("kind", "fixed", "axes", "samples", "tasks", "n_tasks")):
+        raise ConfigError(f"spec={type(spec).__name__} is not a SweepSpec (geardyn.sweeps.parse_spec or load_spec)")
     fn = resolve_evaluator(spec.kind)
     normalise = getattr(fn, "normalise", None)
     n = spec.n_tasks
