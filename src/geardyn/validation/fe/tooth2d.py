@@ -44,6 +44,7 @@ __all__ = [
     "DEFAULT_LINE_LOAD",
     "MAX_ELEMENTS_PER_MODULE",
     "check_elements_per_module",
+    "compliance_on_mesh",
     "ToothFECompliance",
     "contact_point",
     "hertz_half_width",
@@ -136,6 +137,8 @@ def sector_mesh(
     bore_radius: float | None = None,
     profile: ToothProfile | None = None,
     refined_teeth: int = 1,
+    seams=(),
+    refine_points=(),
 ):
     """gmsh triangle mesh of the whole gear or a sector of it (scikit-fem ``MeshTri``), m.
 
@@ -157,6 +160,13 @@ def sector_mesh(
         Tooth profile (default :func:`~geardyn.geometry.profile.tooth_profile`).
     refined_teeth
         Teeth on each side of tooth 0 meshed as finely as tooth 0.
+    seams
+        Segments ((x0, y0), (x1, y1)), m, embedded in the mesh (element edges run along them;
+        an end on the outline splits it there): a crack line or a cut for
+        :mod:`~geardyn.validation.fe.faulted2d`. Default none.
+    refine_points
+        ((x, y), size, radius) triples, m: element size ``size`` within ``radius`` of the point
+        (e.g. at a crack tip). Default none.
 
     Raises
     ------
@@ -175,6 +185,9 @@ def sector_mesh(
         pieces = gear_outline(gear, profile=prof)
     else:
         pieces = sector_outline(gear, n_sector_teeth, bore_radius=r_in, profile=prof)
+    for seg in seams:
+        for q in np.asarray(seg, dtype=float):
+            pieces = _split_outline(pieces, q, 1e-9 * gear.module)
     m = gear.module
     h_min = m / elements_per_module
     h_max = max(h_min, min(12.0 * h_min, 0.25 * (gear.root_radius - r_in)))
@@ -205,8 +218,16 @@ def sector_mesh(
             p = [geo.addPoint(r_in * math.cos(a), r_in * math.sin(a), 0) for a in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)]
             arcs = [geo.addCircleArc(p[i], centre, p[(i + 1) % 3]) for i in range(3)]
             loops.append(geo.addCurveLoop(arcs))
-        geo.addPlaneSurface(loops)
+        surface = geo.addPlaneSurface(loops)
+        seam_lines = []
+        for seg in seams:
+            a, b = np.asarray(seg, dtype=float)
+            seam_lines.append(geo.addLine(geo.addPoint(*a, 0), geo.addPoint(*b, 0)))
         geo.synchronize()
+        if seam_lines:  # end points on the outline are merged with its split points
+            gmsh.model.geo.removeAllDuplicates()
+            geo.synchronize()
+            gmsh.model.mesh.embed(1, seam_lines, 2, surface)
         if full:  # refine the roots only near the loaded tooth: drop far root arcs
             near = [c for c, (kind, pts) in zip(curves, pieces) if c in near and (
                 kind != "root" or abs(math.atan2(pts[2, 0], pts[2, 1])) < (refined_teeth + 1) * gear.angular_pitch)]
@@ -220,11 +241,51 @@ def sector_mesh(
         field.setNumber(thr, "SizeMax", h_max)
         field.setNumber(thr, "DistMin", 1.2 * m)  # the whole tooth and the root at h_min
         field.setNumber(thr, "DistMax", 1.2 * m + 3 * h_max)
-        field.setAsBackgroundMesh(thr)
+        if refine_points:
+            fields = [thr]
+            for pt, size, radius in refine_points:
+                tag = field.add("Ball")
+                field.setNumber(tag, "XCenter", float(pt[0]))
+                field.setNumber(tag, "YCenter", float(pt[1]))
+                field.setNumber(tag, "Radius", float(radius))
+                field.setNumber(tag, "Thickness", float(radius))
+                field.setNumber(tag, "VIn", float(size))
+                field.setNumber(tag, "VOut", h_max)
+                fields.append(tag)
+            both = field.add("Min")
+            field.setNumbers(both, "FieldsList", fields)
+            field.setAsBackgroundMesh(both)
+        else:
+            field.setAsBackgroundMesh(thr)
         for opt in ("MeshSizeFromPoints", "MeshSizeFromCurvature", "MeshSizeExtendFromBoundary"):
             gmsh.option.setNumber(f"Mesh.{opt}", 0)
         gmsh.model.mesh.generate(2)
         return mesh_from_gmsh(gmsh, 2)
+
+
+def _split_outline(pieces, point, tol):
+    """``pieces`` with the piece whose polyline passes within ``tol`` of ``point`` split there
+    (unchanged if none does: the point is inside the body)."""
+    q = np.asarray(point, dtype=float)
+    for k, (kind, pts) in enumerate(pieces):
+        if kind.startswith(("root", "tip", "side", "bore")):
+            continue
+        a, b = pts[:-1], pts[1:]
+        d = b - a
+        t = np.clip(np.einsum("ij,ij->i", q - a, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+        dist = np.hypot(*(a + t[:, None] * d - q).T)
+        i = int(np.argmin(dist))
+        if dist[i] > tol:
+            continue
+        if t[i] <= 0.0 or t[i] >= 1.0:  # on a profile point: split at that point
+            j = i if t[i] <= 0.0 else i + 1
+            if j in (0, len(pts) - 1):
+                return pieces
+            first, second = pts[: j + 1], pts[j:]
+        else:
+            first, second = np.vstack([pts[: i + 1], q]), np.vstack([q, pts[i + 1:]])
+        return [*pieces[:k], (kind, first), (kind, second), *pieces[k + 1:]]
+    return pieces
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity, not elementwise ==
@@ -362,6 +423,46 @@ def tooth_compliance_fe(
             return bore
         return bore | (np.abs(np.arctan2(x[0], x[1])) > edge - 1e-9)
 
+    return compliance_on_mesh(gear, mesh, xi, b, clamped=clamped, plane=plane, line_load=line_load,
+                              n_section=n_section, elements_per_module=elements_per_module, mesh_time_s=mesh_time)
+
+
+def compliance_on_mesh(gear: SpurGear, mesh, roll, half_width, *, clamped, plane: Plane = "stress",
+                       line_load: float = DEFAULT_LINE_LOAD, n_section: int = 12,
+                       elements_per_module: float = 8.0, mesh_time_s: float = 0.0) -> ToothFECompliance:
+    """Section and work compliance of tooth 0 on a given mesh (the solve and the reading of
+    :func:`tooth_compliance_fe`, shared with the faulted teeth of
+    :mod:`~geardyn.validation.fe.faulted2d`).
+
+    Parameters
+    ----------
+    gear
+        The gear (material, face width, module).
+    mesh
+        scikit-fem ``MeshTri`` of the gear with tooth 0 along +y.
+    roll
+        Roll angles ξ of the contact points on tooth 0's right flank.
+    half_width
+        Hertz half-width per contact point, m (broadcast to ``roll``).
+    clamped
+        Facet-midpoint predicate of the clamped boundary (:class:`ElasticProblem`).
+    plane, line_load, n_section
+        As :func:`tooth_compliance_fe`.
+    elements_per_module
+        Mesh density in the teeth (sets the search radius of the load facets).
+    mesh_time_s
+        Time taken to mesh, s (reported).
+    """
+    return _solve_on_mesh(gear, mesh, roll, half_width, clamped=clamped, plane=plane, line_load=line_load,
+                          n_section=n_section, elements_per_module=elements_per_module, mesh_time_s=mesh_time_s)[0]
+
+
+def _solve_on_mesh(gear, mesh, roll, half_width, *, clamped, plane, line_load, n_section, elements_per_module,
+                   mesh_time_s):
+    """:func:`compliance_on_mesh` with the problem and the displacements (N, n), for checks."""
+    xi = np.atleast_1d(np.asarray(roll, dtype=float))
+    b = np.broadcast_to(np.asarray(half_width, dtype=float), xi.shape)
+    mesh_time = mesh_time_s
     prob = ElasticProblem(mesh, gear.youngs_modulus, gear.poisson_ratio, plane, clamped)
     pts, normal = contact_point(gear, xi)
     h = gear.module / elements_per_module
@@ -385,9 +486,10 @@ def tooth_compliance_fe(
         u_c = np.array([a, b0 + theta * pts[j, 0]])  # rigid section motion at C (same y)
         comp[j] = float(-normal[j] @ u_c) / (line_load * width)
     work = np.einsum("ij,ij->j", loads, u) / (line_load**2 * width)
-    return ToothFECompliance(
+    res = ToothFECompliance(
         roll=xi, compliance=comp, compliance_work=work, half_width=np.array(b), plane=plane,
         elements_per_module=float(elements_per_module), n_dofs=prob.n_dofs, n_elements=int(mesh.t.shape[1]),
         mesh_time_s=mesh_time, assembly_time_s=prob.assembly_time_s, factor_time_s=prob.factor_time_s,
         solve_time_s=prob.solve_time_s,
     )
+    return res, prob, u
