@@ -16,6 +16,10 @@ import pytest
 pytest.importorskip("skfem")
 pytest.importorskip("gmsh")
 
+from conftest import cli_json  # noqa: E402
+from test_fe import _expand_planes  # noqa: E402
+from test_json_schema import check  # noqa: E402
+from geardyn.cli.main import main  # noqa: E402
 from geardyn.errors import GeardynWarning, ParameterError  # noqa: E402
 from geardyn.presets import load_preset  # noqa: E402
 from geardyn.stiffness.faults.chip import Chip  # noqa: E402
@@ -131,6 +135,33 @@ def test_faults_a_2d_model_cannot_hold_are_refused(pair, fault):
 def test_chip_above_every_contact_is_refused(pair):
     with pytest.raises(ParameterError, match="no contact position lies below"):
         faulted_tooth_fe(pair, Chip("pinion", 0, 1e-4), n_positions=3, elements_per_module=4.0)
+
+
+def test_fe_command_refuses_a_fault_it_cannot_hold_before_meshing(capsys):
+    """``geardyn fe --fault`` takes the grammar of every --fault; a spall or a crack front that
+    varies along the face is refused in one line, exit code 2, before any FE work."""
+    for spec in ("spall:phase=0.5,length=2mm,width=4mm,depth=0.2mm", "crack:depth=1mm,extent=5mm",
+                 "chip:height=5mm,shape=corner"):
+        assert main(["fe", "--preset", "classic-19-48", "--fault", spec]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "2D FE" in err
+    assert main(["fe", "--preset", "classic-19-48", "--fault", "crack:depth=-1mm"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+@pytest.mark.slow
+def test_fe_command_checks_a_crack_and_a_chip(capsys, tmp_path):
+    """``geardyn fe --fault`` on the coarse mesh: the JSON ``faults`` list as in docs/json.md,
+    the crack softens the tooth in both models, the chip's PEM increase is exactly 0, and
+    faulted.csv is written."""
+    out = cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress", "--elements-per-module", "4",
+                            "--fault", "crack:depth=1mm", "--fault", "chip:height=5mm", "--out", str(tmp_path),
+                            "--json"])
+    check(_expand_planes(out), "fe", present={"files"})
+    crack, chip = out["faults"]
+    assert crack["fe_mean_increase_percent"] > 0 and crack["pem_mean_increase_percent"] > 0
+    assert chip["pem_max_increase_percent"] == 0.0 and abs(chip["fe_max_increase_percent"]) < 0.5
+    assert (tmp_path / "faulted.csv").is_file()
 
 
 @pytest.mark.slow

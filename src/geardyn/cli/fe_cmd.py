@@ -15,12 +15,17 @@ def register(sub) -> None:
         description="Mesh stiffness from 2D finite-element tooth compliances (gmsh + scikit-fem, whole gears "
         "clamped at the bore, plane stress and plane strain) set beside the PEM with and without the fillet "
         "foundation and ISO 6336-1; with --severity, the 3D FE stiffness loss of the severity layout on "
-        "pinion tooth 0 against the PEM pit model. Needs the optional extra: pip install 'geardyn[fe]'.",
+        "pinion tooth 0 against the PEM pit model; with --fault, the 2D FE compliance of a cracked or chipped tooth "
+        "against the PEM crack and chip models. Needs the optional extra: pip install 'geardyn[fe]'.",
     )
     common.add_source_arguments(p)
     p.add_argument("--severity", metavar="S", help="pitting severity of pinion tooth 0 for the 3D check "
                    "(0..1 or e.g. 25%%); default: healthy only")
-    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv] and the figures here")
+    p.add_argument("--fault", action="append", default=None, metavar="KIND:SPEC",
+                   help='a crack (uniform through the face) or a flat chip across the face for the 2D check, '
+                   'in the grammar of every command\'s --fault, e.g. "crack:depth=1mm,angle=45deg" or "chip:height=5mm"; '
+                   "repeatable, each checked on its own (docs/fe.md)")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv, faulted.csv] and the figures here")
     p.add_argument("--plane", choices=("both", "stress", "strain"), default="both",
                    help="2D plane model(s) (default both)")
     p.add_argument("--elements-per-module", type=float, default=8.0, metavar="N",
@@ -53,8 +58,14 @@ def run(args) -> int:
         def progress(msg):
             print(f"geardyn fe: {msg} ...", file=sys.stderr)
 
+    faults = []
+    if args.fault:
+        from geardyn.stiffness.faults.registry import fault_spec_source
+
+        for spec in args.fault:
+            faults.extend(fault_spec_source(spec, config.pair).faults)
     res = fe_cross_check(config.pair, severity=args.severity, planes=planes,
-                         elements_per_module=args.elements_per_module, progress=progress)
+                         elements_per_module=args.elements_per_module, progress=progress, faults=faults)
     written = []
     if out_dir is not None:
         from geardyn.io import atomic_path, make_folder
@@ -90,6 +101,10 @@ def run(args) -> int:
         s = res.pitted.summary()
         print(f"  pitted (severity {res.severity:g}, {s['n_pits']} pits, {s['n_dofs']} dofs): largest pair stiffness "
               f"loss FE {s['fe_max_pair_loss_percent']:.2f} %, PEM {s['pem_max_pair_loss_percent']:.2f} %")
+    for f in out["faults"]:
+        print(f"  {f['fault']}: tooth compliance increase along the path, mean FE {f['fe_mean_increase_percent']:+.2f} %, "
+              f"PEM {f['pem_mean_increase_percent']:+.2f} % (largest {f['fe_max_increase_percent']:+.2f} / "
+              f"{f['pem_max_increase_percent']:+.2f} %; {f['n_positions']} positions, {f['n_dofs']} dofs)")
     for path in written:
         print(f"  wrote {path}")
     print(f"  wall time {out['wall_time_s']:.1f} s")

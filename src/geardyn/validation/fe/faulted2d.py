@@ -50,7 +50,7 @@ from geardyn.validation.fe.tooth2d import (
     sector_mesh,
 )
 
-__all__ = ["FaultedToothFE", "crack_line", "faulted_tooth_fe", "faulted_study"]
+__all__ = ["FaultedToothFE", "check_fault_2d", "crack_line", "faulted_tooth_fe", "faulted_study"]
 
 TIP_REFINEMENT = 4.0  # crack tip: elements of h / 4 within 2 h of the tip
 
@@ -111,6 +111,38 @@ def crack_line(gear: SpurGear, crack: RootCrack, anchor: str = "tip") -> tuple[n
     y_tip = gear.root_projection + crack.height - crack.depth * math.cos(nu)
     tip = np.array([h_q, y_tip])
     return tip, _ray_hits_polyline(tip, direction, right)
+
+
+def check_fault_2d(pair: GearPair, fault) -> None:
+    """Refuse, before any meshing, a fault the 2D model cannot hold.
+
+    Parameters
+    ----------
+    pair
+        The pair.
+    fault
+        The fault.
+
+    Raises
+    ------
+    ParameterError
+        Not a :class:`RootCrack` nor a :class:`Chip`; a crack of zero size or whose front varies
+        along the face; a corner chip or one over part of the face.
+    PitGeometryError
+        A fault that does not fit on its gear (``validate``).
+    """
+    if not isinstance(fault, (RootCrack, Chip)):
+        what = fault.describe() if hasattr(fault, "describe") else repr(fault)
+        raise ParameterError(f"the 2D FE check takes a crack or a flat chip (got {what})")
+    gear = pair.pinion if fault.gear == "pinion" else pair.gear
+    fault.validate(gear)
+    if isinstance(fault, RootCrack):
+        if fault.is_empty:
+            raise ParameterError(f"the 2D FE crack needs depth > 0 and angle > 0 (got {fault.describe()})")
+        if fault.q_end != fault.depth or fault.width(gear) < gear.face_width:
+            raise ParameterError(f"the 2D FE model holds a uniform crack through the face only (got {fault.describe()})")
+    elif fault.shape != "flat" or not fault.whole_face(gear):
+        raise ParameterError(f"the 2D FE model holds a flat chip across the whole face only (got {fault.describe()})")
 
 
 def _split_seam(mesh, tip, mouth, tol):
@@ -257,11 +289,9 @@ def faulted_tooth_fe(
     check_elements_per_module(elements_per_module)
     if isinstance(n_positions, bool) or not isinstance(n_positions, int) or n_positions < 2:
         raise ParameterError(f"n_positions={n_positions!r} must be an integer >= 2")
-    if not isinstance(fault, (RootCrack, Chip)):
-        raise ParameterError(f"the 2D FE check takes a crack or a chip (got {fault!r})")
+    check_fault_2d(pair, fault)
     side = fault.gear
     gear = pair.pinion if side == "pinion" else pair.gear
-    fault.validate(gear)
     t0 = time.perf_counter()
     s = np.linspace(pair.contact_start, pair.contact_end, n_positions)
     roll = pair.pinion_roll(s) if side == "pinion" else pair.gear_roll(s)

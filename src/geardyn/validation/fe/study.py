@@ -233,6 +233,9 @@ class FECrossCheck:
         The :class:`~geardyn.validation.fe.pitted_study.PittedComparison` or ``None``.
     wall_time_s
         Total time, s.
+    faulted
+        Fault description → :class:`~geardyn.validation.fe.faulted2d.FaultedToothFE` of the 2D
+        crack and chip checks (``faults=`` of :func:`fe_cross_check`); empty by default.
     """
 
     pair: GearPair
@@ -240,13 +243,17 @@ class FECrossCheck:
     severity: float | None = None
     pitted: object = field(default=None, repr=False)
     wall_time_s: float = 0.0
+    faulted: dict = field(default_factory=dict, repr=False)
 
     def tables(self) -> dict[str, list[dict]]:
-        """CSV tables by file stem: ``healthy``, ``profile_error`` and (pitted) ``pitted``."""
+        """CSV tables by file stem: ``healthy``, ``profile_error``, (pitted) ``pitted`` and
+        (cracks, chips) ``faulted``."""
         study = HealthyStudy({("preset", p): c for p, c in self.healthy.items()})
         out = {"healthy": study.table(), "profile_error": study.profile_table()}
         if self.pitted is not None:
             out["pitted"] = self.pitted.rows(f"severity {self.severity:g}")
+        if self.faulted:
+            out["faulted"] = [r for name, res in self.faulted.items() for r in res.rows(name)]
         return out
 
     def summary(self) -> dict:
@@ -268,6 +275,14 @@ class FECrossCheck:
         pitted = self.pitted.summary() if self.pitted is not None else {}
         for k in PITTED_SUMMARY_KEYS:
             out[f"pitted_{k}"] = pitted.get(k)
+        out["faults"] = [{
+            "fault": name, "n_positions": int(res.roll.size), "n_dofs": res.n_dofs,
+            "fe_mean_increase_percent": float(res.fe_increase_percent.mean()),
+            "pem_mean_increase_percent": float(res.pem_increase_percent.mean()),
+            "fe_max_increase_percent": float(res.fe_increase_percent.max()),
+            "pem_max_increase_percent": float(res.pem_increase_percent.max()),
+            "wall_time_s": res.wall_time_s,
+        } for name, res in self.faulted.items()]
         out["wall_time_s"] = self.wall_time_s
         return out
 
@@ -318,6 +333,7 @@ def fe_cross_check(
     pitted_elements_per_module: float = 2.0,
     pitted_positions: int = 5,
     progress=None,
+    faults=(),
 ) -> FECrossCheck:
     """FE cross-check of the PEM on ``pair``: healthy (2D, both planes) and optionally pitted (3D).
 
@@ -340,6 +356,10 @@ def fe_cross_check(
         3D contact positions.
     progress
         Optional callable taking a one-line status string.
+    faults
+        Root cracks (uniform through the face) and flat chips across the face, each checked
+        on its own in 2D (:func:`~geardyn.validation.fe.faulted2d.faulted_tooth_fe`, the
+        first plane model, ``elements_per_module`` and ``n_positions``). Default none.
 
     Raises
     ------
@@ -348,7 +368,8 @@ def fe_cross_check(
     GeometryError
         A gear without a bore radius.
     ParameterError
-        A mesh density outside [1, 32] (checked before any meshing).
+        A mesh density outside [1, 32], or a fault the 2D model cannot hold (checked before
+        any meshing).
     """
     from geardyn.stiffness.faults.severity import parse_severity, severity_layout
     from geardyn.validation.fe.pitted_study import pitted_comparison
@@ -357,6 +378,11 @@ def fe_cross_check(
     t0 = time.perf_counter()
     check_elements_per_module(elements_per_module)
     check_elements_per_module(pitted_elements_per_module)
+    if faults:
+        from geardyn.validation.fe.faulted2d import check_fault_2d
+
+        for f in faults:
+            check_fault_2d(pair, f)
     sev = None if severity is None else parse_severity(severity)
     pits = severity_layout(pair, sev) if sev else ()
     healthy = {}
@@ -371,4 +397,12 @@ def fe_cross_check(
             progress(f"3D FE, {len(pits)} pits")
         pitted = pitted_comparison(pair, pits, n_positions=pitted_positions,
                                    elements_per_module=pitted_elements_per_module)
-    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0)
+    faulted = {}
+    for f in faults:
+        from geardyn.validation.fe.faulted2d import faulted_tooth_fe
+
+        if progress is not None:
+            progress(f"2D FE, {f.describe()}")
+        faulted[f.describe()] = faulted_tooth_fe(pair, f, n_positions=n_positions, plane=planes[0],
+                                                 elements_per_module=elements_per_module)
+    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0, faulted)
