@@ -22,6 +22,9 @@ clamped at the bore, quadratic triangles, the section-fit compliance of
   face): the tooth above the height x_b is removed along a straight cut normal to the centre
   line. Only contacts below x_b are loaded (above it the pair carries no load, in both models).
 
+Only cracks from the root (x_c = 0, the default) have been studied; the section fit assumes the
+section through each contact point is uncracked on its far half.
+
 Healthy reference on the same mesh. The seam (or the cut) is embedded in the healthy mesh too,
 and the healthy tooth is that mesh without the duplicated nodes (or with the chipped-off
 elements kept), so the faulted/healthy ratio carries no remeshing noise.
@@ -31,7 +34,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -220,7 +223,6 @@ class FaultedToothFE:
     fe_crack_length_m: float = math.nan
     n_dofs: int = 0
     wall_time_s: float = 0.0
-    extra: dict = field(default_factory=dict, repr=False)
 
     @property
     def fe_increase_percent(self) -> np.ndarray:
