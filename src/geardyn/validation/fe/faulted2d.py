@@ -393,7 +393,7 @@ def faulted_study(
         if progress is not None:
             progress(name)
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", GeardynWarning)  # past the centre line: reported in the docs
+            warnings.simplefilter("ignore", GeardynWarning)  # a crack past the centre line (none of the defaults)
             out[name] = faulted_tooth_fe(pair, f, n_positions=n_positions, plane=plane,
                                          elements_per_module=elements_per_module, anchor=anchor)
     return out
