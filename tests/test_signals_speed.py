@@ -162,14 +162,19 @@ REAL = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real" /
 def test_real_records_speed_per_load():
     """The README's inference: the 32-tooth shaft turns once per ≈430.2 samples at 0 % load,
     1–2 samples more at high load. With an assumed fs (12.8 kHz) the estimate in samples per
-    revolution, fs / f, does not depend on fs."""
+    revolution, fs / f, does not depend on fs. At 60 and 80 % load the four channels (one
+    shaft, so one speed) agree with each other and with the mesh line's peak within 1 sample
+    per revolution: fewer than ~15 net mesh-cycle slips (one slip over ~200 revolutions of
+    32 teeth moves the mean by 430/6400 ≈ 0.07 sample). At 0–20 % load they do not (docs)."""
     fs = 12800.0
-    per_rev = {}
-    for load in (0, 80):
-        a1 = np.loadtxt(REAL / f"h30hz{load}.csv.gz", delimiter=",", skiprows=1, usecols=0)  # gzip read by numpy
-        sig = Signal(a1, fs=fs, n_teeth=(32, 80), speed=2 * math.pi * fs / 430.0, channel="a1")
-        est = estimate_speed(sig)
-        per_rev[load] = fs / (est.mean_speed / (2 * math.pi))
-    # the README's 430.2 is read off a spectrum of ~200 revolutions: ±0.5 sample
-    assert per_rev[0] == pytest.approx(430.2, abs=0.5)
-    assert 0.5 < per_rev[80] - per_rev[0] < 3.0
+    for load in (60, 80):
+        a = np.loadtxt(REAL / f"h30hz{load}.csv.gz", delimiter=",", skiprows=1)  # gzip read by numpy
+        per_rev, line = [], []
+        for ch in range(4):
+            sig = Signal(a[:, ch], fs=fs, n_teeth=(32, 80), speed=2 * math.pi * fs / 430.0, channel=f"a{ch + 1}")
+            est = estimate_speed(sig)
+            per_rev.append(fs / (est.mean_speed / (2 * math.pi)))
+            line.append(32 * fs / est.line_frequency)
+        assert np.ptp(line) < 0.1  # one rig speed: the same peak (bin 1/T ≈ 0.13 Hz ≈ 0.06 sample)
+        assert np.max(np.abs(np.array(per_rev) - line[0])) < 1.0
+        assert 430.2 + 0.5 < line[0] < 430.2 + 3.0  # slower than at 0 % load, as the README says
