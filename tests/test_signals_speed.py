@@ -178,3 +178,29 @@ def test_real_records_speed_per_load():
         assert np.ptp(line) < 0.1  # one rig speed: the same peak (bin 1/T ≈ 0.13 Hz ≈ 0.06 sample)
         assert np.max(np.abs(np.array(per_rev) - line[0])) < 1.0
         assert 430.2 + 0.5 < line[0] < 430.2 + 3.0  # slower than at 0 % load, as the README says
+
+
+def test_analyze_tachless_cli(capsys, tmp_path):
+    """``geardyn analyze --tachless``: the record analysed with the synthetic tachometer; its
+    mean speed equals the library's estimate; JSON keys as docs/json.md lists them."""
+    from conftest import cli_json
+    from test_json_schema import check, entry_keys
+
+    from geardyn.cli.main import main
+
+    sig, t, omega, theta, _ = _record(20.0)
+    p = tmp_path / "rig.csv"
+    np.savetxt(p, sig.samples[:, None], delimiter=",", header="acc", comments="")
+    args = ["analyze", str(p), "--fs", str(FS), "--rpm", "1800", "--teeth", "32,80", "--tachless"]
+    data = cli_json(capsys, [*args, "--json"])
+    check(data, "analyze")
+    rec = data["records"][0]
+    assert set(rec) == entry_keys("records") | {"tach_pulses", "tach_shaft", "speed_estimate"}
+    est = estimate_speed(Signal(np.loadtxt(p, skiprows=1), fs=FS, speed=2 * math.pi * 30.0, n_teeth=Z))
+    assert rec["speed_estimate"]["mean_speed_rad_s"] == est.mean_speed  # the same computation
+    assert rec["rpm"] == pytest.approx(est.mean_speed * 30 / math.pi, rel=1e-11)  # describe() keeps 12 digits
+    assert rec["tach_pulses"] == est.tach.size and not rec["tsa_exact"]
+    assert main([*args, "--tach", "acc"]) == 2
+    assert "tachless" in capsys.readouterr().err
+    assert main(["analyze", str(p), "--fs", str(FS), "--teeth", "32,80", "--tachless"]) == 2
+    assert "nominal speed" in capsys.readouterr().err

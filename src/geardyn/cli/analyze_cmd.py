@@ -37,6 +37,9 @@ def register(sub) -> None:
                    help="shaft that --rpm refers to and that is averaged (default pinion)")
     p.add_argument("--tach", metavar="NAME", default=None,
                    help="once-per-revolution tachometer channel of --shaft (variable speed)")
+    p.add_argument("--tachless", action="store_true",
+                   help="no tachometer: estimate the speed and angle of --shaft from the phase of its mesh line, "
+                   "with --rpm as the nominal speed (docs/signals.md)")
     p.add_argument("--window", metavar="NAME", default=None,
                    help="spectrum window (hann, flattop, ...; default boxcar for steady runs, else hann)")
     p.add_argument("--baseline", metavar="N", type=int, default=1, help="records in the NA4*/NB4* baseline (default 1)")
@@ -105,7 +108,7 @@ def run(args) -> int:
             raise SignalError(f"--rpm {args.rpm!r} must be a speed > 0")
     signals, ens = analyze_files(args.files, channel=channel, fs=fs, speed=speed, teeth=teeth,
                                  shaft=args.shaft, tach=_channel(args.tach), unit=args.unit, baseline=args.baseline,
-                                 window=args.window)
+                                 tachless=args.tachless, window=args.window)
     out = ens.to_dict()
     for rec, path in zip(out["records"], args.files):
         rec["file"] = str(path)
@@ -136,6 +139,11 @@ def run(args) -> int:
               f"{rec['mesh_frequency_Hz']:.6g} Hz, TSA of {rec['n_revolutions']} {rec['shaft']} revolutions"
               f"{'' if rec['tsa_exact'] else ' (resampled)'}")
         print("  " + ", ".join(f"{k} {rec[k]:.4g}" for k in names))
+        if "speed_estimate" in rec:
+            e = rec["speed_estimate"]
+            print(f"  speed from the mesh line ({e['shaft']}, {e['n_teeth']} teeth, harmonic {e['harmonic']}): mean "
+                  f"{e['mean_speed_rad_s']:.6g} rad/s, {e['min_speed_rad_s']:.6g}..{e['max_speed_rad_s']:.6g}, "
+                  f"drift {e['drift_rad_s2']:.3g} rad/s^2, {e['tach_pulses']} synthetic tach pulses")
         by_label = {r["label"]: r for r in rec["sidebands"]}
         strongest = [by_label[label] for label in rec["strongest_sidebands"]]
         if strongest:

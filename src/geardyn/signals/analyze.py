@@ -355,7 +355,7 @@ def analyze_ensemble(signals: Sequence[Signal], *, baseline: int = 1, options: A
 
 def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, speed: float | None = None,
                   teeth: tuple[int, int] | None = None, shaft: str = "pinion", tach=None, unit: str | None = None,
-                  baseline: int = 1, options: AnalysisOptions | None = None,
+                  baseline: int = 1, options: AnalysisOptions | None = None, tachless: bool = False,
                   **kwargs) -> tuple[list[Signal], EnsembleResult]:
     """Read files (:func:`~geardyn.signals.readers.read_signal`) and analyse them as one
     ensemble in the order given (what ``geardyn analyze FILE...`` does).
@@ -371,6 +371,11 @@ def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, spe
         Leading records of the NA4*/NB4* baseline.
     options
         An :class:`AnalysisOptions` (its ``shaft`` must match), or its fields as keywords.
+    tachless
+        Estimate each record's speed and angle from its mesh line
+        (:func:`~geardyn.signals.speed.with_estimated_tach`, on ``shaft``, with ``speed`` as
+        the nominal speed) and analyse it with that synthetic tachometer; each record's
+        ``signal`` metadata then carries ``speed_estimate`` (its summary).
     **kwargs
         Fields of :class:`AnalysisOptions` other than ``shaft``.
 
@@ -381,11 +386,30 @@ def analyze_files(paths: Sequence, *, channel=None, fs: float | None = None, spe
     Raises
     ------
     SignalError, ConfigError
-        As the reader and :func:`analyze_ensemble`.
+        As the reader and :func:`analyze_ensemble`; ``tachless`` with ``tach``, or without
+        a speed or the teeth.
     """
     from geardyn.signals.readers import read_signal
 
     opts = _options(options, {**kwargs, "shaft": shaft} if options is None else kwargs)
+    if tachless and tach is not None:
+        raise SignalError(f"tachless=True with tach={tach!r}: give one of them (a tachometer, or a speed estimate "
+                          "from the mesh line)")
     signals = [read_signal(p, channel=channel, fs=fs, speed=speed, shaft=shaft, teeth=teeth, tach=tach, unit=unit)
                for p in paths]
-    return signals, analyze_ensemble(signals, baseline=baseline, options=opts)
+    if not tachless:
+        return signals, analyze_ensemble(signals, baseline=baseline, options=opts)
+    from dataclasses import replace
+
+    from geardyn.signals.speed import with_estimated_tach
+
+    for sig in signals:
+        if sig.speed is None or sig.n_teeth is None:
+            raise SignalError(f"{sig.source or sig.channel!r}: a speed estimate needs the nominal speed and the teeth "
+                              "(--rpm and --teeth)")
+    pairs = [with_estimated_tach(sig, shaft=shaft) for sig in signals]
+    signals = [p[0] for p in pairs]
+    ens = analyze_ensemble(signals, baseline=baseline, options=opts)
+    records = tuple(replace(r, signal={**r.signal, "speed_estimate": est.summary()})
+                    for r, (_, est) in zip(ens.records, pairs))
+    return signals, replace(ens, records=records)
