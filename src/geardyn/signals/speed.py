@@ -19,12 +19,13 @@ a shaft of z teeth turning through θ(t). Its phase, demodulated, gives the shaf
 Ends: the DFT filters are circular, so ``guard`` = 3 / (``bandwidth`` / 2) seconds at each
 end of the record (where the filters' responses wrap round) are left out of the estimate.
 
-Accuracy. For a line of amplitude A in white noise of density N₀ (one-sided, unit²/Hz), the
-phase error within a band B (two-sided width ``bandwidth``) has variance σ_φ² = N₀ B / A²
-= B / (fs/2) / SNR_line, with SNR_line = A² / (2 σ²) the line's power over the noise
-power σ² of the record; the shaft angle error is σ_φ / (h z), and the speed error, the
-derivative of a phase noise flat over ±B/2, has σ_ω = π B σ_φ / (√3 h z)
-(tests/test_signals_speed.py checks an estimate against these bounds).
+Accuracy. For a line of amplitude A in white noise of variance σ² over [0, fs/2], the
+phase noise after the demodulation has the density 2σ²/(fs A²) (rad²/Hz, both sides of the
+line) shaped by the band's effective weights w_eff = 1 − (1 − w)^(iterations + 1) (each
+refinement adds the low-passed remainder): σ_φ² = (2σ²/(fs A²)) ∫ w_eff² df, about
+0.8 × ``bandwidth`` × 2σ²/(fs A²) for two refinements. The phase-rate error is
+σ_φ'² = (2σ²/(fs A²)) ∫ w_eff² (2πf)² df, and the shaft's angle and speed errors are these
+over h z (tests/test_signals_speed.py checks the measured errors against them).
 
 Sidebands of the other shaft at ±f_other around the line are outside the band when
 ``bandwidth`` / 2 < f_other (the default, half the slowest shaft frequency, ensures it).
