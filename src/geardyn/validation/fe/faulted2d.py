@@ -285,9 +285,11 @@ def faulted_tooth_fe(
     Raises
     ------
     ParameterError
-        Another fault kind, a corner chip or one over part of the face, a varying crack
-        front, fewer than 2 positions, no contact below a chip.
+        ``pair`` not a GearPair, another fault kind, a corner chip or one over part of the
+        face, a varying crack front, fewer than 2 positions, no contact below a chip.
     """
+    if not isinstance(pair, GearPair):
+        raise ParameterError(f"pair={type(pair).__name__} must be a GearPair")
     check_elements_per_module(elements_per_module)
     if isinstance(n_positions, bool) or not isinstance(n_positions, int) or n_positions < 2:
         raise ParameterError(f"n_positions={n_positions!r} must be an integer >= 2")
@@ -379,8 +381,31 @@ def faulted_study(
         As :func:`faulted_tooth_fe`.
     progress
         Optional callable taking a one-line status string.
+
+    Raises
+    ------
+    ParameterError
+        ``pair`` not a GearPair, depths, angle or fractions that are not finite numbers (> 0
+        for depths and fractions), an unknown anchor, or a non-callable ``progress``; and as
+        :func:`faulted_tooth_fe` (all before any meshing).
     """
+    import math
     import warnings
+
+    if not isinstance(pair, GearPair):
+        raise ParameterError(f"pair={type(pair).__name__} must be a GearPair")
+    for name, values in (("crack_depths", crack_depths), ("chip_fractions", chip_fractions)):
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+            raise ParameterError(f"{name}={values!r} must be a list of numbers > 0")
+        for v in values:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"{name}: {v!r} must be a finite number > 0")
+    if isinstance(crack_angle, bool) or not isinstance(crack_angle, (int, float)) or not math.isfinite(crack_angle):
+        raise ParameterError(f"crack_angle={crack_angle!r} rad must be a finite number")
+    if isinstance(anchors, (str, bytes)) or not hasattr(anchors, "__iter__") or not set(anchors) <= {"tip", "surface"}:
+        raise ParameterError(f"anchors={anchors!r} must be a list of 'tip' and/or 'surface'")
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress={progress!r} must be a callable or None")
 
     from geardyn.errors import GeardynWarning
 
