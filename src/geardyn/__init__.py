@@ -41,24 +41,50 @@ def open_run(path):
 def recompute(path):
     """Run again the computation stored in a result file, bit for bit, from the file alone.
 
-    See :func:`geardyn.dynamics.results.recompute`.
+    Every command's ``--out`` (see docs/dynamics.md, "Recomputing a result"):
+
+    * a run file (``.nc``) written by ``geardyn simulate --out`` or ``SimulationResult.save``
+      (every solver: linear, backlash, run-up), or a frequency response's folder (``geardyn
+      frequency-response --out DIR``) or its ``summary.json``:
+      :func:`geardyn.dynamics.results.recompute`;
+    * a sweep store (``geardyn sweep SPEC --out DIR``, or ``DIR/sweep`` of ``geardyn
+      sensitivity``, a folder with ``manifest.json``): :func:`geardyn.sweeps.recompute_sweep`;
+    * a local sensitivity study's folder (``geardyn sensitivity --out DIR``, with
+      ``sensitivity.nc``): :func:`geardyn.sensitivity.local.recompute_sensitivity`;
+    * an FE cross-check's folder (``geardyn fe --out DIR``, with ``inputs.json``):
+      :func:`geardyn.validation.fe.recompute_fe`.
 
     Parameters
     ----------
     path
-        A run file (``.nc``) written by ``geardyn simulate --out`` or ``SimulationResult.save``
-        (every solver: linear, backlash, run-up), or a frequency response's folder (``geardyn
-        frequency-response --out DIR``) or its ``summary.json``.
+        The file or folder.
 
     Returns
     -------
-    geardyn.dynamics.SimulationResult or geardyn.dynamics.nonlinear.frequency_response.FrequencyResponse
+    SimulationResult, FrequencyResponse, xarray.Dataset (a sweep), LocalSensitivity or FECrossCheck
 
     Raises
     ------
     ConfigError
-        A missing file or one that is not a geardyn run.
+        A missing file or one that is not a geardyn result, or a result that does not record
+        its inputs.
     """
+    from pathlib import Path
+
+    if isinstance(path, (str, Path)) and Path(path).is_dir():
+        folder = Path(path)
+        if (folder / "manifest.json").is_file():
+            from geardyn.sweeps.recompute import recompute_sweep
+
+            return recompute_sweep(folder)
+        if (folder / "sensitivity.nc").is_file():
+            from geardyn.sensitivity.local import recompute_sensitivity
+
+            return recompute_sensitivity(folder)
+        if (folder / "inputs.json").is_file() and (folder / "healthy.csv").is_file():
+            from geardyn.validation.fe.study import recompute_fe
+
+            return recompute_fe(folder)
     from geardyn.dynamics.results import recompute as _recompute
 
     return _recompute(path)

@@ -36,7 +36,7 @@ import numpy as np
 
 from geardyn.errors import ParameterError
 
-__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "rpm_of_speeds", "save",
+__all__ = ["PARAMETERS", "SEVERITIES", "LocalSensitivity", "local_sensitivity", "local_spec", "recompute_sensitivity", "rpm_of_speeds", "save",
            "sensitivities"]
 
 PARAMETERS = ("contact_ratio", "pit_depth", "pit_radius", "pit_roll")
@@ -178,12 +178,17 @@ class LocalSensitivity:
         The relative step used per parameter.
     summary
         The sweep's counts and times.
+    inputs
+        What the study was run from (JSON values: the configuration's text, the speeds in
+        rad/s, the states, the step and options), kept in ``sensitivity.nc`` so that
+        :func:`recompute_sensitivity` runs it again from the folder alone.
     """
 
     responses: Any = field(repr=False)
     sensitivity: Any = field(repr=False)
     steps: dict
     summary: dict
+    inputs: dict = field(default_factory=dict, repr=False)
 
     def to_dict(self) -> dict:
         """JSON-ready nested dict: S per response, severity, parameter and speed (rpm)."""
@@ -227,16 +232,28 @@ class LocalSensitivity:
 
         folder = make_folder(folder, option="folder")
         paths = []
-        for name, ds in (("sensitivity.nc", self.sensitivity), ("responses.nc", self.responses)):
+        for name, ds in self.file_datasets().items():
             path = folder / name
-            ds = ds.copy()
-            for v in list(ds.variables):
-                if ds[v].dtype == object:
-                    ds[v] = ds[v].astype(str)
             with atomic_path(path) as tmp:
                 ds.to_netcdf(tmp, engine="h5netcdf")
             paths.append(path)
         return paths
+
+    def file_datasets(self) -> dict:
+        """What :meth:`save` writes, by file name: ``sensitivity.nc`` (with the study's
+        ``inputs_json`` attribute) and ``responses.nc``, text columns as strings."""
+        import json
+
+        out = {}
+        for name, ds in (("sensitivity.nc", self.sensitivity), ("responses.nc", self.responses)):
+            ds = ds.copy()
+            for v in list(ds.variables):
+                if ds[v].dtype == object:
+                    ds[v] = ds[v].astype(str)
+            if name == "sensitivity.nc" and self.inputs:
+                ds.attrs["inputs_json"] = json.dumps(self.inputs, sort_keys=True)
+            out[name] = ds
+        return out
 
 
 def rpm_of_speeds(speeds) -> np.ndarray:
@@ -365,8 +382,65 @@ def local_sensitivity(config, *, speeds: Sequence[float],
     ds = ds.reindex(severity=[str(s) for s in severities])
     ds = ds.assign_coords(rpm=("speed", rpm_of_speeds(ds["speed"].values)))
     names = [r for r in RESPONSE_UNITS if r in ds]
+    inputs = {"format": INPUTS_FORMAT, "config_text": config.text, "config_name": config.name,
+              "speeds_rad_per_s": [float(v) for v in speeds], "severities": [str(v) for v in severities],
+              "step": float(step), "parameters": list(parameters), "samples_per_mesh": samples_per_mesh,
+              "foundation": foundation, "torque_N_m": torque, "root": root}
     return LocalSensitivity(responses=ds, sensitivity=sensitivities(ds, steps, names), steps=steps,
-                            summary=result.summary)
+                            summary=result.summary, inputs=inputs)
+
+
+INPUTS_FORMAT = "geardyn.local-sensitivity/1"
+
+
+def recompute_sensitivity(folder) -> LocalSensitivity:
+    """Run again the study saved in ``folder`` (``geardyn sensitivity --out DIR``,
+    :meth:`LocalSensitivity.save`) from the inputs ``sensitivity.nc`` records, serially and in
+    memory. The same sweep through the same code: :meth:`LocalSensitivity.file_datasets` of
+    the result equal the files bit for bit (but the measured ``wall_time_s``).
+
+    Parameters
+    ----------
+    folder
+        The study's folder.
+
+    Returns
+    -------
+    LocalSensitivity
+
+    Raises
+    ------
+    ConfigError
+        No ``sensitivity.nc`` there, or one without (or with damaged) recorded inputs.
+    """
+    import json
+    import tempfile
+    from pathlib import Path
+
+    from geardyn.errors import ConfigError, GeardynError
+    from geardyn.io import open_netcdf
+    from geardyn.presets import load_config
+
+    path = Path(folder) / "sensitivity.nc"
+    ds = open_netcdf(path, what="sensitivity file")
+    try:
+        inputs = json.loads(ds.attrs["inputs_json"])
+        if inputs.get("format") != INPUTS_FORMAT:
+            raise ValueError(f"format {inputs.get('format')!r}, not {INPUTS_FORMAT!r}")
+        with tempfile.TemporaryDirectory(prefix="geardyn-sensitivity-") as tmp:  # the reader takes a file
+            cfg_path = Path(tmp) / f"{inputs['config_name']}.toml"
+            cfg_path.write_text(inputs["config_text"], encoding="utf-8")
+            config = load_config(cfg_path)
+        kwargs = dict(speeds=inputs["speeds_rad_per_s"], severities=tuple(inputs["severities"]),
+                      step=inputs["step"], parameters=tuple(inputs["parameters"]),
+                      samples_per_mesh=inputs["samples_per_mesh"], foundation=inputs["foundation"],
+                      torque=inputs["torque_N_m"], root=inputs["root"])
+    except (KeyError, TypeError, ValueError) as exc:
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"{str(path)!r} does not record the inputs of its study ({type(exc).__name__}: {exc}); "
+                          "run the study again to recompute it") from None
+    return local_sensitivity(config, executor="serial", **kwargs)
 
 
 def save(result: LocalSensitivity, folder) -> list:

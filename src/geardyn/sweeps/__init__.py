@@ -5,6 +5,7 @@ See docs/sweeps.md.
 """
 
 from geardyn.sweeps.executors import EXECUTORS, RunStats, run_tasks
+from geardyn.sweeps.recompute import recompute_sweep
 from geardyn.sweeps.run import SweepResult, run_sweep
 from geardyn.sweeps.spec import Axis, SweepPlan, SweepSpec, load_spec, parse_size, parse_spec, plan_sweep, record_size
 from geardyn.sweeps.store import SweepStore, load_results
@@ -13,6 +14,6 @@ from geardyn.sweeps.tasks import Outcome, Task, evaluate, fingerprint
 __all__ = [
     "EXECUTORS", "Axis", "Outcome", "RunStats", "SweepPlan", "SweepResult", "SweepSpec", "SweepStore", "Task",
     "evaluate", "fingerprint", "load_results", "load_spec", "parse_size", "parse_spec", "plan_sweep", "record_size",
-    "run_sweep",
+    "recompute_sweep", "run_sweep",
     "run_tasks",
 ]

@@ -287,8 +287,43 @@ class SweepSpec:
             "dims": self.dims, "grid": self.samples is None, "n_tasks": self.n_tasks,
             "axes": {a.name: {k: list(v) for k, v in a.values.items()} for a in self.axes},
             "units": dict(self.units), "store_format": self.store_format, "records": self.records,
-            "coord_units": self.coord_units,
+            "coord_units": self.coord_units, "spec": self.to_dict(),
         }
+
+    def to_dict(self) -> dict[str, Any]:
+        """The whole spec as JSON values (the store's manifest keeps it, so that the sweep
+        can be run again from its folder alone: :func:`geardyn.sweeps.recompute_sweep`).
+        Axes and their linked parameters are ordered lists (a JSON object's keys are sorted
+        when written); :meth:`from_dict` reads it back."""
+        return {
+            "kind": self.kind, "fixed": dict(self.fixed),
+            "axes": [[a.name, [[k, list(v)] for k, v in a.values.items()], a.where] for a in self.axes],
+            "samples": None if self.samples is None else [
+                [[k, v] for k, v in s.items()] for s in self.samples],
+            "source": self.source, "batch_size": self.batch_size, "flush_every": self.flush_every,
+            "units": dict(self.units), "store_format": self.store_format, "records": self.records,
+            "max_store_bytes": self.max_store_bytes,
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "SweepSpec":
+        """The spec :meth:`to_dict` wrote.
+
+        Raises
+        ------
+        ConfigError
+            A mapping that is not such a record (a missing key or a value of the wrong shape).
+        """
+        try:
+            axes = tuple(Axis(str(name), {str(k): list(v) for k, v in values}, str(where))
+                         for name, values, where in d["axes"])
+            samples = None if d["samples"] is None else tuple({str(k): v for k, v in s} for s in d["samples"])
+            return cls(kind=str(d["kind"]), fixed=dict(d["fixed"]), axes=axes, samples=samples,
+                       source=str(d["source"]), batch_size=int(d["batch_size"]), flush_every=int(d["flush_every"]),
+                       units=dict(d["units"]), store_format=str(d["store_format"]), records=bool(d["records"]),
+                       max_store_bytes=d["max_store_bytes"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"not a recorded sweep spec ({type(exc).__name__}: {exc})") from None
 
     @property
     def coord_units(self) -> dict[str, str]:

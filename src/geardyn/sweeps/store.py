@@ -101,7 +101,8 @@ def _first_line(exc: BaseException) -> str:
 
 
 _MANIFEST_TYPES = {"spec_fingerprint": str, "n_tasks": int, "dims": list, "store_format": str, "records": bool,
-                   "record_channels": dict, "record_samples": int, "units": dict, "axes": dict, "grid": bool}
+                   "record_channels": dict, "record_samples": int, "units": dict, "axes": dict, "grid": bool,
+                   "spec": dict}
 
 
 def read_manifest(folder) -> dict[str, Any] | None:

@@ -20,6 +20,7 @@ from geardyn.validation.fe.study import (
     convergence_study,
     fe_cross_check,
     healthy_study,
+    recompute_fe,
     study_pairs,
 )
 from geardyn.validation.fe.tooth2d import ToothFECompliance, hertz_half_width, tooth_compliance_fe
@@ -41,6 +42,7 @@ __all__ = [
     "observed_order",
     "pitted_comparison",
     "pitted_tooth_compliance",
+    "recompute_fe",
     "seed_pit_cases",
     "study_pairs",
     "tooth_compliance_fe",

@@ -29,6 +29,10 @@ __all__ = [
     "convergence_study",
     "fe_cross_check",
     "healthy_study",
+    "is_fe_folder",
+    "pair_from_record",
+    "pair_record",
+    "recompute_fe",
     "study_pairs",
     "write_csv",
 ]
@@ -233,6 +237,10 @@ class FECrossCheck:
         The :class:`~geardyn.validation.fe.pitted_study.PittedComparison` or ``None``.
     wall_time_s
         Total time, s.
+    inputs
+        What :func:`fe_cross_check` was given (JSON values: the pair's gears and centre
+        distance, the options), written by :meth:`save` as ``inputs.json`` so that
+        :func:`recompute_fe` runs it again from the folder alone.
     """
 
     pair: GearPair
@@ -240,6 +248,7 @@ class FECrossCheck:
     severity: float | None = None
     pitted: object = field(default=None, repr=False)
     wall_time_s: float = 0.0
+    inputs: dict = field(default_factory=dict, repr=False)
 
     def tables(self) -> dict[str, list[dict]]:
         """CSV tables by file stem: ``healthy``, ``profile_error`` and (pitted) ``pitted``."""
@@ -292,7 +301,14 @@ class FECrossCheck:
         from geardyn.io import make_folder
 
         out = make_folder(out_dir, option="folder")
-        return [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+        paths = [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+        if self.inputs:
+            import json
+
+            with atomic_path(out / INPUTS_FILE) as tmp:
+                tmp.write_text(json.dumps(self.inputs, indent=1, sort_keys=True))
+            paths.append(out / INPUTS_FILE)
+        return paths
 
     def write_tables(self, out_dir) -> list[Path]:
         """Deprecated name of :meth:`save` (every result saves itself with ``save``).
@@ -371,4 +387,79 @@ def fe_cross_check(
             progress(f"3D FE, {len(pits)} pits")
         pitted = pitted_comparison(pair, pits, n_positions=pitted_positions,
                                    elements_per_module=pitted_elements_per_module)
-    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0)
+    inputs = {"format": INPUTS_FORMAT, "pair": pair_record(pair), "severity": sev, "planes": list(planes),
+              "elements_per_module": float(elements_per_module), "n_positions": int(n_positions),
+              "pitted_elements_per_module": float(pitted_elements_per_module),
+              "pitted_positions": int(pitted_positions)}
+    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0, inputs)
+
+
+INPUTS_FILE = "inputs.json"
+INPUTS_FORMAT = "geardyn.fe/1"
+
+
+def pair_record(pair: GearPair) -> dict:
+    """The pair as JSON values: every constructor field of both gears (SI) and the centre
+    distance; :func:`pair_from_record` rebuilds an equal pair."""
+    import dataclasses
+
+    def gear(g):
+        return {f.name: getattr(g, f.name) for f in dataclasses.fields(g) if f.init}
+
+    return {"pinion": gear(pair.pinion), "gear": gear(pair.gear), "centre_distance": pair.centre_distance}
+
+
+def pair_from_record(record: dict) -> GearPair:
+    """The pair :func:`pair_record` wrote."""
+    return GearPair(SpurGear(**record["pinion"]), SpurGear(**record["gear"]),
+                    centre_distance=record["centre_distance"])
+
+
+def is_fe_folder(folder) -> bool:
+    """Whether ``folder`` holds the output of ``geardyn fe --out`` with its inputs."""
+    return (Path(folder) / INPUTS_FILE).is_file() and (Path(folder) / "healthy.csv").is_file()
+
+
+def recompute_fe(folder, *, progress=None) -> FECrossCheck:
+    """Run again the cross-check saved in ``folder`` (``geardyn fe --out DIR``,
+    :meth:`FECrossCheck.save`) from its ``inputs.json``.
+
+    The same meshes (gmsh is deterministic for the same geometry and options) and the same
+    solves: :meth:`FECrossCheck.tables` of the result, written as CSV, equal the stored
+    tables but the measured wall times.
+
+    Parameters
+    ----------
+    folder
+        The output folder.
+    progress
+        See :func:`fe_cross_check`.
+
+    Returns
+    -------
+    FECrossCheck
+
+    Raises
+    ------
+    ConfigError
+        No ``inputs.json`` there, or one that is damaged.
+    """
+    import json
+
+    from geardyn.errors import ConfigError, GeardynError
+    from geardyn.io import read_text
+
+    path = Path(folder) / INPUTS_FILE
+    try:
+        inputs = json.loads(read_text(path, what="fe inputs"))
+        if inputs.get("format") != INPUTS_FORMAT:
+            raise ValueError(f"format {inputs.get('format')!r}, not {INPUTS_FORMAT!r}")
+        pair = pair_from_record(inputs["pair"])
+        kwargs = {k: inputs[k] for k in ("severity", "elements_per_module", "n_positions",
+                                         "pitted_elements_per_module", "pitted_positions")}
+        planes = tuple(inputs["planes"])
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"{str(path)!r} is not a geardyn fe inputs record ({type(exc).__name__}: {exc})") from None
+    return fe_cross_check(pair, planes=planes, progress=progress, **kwargs)
