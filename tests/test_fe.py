@@ -103,7 +103,7 @@ def test_coarse_gear_comparison_through_the_cli(capsys, tmp_path, classic_pair):
     assert out["stress_pem_trochoid_no_foundation_k_mean_N_per_m"] > out["stress_pem_no_foundation_k_mean_N_per_m"]
     assert abs(out["stress_iso_mean_error_percent"]) < 15
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["healthy.csv", "profile_error.csv", "profile_error_stress.png", "tvms_stress.png"]
+    assert names == ["healthy.csv", "inputs.json", "profile_error.csv", "profile_error_stress.png", "tvms_stress.png"]
     with open(tmp_path / "healthy.csv") as fh:
         rows = list(csv.DictReader(fh))
     shares = [float(v) for k, v in rows[0].items() if k.startswith("fe_") and k.endswith("_percent")]

@@ -108,7 +108,7 @@ def _fe(capsys, tmp_path):
     from geardyn.validation.fe.study import write_csv
 
     out = tmp_path / "fe"
-    # the coarsest mesh the CLI takes (2 elements per module, one plane): the recompute is the point here
+    # a coarse mesh (2 elements per module, one plane): the recompute is the point here, not the FE
     cli_json(capsys, ["fe", "--preset", "classic-19-48", "--plane", "stress", "--elements-per-module", "2",
                       "--out", str(out), "--json"])
     res = geardyn.recompute(out)

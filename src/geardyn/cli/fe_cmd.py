@@ -20,7 +20,7 @@ def register(sub) -> None:
     common.add_source_arguments(p)
     p.add_argument("--severity", metavar="S", help="pitting severity of pinion tooth 0 for the 3D check "
                    "(0..1 or e.g. 25%%); default: healthy only")
-    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv] and the figures here")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv], inputs.json (what geardyn.recompute reruns) and the figures here")
     p.add_argument("--plane", choices=("both", "stress", "strain"), default="both",
                    help="2D plane model(s) (default both)")
     p.add_argument("--elements-per-module", type=float, default=8.0, metavar="N",
