@@ -66,8 +66,9 @@ def _frequency_response(capsys, tmp_path):
 
 SWEEP_SPEC = (
     '[sweep]\nkind = "gear"\npreset = "classic-19-48"\nflush_every = 1\n'  # one shard per task: the
-    '[fixed]\ninput_torque = "20 N m"\n'                                   # store's assembly is exercised
+    '[fixed]\ninput_torque = "20 N m"\noutput_samples_per_mesh = 10\n'         # store's assembly is exercised
     '[grid]\nspeed = ["2000 rpm", "3000 rpm"]\nseverity = ["healthy", "25%"]\n'
+    '[store]\nrecords = true\n'                                          # and the whole records
 )
 
 
@@ -82,6 +83,7 @@ def _sweep_store(capsys, tmp_path):
     again = geardyn.recompute(out)
     stored = load_results(out)
     assert (stored["error"] == "").all() and stored.sizes["speed"] == 2 and stored.sizes["severity"] == 2
+    assert any(v.startswith("record_") for v in stored.data_vars) and stored.sizes["time"] > 0
     _same_dataset(again, stored)
     assert again.attrs.keys() == stored.attrs.keys()
 

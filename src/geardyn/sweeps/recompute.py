@@ -78,7 +78,11 @@ def recompute_sweep(folder):
     from geardyn.errors import GeardynWarning
     from geardyn.sweeps.run import run_sweep
 
+    from geardyn.sweeps.store import read_manifest
+
     spec = stored_spec(folder)
+    # whole records of the size the stored run accepted (its --max-store-size is not part of the spec)
+    stored_bytes = read_manifest(folder).get("record_bytes")
     with warnings.catch_warnings():  # the shared-input notes were given when the sweep ran
         warnings.simplefilter("ignore", GeardynWarning)
-        return run_sweep(spec, executor="serial").dataset
+        return run_sweep(spec, executor="serial", max_store_bytes=stored_bytes or None).dataset
