@@ -72,18 +72,16 @@ def recompute(path):
     from pathlib import Path
 
     if isinstance(path, (str, Path)) and Path(path).is_dir():
-        folder = Path(path)
-        if (folder / "manifest.json").is_file():
-            from geardyn.sweeps.recompute import recompute_sweep
+        from geardyn.sensitivity.local import recompute_sensitivity
+        from geardyn.sweeps.recompute import is_sweep_store, recompute_sweep
+        from geardyn.validation.fe.study import is_fe_folder, recompute_fe
 
+        folder = Path(path)
+        if is_sweep_store(folder):
             return recompute_sweep(folder)
         if (folder / "sensitivity.nc").is_file():
-            from geardyn.sensitivity.local import recompute_sensitivity
-
             return recompute_sensitivity(folder)
-        if (folder / "inputs.json").is_file() and (folder / "healthy.csv").is_file():
-            from geardyn.validation.fe.study import recompute_fe
-
+        if is_fe_folder(folder):
             return recompute_fe(folder)
     from geardyn.dynamics.results import recompute as _recompute
 

@@ -425,8 +425,13 @@ def recompute_sensitivity(folder) -> LocalSensitivity:
     ds = open_netcdf(path, what="sensitivity file")
     try:
         inputs = json.loads(ds.attrs["inputs_json"])
-        if inputs.get("format") != INPUTS_FORMAT:
-            raise ValueError(f"format {inputs.get('format')!r}, not {INPUTS_FORMAT!r}")
+        fmt = inputs.get("format")
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ConfigError(f"{str(path)!r} does not record the inputs of its study ({type(exc).__name__}: {exc}); "
+                          "run the study again to recompute it") from None
+    if fmt != INPUTS_FORMAT:
+        raise ConfigError(f"{str(path)!r}: inputs of format {fmt!r}, not {INPUTS_FORMAT!r}")
+    try:
         with tempfile.TemporaryDirectory(prefix="geardyn-sensitivity-") as tmp:  # the reader takes a file
             cfg_path = Path(tmp) / f"{inputs['config_name']}.toml"
             cfg_path.write_text(inputs["config_text"], encoding="utf-8")

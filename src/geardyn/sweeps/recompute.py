@@ -19,7 +19,17 @@ __all__ = ["is_sweep_store", "recompute_sweep", "stored_spec"]
 
 
 def is_sweep_store(folder) -> bool:
-    """Whether ``folder`` holds a sweep store (a ``manifest.json``)."""
+    """Whether ``folder`` holds a sweep store (a ``manifest.json``).
+
+    Parameters
+    ----------
+    folder
+        A folder (str or path).
+
+    Returns
+    -------
+    bool
+    """
     from geardyn.sweeps.store import MANIFEST
 
     return (Path(folder) / MANIFEST).is_file()
@@ -27,6 +37,15 @@ def is_sweep_store(folder) -> bool:
 
 def stored_spec(folder):
     """The :class:`~geardyn.sweeps.spec.SweepSpec` a store in ``folder`` was written from.
+
+    Parameters
+    ----------
+    folder
+        A sweep's output folder.
+
+    Returns
+    -------
+    SweepSpec
 
     Raises
     ------

@@ -400,7 +400,18 @@ INPUTS_FORMAT = "geardyn.fe/1"
 
 def pair_record(pair: GearPair) -> dict:
     """The pair as JSON values: every constructor field of both gears (SI) and the centre
-    distance; :func:`pair_from_record` rebuilds an equal pair."""
+    distance; :func:`pair_from_record` rebuilds an equal pair.
+
+    Parameters
+    ----------
+    pair
+        The pair.
+
+    Returns
+    -------
+    dict
+        ``pinion``, ``gear`` (field name -> value) and ``centre_distance`` (m or None).
+    """
     import dataclasses
 
     def gear(g):
@@ -410,13 +421,38 @@ def pair_record(pair: GearPair) -> dict:
 
 
 def pair_from_record(record: dict) -> GearPair:
-    """The pair :func:`pair_record` wrote."""
+    """The pair :func:`pair_record` wrote.
+
+    Parameters
+    ----------
+    record
+        What :func:`pair_record` returned (read back from JSON).
+
+    Returns
+    -------
+    GearPair
+
+    Raises
+    ------
+    GeometryError, ParameterError
+        Gear values that no longer make a valid pair (an edited record).
+    """
     return GearPair(SpurGear(**record["pinion"]), SpurGear(**record["gear"]),
                     centre_distance=record["centre_distance"])
 
 
 def is_fe_folder(folder) -> bool:
-    """Whether ``folder`` holds the output of ``geardyn fe --out`` with its inputs."""
+    """Whether ``folder`` holds the output of ``geardyn fe --out`` with its inputs.
+
+    Parameters
+    ----------
+    folder
+        A folder (str or path).
+
+    Returns
+    -------
+    bool
+    """
     return (Path(folder) / INPUTS_FILE).is_file() and (Path(folder) / "healthy.csv").is_file()
 
 
@@ -452,8 +488,12 @@ def recompute_fe(folder, *, progress=None) -> FECrossCheck:
     path = Path(folder) / INPUTS_FILE
     try:
         inputs = json.loads(read_text(path, what="fe inputs"))
-        if inputs.get("format") != INPUTS_FORMAT:
-            raise ValueError(f"format {inputs.get('format')!r}, not {INPUTS_FORMAT!r}")
+    except ValueError as exc:
+        raise ConfigError(f"{str(path)!r} is not JSON ({exc})") from None
+    if not isinstance(inputs, dict) or inputs.get("format") != INPUTS_FORMAT:
+        raise ConfigError(f"{str(path)!r} is not a geardyn fe inputs record (format "
+                          f"{inputs.get('format') if isinstance(inputs, dict) else None!r}, not {INPUTS_FORMAT!r})")
+    try:
         pair = pair_from_record(inputs["pair"])
         kwargs = {k: inputs[k] for k in ("severity", "elements_per_module", "n_positions",
                                          "pitted_elements_per_module", "pitted_positions")}
