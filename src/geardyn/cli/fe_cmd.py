@@ -25,7 +25,7 @@ def register(sub) -> None:
                    help='a crack (uniform through the face) or a flat chip across the face for the 2D check, '
                    'in the grammar of every command\'s --fault, e.g. "crack:depth=1mm,angle=45deg" or "chip:height=5mm"; '
                    "repeatable, each checked on its own (docs/fe.md)")
-    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv, faulted.csv] and the figures here")
+    p.add_argument("--out", metavar="DIR", type=common.folder_name, help="write healthy.csv, profile_error.csv[, pitted.csv, faulted.csv], inputs.json (what geardyn.recompute reruns) and the figures here")
     p.add_argument("--plane", choices=("both", "stress", "strain"), default="both",
                    help="2D plane model(s) (default both)")
     p.add_argument("--elements-per-module", type=float, default=8.0, metavar="N",

@@ -30,6 +30,10 @@ __all__ = [
     "convergence_study",
     "fe_cross_check",
     "healthy_study",
+    "is_fe_folder",
+    "pair_from_record",
+    "pair_record",
+    "recompute_fe",
     "study_pairs",
     "write_csv",
 ]
@@ -246,6 +250,10 @@ class FECrossCheck:
     faulted
         Fault description → :class:`~geardyn.validation.fe.faulted2d.FaultedToothFE` of the 2D
         crack and chip checks (``faults=`` of :func:`fe_cross_check`); empty by default.
+    inputs
+        What :func:`fe_cross_check` was given (JSON values: the pair's gears and centre
+        distance, the options), written by :meth:`save` as ``inputs.json`` so that
+        :func:`recompute_fe` runs it again from the folder alone.
     """
 
     pair: GearPair
@@ -254,6 +262,7 @@ class FECrossCheck:
     pitted: object = field(default=None, repr=False)
     wall_time_s: float = 0.0
     faulted: dict = field(default_factory=dict, repr=False)
+    inputs: dict = field(default_factory=dict, repr=False)
 
     def tables(self) -> dict[str, list[dict]]:
         """CSV tables by file stem: ``healthy``, ``profile_error``, (pitted) ``pitted`` and
@@ -317,7 +326,14 @@ class FECrossCheck:
         from geardyn.io import make_folder
 
         out = make_folder(out_dir, option="folder")
-        return [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+        paths = [write_csv(rows, out / f"{stem}.csv") for stem, rows in self.tables().items()]
+        if self.inputs:
+            import json
+
+            with atomic_path(out / INPUTS_FILE) as tmp:
+                tmp.write_text(json.dumps(self.inputs, indent=1, sort_keys=True))
+            paths.append(out / INPUTS_FILE)
+        return paths
 
     def write_tables(self, out_dir) -> list[Path]:
         """Deprecated name of :meth:`save` (every result saves itself with ``save``).
@@ -430,4 +446,121 @@ def fe_cross_check(
             progress(f"2D FE, {f.describe()}")
         faulted[f.describe()] = faulted_tooth_fe(pair, f, n_positions=n_positions, plane=planes[0],
                                                  elements_per_module=elements_per_module)
-    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0, faulted)
+    inputs = {"format": INPUTS_FORMAT, "pair": pair_record(pair), "severity": sev, "planes": list(planes),
+              "elements_per_module": float(elements_per_module), "n_positions": int(n_positions),
+              "pitted_elements_per_module": float(pitted_elements_per_module),
+              "pitted_positions": int(pitted_positions)}
+    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0, inputs)
+
+
+INPUTS_FILE = "inputs.json"
+INPUTS_FORMAT = "geardyn.fe/1"
+
+
+def pair_record(pair: GearPair) -> dict:
+    """The pair as JSON values: every constructor field of both gears (SI) and the centre
+    distance; :func:`pair_from_record` rebuilds an equal pair.
+
+    Parameters
+    ----------
+    pair
+        The pair.
+
+    Returns
+    -------
+    dict
+        ``pinion``, ``gear`` (field name -> value) and ``centre_distance`` (m or None).
+    """
+    import dataclasses
+
+    def gear(g):
+        return {f.name: getattr(g, f.name) for f in dataclasses.fields(g) if f.init}
+
+    return {"pinion": gear(pair.pinion), "gear": gear(pair.gear), "centre_distance": pair.centre_distance}
+
+
+def pair_from_record(record: dict) -> GearPair:
+    """The pair :func:`pair_record` wrote.
+
+    Parameters
+    ----------
+    record
+        What :func:`pair_record` returned (read back from JSON).
+
+    Returns
+    -------
+    GearPair
+
+    Raises
+    ------
+    GeometryError, ParameterError
+        Gear values that no longer make a valid pair (an edited record).
+    """
+    return GearPair(SpurGear(**record["pinion"]), SpurGear(**record["gear"]),
+                    centre_distance=record["centre_distance"])
+
+
+def is_fe_folder(folder) -> bool:
+    """Whether ``folder`` holds the output of ``geardyn fe --out`` with its inputs.
+
+    Parameters
+    ----------
+    folder
+        A folder (str or path).
+
+    Returns
+    -------
+    bool
+    """
+    return (Path(folder) / INPUTS_FILE).is_file() and (Path(folder) / "healthy.csv").is_file()
+
+
+def recompute_fe(folder, *, progress=None) -> FECrossCheck:
+    """Run again the cross-check saved in ``folder`` (``geardyn fe --out DIR``,
+    :meth:`FECrossCheck.save`) from its ``inputs.json``.
+
+    The same meshes (gmsh is deterministic for the same geometry and options) and the same
+    solves: :meth:`FECrossCheck.tables` of the result, written as CSV, equal the stored
+    tables but the measured wall times.
+
+    Parameters
+    ----------
+    folder
+        The output folder.
+    progress
+        See :func:`fe_cross_check`.
+
+    Returns
+    -------
+    FECrossCheck
+
+    Raises
+    ------
+    ConfigError
+        No ``inputs.json`` there, or one that is damaged.
+    """
+    import json
+
+    from geardyn.errors import ConfigError, GeardynError
+    from geardyn.io import read_text
+    from geardyn.stiffness.faults.registry import fault_from_dict
+
+    path = Path(folder) / INPUTS_FILE
+    try:
+        inputs = json.loads(read_text(path, what="fe inputs"))
+    except ValueError as exc:
+        raise ConfigError(f"{str(path)!r} is not JSON ({exc})") from None
+    if not isinstance(inputs, dict) or inputs.get("format") != INPUTS_FORMAT:
+        raise ConfigError(f"{str(path)!r} is not a geardyn fe inputs record (format "
+                          f"{inputs.get('format') if isinstance(inputs, dict) else None!r}, not {INPUTS_FORMAT!r})")
+    try:
+        pair = pair_from_record(inputs["pair"])
+        kwargs = {k: inputs[k] for k in ("severity", "elements_per_module", "n_positions",
+                                         "pitted_elements_per_module", "pitted_positions")}
+        planes = tuple(inputs["planes"])
+        faults = tuple(fault_from_dict(f) for f in inputs.get("faults", ()))
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        if isinstance(exc, GeardynError):
+            raise
+        raise ConfigError(f"{str(path)!r} is not a geardyn fe inputs record ({type(exc).__name__}: {exc})") from None
+    return fe_cross_check(pair, planes=planes, progress=progress, faults=faults, **kwargs)
