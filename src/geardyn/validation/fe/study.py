@@ -449,8 +449,8 @@ def fe_cross_check(
     inputs = {"format": INPUTS_FORMAT, "pair": pair_record(pair), "severity": sev, "planes": list(planes),
               "elements_per_module": float(elements_per_module), "n_positions": int(n_positions),
               "pitted_elements_per_module": float(pitted_elements_per_module),
-              "pitted_positions": int(pitted_positions)}
-    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0, inputs)
+              "pitted_positions": int(pitted_positions), "faults": [f.to_dict() for f in faults]}
+    return FECrossCheck(pair, healthy, sev, pitted, time.perf_counter() - t0, faulted=faulted, inputs=inputs)
 
 
 INPUTS_FILE = "inputs.json"
@@ -545,6 +545,8 @@ def recompute_fe(folder, *, progress=None) -> FECrossCheck:
     from geardyn.io import read_text
     from geardyn.stiffness.faults.registry import fault_from_dict
 
+    if not isinstance(folder, (str, Path)) or not str(folder):
+        raise ConfigError(f"folder={folder!r} must be the path of a 'geardyn fe --out' folder")
     path = Path(folder) / INPUTS_FILE
     try:
         inputs = json.loads(read_text(path, what="fe inputs"))
