@@ -32,18 +32,9 @@ import pytest
 
 SRC = Path(__file__).resolve().parent.parent / "src"
 
-# Edges (importer, imported) left out of the graph, each with the reason and when it goes.
-ALLOWED = {
-    # Known layering debt inside geardyn.dynamics (issue 17, item 11, left open): the contact
-    # solvers' registrations live in the linear solvers' package (solvers/backlash.py) while
-    # the contact solvers (nonlinear/) use the linear package's numerics (solvers/_system,
-    # _linalg, exponential, reference). The fix is to move those shared numerics below both
-    # packages; until then these imports are the only ones allowed:
-    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear"),  # the piecewise solver
-    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.frequency_response"),  # steady start
-    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.reference"),  # scipy-events start
-    ("geardyn.dynamics.solvers.backlash", "geardyn.dynamics.nonlinear.runup"),  # piecewise-runup
-}
+# Edges (importer, imported) left out of the graph, each with the reason and when it goes
+# (none today; an entry needs its reason beside it).
+ALLOWED: frozenset[tuple[str, str]] = frozenset()
 
 
 def _modules(root: Path) -> dict[str, tuple[Path, bool]]:

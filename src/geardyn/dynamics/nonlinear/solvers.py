@@ -1,4 +1,5 @@
-"""Registry entries of the backlash model's solvers (:mod:`geardyn.dynamics.nonlinear`).
+"""Registry entries of the contact solvers (the backlash model's and the run-ups'), registered
+when :mod:`geardyn.dynamics.simulate` (the dispatch) is imported.
 
 ``simulate(model, speed=..., duration=...)`` on a model with backlash
 (:attr:`~geardyn.dynamics.GearDynamicsModel.backlash`, set by ``model_from_config`` from
