@@ -70,6 +70,13 @@ class SimulationResult:
     initial_contact_state
         The contact state at t = 0 as the solver took it (contact runs), from which the
         switches are counted.
+    period_samples
+        A steady state's period in samples, or None. When set, the channels given hold one
+        period (``period_samples`` rows, ``time`` may be None) and the record
+        (``sampling.n_samples`` rows) repeats it exactly: each channel is tiled when it is
+        first read (``result.dte``, :meth:`save`, ...), so a run that only wants its
+        :meth:`summary` never builds the full record. :attr:`period` gives the period's
+        channels.
 
     Raises
     ------
@@ -99,14 +106,58 @@ class SimulationResult:
     nominal_angle: np.ndarray | None = field(default=None, repr=False)
     tacho: np.ndarray | None = field(default=None, repr=False)
     initial_contact_state: int | None = None
+    period_samples: int | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if self.period_samples is not None:
+            # one period held; the record's channels are built on first read (__getattr__)
+            m = int(self.period_samples)
+            period = {name: getattr(self, name) for name in _TILED_CHANNELS}
+            if not (m >= 1 and all(isinstance(v, np.ndarray) and v.shape[0] == m for v in period.values())):
+                raise ValueError(f"period_samples={self.period_samples!r}: every channel of "
+                                 f"{', '.join(_TILED_CHANNELS)} must hold that many rows")
+            for name, arr in period.items():
+                arr.setflags(write=False)
+                object.__delattr__(self, name)
+            object.__delattr__(self, "time")
+            object.__setattr__(self, "_period", period)
         # a result is a value: its channels cannot be changed after the run
-        for name in ("time", "displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness",
-                     *_CONTACT_CHANNELS):
-            arr = getattr(self, name)
+        for name in ("time", *_TILED_CHANNELS, *_CONTACT_CHANNELS):
+            arr = self.__dict__.get(name)
             if isinstance(arr, np.ndarray):
                 arr.setflags(write=False)
+
+    def __getattr__(self, name: str):
+        # only called for a missing attribute: a channel of a periodic result not read yet
+        period = self.__dict__.get("_period")
+        if period is None or name not in _LAZY_CHANNELS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        n = self.sampling.n_samples
+        arr = np.arange(n) / self.sampling.fs if name == "time" else _tile(period[name], n)
+        arr.setflags(write=False)
+        object.__setattr__(self, name, arr)  # cached: later reads are plain attribute reads
+        return arr
+
+    @property
+    def period(self) -> dict[str, np.ndarray] | None:
+        """The channels of one period of a steady state (``displacement``, ``velocity``,
+        ``acceleration``, ``dte``, ``mesh_force``, ``mesh_stiffness``; read-only arrays of
+        ``period_samples`` rows), which the record repeats; None for any other record."""
+        period = self.__dict__.get("_period")
+        return None if period is None else dict(period)
+
+    @property
+    def n_samples(self) -> int:
+        """The samples of the record (without building a periodic result's channels)."""
+        return self.sampling.n_samples if self.period_samples is not None else int(self.time.size)
+
+    def _record_span(self, name: str) -> np.ndarray:
+        """Rows of channel ``name`` holding every value of the record: a periodic result's
+        period (its first n rows when the record is shorter), else the record."""
+        period = self.__dict__.get("_period")
+        if period is None:
+            return getattr(self, name)
+        return period[name][:self.sampling.n_samples]
 
     @property
     def has_contact(self) -> bool:
@@ -178,7 +229,7 @@ class SimulationResult:
             mean_force = av["mesh_force"][0]
             mean_a, ms_a = av["qdd"][0][0], av["qdd"][1][0]
         else:
-            w = window_samples(self.sampling, self.window, self.time.size)
+            w = window_samples(self.sampling, self.window, self.n_samples)
             dte, force, a = self.dte[:w], self.mesh_force[:w], self.acceleration[:w, 0]
             mean_dte, ms_dte = np.mean(dte), np.mean(dte**2)
             mean_force = np.mean(force)
@@ -186,7 +237,7 @@ class SimulationResult:
         out = {
             "mesh_frequency_Hz": self.sampling.mesh_frequency,
             "fs_Hz": self.sampling.fs,
-            "n_samples": int(self.time.size),
+            "n_samples": self.n_samples,
             # rms_* includes the mean; rms_ac_* is the RMS about the mean (docs/json.md)
             "rms_dte_m": float(np.sqrt(ms_dte)),
             "rms_ac_dte_m": float(np.sqrt(max(ms_dte - mean_dte**2, 0.0))),
@@ -194,8 +245,9 @@ class SimulationResult:
             "mean_mesh_force_N": float(mean_force),
             "rms_acc_y1_m_per_s2": float(np.sqrt(ms_a)),
             "rms_ac_acc_y1_m_per_s2": float(np.sqrt(max(ms_a - mean_a**2, 0.0))),
-            "max_mesh_force_N": float(np.max(self.mesh_force)),
-            "min_mesh_force_N": float(np.min(self.mesh_force)),
+            # over the samples: a periodic record's are its period's (the same values)
+            "max_mesh_force_N": float(np.max(self._record_span("mesh_force"))),
+            "min_mesh_force_N": float(np.min(self._record_span("mesh_force"))),
             "solver": self.solver,
             "wall_time_s": self.wall_time,
         }
@@ -589,6 +641,21 @@ def _recompute_frequency_response(path: Path):
         raise ConfigError(f"{str(file)!r} is not a geardyn frequency-response summary with its inputs "
                           f"({type(exc).__name__}: {exc})") from None
     return recompute_frequency_response(inputs)
+
+
+# the channels a steady-state result holds as one period (SimulationResult.period_samples)
+_TILED_CHANNELS = ("displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness")
+_LAZY_CHANNELS = frozenset(("time", *_TILED_CHANNELS))
+
+
+def _tile(period: np.ndarray, n: int) -> np.ndarray:
+    """The first n rows of ``period`` repeated cyclically (as ``np.resize``, ~3x faster)."""
+    m = period.shape[0]
+    out = np.empty((n,) + period.shape[1:], dtype=period.dtype)
+    whole = n // m
+    out[:whole * m].reshape((whole,) + period.shape)[:] = period
+    out[whole * m:] = period[:n - whole * m]
+    return out
 
 
 # the channels of a contact run (None otherwise)

@@ -191,10 +191,9 @@ def simulate(
             GeardynWarning,
             stacklevel=2,
         )
-    n = sampling.n_samples
-    if periodic:  # one period of a steady state: the record repeats it exactly
-        q, qd, acc, dte, force, k = (_tile(x, n) for x in (q, qd, acc, dte, force, k))
-        time = np.arange(n) / sampling.fs
+    # one period of a steady state: the record repeats it exactly, and the result tiles it
+    # when a channel is first read (SimulationResult.period_samples)
+    period_samples = q.shape[0] if periodic else None
     # time averages integrated over every step of the summary window (Boole per step,
     # docs/dynamics.md), from solvers that provide them (not the scipy references, nor k at
     # the simulated angle)
@@ -204,7 +203,7 @@ def simulate(
     return SimulationResult(
         time=time, displacement=q, velocity=qd, acceleration=acc, dte=dte, mesh_force=force,
         mesh_stiffness=k, model=model, sampling=sampling, solver=name, options=run_options, info=info,
-        wall_time=wall, averages=averages,
+        wall_time=wall, averages=averages, period_samples=period_samples,
     )
 
 
@@ -318,16 +317,6 @@ def _contact_channels(model: GearDynamicsModel, sampling, q, qd, info: dict) -> 
         "switch_to": np.asarray(info.pop("events_to", np.empty(0)), dtype=np.int8), "nominal_angle": nominal,
         "tacho": tacho_channel(nominal), "initial_contact_state": int(info.pop("initial_contact_state")),
     }
-
-
-def _tile(period: np.ndarray, n: int) -> np.ndarray:
-    """The first n rows of ``period`` repeated cyclically (as ``np.resize``, ~3x faster)."""
-    m = period.shape[0]
-    out = np.empty((n,) + period.shape[1:])
-    whole = n // m
-    out[:whole * m].reshape((whole,) + period.shape)[:] = period
-    out[whole * m:] = period[:n - whole * m]
-    return out
 
 
 def _json_initial(initial):

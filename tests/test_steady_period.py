@@ -1,0 +1,95 @@
+"""A steady-state result holds one period and builds its record on first read (issue 17,
+item 12: ``simulate --json`` needs only the summary, computed over whole periods).
+
+Exact comparisons throughout: the record is a copy of the period's rows (no arithmetic),
+the time axis is the same ``arange(n) / fs``, and the summary of a lazy result runs the
+same arithmetic as that of a result built from the full record (the max and min of the
+record are those of its period: the same values).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import pickle
+
+import numpy as np
+import pytest
+
+from conftest import rpm
+from geardyn.dynamics import simulate
+from geardyn.dynamics.build import model_from_config
+from geardyn.dynamics.summary import simulation_summary
+from geardyn.presets import load_preset
+from geardyn.stiffness.faults.severity import severity_layout
+
+CHANNELS = ("displacement", "velocity", "acceleration", "dte", "mesh_force", "mesh_stiffness")
+
+
+@pytest.fixture(scope="module")
+def model():
+    cfg = load_preset("classic-19-48")
+    return model_from_config(cfg, faults=severity_layout(cfg.pair, 0.5, gear="pinion", tooth=0))
+
+
+def _materialised(result):
+    """The same result built from its full record (no period held): the reference."""
+    return dataclasses.replace(result, period_samples=None)
+
+
+@pytest.mark.parametrize("periods", [2.37, 3.0, 0.4], ids=["partial-period", "whole-periods", "under-a-period"])
+def test_record_is_the_period_repeated(model, periods):
+    probe = simulate(model, speed=rpm(3000), duration=0.01)
+    st = simulate(model, speed=rpm(3000), duration=periods * probe.sampling.period_time)
+    n, m = st.sampling.n_samples, st.period_samples
+    assert m == st.sampling.samples_per_period
+    assert (n > m) == (periods > 1)
+    assert st.n_samples == n
+    period = st.period
+    for name in CHANNELS:
+        rec = getattr(st, name)
+        # reference: numpy's cyclic repetition of the period's rows
+        ref = np.resize(period[name], (n,) + period[name].shape[1:])
+        assert rec.shape == ref.shape and np.array_equal(rec, ref), name
+        assert not rec.flags.writeable and not period[name].flags.writeable, name
+        assert getattr(st, name) is rec  # built once
+    assert np.array_equal(st.time, np.arange(n) / st.sampling.fs)
+    assert st.time.size == n
+
+
+def test_summary_needs_no_record_and_is_that_of_the_record(model):
+    st = simulate(model, speed=rpm(3000), duration=0.2)
+    assert st.sampling.n_samples >= 10 * st.period_samples
+    lazy = simulation_summary(st)
+    built = [name for name in (*CHANNELS, "time") if name in vars(st)]
+    assert built == []  # the summary (and the fingerprint) read the period only
+    full = _materialised(st)
+    assert full.period_samples is None and full.period is None
+    assert simulation_summary(full) == lazy  # bit for bit, every key
+    assert lazy["max_mesh_force_N"] == float(np.max(full.mesh_force))
+    assert lazy["min_mesh_force_N"] == float(np.min(full.mesh_force))
+    assert lazy["n_samples"] == full.time.size
+
+
+def test_summary_without_integrals_reads_the_record(model):
+    """Without step integrals (summaries=False) the summary takes sample means over the
+    window: from the record, built on demand, equal to those of the full record."""
+    st = simulate(model, speed=rpm(3000), duration=0.05, solver="steady", summaries=False)
+    assert not st.averages and st.period_samples is not None
+    assert st.summary() == _materialised(st).summary()
+
+
+def test_lazy_result_pickles_and_saves_the_full_record(model, tmp_path):
+    st = simulate(model, speed=rpm(1000), duration=0.05)
+    back = pickle.loads(pickle.dumps(st))
+    for name in (*CHANNELS, "time"):
+        assert np.array_equal(getattr(back, name), getattr(st, name)), name
+    path = st.save(tmp_path / "run.csv")
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert data.shape[0] == st.sampling.n_samples
+    assert np.array_equal(data[:, 0], st.time)
+
+
+def test_period_samples_must_match_the_channels(model):
+    st = simulate(model, speed=rpm(3000), duration=0.01)
+    with pytest.raises(ValueError, match="period_samples"):
+        dataclasses.replace(st, period_samples=st.period_samples + 1)
