@@ -181,7 +181,7 @@ def _straight_root_with_faults(
     shape = a1.shape
     a1 = a1.reshape(-1)
     top = gear.form_height
-    cuts = np.unique(np.concatenate([np.atleast_1d(np.asarray(f.breakpoints(gear), dtype=float)) for f in faults]))
+    cuts = _sorted_unique(np.concatenate([np.atleast_1d(np.asarray(f.breakpoints(gear), dtype=float)) for f in faults]))
     cuts = cuts[(cuts > 0.0) & (cuts < top)]
     edges = np.concatenate([[0.0], cuts, [top]])
     x, w = mapped_nodes(edges, order)  # (n_sub, order)
@@ -285,6 +285,14 @@ def trochoid_root_compliance(
     return bending, shear, axial
 
 
+def _sorted_unique(x: np.ndarray) -> np.ndarray:
+    """The distinct values of a 1-D float array, ascending: ``np.unique`` for the finite
+    values (NaNs are not merged; the callers drop them), without its first-call import of
+    ``numpy.ma`` (~10 ms of every ``geardyn simulate`` with a fault)."""
+    x = np.sort(x)
+    return x[np.concatenate(([True], x[1:] != x[:-1]))] if x.size else x
+
+
 def _fault_breakpoints(gear: SpurGear, faults: Sequence[ToothFault]) -> tuple[np.ndarray, list[slice]]:
     """Sorted Tian parameters α of all fault edges on this tooth, and for each fault the
     slice of integration sub-intervals that lie inside its support.
@@ -296,7 +304,7 @@ def _fault_breakpoints(gear: SpurGear, faults: Sequence[ToothFault]) -> tuple[np
     heights = [np.atleast_1d(np.asarray(f.breakpoints(gear), dtype=float)) for f in faults]
     if not heights:
         return np.empty(0), []
-    x = np.unique(np.concatenate(heights))
+    x = _sorted_unique(np.concatenate(heights))
     x = x[(x > gear.form_height) & (x < gear.tip_height)]  # ascending height = descending α
     nb = x.size
     slices = []

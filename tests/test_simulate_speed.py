@@ -1,10 +1,12 @@
-"""A steady-state result holds one period and builds its record on first read (issue 17,
-item 12: ``simulate --json`` needs only the summary, computed over whole periods).
+"""``simulate --json`` fast by design (issue 17, item 12).
 
-Exact comparisons throughout: the record is a copy of the period's rows (no arithmetic),
-the time axis is the same ``arange(n) / fs``, and the summary of a lazy result runs the
-same arithmetic as that of a result built from the full record (the max and min of the
-record are those of its period: the same values).
+A steady-state result holds one period and builds its record on first read
+(``simulate --json`` needs only the summary, computed over whole periods). Exact
+comparisons throughout: the record is a copy of the period's rows (no arithmetic), the time
+axis is the same ``arange(n) / fs``, and the summary of a lazy result runs the same
+arithmetic as that of a result built from the full record (the max and min of the record
+are those of its period: the same values). The fault breakpoints' distinct values are
+found without ``np.unique`` (whose first call imports numpy.ma).
 """
 
 from __future__ import annotations
@@ -93,3 +95,28 @@ def test_period_samples_must_match_the_channels(model):
     st = simulate(model, speed=rpm(3000), duration=0.01)
     with pytest.raises(ValueError, match="period_samples"):
         dataclasses.replace(st, period_samples=st.period_samples + 1)
+
+
+def test_sorted_unique_is_numpys_unique():
+    """The fault breakpoints' distinct values (stiffness.compliance) without np.unique:
+    the same values in the same order (exact: a sort and a comparison)."""
+    from geardyn.stiffness.compliance import _sorted_unique
+
+    rng = np.random.default_rng(17)
+    for size in (0, 1, 2, 7, 50):
+        x = rng.integers(-5, 5, size).astype(float) * 1e-3  # many repeats
+        x[::3] = -0.0 * x[::3]  # signed zeros among them
+        got, ref = _sorted_unique(x.copy()), np.unique(x)
+        assert got.dtype == ref.dtype and np.array_equal(got, ref), size
+
+
+def test_simulate_with_a_fault_imports_no_masked_arrays(tmp_path):
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom geardyn.cli.main import main\n"
+            "main(['simulate', '--preset', 'classic-19-48', '--severity', '0.5', '--rpm', '3000', '--duration', "
+            "'0.05', '--json'])\nprint('numpy.ma' in sys.modules, file=sys.stderr)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stderr.strip().splitlines()[-1] == "False"
