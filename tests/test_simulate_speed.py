@@ -120,3 +120,31 @@ def test_simulate_with_a_fault_imports_no_masked_arrays(tmp_path):
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stderr.strip().splitlines()[-1] == "False"
+
+
+def test_healthy_compliance_is_computed_once_and_is_the_same(monkeypatch):
+    """A damaged table and its healthy twin share the healthy teeth's compliances (one
+    computation, stiffness.mesh's cache): every array equal bit for bit to a computation
+    without the cache (the same function on the same inputs)."""
+    import geardyn.stiffness.mesh as mesh
+
+    cfg = load_preset("classic-19-48")
+    faults = severity_layout(cfg.pair, 0.5, gear="pinion", tooth=0)
+    calls = []
+    real = mesh.tooth_compliance
+    monkeypatch.setattr(mesh, "tooth_compliance", lambda *a, **k: calls.append(k["faults"]) or real(*a, **k))
+    monkeypatch.setattr(mesh, "_HEALTHY_COMPLIANCE", {})
+    damaged = mesh.mesh_stiffness(cfg.pair, faults=faults)
+    healthy = mesh.mesh_stiffness(cfg.pair)
+    assert sum(1 for f in calls if not f) == 2  # pinion and gear, once each
+    monkeypatch.setattr(mesh, "_HEALTHY_COMPLIANCE", {})
+    fresh_healthy = mesh.mesh_stiffness(cfg.pair)
+    monkeypatch.setattr(mesh, "_HEALTHY_COMPLIANCE", {})
+    fresh_damaged = mesh.mesh_stiffness(cfg.pair, faults=faults)
+    for got, ref in ((damaged, fresh_damaged), (healthy, fresh_healthy)):
+        assert np.array_equal(got.k, ref.k) and np.array_equal(got.k_pair, ref.k_pair)
+        assert got.healthy_compliance.keys() == ref.healthy_compliance.keys()
+        for name, arr in got.healthy_compliance.items():
+            assert np.array_equal(arr, ref.healthy_compliance[name]) and not arr.flags.writeable, name
+    other = mesh.mesh_stiffness(cfg.pair, samples_per_mesh=64)  # other inputs: computed anew
+    assert other.healthy_compliance["bending_pinion"].shape != healthy.healthy_compliance["bending_pinion"].shape

@@ -99,6 +99,12 @@ def stiffness_from_config(config, *, faults=None, **options) -> "MeshStiffness":
     return mesh_stiffness(config.pair, faults=config.faults if faults is None else faults, **merged)
 
 
+# (pair, samples_per_mesh, foundation, quad_order, root) -> {side: ToothCompliance} of the
+# healthy teeth, read-only arrays; the oldest entry goes first
+_HEALTHY_COMPLIANCE: dict[tuple, dict[str, ToothCompliance]] = {}
+_HEALTHY_CACHE_SIZE = 8
+
+
 def _freeze(arr) -> None:
     if isinstance(arr, np.ndarray):
         arr.setflags(write=False)
@@ -449,7 +455,18 @@ def mesh_stiffness(
             gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order, root=root
         )
 
-    healthy = {side: compliance(side, ()) for side in gears}
+    # the healthy teeth's compliances depend on these inputs only: a damaged table and its
+    # healthy twin (geardyn simulate/stiffness with faults) compute them once
+    key = (pair, int(samples_per_mesh), bool(foundation), int(quad_order), root)
+    healthy = _HEALTHY_COMPLIANCE.get(key)
+    if healthy is None:
+        healthy = {side: compliance(side, ()) for side in gears}
+        for comp in healthy.values():
+            for arr in comp.as_dict().values():
+                _freeze(arr)
+        while len(_HEALTHY_COMPLIANCE) >= _HEALTHY_CACHE_SIZE:
+            _HEALTHY_COMPLIANCE.pop(next(iter(_HEALTHY_COMPLIANCE)))
+        _HEALTHY_COMPLIANCE[key] = healthy
     per_tooth = {side: {t: compliance(side, fs) for t, fs in _tooth_faults(faults, side).items()} for side in gears}
     width = min(pair.pinion.face_width, pair.gear.face_width)
     contact_loss = {
