@@ -182,6 +182,9 @@ def main() -> int:
         ratios = []
         if args.reference is not None and out.is_file():
             ref_env = {**os.environ, "PYTHONPATH": str(args.reference.resolve())}
+            # byte-compiled first, as the installed tree is (pip install compiles): else, with
+            # PYTHONDONTWRITEBYTECODE set, every reference run would compile its sources
+            subprocess.run([py, "-m", "compileall", "-q", str(args.reference.resolve())], check=True)
             for label, cmd in (("simulate --json", [exe, *SIMULATE]),
                                ("analyze run.nc --json", [exe, "analyze", str(out), "--json"])):
                 for _ in range(3):  # interleaved: the same load for both

@@ -110,16 +110,24 @@ def test_sorted_unique_is_numpys_unique():
         assert got.dtype == ref.dtype and np.array_equal(got, ref), size
 
 
-def test_simulate_with_a_fault_imports_no_masked_arrays(tmp_path):
+# imported by numpy's np.unique (numpy.ma), importlib.resources' file reader (zipfile,
+# threading), tempfile (random) and subprocess: none is needed by a command that only prints
+NOT_IMPORTED = ("numpy.ma", "zipfile", "importlib.readers", "tempfile", "random", "subprocess", "threading")
+
+
+def test_simulate_json_with_a_fault_skips_unneeded_standard_modules(tmp_path):
+    import json
     import subprocess
     import sys
 
-    code = ("import sys\nfrom geardyn.cli.main import main\n"
+    code = ("import json, sys\nfrom geardyn.cli.main import main\n"
             "main(['simulate', '--preset', 'classic-19-48', '--severity', '0.5', '--rpm', '3000', '--duration', "
-            "'0.05', '--json'])\nprint('numpy.ma' in sys.modules, file=sys.stderr)")
+            "'0.05', '--json'])\nprint(json.dumps(sorted(sys.modules)), file=sys.stderr)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stderr.strip().splitlines()[-1] == "False"
+    assert json.loads(done.stdout)["n_faults"] > 0  # the faulted path ran
+    modules = set(json.loads(done.stderr.strip().splitlines()[-1]))
+    assert "numpy" in modules and not modules & set(NOT_IMPORTED), sorted(modules & set(NOT_IMPORTED))
 
 
 def test_healthy_compliance_is_computed_once_and_is_the_same(monkeypatch):

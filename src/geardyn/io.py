@@ -18,7 +18,6 @@ from __future__ import annotations
 import errno
 import os
 import stat
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator, Mapping
@@ -80,6 +79,8 @@ def _target(path: str | Path) -> Path:
 def _temp_file(target: Path) -> str:
     parent = target.parent if str(target.parent) else Path(".")
     try:
+        import tempfile  # here: ~3 ms of import that a command writing nothing does not pay
+
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=parent)
     except OSError as exc:
         raise ConfigError(f"cannot write {str(target)!r}: {_why(exc)}") from None
@@ -176,6 +177,8 @@ def check_folder(path: str | Path, *, option: str = "--out", files=()) -> Path:
             parent = parent.parent
         if not parent.is_dir():
             raise ConfigError(f"{option} {str(path)!r}: {str(parent)!r} is a file, not a folder")
+        import tempfile
+
         trial = tempfile.mkdtemp(prefix=".geardyn-check-", dir=parent)
         os.rmdir(trial)
     except OSError as exc:

@@ -12,7 +12,6 @@ write, never at import).
 from __future__ import annotations
 
 import json
-import subprocess
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -60,6 +59,8 @@ def git_commit() -> str | None:
         40 hex digits from ``git rev-parse HEAD`` in the package's source tree, if that tree
         is a git checkout and git answers within 2 s; else ``None``.
     """
+    import subprocess  # here: only a file with its software record pays the import
+
     import geardyn
 
     root = Path(geardyn.__file__).resolve().parent.parent.parent  # src/geardyn -> the repository

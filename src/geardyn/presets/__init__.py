@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -223,9 +222,14 @@ def _parse(text: str, source: str, default_name: str) -> Config:
     )
 
 
+# the shipped presets' folder (this package's own files; not importlib.resources, whose file
+# reader imports zipfile and threading: ~5 ms of every command that loads a preset)
+_PRESET_DIR = Path(__file__).parent
+
+
 def _preset_names() -> list[str]:
     """The shipped presets' names (the ``.toml`` files of this package), sorted; nothing parsed."""
-    return sorted(e.name[: -len(".toml")] for e in resources.files(__package__).iterdir() if e.name.endswith(".toml"))
+    return sorted(e.name[: -len(".toml")] for e in _PRESET_DIR.iterdir() if e.name.endswith(".toml"))
 
 
 def list_presets() -> dict[str, str]:
@@ -264,7 +268,7 @@ def load_preset(name: str) -> Config:
     names = _preset_names()
     if name not in names:  # checked by name, so no path (``../x``, a NUL byte) reaches the file system
         raise ConfigError(f"unknown preset {name!r}; available: {', '.join(names)}")
-    entry = resources.files(__package__).joinpath(f"{name}.toml")
+    entry = _PRESET_DIR / f"{name}.toml"
     return _parse(entry.read_text(encoding="utf-8"), f"preset {name}", name)
 
 
