@@ -169,7 +169,7 @@ def run(args) -> int:
     print(f"geardyn simulate: {name}, {speed_text}, {summary['duration_s']:.6g} s "
           f"(record {summary['record_length_s']:.6g} s), "
           f"{f'{len(faults)} fault(s)' if faults else 'healthy'}")
-    print(f"  solver {result.solver}: {result.time.size} samples at {result.fs:.6g} Hz "
+    print(f"  solver {result.solver}: {result.n_samples} samples at {result.fs:.6g} Hz "
           f"({result.sampling.samples_per_mesh} per mesh) in {result.wall_time:.3g} s")
     print(f"  mesh frequency {mesh_text}; natural frequencies "
           + ", ".join(f"{f:.0f}" for f in modal.natural_frequencies) + " Hz")
