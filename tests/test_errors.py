@@ -18,6 +18,9 @@ BUILTINS = {"ValueError", "TypeError", "RuntimeError", "KeyError", "IndexError",
 JUSTIFIED = {
     ("fingerprint.py", "TypeError"): "a Python object without a canonical form; the sweep tasks, the only path "
                                      "from a spec, turn it into a ConfigError naming the parameters",
+    ("dynamics/results.py", "AttributeError"): "SimulationResult.__getattr__ (a periodic result's channels built on "
+                                               "first read): the attribute protocol (hasattr, getattr's default, "
+                                               "pickle) needs AttributeError for any other missing name",
     ("io.py", "ValueError"): "write_netcdf: variables whose dimensions do not match their data, a programming "
                              "error of geardyn's own writers (documented there)",
     ("schema.py", "ValueError"): "an unknown schema kind: a programming error in a schema table, not input",

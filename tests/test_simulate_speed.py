@@ -92,9 +92,13 @@ def test_lazy_result_pickles_and_saves_the_full_record(model, tmp_path):
 
 
 def test_period_samples_must_match_the_channels(model):
+    from geardyn.errors import ParameterError
+
     st = simulate(model, speed=rpm(3000), duration=0.01)
-    with pytest.raises(ValueError, match="period_samples"):
+    assert st.period_samples == 1900
+    with pytest.raises(ParameterError, match="period_samples=1901"):
         dataclasses.replace(st, period_samples=st.period_samples + 1)
+    assert not hasattr(st, "no_such_channel")  # any other missing name: AttributeError
 
 
 def test_sorted_unique_is_numpys_unique():

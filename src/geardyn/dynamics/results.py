@@ -18,7 +18,7 @@ import numpy as np
 
 from geardyn.dynamics.model import DOF_NAMES, DOF_UNITS, DynamicsParameters, GearDynamicsModel
 from geardyn.dynamics.sampling import Sampling
-from geardyn.errors import ConfigError, GeardynError
+from geardyn.errors import ConfigError, GeardynError, ParameterError
 
 __all__ = ["SimulationResult", "contact_summary", "load_dataset", "model_from_dataset", "model_from_record",
            "model_record", "recompute", "summary_window", "time_in_states"]
@@ -113,9 +113,10 @@ class SimulationResult:
             # one period held; the record's channels are built on first read (__getattr__)
             m = int(self.period_samples)
             period = {name: getattr(self, name) for name in _TILED_CHANNELS}
-            if not (m >= 1 and all(isinstance(v, np.ndarray) and v.shape[0] == m for v in period.values())):
-                raise ValueError(f"period_samples={self.period_samples!r}: every channel of "
-                                 f"{', '.join(_TILED_CHANNELS)} must hold that many rows")
+            rows = {name: (v.shape[0] if isinstance(v, np.ndarray) and v.ndim else None) for name, v in period.items()}
+            if m < 1 or any(r != m for r in rows.values()):
+                raise ParameterError(f"period_samples={self.period_samples!r}: every channel must hold that many "
+                                     f"rows (one period), got {rows}")
             for name, arr in period.items():
                 arr.setflags(write=False)
                 object.__delattr__(self, name)
