@@ -21,6 +21,9 @@ JUSTIFIED = {
     ("dynamics/results.py", "AttributeError"): "SimulationResult.__getattr__ (a periodic result's channels built on "
                                                "first read): the attribute protocol (hasattr, getattr's default, "
                                                "pickle) needs AttributeError for any other missing name",
+    ("dynamics/nonlinear/__init__.py", "AttributeError"): "the package's module __getattr__ (PEP 562: its two "
+                                                          "solver modules loaded on first use) must raise "
+                                                          "AttributeError for a name it does not have",
     ("io.py", "ValueError"): "write_netcdf: variables whose dimensions do not match their data, a programming "
                              "error of geardyn's own writers (documented there)",
     ("schema.py", "ValueError"): "an unknown schema kind: a programming error in a schema table, not input",

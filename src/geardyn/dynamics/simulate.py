@@ -21,7 +21,7 @@ from geardyn.dynamics.model import GearDynamicsModel
 from geardyn.dynamics.results import SimulationResult, summary_window
 from geardyn.dynamics.sampling import check_output_size, model_sampling
 from geardyn.dynamics.solvers import resolve_solver
-from geardyn.dynamics.nonlinear import solvers as _contact_solvers  # noqa: F401 (registers piecewise, scipy-events, piecewise-runup)
+from geardyn.dynamics.nonlinear import solvers as _contact_solvers  # noqa: F401  (registers piecewise, scipy-events, piecewise-runup)
 from geardyn.dynamics.solvers.registry import SolverSpec
 from geardyn.errors import GeardynWarning, ParameterError, SolverError
 
