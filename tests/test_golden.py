@@ -21,12 +21,15 @@ import numpy as np
 HERE = Path(__file__).parent / "golden"
 sys.path.insert(0, str(HERE))
 
-from regenerate import golden_classic  # noqa: E402
+import pytest  # noqa: E402
+from regenerate import FILES, golden_classic  # noqa: E402
 
 
-def test_classic_components_pinned():
-    pinned = json.loads((HERE / "stiffness_classic_19_48.json").read_text(encoding="utf-8"))
-    now = golden_classic()
+@pytest.mark.parametrize("geometry", list(FILES), ids=lambda g: g or "default")
+def test_classic_components_pinned(geometry):
+    pinned = json.loads((HERE / FILES[geometry]).read_text(encoding="utf-8"))
+    now = golden_classic(geometry)
+    assert now["foundation_geometry"] == pinned["foundation_geometry"]
     np.testing.assert_allclose(now["local_angle_rad"], pinned["local_angle_rad"], rtol=1e-13)
     assert now["compliance_m_per_N"].keys() == pinned["compliance_m_per_N"].keys()
     for name, values in pinned["compliance_m_per_N"].items():

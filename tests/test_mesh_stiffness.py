@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from geardyn.errors import GeometryError, ParameterError
 from geardyn.geometry import GearPair, SpurGear
 from geardyn.stiffness import mesh_stiffness, tooth_compliance
+from geardyn.stiffness.compliance import DEFAULT_FOUNDATION_GEOMETRY
 from geardyn.stiffness.iso6336 import iso6336_stiffness
 from geardyn.stiffness.reference import reference_mesh_stiffness
 
@@ -124,7 +125,8 @@ def test_mean_within_iso6336(z1, z2):
 
 def test_options_recorded(classic_pair):
     ms = mesh_stiffness(classic_pair, foundation=False, quad_order=16, samples_per_mesh=50)
-    assert ms.options == {"foundation": False, "quad_order": 16, "root": "straight", "samples_per_mesh": 50}
+    assert ms.options == {"foundation": False, "quad_order": 16, "root": "straight", "samples_per_mesh": 50,
+                          "foundation_geometry": DEFAULT_FOUNDATION_GEOMETRY}
     ds = ms.to_dataset()
     assert ds["k"].attrs["units"] == "N/m" and ds.attrs["option_foundation"] == 0
 

@@ -3,6 +3,7 @@
 from geardyn.stiffness.compliance import (
     ToothCompliance,
     foundation_compliance,
+    foundation_root_angle,
     hertz_stiffness,
     involute_compliance,
     straight_root_compliance,
@@ -15,6 +16,7 @@ __all__ = [
     "MeshStiffness",
     "ToothCompliance",
     "foundation_compliance",
+    "foundation_root_angle",
     "hertz_stiffness",
     "involute_compliance",
     "mesh_stiffness",

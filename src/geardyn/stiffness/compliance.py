@@ -58,11 +58,14 @@ from geardyn.stiffness.faults.base import SectionLoss, ToothFault, section_prope
 from geardyn.stiffness.quadrature import mapped_nodes
 
 __all__ = [
+    "DEFAULT_FOUNDATION_GEOMETRY",
+    "FOUNDATION_GEOMETRIES",
     "SAINSOT_COEFFICIENTS",
     "SAINSOT_RANGE",
     "ROOT_MODELS",
     "ToothCompliance",
     "foundation_compliance",
+    "foundation_root_angle",
     "hertz_stiffness",
     "involute_compliance",
     "straight_root_compliance",
@@ -77,6 +80,14 @@ SHEAR_FACTOR = 1.2  # shear correction factor of a rectangular section
 # the rack-cut trochoidal fillet (Chen & Shao 2011; Ma et al. 2015)
 ROOT_MODELS = ("straight", "trochoid")
 
+# where the Sainsot foundation term takes its root half angle θ_f (and so S_f = 2 r_f θ_f):
+# "root_circle", the polar angle at which the rack-cut fillet meets the root circle (the real
+# tooth, :func:`geardyn.geometry.profile.rack_fillet`), or "involute_extension", the flank
+# carried straight down to the root circle (:attr:`SpurGear.root_half_angle`: α₃ below the
+# base circle, the involute above it); see :func:`foundation_root_angle`
+FOUNDATION_GEOMETRIES = ("root_circle", "involute_extension")
+DEFAULT_FOUNDATION_GEOMETRY = "involute_extension"
+
 # Sainsot, Velex & Duverger 2004, J. Mech. Des. 126(4):748-752, doi:10.1115/1.1758252:
 # X* = A/θf² + B hf² + C hf/θf + D/θf + E hf + F, columns A..F (the paper's coefficient table).
 SAINSOT_COEFFICIENTS = {
@@ -88,7 +99,11 @@ SAINSOT_COEFFICIENTS = {
 # the fitted range: h_f = r_f / r_int in [1.4, 7], θ_f in [0.01, 0.12] rad
 SAINSOT_RANGE = {"h_f": (1.4, 7.0), "theta_f": (0.01, 0.12)}
 # beyond 30 % outside it the polynomial fit is extrapolated into nonsense (a 2 mm bore in a
-# 30-tooth, m = 2 mm gear, h_f = 14.5, gives a quarter of the stiffness): refuse there
+# 30-tooth, m = 2 mm gear, h_f = 14.5, gives a quarter of the stiffness): refuse there. Not
+# above the θ_f range: there every coefficient tends smoothly to its θ_f → ∞ limit
+# (B h_f² + E h_f + F; the A/θ_f², C h_f/θ_f and D/θ_f terms shrink), and θ_f cannot exceed
+# the half angular pitch π/z; the real root of a 19-tooth gear has θ_f = 0.159 rad, the
+# fitted range ends at 0.12 (a warning says so)
 SAINSOT_LIMIT = 1.3
 
 
@@ -407,13 +422,61 @@ def _sainsot(name: str, h_f: float, theta_f: float) -> float:
     return a / theta_f**2 + b * h_f**2 + c * h_f / theta_f + d / theta_f + e * h_f + f
 
 
-def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> np.ndarray:
+def foundation_root_angle(gear: SpurGear, geometry: str = DEFAULT_FOUNDATION_GEOMETRY) -> float:
+    """Root half angle θ_f of the Sainsot foundation term, rad: where the tooth meets the root circle.
+
+    Parameters
+    ----------
+    gear
+        The gear.
+    geometry
+        One of :data:`FOUNDATION_GEOMETRIES`:
+
+        * ``"root_circle"``: the real rack-cut tooth. The fillet the rack's tip round cuts
+          (:func:`~geardyn.geometry.profile.rack_fillet`) reaches the root circle at the
+          round's lowest point, gear rotation φ_root; θ_f is the polar angle of that point
+          from the tooth centreline. In closed form θ_f = u_c / r with u_c the round centre's
+          distance from the rack space's axis, i.e.
+          θ_f = [π/2 + 2 h_f* tan α₀ + 2 ρ* (1 − sin α₀)/cos α₀] / z (independent of the
+          profile shift); 0.1586 and 0.0628 rad on the 19/48 pair.
+        * ``"involute_extension"``: the flank carried straight down to the root circle,
+          :attr:`SpurGear.root_half_angle` (α₃ = arcsin(r_b sin α₂ / r_f) below the base
+          circle, the involute's half angle at r_f above it); 0.1056 and 0.0469 rad.
+
+    Returns
+    -------
+    float
+        θ_f, rad.
+
+    Raises
+    ------
+    ParameterError
+        An unknown ``geometry``.
+    GeometryError
+        From :func:`~geardyn.geometry.profile.rack_fillet` with ``"root_circle"``.
+    """
+    if geometry == "involute_extension":
+        return gear.root_half_angle
+    if geometry == "root_circle":
+        cut = rack_fillet(gear)
+        point, _ = cut.points(cut.phi_root)
+        return float(math.atan2(point[0], point[1]))
+    raise ParameterError(
+        f"foundation_geometry={geometry!r} must be one of {', '.join(map(repr, FOUNDATION_GEOMETRIES))}"
+    )
+
+
+def foundation_compliance(
+    gear: SpurGear, load_angle, *, warn: bool = True, geometry: str = DEFAULT_FOUNDATION_GEOMETRY
+) -> np.ndarray:
     """Fillet-foundation (gear body) compliance of Sainsot, Velex & Duverger (2004), m/N.
 
     1/k_f = cos²α₁/(E L) [L*(u_f/S_f)² + M*(u_f/S_f) + P*(1 + Q* tan²α₁)], with
     u_f = r_b / cos α₁ − r_f the distance along the centreline from the root circle to the
-    point where the line of action crosses it, S_f = 2 r_f θ_f the root thickness arc,
-    h_f = r_f / r_int and θ_f the root half angle (:attr:`SpurGear.root_half_angle`).
+    point where the line of action crosses it, S_f = 2 r_f θ_f the root thickness arc on the
+    root circle, h_f = r_f / r_int and θ_f the half angle at which the tooth meets the root
+    circle (:func:`foundation_root_angle`: the rack-cut fillet's junction, or the flank
+    carried straight down, by ``geometry``). u_f and the form of S_f are the same in both.
 
     Parameters
     ----------
@@ -423,6 +486,9 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
         Load angle(s) α₁ of the contact force, rad (scalar or array).
     warn
         Warn when h_f or θ_f lies outside the fitted range (but within the tolerated one).
+    geometry
+        Where θ_f is taken, one of :data:`FOUNDATION_GEOMETRIES` (see
+        :func:`foundation_root_angle`).
 
     Returns
     -------
@@ -432,8 +498,11 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     Raises
     ------
     GeometryError
-        If the gear has no ``bore_radius``, or h_f or θ_f lies more than 30 % outside the
-        fitted range (:data:`SAINSOT_LIMIT`), where the fit gives meaningless values.
+        If the gear has no ``bore_radius``, or h_f lies more than 30 % outside the fitted
+        range or θ_f more than 30 % below it (:data:`SAINSOT_LIMIT`), where the fit gives
+        meaningless values.
+    ParameterError
+        An unknown ``geometry``.
 
     Warns
     -----
@@ -449,10 +518,11 @@ def foundation_compliance(gear: SpurGear, load_angle, *, warn: bool = True) -> n
     a1 = np.asarray(load_angle, dtype=float)
     rf = gear.root_radius
     h_f = rf / gear.bore_radius
-    theta_f = gear.root_half_angle
+    theta_f = foundation_root_angle(gear, geometry)
     for key, val in (("h_f", h_f), ("theta_f", theta_f)):
         lo_, hi_ = SAINSOT_RANGE[key]
-        if not lo_ / SAINSOT_LIMIT <= val <= hi_ * SAINSOT_LIMIT:
+        upper = hi_ * SAINSOT_LIMIT if key == "h_f" else math.inf  # see SAINSOT_LIMIT
+        if not lo_ / SAINSOT_LIMIT <= val <= upper:
             hint = (
                 f"give a bore radius between r_f/{hi_:g} and r_f/{lo_:g} "
                 f"({rf / hi_ * 1e3:.4g} to {rf / lo_ * 1e3:.4g} mm)"
@@ -521,6 +591,7 @@ def tooth_compliance(
     order: int = 24,
     warn: bool = True,
     root: str = "straight",
+    foundation_geometry: str = DEFAULT_FOUNDATION_GEOMETRY,
 ) -> ToothCompliance:
     """All compliance components of one tooth at the given load angles (m/N).
 
@@ -548,6 +619,9 @@ def tooth_compliance(
         base-circle thickness) or ``"trochoid"`` (the involute down to the true form circle,
         then the rack-cut fillet to the root circle, :func:`trochoid_root_compliance`). The
         foundation term is the same in both.
+    foundation_geometry
+        Where the foundation term takes its root half angle θ_f, one of
+        :data:`FOUNDATION_GEOMETRIES` (:func:`foundation_root_angle`); independent of ``root``.
 
     Returns
     -------
@@ -560,8 +634,12 @@ def tooth_compliance(
         ``root="trochoid"``, or a foundation term that cannot be evaluated (no
         ``bore_radius``, or outside the Sainsot fit).
     ParameterError
-        An unknown ``root``.
+        An unknown ``root`` or ``foundation_geometry``.
     """
+    if foundation_geometry not in FOUNDATION_GEOMETRIES:
+        raise ParameterError(
+            f"foundation_geometry={foundation_geometry!r} must be one of {', '.join(map(repr, FOUNDATION_GEOMETRIES))}"
+        )
     if root == "straight":
         bi, si, ai = involute_compliance(gear, load_angle, faults=faults, order=order)
         # faults reaching below the involute (a root crack) reduce the straight root part too
@@ -585,5 +663,9 @@ def tooth_compliance(
         bs, ss, as_ = trochoid_root_compliance(gear, load_angle, order=order)
     else:
         raise ParameterError(f"root={root!r} must be one of {', '.join(map(repr, ROOT_MODELS))}")
-    found = foundation_compliance(gear, load_angle, warn=warn) if foundation else np.zeros_like(bi)
+    found = (
+        foundation_compliance(gear, load_angle, warn=warn, geometry=foundation_geometry)
+        if foundation
+        else np.zeros_like(bi)
+    )
     return ToothCompliance(bending=bi + bs, shear=si + ss, axial=ai + as_, foundation=found)

@@ -29,7 +29,14 @@ import numpy as np
 from geardyn.errors import ConfigError, GeardynWarning, GeometryError, ParameterError
 from geardyn.geometry import GearPair
 from geardyn.schema import Key, parse_table
-from geardyn.stiffness.compliance import ROOT_MODELS, ToothCompliance, hertz_stiffness, tooth_compliance
+from geardyn.stiffness.compliance import (
+    DEFAULT_FOUNDATION_GEOMETRY,
+    FOUNDATION_GEOMETRIES,
+    ROOT_MODELS,
+    ToothCompliance,
+    hertz_stiffness,
+    tooth_compliance,
+)
 from geardyn.stiffness.faults.base import ToothFault
 
 __all__ = ["MeshStiffness", "mesh_stiffness", "natural_period_cycles", "parse_stiffness_table", "stiffness_from_config"]
@@ -42,8 +49,10 @@ CONTACT_LOSS_WARNING = 0.9
 
 # keys of a config's [stiffness] table: mesh_stiffness keyword options (geardyn.schema)
 SCHEMA = {"foundation": Key(kind="bool"), "samples_per_mesh": Key(kind="int"), "quad_order": Key(kind="int"),
-          "root": Key(kind="str", choices=ROOT_MODELS)}
-OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int, "root": str}
+          "root": Key(kind="str", choices=ROOT_MODELS),
+          "foundation_geometry": Key(kind="str", choices=FOUNDATION_GEOMETRIES)}
+OPTION_TYPES = {"foundation": bool, "samples_per_mesh": int, "quad_order": int, "root": str,
+                "foundation_geometry": str}
 
 
 def parse_stiffness_table(table: dict, *, source: str = "config") -> dict[str, Any]:
@@ -355,6 +364,7 @@ def mesh_stiffness(
     quad_order: int = 24,
     n_mesh_cycles: int | None = None,
     root: str = "straight",
+    foundation_geometry: str = DEFAULT_FOUNDATION_GEOMETRY,
 ) -> MeshStiffness:
     """Tabulate the mesh stiffness of ``pair`` over one period of pinion rotation.
 
@@ -380,6 +390,12 @@ def mesh_stiffness(
         Tooth geometry below the involute: ``"straight"`` (default, Tian's straight extension
         below the base circle) or ``"trochoid"`` (the rack-cut fillet from the true form
         circle to the root circle); see :func:`~geardyn.stiffness.tooth_compliance`.
+    foundation_geometry
+        Where the foundation term takes the root half angle θ_f (and S_f = 2 r_f θ_f):
+        ``"root_circle"`` (where the rack-cut fillet meets the root circle) or
+        ``"involute_extension"`` (the flank carried straight down to it); see
+        :func:`~geardyn.stiffness.compliance.foundation_root_angle`. Default
+        :data:`~geardyn.stiffness.compliance.DEFAULT_FOUNDATION_GEOMETRY`.
 
     Returns
     -------
@@ -388,7 +404,8 @@ def mesh_stiffness(
     Raises
     ------
     ParameterError
-        A bad ``samples_per_mesh``, ``quad_order``, ``n_mesh_cycles`` or ``root``, or a table beyond
+        A bad ``samples_per_mesh``, ``quad_order``, ``n_mesh_cycles``, ``root`` or
+        ``foundation_geometry``, or a table beyond
         the memory limits (:data:`MAX_TABLE_ENTRIES`, :data:`MAX_QUADRATURE_NODES`).
     GeometryError
         A fault on an unknown gear or tooth, or a fault that does not fit.
@@ -409,6 +426,10 @@ def mesh_stiffness(
         raise ParameterError(f"quad_order={quad_order!r} is not an integer >= 2")
     if root not in ROOT_MODELS:
         raise ParameterError(f"root={root!r} must be one of {', '.join(map(repr, ROOT_MODELS))}")
+    if foundation_geometry not in FOUNDATION_GEOMETRIES:
+        raise ParameterError(
+            f"foundation_geometry={foundation_geometry!r} must be one of {', '.join(map(repr, FOUNDATION_GEOMETRIES))}"
+        )
     faults = faults if isinstance(faults, tuple) else tuple(faults)  # a FaultSet keeps its provenance
     z = {"pinion": pair.pinion.n_teeth, "gear": pair.gear.n_teeth}
     gears = {"pinion": pair.pinion, "gear": pair.gear}
@@ -446,7 +467,8 @@ def mesh_stiffness(
 
     def compliance(side: str, tooth_faults) -> ToothCompliance:
         return tooth_compliance(
-            gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order, root=root
+            gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order, root=root,
+            foundation_geometry=foundation_geometry,
         )
 
     healthy = {side: compliance(side, ()) for side in gears}
@@ -537,7 +559,8 @@ def mesh_stiffness(
             healthy_components[f"{name}_{side}"] = arr
 
     angle = np.arange(n_total) * (pair.mesh_angle / spm)
-    options = {"foundation": bool(foundation), "quad_order": int(quad_order), "root": root, "samples_per_mesh": int(spm)}
+    options = {"foundation": bool(foundation), "quad_order": int(quad_order), "root": root, "samples_per_mesh": int(spm),
+               "foundation_geometry": foundation_geometry}
     return MeshStiffness(
         pair=pair,
         angle=angle,

@@ -24,7 +24,12 @@ from scipy.optimize import brentq
 
 from geardyn.geometry import GearPair, SpurGear
 from geardyn.geometry.profile import rack_fillet
-from geardyn.stiffness.compliance import SHEAR_FACTOR, foundation_compliance, hertz_stiffness
+from geardyn.stiffness.compliance import (
+    DEFAULT_FOUNDATION_GEOMETRY,
+    SHEAR_FACTOR,
+    foundation_compliance,
+    hertz_stiffness,
+)
 from geardyn.stiffness.faults.base import ToothFault, section_properties
 
 __all__ = ["reference_mesh_stiffness", "reference_tooth_compliance"]
@@ -69,6 +74,7 @@ def reference_tooth_compliance(
     faults: Sequence[ToothFault] = (),
     foundation: bool = True,
     root: str = "straight",
+    foundation_geometry: str = DEFAULT_FOUNDATION_GEOMETRY,
 ) -> float:
     """Total compliance (bending + shear + axial [+ foundation]) of one tooth, m/N.
 
@@ -87,6 +93,8 @@ def reference_tooth_compliance(
         Add the fillet-foundation compliance (:func:`foundation_compliance`, without warnings).
     root
         ``"straight"`` or ``"trochoid"`` (see :func:`geardyn.stiffness.tooth_compliance`).
+    foundation_geometry
+        Where the foundation term takes θ_f (:func:`~geardyn.stiffness.compliance.foundation_root_angle`).
 
     Returns
     -------
@@ -152,7 +160,7 @@ def reference_tooth_compliance(
         ends = [0.0, *cuts, d1]
         total += sum(quad(straight, a, b, **_QUAD)[0] for a, b in zip(ends[:-1], ends[1:]))
     if foundation:
-        total += float(foundation_compliance(gear, a1, warn=False))
+        total += float(foundation_compliance(gear, a1, warn=False, geometry=foundation_geometry))
     return total
 
 
@@ -164,6 +172,7 @@ def reference_mesh_stiffness(
     foundation: bool = True,
     n_mesh_cycles: int | None = None,
     root: str = "straight",
+    foundation_geometry: str = DEFAULT_FOUNDATION_GEOMETRY,
 ) -> np.ndarray:
     """Mesh stiffness (N/m) on the grid of :func:`geardyn.stiffness.mesh_stiffness`.
 
@@ -186,6 +195,8 @@ def reference_mesh_stiffness(
         (:func:`~geardyn.stiffness.mesh.natural_period_cycles`).
     root
         ``"straight"`` or ``"trochoid"`` (see :func:`geardyn.stiffness.tooth_compliance`).
+    foundation_geometry
+        Where the foundation term takes θ_f (:func:`~geardyn.stiffness.compliance.foundation_root_angle`).
 
     Returns
     -------
@@ -213,7 +224,8 @@ def reference_mesh_stiffness(
             s = pair.contact_start + pair.pinion.base_radius * m * step
             gear, roll = pair.side(side), float(pair.roll(side, s))
             cache[key] = reference_tooth_compliance(
-                gear, roll - gear.base_half_angle, faults=faults_here, foundation=foundation, root=root
+                gear, roll - gear.base_half_angle, faults=faults_here, foundation=foundation, root=root,
+                foundation_geometry=foundation_geometry
             )
         return cache[key]
 

@@ -103,6 +103,7 @@ def stiffness_summary(healthy: MeshStiffness, table: MeshStiffness | None = None
         "samples_per_mesh": table.options["samples_per_mesh"],
         "quad_order": table.options["quad_order"],
         "root": table.options.get("root", "straight"),
+        "foundation_geometry": table.options["foundation_geometry"],
         "n_mesh_cycles": table.n_mesh_cycles,
         "period_rad": table.period,
         # one quantity, one key: the period is period_rad (damage_summary's period_deg is left out)

@@ -50,7 +50,7 @@ def tiled_healthy(damaged: MeshStiffness, healthy: MeshStiffness) -> np.ndarray:
             f"damage_summary: samples_per_mesh differ (damaged {damaged.samples_per_mesh}, "
             f"healthy {healthy.samples_per_mesh})"
         )
-    for key in ("foundation", "quad_order", "root"):
+    for key in ("foundation", "quad_order", "root", "foundation_geometry"):
         if damaged.options.get(key) != healthy.options.get(key):
             raise ParameterError(
                 f"damage_summary: option {key} differs (damaged {damaged.options.get(key)!r}, "
