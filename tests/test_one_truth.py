@@ -150,6 +150,7 @@ VARIANTS = {
     "`[stiffness]`": {
         "foundation": _table("stiffness", "foundation", False), "samples_per_mesh": _table("stiffness", "samples_per_mesh", 32),
         "quad_order": _table("stiffness", "quad_order", 12), "root": _table("stiffness", "root", "trochoid"),
+        "foundation_geometry": _table("stiffness", "foundation_geometry", "root_circle"),
     },
     "`[dynamics]`": {
         "pinion_mass": _table("dynamics", "pinion_mass", "1.1 kg"), "gear_mass": _table("dynamics", "gear_mass", "3 kg"),
