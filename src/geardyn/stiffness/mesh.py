@@ -471,15 +471,17 @@ def mesh_stiffness(
     }
     load_angle = {"pinion": angle1, "gear": angle2}
 
+    # every option of the tooth compliance, once: the healthy cache below is keyed on the same
+    # mapping, so an option added here cannot be left out of the key
+    options = {"foundation": bool(foundation), "order": int(quad_order), "root": root,
+               "foundation_geometry": foundation_geometry}
+
     def compliance(side: str, tooth_faults) -> ToothCompliance:
-        return tooth_compliance(
-            gears[side], load_angle[side], faults=tooth_faults, foundation=foundation, order=quad_order, root=root,
-            foundation_geometry=foundation_geometry,
-        )
+        return tooth_compliance(gears[side], load_angle[side], faults=tooth_faults, **options)
 
     # the healthy teeth's compliances depend on these inputs only: a damaged table and its
     # healthy twin (geardyn simulate/stiffness with faults) compute them once
-    key = (pair, int(samples_per_mesh), bool(foundation), int(quad_order), root)
+    key = (pair, int(samples_per_mesh), tuple(sorted(options.items())))
     healthy = _HEALTHY_COMPLIANCE.get(key)
     if healthy is None:
         healthy = {side: compliance(side, ()) for side in gears}
