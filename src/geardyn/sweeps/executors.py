@@ -133,7 +133,9 @@ class _DaskPool:
         import dask.config
 
         saved = copy.deepcopy(dask.config.config)
-        failure = None
+        failure = _unreachable(address) if scheduler is not None else None
+        if failure is not None:  # refused before a Client exists: a failed Client leaves its event-loop threads running
+            raise ConfigError(f"cannot reach the Dask scheduler at {address!r}: {failure}")
         try:
             self.client = Client(address, timeout="20s")
         except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address (no port, scheme)
@@ -168,6 +170,27 @@ class _DaskPool:
     def _close_cluster(self):
         if self._cluster is not None:
             self._cluster.close()
+
+
+def _unreachable(address: str, timeout: float = 5.0) -> str | None:
+    """Why a ``tcp://host:port`` scheduler address cannot be reached (None when a TCP
+    connection opens, or for another scheme, which the Client itself tries)."""
+    import socket
+
+    from distributed.comm import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme != "tcp":
+            return None
+        host, port = parse_host_port(location)
+    except (ValueError, TypeError) as exc:
+        return f"not a scheduler address ({exc})"
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            return None
+    except OSError as exc:
+        return str(exc) or type(exc).__name__
 
 
 def _make_pool(executor: str, workers: int, scheduler: str | None):
