@@ -517,13 +517,17 @@ def fault_from_dict(data: Mapping[str, Any]):
 # --- built-in kinds --------------------------------------------------------------------------
 _SIDE = Key(kind="str", choices=("pinion", "gear"))
 _POSITIONS = ("height", "centre_radius", "roll", "phase")
-PIT_SCHEMA: dict[str, Key] = {
+# where a fault sits: its tooth and gear and one of the _POSITIONS (every located kind's keys)
+_LOCATED: dict[str, Key] = {
     "tooth": Key(kind="int"),
     "gear": _SIDE,
     "height": Key(unit="m"),
     "centre_radius": Key(unit="m"),
     "roll": Key(unit=""),
     "phase": Key(unit=""),
+}
+PIT_SCHEMA: dict[str, Key] = {
+    **_LOCATED,
     "z": Key(unit="m"),
     "radius": Key(unit="m"),
     "depth": Key(unit="m"),
@@ -664,12 +668,7 @@ def _build_crack(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]
 
 
 SPALL_SCHEMA: dict[str, Key] = {
-    "tooth": Key(kind="int"),
-    "gear": _SIDE,
-    "height": Key(unit="m"),
-    "centre_radius": Key(unit="m"),
-    "roll": Key(unit=""),
-    "phase": Key(unit=""),
+    **_LOCATED,
     "z": Key(unit="m"),
     "length": Key(unit="m"),
     "width": Key(unit="m"),
@@ -695,12 +694,7 @@ def _build_spall(values: dict, pair: GearPair, where: str) -> tuple[dict, tuple]
 
 
 CHIP_SCHEMA: dict[str, Key] = {
-    "tooth": Key(kind="int"),
-    "gear": _SIDE,
-    "height": Key(unit="m"),
-    "centre_radius": Key(unit="m"),
-    "roll": Key(unit=""),
-    "phase": Key(unit=""),
+    **_LOCATED,
     "width": Key(unit="m"),
     "shape": Key(kind="str", choices=("flat", "corner")),
 }
