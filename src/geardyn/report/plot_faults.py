@@ -90,6 +90,14 @@ def plot_revolution_losses(cases, *, healthy, ax=None, title: str | None = None)
 _new_figure = new_figure
 
 
+def _window(table, pair, tooth: int) -> tuple[np.ndarray, np.ndarray]:
+    """The meshing phase (0 engagement … 1 release) of ``tooth``'s window at each table
+    angle, and the indices of the samples inside the window in phase order."""
+    phase = np.mod(table.angle - tooth * pair.mesh_angle, table.period) / pair.contact_angle
+    order = np.argsort(phase)
+    return phase, order[phase[order] < 1.0]
+
+
 def _axes(ax, figsize=(8.0, 3.5)):
     return new_axes(ax, figsize)
 
@@ -163,12 +171,9 @@ def plot_window_cases(cases, *, healthy, gear: str = "pinion", tooth: int = 0, a
     """
     ax = _axes(ax)
     pair = healthy.pair
-    start = tooth * pair.mesh_angle
     for label, c in cases.items():
         table = getattr(c, "table", c)
-        phase = np.mod(table.angle - start, table.period) / pair.contact_angle
-        order = np.argsort(phase)
-        sel = order[phase[order] < 1.0]
+        phase, sel = _window(table, pair, tooth)
         ax.plot(phase[sel], table.k[sel] / _SCALE, lw=1.2, label=label)
     # the healthy mesh repeats every mesh period, so its window looks the same for every tooth
     reps = math.ceil(pair.contact_angle / healthy.period) + 1
@@ -220,12 +225,9 @@ def plot_window_losses(cases, *, healthy, gear: str = "pinion", tooth: int = 0, 
     """
     ax = _axes(ax)
     pair = healthy.pair
-    start = tooth * pair.mesh_angle
     for i, (label, c) in enumerate(cases.items()):
         table = c.table
-        phase = np.mod(table.angle - start, table.period) / pair.contact_angle
-        order = np.argsort(phase)
-        sel = order[phase[order] < 1.0]
+        phase, sel = _window(table, pair, tooth)
         ax.plot(phase[sel], _loss(table, healthy)[sel], color=f"C{i}", label=f"{label}: largest {c.summary['max_loss_percent']:.1f} %",
                 **_STYLES[i % len(_STYLES)])
     ax.axhline(0.0, color="0.55", lw=0.8, zorder=0)
