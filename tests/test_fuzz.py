@@ -214,7 +214,10 @@ def test_kill_mid_sweep_then_resume(tmp_path, signal_name):
     """A processes sweep killed mid-run (SIGINT/SIGTERM to its process group, SIGKILL to it):
     one line or none, no orphan, no temporary, and the resume recomputes nothing stored and
     equals an uninterrupted run."""
-    record = kill_and_resume(tmp_path, signal_name=signal_name, delay=2.5)
+    # 48 tasks of 0.1 s on 2 workers (2.4 s of work after ~0.3-1.5 s of start-up): the signal at
+    # 2.5 s lands mid-run; with 24 tasks the faster start-up made the run end at about 2.5 s, and
+    # a SIGINT arriving as the process exits killed it (exit -2) once in two CI runs
+    record = kill_and_resume(tmp_path, signal_name=signal_name, delay=2.5, n=48)
     assert kill_ok(record), record
 
 
